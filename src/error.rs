@@ -1,0 +1,111 @@
+//! Typed errors of the simulation core. Every variant says, in plain words, what is wrong
+//! with the model and why the computation cannot go on.
+
+use num_complex::Complex64;
+use thiserror::Error;
+
+/// Result alias of the core.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// What can go wrong in the LTI, inversion and seek layers.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// A polynomial with no coefficients at all.
+    #[error("{what} is an empty polynomial: it needs at least one coefficient")]
+    EmptyPolynomial {
+        /// Which polynomial.
+        what: String,
+    },
+    /// A polynomial whose coefficients are all zero.
+    #[error("{what} is all zeros")]
+    ZeroPolynomial {
+        /// Which polynomial.
+        what: String,
+    },
+    /// NaN or infinity in a coefficient or parameter.
+    #[error("{what} is not a finite number ({value})")]
+    NonFinite {
+        /// Which quantity.
+        what: String,
+        /// The offending value.
+        value: f64,
+    },
+    /// `den[0] = 0`: the model has a pure advance and cannot be simulated causally.
+    #[error(
+        "{what} is improper: its denominator's constant term (den[0], the coefficient of z⁰) \
+         is zero, which is a pure advance; a causal model needs den[0] ≠ 0"
+    )]
+    Improper {
+        /// Which model.
+        what: String,
+    },
+    /// A zero at z = 1 among the uninvertible zeros makes `Bu(1) = 0`.
+    #[error(
+        "{what} has a zero at z = 1 among its uninvertible zeros, so Bu(1) = 0 and the \
+         inverse ({method}) is undefined: a plant that differentiates cannot be made to \
+         track a step"
+    )]
+    ZeroAtOne {
+        /// Which model.
+        what: String,
+        /// The inversion method.
+        method: String,
+    },
+    /// The nominal closed loop `HCLo` has a pole on or outside the unit circle.
+    #[error(
+        "the nominal closed loop is unstable: pole at z = {pole} (|z| = {radius:.9}); \
+         the compensator does not stabilize the nominal plant"
+    )]
+    UnstableNominalLoop {
+        /// The offending pole.
+        pole: Complex64,
+        /// Its radius.
+        radius: f64,
+    },
+    /// A compensator zero on or outside the unit circle.
+    #[error(
+        "the compensator has a zero at z = {zero} (|z| = {radius:.6}), on or outside the unit \
+         circle: it must be minimum phase, because the closed-loop inverse inverts its zeros"
+    )]
+    NonMinimumPhaseCompensator {
+        /// The offending zero.
+        zero: Complex64,
+        /// Its radius.
+        radius: f64,
+    },
+    /// A compensator with a pure delay.
+    #[error(
+        "the compensator has a delay of {delay} sample(s) (num[0] = 0): it must have none, \
+         because the closed-loop inverse divides by it"
+    )]
+    DelayedCompensator {
+        /// Delay in samples.
+        delay: usize,
+    },
+    /// An inversion method that is undefined for this model.
+    #[error("{method} is undefined for {what}: {why}")]
+    MethodUndefined {
+        /// The method.
+        method: String,
+        /// Which model.
+        what: String,
+        /// Why.
+        why: String,
+    },
+    /// A parameter outside its meaningful range.
+    #[error("{what} must be {expected}, but is {value}")]
+    OutOfRange {
+        /// Which parameter.
+        what: String,
+        /// What it must be.
+        expected: String,
+        /// What it is.
+        value: f64,
+    },
+    /// A numerical computation that did not converge.
+    #[error("{what} did not converge")]
+    NoConvergence {
+        /// Which computation.
+        what: String,
+    },
+}

@@ -1,0 +1,16 @@
+//! seekbench: a lab bench for feedforward seek design on discrete-time SISO servo loops.
+//!
+//! The core (everything but [`tui`]) is pure computation and knows nothing of terminals:
+//!
+//! ```text
+//! lti  ←  inverse  ←  seek  ←  study  ←  preset  ←  batch, tui  ←  main
+//! ```
+//!
+//! It reproduces and extends Rigney, Pao & Lawrence, *Model Inversion Architectures for
+//! Settle Time Applications with Uncertainty*: plant inverse (PI) versus closed-loop
+//! inverse (CLI) with ZPETC stable inversion, judged by settle time.
+
+pub mod error;
+pub mod lti;
+
+pub use error::{Error, Result};
