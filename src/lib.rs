@@ -14,3 +14,6 @@ pub mod error;
 pub mod lti;
 
 pub use error::{Error, Result};
+pub mod inverse;
+pub mod seek;
+pub mod study;

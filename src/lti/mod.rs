@@ -2,6 +2,7 @@
 //! functions (polynomial and factored), their realizations, continuous modal models with
 //! ZOH discretization, frequency responses and stability margins.
 
+pub mod filter;
 pub mod margins;
 pub mod modal;
 pub mod poly;
@@ -11,6 +12,7 @@ pub mod ss;
 pub mod tf;
 pub mod zpk;
 
+pub use filter::{Filter, RealizedFilter};
 pub use margins::{Crossing, Margins, margins};
 pub use modal::{ModalModel, ModalTerm};
 pub use poly::Poly;

@@ -131,6 +131,15 @@ pub fn matrix_poles(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
     })
 }
 
+/// Poles of the negative-feedback loop `y = P u, u = C(r − y)`: the eigenvalues of the
+/// closed-loop state matrix built from both section realizations. Includes the poles at
+/// the origin that the delays contribute.
+pub fn feedback_poles(plant: &super::Zpk, comp: &super::Zpk) -> Result<Vec<Complex64>> {
+    let p = Ss::from_sections(&Sections::from_zpk(plant));
+    let c = Ss::from_sections(&Sections::from_zpk(comp));
+    matrix_poles(&p.closed_loop_matrix(&c)?)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

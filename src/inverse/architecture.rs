@@ -1,0 +1,277 @@
+//! The two feedforward architectures of the paper, designed once from the nominal model.
+//!
+//! | | `u_ff` | `r` |
+//! |---|---|---|
+//! | PI (eq. 1)  | `Po† · yd` | `q^(n+d) · yd` |
+//! | CLI (eq. 2) | `0` | `HCLo† · yd` |
+//!
+//! The CLI filter is built in its well-conditioned form (C minimum phase, no delay):
+//!
+//! ```text
+//! HCLo† = C⁻¹ · Po†  +  Po · Po†        (= C⁻¹·Po† + q^d·Bu·Bu*/Bu(1)² for ZPETC)
+//! ```
+//!
+//! so that `HCLo · HCLo† = Po · Po†` exactly: CLI's `r` is the PI feedforward through
+//! `C⁻¹`, plus the output the inverse expects. The multiplied-out form
+//! ([`Design::cli_filter_multiplied_out`]) is kept only to test this one against.
+
+use num_complex::Complex64;
+
+use super::{Inverse, Method, Partition, zpetc};
+use crate::{
+    error::{Error, Result},
+    lti::{Filter, RealizedFilter, Tf, Zpk, ss::feedback_poles},
+};
+
+/// Poles within this distance of the unit circle count as unstable.
+pub const STABILITY_TOL: f64 = 1e-9;
+/// Compensator zeros within this distance of the unit circle count as on it.
+pub const COMPENSATOR_ZERO_TOL: f64 = 1e-9;
+
+/// Feedforward architecture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Arch {
+    /// Plant inverse: `u_ff = Po†·yd`, `r = q^(n+d)·yd`.
+    Pi,
+    /// Closed-loop inverse: `r = HCLo†·yd`, `u_ff = 0`.
+    Cli,
+}
+
+impl Arch {
+    /// Both architectures, PI first.
+    pub const ALL: [Arch; 2] = [Arch::Pi, Arch::Cli];
+
+    /// Display name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Arch::Pi => "PI",
+            Arch::Cli => "CLI",
+        }
+    }
+
+    /// Lower-case name, as on the command line.
+    pub fn key(self) -> &'static str {
+        match self {
+            Arch::Pi => "pi",
+            Arch::Cli => "cli",
+        }
+    }
+}
+
+/// Options of the inverse design.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignOptions {
+    /// Plant zeros with `|z| ≥ ρ` are not inverted.
+    pub uninvertible_radius: f64,
+    /// The stable inversion method.
+    pub method: Method,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        Self {
+            uninvertible_radius: super::DEFAULT_UNINVERTIBLE_RADIUS,
+            method: Method::Zpetc,
+        }
+    }
+}
+
+/// Both feedforward designs for a nominal plant `Po` and compensator `C`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    /// The nominal plant `Po`.
+    pub nominal: Zpk,
+    /// The compensator `C`.
+    pub compensator: Zpk,
+    /// `Po†` with its partition and preview.
+    pub inverse: Inverse,
+    /// `C⁻¹ · Po†`, the IIR part of `HCLo†`.
+    pub cli_ff: Filter,
+    /// Poles of the nominal closed loop `HCLo`.
+    pub nominal_loop_poles: Vec<Complex64>,
+    realized: Realized,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Realized {
+    pi_ff: RealizedFilter,
+    cli_ff: RealizedFilter,
+    residual: RealizedFilter,
+}
+
+impl Design {
+    /// Design PI and CLI for `Po` and `C`.
+    ///
+    /// Errors: a compensator with a delay or with a zero on or outside the unit circle,
+    /// an unstable nominal closed loop, or `Bu(1) = 0`.
+    pub fn new(nominal: &Zpk, compensator: &Zpk, options: DesignOptions) -> Result<Self> {
+        check_compensator(compensator)?;
+        if nominal.gain == 0.0 {
+            return Err(Error::ZeroPolynomial {
+                what: "the nominal plant's numerator".into(),
+            });
+        }
+        let nominal_loop_poles = feedback_poles(nominal, compensator)?;
+        if let Some(p) = nominal_loop_poles
+            .iter()
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .filter(|p| p.norm() >= 1.0 - STABILITY_TOL)
+        {
+            return Err(Error::UnstableNominalLoop {
+                pole: p,
+                radius: p.norm(),
+            });
+        }
+        let partition = Partition::of(nominal, options.uninvertible_radius);
+        let inverse = match options.method {
+            Method::Zpetc => zpetc(nominal, &partition, "the nominal plant")?,
+        };
+        let c_inv = compensator
+            .inverse()
+            .ok_or(Error::DelayedCompensator { delay: compensator.delay })?;
+        let cli_ff = inverse.filter.series(&c_inv);
+        let realized = Realized {
+            pi_ff: inverse.filter.realize(),
+            cli_ff: cli_ff.realize(),
+            residual: inverse.residual.realize(),
+        };
+        Ok(Self {
+            nominal: nominal.clone(),
+            compensator: compensator.clone(),
+            inverse,
+            cli_ff,
+            nominal_loop_poles,
+            realized,
+        })
+    }
+
+    /// `n = deg Bu`.
+    pub fn n(&self) -> usize {
+        self.inverse.partition.n()
+    }
+
+    /// `d`, the nominal plant's delay.
+    pub fn d(&self) -> usize {
+        self.inverse.partition.d()
+    }
+
+    /// The preview (wait before the seek moves), `n + d` for ZPETC.
+    pub fn preview(&self) -> usize {
+        self.inverse.preview
+    }
+
+    /// The zero partition of `Po`.
+    pub fn partition(&self) -> &Partition {
+        &self.inverse.partition
+    }
+
+    /// Poles of the feedforward filter of `arch` (PI: `Po†`; CLI: `HCLo†`).
+    pub fn feedforward_poles(&self, arch: Arch) -> Vec<Complex64> {
+        match arch {
+            Arch::Pi => self.inverse.filter.poles().to_vec(),
+            Arch::Cli => {
+                let mut p = self.cli_ff.poles().to_vec();
+                p.extend_from_slice(self.inverse.residual.poles());
+                p
+            }
+        }
+    }
+
+    /// The exogenous inputs `(r, u_ff)` of a seek along `yd` (all three the same length).
+    /// `scratch` is reused storage.
+    pub fn feedforward(
+        &self,
+        arch: Arch,
+        yd: &[f64],
+        r: &mut [f64],
+        u_ff: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) {
+        match arch {
+            Arch::Pi => {
+                self.realized.pi_ff.filter_into(yd, u_ff, scratch);
+                let p = self.preview().min(yd.len());
+                r[..p].fill(0.0);
+                r[p..].copy_from_slice(&yd[..yd.len() - p]);
+            }
+            Arch::Cli => {
+                u_ff.fill(0.0);
+                // r = C⁻¹·Po†·yd + Po·Po†·yd; u_ff doubles as storage for the second term.
+                self.realized.cli_ff.filter_into(yd, r, scratch);
+                self.realized.residual.filter_into(yd, u_ff, scratch);
+                for (a, b) in r.iter_mut().zip(u_ff.iter_mut()) {
+                    *a += *b;
+                    *b = 0.0;
+                }
+            }
+        }
+    }
+
+    /// `yd → y` frequency response of `arch` with the true plant `p`, with the preview's
+    /// linear phase removed (the paper's Figs. 10, 13), at frequencies `hz`.
+    pub fn tracking_response(&self, arch: Arch, p: &Zpk, hz: &[f64], fs: f64) -> Vec<Complex64> {
+        let n = self.preview() as u32;
+        hz.iter()
+            .map(|&f| {
+                let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs);
+                let pz = p.eval_z(z);
+                let cz = self.compensator.eval_z(z);
+                let hcl = pz * cz / (1.0 + pz * cz);
+                let pdag = self.inverse.filter.eval_z(z);
+                let v = match arch {
+                    // y/yd = HCL · (q^(n+d) + C⁻¹ Po†)
+                    Arch::Pi => hcl * (z.powu(n).inv() + pdag / cz),
+                    // y/yd = HCL · HCLo†,  HCLo† = C⁻¹ Po† + Po Po†
+                    Arch::Cli => hcl * (pdag / cz + self.inverse.residual.eval_z(z)),
+                };
+                v * z.powu(n)
+            })
+            .collect()
+    }
+
+    /// The nominal closed loop `HCLo = Po·C / (1 + Po·C)`, multiplied out (display only).
+    pub fn hclo(&self) -> Tf {
+        self.nominal.to_tf().series(&self.compensator.to_tf()).unity_feedback()
+    }
+
+    /// `HCLo†` in the general, multiplied-out ZPETC form
+    /// `(A·CD + q^d·B·CN)·Bu* / (Bc·CN·Bu(1)²)`, for cross-checking the well-conditioned
+    /// form. Do not simulate with it at high sample rates.
+    pub fn cli_filter_multiplied_out(&self) -> Tf {
+        let part = self.partition();
+        let a = self.nominal.den_poly();
+        let b = self.nominal.num_poly();
+        let cn = self.compensator.num_poly();
+        let cd = self.compensator.den_poly();
+        let char_poly = &(&a * &cd) + &(&b * &cn).shift(self.d());
+        let bu1 = part.bu_at_one();
+        let num = &char_poly * &part.bu_star();
+        let den = (&part.bc() * &cn).scale(bu1 * bu1);
+        Tf::from_parts(num, den, 0)
+    }
+}
+
+fn check_compensator(c: &Zpk) -> Result<()> {
+    if c.delay != 0 {
+        return Err(Error::DelayedCompensator { delay: c.delay });
+    }
+    if c.gain == 0.0 {
+        return Err(Error::ZeroPolynomial {
+            what: "the compensator's numerator".into(),
+        });
+    }
+    if let Some(z) = c
+        .zeros
+        .iter()
+        .copied()
+        .filter(|z| z.norm() >= 1.0 - COMPENSATOR_ZERO_TOL)
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+    {
+        return Err(Error::NonMinimumPhaseCompensator {
+            zero: z,
+            radius: z.norm(),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,122 @@
+//! The error-feedback loop of the paper's Fig. 1, simulated sample by sample:
+//!
+//! ```text
+//! u = C·(r − y) + u_ff,    y = P·u
+//! ```
+//!
+//! Both blocks run as section cascades (well conditioned for lightly damped poles at high
+//! sample rates). The plant's known delay `d` is used directly: with `d ≥ 1`, `y(k)`
+//! depends on `u(k − d)` only, which is read back from the output buffer, so there is no
+//! delay line and no algebraic loop. With `d = 0` the algebraic loop is solved exactly,
+//! using that each cascade's output is its gain times the input plus its free response.
+
+use num_complex::Complex64;
+
+use crate::{
+    error::Result,
+    lti::{Biquad, Sections, Zpk, ss::feedback_poles},
+};
+
+/// The loop of a true plant `P` and the compensator `C`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loop {
+    plant: Sections,
+    comp: Sections,
+}
+
+impl Loop {
+    /// The loop of plant `p` and compensator `c` (`c` has no delay).
+    pub fn new(p: &Zpk, c: &Zpk) -> Self {
+        Self {
+            plant: Sections::from_zpk(p),
+            comp: Sections::from_zpk(c),
+        }
+    }
+
+    /// Poles of the closed loop (eigenvalues of its state matrix).
+    pub fn poles(p: &Zpk, c: &Zpk) -> Result<Vec<Complex64>> {
+        feedback_poles(p, c)
+    }
+
+    /// Simulate from rest: given `r` and `u_ff`, write `u` and `y` (all the same length).
+    pub fn simulate(&self, r: &[f64], u_ff: &[f64], u: &mut [f64], y: &mut [f64]) {
+        let n = r.len().min(u_ff.len()).min(u.len()).min(y.len());
+        let d = self.plant.delay;
+        if d == 0 {
+            self.simulate_algebraic(r, u_ff, u, y, n);
+            return;
+        }
+        let mut sp = vec![[0.0_f64; 2]; self.plant.len()];
+        let mut sc = vec![[0.0_f64; 2]; self.comp.len()];
+        let (gp, gc) = (self.plant.gain, self.comp.gain);
+        let (pb, cb) = (&self.plant.biquads[..], &self.comp.biquads[..]);
+        // Before the delay has passed the plant only sees zeros (it starts at rest).
+        for k in 0..n {
+            let x = if k >= d { gp * u[k - d] } else { 0.0 };
+            let yk = cascade(pb, &mut sp, x);
+            let e = r[k] - yk;
+            let uk = cascade(cb, &mut sc, gc * e) + u_ff[k];
+            y[k] = yk;
+            u[k] = uk;
+        }
+    }
+
+    /// `d = 0`: `y = g_P u + F_P`, `u = g_C (r − y) + F_C + u_ff`, solved for `u`.
+    fn simulate_algebraic(&self, r: &[f64], u_ff: &[f64], u: &mut [f64], y: &mut [f64], n: usize) {
+        let mut sp = vec![[0.0_f64; 2]; self.plant.len()];
+        let mut sc = vec![[0.0_f64; 2]; self.comp.len()];
+        let (gp, gc) = (self.plant.gain, self.comp.gain);
+        let den = 1.0 + gp * gc;
+        for k in 0..n {
+            // Free responses: with b₀ = 1 per section the cascade output is x + Σ s₁.
+            let fp: f64 = sp.iter().map(|s| s[0]).sum();
+            let fc: f64 = sc.iter().map(|s| s[0]).sum();
+            let uk = (gc * (r[k] - fp) + fc + u_ff[k]) / den;
+            let yk = cascade(&self.plant.biquads, &mut sp, gp * uk);
+            let _ = cascade(&self.comp.biquads, &mut sc, gc * (r[k] - yk));
+            y[k] = yk;
+            u[k] = uk;
+        }
+    }
+}
+
+/// Run one sample through a cascade.
+#[inline(always)]
+fn cascade(b: &[Biquad], s: &mut [[f64; 2]], x: f64) -> f64 {
+    let mut v = x;
+    for (bq, st) in b.iter().zip(s.iter_mut()) {
+        v = bq.step(v, st);
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn static_loop_with_algebraic_loop() {
+        // P = 2, C = 3: y = 6/(1+6) r.
+        let l = Loop::new(&Zpk::gain_only(2.0), &Zpk::gain_only(3.0));
+        let r = vec![1.0; 4];
+        let uff = vec![0.0; 4];
+        let (mut u, mut y) = (vec![0.0; 4], vec![0.0; 4]);
+        l.simulate(&r, &uff, &mut u, &mut y);
+        for v in &y {
+            assert!((v - 6.0 / 7.0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn integrator_loop_step_response() {
+        // P = q/(1 − q) (integrator with one delay), C = 0.5: y(k) = 1 − 0.5^k.
+        let p = Zpk::new(vec![], vec![Complex64::new(1.0, 0.0)], 1.0, 1);
+        let l = Loop::new(&p, &Zpk::gain_only(0.5));
+        let n = 20;
+        let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
+        l.simulate(&vec![1.0; n], &vec![0.0; n], &mut u, &mut y);
+        for (k, v) in y.iter().enumerate() {
+            assert!((v - (1.0 - 0.5_f64.powi(k as i32))).abs() < 1e-15, "k={k}");
+        }
+    }
+}

@@ -1,0 +1,117 @@
+//! Settle time: from the seek start until `y` enters and stays inside the band.
+//!
+//! `ts` is the first sample `k` with `|y(j) − D| ≤ β|D|` for every `j ≥ k` up to the
+//! horizon. A response still outside the band at the last sample is *not settled*, a value
+//! of its own, never a number.
+
+use std::fmt;
+
+/// A settle time in samples, or "not settled".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SettleTime {
+    /// Settled at this sample index (samples after the seek start).
+    Settled(usize),
+    /// Outside the band at the end of the horizon (or unstable).
+    NotSettled,
+}
+
+impl SettleTime {
+    /// The sample count, if settled.
+    pub fn samples(self) -> Option<usize> {
+        match self {
+            SettleTime::Settled(k) => Some(k),
+            SettleTime::NotSettled => None,
+        }
+    }
+
+    /// Milliseconds at sample rate `fs` Hz.
+    pub fn ms(self, fs: f64) -> Option<f64> {
+        self.samples().map(|k| k as f64 * 1000.0 / fs)
+    }
+
+    /// Normalized units of `unit` samples (`ts·T / time_unit`).
+    pub fn normalized(self, unit: f64) -> Option<f64> {
+        self.samples().map(|k| k as f64 / unit)
+    }
+
+    /// True when settled.
+    pub fn is_settled(self) -> bool {
+        matches!(self, SettleTime::Settled(_))
+    }
+}
+
+impl fmt::Display for SettleTime {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SettleTime::Settled(k) => write!(f, "{k}"),
+            SettleTime::NotSettled => f.write_str("not settled"),
+        }
+    }
+}
+
+/// True when `y` is inside the band `|y − D| ≤ β|D|` (the edge counts as inside).
+#[inline]
+pub fn in_band(y: f64, target: f64, band: f64) -> bool {
+    (y - target).abs() <= band * target.abs()
+}
+
+/// Settle time of `y` toward `target` in the band `β` (fraction of `|target|`).
+///
+/// `confirmation` samples must remain inside the band after the settle index before the
+/// end of `y` (DESIGN: required only where the horizon cap binds; pass 0 otherwise).
+pub fn settle_time(y: &[f64], target: f64, band: f64, confirmation: usize) -> SettleTime {
+    let n = y.len();
+    // Scan back from the end for the last sample outside the band.
+    let k = match y.iter().rposition(|&v| !in_band(v, target, band)) {
+        Some(last_out) => last_out + 1,
+        None => 0,
+    };
+    if n == 0 || k >= n || k + confirmation > n {
+        SettleTime::NotSettled
+    } else {
+        SettleTime::Settled(k)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hand_built_edge_cases() {
+        // Settles at k = 0: inside from the start.
+        assert_eq!(settle_time(&[1.0, 1.0, 1.0], 1.0, 0.05, 0), SettleTime::Settled(0));
+        // Leaves the band on the last sample: not settled.
+        assert_eq!(settle_time(&[1.0, 1.0, 1.2], 1.0, 0.05, 0), SettleTime::NotSettled);
+        // Never enters.
+        assert_eq!(settle_time(&[0.0, 0.5, 0.9], 1.0, 0.05, 0), SettleTime::NotSettled);
+        // Overshoots and comes back: the last exit counts.
+        let y = [0.0, 0.6, 0.97, 1.08, 1.02, 0.99, 1.0];
+        assert_eq!(settle_time(&y, 1.0, 0.05, 0), SettleTime::Settled(4));
+        // Band exactly touched counts as inside (0.95 and 1.05 are on the edge; they are
+        // exact in binary for these operands: |0.75 − 1.0| = 0.25 = 0.25·1).
+        let y = [0.0, 0.75, 1.25, 1.0];
+        assert_eq!(settle_time(&y, 1.0, 0.25, 0), SettleTime::Settled(1));
+        // Negative moves use |D|.
+        let y = [0.0, -0.5, -1.1, -0.98];
+        assert_eq!(settle_time(&y, -1.0, 0.05, 0), SettleTime::Settled(3));
+        // Empty response.
+        assert_eq!(settle_time(&[], 1.0, 0.05, 0), SettleTime::NotSettled);
+    }
+
+    #[test]
+    fn confirmation_window() {
+        let y = [0.0, 0.0, 1.0, 1.0, 1.0];
+        assert_eq!(settle_time(&y, 1.0, 0.05, 3), SettleTime::Settled(2));
+        assert_eq!(settle_time(&y, 1.0, 0.05, 4), SettleTime::NotSettled);
+    }
+
+    #[test]
+    fn units() {
+        let t = SettleTime::Settled(9);
+        assert_eq!(t.normalized(4.0), Some(2.25));
+        assert_eq!(t.ms(15_000.0), Some(0.6));
+        assert_eq!(SettleTime::NotSettled.ms(1.0), None);
+        assert_eq!(SettleTime::NotSettled.to_string(), "not settled");
+    }
+}

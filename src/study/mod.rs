@@ -1,0 +1,193 @@
+//! A bench study: one nominal design, several true plants, a sweep of desired settle
+//! times, for both architectures (the paper's §V).
+//!
+//! - [`sweep`]: `ta(td)` per case and architecture, and the minimum achievable `ta`.
+//! - [`frequency`]: loop gains, `yd → y` responses, margins.
+
+pub mod frequency;
+pub mod sweep;
+
+pub use frequency::{FrequencyResponses, LoopSummary};
+pub use sweep::{ArchSweep, CaseSweep, Minimum, SweepResult};
+
+use num_complex::Complex64;
+
+use crate::{
+    error::Result,
+    inverse::{Arch, Design, architecture::STABILITY_TOL},
+    lti::Zpk,
+    seek::{self, Horizon, Loop, Profile, Seek, Trajectory},
+};
+
+/// What the sweep values mean.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SweepOf {
+    /// The desired settle time `td`: when the continuous `yd` enters the band for good.
+    #[default]
+    DesiredSettle,
+    /// The trajectory's duration `Tm` directly.
+    Duration,
+}
+
+impl SweepOf {
+    /// Name as printed in every output.
+    pub fn name(self) -> &'static str {
+        match self {
+            SweepOf::DesiredSettle => "desired settle time td",
+            SweepOf::Duration => "trajectory duration Tm",
+        }
+    }
+
+    /// Column key.
+    pub fn key(self) -> &'static str {
+        match self {
+            SweepOf::DesiredSettle => "td",
+            SweepOf::Duration => "tm",
+        }
+    }
+}
+
+/// One true plant to run the design against.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Name (unique in a study).
+    pub name: String,
+    /// The true plant `P`.
+    pub plant: Zpk,
+}
+
+/// A complete, validated bench.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    /// Bench name.
+    pub name: String,
+    /// Sample rate in Hz.
+    pub fs: f64,
+    /// Samples per normalized time unit.
+    pub time_unit: f64,
+    /// PI and CLI designed on the nominal plant.
+    pub design: Design,
+    /// The true plants.
+    pub cases: Vec<Case>,
+    /// Trajectory shape.
+    pub profile: Profile,
+    /// Move distance `D`.
+    pub distance: f64,
+    /// Settle band β (fraction of the move).
+    pub band: f64,
+    /// Sweep values (normalized units), in the order given (long to short).
+    pub sweep: Vec<f64>,
+    /// What the sweep values mean.
+    pub sweep_of: SweepOf,
+}
+
+/// A true plant's loop, ready to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseLoop {
+    /// The loop.
+    pub sim: Loop,
+    /// Closed-loop poles.
+    pub poles: Vec<Complex64>,
+    /// The pole that makes the loop unstable, if any.
+    pub unstable_pole: Option<Complex64>,
+}
+
+impl CaseLoop {
+    /// The loop of plant `p` with compensator `c`.
+    pub fn new(p: &Zpk, c: &Zpk) -> Result<Self> {
+        let poles = Loop::poles(p, c)?;
+        let unstable_pole = poles
+            .iter()
+            .copied()
+            .filter(|z| z.norm() >= 1.0 - STABILITY_TOL)
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()));
+        Ok(Self {
+            sim: Loop::new(p, c),
+            poles,
+            unstable_pole,
+        })
+    }
+
+    /// True when every closed-loop pole is inside the unit circle (with tolerance).
+    pub fn is_stable(&self) -> bool {
+        self.unstable_pole.is_none()
+    }
+}
+
+impl Study {
+    /// The trajectory for a sweep value `v` (normalized units) of kind `of`.
+    pub fn trajectory(&self, v: f64, of: SweepOf) -> Trajectory {
+        let samples = v * self.time_unit;
+        let duration = match of {
+            SweepOf::DesiredSettle => self.profile.duration_for_desired_settle(samples, self.band),
+            SweepOf::Duration => samples,
+        };
+        Trajectory {
+            profile: self.profile,
+            distance: self.distance,
+            duration,
+        }
+    }
+
+    /// The sweep's trajectories, in sweep order.
+    pub fn trajectories(&self) -> Vec<Trajectory> {
+        self.sweep
+            .iter()
+            .map(|&v| self.trajectory(v, self.sweep_of))
+            .collect()
+    }
+
+    /// The longest trajectory of the sweep, in samples.
+    pub fn longest_trajectory(&self) -> usize {
+        self.trajectories().iter().map(Trajectory::length).max().unwrap_or(0)
+    }
+
+    /// The loop of case `i`.
+    pub fn case_loop(&self, i: usize) -> Result<CaseLoop> {
+        CaseLoop::new(&self.cases[i].plant, &self.design.compensator)
+    }
+
+    /// The horizon for a case's loop and a longest trajectory of `trajectory` samples:
+    /// the same for both architectures (DESIGN §1).
+    pub fn horizon(&self, cl: &CaseLoop, trajectory: usize) -> Horizon {
+        let mut poles = cl.poles.clone();
+        poles.extend(self.design.feedforward_poles(Arch::Pi));
+        poles.extend(self.design.feedforward_poles(Arch::Cli));
+        Horizon::new(
+            &poles,
+            trajectory,
+            self.design.preview(),
+            self.design.n(),
+            self.design.d(),
+        )
+    }
+
+    /// One seek of case `case` with `arch` at sweep value `v` (normalized, of kind
+    /// `self.sweep_of`, on or off the grid). The horizon covers the sweep's longest
+    /// trajectory, so the settle time equals the sweep's at grid points.
+    pub fn seek(&self, case: usize, arch: Arch, v: f64) -> Result<Seek> {
+        let cl = self.case_loop(case)?;
+        Ok(self.seek_on(&cl, arch, v))
+    }
+
+    /// [`Study::seek`] on an already built case loop.
+    pub fn seek_on(&self, cl: &CaseLoop, arch: Arch, v: f64) -> Seek {
+        let traj = self.trajectory(v, self.sweep_of);
+        let horizon = self.horizon(cl, self.longest_trajectory().max(traj.length()));
+        let mut s = seek::run(&self.design, &cl.sim, arch, &traj, self.band, &horizon);
+        if !cl.is_stable() {
+            s.settle = seek::SettleTime::NotSettled;
+        }
+        s
+    }
+
+    /// Index of the case named `name`.
+    pub fn case_index(&self, name: &str) -> Option<usize> {
+        self.cases.iter().position(|c| c.name == name)
+    }
+
+    /// Milliseconds per normalized unit.
+    pub fn unit_ms(&self) -> f64 {
+        self.time_unit * 1000.0 / self.fs
+    }
+}
