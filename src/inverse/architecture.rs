@@ -127,9 +127,9 @@ impl Design {
         let inverse = match options.method {
             Method::Zpetc => zpetc(nominal, &partition, "the nominal plant")?,
         };
-        let c_inv = compensator
-            .inverse()
-            .ok_or(Error::DelayedCompensator { delay: compensator.delay })?;
+        let c_inv = compensator.inverse().ok_or(Error::DelayedCompensator {
+            delay: compensator.delay,
+        })?;
         let cli_ff = inverse.filter.series(&c_inv);
         let realized = Realized {
             pi_ff: inverse.filter.realize(),
@@ -232,7 +232,10 @@ impl Design {
 
     /// The nominal closed loop `HCLo = Po·C / (1 + Po·C)`, multiplied out (display only).
     pub fn hclo(&self) -> Tf {
-        self.nominal.to_tf().series(&self.compensator.to_tf()).unity_feedback()
+        self.nominal
+            .to_tf()
+            .series(&self.compensator.to_tf())
+            .unity_feedback()
     }
 
     /// `HCLo†` in the general, multiplied-out ZPETC form

@@ -31,7 +31,7 @@ pub fn zpetc(g: &Zpk, partition: &Partition, what: &str) -> Result<Inverse> {
         .map(|z| -z)
         .product::<Complex64>()
         .re;
-    let star_zeros: Vec<Complex64> = partition.uninvertible.iter().map(|z| z.inv()).collect();
+    let star_zeros: Vec<Complex64> = partition.uninvertible.iter().map(Complex64::inv).collect();
 
     // G† = A · Bu* / (Bc · Bu(1)²): zeros at G's poles and at 1/zᵢ, poles at Bc's zeros.
     let mut zeros = g.poles.clone();
@@ -98,11 +98,18 @@ mod tests {
             let f = 1.0 + 7490.0 * f64::from(i) / 99.0;
             let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs);
             let gg = g.eval_z(z) * inv.filter.eval_z(z) * z.powu(4);
-            assert!(gg.im.abs() < 1e-12 * gg.norm().max(1e-3), "phase at {f} Hz: {gg}");
+            assert!(
+                gg.im.abs() < 1e-12 * gg.norm().max(1e-3),
+                "phase at {f} Hz: {gg}"
+            );
             let res = inv.residual.eval_z(z) * z.powu(4);
             assert!((res - gg).norm() < 1e-12);
         }
-        assert_relative_eq!(g.dc_gain() * inv.filter.dc_gain(), 1.0, max_relative = 1e-13);
+        assert_relative_eq!(
+            g.dc_gain() * inv.filter.dc_gain(),
+            1.0,
+            max_relative = 1e-13
+        );
     }
 
     #[test]

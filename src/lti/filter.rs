@@ -93,7 +93,9 @@ impl RealizedFilter {
             self.sections.filter_into(x, y);
             let g = self.fir[0];
             if g != 1.0 {
-                y.iter_mut().for_each(|v| *v *= g);
+                for v in y.iter_mut() {
+                    *v *= g;
+                }
             }
             return;
         }

@@ -133,7 +133,11 @@ mod tests {
         let m = margins(l, 1e-3, 10.0);
         let gm = m.gain_margin().unwrap();
         assert_relative_eq!(gm.margin, 20.0 * 3.0_f64.log10(), max_relative = 1e-9);
-        assert_relative_eq!(gm.hz, 2.0_f64.sqrt() / std::f64::consts::TAU, max_relative = 1e-9);
+        assert_relative_eq!(
+            gm.hz,
+            2.0_f64.sqrt() / std::f64::consts::TAU,
+            max_relative = 1e-9
+        );
         let pm = m.phase_margin().unwrap();
         // |L(jw)| = 1 ⇔ w⁶ + 5w⁴ + 4w² − 4 = 0 → w = 0.7494 rad/s; PM = 32.6°.
         assert_relative_eq!(pm.hz * std::f64::consts::TAU, 0.749_4, max_relative = 1e-3);

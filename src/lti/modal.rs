@@ -53,7 +53,9 @@ impl ModalTerm {
     pub fn poles(&self) -> [Complex64; 2] {
         match *self {
             ModalTerm::Rigid { .. } => [Complex64::new(0.0, 0.0); 2],
-            ModalTerm::Mode { hz, zeta, .. } => second_order_poles(std::f64::consts::TAU * hz, zeta),
+            ModalTerm::Mode { hz, zeta, .. } => {
+                second_order_poles(std::f64::consts::TAU * hz, zeta)
+            }
         }
     }
 
@@ -213,7 +215,8 @@ impl ContinuousSs {
         let mut a = DMatrix::zeros(n1 + n2, n1 + n2);
         a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
         a.view_mut((n1, n1), (n2, n2)).copy_from(&next.a);
-        a.view_mut((n1, 0), (n2, n1)).copy_from(&(&next.b * &self.c));
+        a.view_mut((n1, 0), (n2, n1))
+            .copy_from(&(&next.b * &self.c));
         let mut b = DVector::zeros(n1 + n2);
         b.rows_mut(0, n1).copy_from(&self.b);
         b.rows_mut(n1, n2).copy_from(&(&next.b * self.d));
@@ -289,7 +292,9 @@ mod tests {
         // ZOH{1/s²} = T²/2 · (q + q²)/(1 − q)².
         for fs in [1e3, 15e3, 1e5] {
             let t = 1.0 / fs;
-            let g = ModalModel::sum(vec![ModalTerm::Rigid { gain: 1.0 }]).zoh(t, 0).unwrap();
+            let g = ModalModel::sum(vec![ModalTerm::Rigid { gain: 1.0 }])
+                .zoh(t, 0)
+                .unwrap();
             assert_eq!(g.delay, 1);
             assert_relative_eq!(g.gain, t * t / 2.0, max_relative = 1e-14);
             assert_eq!(g.zeros.len(), 1);

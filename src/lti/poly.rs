@@ -79,6 +79,11 @@ impl Poly {
         &self.c
     }
 
+    /// The coefficient vector, consumed.
+    pub fn into_coeffs(self) -> Vec<f64> {
+        self.c
+    }
+
     /// The degree (0 for constants, including the zero polynomial).
     pub fn degree(&self) -> usize {
         self.c.len() - 1
@@ -186,7 +191,11 @@ impl std::ops::Add for &Poly {
     type Output = Poly;
     fn add(self, rhs: &Poly) -> Poly {
         let n = self.c.len().max(rhs.c.len());
-        Poly::new((0..n).map(|i| self.coeff(i) + rhs.coeff(i)).collect::<Vec<_>>())
+        Poly::new(
+            (0..n)
+                .map(|i| self.coeff(i) + rhs.coeff(i))
+                .collect::<Vec<_>>(),
+        )
     }
 }
 
@@ -194,7 +203,11 @@ impl std::ops::Sub for &Poly {
     type Output = Poly;
     fn sub(self, rhs: &Poly) -> Poly {
         let n = self.c.len().max(rhs.c.len());
-        Poly::new((0..n).map(|i| self.coeff(i) - rhs.coeff(i)).collect::<Vec<_>>())
+        Poly::new(
+            (0..n)
+                .map(|i| self.coeff(i) - rhs.coeff(i))
+                .collect::<Vec<_>>(),
+        )
     }
 }
 

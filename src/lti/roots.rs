@@ -164,7 +164,12 @@ fn aberth(p: &Poly) -> Vec<Complex64> {
         .fold(0.0_f64, f64::max)
         .max(1e-3);
     let mut z: Vec<Complex64> = (0..n)
-        .map(|k| Complex64::from_polar(radius, std::f64::consts::TAU * (k as f64 + 0.25) / n as f64 + 0.4))
+        .map(|k| {
+            Complex64::from_polar(
+                radius,
+                std::f64::consts::TAU * (k as f64 + 0.25) / n as f64 + 0.4,
+            )
+        })
         .collect();
     for _ in 0..ABERTH_MAX_ITERATIONS {
         let mut max_step = 0.0_f64;
@@ -186,7 +191,11 @@ fn aberth(p: &Poly) -> Vec<Complex64> {
                 })
                 .sum();
             let denom = Complex64::new(1.0, 0.0) - ratio * sum;
-            let step = if denom.norm() == 0.0 { ratio } else { ratio / denom };
+            let step = if denom.norm() == 0.0 {
+                ratio
+            } else {
+                ratio / denom
+            };
             if step.re.is_finite() && step.im.is_finite() {
                 z[i] -= step;
                 max_step = max_step.max(step.norm() / z[i].norm().max(1e-300));
@@ -240,11 +249,7 @@ pub fn pair_conjugates(roots: &[Complex64]) -> Vec<Complex64> {
         let best = lower
             .iter()
             .enumerate()
-            .min_by(|(_, a), (_, b)| {
-                (**a - u.conj())
-                    .norm()
-                    .total_cmp(&(**b - u.conj()).norm())
-            })
+            .min_by(|(_, a), (_, b)| (**a - u.conj()).norm().total_cmp(&(**b - u.conj()).norm()))
             .map(|(i, _)| i);
         if let Some(i) = best {
             let l = lower.swap_remove(i);
@@ -312,7 +317,9 @@ mod tests {
             p[10] = 1.0;
             let r = roots(&p);
             let want: Vec<Complex64> = (0..10)
-                .map(|k| Complex64::from_polar(c.powf(0.1), std::f64::consts::TAU * k as f64 / 10.0))
+                .map(|k| {
+                    Complex64::from_polar(c.powf(0.1), std::f64::consts::TAU * f64::from(k) / 10.0)
+                })
                 .collect();
             assert_roots_match(&r, &want, 1e-12);
         }
@@ -336,7 +343,9 @@ mod tests {
         // Deterministic pseudo-random roots (an LCG, so the test needs no RNG crate).
         let mut s: u64 = 0x2545_F491_4F6C_DD1D;
         let mut next = || {
-            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         for degree in [3usize, 5, 8, 12, 17, 24, 30] {
@@ -380,7 +389,12 @@ mod tests {
             Complex64::new(2.0, 0.0),
         ];
         let p = Poly::from_roots(&want);
-        let got = pair_conjugates(&aberth(&p).into_iter().map(|z| polish(&p, z)).collect::<Vec<_>>());
+        let got = pair_conjugates(
+            &aberth(&p)
+                .into_iter()
+                .map(|z| polish(&p, z))
+                .collect::<Vec<_>>(),
+        );
         assert_roots_match(&got, &want, 1e-12);
     }
 

@@ -26,7 +26,7 @@ pub struct Biquad {
 
 impl Biquad {
     /// One transposed-direct-form-II step: returns the output and updates `s`.
-    #[inline(always)]
+    #[inline]
     pub fn step(&self, x: f64, s: &mut [f64; 2]) -> f64 {
         let y = x + s[0];
         s[0] = self.b1 * x - self.a1 * y + s[1];
@@ -59,7 +59,11 @@ struct Factor {
 
 fn factors(roots: &[Complex64]) -> Vec<Factor> {
     let paired = pair_conjugates(roots);
-    let mut reals: Vec<f64> = paired.iter().filter(|z| z.im == 0.0).map(|z| z.re).collect();
+    let mut reals: Vec<f64> = paired
+        .iter()
+        .filter(|z| z.im == 0.0)
+        .map(|z| z.re)
+        .collect();
     let mut out: Vec<Factor> = paired
         .iter()
         .filter(|z| z.im > 0.0)
@@ -106,7 +110,9 @@ impl Sections {
                 .iter()
                 .enumerate()
                 .min_by(|(_, a), (_, b)| {
-                    (a.root - p.root).norm().total_cmp(&(b.root - p.root).norm())
+                    (a.root - p.root)
+                        .norm()
+                        .total_cmp(&(b.root - p.root).norm())
                 })
                 .map(|(i, _)| i);
             let (b1, b2) = match best {
@@ -243,7 +249,7 @@ mod tests {
             2,
         );
         let s = Sections::from_zpk(&g);
-        let x: Vec<f64> = (0..200).map(|k| ((k * 7919) % 13) as f64 - 6.0).collect();
+        let x: Vec<f64> = (0..200).map(|k| f64::from((k * 7919) % 13) - 6.0).collect();
         let y = s.filter(&x);
         let want = direct_form(&g.to_tf(), &x);
         let peak = want.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -256,6 +262,9 @@ mod tests {
     fn pure_gain_and_delay() {
         let s = Sections::from_zpk(&Zpk::new(vec![], vec![], 2.0, 3));
         assert!(s.is_empty());
-        assert_eq!(s.filter(&[1.0, 2.0, 3.0, 4.0, 5.0]), vec![0.0, 0.0, 0.0, 2.0, 4.0]);
+        assert_eq!(
+            s.filter(&[1.0, 2.0, 3.0, 4.0, 5.0]),
+            vec![0.0, 0.0, 0.0, 2.0, 4.0]
+        );
     }
 }

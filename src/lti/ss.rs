@@ -46,7 +46,8 @@ impl Ss {
         let mut a = DMatrix::zeros(n, n);
         a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
         a.view_mut((n1, n1), (n2, n2)).copy_from(&next.a);
-        a.view_mut((n1, 0), (n2, n1)).copy_from(&(&next.b * &self.c));
+        a.view_mut((n1, 0), (n2, n1))
+            .copy_from(&(&next.b * &self.c));
         let mut b = DVector::zeros(n);
         b.rows_mut(0, n1).copy_from(&self.b);
         b.rows_mut(n1, n2).copy_from(&(&next.b * self.d));
@@ -160,7 +161,10 @@ mod tests {
         let ss = Ss::from_sections(&Sections::from_zpk(&g));
         let p = ss.poles().unwrap();
         for want in &g.poles {
-            assert!(p.iter().any(|z| (z - want).norm() < 1e-12), "{want} not in {p:?}");
+            assert!(
+                p.iter().any(|z| (z - want).norm() < 1e-12),
+                "{want} not in {p:?}"
+            );
         }
         // Impulse response of the state-space equals the cascade's.
         let s = Sections::from_zpk(&g);
@@ -188,6 +192,10 @@ mod tests {
         let c = Ss::gain(0.5);
         let a = p.closed_loop_matrix(&c).unwrap();
         let poles = matrix_poles(&a).unwrap();
-        assert!(poles.iter().any(|z| (z - Complex64::new(0.5, 0.0)).norm() < 1e-14));
+        assert!(
+            poles
+                .iter()
+                .any(|z| (z - Complex64::new(0.5, 0.0)).norm() < 1e-14)
+        );
     }
 }

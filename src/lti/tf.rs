@@ -44,15 +44,17 @@ impl Tf {
     /// `q^d · num / den`, normalized (delay extracted, `A(0) = 1`). `den(0)` must be nonzero.
     pub fn from_parts(num: Poly, den: Poly, delay: usize) -> Self {
         let a0 = den.coeff(0);
-        let lead = num.coeffs().iter().take_while(|&&x| x == 0.0).count();
-        let (num, delay) = if num.is_zero() {
-            (Poly::constant(0.0), 0)
+        let den: Vec<f64> = den.into_coeffs().into_iter().map(|c| c / a0).collect();
+        let num = num.into_coeffs();
+        let lead = num.iter().take_while(|&&x| x == 0.0).count();
+        let (num, delay) = if lead == num.len() {
+            (vec![0.0], 0)
         } else {
-            (Poly::new(num.coeffs()[lead..].to_vec()), delay + lead)
+            (num[lead..].iter().map(|c| c / a0).collect(), delay + lead)
         };
         Self {
-            num: num.scale(1.0 / a0),
-            den: den.scale(1.0 / a0),
+            num: Poly::new(num),
+            den: Poly::new(den),
             delay,
         }
     }
@@ -184,9 +186,18 @@ mod tests {
 
     #[test]
     fn bad_input_is_named() {
-        assert!(matches!(Tf::new(&[1.0], &[0.0, 1.0], "P"), Err(Error::Improper { .. })));
-        assert!(matches!(Tf::new(&[1.0], &[0.0], "P"), Err(Error::ZeroPolynomial { .. })));
-        assert!(matches!(Tf::new(&[], &[1.0], "P"), Err(Error::EmptyPolynomial { .. })));
+        assert!(matches!(
+            Tf::new(&[1.0], &[0.0, 1.0], "P"),
+            Err(Error::Improper { .. })
+        ));
+        assert!(matches!(
+            Tf::new(&[1.0], &[0.0], "P"),
+            Err(Error::ZeroPolynomial { .. })
+        ));
+        assert!(matches!(
+            Tf::new(&[], &[1.0], "P"),
+            Err(Error::EmptyPolynomial { .. })
+        ));
         assert!(matches!(
             Tf::new(&[f64::NAN], &[1.0], "P"),
             Err(Error::NonFinite { .. })
@@ -210,7 +221,11 @@ mod tests {
         }
         let sum = p.parallel(&c);
         let z = Complex64::new(0.2, 0.9);
-        assert_relative_eq!((sum.eval_z(z) - p.eval_z(z) - c.eval_z(z)).norm(), 0.0, epsilon = 1e-12);
+        assert_relative_eq!(
+            (sum.eval_z(z) - p.eval_z(z) - c.eval_z(z)).norm(),
+            0.0,
+            epsilon = 1e-12
+        );
     }
 
     #[test]

@@ -89,7 +89,12 @@ impl Zpk {
         zeros.extend_from_slice(&other.zeros);
         let mut poles = self.poles.clone();
         poles.extend_from_slice(&other.poles);
-        Zpk::new(zeros, poles, self.gain * other.gain, self.delay + other.delay)
+        Zpk::new(
+            zeros,
+            poles,
+            self.gain * other.gain,
+            self.delay + other.delay,
+        )
     }
 
     /// The inverse `1/G` of a model with no delay (zeros and poles swapped).
@@ -182,7 +187,12 @@ mod tests {
 
     #[test]
     fn series_and_inverse() {
-        let g = Zpk::new(vec![Complex64::new(0.2, 0.0)], vec![Complex64::new(0.9, 0.0)], 2.0, 0);
+        let g = Zpk::new(
+            vec![Complex64::new(0.2, 0.0)],
+            vec![Complex64::new(0.9, 0.0)],
+            2.0,
+            0,
+        );
         let gi = g.inverse().unwrap();
         let one = g.series(&gi);
         let z = Complex64::new(0.3, 0.7);

@@ -81,7 +81,7 @@ impl Loop {
 }
 
 /// Run one sample through a cascade.
-#[inline(always)]
+#[inline]
 fn cascade(b: &[Biquad], s: &mut [[f64; 2]], x: f64) -> f64 {
     let mut v = x;
     for (bq, st) in b.iter().zip(s.iter_mut()) {

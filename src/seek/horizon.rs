@@ -70,7 +70,11 @@ pub fn decay_samples(rho: f64) -> usize {
         usize::MAX
     } else {
         let k = (DECAY.ln() / rho.ln()).ceil();
-        if k >= usize::MAX as f64 { usize::MAX } else { k as usize }
+        if k >= usize::MAX as f64 {
+            usize::MAX
+        } else {
+            k as usize
+        }
     }
 }
 

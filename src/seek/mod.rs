@@ -117,13 +117,16 @@ pub fn run(
 /// Overshoot (% of the move) and the peaks of `|u|` and `|u_ff|`.
 pub fn metrics(s: &Signals, target: f64) -> SeekMetrics {
     let peak = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let over = s
-        .y
-        .iter()
-        .map(|&y| (y - target) * target.signum())
-        .fold(0.0_f64, f64::max);
+    let over =
+        s.y.iter()
+            .map(|&y| (y - target) * target.signum())
+            .fold(0.0_f64, f64::max);
     SeekMetrics {
-        overshoot_pct: if target == 0.0 { 0.0 } else { 100.0 * over / target.abs() },
+        overshoot_pct: if target == 0.0 {
+            0.0
+        } else {
+            100.0 * over / target.abs()
+        },
         peak_u: peak(&s.u),
         peak_u_ff: peak(&s.u_ff),
     }

@@ -80,11 +80,20 @@ mod tests {
     #[test]
     fn hand_built_edge_cases() {
         // Settles at k = 0: inside from the start.
-        assert_eq!(settle_time(&[1.0, 1.0, 1.0], 1.0, 0.05, 0), SettleTime::Settled(0));
+        assert_eq!(
+            settle_time(&[1.0, 1.0, 1.0], 1.0, 0.05, 0),
+            SettleTime::Settled(0)
+        );
         // Leaves the band on the last sample: not settled.
-        assert_eq!(settle_time(&[1.0, 1.0, 1.2], 1.0, 0.05, 0), SettleTime::NotSettled);
+        assert_eq!(
+            settle_time(&[1.0, 1.0, 1.2], 1.0, 0.05, 0),
+            SettleTime::NotSettled
+        );
         // Never enters.
-        assert_eq!(settle_time(&[0.0, 0.5, 0.9], 1.0, 0.05, 0), SettleTime::NotSettled);
+        assert_eq!(
+            settle_time(&[0.0, 0.5, 0.9], 1.0, 0.05, 0),
+            SettleTime::NotSettled
+        );
         // Overshoots and comes back: the last exit counts.
         let y = [0.0, 0.6, 0.97, 1.08, 1.02, 0.99, 1.0];
         assert_eq!(settle_time(&y, 1.0, 0.05, 0), SettleTime::Settled(4));

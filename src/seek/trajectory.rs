@@ -135,8 +135,16 @@ mod tests {
         assert_eq!(p.shape(2.0), 1.0);
         // Continuity of slope at s = ½: both branches have f'(½) = 2.
         let h = 1e-7;
-        assert_relative_eq!((p.shape(0.5) - p.shape(0.5 - h)) / h, 2.0, max_relative = 1e-6);
-        assert_relative_eq!((p.shape(0.5 + h) - p.shape(0.5)) / h, 2.0, max_relative = 1e-6);
+        assert_relative_eq!(
+            (p.shape(0.5) - p.shape(0.5 - h)) / h,
+            2.0,
+            max_relative = 1e-6
+        );
+        assert_relative_eq!(
+            (p.shape(0.5 + h) - p.shape(0.5)) / h,
+            2.0,
+            max_relative = 1e-6
+        );
     }
 
     #[test]

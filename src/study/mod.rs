@@ -139,7 +139,11 @@ impl Study {
 
     /// The longest trajectory of the sweep, in samples.
     pub fn longest_trajectory(&self) -> usize {
-        self.trajectories().iter().map(Trajectory::length).max().unwrap_or(0)
+        self.trajectories()
+            .iter()
+            .map(Trajectory::length)
+            .max()
+            .unwrap_or(0)
     }
 
     /// The loop of case `i`.

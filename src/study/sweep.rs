@@ -72,7 +72,11 @@ impl Study {
     /// Sweep every case with both architectures.
     pub fn sweep(&self) -> Result<SweepResult> {
         let trajectories = self.trajectories();
-        let longest = trajectories.iter().map(Trajectory::length).max().unwrap_or(0);
+        let longest = trajectories
+            .iter()
+            .map(Trajectory::length)
+            .max()
+            .unwrap_or(0);
         let mut cases = Vec::with_capacity(self.cases.len());
         for (i, case) in self.cases.iter().enumerate() {
             let cl = self.case_loop(i)?;
@@ -86,7 +90,11 @@ impl Study {
                         vec![SettleTime::NotSettled; trajectories.len()]
                     };
                     let minimum = minimum(&self.sweep, &ta);
-                    ArchSweep { arch: a, ta, minimum }
+                    ArchSweep {
+                        arch: a,
+                        ta,
+                        minimum,
+                    }
                 })
                 .collect();
             cases.push(CaseSweep {
