@@ -14,6 +14,10 @@ pub mod error;
 pub mod lti;
 
 pub use error::{Error, Result};
+pub mod batch;
 pub mod inverse;
+pub mod io;
+pub mod preset;
 pub mod seek;
 pub mod study;
+pub mod tui;

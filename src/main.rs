@@ -1,1 +1,145 @@
-fn main() {}
+//! `seekbench`: the bench in a terminal, or headless with `--batch`.
+//!
+//! Exit codes: 0 ok, 1 regression against goldens, 2 bad input (parse, validation,
+//! arguments). Errors go to stderr in plain words.
+
+use std::{path::PathBuf, process::ExitCode};
+
+use clap::{Parser, ValueEnum};
+use seekbench::{
+    batch::{self, BatchError, Format, Outcome, TraceRequest},
+    inverse::Arch,
+};
+
+const EXAMPLES: &str = "\
+Examples:
+  seekbench                                   the bench on the built-in presets and ./presets/*.ron
+  seekbench my-drive.ron                      the bench on a preset file
+  seekbench --batch                           every built-in preset, as a table
+  seekbench --batch presets --format json     every preset in ./presets, as JSON
+  seekbench --batch presets --golden tests/golden          compare with recorded results
+  seekbench --batch presets --golden tests/golden --bless  record them
+  seekbench --batch disk-drive --trace nominal --arch cli --td 1.0   one seek, sample by sample
+  seekbench --batch disk-drive --freq 'low-frequency error'          frequency responses as CSV
+
+Exit codes: 0 ok, 1 regression against the goldens, 2 bad input.";
+
+/// A terminal lab bench for feedforward seek design: plant inverse (PI) against
+/// closed-loop inverse (CLI) with ZPETC, judged by settle time.
+#[derive(Debug, Parser)]
+#[command(name = "seekbench", version, about, after_help = EXAMPLES)]
+struct Cli {
+    /// Preset files (.ron), directories of them, or built-in preset names. The bench adds
+    /// them to the built-in presets (a file replaces the built-in of the same name);
+    /// --batch runs only them (default: every built-in preset).
+    #[arg(value_name = "FILE|DIR")]
+    paths: Vec<PathBuf>,
+
+    /// Run headless: sweep every preset × case × architecture and print the results.
+    #[arg(long)]
+    batch: bool,
+
+    /// Output format of --batch (--trace and --freq print CSV unless json).
+    #[arg(long, value_enum, default_value_t = FormatArg::Table, requires = "batch")]
+    format: FormatArg,
+
+    /// Compare the results with the goldens in DIR (one JSON file per preset); exit 1 on
+    /// drift. Example: --golden tests/golden
+    #[arg(long, value_name = "DIR", requires = "batch")]
+    golden: Option<PathBuf>,
+
+    /// With --golden: record the goldens instead of comparing.
+    #[arg(long, requires = "golden")]
+    bless: bool,
+
+    /// Print one seek of CASE sample by sample (k, t_ms, yd, r, u_ff, u, y). Needs --arch
+    /// and --td. Example: --trace nominal --arch cli --td 1.0
+    #[arg(long, value_name = "CASE", requires_all = ["batch", "arch", "td"])]
+    trace: Option<String>,
+
+    /// Architecture of --trace.
+    #[arg(long, value_enum, requires = "trace")]
+    arch: Option<ArchArg>,
+
+    /// Sweep value of --trace in normalized units (on or off the sweep grid).
+    #[arg(
+        long,
+        value_name = "VALUE",
+        requires = "trace",
+        allow_negative_numbers = true
+    )]
+    td: Option<f64>,
+
+    /// Print CASE's loop gain and the PI/CLI yd → y responses (preview delay removed) on a
+    /// log frequency grid. Example: --freq nominal
+    #[arg(
+        long,
+        value_name = "CASE",
+        requires = "batch",
+        conflicts_with = "trace"
+    )]
+    freq: Option<String>,
+
+    /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8).
+    #[arg(long, conflicts_with = "batch")]
+    ascii: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum FormatArg {
+    Table,
+    Json,
+    Csv,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum ArchArg {
+    Pi,
+    Cli,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if cli.batch {
+        return run_batch(&cli);
+    }
+    match seekbench::tui::run(&cli.paths, cli.ascii) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("seekbench: {e:?}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run_batch(cli: &Cli) -> ExitCode {
+    let opts = batch::Options {
+        paths: cli.paths.clone(),
+        format: match cli.format {
+            FormatArg::Table => Format::Table,
+            FormatArg::Json => Format::Json,
+            FormatArg::Csv => Format::Csv,
+        },
+        golden: cli.golden.clone(),
+        bless: cli.bless,
+        trace: cli.trace.as_ref().map(|case| TraceRequest {
+            case: case.clone(),
+            arch: match cli.arch {
+                Some(ArchArg::Cli) => Arch::Cli,
+                _ => Arch::Pi,
+            },
+            value: cli.td.unwrap_or(f64::NAN),
+        }),
+        freq: cli.freq.clone(),
+    };
+    let stdout = std::io::stdout();
+    let stderr = std::io::stderr();
+    match batch::run(&opts, &mut stdout.lock(), &mut stderr.lock()) {
+        Ok(Outcome::Ok) => ExitCode::SUCCESS,
+        Ok(Outcome::Regression) => ExitCode::from(1),
+        Err(BatchError::BadInput(msg) | BatchError::Io(msg)) => {
+            eprintln!("seekbench: error: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}

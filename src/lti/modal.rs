@@ -28,6 +28,13 @@ pub enum ModalTerm {
         /// High-frequency gain `K`.
         gain: f64,
     },
+    /// First-order lag `K ω / (s + ω)`, `ω = 2π·hz` (an actuator or amplifier pole).
+    Lag {
+        /// Corner frequency in Hz.
+        hz: f64,
+        /// DC gain `K`.
+        gain: f64,
+    },
     /// `K ωₙ² / (s² + 2ζωₙ s + ωₙ²)`, `ωₙ = 2π·hz`.
     Mode {
         /// Natural frequency in Hz.
@@ -50,11 +57,12 @@ impl ModalTerm {
     }
 
     /// Continuous poles of the term.
-    pub fn poles(&self) -> [Complex64; 2] {
+    pub fn poles(&self) -> Vec<Complex64> {
         match *self {
-            ModalTerm::Rigid { .. } => [Complex64::new(0.0, 0.0); 2],
+            ModalTerm::Rigid { .. } => vec![Complex64::new(0.0, 0.0); 2],
+            ModalTerm::Lag { hz, .. } => vec![Complex64::new(-std::f64::consts::TAU * hz, 0.0)],
             ModalTerm::Mode { hz, zeta, .. } => {
-                second_order_poles(std::f64::consts::TAU * hz, zeta)
+                second_order_poles(std::f64::consts::TAU * hz, zeta).to_vec()
             }
         }
     }
@@ -66,8 +74,18 @@ impl ModalTerm {
                 b: DVector::from_column_slice(&[0.0, 1.0]),
                 c: RowDVector::from_row_slice(&[gain, 0.0]),
                 d: 0.0,
-                poles: self.poles().to_vec(),
+                poles: self.poles(),
             },
+            ModalTerm::Lag { hz, gain } => {
+                let w = std::f64::consts::TAU * hz;
+                ContinuousSs {
+                    a: DMatrix::from_element(1, 1, -w),
+                    b: DVector::from_element(1, w),
+                    c: RowDVector::from_element(1, gain),
+                    d: 0.0,
+                    poles: self.poles(),
+                }
+            }
             ModalTerm::Mode { hz, zeta, gain } => {
                 // Balanced form: x₁' = ω x₂, x₂' = −ω x₁ − 2ζω x₂ + ω u, y = K x₁.
                 let w = std::f64::consts::TAU * hz;
@@ -76,7 +94,7 @@ impl ModalTerm {
                     b: DVector::from_column_slice(&[0.0, w]),
                     c: RowDVector::from_row_slice(&[gain, 0.0]),
                     d: 0.0,
-                    poles: self.poles().to_vec(),
+                    poles: self.poles(),
                 }
             }
         }
@@ -86,6 +104,10 @@ impl ModalTerm {
     pub fn eval_s(&self, s: Complex64) -> Complex64 {
         match *self {
             ModalTerm::Rigid { gain } => gain / (s * s),
+            ModalTerm::Lag { hz, gain } => {
+                let w = std::f64::consts::TAU * hz;
+                gain * w / (s + w)
+            }
             ModalTerm::Mode { hz, zeta, gain } => {
                 let w = std::f64::consts::TAU * hz;
                 gain * w * w / (s * s + 2.0 * zeta * w * s + w * w)
@@ -343,7 +365,7 @@ mod tests {
                 .iter()
                 .map(|m| match *m {
                     ModalTerm::Mode { hz, zeta, gain } => mode_step(hz, zeta, gain, t),
-                    ModalTerm::Rigid { .. } => unreachable!(),
+                    ModalTerm::Rigid { .. } | ModalTerm::Lag { .. } => unreachable!(),
                 })
                 .sum();
             assert!((yk - want).abs() < 1e-12, "k = {k}: {yk} vs {want}");

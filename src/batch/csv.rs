@@ -1,0 +1,61 @@
+//! CSV output: one row per (preset, case, arch, sweep value); empty settle fields mean
+//! "not settled". Fixed precision: sweep values and `ta` to 4 decimals, `ta_ms` to 6.
+
+use std::fmt::Write;
+
+use super::report::Report;
+
+/// The header row.
+pub const HEADER: &str = "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable";
+
+/// Quote a field if it needs it (RFC 4180).
+pub fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Render the whole report.
+pub fn render(rep: &Report) -> String {
+    let mut o = String::new();
+    o.push_str(HEADER);
+    o.push('\n');
+    for p in &rep.presets {
+        for c in &p.cases {
+            for a in &c.arch {
+                for (j, v) in p.sweep.iter().enumerate() {
+                    let samples = a.ta_samples.get(j).copied().flatten();
+                    let ms = a.ta_ms.get(j).copied().flatten();
+                    let ta = a.ta.get(j).copied().flatten();
+                    let _ = writeln!(
+                        o,
+                        "{},{},{},{},{v:.4},{},{},{},{}",
+                        field(&p.id),
+                        field(&c.name),
+                        a.arch,
+                        p.sweep_of,
+                        samples.map(|k| k.to_string()).unwrap_or_default(),
+                        ms.map(|x| format!("{x:.6}")).unwrap_or_default(),
+                        ta.map(|x| format!("{x:.4}")).unwrap_or_default(),
+                        c.stable
+                    );
+                }
+            }
+        }
+    }
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::field;
+
+    #[test]
+    fn quoting() {
+        assert_eq!(field("plain"), "plain");
+        assert_eq!(field("a, b"), "\"a, b\"");
+        assert_eq!(field("say \"hi\""), "\"say \"\"hi\"\"\"");
+    }
+}

@@ -1,0 +1,216 @@
+//! The batch report: one serializable record per preset, the same data behind every
+//! output format (table, JSON, CSV) and the goldens.
+//!
+//! JSON schema `seekbench.batch/1` (see README "JSON output"): "not settled" is `null`;
+//! settle times are given in samples, milliseconds and normalized units; margins are
+//! arrays over every crossing in ascending frequency.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    inverse::Arch,
+    lti::Margins,
+    seek::SettleTime,
+    study::{Study, SweepResult},
+};
+
+/// The JSON schema identifier.
+pub const SCHEMA: &str = "seekbench.batch/1";
+
+/// A whole batch run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Always [`SCHEMA`].
+    pub schema: String,
+    /// One entry per preset, in the order run.
+    pub presets: Vec<PresetReport>,
+}
+
+/// One preset's results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PresetReport {
+    /// Preset id (file stem).
+    pub id: String,
+    /// Bench name.
+    pub name: String,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Samples per normalized unit.
+    pub time_unit_samples: f64,
+    /// Milliseconds per normalized unit.
+    pub time_unit_ms: f64,
+    /// Settle band, fraction of the move.
+    pub settle_band: f64,
+    /// Trajectory profile name.
+    pub trajectory: String,
+    /// Move distance.
+    pub distance: f64,
+    /// `"td"` (desired settle time) or `"tm"` (duration).
+    pub sweep_of: String,
+    /// Sweep values, normalized units.
+    pub sweep: Vec<f64>,
+    /// The inverse design.
+    pub model: ModelReport,
+    /// Per true plant, the nominal case first when the preset lists it first.
+    pub cases: Vec<CaseReport>,
+}
+
+/// The nominal design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelReport {
+    /// Inversion method.
+    pub method: String,
+    /// `n = deg Bu`.
+    pub n: usize,
+    /// Plant delay `d`.
+    pub d: usize,
+    /// Preview (wait) in samples.
+    pub preview: usize,
+    /// Uninvertible zeros `[re, im]` (conjugates listed once, `im ≥ 0`).
+    pub uninvertible_zeros: Vec<[f64; 2]>,
+    /// Radius ρ of the partition.
+    pub uninvertible_radius: f64,
+}
+
+/// One case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseReport {
+    /// Case name.
+    pub name: String,
+    /// False when the true closed loop is unstable (nothing settles).
+    pub stable: bool,
+    /// Samples simulated.
+    pub horizon_samples: usize,
+    /// True where the horizon cap bound.
+    pub horizon_capped: bool,
+    /// Loop margins.
+    #[serde(rename = "loop")]
+    pub loop_margins: LoopReport,
+    /// PI and CLI.
+    pub arch: Vec<ArchReport>,
+}
+
+/// Margins over every crossing, ascending in frequency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoopReport {
+    /// Phase margin at each gain crossover, degrees.
+    pub phase_margin_deg: Vec<f64>,
+    /// Each gain crossover, Hz.
+    pub gain_crossover_hz: Vec<f64>,
+    /// Gain margin at each phase crossover, dB.
+    pub gain_margin_db: Vec<f64>,
+    /// Each phase crossover, Hz.
+    pub phase_crossover_hz: Vec<f64>,
+}
+
+/// One architecture's sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArchReport {
+    /// `"pi"` or `"cli"`.
+    pub arch: String,
+    /// Settle time per sweep value, samples (`null`: not settled).
+    pub ta_samples: Vec<Option<usize>>,
+    /// Settle time per sweep value, normalized units (`null`: not settled).
+    pub ta: Vec<Option<f64>>,
+    /// Settle time per sweep value, ms (`null`: not settled).
+    pub ta_ms: Vec<Option<f64>>,
+    /// The minimum, `null` when nothing settled.
+    pub minimum: Option<MinimumReport>,
+}
+
+/// The minimum achievable settle time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MinimumReport {
+    /// Samples.
+    pub samples: usize,
+    /// Normalized units.
+    pub ta: f64,
+    /// Milliseconds.
+    pub ms: f64,
+    /// Every sweep value reaching it, longest first.
+    pub at: Vec<f64>,
+}
+
+impl LoopReport {
+    /// From margins.
+    pub fn from_margins(m: &Margins) -> Self {
+        Self {
+            phase_margin_deg: m.gain_crossovers.iter().map(|c| c.margin).collect(),
+            gain_crossover_hz: m.gain_crossovers.iter().map(|c| c.hz).collect(),
+            gain_margin_db: m.phase_crossovers.iter().map(|c| c.margin).collect(),
+            phase_crossover_hz: m.phase_crossovers.iter().map(|c| c.hz).collect(),
+        }
+    }
+}
+
+impl PresetReport {
+    /// Assemble the report of a study and its sweep.
+    pub fn new(id: &str, study: &Study, sweep: &SweepResult) -> Self {
+        let part = study.design.partition();
+        let unit = study.time_unit;
+        let fs = study.fs;
+        let cases = sweep
+            .cases
+            .iter()
+            .enumerate()
+            .map(|(i, c)| CaseReport {
+                name: c.case.clone(),
+                stable: !c.unstable,
+                horizon_samples: c.horizon.samples,
+                horizon_capped: c.horizon.capped,
+                loop_margins: LoopReport::from_margins(&study.margins(i)),
+                arch: c
+                    .arch
+                    .iter()
+                    .map(|a| ArchReport {
+                        arch: a.arch.key().to_string(),
+                        ta_samples: a.ta.iter().map(|t| t.samples()).collect(),
+                        ta: a.ta.iter().map(|t| t.normalized(unit)).collect(),
+                        ta_ms: a.ta.iter().map(|t| t.ms(fs)).collect(),
+                        minimum: a.minimum.as_ref().map(|m| MinimumReport {
+                            samples: m.samples,
+                            ta: m.samples as f64 / unit,
+                            ms: SettleTime::Settled(m.samples).ms(fs).unwrap_or(0.0),
+                            at: m.at.clone(),
+                        }),
+                    })
+                    .collect(),
+            })
+            .collect();
+        Self {
+            id: id.to_string(),
+            name: study.name.clone(),
+            sample_rate_hz: fs,
+            time_unit_samples: unit,
+            time_unit_ms: study.unit_ms(),
+            settle_band: study.band,
+            trajectory: study.profile.name().to_string(),
+            distance: study.distance,
+            sweep_of: sweep.of.key().to_string(),
+            sweep: sweep.values.clone(),
+            model: ModelReport {
+                method: study.design.inverse.method.name().to_string(),
+                n: study.design.n(),
+                d: study.design.d(),
+                preview: study.design.preview(),
+                uninvertible_zeros: part
+                    .uninvertible
+                    .iter()
+                    .filter(|z| z.im >= 0.0)
+                    .map(|z| [z.re, z.im])
+                    .collect(),
+                uninvertible_radius: part.radius,
+            },
+            cases,
+        }
+    }
+
+    /// The report of `arch` in case `case`.
+    pub fn arch(&self, case: usize, arch: Arch) -> Option<&ArchReport> {
+        self.cases
+            .get(case)?
+            .arch
+            .iter()
+            .find(|a| a.arch == arch.key())
+    }
+}

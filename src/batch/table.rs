@@ -1,0 +1,196 @@
+//! The human-readable batch table: aligned columns, units in the headers, fixed
+//! precision, "not settled" spelled out.
+
+use std::fmt::Write;
+
+use super::report::{ArchReport, PresetReport};
+
+/// A simple aligned text table (first column left-aligned, others right-aligned).
+pub struct TextTable {
+    rows: Vec<Vec<String>>,
+}
+
+impl TextTable {
+    /// A table with a header row.
+    pub fn new(header: Vec<String>) -> Self {
+        Self { rows: vec![header] }
+    }
+
+    /// Append a row.
+    pub fn row(&mut self, r: Vec<String>) {
+        self.rows.push(r);
+    }
+
+    /// Render with `indent` spaces before each line.
+    pub fn render(&self, indent: usize) -> String {
+        let cols = self.rows.iter().map(Vec::len).max().unwrap_or(0);
+        let width: Vec<usize> = (0..cols)
+            .map(|c| {
+                self.rows
+                    .iter()
+                    .filter_map(|r| r.get(c))
+                    .map(|s| s.chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let mut out = String::new();
+        for r in &self.rows {
+            let mut line = " ".repeat(indent);
+            for (c, cell) in r.iter().enumerate() {
+                if c == 0 {
+                    let _ = write!(line, "{cell:<w$}", w = width[c]);
+                } else {
+                    let _ = write!(line, "  {cell:>w$}", w = width[c]);
+                }
+            }
+            out.push_str(line.trim_end());
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// A settle time in normalized units, or "not settled".
+pub fn ta_cell(t: Option<f64>) -> String {
+    t.map_or_else(|| "not settled".to_string(), |v| format!("{v:.2}"))
+}
+
+fn list(values: &[f64], digits: usize) -> String {
+    values
+        .iter()
+        .map(|v| format!("{v:.digits$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn crossings(margin: &[f64], hz: &[f64], unit: &str) -> String {
+    if margin.is_empty() {
+        return "none".to_string();
+    }
+    margin
+        .iter()
+        .zip(hz)
+        .map(|(m, f)| format!("{m:.2} {unit} @ {f:.1}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn minimum_line(a: &ArchReport, of: &str) -> String {
+    match &a.minimum {
+        None => format!(
+            "{:<3} not settled anywhere in the sweep",
+            a.arch.to_uppercase()
+        ),
+        Some(m) => format!(
+            "{:<3} {:.2} ({} samples, {:.3} ms) at {of} = {}",
+            a.arch.to_uppercase(),
+            m.ta,
+            m.samples,
+            m.ms,
+            list(&m.at, 2)
+        ),
+    }
+}
+
+/// Render one preset's report.
+pub fn render(p: &PresetReport) -> String {
+    let mut o = String::new();
+    let of = p.sweep_of.as_str();
+    let of_name = if of == "td" {
+        "desired settle time td"
+    } else {
+        "trajectory duration tm"
+    };
+    let _ = writeln!(o, "{} — {}", p.id, p.name);
+    let _ = writeln!(
+        o,
+        "  {} Hz; 1 unit = {} samples ({:.4} ms); band ±{:.2} % of the move; {} move of {}",
+        p.sample_rate_hz,
+        p.time_unit_samples,
+        p.time_unit_ms,
+        100.0 * p.settle_band,
+        p.trajectory,
+        p.distance
+    );
+    let zeros = if p.model.uninvertible_zeros.is_empty() {
+        "none".to_string()
+    } else {
+        p.model
+            .uninvertible_zeros
+            .iter()
+            .map(|[re, im]| {
+                if *im == 0.0 {
+                    format!("{re:.4}")
+                } else {
+                    format!("{re:.4} ± {im:.4}j")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        o,
+        "  {}: n = {}, d = {}, preview n + d = {} samples; uninvertible zeros (|z| ≥ {}): {zeros}",
+        p.model.method, p.model.n, p.model.d, p.model.preview, p.model.uninvertible_radius
+    );
+    let _ = writeln!(o, "  loop margins, every crossing in ascending frequency:");
+    for c in &p.cases {
+        let m = &c.loop_margins;
+        let unstable = if c.stable {
+            ""
+        } else {
+            "  (UNSTABLE closed loop)"
+        };
+        let _ = writeln!(o, "    {}{unstable}", c.name);
+        let _ = writeln!(
+            o,
+            "      phase margin [deg] @ gain crossover [Hz]:  {}",
+            crossings(&m.phase_margin_deg, &m.gain_crossover_hz, "deg")
+        );
+        let _ = writeln!(
+            o,
+            "      gain margin [dB] @ phase crossover [Hz]:   {}",
+            crossings(&m.gain_margin_db, &m.phase_crossover_hz, "dB")
+        );
+    }
+    let _ = writeln!(
+        o,
+        "  settle time ta [units] against {of_name} [units] ({} points), cases: {}",
+        p.sweep.len(),
+        p.cases
+            .iter()
+            .enumerate()
+            .map(|(i, c)| format!("[{}] {}", i + 1, c.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut header = vec![format!("{of} [units]")];
+    for (i, c) in p.cases.iter().enumerate() {
+        for a in &c.arch {
+            header.push(format!("[{}] {}", i + 1, a.arch.to_uppercase()));
+        }
+    }
+    let mut t = TextTable::new(header);
+    for (j, v) in p.sweep.iter().enumerate() {
+        let mut row = vec![format!("{v:.2}")];
+        for c in &p.cases {
+            for a in &c.arch {
+                row.push(ta_cell(a.ta.get(j).copied().flatten()));
+            }
+        }
+        t.row(row);
+    }
+    o.push_str(&t.render(4));
+    let _ = writeln!(
+        o,
+        "  minimum ta [units], every {of} reaching it (longest first):"
+    );
+    for c in &p.cases {
+        let _ = writeln!(o, "    {}", c.name);
+        for a in &c.arch {
+            let _ = writeln!(o, "      {}", minimum_line(a, of));
+        }
+    }
+    o
+}

@@ -1,0 +1,249 @@
+//! Bench files in RON: schema, strict parsing, validation, and the shipped presets.
+//!
+//! Parsing is strict (`deny_unknown_fields`), then [`build::build`] validates every number.
+//! Every failure names the file, the line and column where RON gives one, the field path
+//! (`cases[1].plant.modes[0].zeta`) and what is wrong in plain words.
+
+pub mod build;
+pub mod schema;
+
+use std::{
+    fmt,
+    path::{Path, PathBuf},
+};
+
+use serde_path_to_error::Segment;
+
+pub use build::{MAX_CASES, MAX_ORDER, MAX_SWEEP_POINTS, build};
+pub use schema::Bench;
+
+use crate::study::Study;
+
+/// Largest preset file accepted, in bytes.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Where a preset came from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Origin {
+    /// Shipped in the binary.
+    Builtin,
+    /// Read from this file.
+    File(PathBuf),
+}
+
+/// A preset's text and identity.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Source {
+    /// Identity: the file stem (`disk-drive`); a file overrides the built-in of the same id.
+    pub id: String,
+    /// Where it came from.
+    pub origin: Origin,
+    /// The RON text.
+    pub text: String,
+}
+
+impl Source {
+    /// The name to print in errors: the file path, or `<built-in id>`.
+    pub fn display_name(&self) -> String {
+        match &self.origin {
+            Origin::Builtin => format!("<built-in {}.ron>", self.id),
+            Origin::File(p) => p.display().to_string(),
+        }
+    }
+
+    /// Parse and validate.
+    pub fn load(&self) -> Result<Study, PresetError> {
+        load_str(&self.text).map_err(|e| e.in_file(self.display_name()))
+    }
+}
+
+/// What is wrong with a preset, and where.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PresetError {
+    /// File (or built-in name).
+    pub file: Option<String>,
+    /// 1-based line and column, where RON gives one.
+    pub position: Option<(usize, usize)>,
+    /// Field path, e.g. `cases[1].plant.modes[0].zeta`.
+    pub path: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl PresetError {
+    /// A validation error at a field path.
+    pub fn invalid(path: String, message: String) -> Self {
+        Self {
+            file: None,
+            position: None,
+            path: (!path.is_empty()).then_some(path),
+            message,
+        }
+    }
+
+    /// An error about the file as a whole (unreadable, too large).
+    pub fn file(file: String, message: String) -> Self {
+        Self {
+            file: Some(file),
+            position: None,
+            path: None,
+            message,
+        }
+    }
+
+    /// Attach the file name.
+    #[must_use]
+    pub fn in_file(mut self, file: String) -> Self {
+        self.file = Some(file);
+        self
+    }
+}
+
+impl fmt::Display for PresetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(file) = &self.file {
+            write!(f, "{file}")?;
+            if let Some((line, col)) = self.position {
+                write!(f, ":{line}:{col}")?;
+            }
+            f.write_str(": ")?;
+        } else if let Some((line, col)) = self.position {
+            write!(f, "line {line}, column {col}: ")?;
+        }
+        if let Some(path) = &self.path {
+            write!(f, "{path}: ")?;
+        }
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for PresetError {}
+
+/// Field path in the bench's own words: `cases[1].plant.modes[0].zeta`.
+fn field_path(path: &serde_path_to_error::Path) -> String {
+    let mut out = String::new();
+    for seg in path {
+        match seg {
+            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
+            Segment::Map { key } => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(key);
+            }
+            Segment::Enum { .. } | Segment::Unknown => {}
+        }
+    }
+    out
+}
+
+/// Parse RON text into a [`Bench`] (no validation).
+pub fn parse(text: &str) -> Result<Bench, PresetError> {
+    let spanned = |e: ron::error::SpannedError, path: Option<String>| PresetError {
+        file: None,
+        position: Some((e.span.start.line, e.span.start.col)),
+        path,
+        message: e.code.to_string(),
+    };
+    // Optional fields are written plainly (`dc_gain: 1.0`, not `dc_gain: Some(1.0)`).
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let mut de =
+        ron::Deserializer::from_str_with_options(text, &options).map_err(|e| spanned(e, None))?;
+    match serde_path_to_error::deserialize::<_, Bench>(&mut de) {
+        Ok(bench) => {
+            de.end().map_err(|e| spanned(de.span_error(e), None))?;
+            Ok(bench)
+        }
+        Err(e) => {
+            let path = field_path(e.path());
+            let err = de.span_error(e.into_inner());
+            Err(spanned(err, (!path.is_empty()).then_some(path)))
+        }
+    }
+}
+
+/// Parse and validate RON text into a [`Study`].
+pub fn load_str(text: &str) -> Result<Study, PresetError> {
+    build(&parse(text)?)
+}
+
+/// Read a preset file (refusing files over [`MAX_FILE_BYTES`]).
+pub fn read_file(path: &Path) -> Result<Source, PresetError> {
+    let name = path.display().to_string();
+    let meta = std::fs::metadata(path)
+        .map_err(|e| PresetError::file(name.clone(), format!("cannot read: {e}")))?;
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(PresetError::file(
+            name,
+            format!(
+                "is {} bytes, above the limit of {MAX_FILE_BYTES} bytes for a preset",
+                meta.len()
+            ),
+        ));
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| PresetError::file(name.clone(), format!("cannot read: {e}")))?;
+    let id = path
+        .file_stem()
+        .map_or_else(|| name.clone(), |s| s.to_string_lossy().into_owned());
+    Ok(Source {
+        id,
+        origin: Origin::File(path.to_path_buf()),
+        text,
+    })
+}
+
+/// The `*.ron` files of a directory, sorted by name.
+pub fn ron_files(dir: &Path) -> Result<Vec<PathBuf>, PresetError> {
+    let rd = std::fs::read_dir(dir)
+        .map_err(|e| PresetError::file(dir.display().to_string(), format!("cannot list: {e}")))?;
+    let mut files: Vec<PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+macro_rules! builtin {
+    ($($id:literal),* $(,)?) => {
+        &[$(($id, include_str!(concat!("../../presets/", $id, ".ron")))),*]
+    };
+}
+
+/// The shipped presets, embedded in the binary: `(id, text)`.
+pub const BUILTIN: &[(&str, &str)] = builtin!(
+    "disk-drive",
+    "minimum-phase",
+    "flexible-arm",
+    "fast-sampling",
+    "wafer-stage",
+    "TEMPLATE",
+);
+
+/// The built-in presets as sources.
+pub fn builtin() -> Vec<Source> {
+    BUILTIN
+        .iter()
+        .map(|(id, text)| Source {
+            id: (*id).to_string(),
+            origin: Origin::Builtin,
+            text: (*text).to_string(),
+        })
+        .collect()
+}
+
+/// Built-in presets merged with files: a file replaces the built-in of the same id (in its
+/// place); other files follow in the order given. No id is listed twice.
+pub fn merge(files: Vec<Source>) -> Vec<Source> {
+    let mut out = builtin();
+    for f in files {
+        if let Some(slot) = out.iter_mut().find(|s| s.id == f.id) {
+            *slot = f;
+        } else {
+            out.push(f);
+        }
+    }
+    out
+}

@@ -1,0 +1,427 @@
+//! The RON schema of a bench file, as users write it. Every struct denies unknown fields;
+//! `presets/TEMPLATE.ron` documents every field.
+
+use serde::{Deserialize, Serialize};
+
+/// A complex number `(re, im)`; with `im ≠ 0` it stands for the conjugate pair.
+pub type ZPlane = (f64, f64);
+
+/// One bench file.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bench {
+    /// Display name.
+    pub name: String,
+    /// What the bench shows (free text).
+    #[serde(default)]
+    pub description: String,
+    /// Sample rate in Hz.
+    pub sample_rate_hz: f64,
+    /// Samples per normalized time unit (give this or `time_unit_ms`).
+    #[serde(default)]
+    pub time_unit_samples: Option<f64>,
+    /// Milliseconds per normalized time unit (give this or `time_unit_samples`).
+    #[serde(default)]
+    pub time_unit_ms: Option<f64>,
+    /// The nominal plant `Po` the inverses are designed on.
+    pub nominal: Plant,
+    /// The fixed compensator `C`.
+    pub compensator: Compensator,
+    /// The move.
+    pub trajectory: TrajectorySpec,
+    /// Settle band β, a fraction of the move (0.05 = ±5%).
+    pub settle_band: f64,
+    /// The sweep, long to short, normalized units.
+    pub sweep: SweepSpec,
+    /// Inversion options.
+    #[serde(default)]
+    pub inversion: InversionSpec,
+    /// The true plants.
+    pub cases: Vec<CaseSpec>,
+    /// An optional uncertain plant population.
+    #[serde(default)]
+    pub population: Option<PopulationSpec>,
+}
+
+/// A plant model.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Plant {
+    /// Coefficients in ascending powers of z⁻¹: `num(z⁻¹)/den(z⁻¹)`.
+    Discrete {
+        /// Numerator, ascending powers of z⁻¹ (leading zeros are delays).
+        num: Vec<f64>,
+        /// Denominator, ascending powers of z⁻¹ (`den[0] ≠ 0`).
+        den: Vec<f64>,
+    },
+    /// z-plane zeros and poles, poles also as modes in Hz and ζ mapped by `z = e^{sT}`.
+    #[serde(alias = "ZerosModes")]
+    ZerosPoles {
+        /// Pure delay in samples.
+        #[serde(default)]
+        delay: usize,
+        /// z-plane zeros.
+        #[serde(default)]
+        zeros: Vec<ZPlane>,
+        /// z-plane poles.
+        #[serde(default)]
+        poles: Vec<ZPlane>,
+        /// Pole pairs given as continuous modes, mapped by `z = e^{sT}`.
+        #[serde(default)]
+        modes: Vec<ModeSpec>,
+        /// Scale the model to this DC gain (give this or `gain`).
+        #[serde(default)]
+        dc_gain: Option<f64>,
+        /// Or give `k = B(0)/A(0)` directly.
+        #[serde(default)]
+        gain: Option<f64>,
+    },
+    /// A continuous sum of modes with signed modal gains, discretized by ZOH.
+    Modal {
+        /// Overall gain (multiplies every mode).
+        #[serde(default = "one")]
+        gain: f64,
+        /// The modes, summed.
+        modes: Vec<ModeSpec>,
+        /// Continuous factors in series with the sum (e.g. an actuator `Lag`), each with
+        /// its own gain (default 1 = unit DC gain).
+        #[serde(default)]
+        times: Vec<ModeSpec>,
+        /// Computation delay in samples, on top of the ZOH's one.
+        #[serde(default)]
+        delay: usize,
+        /// Scale the model to this DC gain (not with a rigid-body mode).
+        #[serde(default)]
+        dc_gain: Option<f64>,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A mode of a modal model, or a pole pair of a z-plane model.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum ModeSpec {
+    /// Rigid body `K/s²` (z-plane: a double pole at z = 1).
+    Rigid {
+        /// `K` (modal plants only).
+        #[serde(default = "one")]
+        gain: f64,
+    },
+    /// First-order lag `K ω/(s + ω)` (z-plane: the real pole `e^{−ωT}`).
+    Lag {
+        /// Corner frequency, Hz.
+        hz: f64,
+        /// DC gain `K` (modal plants only).
+        #[serde(default = "one")]
+        gain: f64,
+    },
+    /// `K ωₙ²/(s² + 2ζωₙ s + ωₙ²)` (z-plane: the pole pair `e^{sT}`).
+    Mode {
+        /// Natural frequency, Hz (below Nyquist).
+        hz: f64,
+        /// Damping ratio ζ ≥ 0.
+        zeta: f64,
+        /// DC gain `K` (modal plants only; signed).
+        #[serde(default = "one")]
+        gain: f64,
+    },
+}
+
+/// The compensator `C`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Compensator {
+    /// Coefficients in ascending powers of z⁻¹.
+    Discrete {
+        /// Numerator.
+        num: Vec<f64>,
+        /// Denominator.
+        den: Vec<f64>,
+    },
+    /// z-plane zeros and poles with `k = C(q = 0)`.
+    ZerosPoles {
+        /// z-plane zeros.
+        #[serde(default)]
+        zeros: Vec<ZPlane>,
+        /// z-plane poles.
+        #[serde(default)]
+        poles: Vec<ZPlane>,
+        /// `k`, the direct feedthrough.
+        gain: f64,
+    },
+    /// Corner frequencies: `K Π(1 − e^{−2πf_zT} q) / ((1 − q)? Π(1 − e^{−2πf_pT} q))`.
+    Corners {
+        /// `K`.
+        gain: f64,
+        /// Include the integrator `1/(1 − q)`.
+        #[serde(default)]
+        integrator: bool,
+        /// Real zeros, Hz (the integrator's zero among them).
+        #[serde(default)]
+        zeros_hz: Vec<f64>,
+        /// Real poles, Hz.
+        #[serde(default)]
+        poles_hz: Vec<f64>,
+    },
+}
+
+/// The move.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum TrajectorySpec {
+    /// The paper's bang-bang acceleration profile.
+    BangBang {
+        /// Move distance `D`.
+        distance: f64,
+    },
+    /// The minimum-jerk polynomial.
+    MinimumJerk {
+        /// Move distance `D`.
+        distance: f64,
+    },
+}
+
+/// What the sweep values mean.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+pub enum SweepKind {
+    /// Desired settle time `td` (default).
+    #[default]
+    DesiredSettle,
+    /// Trajectory duration `Tm`.
+    Duration,
+}
+
+/// `from`, `from − step`, … down to `to`, normalized units.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The longest value.
+    pub from: f64,
+    /// The shortest value.
+    pub to: f64,
+    /// Step (positive).
+    pub step: f64,
+    /// What the values mean.
+    #[serde(default)]
+    pub of: SweepKind,
+}
+
+/// The stable inversion method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+pub enum MethodSpec {
+    /// Zero phase error tracking controller.
+    #[default]
+    Zpetc,
+}
+
+/// Inversion options.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InversionSpec {
+    /// Plant zeros with `|z| ≥` this are not inverted (default `1 − 1e-9`).
+    #[serde(default = "default_radius")]
+    pub uninvertible_radius: f64,
+    /// The method.
+    #[serde(default)]
+    pub method: MethodSpec,
+}
+
+fn default_radius() -> f64 {
+    crate::inverse::DEFAULT_UNINVERTIBLE_RADIUS
+}
+
+impl Default for InversionSpec {
+    fn default() -> Self {
+        Self {
+            uninvertible_radius: default_radius(),
+            method: MethodSpec::Zpetc,
+        }
+    }
+}
+
+/// One true plant.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSpec {
+    /// Unique name.
+    pub name: String,
+    /// The plant.
+    pub plant: CasePlant,
+}
+
+/// A true plant, often written relative to the nominal.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum CasePlant {
+    /// `P = Po`.
+    Nominal,
+    /// The nominal with one mode's frequency, ζ or modal gain changed; the numerator and
+    /// the nominal's gain normalization are kept.
+    NominalWithMode {
+        /// Index into the nominal's `modes` (0 = first).
+        mode: usize,
+        /// New natural frequency, Hz.
+        #[serde(default)]
+        hz: Option<f64>,
+        /// New damping ratio.
+        #[serde(default)]
+        zeta: Option<f64>,
+        /// New modal (DC) gain (modal plants only).
+        #[serde(default)]
+        gain: Option<f64>,
+    },
+    /// The nominal times an extra factor.
+    NominalTimes(Factor),
+    /// A full plant, coefficients.
+    Discrete {
+        /// Numerator.
+        num: Vec<f64>,
+        /// Denominator.
+        den: Vec<f64>,
+    },
+    /// A full plant, z-plane.
+    #[serde(alias = "ZerosModes")]
+    ZerosPoles {
+        /// Delay.
+        #[serde(default)]
+        delay: usize,
+        /// Zeros.
+        #[serde(default)]
+        zeros: Vec<ZPlane>,
+        /// Poles.
+        #[serde(default)]
+        poles: Vec<ZPlane>,
+        /// Modes.
+        #[serde(default)]
+        modes: Vec<ModeSpec>,
+        /// DC gain.
+        #[serde(default)]
+        dc_gain: Option<f64>,
+        /// Or `k`.
+        #[serde(default)]
+        gain: Option<f64>,
+    },
+    /// A full plant, modal.
+    Modal {
+        /// Overall gain.
+        #[serde(default = "one")]
+        gain: f64,
+        /// Modes.
+        modes: Vec<ModeSpec>,
+        /// Continuous factors in series.
+        #[serde(default)]
+        times: Vec<ModeSpec>,
+        /// Extra delay.
+        #[serde(default)]
+        delay: usize,
+        /// DC gain.
+        #[serde(default)]
+        dc_gain: Option<f64>,
+    },
+}
+
+/// An extra factor multiplied into the nominal.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Factor {
+    /// ZOH of `ω²/(s² + 2ζωs + ω²)`, unit DC gain (adds one sample of delay).
+    Resonance {
+        /// Hz.
+        hz: f64,
+        /// ζ.
+        zeta: f64,
+    },
+    /// A gain.
+    Gain(f64),
+    /// Extra delay samples.
+    Delay(usize),
+    /// A discrete factor.
+    Discrete {
+        /// Numerator.
+        num: Vec<f64>,
+        /// Denominator.
+        den: Vec<f64>,
+    },
+}
+
+/// A distribution of a physical parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Distribution {
+    /// Uniform on `[lo, hi]`.
+    Uniform {
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// Normal, redrawn until inside `[lo, hi]`.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+}
+
+/// What a population draws.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Perturbation {
+    /// A nominal mode's frequency, Hz.
+    ModeHz {
+        /// Mode index.
+        mode: usize,
+        /// Distribution of its frequency.
+        hz: Distribution,
+    },
+    /// A nominal mode's damping ratio.
+    ModeZeta {
+        /// Mode index.
+        mode: usize,
+        /// Distribution of ζ.
+        zeta: Distribution,
+    },
+    /// A nominal mode's modal gain (modal plants).
+    ModeGain {
+        /// Mode index.
+        mode: usize,
+        /// Distribution of the modal gain.
+        gain: Distribution,
+    },
+    /// The overall gain (a multiplier).
+    Gain(Distribution),
+    /// An extra unmodeled resonance with random frequency and ζ.
+    Resonance {
+        /// Frequency, Hz.
+        hz: Distribution,
+        /// ζ.
+        zeta: Distribution,
+    },
+    /// Extra delay samples, uniform on `[min, max]`.
+    Delay {
+        /// Fewest.
+        min: usize,
+        /// Most.
+        max: usize,
+    },
+}
+
+/// An uncertain plant population around the nominal.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PopulationSpec {
+    /// Members.
+    pub count: usize,
+    /// Seed of the ChaCha8 generator.
+    pub seed: u64,
+    /// What is drawn, applied in order.
+    pub draws: Vec<Perturbation>,
+}
