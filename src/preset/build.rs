@@ -494,7 +494,7 @@ impl Ctx {
                 ));
             }
             Nominal::ZerosPoles { modes, .. } => modes.len(),
-            Nominal::Modal(parts) => parts.terms.len(),
+            Nominal::Modal(parts) => parts.terms.len() + parts.times.len(),
         };
         if mode >= count {
             return Err(invalid(
@@ -561,8 +561,15 @@ impl Ctx {
                 Ok(Zpk::new(zeros.clone(), p, *k, *delay))
             }
             Nominal::Modal(parts) => {
+                // Modes are numbered through `modes`, then on through `times`.
                 let mut parts = parts.clone();
-                parts.terms[mode] = match parts.terms[mode] {
+                let n_terms = parts.terms.len();
+                let slot = if mode < n_terms {
+                    &mut parts.terms[mode]
+                } else {
+                    &mut parts.times[mode - n_terms]
+                };
+                *slot = match *slot {
                     ModalTerm::Rigid { gain: g } => {
                         if hz.is_some() || zeta.is_some() {
                             return Err(invalid(
@@ -601,7 +608,7 @@ impl Ctx {
                         }
                     }
                 };
-                self.check_mode(path, &spec(&parts.terms[mode]))?;
+                self.check_mode(path, &spec(slot))?;
                 self.modal_zpk(path, &parts)
             }
         }

@@ -49,10 +49,19 @@ impl fmt::Display for SettleTime {
     }
 }
 
-/// True when `y` is inside the band `|y − D| ≤ β|D|` (the edge counts as inside).
+/// Relative tolerance on the band edge.
+///
+/// A sample that sits on the edge in exact arithmetic (perfect tracking of a bang-bang `yd`
+/// puts `y` exactly at `(1 − β)·D` whenever `td·unit` is a whole number of samples) must
+/// not be decided by rounding: the edge counts as inside, widened by 1e-9 of the band
+/// (far below any physical meaning, far above the simulation's rounding).
+pub const BAND_EDGE_TOL: f64 = 1e-9;
+
+/// True when `y` is inside the band `|y − D| ≤ β|D|` (the edge counts as inside, see
+/// [`BAND_EDGE_TOL`]).
 #[inline]
 pub fn in_band(y: f64, target: f64, band: f64) -> bool {
-    (y - target).abs() <= band * target.abs()
+    (y - target).abs() <= band * target.abs() * (1.0 + BAND_EDGE_TOL)
 }
 
 /// Settle time of `y` toward `target` in the band `β` (fraction of `|target|`).
