@@ -4,6 +4,22 @@
 use num_complex::Complex64;
 use thiserror::Error;
 
+/// A z-plane point in words: `0.7010 ± 1.7268j` for a conjugate pair, `1.2` for a real
+/// point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZFmt(pub Complex64);
+
+impl std::fmt::Display for ZFmt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let z = self.0;
+        if z.im == 0.0 {
+            write!(f, "{:.6}", z.re)
+        } else {
+            write!(f, "{:.6} ± {:.6}j", z.re, z.im.abs())
+        }
+    }
+}
+
 /// Result alias of the core.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -53,8 +69,8 @@ pub enum Error {
     },
     /// The nominal closed loop `HCLo` has a pole on or outside the unit circle.
     #[error(
-        "the nominal closed loop is unstable: pole at z = {pole} (|z| = {radius:.9}); \
-         the compensator does not stabilize the nominal plant"
+        "the nominal closed loop is unstable: pole at z = {} (|z| = {radius:.9}); \
+         the compensator does not stabilize the nominal plant", ZFmt(*pole)
     )]
     UnstableNominalLoop {
         /// The offending pole.
@@ -64,8 +80,9 @@ pub enum Error {
     },
     /// A compensator zero on or outside the unit circle.
     #[error(
-        "the compensator has a zero at z = {zero} (|z| = {radius:.6}), on or outside the unit \
-         circle: it must be minimum phase, because the closed-loop inverse inverts its zeros"
+        "the compensator has a zero at z = {} (|z| = {radius:.6}), on or outside the unit \
+         circle: it must be minimum phase, because the closed-loop inverse inverts its zeros",
+        ZFmt(*zero)
     )]
     NonMinimumPhaseCompensator {
         /// The offending zero.

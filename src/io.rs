@@ -70,7 +70,7 @@ pub fn fresh_name(dir: &Path, stem: &str, ext: &str) -> PathBuf {
     if !first.exists() {
         return first;
     }
-    (2..)
+    (2..100_000)
         .map(|i| dir.join(format!("{stem}-{i}.{ext}")))
         .find(|p| !p.exists())
         .unwrap_or(first)

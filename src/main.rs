@@ -21,6 +21,7 @@ Examples:
   seekbench --batch presets --golden tests/golden --bless  record them
   seekbench --batch disk-drive --trace nominal --arch cli --td 1.0   one seek, sample by sample
   seekbench --batch disk-drive --freq 'low-frequency error'          frequency responses as CSV
+  seekbench --batch disk-drive --freq 'low-frequency error' --hz 1000 the same at 1 kHz
 
 Exit codes: 0 ok, 1 regression against the goldens, 2 bad input.";
 
@@ -52,7 +53,7 @@ struct Cli {
     #[arg(long, requires = "golden")]
     bless: bool,
 
-    /// Print one seek of CASE sample by sample (k, t_ms, yd, r, u_ff, u, y). Needs --arch
+    /// Print one seek of CASE sample by sample (k, `t_ms`, yd, r, `u_ff`, u, y). Needs --arch
     /// and --td. Example: --trace nominal --arch cli --td 1.0
     #[arg(long, value_name = "CASE", requires_all = ["batch", "arch", "td"])]
     trace: Option<String>,
@@ -79,6 +80,11 @@ struct Cli {
         conflicts_with = "trace"
     )]
     freq: Option<String>,
+
+    /// Frequencies in Hz for --freq instead of the log grid (repeat or comma-separate).
+    /// Example: --freq 'low-frequency error' --hz 1000
+    #[arg(long, value_name = "HZ", requires = "freq", value_delimiter = ',')]
+    hz: Vec<f64>,
 
     /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8).
     #[arg(long, conflicts_with = "batch")]
@@ -131,11 +137,13 @@ fn run_batch(cli: &Cli) -> ExitCode {
             value: cli.td.unwrap_or(f64::NAN),
         }),
         freq: cli.freq.clone(),
+        hz: cli.hz.clone(),
     };
     let stdout = std::io::stdout();
     let stderr = std::io::stderr();
     match batch::run(&opts, &mut stdout.lock(), &mut stderr.lock()) {
-        Ok(Outcome::Ok) => ExitCode::SUCCESS,
+        // A closed pipe (`seekbench --batch | head`) is not an error.
+        Ok(Outcome::Ok) | Err(BatchError::BrokenPipe) => ExitCode::SUCCESS,
         Ok(Outcome::Regression) => ExitCode::from(1),
         Err(BatchError::BadInput(msg) | BatchError::Io(msg)) => {
             eprintln!("seekbench: error: {msg}");

@@ -6,7 +6,7 @@
 
 use std::{fmt::Write, path::Path};
 
-use super::report::{ArchReport, PresetReport};
+use super::report::{ArchReport, CaseReport, PresetReport};
 
 /// Relative tolerance for every figure that is not a settle time.
 pub const RELATIVE_TOLERANCE: f64 = 1e-9;
@@ -15,20 +15,20 @@ pub const RELATIVE_TOLERANCE: f64 = 1e-9;
 pub fn diff(old: &PresetReport, new: &PresetReport) -> Vec<String> {
     let mut out = Vec::new();
     let id = &new.id;
-    let mut num = |what: &str, a: f64, b: f64| {
+    for (what, a, b) in [
+        ("sample_rate_hz", old.sample_rate_hz, new.sample_rate_hz),
+        (
+            "time_unit_samples",
+            old.time_unit_samples,
+            new.time_unit_samples,
+        ),
+        ("settle_band", old.settle_band, new.settle_band),
+        ("distance", old.distance, new.distance),
+    ] {
         if !close(a, b) {
             out.push(format!("{id}: {what}: {a} → {b}"));
         }
-    };
-    num("sample_rate_hz", old.sample_rate_hz, new.sample_rate_hz);
-    num(
-        "time_unit_samples",
-        old.time_unit_samples,
-        new.time_unit_samples,
-    );
-    num("settle_band", old.settle_band, new.settle_band);
-    num("distance", old.distance, new.distance);
-    let mut out = out;
+    }
     if old.sweep_of != new.sweep_of
         || old.sweep.len() != new.sweep.len()
         || old
@@ -43,75 +43,17 @@ pub fn diff(old: &PresetReport, new: &PresetReport) -> Vec<String> {
         ));
         return out;
     }
-    if (old.model.n, old.model.d, old.model.preview)
-        != (new.model.n, new.model.d, new.model.preview)
-    {
+    let (om, nm) = (&old.model, &new.model);
+    if (om.n, om.d, om.preview) != (nm.n, nm.d, nm.preview) {
         out.push(format!(
             "{id}: model n, d, preview: {}, {}, {} → {}, {}, {}",
-            old.model.n,
-            old.model.d,
-            old.model.preview,
-            new.model.n,
-            new.model.d,
-            new.model.preview
+            om.n, om.d, om.preview, nm.n, nm.d, nm.preview
         ));
     }
     for c in &new.cases {
-        let Some(oc) = old.cases.iter().find(|o| o.name == c.name) else {
-            out.push(format!("{id} / {}: new case (not in the golden)", c.name));
-            continue;
-        };
-        if oc.stable != c.stable {
-            out.push(format!(
-                "{id} / {}: stable {} → {}",
-                c.name, oc.stable, c.stable
-            ));
-        }
-        if oc.horizon_samples != c.horizon_samples {
-            out.push(format!(
-                "{id} / {}: horizon {} → {} samples",
-                c.name, oc.horizon_samples, c.horizon_samples
-            ));
-        }
-        let lists = [
-            (
-                "phase_margin_deg",
-                &oc.loop_margins.phase_margin_deg,
-                &c.loop_margins.phase_margin_deg,
-            ),
-            (
-                "gain_crossover_hz",
-                &oc.loop_margins.gain_crossover_hz,
-                &c.loop_margins.gain_crossover_hz,
-            ),
-            (
-                "gain_margin_db",
-                &oc.loop_margins.gain_margin_db,
-                &c.loop_margins.gain_margin_db,
-            ),
-            (
-                "phase_crossover_hz",
-                &oc.loop_margins.phase_crossover_hz,
-                &c.loop_margins.phase_crossover_hz,
-            ),
-        ];
-        for (what, a, b) in lists {
-            if a.len() != b.len() || a.iter().zip(b.iter()).any(|(x, y)| !close(*x, *y)) {
-                out.push(format!("{id} / {} / loop: {what} {a:?} → {b:?}", c.name));
-            }
-        }
-        for a in &c.arch {
-            match oc.arch.iter().find(|o| o.arch == a.arch) {
-                None => out.push(format!("{id} / {} / {}: new architecture", c.name, a.arch)),
-                Some(oa) => arch_diff(
-                    &mut out,
-                    &format!("{id} / {} / {}", c.name, a.arch.to_uppercase()),
-                    &new.sweep_of,
-                    &new.sweep,
-                    oa,
-                    a,
-                ),
-            }
+        match old.cases.iter().find(|o| o.name == c.name) {
+            None => out.push(format!("{id} / {}: new case (not in the golden)", c.name)),
+            Some(oc) => case_diff(&mut out, new, oc, c),
         }
     }
     for oc in &old.cases {
@@ -120,6 +62,55 @@ pub fn diff(old: &PresetReport, new: &PresetReport) -> Vec<String> {
         }
     }
     out
+}
+
+fn case_diff(out: &mut Vec<String>, new: &PresetReport, oc: &CaseReport, c: &CaseReport) {
+    let at = format!("{} / {}", new.id, c.name);
+    if oc.stable != c.stable {
+        out.push(format!("{at}: stable {} → {}", oc.stable, c.stable));
+    }
+    if oc.horizon_samples != c.horizon_samples {
+        out.push(format!(
+            "{at}: horizon {} → {} samples",
+            oc.horizon_samples, c.horizon_samples
+        ));
+    }
+    let (ol, nl) = (&oc.loop_margins, &c.loop_margins);
+    for (what, a, b) in [
+        (
+            "phase_margin_deg",
+            &ol.phase_margin_deg,
+            &nl.phase_margin_deg,
+        ),
+        (
+            "gain_crossover_hz",
+            &ol.gain_crossover_hz,
+            &nl.gain_crossover_hz,
+        ),
+        ("gain_margin_db", &ol.gain_margin_db, &nl.gain_margin_db),
+        (
+            "phase_crossover_hz",
+            &ol.phase_crossover_hz,
+            &nl.phase_crossover_hz,
+        ),
+    ] {
+        if a.len() != b.len() || a.iter().zip(b.iter()).any(|(x, y)| !close(*x, *y)) {
+            out.push(format!("{at} / loop: {what} {a:?} → {b:?}"));
+        }
+    }
+    for a in &c.arch {
+        match oc.arch.iter().find(|o| o.arch == a.arch) {
+            None => out.push(format!("{at} / {}: new architecture", a.arch)),
+            Some(oa) => arch_diff(
+                out,
+                &format!("{at} / {}", a.arch.to_uppercase()),
+                &new.sweep_of,
+                &new.sweep,
+                oa,
+                a,
+            ),
+        }
+    }
 }
 
 fn arch_diff(

@@ -60,6 +60,8 @@ pub struct Options {
     pub trace: Option<TraceRequest>,
     /// Print the frequency responses of this case instead of the sweep.
     pub freq: Option<String>,
+    /// Frequencies (Hz) for `freq`; empty: a log grid.
+    pub hz: Vec<f64>,
 }
 
 /// How a batch run ended.
@@ -80,6 +82,28 @@ pub enum BatchError {
     /// Output or golden files could not be written or read (exit code 2).
     #[error("{0}")]
     Io(String),
+    /// The reader of the output went away (`seekbench … | head`): stop quietly.
+    #[error("the output was closed")]
+    BrokenPipe,
+}
+
+/// A write error as a [`BatchError`].
+pub(crate) fn io_error(e: &std::io::Error) -> BatchError {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        BatchError::BrokenPipe
+    } else {
+        BatchError::Io(format!("cannot write the output: {e}"))
+    }
+}
+
+/// `x` to `digits` decimals, never printing a negative zero (`-0.000`).
+pub fn fixed(x: f64, digits: usize) -> String {
+    let s = format!("{x:.digits$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
 }
 
 /// Resolve paths to preset sources: a directory gives its `*.ron` files, a file itself,
@@ -159,7 +183,7 @@ pub fn report(studies: &[(String, Study)]) -> Result<Report, BatchError> {
 }
 
 fn io(e: &std::io::Error) -> BatchError {
-    BatchError::Io(format!("cannot write the output: {e}"))
+    io_error(e)
 }
 
 /// Run a batch: write results to `out`, readable diffs and notes to `err`.
@@ -186,7 +210,7 @@ pub fn run(
                 studies.len()
             )));
         };
-        return trace::frequency(id, study, case, opts.format, out).map(|()| Outcome::Ok);
+        return trace::frequency(id, study, case, &opts.hz, opts.format, out).map(|()| Outcome::Ok);
     }
     let rep = report(&studies)?;
     match opts.format {

@@ -71,7 +71,7 @@ fn crossings(margin: &[f64], hz: &[f64], unit: &str) -> String {
     margin
         .iter()
         .zip(hz)
-        .map(|(m, f)| format!("{m:.2} {unit} @ {f:.1}"))
+        .map(|(m, f)| format!("{} {unit} @ {f:.1}", super::fixed(*m, 2)))
         .collect::<Vec<_>>()
         .join(", ")
 }

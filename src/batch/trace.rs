@@ -4,14 +4,14 @@ use std::io::Write;
 
 use serde::Serialize;
 
-use super::{BatchError, Format, TraceRequest};
+use super::{BatchError, Format, TraceRequest, fixed};
 use crate::{lti::margins::wrap_degrees, study::Study};
 
 /// Points of the `--freq` log grid.
 pub const FREQ_POINTS: usize = 400;
 
 fn io(e: &std::io::Error) -> BatchError {
-    BatchError::Io(format!("cannot write the output: {e}"))
+    super::io_error(e)
 }
 
 fn case_index(study: &Study, case: &str) -> Result<usize, BatchError> {
@@ -129,16 +129,28 @@ struct FreqJson<'a> {
     cli_phase_deg: Vec<f64>,
 }
 
-/// Print a case's loop gain and PI/CLI `yd → y` (preview delay removed) on a log grid.
+/// Print a case's loop gain and PI/CLI `yd → y` (preview delay removed) on a log grid,
+/// or at the frequencies `hz`.
 pub fn frequency(
     id: &str,
     study: &Study,
     case: &str,
+    hz: &[f64],
     format: Format,
     out: &mut dyn Write,
 ) -> Result<(), BatchError> {
     let i = case_index(study, case)?;
-    let hz = study.frequency_grid(FREQ_POINTS);
+    if let Some(f) = hz.iter().find(|f| !(f.is_finite() && **f > 0.0 && **f < study.fs / 2.0)) {
+        return Err(BatchError::BadInput(format!(
+            "--hz {f}: a frequency must be above 0 and below Nyquist ({} Hz)",
+            study.fs / 2.0
+        )));
+    }
+    let hz = if hz.is_empty() {
+        study.frequency_grid(FREQ_POINTS)
+    } else {
+        hz.to_vec()
+    };
     let fr = study.frequency_responses(i, &hz);
     let db = |v: &[num_complex::Complex64]| {
         v.iter()
@@ -176,14 +188,14 @@ pub fn frequency(
     for j in 0..doc.hz.len() {
         writeln!(
             w,
-            "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-            doc.hz[j],
-            doc.loop_mag_db[j],
-            doc.loop_phase_deg[j],
-            doc.pi_mag_db[j],
-            doc.pi_phase_deg[j],
-            doc.cli_mag_db[j],
-            doc.cli_phase_deg[j]
+            "{},{},{},{},{},{},{}",
+            fixed(doc.hz[j], 6),
+            fixed(doc.loop_mag_db[j], 6),
+            fixed(doc.loop_phase_deg[j], 6),
+            fixed(doc.pi_mag_db[j], 6),
+            fixed(doc.pi_phase_deg[j], 6),
+            fixed(doc.cli_mag_db[j], 6),
+            fixed(doc.cli_phase_deg[j], 6)
         )
         .map_err(|e| io(&e))?;
     }

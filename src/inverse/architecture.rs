@@ -111,6 +111,10 @@ impl Design {
                 what: "the nominal plant's numerator".into(),
             });
         }
+        let partition = Partition::of(nominal, options.uninvertible_radius);
+        let inverse = match options.method {
+            Method::Zpetc => zpetc(nominal, &partition, "the nominal plant")?,
+        };
         let nominal_loop_poles = feedback_poles(nominal, compensator)?;
         if let Some(p) = nominal_loop_poles
             .iter()
@@ -123,10 +127,6 @@ impl Design {
                 radius: p.norm(),
             });
         }
-        let partition = Partition::of(nominal, options.uninvertible_radius);
-        let inverse = match options.method {
-            Method::Zpetc => zpetc(nominal, &partition, "the nominal plant")?,
-        };
         let c_inv = compensator.inverse().ok_or(Error::DelayedCompensator {
             delay: compensator.delay,
         })?;

@@ -8,7 +8,7 @@ pub mod build;
 pub mod schema;
 
 use std::{
-    fmt,
+    fmt::{self, Write as _},
     path::{Path, PathBuf},
 };
 
@@ -124,7 +124,9 @@ fn field_path(path: &serde_path_to_error::Path) -> String {
     let mut out = String::new();
     for seg in path {
         match seg {
-            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
+            Segment::Seq { index } => {
+                let _ = write!(out, "[{index}]");
+            }
             Segment::Map { key } => {
                 if !out.is_empty() {
                     out.push('.');

@@ -420,7 +420,7 @@ pub enum Perturbation {
 pub struct PopulationSpec {
     /// Members.
     pub count: usize,
-    /// Seed of the ChaCha8 generator.
+    /// Seed of the `ChaCha8` generator.
     pub seed: u64,
     /// What is drawn, applied in order.
     pub draws: Vec<Perturbation>,

@@ -1,0 +1,419 @@
+//! Plant models: discrete coefficients, z-plane zeros and poles (and modes mapped by
+//! `z = e^{sT}`), continuous modal sums discretized by ZOH, and extra factors.
+
+use num_complex::Complex64;
+
+use super::{MAX_ORDER, R, coefficients, finite, invalid, positive};
+use crate::{
+    lti::{ModalModel, ModalTerm, Tf, Zpk},
+    preset::schema::{Factor, ModeSpec, Plant, ZPlane},
+};
+
+/// The nominal plant with what derived cases need to rebuild it.
+#[derive(Debug, Clone)]
+pub(super) enum Nominal {
+    Discrete,
+    ZerosPoles {
+        zeros: Vec<Complex64>,
+        poles: Vec<Complex64>,
+        modes: Vec<ModeSpec>,
+        delay: usize,
+        gain: f64,
+    },
+    Modal(ModalParts),
+}
+
+/// A modal plant as built: the summed modes, the series factors, gain and delay.
+#[derive(Debug, Clone)]
+pub(super) struct ModalParts {
+    pub(super) terms: Vec<ModalTerm>,
+    pub(super) times: Vec<ModalTerm>,
+    pub(super) gain: f64,
+    pub(super) delay: usize,
+}
+
+pub(super) struct Ctx {
+    pub(super) fs: f64,
+}
+
+pub(super) fn roots(path: &str, list: &[ZPlane]) -> R<Vec<Complex64>> {
+    let mut out = Vec::with_capacity(list.len() * 2);
+    for (i, &(re, im)) in list.iter().enumerate() {
+        let p = format!("{path}[{i}]");
+        finite(&p, re)?;
+        finite(&p, im)?;
+        if im != 0.0 && list[..i].contains(&(re, -im)) {
+            return Err(invalid(
+                p,
+                format!(
+                    "({re}, {im}) is the conjugate of an earlier entry; a complex entry \
+                     already stands for its conjugate pair, so write the pair once"
+                ),
+            ));
+        }
+        let z = Complex64::new(re, im);
+        out.push(z);
+        if im != 0.0 {
+            out.push(z.conj());
+        }
+    }
+    Ok(out)
+}
+
+pub(super) fn discrete(path: &str, num: &[f64], den: &[f64]) -> R<Zpk> {
+    if num.len() > MAX_ORDER + 1 || den.len() > MAX_ORDER + 1 {
+        return Err(invalid(
+            path,
+            format!(
+                "order {} is above the limit of {MAX_ORDER}",
+                num.len().max(den.len()) - 1
+            ),
+        ));
+    }
+    coefficients(&format!("{path}.num"), num)?;
+    coefficients(&format!("{path}.den"), den)?;
+    if den[0] == 0.0 {
+        return Err(invalid(
+            format!("{path}.den[0]"),
+            "is zero, so the model is improper (a pure advance); den[0], the z⁰ \
+             coefficient, must be nonzero",
+        ));
+    }
+    let tf = Tf::new(num, den, "the model").map_err(|e| invalid(path, e.to_string()))?;
+    Ok(tf.to_zpk())
+}
+
+pub(super) fn order_check(path: &str, g: &Zpk) -> R<()> {
+    if g.order() > MAX_ORDER {
+        return Err(invalid(
+            path,
+            format!("order {} is above the limit of {MAX_ORDER}", g.order()),
+        ));
+    }
+    if !g.is_finite() {
+        return Err(invalid(
+            path,
+            "the model has non-finite zeros, poles or gain",
+        ));
+    }
+    Ok(())
+}
+
+/// The gain `k` that gives `g` the DC gain `dc`.
+pub(super) fn normalize(path: &str, g: &Zpk, dc: f64) -> R<f64> {
+    let unit = g.dc_gain();
+    if !unit.is_finite() {
+        return Err(invalid(
+            format!("{path}.dc_gain"),
+            "cannot normalize the DC gain: the model has a pole at z = 1 (an integrator \
+             or rigid body); give gain instead",
+        ));
+    }
+    if unit == 0.0 {
+        return Err(invalid(
+            format!("{path}.dc_gain"),
+            "cannot normalize the DC gain: the model has a zero at z = 1; give gain instead",
+        ));
+    }
+    Ok(dc / unit)
+}
+
+impl Ctx {
+    pub(super) fn t(&self) -> f64 {
+        1.0 / self.fs
+    }
+
+    pub(super) fn nyquist(&self) -> f64 {
+        self.fs / 2.0
+    }
+
+    pub(super) fn check_mode(&self, path: &str, m: &ModeSpec) -> R<()> {
+        match *m {
+            ModeSpec::Rigid { gain } => {
+                finite(&format!("{path}.gain"), gain)?;
+            }
+            ModeSpec::Lag { hz, gain } => {
+                positive(&format!("{path}.hz"), hz)?;
+                finite(&format!("{path}.gain"), gain)?;
+            }
+            ModeSpec::Mode { hz, zeta, gain } => {
+                positive(&format!("{path}.hz"), hz)?;
+                if hz >= self.nyquist() {
+                    return Err(invalid(
+                        format!("{path}.hz"),
+                        format!(
+                            "{hz} Hz is at or above the Nyquist frequency ({} Hz at {} Hz \
+                             sampling)",
+                            self.nyquist(),
+                            self.fs
+                        ),
+                    ));
+                }
+                finite(&format!("{path}.zeta"), zeta)?;
+                if zeta < 0.0 {
+                    return Err(invalid(
+                        format!("{path}.zeta"),
+                        format!("damping ratio must be ≥ 0, but is {zeta}"),
+                    ));
+                }
+                finite(&format!("{path}.gain"), gain)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The z-plane poles of a mode, `z = e^{sT}`.
+    pub(super) fn mode_poles(&self, m: &ModeSpec) -> Vec<Complex64> {
+        match *m {
+            ModeSpec::Rigid { .. } => vec![Complex64::new(1.0, 0.0); 2],
+            ModeSpec::Lag { hz, .. } => {
+                vec![Complex64::new(
+                    (-std::f64::consts::TAU * hz * self.t()).exp(),
+                    0.0,
+                )]
+            }
+            ModeSpec::Mode { hz, zeta, .. } => ModalTerm::resonance(hz, zeta)
+                .poles()
+                .iter()
+                .map(|p| (p * self.t()).exp())
+                .collect(),
+        }
+    }
+
+    /// A z-plane model (`ZerosPoles`): its zeros, its extra poles, and the model.
+    // The arguments are the RON variant's fields, one for one.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn zeros_poles(
+        &self,
+        path: &str,
+        delay: usize,
+        zeros: &[ZPlane],
+        poles: &[ZPlane],
+        modes: &[ModeSpec],
+        dc_gain: Option<f64>,
+        gain: Option<f64>,
+    ) -> R<(Zpk, Vec<Complex64>, Vec<Complex64>)> {
+        let z = roots(&format!("{path}.zeros"), zeros)?;
+        let mut p = roots(&format!("{path}.poles"), poles)?;
+        let extra = p.clone();
+        for (i, m) in modes.iter().enumerate() {
+            let mp = format!("{path}.modes[{i}]");
+            self.check_mode(&mp, m)?;
+            let (ModeSpec::Rigid { gain: g }
+            | ModeSpec::Lag { gain: g, .. }
+            | ModeSpec::Mode { gain: g, .. }) = *m;
+            {
+                if g != 1.0 {
+                    return Err(invalid(
+                        format!("{mp}.gain"),
+                        "a z-plane model's modes are poles only; the model's gain is dc_gain \
+                         or gain (modal gains belong to Modal plants)",
+                    ));
+                }
+            }
+            p.extend(self.mode_poles(m));
+        }
+        let mut g = Zpk::new(z.clone(), p, 1.0, delay);
+        order_check(path, &g)?;
+        g.gain = match (dc_gain, gain) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(path, "give either dc_gain or gain, not both"));
+            }
+            (None, None) => {
+                return Err(invalid(path, "needs dc_gain (e.g. dc_gain: 1.0) or gain"));
+            }
+            (None, Some(k)) => finite(&format!("{path}.gain"), k)?,
+            (Some(dc), None) => {
+                finite(&format!("{path}.dc_gain"), dc)?;
+                normalize(path, &g, dc)?
+            }
+        };
+        if g.gain == 0.0 {
+            return Err(invalid(path, "the gain is zero"));
+        }
+        Ok((g, z, extra))
+    }
+
+    /// The modes of a modal plant (`modes` or `times`), checked.
+    pub(super) fn modal_terms(
+        &self,
+        path: &str,
+        modes: &[ModeSpec],
+        what: &str,
+    ) -> R<Vec<ModalTerm>> {
+        if 2 * modes.len() > MAX_ORDER {
+            return Err(invalid(
+                format!("{path}.{what}"),
+                format!(
+                    "order {} is above the limit of {MAX_ORDER}",
+                    2 * modes.len()
+                ),
+            ));
+        }
+        modes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                self.check_mode(&format!("{path}.{what}[{i}]"), m)?;
+                Ok(term(m))
+            })
+            .collect()
+    }
+
+    pub(super) fn modal_zpk(&self, path: &str, m: &ModalParts) -> R<Zpk> {
+        let mut factors = vec![m.terms.clone()];
+        factors.extend(m.times.iter().map(|t| vec![*t]));
+        let model = ModalModel {
+            factors,
+            gain: m.gain,
+        };
+        let g = model
+            .zoh(self.t(), m.delay)
+            .map_err(|e| invalid(path, e.to_string()))?;
+        order_check(path, &g)?;
+        Ok(g)
+    }
+
+    pub(super) fn modal(
+        &self,
+        path: &str,
+        gain: f64,
+        modes: &[ModeSpec],
+        times: &[ModeSpec],
+        delay: usize,
+        dc_gain: Option<f64>,
+    ) -> R<(Zpk, ModalParts)> {
+        finite(&format!("{path}.gain"), gain)?;
+        if modes.is_empty() {
+            return Err(invalid(format!("{path}.modes"), "needs at least one mode"));
+        }
+        let terms = self.modal_terms(path, modes, "modes")?;
+        let times = self.modal_terms(path, times, "times")?;
+        let gain = match dc_gain {
+            None => gain,
+            Some(dc) => {
+                finite(&format!("{path}.dc_gain"), dc)?;
+                let rigid = |t: &ModalTerm| matches!(t, ModalTerm::Rigid { .. });
+                if terms.iter().any(rigid) || times.iter().any(rigid) {
+                    return Err(invalid(
+                        format!("{path}.dc_gain"),
+                        "cannot normalize the DC gain of a plant with a rigid-body mode \
+                         (its DC gain is infinite); give gain instead",
+                    ));
+                }
+                let dc_of = |t: &ModalTerm| match *t {
+                    ModalTerm::Mode { gain, .. } | ModalTerm::Lag { gain, .. } => gain,
+                    ModalTerm::Rigid { .. } => 0.0,
+                };
+                let unit =
+                    terms.iter().map(dc_of).sum::<f64>() * times.iter().map(dc_of).product::<f64>();
+                if unit == 0.0 {
+                    return Err(invalid(
+                        format!("{path}.dc_gain"),
+                        "cannot normalize: the modal gains give a zero DC gain",
+                    ));
+                }
+                gain * dc / unit
+            }
+        };
+        if gain == 0.0 {
+            return Err(invalid(format!("{path}.gain"), "the gain is zero"));
+        }
+        let parts = ModalParts {
+            terms,
+            times,
+            gain,
+            delay,
+        };
+        let g = self.modal_zpk(path, &parts)?;
+        Ok((g, parts))
+    }
+
+    pub(super) fn nominal(&self, path: &str, p: &Plant) -> R<(Zpk, Nominal)> {
+        match p {
+            Plant::Discrete { num, den } => {
+                let g = discrete(path, num, den)?;
+                order_check(path, &g)?;
+                Ok((g, Nominal::Discrete))
+            }
+            Plant::ZerosPoles {
+                delay,
+                zeros,
+                poles,
+                modes,
+                dc_gain,
+                gain,
+            } => {
+                let (g, z, extra) =
+                    self.zeros_poles(path, *delay, zeros, poles, modes, *dc_gain, *gain)?;
+                let built = Nominal::ZerosPoles {
+                    zeros: z,
+                    poles: extra,
+                    modes: modes.clone(),
+                    delay: *delay,
+                    gain: g.gain,
+                };
+                Ok((g, built))
+            }
+            Plant::Modal {
+                gain,
+                modes,
+                times,
+                delay,
+                dc_gain,
+            } => {
+                let (g, parts) = self.modal(path, *gain, modes, times, *delay, *dc_gain)?;
+                Ok((g, Nominal::Modal(parts)))
+            }
+        }
+    }
+
+    pub(super) fn factor(&self, path: &str, f: &Factor) -> R<Zpk> {
+        match f {
+            Factor::Resonance { hz, zeta } => {
+                let m = ModeSpec::Mode {
+                    hz: *hz,
+                    zeta: *zeta,
+                    gain: 1.0,
+                };
+                self.check_mode(path, &m)?;
+                ModalModel::sum(vec![ModalTerm::resonance(*hz, *zeta)])
+                    .zoh(self.t(), 0)
+                    .map_err(|e| invalid(path, e.to_string()))
+            }
+            Factor::Gain(k) => {
+                finite(path, *k)?;
+                if *k == 0.0 {
+                    return Err(invalid(path, "a zero gain leaves no plant"));
+                }
+                Ok(Zpk::gain_only(*k))
+            }
+            Factor::Delay(d) => {
+                if *d > MAX_ORDER {
+                    return Err(invalid(
+                        path,
+                        format!("delay {d} is above the limit of {MAX_ORDER}"),
+                    ));
+                }
+                Ok(Zpk::pure_delay(*d))
+            }
+            Factor::Discrete { num, den } => discrete(path, num, den),
+        }
+    }
+}
+
+pub(super) fn term(m: &ModeSpec) -> ModalTerm {
+    match *m {
+        ModeSpec::Rigid { gain } => ModalTerm::Rigid { gain },
+        ModeSpec::Lag { hz, gain } => ModalTerm::Lag { hz, gain },
+        ModeSpec::Mode { hz, zeta, gain } => ModalTerm::Mode { hz, zeta, gain },
+    }
+}
+
+pub(super) fn spec(t: &ModalTerm) -> ModeSpec {
+    match *t {
+        ModalTerm::Rigid { gain } => ModeSpec::Rigid { gain },
+        ModalTerm::Lag { hz, gain } => ModeSpec::Lag { hz, gain },
+        ModalTerm::Mode { hz, zeta, gain } => ModeSpec::Mode { hz, zeta, gain },
+    }
+}

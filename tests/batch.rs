@@ -1,0 +1,293 @@
+//! `seekbench --batch` end to end: every format, the goldens, traces, exit codes.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::{
+    path::{Path, PathBuf},
+    process::{Command, Output},
+};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_seekbench"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("seekbench-batch-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A copy of the disk-drive preset with an extra case that destabilizes the loop.
+fn with_unstable_case(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string("presets/disk-drive.ron").unwrap();
+    let text = text.replace(
+        "(name: \"nominal\", plant: Nominal),",
+        "(name: \"nominal\", plant: Nominal),\n        (name: \"gain x10\", plant: NominalTimes(Gain(10.0))),",
+    );
+    let p = dir.join("dd-unstable.ron");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn table_json_and_csv_agree() {
+    let table = run(&["--batch", "disk-drive"]);
+    assert_eq!(table.status.code(), Some(0), "{}", stderr(&table));
+    let t = stdout(&table);
+    assert!(!t.contains('\u{1b}'), "no terminal escape codes off a TTY");
+    assert!(t.contains("n = 2, d = 2, preview n + d = 4 samples"));
+    assert!(t.contains("45.00 deg @ 600.0"));
+    assert!(t.contains("CLI 2.25 (9 samples, 0.600 ms) at td = 1.00"));
+    assert!(t.contains("CLI 3.75 (15 samples, 1.000 ms) at td = 2.75"));
+
+    let json = run(&["--batch", "disk-drive", "--format", "json"]);
+    assert_eq!(json.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&json)).unwrap();
+    assert_eq!(v["schema"], "seekbench.batch/1");
+    let cases = v["presets"][0]["cases"].as_array().unwrap();
+    assert_eq!(cases[0]["name"], "nominal");
+    // Every minimum in the JSON appears, with its td list, in the table.
+    for c in cases {
+        for a in c["arch"].as_array().unwrap() {
+            let m = &a["minimum"];
+            let at: Vec<String> = m["at"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| format!("{:.2}", x.as_f64().unwrap()))
+                .collect();
+            let line = format!(
+                "{:<3} {:.2} ({} samples",
+                a["arch"].as_str().unwrap().to_uppercase(),
+                m["ta"].as_f64().unwrap(),
+                m["samples"]
+            );
+            assert!(t.contains(&line), "table lacks {line}");
+            assert!(t.contains(&format!("at td = {}", at.join(", "))));
+        }
+        let l = &c["loop"];
+        assert!(l["phase_margin_deg"].is_array() && l["gain_crossover_hz"].is_array());
+        assert!(l["gain_margin_db"].is_array() && l["phase_crossover_hz"].is_array());
+    }
+    // The low-frequency-error loop lists all its phase crossovers, ascending.
+    let pc: Vec<f64> = cases[1]["loop"]["phase_crossover_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        pc.len() >= 3 && pc.windows(2).all(|w| w[0] < w[1]),
+        "{pc:?}"
+    );
+
+    let csv = run(&["--batch", "disk-drive", "--format", "csv"]);
+    let c = stdout(&csv);
+    let mut lines = c.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable"
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 3 * 2 * 29);
+    assert!(rows.contains(&"disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true"));
+}
+
+#[test]
+fn not_settled_is_a_value_of_its_own_in_every_format() {
+    let d = scratch("unstable");
+    let p = with_unstable_case(&d);
+    let p = p.to_str().unwrap();
+    let t = stdout(&run(&["--batch", p]));
+    assert!(t.contains("gain x10  (UNSTABLE closed loop)"));
+    assert!(t.contains("not settled"));
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&run(&["--batch", p, "--format", "json"]))).unwrap();
+    let case = &v["presets"][0]["cases"][1];
+    assert_eq!(case["stable"], false);
+    assert!(case["arch"][0]["ta"][0].is_null());
+    assert!(case["arch"][0]["minimum"].is_null());
+    let c = stdout(&run(&["--batch", p, "--format", "csv"]));
+    assert!(c.contains("dd-unstable,gain x10,pi,td,8.0000,,,,false"));
+}
+
+#[test]
+fn goldens_match_and_drift_is_named() {
+    let ok = run(&["--batch", "presets", "--golden", "tests/golden"]);
+    assert_eq!(ok.status.code(), Some(0), "{}", stderr(&ok));
+    assert!(stderr(&ok).contains("match"));
+
+    // Perturb a copy: one settle time and one margin.
+    let d = scratch("golden");
+    for e in std::fs::read_dir("tests/golden").unwrap() {
+        let e = e.unwrap().path();
+        std::fs::copy(&e, d.join(e.file_name().unwrap())).unwrap();
+    }
+    let gp = d.join("disk-drive.json");
+    let mut g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&gp).unwrap()).unwrap();
+    let was = g["cases"][0]["arch"][1]["ta_samples"][28].as_u64().unwrap();
+    g["cases"][0]["arch"][1]["ta_samples"][28] = serde_json::json!(was + 1);
+    g["cases"][1]["loop"]["phase_margin_deg"][0] = serde_json::json!(40.0);
+    std::fs::write(&gp, serde_json::to_string_pretty(&g).unwrap()).unwrap();
+    let bad = run(&["--batch", "presets", "--golden", d.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(1));
+    let e = stderr(&bad);
+    assert!(e.contains("golden: 2 difference(s)"), "{e}");
+    assert!(
+        e.contains(&format!(
+            "disk-drive / nominal / CLI / td 1.00: ta {} samples → {was} samples",
+            was + 1
+        )),
+        "{e}"
+    );
+    assert!(
+        e.contains("disk-drive / low-frequency error / loop: phase_margin_deg [40.0]"),
+        "{e}"
+    );
+
+    // --bless records, after which the comparison passes again.
+    let bless = run(&[
+        "--batch",
+        "presets",
+        "--golden",
+        d.to_str().unwrap(),
+        "--bless",
+    ]);
+    assert_eq!(bless.status.code(), Some(0));
+    let again = run(&["--batch", "presets", "--golden", d.to_str().unwrap()]);
+    assert_eq!(again.status.code(), Some(0));
+}
+
+#[test]
+fn trace_prints_every_signal_on_and_off_the_grid() {
+    let o = run(&[
+        "--batch",
+        "disk-drive",
+        "--trace",
+        "nominal",
+        "--arch",
+        "cli",
+        "--td",
+        "1.0",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = stdout(&o);
+    let mut lines = s.lines();
+    assert_eq!(lines.next().unwrap(), "k,t_ms,yd,r,u_ff,u,y");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() > 900);
+    // Nominal CLI is the FIR: y reaches 1 at L + d + 2n = 5 + 2 + 4 = 11 exactly.
+    assert!((rows[11][6] - 1.0).abs() < 1e-12);
+    assert!((rows[10][6] - 1.0).abs() > 1e-3);
+    assert!(rows.iter().all(|r| r[4] == 0.0), "CLI has no u_ff");
+    // Off the grid, and as JSON.
+    let j = run(&[
+        "--batch",
+        "disk-drive",
+        "--trace",
+        "low-frequency error",
+        "--arch",
+        "pi",
+        "--td",
+        "1.1",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&j)).unwrap();
+    assert_eq!(v["arch"], "pi");
+    assert_eq!(v["value"], 1.1);
+    assert_eq!(
+        v["y"].as_array().unwrap().len(),
+        v["horizon_samples"].as_u64().unwrap() as usize
+    );
+    // A trace at a grid point has the sweep's settle time.
+    let j = run(&[
+        "--batch",
+        "disk-drive",
+        "--trace",
+        "low-frequency error",
+        "--arch",
+        "cli",
+        "--td",
+        "2.75",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&j)).unwrap();
+    assert_eq!(v["settle_samples"], 15);
+}
+
+#[test]
+fn frequency_responses_as_csv() {
+    let o = run(&["--batch", "disk-drive", "--freq", "low-frequency error"]);
+    assert_eq!(o.status.code(), Some(0));
+    let s = stdout(&o);
+    assert!(s.starts_with(
+        "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg\n"
+    ));
+    assert_eq!(s.lines().count(), 401);
+}
+
+#[test]
+fn bad_input_exits_2_with_a_plain_message() {
+    let o = run(&[
+        "--batch",
+        "disk-drive",
+        "--trace",
+        "nope",
+        "--arch",
+        "pi",
+        "--td",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("no case named \"nope\""), "{e}");
+    assert!(e.contains("\"low-frequency error\""), "{e}");
+    let o = run(&["--batch", "no-such-preset"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no such file, directory or built-in preset"));
+    let o = run(&[
+        "--batch",
+        "disk-drive",
+        "--trace",
+        "nominal",
+        "--arch",
+        "pi",
+        "--td",
+        "-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&["--batch", "--format", "yaml"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "clap rejects bad arguments with 2"
+    );
+}
+
+#[test]
+fn help_documents_every_flag_with_examples() {
+    let h = stdout(&run(&["--help"]));
+    for flag in [
+        "--batch", "--format", "--golden", "--bless", "--trace", "--arch", "--td", "--freq",
+        "--ascii",
+    ] {
+        assert!(h.contains(flag), "--help lacks {flag}");
+    }
+    assert!(h.contains("Examples:") && h.contains("Exit codes"));
+}
