@@ -140,7 +140,10 @@ pub fn frequency(
     out: &mut dyn Write,
 ) -> Result<(), BatchError> {
     let i = case_index(study, case)?;
-    if let Some(f) = hz.iter().find(|f| !(f.is_finite() && **f > 0.0 && **f < study.fs / 2.0)) {
+    if let Some(f) = hz
+        .iter()
+        .find(|f| !(f.is_finite() && **f > 0.0 && **f < study.fs / 2.0))
+    {
         return Err(BatchError::BadInput(format!(
             "--hz {f}: a frequency must be above 0 and below Nyquist ({} Hz)",
             study.fs / 2.0
