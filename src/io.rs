@@ -6,13 +6,17 @@
 //! exists, so a race can never clobber a file).
 
 use std::{
-    fs::{self, OpenOptions},
+    fs::{self, File, OpenOptions},
     io::{self, Write},
     path::{Path, PathBuf},
     sync::atomic::{AtomicU64, Ordering},
 };
 
 static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+fn plain(f: File) -> Box<dyn Write> {
+    Box::new(io::BufWriter::new(f))
+}
 
 fn temp_path(dest: &Path) -> PathBuf {
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -22,17 +26,22 @@ fn temp_path(dest: &Path) -> PathBuf {
     dest.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
 }
 
-/// Write `contents` through `write` into a fresh temporary file next to `dest`.
+/// Write through `write` into a fresh temporary file next to `dest`, the file wrapped by
+/// `wrap` (buffering, or a test's failing writer).
 fn write_temp(
     dest: &Path,
+    wrap: fn(File) -> Box<dyn Write>,
     write: &mut dyn FnMut(&mut dyn Write) -> io::Result<()>,
 ) -> io::Result<PathBuf> {
     let tmp = temp_path(dest);
     let result = (|| {
-        let mut f = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
-        write(&mut f)?;
-        f.flush()?;
-        f.sync_all()
+        let f = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        let sync = f.try_clone()?;
+        let mut w = wrap(f);
+        write(&mut w)?;
+        w.flush()?;
+        drop(w);
+        sync.sync_all()
     })();
     match result {
         Ok(()) => Ok(tmp),
@@ -45,7 +54,7 @@ fn write_temp(
 
 /// Replace `dest` atomically with `bytes`.
 pub fn write_atomic(dest: &Path, bytes: &[u8]) -> io::Result<()> {
-    let tmp = write_temp(dest, &mut |w| w.write_all(bytes))?;
+    let tmp = write_temp(dest, plain, &mut |w| w.write_all(bytes))?;
     fs::rename(&tmp, dest).inspect_err(|_| {
         let _ = fs::remove_file(&tmp);
     })
@@ -58,7 +67,16 @@ pub fn write_new(
     dest: &Path,
     write: &mut dyn FnMut(&mut dyn Write) -> io::Result<()>,
 ) -> io::Result<()> {
-    let tmp = write_temp(dest, write)?;
+    write_new_via(dest, plain, write)
+}
+
+/// [`write_new`] with the file wrapped by `wrap` before `write` sees it.
+pub fn write_new_via(
+    dest: &Path,
+    wrap: fn(File) -> Box<dyn Write>,
+    write: &mut dyn FnMut(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
+    let tmp = write_temp(dest, wrap, write)?;
     let linked = fs::hard_link(&tmp, dest);
     let _ = fs::remove_file(&tmp);
     linked

@@ -1,10 +1,226 @@
-//! The interactive bench (ratatui + crossterm).
+//! The interactive bench: ratatui + crossterm, the only module that knows the terminal.
+//!
+//! - [`app`]: the state, plain data; [`update`]: messages change it; [`keymap`]: keys
+//!   become messages through one table; [`view`]: pure rendering; [`effects`]: export and
+//!   reload, the only disk access.
+//! - [`run_app`] is generic over the backend and the event source, so tests drive it with
+//!   a `TestBackend` and a scripted list of events.
+//! - The terminal is always restored: on quit, on a panic (the hook restores it before
+//!   color-eyre's report is printed), on Ctrl-C, and on SIGINT, SIGTERM and SIGHUP (the
+//!   last one is a dropped SSH session).
 
-use std::path::PathBuf;
+pub mod app;
+pub mod effects;
+pub mod keymap;
+pub mod theme;
+pub mod update;
+pub mod view;
+pub mod widgets;
 
-/// Open the bench.
-pub fn run(_paths: &[PathBuf], _ascii: bool) -> color_eyre::Result<()> {
-    Err(color_eyre::eyre::eyre!(
-        "the interactive bench is not built yet"
-    ))
+use std::{
+    io,
+    path::{Path, PathBuf},
+    sync::{
+        Arc,
+        atomic::{AtomicBool, Ordering},
+    },
+    time::Duration,
+};
+
+use color_eyre::eyre::{Result, WrapErr, eyre};
+use ratatui::{
+    Terminal,
+    backend::Backend,
+    crossterm::event::{self, Event, KeyEventKind},
+};
+
+use crate::preset::{self, Source};
+use app::{App, PresetEntry};
+use keymap::{Message, message_for};
+
+/// Frame period while the cursor plays.
+pub const TICK: Duration = Duration::from_millis(33);
+/// How often an idle bench wakes to look at the signal flags (it does not redraw).
+pub const IDLE_WAKE: Duration = Duration::from_millis(250);
+
+/// Where events come from: the terminal, or a test's script.
+pub trait EventSource {
+    /// The next event within `timeout`, or `None`.
+    fn next(&mut self, timeout: Duration) -> io::Result<Option<Event>>;
+
+    /// True when no event will ever come again (a finished script); the terminal never
+    /// runs out.
+    fn exhausted(&self) -> bool {
+        false
+    }
+}
+
+/// Events from the real terminal.
+pub struct TerminalEvents;
+
+impl EventSource for TerminalEvents {
+    fn next(&mut self, timeout: Duration) -> io::Result<Option<Event>> {
+        if event::poll(timeout)? {
+            event::read().map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+}
+
+/// A scripted event list (tests, benchmarks): returns its events in order, then asks to
+/// quit by returning `None` forever.
+pub struct ScriptedEvents {
+    events: std::collections::VecDeque<Event>,
+}
+
+impl ScriptedEvents {
+    /// A script.
+    pub fn new(events: impl IntoIterator<Item = Event>) -> Self {
+        Self {
+            events: events.into_iter().collect(),
+        }
+    }
+
+    /// True when every event was delivered.
+    pub fn is_done(&self) -> bool {
+        self.events.is_empty()
+    }
+}
+
+impl EventSource for ScriptedEvents {
+    fn next(&mut self, _timeout: Duration) -> io::Result<Option<Event>> {
+        Ok(self.events.pop_front())
+    }
+
+    fn exhausted(&self) -> bool {
+        self.is_done()
+    }
+}
+
+/// The message of a terminal event (resizes redraw, other events are ignored).
+pub fn message_of(ev: &Event) -> Option<Message> {
+    match ev {
+        Event::Key(k) if k.kind != KeyEventKind::Release => message_for(*k),
+        _ => None,
+    }
+}
+
+/// Run the bench until quit, a stop signal, or the end of a scripted source.
+/// `on_frame` sees every drawn frame (tests snapshot them; the real loop ignores it).
+pub fn run_app<B, E>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    events: &mut E,
+    stop: &AtomicBool,
+    mut on_frame: impl FnMut(&Terminal<B>),
+) -> Result<()>
+where
+    B: Backend,
+    B::Error: std::error::Error + Send + Sync + 'static,
+    E: EventSource,
+{
+    let mut dirty = true;
+    while !app.quit && !stop.load(Ordering::Relaxed) {
+        if dirty {
+            terminal
+                .draw(|f| view::render(app, f))
+                .wrap_err("drawing the bench")?;
+            on_frame(terminal);
+            dirty = false;
+        }
+        let timeout = if app.playing { TICK } else { IDLE_WAKE };
+        match events.next(timeout).wrap_err("reading the terminal")? {
+            Some(Event::Resize(..)) => dirty = true,
+            Some(ev) => {
+                if let Some(msg) = message_of(&ev) {
+                    app.status = None;
+                    if let Some(effect) = update::update(app, msg) {
+                        effects::perform(app, effect);
+                    }
+                    dirty = true;
+                }
+            }
+            None if app.playing => {
+                update::update(app, Message::Tick);
+                dirty = true;
+            }
+            None => {}
+        }
+        if events.exhausted() && !app.playing {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// The presets the bench opens: the built-ins, then `./presets/*.ron`, then `paths`
+/// (files or directories); a file replaces the built-in of the same name.
+pub fn sources(paths: &[PathBuf]) -> Result<Vec<Source>> {
+    let mut files = Vec::new();
+    let local = Path::new("presets");
+    if paths.is_empty() && local.is_dir() {
+        for f in preset::ron_files(local).map_err(|e| eyre!("{e}"))? {
+            files.push(preset::read_file(&f).map_err(|e| eyre!("{e}"))?);
+        }
+    }
+    for p in paths {
+        if p.is_dir() {
+            for f in preset::ron_files(p).map_err(|e| eyre!("{e}"))? {
+                files.push(preset::read_file(&f).map_err(|e| eyre!("{e}"))?);
+            }
+        } else {
+            files.push(preset::read_file(p).map_err(|e| eyre!("{e}"))?);
+        }
+    }
+    let mut all = preset::merge(files);
+    // Files named on the command line come first.
+    if !paths.is_empty() {
+        all.sort_by_key(|s| matches!(s.origin, preset::Origin::Builtin));
+    }
+    Ok(all)
+}
+
+/// True when the locale says UTF-8 (`LC_ALL`, `LC_CTYPE`, `LANG`, first set wins).
+pub fn locale_is_utf8() -> bool {
+    ["LC_ALL", "LC_CTYPE", "LANG"]
+        .iter()
+        .find_map(|v| std::env::var(v).ok().filter(|s| !s.is_empty()))
+        .is_some_and(|s| {
+            let s = s.to_ascii_lowercase();
+            s.contains("utf-8") || s.contains("utf8")
+        })
+}
+
+/// Open the bench in the terminal.
+pub fn run(paths: &[PathBuf], ascii: bool) -> Result<()> {
+    color_eyre::install()?;
+    let presets: Vec<PresetEntry> = sources(paths)?.into_iter().map(PresetEntry::load).collect();
+    let ascii = ascii || !locale_is_utf8();
+    let color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
+    let mut app = App::new(presets, ascii, color);
+
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [
+        signal_hook::consts::SIGINT,
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+    ] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .wrap_err("installing signal handlers")?;
+    }
+    // ratatui's init installs a panic hook that restores the terminal, then calls the
+    // previous hook (color-eyre's), so the report is printed on a sane terminal.
+    // Fault injection for the restore tests: `SEEKBENCH_FAULT=panic` panics after the
+    // first frame is on the screen.
+    let inject_panic = std::env::var_os("SEEKBENCH_FAULT").is_some_and(|v| v == "panic");
+    let mut terminal = ratatui::try_init().wrap_err("opening the terminal")?;
+    let result = run_app(&mut terminal, &mut app, &mut TerminalEvents, &stop, |_| {
+        assert!(
+            !inject_panic,
+            "SEEKBENCH_FAULT=panic: a panic injected after the first frame"
+        );
+    });
+    ratatui::restore();
+    result
 }

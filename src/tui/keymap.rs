@@ -1,0 +1,311 @@
+//! Keys become messages through one table; the help overlay is that table.
+
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+
+use super::app::Screen;
+
+/// Everything the user can ask for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Message {
+    /// Leave the bench.
+    Quit,
+    /// Go to a screen.
+    Show(Screen),
+    /// Next screen.
+    NextScreen,
+    /// Previous screen.
+    PrevScreen,
+    /// Move up in the focused list.
+    Up,
+    /// Move down in the focused list.
+    Down,
+    /// Switch focus between the preset and case lists.
+    ToggleFocus,
+    /// PI / CLI / both.
+    ToggleArch,
+    /// A shorter (more aggressive) `td`.
+    TdShorter,
+    /// A longer `td`.
+    TdLonger,
+    /// A tighter settle band.
+    BandTighter,
+    /// A wider settle band.
+    BandWider,
+    /// Braille / half-block / ASCII.
+    CycleMarkers,
+    /// Write the current seek and sweep to CSV files.
+    Export,
+    /// Show or hide the key list.
+    Help,
+    /// Close the overlay.
+    CloseOverlay,
+    /// Play or pause the cursor.
+    PlayPause,
+    /// Cursor one sample back.
+    StepBack,
+    /// Cursor one sample forward.
+    StepForward,
+    /// Play faster.
+    Faster,
+    /// Play slower.
+    Slower,
+    /// Cursor back to the seek start.
+    Restart,
+    /// Reload the preset files from disk.
+    Reload,
+    /// A playback tick (from the clock, not a key).
+    Tick,
+}
+
+/// One binding: the keys, the message, the help text.
+pub struct Binding {
+    /// Keys (code, required modifiers).
+    pub keys: &'static [(KeyCode, KeyModifiers)],
+    /// Display of the keys in help.
+    pub label: &'static str,
+    /// The message.
+    pub message: Message,
+    /// What it does.
+    pub help: &'static str,
+}
+
+const NONE: KeyModifiers = KeyModifiers::NONE;
+const SHIFT: KeyModifiers = KeyModifiers::SHIFT;
+const CTRL: KeyModifiers = KeyModifiers::CONTROL;
+
+/// The keymap, in help order.
+pub const KEYMAP: &[Binding] = &[
+    Binding {
+        keys: &[(KeyCode::Char('1'), NONE)],
+        label: "1",
+        message: Message::Show(Screen::Seek),
+        help: "seek: y, u, cursor",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('2'), NONE)],
+        label: "2",
+        message: Message::Show(Screen::Sweep),
+        help: "sweep: ta against td",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('3'), NONE)],
+        label: "3",
+        message: Message::Show(Screen::Frequency),
+        help: "frequency: loop gain, yd->y",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('4'), NONE)],
+        label: "4",
+        message: Message::Show(Screen::PoleZero),
+        help: "poles & zeros, ZPETC filters",
+    },
+    Binding {
+        keys: &[(KeyCode::Tab, NONE)],
+        label: "Tab",
+        message: Message::NextScreen,
+        help: "next screen",
+    },
+    Binding {
+        keys: &[(KeyCode::BackTab, SHIFT), (KeyCode::BackTab, NONE)],
+        label: "S-Tab",
+        message: Message::PrevScreen,
+        help: "previous screen",
+    },
+    Binding {
+        keys: &[(KeyCode::Up, NONE), (KeyCode::Char('k'), NONE)],
+        label: "Up/k",
+        message: Message::Up,
+        help: "previous preset or case",
+    },
+    Binding {
+        keys: &[(KeyCode::Down, NONE), (KeyCode::Char('j'), NONE)],
+        label: "Down/j",
+        message: Message::Down,
+        help: "next preset or case",
+    },
+    Binding {
+        keys: &[(KeyCode::Enter, NONE)],
+        label: "Enter",
+        message: Message::ToggleFocus,
+        help: "switch preset / case list",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('a'), NONE)],
+        label: "a",
+        message: Message::ToggleArch,
+        help: "show PI+CLI / PI / CLI",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('['), NONE)],
+        label: "[",
+        message: Message::TdShorter,
+        help: "shorter td (more aggressive)",
+    },
+    Binding {
+        keys: &[(KeyCode::Char(']'), NONE)],
+        label: "]",
+        message: Message::TdLonger,
+        help: "longer td",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('{'), NONE), (KeyCode::Char('{'), SHIFT)],
+        label: "{",
+        message: Message::BandTighter,
+        help: "tighter settle band",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('}'), NONE), (KeyCode::Char('}'), SHIFT)],
+        label: "}",
+        message: Message::BandWider,
+        help: "wider settle band",
+    },
+    Binding {
+        keys: &[(KeyCode::Char(' '), NONE), (KeyCode::Char('p'), NONE)],
+        label: "Space/p",
+        message: Message::PlayPause,
+        help: "play / pause",
+    },
+    Binding {
+        keys: &[(KeyCode::Left, NONE), (KeyCode::Char('h'), NONE)],
+        label: "Left/h",
+        message: Message::StepBack,
+        help: "cursor one sample back",
+    },
+    Binding {
+        keys: &[(KeyCode::Right, NONE), (KeyCode::Char('l'), NONE)],
+        label: "Right/l",
+        message: Message::StepForward,
+        help: "cursor one sample forward",
+    },
+    Binding {
+        keys: &[
+            (KeyCode::Char('+'), NONE),
+            (KeyCode::Char('+'), SHIFT),
+            (KeyCode::Char('='), NONE),
+        ],
+        label: "+",
+        message: Message::Faster,
+        help: "play faster",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('-'), NONE)],
+        label: "-",
+        message: Message::Slower,
+        help: "play slower",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('r'), NONE), (KeyCode::Home, NONE)],
+        label: "r/Home",
+        message: Message::Restart,
+        help: "cursor to the seek start",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('m'), NONE)],
+        label: "m",
+        message: Message::CycleMarkers,
+        help: "markers: braille/blocks/ASCII",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('e'), NONE)],
+        label: "e",
+        message: Message::Export,
+        help: "export seek + sweep to CSV",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('R'), SHIFT), (KeyCode::Char('R'), NONE)],
+        label: "R",
+        message: Message::Reload,
+        help: "reload preset files",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('?'), NONE), (KeyCode::Char('?'), SHIFT)],
+        label: "?",
+        message: Message::Help,
+        help: "this help",
+    },
+    Binding {
+        keys: &[(KeyCode::Esc, NONE)],
+        label: "Esc",
+        message: Message::CloseOverlay,
+        help: "close the help",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('q'), NONE), (KeyCode::Char('c'), CTRL)],
+        label: "q/C-c",
+        message: Message::Quit,
+        help: "quit",
+    },
+];
+
+/// The message of a key press, if any (releases and repeats of releases are ignored).
+pub fn message_for(key: KeyEvent) -> Option<Message> {
+    if key.kind == KeyEventKind::Release {
+        return None;
+    }
+    // Terminals differ on whether Shift comes with shifted symbols; ignore it for chars.
+    let mods = match key.code {
+        KeyCode::Char(_) => key.modifiers - KeyModifiers::SHIFT,
+        _ => key.modifiers,
+    };
+    KEYMAP
+        .iter()
+        .find(|b| {
+            b.keys.iter().any(|&(code, m)| {
+                let m = match code {
+                    KeyCode::Char(_) => m - KeyModifiers::SHIFT,
+                    _ => m,
+                };
+                code == key.code && m == mods
+            })
+        })
+        .map(|b| b.message)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(code: KeyCode, m: KeyModifiers) -> KeyEvent {
+        KeyEvent::new(code, m)
+    }
+
+    #[test]
+    fn keys_map_to_messages() {
+        assert_eq!(
+            message_for(key(KeyCode::Char('q'), NONE)),
+            Some(Message::Quit)
+        );
+        assert_eq!(
+            message_for(key(KeyCode::Char('c'), CTRL)),
+            Some(Message::Quit)
+        );
+        assert_eq!(message_for(key(KeyCode::Char('c'), NONE)), None);
+        assert_eq!(
+            message_for(key(KeyCode::Char('{'), SHIFT)),
+            Some(Message::BandTighter)
+        );
+        assert_eq!(
+            message_for(key(KeyCode::Char('R'), SHIFT)),
+            Some(Message::Reload)
+        );
+        assert_eq!(
+            message_for(key(KeyCode::Char('j'), NONE)),
+            Some(Message::Down)
+        );
+        assert_eq!(
+            message_for(key(KeyCode::BackTab, SHIFT)),
+            Some(Message::PrevScreen)
+        );
+    }
+
+    #[test]
+    fn no_key_is_bound_twice() {
+        let mut seen = Vec::new();
+        for b in KEYMAP {
+            for k in b.keys {
+                assert!(!seen.contains(k), "{k:?} bound twice");
+                seen.push(*k);
+            }
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! Every style of the bench in one place. With `NO_COLOR` every style is plain, and PI and
+//! CLI are told apart by their glyphs and legend text alone.
+
+use ratatui::style::{Color, Modifier, Style};
+
+/// The styles of one session.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Theme {
+    /// Colours on or off (`NO_COLOR`).
+    pub color: bool,
+}
+
+/// Glyph of the PI trace in ASCII plots.
+pub const PI_GLYPH: char = '*';
+/// Glyph of the CLI trace in ASCII plots.
+pub const CLI_GLYPH: char = 'o';
+/// Glyph of `yd`.
+pub const YD_GLYPH: char = '.';
+/// Glyph of the settle band and reference lines.
+pub const BAND_GLYPH: char = '-';
+/// Glyph of the cursor.
+pub const CURSOR_GLYPH: char = '|';
+/// Glyph marking a settle time or a minimum.
+pub const MARK_GLYPH: char = 'X';
+
+impl Theme {
+    fn fg(self, c: Color) -> Style {
+        if self.color {
+            Style::default().fg(c)
+        } else {
+            Style::default()
+        }
+    }
+
+    /// The PI trace.
+    pub fn pi(self) -> Style {
+        self.fg(Color::LightRed)
+    }
+
+    /// The CLI trace.
+    pub fn cli(self) -> Style {
+        self.fg(Color::LightCyan)
+    }
+
+    /// `yd`, ideal lines.
+    pub fn reference(self) -> Style {
+        self.fg(Color::Gray)
+    }
+
+    /// The settle band.
+    pub fn band(self) -> Style {
+        self.fg(Color::Yellow)
+    }
+
+    /// The cursor line.
+    pub fn cursor(self) -> Style {
+        self.fg(Color::Green)
+    }
+
+    /// A third series (`u_ff`, another case).
+    pub fn other(self, i: usize) -> Style {
+        const CYCLE: [Color; 4] = [
+            Color::LightMagenta,
+            Color::LightGreen,
+            Color::LightBlue,
+            Color::LightYellow,
+        ];
+        self.fg(CYCLE[i % CYCLE.len()])
+    }
+
+    /// Axes and labels.
+    pub fn axis(self) -> Style {
+        self.fg(Color::DarkGray)
+    }
+
+    /// Block titles.
+    pub fn title(self) -> Style {
+        Style::default().add_modifier(Modifier::BOLD)
+    }
+
+    /// The selected row of a list.
+    pub fn selected(self) -> Style {
+        if self.color {
+            Style::default().fg(Color::Black).bg(Color::LightYellow)
+        } else {
+            Style::default().add_modifier(Modifier::REVERSED)
+        }
+    }
+
+    /// Key names in the hint bar.
+    pub fn key(self) -> Style {
+        self.fg(Color::LightYellow).add_modifier(Modifier::BOLD)
+    }
+
+    /// Errors.
+    pub fn error(self) -> Style {
+        self.fg(Color::LightRed).add_modifier(Modifier::BOLD)
+    }
+
+    /// Plain text.
+    pub fn text(self) -> Style {
+        Style::default()
+    }
+
+    /// Dim text.
+    pub fn dim(self) -> Style {
+        self.fg(Color::DarkGray)
+    }
+}

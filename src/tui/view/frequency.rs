@@ -1,0 +1,214 @@
+//! Screen 3: loop gain `|C·P|` of every case (the paper's Fig. 5) and the `yd → y`
+//! magnitude and phase of PI and CLI for the current case, preview delay removed
+//! (Figs. 10, 13), on a log-frequency axis labelled by decade.
+
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    style::Style,
+    text::{Line, Span},
+    widgets::Widget,
+};
+
+use super::{Ctx, trim_float};
+use crate::{
+    lti::{Complex64, margins::wrap_degrees},
+    tui::{
+        app::Results,
+        theme::{BAND_GLYPH, CLI_GLYPH, PI_GLYPH},
+        widgets::plot::{Axis, Plot, Series},
+    },
+};
+
+/// Decade labels `10`, `100`, `1k`, … within `[lo, hi]` (log10 units).
+fn decades(lo: f64, hi: f64) -> Vec<(f64, String)> {
+    let mut out = Vec::new();
+    let mut e = lo.ceil() as i32;
+    while f64::from(e) <= hi {
+        let v = 10f64.powi(e);
+        let label = if v >= 1000.0 {
+            format!("{}k", trim_float(v / 1000.0))
+        } else {
+            trim_float(v)
+        };
+        out.push((f64::from(e), label));
+        e += 1;
+    }
+    out
+}
+
+fn db(z: Complex64) -> f64 {
+    20.0 * z.norm().log10()
+}
+
+fn range(series: &[Series], floor: f64, ceil: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(_, y) in &s.points {
+            if y.is_finite() {
+                lo = lo.min(y);
+                hi = hi.max(y);
+            }
+        }
+    }
+    let (lo, hi) = (lo.max(floor), hi.min(ceil));
+    if hi > lo {
+        (lo, hi + 0.02 * (hi - lo))
+    } else {
+        (lo - 1.0, lo + 1.0)
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plot_block(
+    ctx: &Ctx<'_>,
+    title: Line<'_>,
+    series: Vec<Series>,
+    x: &Axis,
+    floor: f64,
+    ceil: f64,
+    unit: &str,
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let block = ctx.block(title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let y = if unit == "deg" {
+        Axis::linear(-180.0, 180.0, 3, |v| format!("{v:.0}"))
+    } else {
+        let (lo, hi) = range(&series, floor, ceil);
+        Axis::linear(lo, hi, 3, |v| trim_float(v.round()))
+    };
+    let plot = Plot {
+        x: x.clone(),
+        y,
+        series,
+        markers: ctx.app.markers,
+        ascii: ctx.app.ascii,
+        axis_style: ctx.theme.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+/// The loop gains of every case; the current one drawn last, in full colour.
+fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let th = ctx.theme;
+    let (x0, x1) = (x.min, x.max);
+    let mut series = Vec::new();
+    let mut spans = vec![Span::styled("|C P| [dB]  ", th.title())];
+    let mut order: Vec<usize> = (0..r.freq.len()).filter(|&i| i != app.case).collect();
+    order.push(app.case);
+    for &i in &order {
+        let glyph = char::from_digit(u32::try_from(i + 1).unwrap_or(9) % 10, 10).unwrap_or('#');
+        let style: Style = if i == app.case { th.pi() } else { th.other(i) };
+        let pts = lf
+            .iter()
+            .zip(&r.freq[i].loop_gain)
+            .map(|(&x, &z)| (x, db(z)))
+            .collect();
+        series.push(Series::line(pts, style, glyph));
+    }
+    for (i, c) in r.study.cases.iter().enumerate() {
+        let glyph = char::from_digit(u32::try_from(i + 1).unwrap_or(9) % 10, 10).unwrap_or('#');
+        let style = if i == app.case { th.pi() } else { th.other(i) };
+        spans.push(Span::styled(format!("{glyph} {}  ", c.name), style));
+    }
+    series.insert(
+        0,
+        Series::line(vec![(x0, 0.0), (x1, 0.0)], th.band(), BAND_GLYPH),
+    );
+    plot_block(
+        ctx,
+        Line::from(spans),
+        series,
+        x,
+        -80.0,
+        80.0,
+        "",
+        area,
+        buf,
+    );
+}
+
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let th = ctx.theme;
+    let Some(cur) = r.freq.get(app.case) else {
+        return;
+    };
+    let lf: Vec<f64> = cur.hz.iter().map(|f| f.log10()).collect();
+    let (x0, x1) = (
+        lf.first().copied().unwrap_or(0.0),
+        lf.last().copied().unwrap_or(1.0),
+    );
+    let x = Axis {
+        min: x0,
+        max: x1,
+        labels: decades(x0, x1),
+    };
+    let [top, mid, bot] = Layout::vertical([
+        Constraint::Ratio(2, 5),
+        Constraint::Ratio(3, 10),
+        Constraint::Ratio(3, 10),
+    ])
+    .areas(area);
+
+    loop_gains(ctx, r, &lf, &x, top, buf);
+
+    let pair = |f: fn(Complex64) -> f64| {
+        vec![
+            Series::line(
+                lf.iter().zip(&cur.pi).map(|(&x, &z)| (x, f(z))).collect(),
+                th.pi(),
+                PI_GLYPH,
+            ),
+            Series::line(
+                lf.iter().zip(&cur.cli).map(|(&x, &z)| (x, f(z))).collect(),
+                th.cli(),
+                CLI_GLYPH,
+            ),
+        ]
+    };
+    let title = |what: &'static str| {
+        Line::from(vec![
+            Span::styled(what, th.title()),
+            Span::styled(format!("  {PI_GLYPH} PI"), th.pi()),
+            Span::styled(format!("  {CLI_GLYPH} CLI"), th.cli()),
+            Span::styled("  preview delay removed", th.dim()),
+        ])
+    };
+    let mut mag = pair(db);
+    mag.insert(
+        0,
+        Series::line(vec![(x0, 0.0), (x1, 0.0)], th.band(), BAND_GLYPH),
+    );
+    plot_block(
+        ctx,
+        title("yd -> y [dB]"),
+        mag,
+        &x,
+        -40.0,
+        20.0,
+        "",
+        mid,
+        buf,
+    );
+    let mut ph = pair(|z| wrap_degrees(z.arg().to_degrees()));
+    ph.insert(
+        0,
+        Series::line(vec![(x0, 0.0), (x1, 0.0)], th.band(), BAND_GLYPH),
+    );
+    plot_block(
+        ctx,
+        title("yd -> y [deg]"),
+        ph,
+        &x,
+        -180.0,
+        180.0,
+        "deg",
+        bot,
+        buf,
+    );
+}

@@ -1,0 +1,182 @@
+//! Screen 4: the z-plane (unit circle, plant poles and zeros with the uninvertible ones
+//! marked apart, closed-loop poles) and the ZPETC filters: `n`, `d`, `Bu`, `Bu*`, `Bc`.
+
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    text::{Line, Span},
+    widgets::{Paragraph, Widget, Wrap},
+};
+
+use super::{Ctx, sig};
+use crate::{
+    lti::{Complex64, Poly},
+    tui::{
+        app::Results,
+        widgets::plot::{Axis, Plot, Series},
+    },
+};
+
+/// `1 + 1.822 q + 1.139 q^2`.
+fn poly_text(p: &Poly, ascii: bool) -> String {
+    let mut terms = Vec::new();
+    for (i, &c) in p.coeffs().iter().enumerate() {
+        if c == 0.0 && p.degree() > 0 {
+            continue;
+        }
+        let coef = sig(c);
+        terms.push(match i {
+            0 => coef,
+            1 => format!("{coef} q"),
+            _ if ascii => format!("{coef} q^{i}"),
+            _ => format!("{coef} q{}", superscript(i)),
+        });
+    }
+    terms.join(" + ").replace("+ -", "- ")
+}
+
+fn superscript(i: usize) -> String {
+    const S: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    i.to_string()
+        .chars()
+        .filter_map(|c| c.to_digit(10).map(|d| S[d as usize]))
+        .collect()
+}
+
+fn roots_text(z: &[Complex64]) -> String {
+    if z.is_empty() {
+        return "none".into();
+    }
+    z.iter()
+        .filter(|p| p.im >= 0.0)
+        .map(|p| {
+            if p.im == 0.0 {
+                sig(p.re)
+            } else {
+                format!("{}+/-{}j", sig(p.re), sig(p.im))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let [plane, text] =
+        Layout::horizontal([Constraint::Percentage(45), Constraint::Percentage(55)]).areas(area);
+    z_plane(ctx, r, plane, buf);
+    filters(ctx, r, text, buf);
+}
+
+fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let th = ctx.theme;
+    let d = &r.study.design;
+    let part = d.partition();
+    let title = Line::from(vec![
+        Span::styled("z-plane ", th.title()),
+        Span::styled(" x Po poles", th.pi()),
+        Span::styled(" o zeros", th.cli()),
+        Span::styled(" @ uninvertible", th.error()),
+        Span::styled(" + closed loop", th.cursor()),
+    ]);
+    let block = ctx.block(title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if inner.width < 8 || inner.height < 5 {
+        return;
+    }
+    // Cells are about twice as tall as wide: scale the axes so the unit circle looks
+    // round, and wide enough for every marked point (up to |z| = 3).
+    let aspect = f64::from(inner.width) * 0.5 / f64::from(inner.height.max(1));
+    let reach = d
+        .nominal
+        .poles
+        .iter()
+        .chain(&part.invertible)
+        .chain(&part.uninvertible)
+        .chain(&r.loop_poles)
+        .flat_map(|z| [z.re.abs(), z.im.abs()])
+        .fold(1.0_f64, f64::max)
+        .min(3.0)
+        * 1.15;
+    let (x_half, y_half) = if reach * aspect >= reach {
+        (reach * aspect, reach)
+    } else {
+        (reach, reach / aspect)
+    };
+    let circle: Vec<(f64, f64)> = (0..=120)
+        .map(|i| {
+            let t = std::f64::consts::TAU * f64::from(i) / 120.0;
+            (t.cos(), t.sin())
+        })
+        .collect();
+    let pts = |v: &[Complex64]| v.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
+    let series = vec![
+        Series::line(vec![(-x_half, 0.0), (x_half, 0.0)], th.dim(), '-'),
+        Series::line(vec![(0.0, -y_half), (0.0, y_half)], th.dim(), ':'),
+        Series::line(circle, th.reference(), '.'),
+        Series::glyphs(pts(&r.loop_poles), th.cursor(), '+'),
+        Series::glyphs(pts(&d.nominal.poles), th.pi(), 'x'),
+        Series::glyphs(pts(&part.invertible), th.cli(), 'o'),
+        Series::glyphs(pts(&part.uninvertible), th.error(), '@'),
+    ];
+    let plot = Plot {
+        x: Axis::linear(-x_half, x_half, 3, |v| format!("{v:.1}")),
+        y: Axis::linear(-y_half, y_half, 3, |v| format!("{v:.1}")),
+        series,
+        markers: ctx.app.markers,
+        ascii: ctx.app.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let th = ctx.theme;
+    let ascii = ctx.app.ascii;
+    let d = &r.study.design;
+    let part = d.partition();
+    let dagger = if ascii { "~" } else { "†" };
+    let head = |t: String| Line::styled(t, th.title());
+    let mut lines = vec![
+        head(format!("Po: n = {} uninvertible, d = {}", d.n(), d.d())),
+        Line::raw(format!(" Bu(q)  = {}", poly_text(&part.bu(), ascii))),
+        Line::raw(format!(" Bu*(q) = {}", poly_text(&part.bu_star(), ascii))),
+        Line::raw(format!(" Bu(1)  = {}", sig(part.bu_at_one()))),
+        Line::raw(format!(" Bc(q)  = {}", poly_text(&part.bc(), ascii))),
+        Line::raw(format!(
+            " uninvertible |z| >= {}: {}",
+            sig(part.radius),
+            roots_text(&part.uninvertible)
+        )),
+        Line::raw(format!(" invertible: {}", roots_text(&part.invertible))),
+        head(format!(
+            "PI: Po{dagger} = A Bu* / (Bc Bu(1)^2), preview {}",
+            d.preview()
+        )),
+        Line::raw(format!(" poles: {}", roots_text(d.inverse.filter.poles()))),
+        Line::raw(format!(" DC gain {}", sig(d.inverse.filter.dc_gain()))),
+        head(format!(
+            "CLI: HCLo{dagger} = C^-1 Po{dagger} + q^d Bu Bu*/Bu(1)^2"
+        )),
+        Line::raw(format!(
+            " poles: {}",
+            roots_text(&d.feedforward_poles(crate::inverse::Arch::Cli))
+        )),
+        head("closed loop, this case".to_string()),
+        Line::raw(format!(
+            " max |pole| {}",
+            sig(r.loop_poles.iter().map(|p| p.norm()).fold(0.0, f64::max))
+        )),
+    ];
+    if let Some(c) = r.study.cases.get(ctx.app.case) {
+        lines.push(Line::raw(format!(
+            " plant poles: {}",
+            roots_text(&c.plant.poles)
+        )));
+    }
+    let block = ctx.block("inverse filters");
+    Paragraph::new(lines)
+        .wrap(Wrap { trim: false })
+        .block(block)
+        .render(area, buf);
+}

@@ -1,0 +1,311 @@
+//! Screen 1: the seek. `y` against `yd` inside the settle band, the control effort, a
+//! cursor that steps through the seek, and the readout at the cursor.
+//!
+//! ```text
+//! +- y  * PI  o CLI  . yd  - band  X settled --------+
+//! |  plot                                           |
+//! +- u  * PI  o CLI  + u_ff --------------------------+
+//! |  plot                                           |
+//! +- cursor ----------------------------------------+
+//! | k 12  t 0.800 ms = 3.00 units  yd 1.000         |
+//! | PI  y … e … u …  in band   settled at 2.50      |
+//! +-------------------------------------------------+
+//! ```
+
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    text::{Line, Span},
+    widgets::{Paragraph, Widget},
+};
+
+use super::{Ctx, sig};
+use crate::{
+    inverse::Arch,
+    seek::{SettleTime, in_band},
+    tui::{
+        app::Results,
+        theme::{BAND_GLYPH, CLI_GLYPH, CURSOR_GLYPH, MARK_GLYPH, PI_GLYPH, YD_GLYPH},
+        widgets::plot::{Axis, Plot, Series},
+    },
+};
+
+/// Rows of the readout block (two borders + three lines).
+const READOUT_ROWS: u16 = 5;
+
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let [plots, readout] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(READOUT_ROWS)]).areas(area);
+    let [top, bottom] =
+        Layout::vertical([Constraint::Ratio(3, 5), Constraint::Ratio(2, 5)]).areas(plots);
+    let window = ctx.app.seek_window();
+    output_plot(ctx, r, window, top, buf);
+    effort_plot(ctx, r, window, bottom, buf);
+    cursor_readout(ctx, r, readout, buf);
+}
+
+fn legend<'a>(
+    ctx: &Ctx<'_>,
+    what: &'a str,
+    items: &[(char, &'a str, ratatui::style::Style)],
+) -> Line<'a> {
+    let mut spans = vec![Span::styled(format!("{what} "), ctx.theme.title())];
+    for &(g, name, style) in items {
+        spans.push(Span::styled(format!(" {g} {name}"), style));
+    }
+    Line::from(spans)
+}
+
+/// x axis in normalized units over the shown window.
+fn time_axis(r: &Results, window: usize) -> Axis {
+    let unit = r.study.time_unit;
+    let max = (window.saturating_sub(1)).max(1) as f64 / unit;
+    Axis::linear(0.0, max, 5, |v| {
+        super::trim_float((v * 100.0).round() / 100.0)
+    })
+}
+
+fn trace(v: &[f64], window: usize, unit: f64) -> Vec<(f64, f64)> {
+    v.iter()
+        .take(window)
+        .enumerate()
+        .map(|(k, &y)| (k as f64 / unit, y))
+        .collect()
+}
+
+fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let th = ctx.theme;
+    let d = r.study.distance;
+    let band = app.band * d.abs();
+    let unit = r.study.time_unit;
+    let mut items = vec![
+        (YD_GLYPH, "yd", th.reference()),
+        (BAND_GLYPH, "band", th.band()),
+    ];
+    for a in Arch::ALL {
+        if app.view.shows(a) {
+            let (g, s) = if a == Arch::Pi {
+                (PI_GLYPH, th.pi())
+            } else {
+                (CLI_GLYPH, th.cli())
+            };
+            items.push((g, a.name(), s));
+        }
+    }
+    items.push((MARK_GLYPH, "settled", th.text()));
+    let block = ctx.block(legend(ctx, "y", &items));
+    let inner = block.inner(area);
+    block.render(area, buf);
+
+    let (lo, hi) = y_extent(r, app, window, d, band);
+    let pad = 0.05 * (hi - lo).max(f64::MIN_POSITIVE);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let t_end = (window.saturating_sub(1)) as f64 / unit;
+    let mut series = vec![
+        Series::line(
+            vec![(0.0, d - band), (t_end, d - band)],
+            th.band(),
+            BAND_GLYPH,
+        ),
+        Series::line(
+            vec![(0.0, d + band), (t_end, d + band)],
+            th.band(),
+            BAND_GLYPH,
+        ),
+        Series::line(
+            trace(&r.seek(Arch::Pi).signals.yd, window, unit),
+            th.reference(),
+            YD_GLYPH,
+        ),
+    ];
+    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+        let (g, s) = if a == Arch::Pi {
+            (PI_GLYPH, th.pi())
+        } else {
+            (CLI_GLYPH, th.cli())
+        };
+        series.push(Series::line(
+            trace(&r.seek(a).signals.y, window, unit),
+            s,
+            g,
+        ));
+    }
+    let cursor_t = app.cursor as f64 / unit;
+    series.push(Series::line(
+        vec![(cursor_t, lo), (cursor_t, hi)],
+        th.cursor(),
+        CURSOR_GLYPH,
+    ));
+    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+        let seek = r.seek(a);
+        if let SettleTime::Settled(k) = seek.settle {
+            if k < window {
+                let s = if a == Arch::Pi { th.pi() } else { th.cli() };
+                series.push(Series::glyphs(
+                    vec![(k as f64 / unit, seek.signals.y[k])],
+                    s,
+                    MARK_GLYPH,
+                ));
+            }
+        }
+    }
+    // Enough decimals to tell the band edges apart.
+    let decimals = ((-(band.max(1e-12)).log10()).ceil() as i64 + 1).clamp(0, 6) as usize;
+    let mut y = Axis {
+        min: lo,
+        max: hi,
+        labels: Vec::new(),
+    };
+    y.labels = [lo + pad, d - band, d + band]
+        .iter()
+        .map(|&v| (v, format!("{v:.decimals$}")))
+        .collect();
+    let plot = Plot {
+        x: time_axis(r, window),
+        y,
+        series,
+        markers: app.markers,
+        ascii: app.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+/// The range of `yd`, the band and every shown `y` over the window.
+fn y_extent(
+    r: &Results,
+    app: &crate::tui::app::App,
+    window: usize,
+    d: f64,
+    band: f64,
+) -> (f64, f64) {
+    let (mut lo, mut hi) = (0.0_f64.min(d), d + band);
+    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+        for &v in r.seek(a).signals.y.iter().take(window) {
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    (lo, hi)
+}
+
+fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let th = ctx.theme;
+    let unit = r.study.time_unit;
+    let mut items = Vec::new();
+    let mut series = Vec::new();
+    let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
+    let mut grow = |v: &[f64]| {
+        for &x in v.iter().take(window) {
+            if x.is_finite() {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+    };
+    if app.view.shows(Arch::Pi) {
+        grow(&r.seek(Arch::Pi).signals.u_ff);
+    }
+    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+        grow(&r.seek(a).signals.u);
+    }
+    if app.view.shows(Arch::Pi) {
+        items.push(('+', "u_ff PI", th.other(0)));
+        series.push(Series::line(
+            trace(&r.seek(Arch::Pi).signals.u_ff, window, unit),
+            th.other(0),
+            '+',
+        ));
+    }
+    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+        let (g, s) = if a == Arch::Pi {
+            (PI_GLYPH, th.pi())
+        } else {
+            (CLI_GLYPH, th.cli())
+        };
+        items.push((g, if a == Arch::Pi { "u PI" } else { "u CLI" }, s));
+        series.push(Series::line(
+            trace(&r.seek(a).signals.u, window, unit),
+            s,
+            g,
+        ));
+    }
+    let pad = 0.05 * (hi - lo).max(1e-12);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let cursor_t = app.cursor as f64 / unit;
+    series.push(Series::line(
+        vec![(cursor_t, lo), (cursor_t, hi)],
+        th.cursor(),
+        CURSOR_GLYPH,
+    ));
+    let block = ctx.block(legend(ctx, "u", &items));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let plot = Plot {
+        x: time_axis(r, window),
+        y: Axis {
+            min: lo,
+            max: hi,
+            labels: vec![
+                (lo + pad, sig(lo + pad)),
+                (0.0, "0".into()),
+                (hi - pad, sig(hi - pad)),
+            ],
+        },
+        series,
+        markers: app.markers,
+        ascii: app.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let th = ctx.theme;
+    let k = app.cursor;
+    let unit = r.study.time_unit;
+    let d = r.study.distance;
+    let block = ctx.block(format!(
+        "cursor  {} x{}",
+        if app.playing { "playing" } else { "paused" },
+        app.speed
+    ));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let pi = r.seek(Arch::Pi);
+    let yd = pi.signals.yd.get(k).copied().unwrap_or(d);
+    let mut lines = vec![Line::raw(format!(
+        "k {k}  t {:.4} ms = {:.2} units  yd {}",
+        k as f64 * 1000.0 / r.study.fs,
+        k as f64 / unit,
+        sig(yd)
+    ))];
+    for a in Arch::ALL {
+        let s = r.seek(a);
+        let style = if a == Arch::Pi { th.pi() } else { th.cli() };
+        let y = s.signals.y.get(k).copied().unwrap_or(f64::NAN);
+        let u = s.signals.u.get(k).copied().unwrap_or(f64::NAN);
+        let inside = in_band(y, d, app.band);
+        let settled = match s.settle {
+            SettleTime::Settled(ts) if k >= ts => format!("settled at {:.2}", ts as f64 / unit),
+            SettleTime::Settled(_) => "not yet settled".to_string(),
+            SettleTime::NotSettled => "never settles".to_string(),
+        };
+        lines.push(Line::from(vec![
+            Span::styled(format!("{:<4}", a.name()), style),
+            Span::raw(format!(
+                "y {}  y-D {}  u {}  {}  {settled}",
+                sig(y),
+                sig(y - d),
+                sig(u),
+                if inside { "in band" } else { "OUT" }
+            )),
+        ]));
+    }
+    Paragraph::new(lines).render(inner, buf);
+}

@@ -1,0 +1,3 @@
+//! Small widgets of the bench.
+
+pub mod plot;

@@ -1,0 +1,223 @@
+//! End to end in a real pseudo-terminal: the release-like binary runs in tmux, keys are
+//! sent, the pane is read back with `capture-pane`, and after the bench ends the
+//! terminal must be out of the alternate screen and back in cooked mode — after `q`, and
+//! after SIGTERM, SIGHUP (a dropped SSH session) and SIGINT.
+//!
+//! tmux is required (`.ci/run` installs it); without it this test fails, it does not
+//! skip.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::{
+    process::Command,
+    thread::sleep,
+    time::{Duration, Instant},
+};
+
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    fn new(tag: &str) -> Self {
+        let t = Self {
+            socket: format!("seekbench-test-{tag}-{}", std::process::id()),
+        };
+        let _ = t.cmd(&["kill-server"]);
+        t
+    }
+
+    fn cmd(&self, args: &[&str]) -> String {
+        let out = Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .args(args)
+            .output()
+            .expect("tmux must be installed for the end-to-end test (.ci/run installs it)");
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    }
+
+    /// Start the bench in a 100×30 pane; after it exits the shell prints its exit code
+    /// and the terminal settings, then waits.
+    fn start(&self, extra: &str) {
+        let bin = env!("CARGO_BIN_EXE_seekbench");
+        let script = format!(
+            "cd {dir} && {bin} {extra}; echo EXIT=$?; stty -a | tr '\\n' ' '; echo; sleep 60",
+            dir = env!("CARGO_MANIFEST_DIR")
+        );
+        self.cmd(&[
+            "new-session",
+            "-d",
+            "-s",
+            "e2e",
+            "-x",
+            "100",
+            "-y",
+            "30",
+            "sh",
+            "-c",
+            &script,
+        ]);
+    }
+
+    fn start_with_env(&self, env: &str) {
+        let bin = env!("CARGO_BIN_EXE_seekbench");
+        let script = format!(
+            "cd {dir} && env {env} {bin} --ascii; echo EXIT=$?; stty -a | tr '\\n' ' '; echo; sleep 60",
+            dir = env!("CARGO_MANIFEST_DIR")
+        );
+        self.cmd(&[
+            "new-session",
+            "-d",
+            "-s",
+            "e2e",
+            "-x",
+            "100",
+            "-y",
+            "30",
+            "sh",
+            "-c",
+            &script,
+        ]);
+    }
+
+    fn pane(&self) -> String {
+        self.cmd(&["capture-pane", "-p", "-t", "e2e"])
+    }
+
+    fn keys(&self, keys: &[&str]) {
+        let mut args = vec!["send-keys", "-t", "e2e"];
+        args.extend_from_slice(keys);
+        self.cmd(&args);
+    }
+
+    fn wait_for(&self, needle: &str) -> String {
+        self.wait_until(needle, |p| p.contains(needle))
+    }
+
+    fn wait_until(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
+        let t0 = Instant::now();
+        loop {
+            let p = self.pane();
+            if ok(&p) {
+                return p;
+            }
+            assert!(
+                t0.elapsed() < Duration::from_secs(15),
+                "never saw {what}; pane:\n{p}"
+            );
+            sleep(Duration::from_millis(100));
+        }
+    }
+
+    fn alternate_on(&self) -> bool {
+        self.cmd(&["display-message", "-p", "-t", "e2e", "#{alternate_on}"])
+            .trim()
+            == "1"
+    }
+
+    /// The bench's pid: the shell's child.
+    fn bench_pid(&self) -> String {
+        let shell = self.cmd(&["display-message", "-p", "-t", "e2e", "#{pane_pid}"]);
+        let out = Command::new("pgrep")
+            .args(["-P", shell.trim()])
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .next()
+            .expect("the bench runs")
+            .to_string()
+    }
+
+    /// After the bench ended: out of the alternate screen, cooked mode, this exit code.
+    fn assert_restored(&self, exit: &str) {
+        self.wait_for("EXIT=");
+        let p = self.wait_for("icanon");
+        assert!(p.contains(&format!("EXIT={exit}")), "exit code; pane:\n{p}");
+        assert!(!self.alternate_on(), "still in the alternate screen:\n{p}");
+        let stty = p
+            .lines()
+            .find(|l| l.contains("speed") || l.contains("icanon"))
+            .unwrap_or("");
+        let words: Vec<&str> = p.split_whitespace().collect();
+        assert!(
+            words.contains(&"icanon") && words.contains(&"echo"),
+            "not cooked: {stty}\n{p}"
+        );
+        assert!(
+            !words.contains(&"-icanon") && !words.contains(&"-echo"),
+            "raw mode left on:\n{p}"
+        );
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.cmd(&["kill-server"]);
+    }
+}
+
+#[test]
+fn the_bench_runs_in_a_real_terminal_and_restores_it() {
+    let t = Tmux::new("keys");
+    t.start("--ascii");
+    let p = t.wait_for("Metrics");
+    assert!(
+        p.contains("1 Seek") && p.contains("* PI") && p.contains("o CLI"),
+        "{p}"
+    );
+    assert!(t.alternate_on());
+    // Switch screen.
+    t.keys(&["2"]);
+    t.wait_for("ta against td");
+    // Toggle the architecture: the header names the view.
+    t.keys(&["a"]);
+    let header_ends = |suffix: &'static str| {
+        move |p: &str| {
+            p.lines()
+                .next()
+                .is_some_and(|l| l.trim_end().ends_with(suffix))
+        }
+    };
+    t.wait_until("the PI view", header_ends("band +/-5%  PI"));
+    t.keys(&["a", "a", "1"]);
+    t.wait_for("PI + CLI");
+    // Play the cursor to the end of the window.
+    t.keys(&["Space"]);
+    t.wait_for("settled at 2.25");
+    // Help opens and closes.
+    t.keys(&["?"]);
+    t.wait_for("Keys (Esc closes)");
+    t.keys(&["Escape"]);
+    t.wait_until("the help closed", |p| !p.contains("Keys (Esc closes)"));
+    t.keys(&["q"]);
+    t.assert_restored("0");
+}
+
+#[test]
+fn a_panic_restores_the_terminal_before_the_report() {
+    let t = Tmux::new("panic");
+    t.start_with_env("SEEKBENCH_FAULT=panic RUST_BACKTRACE=0 RUST_LIB_BACKTRACE=0");
+    t.assert_restored("101");
+    let p = t.cmd(&["capture-pane", "-p", "-S", "-500", "-t", "e2e"]);
+    assert!(
+        p.contains("panic injected after the first frame"),
+        "color-eyre's report:\n{p}"
+    );
+}
+
+#[test]
+fn signals_restore_the_terminal() {
+    for (tag, sig) in [("term", "TERM"), ("hup", "HUP"), ("int", "INT")] {
+        let t = Tmux::new(tag);
+        t.start("--ascii");
+        t.wait_for("Metrics");
+        let pid = t.bench_pid();
+        let ok = Command::new("kill")
+            .args([format!("-{sig}"), pid])
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        t.assert_restored("0");
+    }
+}

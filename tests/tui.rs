@@ -1,0 +1,437 @@
+//! The bench without a terminal: key handling on the app state, rendering into
+//! ratatui's `TestBackend` (insta snapshots of every screen in ASCII at 80×24 and
+//! 140×45), tiny areas, and the run loop driven by a scripted event source.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::sync::atomic::AtomicBool;
+
+use ratatui::{
+    Terminal,
+    backend::TestBackend,
+    buffer::Buffer,
+    crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers},
+    layout::Rect,
+    style::Color,
+};
+use seekbench::{
+    inverse::Arch,
+    preset,
+    seek::SettleTime,
+    tui::{
+        ScriptedEvents,
+        app::{App, ArchView, Focus, Overlay, PresetEntry, Screen},
+        keymap::{Message, message_for},
+        run_app,
+        update::update,
+        view,
+        widgets::plot::Markers,
+    },
+};
+
+fn app(ascii: bool, color: bool) -> App {
+    let presets = preset::builtin()
+        .into_iter()
+        .map(PresetEntry::load)
+        .collect();
+    App::new(presets, ascii, color)
+}
+
+fn key(c: char) -> Message {
+    message_for(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)).unwrap()
+}
+
+fn render(app: &App, w: u16, h: u16) -> Terminal<TestBackend> {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| view::render(app, f)).unwrap();
+    t
+}
+
+fn text(t: &Terminal<TestBackend>) -> String {
+    let buf = t.backend().buffer();
+    let mut s = String::new();
+    for y in 0..buf.area.height {
+        for x in 0..buf.area.width {
+            s.push_str(buf[(x, y)].symbol());
+        }
+        s.push('\n');
+    }
+    s
+}
+
+#[test]
+fn opens_on_the_disk_drive_at_the_most_aggressive_td() {
+    let a = app(true, false);
+    let r = a.results.as_ref().unwrap();
+    assert_eq!(r.study.name, "Disk drive, 4th-order NMP");
+    assert_eq!(a.td(), Some(1.0));
+    assert_eq!(r.seek(Arch::Cli).settle, SettleTime::Settled(9));
+    assert_eq!(r.seek(Arch::Pi).settle, SettleTime::Settled(10));
+}
+
+#[test]
+fn keys_change_the_state() {
+    let mut a = app(true, false);
+    update(&mut a, key('a'));
+    assert_eq!(a.view, ArchView::Pi);
+    update(&mut a, key('a'));
+    assert_eq!(a.view, ArchView::Cli);
+    update(&mut a, key('a'));
+    assert_eq!(a.view, ArchView::Both);
+
+    // td longer: re-simulated at once, the sweep's settle time at that td.
+    update(&mut a, key(']'));
+    assert_eq!(a.td(), Some(1.25));
+    let r = a.results.as_ref().unwrap();
+    let cs = &r.sweep.cases[0];
+    assert_eq!(r.seek(Arch::Cli).settle, cs.arch[1].ta[27]);
+    assert_eq!(
+        r.seek(Arch::Pi).trajectory.duration,
+        r.study.trajectory(1.25, r.study.sweep_of).duration
+    );
+    update(&mut a, key('['));
+    update(&mut a, key('['));
+    assert_eq!(a.td(), Some(1.0), "no shorter td than the sweep's last");
+
+    // Cursor stepping and play.
+    update(&mut a, Message::StepForward);
+    update(&mut a, Message::StepForward);
+    update(&mut a, Message::StepForward);
+    update(&mut a, Message::StepBack);
+    assert_eq!(a.cursor, 2);
+    update(&mut a, key('+'));
+    update(&mut a, key('+'));
+    assert_eq!(a.speed, 4);
+    update(&mut a, Message::PlayPause);
+    assert!(a.playing);
+    update(&mut a, Message::Tick);
+    update(&mut a, Message::Tick);
+    assert_eq!(a.cursor, 10);
+    update(&mut a, Message::PlayPause);
+    assert!(!a.playing);
+    update(&mut a, key('r'));
+    assert_eq!(a.cursor, 0);
+
+    // Band: ±5 % → ±2 % re-sweeps, and settle times can only grow.
+    let before = a.results.as_ref().unwrap().seek(Arch::Cli).settle;
+    update(&mut a, Message::BandTighter);
+    assert!((a.band - 0.02).abs() < 1e-15);
+    let after = a.results.as_ref().unwrap().seek(Arch::Cli).settle;
+    assert!(after.samples().unwrap() >= before.samples().unwrap());
+    update(&mut a, Message::BandWider);
+    assert!((a.band - 0.05).abs() < 1e-15);
+
+    // Screens, markers, help.
+    update(&mut a, key('3'));
+    assert_eq!(a.screen, Screen::Frequency);
+    update(&mut a, Message::NextScreen);
+    assert_eq!(a.screen, Screen::PoleZero);
+    update(&mut a, Message::NextScreen);
+    assert_eq!(a.screen, Screen::Seek);
+    update(&mut a, key('m'));
+    assert_eq!(a.markers, Markers::Braille);
+    update(&mut a, key('?'));
+    assert_eq!(a.overlay, Overlay::Help);
+    update(&mut a, Message::CloseOverlay);
+    assert_eq!(a.overlay, Overlay::None);
+
+    // Lists: Enter moves the focus to the cases; ↓ selects the next case.
+    update(&mut a, Message::ToggleFocus);
+    assert_eq!(a.focus, Focus::Cases);
+    update(&mut a, Message::Down);
+    assert_eq!(a.case, 1);
+    let r = a.results.as_ref().unwrap();
+    assert_eq!(
+        r.seek(Arch::Pi).settle,
+        r.sweep.cases[1].arch[0].ta[a.td_index]
+    );
+    update(&mut a, Message::ToggleFocus);
+    update(&mut a, Message::Down);
+    assert_eq!(a.preset, 1);
+    assert_eq!(a.case, 0);
+    update(&mut a, key('q'));
+    assert!(a.quit);
+}
+
+#[test]
+fn the_settle_marker_is_drawn_where_the_seek_settles() {
+    let a = app(true, false);
+    let t = text(&render(&a, 140, 45));
+    assert!(t.contains('X'), "settle marker\n{t}");
+    let r = a.results.as_ref().unwrap();
+    assert_eq!(r.seek(Arch::Cli).settle, SettleTime::Settled(9));
+    // The readout tells the settle time once the cursor has reached it.
+    let mut a = a;
+    assert!(text(&render(&a, 140, 45)).contains("not yet settled"));
+    for _ in 0..10 {
+        update(&mut a, Message::StepForward);
+    }
+    let t = text(&render(&a, 140, 45));
+    assert!(t.contains("settled at 2.25"), "{t}");
+    assert!(t.contains("settled at 2.50"), "{t}");
+}
+
+fn assert_ascii(t: &Terminal<TestBackend>, what: &str) {
+    let buf = t.backend().buffer();
+    for y in 0..buf.area.height {
+        for x in 0..buf.area.width {
+            let s = buf[(x, y)].symbol();
+            assert!(
+                s.is_ascii(),
+                "{what}: non-ASCII {s:?} at ({x}, {y})\n{}",
+                text(t)
+            );
+        }
+    }
+}
+
+#[test]
+fn every_screen_snapshot_in_ascii() {
+    let mut a = app(true, false);
+    for (w, h) in [(80u16, 24u16), (140, 45)] {
+        for s in Screen::ALL {
+            a.screen = s;
+            let t = render(&a, w, h);
+            assert_ascii(&t, &format!("{s:?} {w}x{h}"));
+            insta::assert_snapshot!(format!("{s:?}_{w}x{h}").to_lowercase(), t.backend());
+        }
+    }
+    a.overlay = Overlay::Help;
+    let t = render(&a, 80, 24);
+    assert_ascii(&t, "help");
+    insta::assert_snapshot!("help_80x24", t.backend());
+}
+
+#[test]
+fn every_preset_and_case_renders_in_ascii() {
+    let mut a = app(true, false);
+    for p in 0..a.presets.len() {
+        a.select_preset(p);
+        let cases = a.results.as_ref().unwrap().study.cases.len();
+        for c in 0..cases {
+            a.case = c;
+            a.recompute_seeks();
+            for s in Screen::ALL {
+                a.screen = s;
+                assert_ascii(&render(&a, 80, 24), &format!("preset {p} case {c} {s:?}"));
+            }
+        }
+    }
+}
+
+#[test]
+fn small_terminals_say_so_and_tiny_areas_do_not_panic() {
+    let a = app(false, true);
+    let t = text(&render(&a, 60, 20));
+    assert!(t.contains("terminal too small"), "{t}");
+    for (w, h) in [
+        (0u16, 0u16),
+        (1, 1),
+        (20, 5),
+        (79, 24),
+        (80, 23),
+        (80, 24),
+        (300, 100),
+    ] {
+        for s in Screen::ALL {
+            let mut a = a.clone();
+            a.screen = s;
+            let mut buf = Buffer::empty(Rect::new(0, 0, w, h));
+            view::render_to(&a, buf.area, &mut buf);
+        }
+    }
+}
+
+#[test]
+fn no_color_leaves_every_cell_uncoloured_and_pi_cli_apart() {
+    let mut a = app(true, false);
+    let t = render(&a, 140, 45);
+    let buf = t.backend().buffer();
+    for c in buf.content() {
+        assert_eq!(c.fg, Color::Reset);
+    }
+    let s = text(&t);
+    assert!(
+        s.contains("* PI") && s.contains("o CLI"),
+        "legend text tells them apart"
+    );
+    a.color = true;
+    let t = render(&a, 140, 45);
+    assert!(
+        t.backend()
+            .buffer()
+            .content()
+            .iter()
+            .any(|c| c.fg != Color::Reset)
+    );
+}
+
+#[test]
+fn the_run_loop_runs_a_scripted_session() {
+    let mut a = app(true, false);
+    let press = |c: KeyCode| Event::Key(KeyEvent::new(c, KeyModifiers::NONE));
+    let mut events = ScriptedEvents::new([
+        press(KeyCode::Char('2')),
+        press(KeyCode::Char('a')),
+        press(KeyCode::Char(']')),
+        Event::Resize(100, 30),
+        press(KeyCode::Char('1')),
+        press(KeyCode::Char(' ')),
+    ]);
+    let mut t = Terminal::new(TestBackend::new(100, 30)).unwrap();
+    let stop = AtomicBool::new(false);
+    let mut frames = Vec::new();
+    run_app(&mut t, &mut a, &mut events, &stop, |term| {
+        frames.push(text(term));
+    })
+    .unwrap();
+    assert_eq!(a.view, ArchView::Pi);
+    assert_eq!(a.td(), Some(1.25));
+    assert_eq!(a.screen, Screen::Seek);
+    // Played to the end of the window, then stopped.
+    assert!(!a.playing);
+    assert_eq!(a.cursor, a.seek_window() - 1);
+    assert!(frames.len() > 6, "one frame per change and per tick");
+    assert!(frames[1].contains("ta against td"), "{}", frames[1]);
+}
+
+mod disk {
+    use super::*;
+    use seekbench::{
+        preset::read_file,
+        tui::{effects, update::Effect},
+    };
+    use std::{
+        fs,
+        io::{self, Write},
+        path::PathBuf,
+    };
+
+    /// A message, and its effect carried out.
+    fn press(a: &mut App, m: Message) {
+        if let Some(e) = update(a, m) {
+            effects::perform(a, e);
+        }
+    }
+
+    fn scratch(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("seekbench-tui-{tag}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn files(d: &PathBuf) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn export_writes_new_files_and_never_overwrites() {
+        let d = scratch("export");
+        let mut a = app(true, false);
+        a.export_dir = d.clone();
+        press(&mut a, key('e'));
+        press(&mut a, key('e'));
+        assert!(
+            a.status.as_deref().unwrap().starts_with("exported"),
+            "{:?}",
+            a.status
+        );
+        let f = files(&d);
+        assert_eq!(
+            f,
+            [
+                "seekbench-disk-drive-nominal-td1-seek-2.csv",
+                "seekbench-disk-drive-nominal-td1-seek.csv",
+                "seekbench-disk-drive-sweep-2.csv",
+                "seekbench-disk-drive-sweep.csv",
+            ]
+        );
+        let seek = fs::read_to_string(d.join(&f[1])).unwrap();
+        assert!(seek.starts_with("k,t_ms,t_units,yd,r_pi,u_ff_pi,u_pi,y_pi,r_cli,u_cli,y_cli\n"));
+        let r = a.results.as_ref().unwrap();
+        assert_eq!(seek.lines().count(), r.seek(Arch::Pi).signals.len() + 1);
+        let sweep = fs::read_to_string(d.join(&f[3])).unwrap();
+        assert!(sweep.contains("disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true"));
+    }
+
+    struct FailAfter {
+        inner: fs::File,
+        left: usize,
+    }
+
+    impl Write for FailAfter {
+        fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+            if self.left == 0 {
+                return Err(io::Error::other("device full (injected)"));
+            }
+            let n = buf.len().min(self.left);
+            self.left -= n;
+            self.inner.write(&buf[..n])
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            self.inner.flush()
+        }
+    }
+
+    fn failing(f: fs::File) -> Box<dyn Write> {
+        Box::new(FailAfter {
+            inner: f,
+            left: 1000,
+        })
+    }
+
+    #[test]
+    fn a_failing_export_reports_and_leaves_nothing_on_disk() {
+        let d = scratch("fail");
+        fs::write(d.join("keep.txt"), "untouched").unwrap();
+        let mut a = app(true, false);
+        a.export_dir = d.clone();
+        effects::perform_with(&mut a, Effect::Export, failing);
+        let s = a.status.clone().unwrap();
+        assert!(
+            s.contains("export failed") && s.contains("device full (injected)"),
+            "{s}"
+        );
+        assert_eq!(files(&d), ["keep.txt"], "nothing half-written");
+        assert_eq!(fs::read_to_string(d.join("keep.txt")).unwrap(), "untouched");
+    }
+
+    #[test]
+    fn reload_takes_changes_and_keeps_the_last_good_bench() {
+        let d = scratch("reload");
+        let p = d.join("disk-drive.ron");
+        let text = fs::read_to_string("presets/disk-drive.ron").unwrap();
+        fs::write(&p, &text).unwrap();
+        let mut a = App::new(vec![PresetEntry::load(read_file(&p).unwrap())], true, false);
+        let before = a.results.as_ref().unwrap().sweep.clone();
+        // A valid change: the pivot mode at 50 Hz instead of 40.
+        fs::write(&p, text.replace("hz: 40.0", "hz: 50.0")).unwrap();
+        press(&mut a, Message::Reload);
+        assert_eq!(a.status.as_deref(), Some("reloaded"));
+        assert_ne!(a.results.as_ref().unwrap().sweep, before);
+        let good = a.results.clone();
+        // A broken file: the error is shown, the last good bench stays.
+        fs::write(&p, text.replace("settle_band: 0.05", "settle_band: 5.0")).unwrap();
+        press(&mut a, Message::Reload);
+        let s = a.status.clone().unwrap();
+        assert!(
+            s.contains("settle_band") && s.contains("kept the last good bench"),
+            "{s}"
+        );
+        assert_eq!(a.results, good);
+        // The file disappears: same.
+        fs::remove_file(&p).unwrap();
+        press(&mut a, Message::Reload);
+        assert!(
+            a.status.as_deref().unwrap().contains("cannot read"),
+            "{:?}",
+            a.status
+        );
+        assert_eq!(a.results, good);
+    }
+}
