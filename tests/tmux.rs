@@ -184,7 +184,7 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
     t.wait_for("PI + CLI");
     // Play the cursor to the end of the window.
     t.keys(&["Space"]);
-    t.wait_for("settled at 2.25");
+    t.wait_for("settled: ta 2.25");
     // Help opens and closes.
     t.keys(&["?"]);
     t.wait_for("Keys (Esc closes)");

@@ -161,13 +161,13 @@ fn the_settle_marker_is_drawn_where_the_seek_settles() {
     assert_eq!(r.seek(Arch::Cli).settle, SettleTime::Settled(9));
     // The readout tells the settle time once the cursor has reached it.
     let mut a = a;
-    assert!(text(&render(&a, 140, 45)).contains("not yet settled"));
+    assert!(text(&render(&a, 140, 45)).contains("settling"));
     for _ in 0..10 {
         update(&mut a, Message::StepForward);
     }
     let t = text(&render(&a, 140, 45));
-    assert!(t.contains("settled at 2.25"), "{t}");
-    assert!(t.contains("settled at 2.50"), "{t}");
+    assert!(t.contains("settled: ta 2.25"), "{t}");
+    assert!(t.contains("settled: ta 2.50"), "{t}");
 }
 
 fn assert_ascii(t: &Terminal<TestBackend>, what: &str) {

@@ -312,6 +312,24 @@ impl App {
         self.recompute_seeks();
     }
 
+    /// After a band change: the sweep and the seeks (margins and frequency responses do
+    /// not depend on the band).
+    pub fn recompute_band(&mut self) {
+        let band = self.band;
+        let Some(r) = self.results.as_mut() else {
+            return;
+        };
+        r.study.band = band;
+        match r.study.sweep() {
+            Ok(s) => r.sweep = s,
+            Err(e) => {
+                self.status = Some(format!("sweep failed: {e}"));
+                return;
+            }
+        }
+        self.recompute_seeks();
+    }
+
     /// Re-simulate the two seeks at the current case and `td`.
     pub fn recompute_seeks(&mut self) {
         let (case, td_index) = (self.case, self.td_index);

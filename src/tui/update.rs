@@ -62,7 +62,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             };
             if let Some(&b) = next {
                 app.band = b;
-                app.recompute_all();
+                app.recompute_band();
                 app.status = Some(format!("settle band ±{} %", 100.0 * app.band));
             }
         }

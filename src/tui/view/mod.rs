@@ -483,8 +483,14 @@ fn sweep_and_margins(ctx: &Ctx<'_>, r: &super::app::Results, lines: &mut Vec<Lin
 
 /// Four significant digits.
 pub(super) fn sig(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
+    if !x.is_finite() {
         return format!("{x}");
+    }
+    if x.abs() < 1e-12 {
+        return "0".to_string();
+    }
+    if x.abs() < 1e-3 {
+        return format!("{x:.2e}");
     }
     let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
     format!("{x:.digits$}")

@@ -292,18 +292,18 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         let u = s.signals.u.get(k).copied().unwrap_or(f64::NAN);
         let inside = in_band(y, d, app.band);
         let settled = match s.settle {
-            SettleTime::Settled(ts) if k >= ts => format!("settled at {:.2}", ts as f64 / unit),
-            SettleTime::Settled(_) => "not yet settled".to_string(),
+            SettleTime::Settled(ts) if k >= ts => format!("settled: ta {:.2}", ts as f64 / unit),
+            SettleTime::Settled(_) => "settling".to_string(),
             SettleTime::NotSettled => "never settles".to_string(),
         };
         lines.push(Line::from(vec![
             Span::styled(format!("{:<4}", a.name()), style),
             Span::raw(format!(
-                "y {}  y-D {}  u {}  {}  {settled}",
+                "y {} y-D {} u {} {} {settled}",
                 sig(y),
                 sig(y - d),
                 sig(u),
-                if inside { "in band" } else { "OUT" }
+                if inside { "in" } else { "OUT" }
             )),
         ]));
     }

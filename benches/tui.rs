@@ -1,0 +1,46 @@
+//! One frame of the bench at 200×60: re-simulate both seeks (what a td change costs) and
+//! render the screen into a `TestBackend`; and the same after a band change, which
+//! re-sweeps the whole preset first (29 td × 2 architectures × 3 plants).
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use ratatui::{Terminal, backend::TestBackend};
+use seekbench::{
+    preset,
+    tui::{
+        app::{App, PresetEntry, Screen},
+        view,
+    },
+};
+
+fn frames(c: &mut Criterion) {
+    let presets = preset::builtin()
+        .into_iter()
+        .map(PresetEntry::load)
+        .collect();
+    let mut app = App::new(presets, false, true);
+    let mut term = Terminal::new(TestBackend::new(200, 60)).unwrap();
+    for s in Screen::ALL {
+        app.screen = s;
+        c.bench_function(&format!("frame/resimulate+render/{s:?}"), |b| {
+            b.iter(|| {
+                app.recompute_seeks();
+                term.draw(|f| view::render(&app, f)).unwrap();
+                black_box(term.backend().buffer().area);
+            });
+        });
+    }
+    app.screen = Screen::Seek;
+    c.bench_function("frame/resweep+render/Seek", |b| {
+        b.iter(|| {
+            app.recompute_band();
+            term.draw(|f| view::render(&app, f)).unwrap();
+            black_box(term.backend().buffer().area);
+        });
+    });
+}
+
+criterion_group!(benches, frames);
+criterion_main!(benches);
