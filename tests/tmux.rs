@@ -221,3 +221,26 @@ fn signals_restore_the_terminal() {
         t.assert_restored("0");
     }
 }
+
+#[test]
+fn a_vanished_terminal_ends_the_bench_instead_of_spinning() {
+    // tmux killed with the bench in it: the pty is gone and reads hit end-of-file forever.
+    let t = Tmux::new("vanish");
+    t.start("--ascii");
+    t.wait_for("Metrics");
+    let pid = t.bench_pid();
+    t.cmd(&["kill-server"]);
+    let t0 = Instant::now();
+    while Command::new("kill")
+        .args(["-0", &pid])
+        .status()
+        .unwrap()
+        .success()
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "the bench outlived its terminal (pid {pid})"
+        );
+        sleep(Duration::from_millis(100));
+    }
+}

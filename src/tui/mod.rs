@@ -53,18 +53,63 @@ pub trait EventSource {
     fn exhausted(&self) -> bool {
         false
     }
+
+    /// True for a real terminal (a closed one ends the loop even while playing).
+    fn is_terminal(&self) -> bool {
+        true
+    }
 }
 
 /// Events from the real terminal.
-pub struct TerminalEvents;
+///
+/// A hung-up terminal (a dropped SSH session whose SIGHUP never reached us, a killed
+/// tmux server) reads as end-of-file forever, and crossterm's `poll` spins on it. Before
+/// every poll the controlling terminal is asked whether it is still one: after a hangup
+/// its ioctls fail, and the bench ends instead of burning a core.
+pub struct TerminalEvents {
+    tty: Option<std::fs::File>,
+    closed: bool,
+}
+
+impl TerminalEvents {
+    /// Events from the controlling terminal.
+    pub fn new() -> Self {
+        Self {
+            tty: std::fs::File::open("/dev/tty").ok(),
+            closed: false,
+        }
+    }
+
+    fn alive(&self) -> bool {
+        use std::io::IsTerminal;
+        match &self.tty {
+            Some(t) => t.is_terminal(),
+            None => io::stdin().is_terminal(),
+        }
+    }
+}
+
+impl Default for TerminalEvents {
+    fn default() -> Self {
+        Self::new()
+    }
+}
 
 impl EventSource for TerminalEvents {
     fn next(&mut self, timeout: Duration) -> io::Result<Option<Event>> {
+        if !self.alive() {
+            self.closed = true;
+            return Ok(None);
+        }
         if event::poll(timeout)? {
             event::read().map(Some)
         } else {
             Ok(None)
         }
+    }
+
+    fn exhausted(&self) -> bool {
+        self.closed
     }
 }
 
@@ -95,6 +140,10 @@ impl EventSource for ScriptedEvents {
 
     fn exhausted(&self) -> bool {
         self.is_done()
+    }
+
+    fn is_terminal(&self) -> bool {
+        false
     }
 }
 
@@ -147,7 +196,7 @@ where
             }
             None => {}
         }
-        if events.exhausted() && !app.playing {
+        if events.exhausted() && (!app.playing || events.is_terminal()) {
             break;
         }
     }
@@ -211,16 +260,65 @@ pub fn run(paths: &[PathBuf], ascii: bool) -> Result<()> {
     }
     // ratatui's init installs a panic hook that restores the terminal, then calls the
     // previous hook (color-eyre's), so the report is printed on a sane terminal.
+    let done = Arc::new(AtomicBool::new(false));
+    spawn_watchdog(Arc::clone(&stop), Arc::clone(&done));
     // Fault injection for the restore tests: `SEEKBENCH_FAULT=panic` panics after the
     // first frame is on the screen.
     let inject_panic = std::env::var_os("SEEKBENCH_FAULT").is_some_and(|v| v == "panic");
     let mut terminal = ratatui::try_init().wrap_err("opening the terminal")?;
-    let result = run_app(&mut terminal, &mut app, &mut TerminalEvents, &stop, |_| {
-        assert!(
-            !inject_panic,
-            "SEEKBENCH_FAULT=panic: a panic injected after the first frame"
-        );
-    });
+    let result = run_app(
+        &mut terminal,
+        &mut app,
+        &mut TerminalEvents::new(),
+        &stop,
+        |_| {
+            assert!(
+                !inject_panic,
+                "SEEKBENCH_FAULT=panic: a panic injected after the first frame"
+            );
+        },
+    );
     ratatui::restore();
+    done.store(true, Ordering::Relaxed);
     result
+}
+
+/// How often the watchdog looks at the terminal and the stop flag.
+const WATCHDOG_PERIOD: Duration = Duration::from_millis(200);
+/// How long the main thread gets to end by itself once it should stop.
+const WATCHDOG_GRACE: Duration = Duration::from_secs(1);
+
+/// A thread that ends the bench when its terminal is gone.
+///
+/// crossterm 0.29 spins forever inside `event::poll` once the tty hangs up (its read loop
+/// retries on end-of-file; crossterm issue #793, fix pending in PR #1067), so neither the
+/// SIGHUP flag nor a liveness check in the main loop is ever looked at again. The
+/// watchdog raises the stop flag when the controlling terminal stops being one, and if
+/// the main thread has not ended a second later, it restores what can be restored and
+/// exits the process (status 0: a hangup is the user leaving, not a failure).
+fn spawn_watchdog(stop: Arc<AtomicBool>, done: Arc<AtomicBool>) {
+    use std::io::IsTerminal;
+    let tty = std::fs::File::open("/dev/tty").ok();
+    std::thread::spawn(move || {
+        loop {
+            std::thread::sleep(WATCHDOG_PERIOD);
+            if done.load(Ordering::Relaxed) {
+                return;
+            }
+            if tty.as_ref().is_some_and(|t| !t.is_terminal()) {
+                stop.store(true, Ordering::Relaxed);
+            }
+            if stop.load(Ordering::Relaxed) {
+                let t0 = std::time::Instant::now();
+                while t0.elapsed() < WATCHDOG_GRACE {
+                    std::thread::sleep(WATCHDOG_PERIOD);
+                    if done.load(Ordering::Relaxed) {
+                        return;
+                    }
+                }
+                let _ = ratatui::try_restore();
+                std::process::exit(0);
+            }
+        }
+    });
 }
