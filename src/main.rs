@@ -7,8 +7,8 @@ use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, ValueEnum};
 use seekbench::{
-    batch::{self, BatchError, Format, Outcome, TraceRequest},
-    inverse::Arch,
+    batch::{self, BatchError, Format, MethodChoice, Outcome, TraceRequest},
+    inverse::{Arch, Method},
 };
 
 const EXAMPLES: &str = "\
@@ -22,6 +22,7 @@ Examples:
   seekbench --batch disk-drive --trace nominal --arch cli --td 1.0   one seek, sample by sample
   seekbench --batch disk-drive --freq 'low-frequency error'          frequency responses as CSV
   seekbench --batch disk-drive --freq 'low-frequency error' --hz 1000 the same at 1 kHz
+  seekbench --batch disk-drive --method all   minimum ta for every inversion method
 
 Exit codes: 0 ok, 1 regression against the goldens, 2 bad input.";
 
@@ -86,9 +87,32 @@ struct Cli {
     #[arg(long, value_name = "HZ", requires = "freq", value_delimiter = ',')]
     hz: Vec<f64>,
 
+    /// Inversion method for every preset instead of each preset's own: zpetc, npz-ignore,
+    /// zmetc, series[=N], preview[=P], or all (a method column is added).
+    /// Example: --method all
+    #[arg(long, value_name = "METHOD", requires = "batch", value_parser = parse_method)]
+    method: Option<MethodArg>,
+
     /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8).
     #[arg(long, conflicts_with = "batch")]
     ascii: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum MethodArg {
+    One(Method),
+    All,
+}
+
+fn parse_method(s: &str) -> Result<MethodArg, String> {
+    if s.eq_ignore_ascii_case("all") {
+        return Ok(MethodArg::All);
+    }
+    Method::parse(s).map(MethodArg::One).ok_or_else(|| {
+        format!(
+            "unknown method {s:?}: use zpetc, npz-ignore, zmetc, series[=N], preview[=P] or all"
+        )
+    })
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -138,6 +162,11 @@ fn run_batch(cli: &Cli) -> ExitCode {
         }),
         freq: cli.freq.clone(),
         hz: cli.hz.clone(),
+        method: match cli.method {
+            None => MethodChoice::Preset,
+            Some(MethodArg::One(m)) => MethodChoice::One(m),
+            Some(MethodArg::All) => MethodChoice::All,
+        },
     };
     let stdout = std::io::stdout();
     let stderr = std::io::stderr();

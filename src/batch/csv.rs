@@ -19,8 +19,21 @@ pub fn field(s: &str) -> String {
 
 /// Render the whole report.
 pub fn render(rep: &Report) -> String {
+    render_rows(rep, false)
+}
+
+/// Render with a `method` column after `arch` (`--method all`).
+pub fn render_with_methods(rep: &Report) -> String {
+    render_rows(rep, true)
+}
+
+fn render_rows(rep: &Report, with_method: bool) -> String {
     let mut o = String::new();
-    o.push_str(HEADER);
+    if with_method {
+        o.push_str(&HEADER.replace(",arch,", ",arch,method,"));
+    } else {
+        o.push_str(HEADER);
+    }
     o.push('\n');
     for p in &rep.presets {
         for c in &p.cases {
@@ -29,12 +42,17 @@ pub fn render(rep: &Report) -> String {
                     let samples = a.ta_samples.get(j).copied().flatten();
                     let ms = a.ta_ms.get(j).copied().flatten();
                     let ta = a.ta.get(j).copied().flatten();
+                    let arch = if with_method {
+                        format!("{},{}", a.arch, field(&p.model.method))
+                    } else {
+                        a.arch.clone()
+                    };
                     let _ = writeln!(
                         o,
                         "{},{},{},{},{v:.4},{},{},{},{}",
                         field(&p.id),
                         field(&c.name),
-                        a.arch,
+                        arch,
                         p.sweep_of,
                         samples.map(|k| k.to_string()).unwrap_or_default(),
                         ms.map(|x| format!("{x:.6}")).unwrap_or_default(),

@@ -15,12 +15,24 @@ use std::{
 };
 
 use crate::{
-    inverse::Arch,
+    inverse::{Arch, Method},
     preset::{self, Source},
     study::Study,
 };
 
-pub use report::{PresetReport, Report, SCHEMA};
+pub use report::{PresetReport, Report, SCHEMA, UndefinedMethod};
+
+/// Which inversion method a batch run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MethodChoice {
+    /// Each preset's own.
+    #[default]
+    Preset,
+    /// This one for every preset.
+    One(Method),
+    /// Every method (a method column is added).
+    All,
+}
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -62,6 +74,8 @@ pub struct Options {
     pub freq: Option<String>,
     /// Frequencies (Hz) for `freq`; empty: a log grid.
     pub hz: Vec<f64>,
+    /// Inversion method(s).
+    pub method: MethodChoice,
 }
 
 /// How a batch run ended.
@@ -165,6 +179,45 @@ pub fn load_all(sources: &[Source]) -> Result<Vec<(String, Study)>, BatchError> 
     }
 }
 
+/// Studies to run, each with its preset id.
+pub type Runs = Vec<(String, Study)>;
+
+/// Apply a method choice: the studies to run and, for `All`, the undefined combinations.
+pub fn with_methods(
+    studies: Runs,
+    choice: MethodChoice,
+) -> Result<(Runs, Vec<UndefinedMethod>), BatchError> {
+    match choice {
+        MethodChoice::Preset => Ok((studies, Vec::new())),
+        MethodChoice::One(m) => studies
+            .into_iter()
+            .map(|(id, s)| {
+                s.with_method(m)
+                    .map(|s| (id.clone(), s))
+                    .map_err(|e| BatchError::BadInput(format!("{id}: {e}")))
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(|v| (v, Vec::new())),
+        MethodChoice::All => {
+            let mut runs = Vec::new();
+            let mut undefined = Vec::new();
+            for (id, s) in studies {
+                for m in Method::ALL {
+                    match s.with_method(m) {
+                        Ok(sm) => runs.push((id.clone(), sm)),
+                        Err(e) => undefined.push(UndefinedMethod {
+                            preset: id.clone(),
+                            method: m.name(),
+                            why: e.to_string(),
+                        }),
+                    }
+                }
+            }
+            Ok((runs, undefined))
+        }
+    }
+}
+
 /// Sweep every study into a report.
 pub fn report(studies: &[(String, Study)]) -> Result<Report, BatchError> {
     let presets = studies
@@ -179,6 +232,7 @@ pub fn report(studies: &[(String, Study)]) -> Result<Report, BatchError> {
     Ok(Report {
         schema: SCHEMA.to_string(),
         presets,
+        undefined: Vec::new(),
     })
 }
 
@@ -212,8 +266,22 @@ pub fn run(
         };
         return trace::frequency(id, study, case, &opts.hz, opts.format, out).map(|()| Outcome::Ok);
     }
-    let rep = report(&studies)?;
+    if opts.method != MethodChoice::Preset && opts.golden.is_some() {
+        return Err(BatchError::BadInput(
+            "--golden compares each preset with its own inversion method; drop --method".into(),
+        ));
+    }
+    let (runs, undefined) = with_methods(studies, opts.method)?;
+    let mut rep = report(&runs)?;
+    rep.undefined = undefined;
+    let all = opts.method == MethodChoice::All;
     match opts.format {
+        Format::Table if all => out
+            .write_all(table::render_methods(&rep).as_bytes())
+            .map_err(|e| io(&e))?,
+        Format::Csv if all => out
+            .write_all(csv::render_with_methods(&rep).as_bytes())
+            .map_err(|e| io(&e))?,
         Format::Table => {
             for (i, p) in rep.presets.iter().enumerate() {
                 if i > 0 {

@@ -22,8 +22,22 @@ pub const SCHEMA: &str = "seekbench.batch/1";
 pub struct Report {
     /// Always [`SCHEMA`].
     pub schema: String,
-    /// One entry per preset, in the order run.
+    /// One entry per preset (and method, with `--method all`), in the order run.
     pub presets: Vec<PresetReport>,
+    /// Methods that are undefined for a preset (with `--method all`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub undefined: Vec<UndefinedMethod>,
+}
+
+/// A method that cannot invert a preset's nominal plant, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UndefinedMethod {
+    /// Preset id.
+    pub preset: String,
+    /// Method name.
+    pub method: String,
+    /// Why.
+    pub why: String,
 }
 
 /// One preset's results.
@@ -189,7 +203,7 @@ impl PresetReport {
             sweep_of: sweep.of.key().to_string(),
             sweep: sweep.values.clone(),
             model: ModelReport {
-                method: study.design.inverse.method.name().to_string(),
+                method: study.design.inverse.method.name(),
                 n: study.design.n(),
                 d: study.design.d(),
                 preview: study.design.preview(),

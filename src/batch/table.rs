@@ -194,3 +194,77 @@ pub fn render(p: &PresetReport) -> String {
     }
     o
 }
+
+/// The `--method all` table: per preset, the minimum `ta` of every case × architecture
+/// under every method, with the `td` reaching it.
+pub fn render_methods(rep: &super::report::Report) -> String {
+    let mut o = String::new();
+    let mut ids: Vec<&str> = Vec::new();
+    for p in &rep.presets {
+        if !ids.contains(&p.id.as_str()) {
+            ids.push(&p.id);
+        }
+    }
+    for u in &rep.undefined {
+        if !ids.contains(&u.preset.as_str()) {
+            ids.push(&u.preset);
+        }
+    }
+    for (n, id) in ids.iter().enumerate() {
+        if n > 0 {
+            o.push('\n');
+        }
+        let runs: Vec<&PresetReport> = rep.presets.iter().filter(|p| p.id == *id).collect();
+        let name = runs.first().map_or("", |p| p.name.as_str());
+        let _ = writeln!(o, "{id} — {name}");
+        let of = runs.first().map_or("td", |p| p.sweep_of.as_str());
+        let _ = writeln!(
+            o,
+            "  inversion methods (preview = the wait before the seek moves):"
+        );
+        for p in &runs {
+            let _ = writeln!(
+                o,
+                "    {:<14} n = {}, d = {}, preview {} samples",
+                p.model.method, p.model.n, p.model.d, p.model.preview
+            );
+        }
+        for u in rep.undefined.iter().filter(|u| u.preset == *id) {
+            let _ = writeln!(o, "    {:<14} undefined: {}", u.method, u.why);
+        }
+        let _ = writeln!(
+            o,
+            "  minimum ta [units] @ {of} reaching it (longest first):"
+        );
+        let mut header = vec!["case".to_string(), "arch".to_string()];
+        header.extend(runs.iter().map(|p| p.model.method.clone()));
+        let mut t = TextTable::new(header);
+        if let Some(first) = runs.first() {
+            for (ci, c) in first.cases.iter().enumerate() {
+                for (ai, a) in c.arch.iter().enumerate() {
+                    let mut row = vec![c.name.clone(), a.arch.to_uppercase()];
+                    for p in &runs {
+                        let cell = p.cases.get(ci).and_then(|c| c.arch.get(ai)).map_or_else(
+                            || "-".to_string(),
+                            |a| match &a.minimum {
+                                None => "not settled".to_string(),
+                                Some(m) => format!(
+                                    "{:.2} @ {}",
+                                    m.ta,
+                                    m.at.iter()
+                                        .map(|v| format!("{v}"))
+                                        .collect::<Vec<_>>()
+                                        .join(",")
+                                ),
+                            },
+                        );
+                        row.push(cell);
+                    }
+                    t.row(row);
+                }
+            }
+        }
+        o.push_str(&t.render(4));
+    }
+    o
+}

@@ -17,7 +17,7 @@
 
 use num_complex::Complex64;
 
-use super::{Inverse, Method, Partition, zpetc};
+use super::{Inverse, Method, Partition};
 use crate::{
     error::{Error, Result},
     lti::{Filter, RealizedFilter, Tf, Zpk, ss::feedback_poles},
@@ -89,6 +89,8 @@ pub struct Design {
     pub cli_ff: Filter,
     /// Poles of the nominal closed loop `HCLo`.
     pub nominal_loop_poles: Vec<Complex64>,
+    /// The options it was designed with.
+    pub options: DesignOptions,
     realized: Realized,
 }
 
@@ -112,9 +114,9 @@ impl Design {
             });
         }
         let partition = Partition::of(nominal, options.uninvertible_radius);
-        let inverse = match options.method {
-            Method::Zpetc => zpetc(nominal, &partition, "the nominal plant")?,
-        };
+        let inverse = options
+            .method
+            .invert(nominal, &partition, "the nominal plant")?;
         let nominal_loop_poles = feedback_poles(nominal, compensator)?;
         if let Some(p) = nominal_loop_poles
             .iter()
@@ -142,8 +144,21 @@ impl Design {
             inverse,
             cli_ff,
             nominal_loop_poles,
+            options,
             realized,
         })
+    }
+
+    /// The same plant and compensator inverted by another method.
+    pub fn with_method(&self, method: Method) -> Result<Self> {
+        Design::new(
+            &self.nominal,
+            &self.compensator,
+            DesignOptions {
+                method,
+                ..self.options
+            },
+        )
     }
 
     /// `n = deg Bu`.

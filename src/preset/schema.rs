@@ -211,10 +211,25 @@ pub struct SweepSpec {
 
 /// The stable inversion method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
 pub enum MethodSpec {
     /// Zero phase error tracking controller.
     #[default]
     Zpetc,
+    /// The uninvertible zeros ignored (DC gain kept).
+    NpzIgnore,
+    /// Zero magnitude error tracking (uninvertible zeros reflected).
+    Zmetc,
+    /// Truncated noncausal series of `1/Bu`.
+    TruncatedSeries {
+        /// Number of terms.
+        terms: usize,
+    },
+    /// Preview-based stable inversion.
+    Preview {
+        /// Preview length in samples.
+        samples: usize,
+    },
 }
 
 /// Inversion options.

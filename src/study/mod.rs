@@ -185,6 +185,14 @@ impl Study {
         s
     }
 
+    /// The same bench with its inverses built by another method.
+    pub fn with_method(&self, method: crate::inverse::Method) -> Result<Study> {
+        Ok(Study {
+            design: self.design.with_method(method)?,
+            ..self.clone()
+        })
+    }
+
     /// Index of the case named `name`.
     pub fn case_index(&self, name: &str) -> Option<usize> {
         self.cases.iter().position(|c| c.name == name)

@@ -100,6 +100,7 @@ pub fn sweep_csv(app: &App) -> Option<String> {
     let rep = Report {
         schema: SCHEMA.to_string(),
         presets: vec![PresetReport::new(id, &r.study, &r.sweep)],
+        undefined: Vec::new(),
     };
     Some(csv::render(&rep))
 }

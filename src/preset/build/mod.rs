@@ -150,6 +150,19 @@ pub fn build(b: &Bench) -> R<Study> {
     })
 }
 
+/// Longest series or preview accepted.
+pub const MAX_SERIES_LENGTH: usize = 1000;
+
+fn series_length(path: &str, n: usize) -> R<()> {
+    if n == 0 || n > MAX_SERIES_LENGTH {
+        return Err(invalid(
+            path,
+            format!("must be between 1 and {MAX_SERIES_LENGTH}, but is {n}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Samples per normalized unit, from `time_unit_samples` or `time_unit_ms`.
 fn time_unit(b: &Bench, fs: f64) -> R<f64> {
     match (b.time_unit_samples, b.time_unit_ms) {
@@ -180,6 +193,16 @@ fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: &crate::lti::Zpk) -> R<Des
     }
     let method = match b.inversion.method {
         MethodSpec::Zpetc => Method::Zpetc,
+        MethodSpec::NpzIgnore => Method::NpzIgnore,
+        MethodSpec::Zmetc => Method::Zmetc,
+        MethodSpec::TruncatedSeries { terms } => {
+            series_length("inversion.method.terms", terms)?;
+            Method::TruncatedSeries { terms }
+        }
+        MethodSpec::Preview { samples } => {
+            series_length("inversion.method.samples", samples)?;
+            Method::Preview { samples }
+        }
     };
     Design::new(
         nominal,

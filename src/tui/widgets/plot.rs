@@ -436,13 +436,16 @@ mod tests {
         assert_eq!(
             buf,
             Buffer::with_lines([
+                // The line from (0, 0) to (10, 1) over 12 × 5 cells: 4 rows in 11
+                // columns; the band at 0.5 under it; the glyph X at (5, 0.5), i.e.
+                // column round(5.5) = 6 of the plot.
                 "1|          **",
-                " |        **  ",
-                " |------X*----",
-                " |    **      ",
-                "0|****        ",
+                " |       ***  ",
+                " |-----*X-----",
+                " |  ***       ",
+                "0|**          ",
                 " +------------",
-                " 0    5     10",
+                "  0     5   10",
             ])
         );
     }
