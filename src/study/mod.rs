@@ -4,9 +4,11 @@
 //! - [`sweep`]: `ta(td)` per case and architecture, and the minimum achievable `ta`.
 //! - [`frequency`]: loop gains, `yd → y` responses, margins.
 
+pub mod family;
 pub mod frequency;
 pub mod sweep;
 
+pub use family::{Family, ModeChange};
 pub use frequency::{FrequencyResponses, LoopSummary};
 pub use sweep::{ArchSweep, CaseSweep, Minimum, SweepResult};
 

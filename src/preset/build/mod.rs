@@ -222,7 +222,7 @@ fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: &crate::lti::Zpk) -> R<Des
 }
 
 /// The true plants, with unique names.
-fn cases(b: &Bench, ctx: &Ctx, nominal: &(crate::lti::Zpk, plant::Nominal)) -> R<Vec<Case>> {
+fn cases(b: &Bench, ctx: &Ctx, nominal: &(crate::lti::Zpk, crate::study::Family)) -> R<Vec<Case>> {
     if b.cases.is_empty() {
         return Err(invalid(
             "cases",

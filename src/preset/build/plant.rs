@@ -7,30 +7,8 @@ use super::{MAX_ORDER, R, coefficients, finite, invalid, positive};
 use crate::{
     lti::{ModalModel, ModalTerm, Tf, Zpk},
     preset::schema::{Factor, ModeSpec, Plant, ZPlane},
+    study::Family,
 };
-
-/// The nominal plant with what derived cases need to rebuild it.
-#[derive(Debug, Clone)]
-pub(super) enum Nominal {
-    Discrete,
-    ZerosPoles {
-        zeros: Vec<Complex64>,
-        poles: Vec<Complex64>,
-        modes: Vec<ModeSpec>,
-        delay: usize,
-        gain: f64,
-    },
-    Modal(ModalParts),
-}
-
-/// A modal plant as built: the summed modes, the series factors, gain and delay.
-#[derive(Debug, Clone)]
-pub(super) struct ModalParts {
-    pub(super) terms: Vec<ModalTerm>,
-    pub(super) times: Vec<ModalTerm>,
-    pub(super) gain: f64,
-    pub(super) delay: usize,
-}
 
 pub(super) struct Ctx {
     pub(super) fs: f64,
@@ -192,7 +170,7 @@ impl Ctx {
         modes: &[ModeSpec],
         dc_gain: Option<f64>,
         gain: Option<f64>,
-    ) -> R<(Zpk, Vec<Complex64>, Vec<Complex64>)> {
+    ) -> R<(Zpk, Family)> {
         let z = roots(&format!("{path}.zeros"), zeros)?;
         let mut p = roots(&format!("{path}.poles"), poles)?;
         let extra = p.clone();
@@ -231,7 +209,14 @@ impl Ctx {
         if g.gain == 0.0 {
             return Err(invalid(path, "the gain is zero"));
         }
-        Ok((g, z, extra))
+        let family = Family::ZPlane {
+            zeros: z,
+            poles: extra,
+            modes: modes.iter().map(term).collect(),
+            gain: g.gain,
+            delay,
+        };
+        Ok((g, family))
     }
 
     /// The modes of a modal plant (`modes` or `times`), checked.
@@ -260,16 +245,9 @@ impl Ctx {
             .collect()
     }
 
-    pub(super) fn modal_zpk(&self, path: &str, m: &ModalParts) -> R<Zpk> {
-        let mut factors = vec![m.terms.clone()];
-        factors.extend(m.times.iter().map(|t| vec![*t]));
-        let model = ModalModel {
-            factors,
-            gain: m.gain,
-        };
-        let g = model
-            .zoh(self.t(), m.delay)
-            .map_err(|e| invalid(path, e.to_string()))?;
+    /// The discrete model of a family, checked.
+    pub(super) fn family_zpk(&self, path: &str, f: &Family) -> R<Zpk> {
+        let g = f.zpk(self.fs).map_err(|e| invalid(path, e.to_string()))?;
         order_check(path, &g)?;
         Ok(g)
     }
@@ -282,7 +260,7 @@ impl Ctx {
         times: &[ModeSpec],
         delay: usize,
         dc_gain: Option<f64>,
-    ) -> R<(Zpk, ModalParts)> {
+    ) -> R<(Zpk, Family)> {
         finite(&format!("{path}.gain"), gain)?;
         if modes.is_empty() {
             return Err(invalid(format!("{path}.modes"), "needs at least one mode"));
@@ -319,22 +297,22 @@ impl Ctx {
         if gain == 0.0 {
             return Err(invalid(format!("{path}.gain"), "the gain is zero"));
         }
-        let parts = ModalParts {
+        let family = Family::Modal {
             terms,
             times,
             gain,
             delay,
         };
-        let g = self.modal_zpk(path, &parts)?;
-        Ok((g, parts))
+        let g = self.family_zpk(path, &family)?;
+        Ok((g, family))
     }
 
-    pub(super) fn nominal(&self, path: &str, p: &Plant) -> R<(Zpk, Nominal)> {
+    pub(super) fn nominal(&self, path: &str, p: &Plant) -> R<(Zpk, Family)> {
         match p {
             Plant::Discrete { num, den } => {
                 let g = discrete(path, num, den)?;
                 order_check(path, &g)?;
-                Ok((g, Nominal::Discrete))
+                Ok((g.clone(), Family::Discrete(g)))
             }
             Plant::ZerosPoles {
                 delay,
@@ -343,28 +321,14 @@ impl Ctx {
                 modes,
                 dc_gain,
                 gain,
-            } => {
-                let (g, z, extra) =
-                    self.zeros_poles(path, *delay, zeros, poles, modes, *dc_gain, *gain)?;
-                let built = Nominal::ZerosPoles {
-                    zeros: z,
-                    poles: extra,
-                    modes: modes.clone(),
-                    delay: *delay,
-                    gain: g.gain,
-                };
-                Ok((g, built))
-            }
+            } => self.zeros_poles(path, *delay, zeros, poles, modes, *dc_gain, *gain),
             Plant::Modal {
                 gain,
                 modes,
                 times,
                 delay,
                 dc_gain,
-            } => {
-                let (g, parts) = self.modal(path, *gain, modes, times, *delay, *dc_gain)?;
-                Ok((g, Nominal::Modal(parts)))
-            }
+            } => self.modal(path, *gain, modes, times, *delay, *dc_gain),
         }
     }
 
@@ -407,13 +371,5 @@ pub(super) fn term(m: &ModeSpec) -> ModalTerm {
         ModeSpec::Rigid { gain } => ModalTerm::Rigid { gain },
         ModeSpec::Lag { hz, gain } => ModalTerm::Lag { hz, gain },
         ModeSpec::Mode { hz, zeta, gain } => ModalTerm::Mode { hz, zeta, gain },
-    }
-}
-
-pub(super) fn spec(t: &ModalTerm) -> ModeSpec {
-    match *t {
-        ModalTerm::Rigid { gain } => ModeSpec::Rigid { gain },
-        ModalTerm::Lag { hz, gain } => ModeSpec::Lag { hz, gain },
-        ModalTerm::Mode { hz, zeta, gain } => ModeSpec::Mode { hz, zeta, gain },
     }
 }

@@ -1,0 +1,330 @@
+//! The physical description a plant was built from, kept so that its parameters can
+//! change: a case that shifts a mode, a population member that draws one.
+//!
+//! Gain normalization belongs to the nominal and is already folded into `gain`: a changed
+//! member is the physical plant, never renormalized (DESIGN §3).
+
+use num_complex::Complex64;
+
+use crate::{
+    error::{Error, Result},
+    lti::{ModalModel, ModalTerm, Zpk},
+};
+
+/// How a plant was described.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Family {
+    /// Coefficients: nothing physical to change.
+    Discrete(Zpk),
+    /// z-plane zeros, extra poles, and pole pairs given as continuous modes (`z = e^{sT}`).
+    ZPlane {
+        /// z-plane zeros.
+        zeros: Vec<Complex64>,
+        /// Extra z-plane poles.
+        poles: Vec<Complex64>,
+        /// Modes mapped to poles (their gains are not used).
+        modes: Vec<ModalTerm>,
+        /// `k = B(0)/A(0)`.
+        gain: f64,
+        /// Delay in samples.
+        delay: usize,
+    },
+    /// A continuous modal sum times series factors, ZOH-discretized.
+    Modal {
+        /// The summed modes.
+        terms: Vec<ModalTerm>,
+        /// Series factors.
+        times: Vec<ModalTerm>,
+        /// Overall gain.
+        gain: f64,
+        /// Computation delay on top of the ZOH's one sample.
+        delay: usize,
+    },
+}
+
+/// A change of one mode: any of its frequency, damping, modal gain.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ModeChange {
+    /// New natural frequency, Hz.
+    pub hz: Option<f64>,
+    /// New damping ratio.
+    pub zeta: Option<f64>,
+    /// New modal (DC) gain.
+    pub gain: Option<f64>,
+}
+
+/// Why a mode change does not apply, and which of its fields is at fault.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChangeError {
+    /// `mode`, `hz`, `zeta` or `gain`.
+    pub field: &'static str,
+    /// What is wrong.
+    pub message: String,
+}
+
+fn change_err(field: &'static str, message: impl Into<String>) -> ChangeError {
+    ChangeError {
+        field,
+        message: message.into(),
+    }
+}
+
+/// The z-plane poles of a mode: `z = e^{sT}` of its continuous poles.
+pub fn mode_poles(term: &ModalTerm, t: f64) -> Vec<Complex64> {
+    term.poles().iter().map(|p| (p * t).exp()).collect()
+}
+
+impl Family {
+    /// The discrete model at sample rate `fs`.
+    pub fn zpk(&self, fs: f64) -> Result<Zpk> {
+        let t = 1.0 / fs;
+        match self {
+            Family::Discrete(g) => Ok(g.clone()),
+            Family::ZPlane {
+                zeros,
+                poles,
+                modes,
+                gain,
+                delay,
+            } => {
+                let mut p = poles.clone();
+                for m in modes {
+                    p.extend(mode_poles(m, t));
+                }
+                Ok(Zpk::new(zeros.clone(), p, *gain, *delay))
+            }
+            Family::Modal {
+                terms,
+                times,
+                gain,
+                delay,
+            } => {
+                let mut factors = vec![terms.clone()];
+                factors.extend(times.iter().map(|m| vec![*m]));
+                ModalModel {
+                    factors,
+                    gain: *gain,
+                }
+                .zoh(t, *delay)
+            }
+        }
+    }
+
+    /// Number of changeable modes (numbered through `modes`/`terms`, then `times`).
+    pub fn mode_count(&self) -> usize {
+        match self {
+            Family::Discrete(_) => 0,
+            Family::ZPlane { modes, .. } => modes.len(),
+            Family::Modal { terms, times, .. } => terms.len() + times.len(),
+        }
+    }
+
+    /// Mode `i`.
+    pub fn mode(&self, i: usize) -> Option<ModalTerm> {
+        match self {
+            Family::Discrete(_) => None,
+            Family::ZPlane { modes, .. } => modes.get(i).copied(),
+            Family::Modal { terms, times, .. } => terms
+                .get(i)
+                .or_else(|| times.get(i - terms.len().min(i)))
+                .copied(),
+        }
+    }
+
+    /// The family with mode `i` changed. A shifted mode keeps its residue `K ωₙ²` (its
+    /// high-frequency gain) unless a new modal gain is given; z-plane modes are poles
+    /// only and have no gain to change.
+    pub fn with_mode(&self, i: usize, c: &ModeChange) -> std::result::Result<Family, ChangeError> {
+        let count = self.mode_count();
+        if let Family::Discrete(_) = self {
+            return Err(change_err(
+                "mode",
+                "a nominal given as coefficients has no modes to change (use ZerosPoles with \
+                 modes, or Modal)",
+            ));
+        }
+        if i >= count {
+            return Err(change_err(
+                "mode",
+                format!(
+                    "mode {i} does not exist: the nominal has {count} mode(s), numbered from 0"
+                ),
+            ));
+        }
+        if c.hz.is_none() && c.zeta.is_none() && c.gain.is_none() {
+            return Err(change_err("mode", "changes nothing: give hz, zeta or gain"));
+        }
+        let mut out = self.clone();
+        match &mut out {
+            Family::Discrete(_) => unreachable!("handled above"),
+            Family::ZPlane { modes, .. } => {
+                if c.gain.is_some() {
+                    return Err(change_err(
+                        "gain",
+                        "a z-plane nominal's modes are poles only; a modal gain can change in \
+                         a Modal nominal",
+                    ));
+                }
+                modes[i] = changed(modes[i], c)?;
+            }
+            Family::Modal { terms, times, .. } => {
+                let n = terms.len();
+                let slot = if i < n {
+                    &mut terms[i]
+                } else {
+                    &mut times[i - n]
+                };
+                *slot = changed(*slot, c)?;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The family with its overall gain multiplied by `k`.
+    #[must_use]
+    pub fn scaled(&self, k: f64) -> Family {
+        let mut out = self.clone();
+        match &mut out {
+            Family::Discrete(g) => g.gain *= k,
+            Family::ZPlane { gain, .. } | Family::Modal { gain, .. } => *gain *= k,
+        }
+        out
+    }
+}
+
+fn changed(t: ModalTerm, c: &ModeChange) -> std::result::Result<ModalTerm, ChangeError> {
+    Ok(match t {
+        ModalTerm::Rigid { gain } => {
+            if c.hz.is_some() || c.zeta.is_some() {
+                return Err(change_err(
+                    "mode",
+                    "a rigid-body mode has no frequency or damping to change",
+                ));
+            }
+            ModalTerm::Rigid {
+                gain: c.gain.unwrap_or(gain),
+            }
+        }
+        ModalTerm::Lag { hz, gain } => {
+            if c.zeta.is_some() {
+                return Err(change_err("zeta", "a lag has no damping ratio"));
+            }
+            ModalTerm::Lag {
+                hz: c.hz.unwrap_or(hz),
+                gain: c.gain.unwrap_or(gain),
+            }
+        }
+        ModalTerm::Mode { hz, zeta, gain } => {
+            let new_hz = c.hz.unwrap_or(hz);
+            ModalTerm::Mode {
+                hz: new_hz,
+                zeta: c.zeta.unwrap_or(zeta),
+                gain: c.gain.unwrap_or(gain * (hz / new_hz).powi(2)),
+            }
+        }
+    })
+}
+
+/// A mode's parameters checked against the sample rate: frequency positive (and below
+/// Nyquist for a resonance), damping non-negative, everything finite.
+pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeError> {
+    let finite = |field: &'static str, v: f64| {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(change_err(
+                field,
+                format!("must be a finite number, not {v}"),
+            ))
+        }
+    };
+    match *term {
+        ModalTerm::Rigid { gain } => finite("gain", gain),
+        ModalTerm::Lag { hz, gain } => {
+            finite("hz", hz)?;
+            finite("gain", gain)?;
+            if hz <= 0.0 {
+                return Err(change_err("hz", format!("must be positive, but is {hz}")));
+            }
+            Ok(())
+        }
+        ModalTerm::Mode { hz, zeta, gain } => {
+            finite("hz", hz)?;
+            finite("zeta", zeta)?;
+            finite("gain", gain)?;
+            if hz <= 0.0 {
+                return Err(change_err("hz", format!("must be positive, but is {hz}")));
+            }
+            if hz >= fs / 2.0 {
+                return Err(change_err(
+                    "hz",
+                    format!(
+                        "{hz} Hz is at or above the Nyquist frequency ({} Hz at {fs} Hz sampling)",
+                        fs / 2.0
+                    ),
+                ));
+            }
+            if zeta < 0.0 {
+                return Err(change_err(
+                    "zeta",
+                    format!("damping ratio must be ≥ 0, but is {zeta}"),
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
+impl From<ChangeError> for Error {
+    fn from(e: ChangeError) -> Self {
+        Error::OutOfRange {
+            what: e.field.to_string(),
+            expected: e.message,
+            value: f64::NAN,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_shifted_mode_keeps_its_residue() {
+        let f = Family::Modal {
+            terms: vec![ModalTerm::Mode {
+                hz: 90.0,
+                zeta: 0.3,
+                gain: 1.0,
+            }],
+            times: vec![],
+            gain: 1.0,
+            delay: 0,
+        };
+        let g = f
+            .with_mode(
+                0,
+                &ModeChange {
+                    hz: Some(45.0),
+                    ..ModeChange::default()
+                },
+            )
+            .unwrap();
+        let Some(ModalTerm::Mode { gain, .. }) = g.mode(0) else {
+            panic!()
+        };
+        assert!((gain - 4.0).abs() < 1e-12, "DC gain ×4 when ωₙ halves");
+        assert_eq!(
+            f.with_mode(
+                1,
+                &ModeChange {
+                    hz: Some(1.0),
+                    ..ModeChange::default()
+                }
+            )
+            .unwrap_err()
+            .field,
+            "mode"
+        );
+    }
+}
