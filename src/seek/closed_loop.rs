@@ -61,6 +61,46 @@ impl Loop {
         }
     }
 
+    /// Two simulations of the same loop at once, `(r_a, u_ff_a) → y_a` and
+    /// `(r_b, u_ff_b) → y_b`: the loop is latency bound, so running two independent state
+    /// sets side by side costs little more than one. `u_a`, `u_b` are scratch outputs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn simulate_pair(
+        &self,
+        (r_a, u_ff_a): (&[f64], &[f64]),
+        (r_b, u_ff_b): (&[f64], &[f64]),
+        u_a: &mut [f64],
+        u_b: &mut [f64],
+        y_a: &mut [f64],
+        y_b: &mut [f64],
+    ) {
+        let n = [r_a.len(), u_ff_a.len(), r_b.len(), u_ff_b.len(), u_a.len(), u_b.len(), y_a.len(), y_b.len()]
+            .into_iter()
+            .min()
+            .unwrap_or(0);
+        let d = self.plant.delay;
+        if d == 0 {
+            self.simulate(r_a, u_ff_a, u_a, y_a);
+            self.simulate(r_b, u_ff_b, u_b, y_b);
+            return;
+        }
+        let (pb, cb) = (&self.plant.biquads[..], &self.comp.biquads[..]);
+        let (mut spa, mut sca) = (vec![[0.0_f64; 2]; pb.len()], vec![[0.0_f64; 2]; cb.len()]);
+        let (mut spb, mut scb) = (spa.clone(), sca.clone());
+        let (gp, gc) = (self.plant.gain, self.comp.gain);
+        for k in 0..n {
+            let (xa, xb) = if k >= d { (gp * u_a[k - d], gp * u_b[k - d]) } else { (0.0, 0.0) };
+            let ya = cascade(pb, &mut spa, xa);
+            let yb = cascade(pb, &mut spb, xb);
+            let ua = cascade(cb, &mut sca, gc * (r_a[k] - ya)) + u_ff_a[k];
+            let ub = cascade(cb, &mut scb, gc * (r_b[k] - yb)) + u_ff_b[k];
+            y_a[k] = ya;
+            y_b[k] = yb;
+            u_a[k] = ua;
+            u_b[k] = ub;
+        }
+    }
+
     /// `d = 0`: `y = g_P u + F_P`, `u = g_C (r − y) + F_C + u_ff`, solved for `u`.
     fn simulate_algebraic(&self, r: &[f64], u_ff: &[f64], u: &mut [f64], y: &mut [f64], n: usize) {
         let mut sp = vec![[0.0_f64; 2]; self.plant.len()];

@@ -6,10 +6,12 @@
 
 pub mod family;
 pub mod frequency;
+pub mod population;
 pub mod sweep;
 
 pub use family::{Family, ModeChange};
 pub use frequency::{FrequencyResponses, LoopSummary};
+pub use population::{Population, PopulationResult};
 pub use sweep::{ArchSweep, CaseSweep, Minimum, SweepResult};
 
 use num_complex::Complex64;
@@ -81,6 +83,10 @@ pub struct Study {
     pub sweep: Vec<f64>,
     /// What the sweep values mean.
     pub sweep_of: SweepOf,
+    /// The nominal's physical description (for populations).
+    pub family: Family,
+    /// An uncertain population around the nominal, if the preset declares one.
+    pub population: Option<Population>,
 }
 
 /// A true plant's loop, ready to simulate.

@@ -12,6 +12,7 @@
 mod case;
 mod compensator;
 mod plant;
+mod population;
 
 use std::collections::HashSet;
 
@@ -133,6 +134,11 @@ pub fn build(b: &Bench) -> R<Study> {
     let comp = ctx.compensator(&b.compensator)?;
     let design = design(b, &nominal.0, &comp)?;
     let cases = cases(b, &ctx, &nominal)?;
+    let population = b
+        .population
+        .as_ref()
+        .map(|p| population::build(p, &nominal.1, fs))
+        .transpose()?;
     Ok(Study {
         name: b.name.clone(),
         fs,
@@ -147,6 +153,8 @@ pub fn build(b: &Bench) -> R<Study> {
             SweepKind::DesiredSettle => SweepOf::DesiredSettle,
             SweepKind::Duration => SweepOf::Duration,
         },
+        family: nominal.1,
+        population,
     })
 }
 
