@@ -23,11 +23,14 @@ Examples:
   seekbench --batch disk-drive --freq 'low-frequency error'          frequency responses as CSV
   seekbench --batch disk-drive --freq 'low-frequency error' --hz 1000 the same at 1 kHz
   seekbench --batch disk-drive --method all   minimum ta for every inversion method
+  seekbench --batch disk-drive --population --members 10000            the population, every member
 
 Exit codes: 0 ok, 1 regression against the goldens, 2 bad input.";
 
 /// A terminal lab bench for feedforward seek design: plant inverse (PI) against
 /// closed-loop inverse (CLI) with ZPETC, judged by settle time.
+// Command-line switches are booleans by nature.
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Debug, Parser)]
 #[command(name = "seekbench", version, about, after_help = EXAMPLES)]
 struct Cli {
@@ -92,6 +95,14 @@ struct Cli {
     /// Example: --method all
     #[arg(long, value_name = "METHOD", requires = "batch", value_parser = parse_method)]
     method: Option<MethodArg>,
+
+    /// Run only the populations of the presets that declare one, every member listed.
+    #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden"])]
+    population: bool,
+
+    /// Members of each population instead of the preset's count. Example: --members 10000
+    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    members: Option<u64>,
 
     /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8).
     #[arg(long, conflicts_with = "batch")]
@@ -162,6 +173,8 @@ fn run_batch(cli: &Cli) -> ExitCode {
         }),
         freq: cli.freq.clone(),
         hz: cli.hz.clone(),
+        population_only: cli.population,
+        members: cli.members.map(|m| m as usize),
         method: match cli.method {
             None => MethodChoice::Preset,
             Some(MethodArg::One(m)) => MethodChoice::One(m),

@@ -46,7 +46,7 @@ fn table_json_and_csv_agree() {
     assert_eq!(table.status.code(), Some(0), "{}", stderr(&table));
     let t = stdout(&table);
     assert!(!t.contains('\u{1b}'), "no terminal escape codes off a TTY");
-    assert!(t.contains("n = 2, d = 2, preview n + d = 4 samples"));
+    assert!(t.contains("n = 2, d = 2, preview 4 samples"));
     assert!(t.contains("45.00 deg @ 600.0"));
     assert!(t.contains("CLI 2.25 (9 samples, 0.600 ms) at td = 1.00"));
     assert!(t.contains("CLI 3.75 (15 samples, 1.000 ms) at td = 2.75"));
@@ -290,4 +290,111 @@ fn help_documents_every_flag_with_examples() {
         assert!(h.contains(flag), "--help lacks {flag}");
     }
     assert!(h.contains("Examples:") && h.contains("Exit codes"));
+}
+
+#[test]
+fn populations_in_every_format() {
+    let t = stdout(&run(&["--batch", "disk-drive"]));
+    assert!(t.contains("population of 1000 members (seed 2006)"), "{t}");
+    assert!(t.contains("CLI against PI (minimum ta): better"));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&run(&[
+        "--batch",
+        "disk-drive",
+        "--format",
+        "json",
+    ])))
+    .unwrap();
+    let p = &v["presets"][0]["population"];
+    assert_eq!(p["count"], 1000);
+    assert_eq!(p["min_ta"][0]["arch"], "pi");
+    let sum = p["cli_better"].as_f64().unwrap()
+        + p["cli_equal"].as_f64().unwrap()
+        + p["cli_worse"].as_f64().unwrap();
+    assert!((sum - 1.0).abs() < 1e-12);
+    assert!(p.get("members").is_none(), "members only with --population");
+    // --population alone, with the count overridden; every member listed.
+    let c = stdout(&run(&[
+        "--batch",
+        "disk-drive",
+        "--population",
+        "--members",
+        "50",
+        "--format",
+        "csv",
+    ]));
+    let mut lines = c.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("preset,member,params,status,pi_min_samples")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 50);
+    assert!(
+        rows[0].starts_with("disk-drive,0,mode0.hz=119.2208"),
+        "{}",
+        rows[0]
+    );
+    let j: serde_json::Value = serde_json::from_str(&stdout(&run(&[
+        "--batch",
+        "disk-drive",
+        "--population",
+        "--members",
+        "20",
+        "--format",
+        "json",
+    ])))
+    .unwrap();
+    assert_eq!(j["schema"], "seekbench.population/1");
+    assert_eq!(
+        j["presets"][0]["population"]["members"]
+            .as_array()
+            .unwrap()
+            .len(),
+        20
+    );
+    let o = run(&["--batch", "minimum-phase", "--population"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("declares a population"));
+}
+
+#[test]
+fn every_inversion_method_in_one_table() {
+    let o = run(&["--batch", "disk-drive", "--method", "all"]);
+    assert_eq!(o.status.code(), Some(0));
+    let t = stdout(&o);
+    for m in [
+        "ZPETC",
+        "NPZ-Ignore",
+        "ZMETC",
+        "series N=16",
+        "preview P=16",
+    ] {
+        assert!(t.contains(m), "{m}\n{t}");
+    }
+    assert!(
+        t.contains("nominal                   PI  2.50 @ 1.25,1"),
+        "{t}"
+    );
+    // A method undefined for a preset is said so, not dropped.
+    let t = stdout(&run(&["--batch", "TEMPLATE", "--method", "all"]));
+    assert!(
+        !t.contains("undefined"),
+        "the template's NMP zero at -1.5 suits every method"
+    );
+    let c = stdout(&run(&[
+        "--batch",
+        "disk-drive",
+        "--method",
+        "all",
+        "--format",
+        "csv",
+    ]));
+    assert!(c.starts_with("preset,case,arch,method,"));
+    assert!(c.contains("disk-drive,nominal,cli,ZMETC,td,"));
+    let o = run(&["--batch", "disk-drive", "--method", "nonsense"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&["--batch", "disk-drive", "--method", "zmetc"]);
+    assert!(stdout(&o).contains("ZMETC: n = 2, d = 2, preview 2 samples"));
 }

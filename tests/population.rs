@@ -21,7 +21,10 @@ fn disk_drive() -> Study {
 #[test]
 fn every_member_and_td_matches_direct_simulation() {
     let s = disk_drive();
-    let pop = s.population.clone().expect("disk-drive declares a population");
+    let pop = s
+        .population
+        .clone()
+        .expect("disk-drive declares a population");
     let result = s.run_population(&pop, 200, 28).unwrap();
     assert_eq!(result.members.len(), 200);
     let mut checked = 0;
@@ -53,15 +56,26 @@ fn draws_are_reproducible_from_the_seed() {
     let (name, hz) = &a.params[0];
     assert_eq!(name, "mode0.hz");
     assert!((40.0..=140.0).contains(hz));
-    assert_eq!(format!("{hz:.9}"), "119.220854552", "the first draw of seed 2006 moved");
+    assert_eq!(
+        format!("{hz:.9}"),
+        "119.220854552",
+        "the first draw of seed 2006 moved"
+    );
     // Members do not depend on how many are drawn, nor on their order.
     let r1 = s.run_population(&pop, 50, 28).unwrap();
     let r2 = s.run_population(&pop, 80, 28).unwrap();
     assert_eq!(r1.members[..], r2.members[..50]);
     // The whole uniform range is used.
-    let hz: Vec<f64> = (0..2000).map(|i| pop.member(i, &s.family, s.fs).params[0].1).collect();
-    let (lo, hi) = hz.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-    assert!(lo < 41.0 && hi > 139.0 && lo >= 40.0 && hi <= 140.0, "{lo} {hi}");
+    let hz: Vec<f64> = (0..2000)
+        .map(|i| pop.member(i, &s.family, s.fs).params[0].1)
+        .collect();
+    let (lo, hi) = hz
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    assert!(
+        lo < 41.0 && hi > 139.0 && lo >= 40.0 && hi <= 140.0,
+        "{lo} {hi}"
+    );
 }
 
 #[test]
@@ -74,18 +88,34 @@ fn unstable_and_unsettled_members_are_counted_and_listed() {
         draws: vec![Draw::Gain(Distribution::Uniform { lo: 0.5, hi: 6.0 })],
     };
     let r = s.run_population(&pop, 300, 28).unwrap();
-    let unstable = r.members.iter().filter(|m| m.status == MemberStatus::Unstable).count();
+    let unstable = r
+        .members
+        .iter()
+        .filter(|m| m.status == MemberStatus::Unstable)
+        .count();
     assert!(unstable > 0 && unstable < 300, "{unstable}");
-    for m in r.members.iter().filter(|m| m.status == MemberStatus::Unstable) {
+    for m in r
+        .members
+        .iter()
+        .filter(|m| m.status == MemberStatus::Unstable)
+    {
         assert_eq!(m.min, [SettleTime::NotSettled; 2]);
-        assert!(m.params[0].1 > 2.0, "member {} unstable at gain {}", m.index, m.params[0].1);
+        assert!(
+            m.params[0].1 > 2.0,
+            "member {} unstable at gain {}",
+            m.index,
+            m.params[0].1
+        );
     }
     let troubled = r.troubled();
     assert!(troubled.len() >= unstable);
     for a in 0..2 {
         let st = &r.min_stats[a];
         assert_eq!(st.count, 300);
-        assert_eq!(st.settled, r.members.iter().filter(|m| m.min[a].is_settled()).count());
+        assert_eq!(
+            st.settled,
+            r.members.iter().filter(|m| m.min[a].is_settled()).count()
+        );
         assert!(st.settled <= 300 - unstable);
         // More than 5 % never settle: the 95th percentile reads "not settled".
         if 300 - st.settled > 15 {

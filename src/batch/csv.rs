@@ -66,6 +66,46 @@ fn render_rows(rep: &Report, with_method: bool) -> String {
     o
 }
 
+/// `--population --format csv`: one row per member.
+pub fn render_population(
+    pops: &[(String, String, f64, super::report::PopulationReport)],
+) -> String {
+    let mut o = String::from(
+        "preset,member,params,status,pi_min_samples,cli_min_samples,pi_min,cli_min,td,pi_at_td_samples,cli_at_td_samples\n",
+    );
+    let opt = |v: Option<usize>| v.map(|k| k.to_string()).unwrap_or_default();
+    let units = |v: Option<usize>, unit: f64| {
+        v.map(|k| format!("{:.4}", k as f64 / unit))
+            .unwrap_or_default()
+    };
+    for (id, _, unit, p) in pops {
+        for m in p.members.iter().flatten() {
+            let params = m
+                .params
+                .iter()
+                .map(|(n, v)| format!("{n}={v}"))
+                .collect::<Vec<_>>()
+                .join(";");
+            let _ = writeln!(
+                o,
+                "{},{},{},{},{},{},{},{},{:.4},{},{}",
+                field(id),
+                m.index,
+                field(&params),
+                field(&m.status),
+                opt(m.min_samples[0]),
+                opt(m.min_samples[1]),
+                units(m.min_samples[0], *unit),
+                units(m.min_samples[1], *unit),
+                p.td,
+                opt(m.at_td_samples[0]),
+                opt(m.at_td_samples[1]),
+            );
+        }
+    }
+    o
+}
+
 #[cfg(test)]
 mod tests {
     use super::field;

@@ -61,7 +61,74 @@ pub fn diff(old: &PresetReport, new: &PresetReport) -> Vec<String> {
             out.push(format!("{id} / {}: case removed", oc.name));
         }
     }
+    population_diff(
+        &mut out,
+        id,
+        old.population.as_ref(),
+        new.population.as_ref(),
+    );
     out
+}
+
+fn population_diff(
+    out: &mut Vec<String>,
+    id: &str,
+    old: Option<&super::report::PopulationReport>,
+    new: Option<&super::report::PopulationReport>,
+) {
+    let (o, n) = match (old, new) {
+        (None, None) => return,
+        (Some(_), None) => return out.push(format!("{id} / population: removed")),
+        (None, Some(_)) => return out.push(format!("{id} / population: new (not in the golden)")),
+        (Some(o), Some(n)) => (o, n),
+    };
+    if (o.count, o.seed) != (n.count, n.seed) {
+        out.push(format!(
+            "{id} / population: count, seed {}, {} → {}, {}",
+            o.count, o.seed, n.count, n.seed
+        ));
+        return;
+    }
+    let show =
+        |v: Option<usize>| v.map_or_else(|| "not settled".to_string(), |k| format!("{k} samples"));
+    for (what, os, ns) in [
+        ("min ta", &o.min_ta, &n.min_ta),
+        ("ta at td", &o.ta_at_td, &n.ta_at_td),
+    ] {
+        for (a, b) in os.iter().zip(ns) {
+            for (stat, x, y) in [
+                ("median", a.median_samples, b.median_samples),
+                ("95th percentile", a.p95_samples, b.p95_samples),
+                ("worst", a.worst_samples, b.worst_samples),
+            ] {
+                if x != y {
+                    out.push(format!(
+                        "{id} / population / {} / {what} {stat}: {} → {}",
+                        a.arch.to_uppercase(),
+                        show(x),
+                        show(y)
+                    ));
+                }
+            }
+            if !close(a.settled_fraction, b.settled_fraction) {
+                out.push(format!(
+                    "{id} / population / {} / {what} settled: {} → {}",
+                    a.arch.to_uppercase(),
+                    a.settled_fraction,
+                    b.settled_fraction
+                ));
+            }
+        }
+    }
+    for (what, x, y) in [
+        ("better", o.cli_better, n.cli_better),
+        ("equal", o.cli_equal, n.cli_equal),
+        ("worse", o.cli_worse, n.cli_worse),
+    ] {
+        if !close(x, y) {
+            out.push(format!("{id} / population: CLI {what} {x} → {y}"));
+        }
+    }
 }
 
 fn case_diff(out: &mut Vec<String>, new: &PresetReport, oc: &CaseReport, c: &CaseReport) {

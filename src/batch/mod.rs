@@ -76,6 +76,10 @@ pub struct Options {
     pub hz: Vec<f64>,
     /// Inversion method(s).
     pub method: MethodChoice,
+    /// Run only the populations (with every member listed).
+    pub population_only: bool,
+    /// Override each population's member count.
+    pub members: Option<usize>,
 }
 
 /// How a batch run ended.
@@ -220,13 +224,46 @@ pub fn with_methods(
 
 /// Sweep every study into a report.
 pub fn report(studies: &[(String, Study)]) -> Result<Report, BatchError> {
+    report_with(studies, None, false)
+}
+
+/// Run a study's population (if it declares one) at the sweep's most aggressive value.
+fn population(
+    s: &Study,
+    members: Option<usize>,
+    with_members: bool,
+) -> Result<Option<report::PopulationReport>, BatchError> {
+    let Some(pop) = &s.population else {
+        return Ok(None);
+    };
+    let count = members.unwrap_or(pop.count);
+    let td_index = s.sweep.len().saturating_sub(1);
+    let r = s
+        .run_population(pop, count, td_index)
+        .map_err(|e| BatchError::BadInput(e.to_string()))?;
+    Ok(Some(report::PopulationReport::new(
+        pop,
+        &r,
+        s.time_unit,
+        with_members,
+    )))
+}
+
+/// Sweep every study, with its population when it declares one.
+pub fn report_with(
+    studies: &[(String, Study)],
+    members: Option<usize>,
+    with_members: bool,
+) -> Result<Report, BatchError> {
     let presets = studies
         .iter()
         .map(|(id, s)| {
             let sweep = s
                 .sweep()
                 .map_err(|e| BatchError::BadInput(format!("{id}: {e}")))?;
-            Ok(PresetReport::new(id, s, &sweep))
+            let mut p = PresetReport::new(id, s, &sweep);
+            p.population = population(s, members, with_members)?;
+            Ok(p)
         })
         .collect::<Result<Vec<_>, BatchError>>()?;
     Ok(Report {
@@ -272,7 +309,10 @@ pub fn run(
         ));
     }
     let (runs, undefined) = with_methods(studies, opts.method)?;
-    let mut rep = report(&runs)?;
+    if opts.population_only {
+        return population_only(&runs, opts, out, err);
+    }
+    let mut rep = report_with(&runs, opts.members, false)?;
     rep.undefined = undefined;
     let all = opts.method == MethodChoice::All;
     match opts.format {
@@ -315,6 +355,49 @@ pub fn run(
         }
         Some(dir) => compare(dir, &rep, err),
     }
+}
+
+/// `--population`: only the populations, every member listed.
+fn population_only(
+    runs: &[(String, Study)],
+    opts: &Options,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<Outcome, BatchError> {
+    let mut pops = Vec::new();
+    for (id, s) in runs {
+        match population(s, opts.members, true)? {
+            Some(p) => pops.push((id.clone(), s.name.clone(), s.time_unit, p)),
+            None => writeln!(err, "{id}: declares no population (skipped)").map_err(|e| io(&e))?,
+        }
+    }
+    if pops.is_empty() {
+        return Err(BatchError::BadInput(
+            "--population: none of the presets declares a population".into(),
+        ));
+    }
+    let text = match opts.format {
+        Format::Table => pops
+            .iter()
+            .map(|(id, name, unit, p)| table::render_population(id, name, *unit, p))
+            .collect::<Vec<_>>()
+            .join("\n"),
+        Format::Csv => csv::render_population(&pops),
+        Format::Json => {
+            let doc: Vec<serde_json::Value> = pops
+                .iter()
+                .map(|(id, name, _, p)| serde_json::json!({ "id": id, "name": name, "population": p }))
+                .collect();
+            let s = serde_json::to_string_pretty(&serde_json::json!({
+                "schema": "seekbench.population/1",
+                "presets": doc,
+            }))
+            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
+            format!("{s}\n")
+        }
+    };
+    out.write_all(text.as_bytes()).map_err(|e| io(&e))?;
+    Ok(Outcome::Ok)
 }
 
 fn bless(dir: &Path, rep: &Report) -> Result<(), BatchError> {

@@ -93,6 +93,30 @@ fn minimum_line(a: &ArchReport, of: &str) -> String {
     }
 }
 
+/// Every crossing of every case's loop.
+fn margins_section(o: &mut String, p: &PresetReport) {
+    let _ = writeln!(o, "  loop margins, every crossing in ascending frequency:");
+    for c in &p.cases {
+        let m = &c.loop_margins;
+        let unstable = if c.stable {
+            ""
+        } else {
+            "  (UNSTABLE closed loop)"
+        };
+        let _ = writeln!(o, "    {}{unstable}", c.name);
+        let _ = writeln!(
+            o,
+            "      phase margin [deg] @ gain crossover [Hz]:  {}",
+            crossings(&m.phase_margin_deg, &m.gain_crossover_hz, "deg")
+        );
+        let _ = writeln!(
+            o,
+            "      gain margin [dB] @ phase crossover [Hz]:   {}",
+            crossings(&m.gain_margin_db, &m.phase_crossover_hz, "dB")
+        );
+    }
+}
+
 /// Render one preset's report.
 pub fn render(p: &PresetReport) -> String {
     let mut o = String::new();
@@ -131,29 +155,10 @@ pub fn render(p: &PresetReport) -> String {
     };
     let _ = writeln!(
         o,
-        "  {}: n = {}, d = {}, preview n + d = {} samples; uninvertible zeros (|z| ≥ {}): {zeros}",
+        "  {}: n = {}, d = {}, preview {} samples; uninvertible zeros (|z| ≥ {}): {zeros}",
         p.model.method, p.model.n, p.model.d, p.model.preview, p.model.uninvertible_radius
     );
-    let _ = writeln!(o, "  loop margins, every crossing in ascending frequency:");
-    for c in &p.cases {
-        let m = &c.loop_margins;
-        let unstable = if c.stable {
-            ""
-        } else {
-            "  (UNSTABLE closed loop)"
-        };
-        let _ = writeln!(o, "    {}{unstable}", c.name);
-        let _ = writeln!(
-            o,
-            "      phase margin [deg] @ gain crossover [Hz]:  {}",
-            crossings(&m.phase_margin_deg, &m.gain_crossover_hz, "deg")
-        );
-        let _ = writeln!(
-            o,
-            "      gain margin [dB] @ phase crossover [Hz]:   {}",
-            crossings(&m.gain_margin_db, &m.phase_crossover_hz, "dB")
-        );
-    }
+    margins_section(&mut o, p);
     let _ = writeln!(
         o,
         "  settle time ta [units] against {of_name} [units] ({} points), cases: {}",
@@ -191,6 +196,9 @@ pub fn render(p: &PresetReport) -> String {
         for a in &c.arch {
             let _ = writeln!(o, "      {}", minimum_line(a, of));
         }
+    }
+    if let Some(pop) = &p.population {
+        o.push_str(&render_population(&p.id, &p.name, p.time_unit_samples, pop));
     }
     o
 }
@@ -265,6 +273,94 @@ pub fn render_methods(rep: &super::report::Report) -> String {
             }
         }
         o.push_str(&t.render(4));
+    }
+    o
+}
+
+/// The population section of a preset.
+pub fn render_population(
+    id: &str,
+    name: &str,
+    unit: f64,
+    p: &super::report::PopulationReport,
+) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{id} — {name}: population of {} members (seed {})",
+        p.count, p.seed
+    );
+    let ta = |v: Option<usize>| {
+        v.map_or_else(
+            || "not settled".to_string(),
+            |k| format!("{:.2}", k as f64 / unit),
+        )
+    };
+    for (what, stats) in [
+        ("minimum ta over the sweep", &p.min_ta),
+        (&*format!("ta at td = {}", p.td), &p.ta_at_td),
+    ] {
+        let _ = writeln!(o, "  {what} [units] (never settled counts as +inf):");
+        let mut t = TextTable::new(vec![
+            "arch".into(),
+            "settled".into(),
+            "mean (settled)".into(),
+            "median".into(),
+            "95th pct".into(),
+            "worst".into(),
+        ]);
+        for s in stats {
+            t.row(vec![
+                s.arch.to_uppercase(),
+                format!("{:.1} %", 100.0 * s.settled_fraction),
+                s.mean_settled
+                    .map_or_else(|| "-".to_string(), |m| format!("{m:.3}")),
+                ta(s.median_samples),
+                ta(s.p95_samples),
+                ta(s.worst_samples),
+            ]);
+        }
+        o.push_str(&t.render(4));
+    }
+    let _ = writeln!(
+        o,
+        "  CLI against PI (minimum ta): better {:.1} %, equal {:.1} %, worse {:.1} %",
+        100.0 * p.cli_better,
+        100.0 * p.cli_equal,
+        100.0 * p.cli_worse
+    );
+    if p.troubled.is_empty() {
+        let _ = writeln!(
+            o,
+            "  every member is stable and settles with both architectures"
+        );
+    } else {
+        let _ = writeln!(
+            o,
+            "  {} member(s) unstable, invalid or never settling:",
+            p.troubled.len()
+        );
+        for m in p.troubled.iter().take(20) {
+            let params: Vec<String> = m
+                .params
+                .iter()
+                .map(|(n, v)| format!("{n} = {v:.4}"))
+                .collect();
+            let _ = writeln!(
+                o,
+                "    #{:<6} {:<12} {}",
+                m.index,
+                m.status,
+                params.join(", ")
+            );
+        }
+        if p.troubled.len() > 20 {
+            let _ = writeln!(
+                o,
+                "    … and {} more (--population lists every member)",
+                p.troubled.len() - 20
+            );
+        }
     }
     o
 }

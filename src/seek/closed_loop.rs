@@ -74,10 +74,19 @@ impl Loop {
         y_a: &mut [f64],
         y_b: &mut [f64],
     ) {
-        let n = [r_a.len(), u_ff_a.len(), r_b.len(), u_ff_b.len(), u_a.len(), u_b.len(), y_a.len(), y_b.len()]
-            .into_iter()
-            .min()
-            .unwrap_or(0);
+        let n = [
+            r_a.len(),
+            u_ff_a.len(),
+            r_b.len(),
+            u_ff_b.len(),
+            u_a.len(),
+            u_b.len(),
+            y_a.len(),
+            y_b.len(),
+        ]
+        .into_iter()
+        .min()
+        .unwrap_or(0);
         let d = self.plant.delay;
         if d == 0 {
             self.simulate(r_a, u_ff_a, u_a, y_a);
@@ -89,7 +98,11 @@ impl Loop {
         let (mut spb, mut scb) = (spa.clone(), sca.clone());
         let (gp, gc) = (self.plant.gain, self.comp.gain);
         for k in 0..n {
-            let (xa, xb) = if k >= d { (gp * u_a[k - d], gp * u_b[k - d]) } else { (0.0, 0.0) };
+            let (xa, xb) = if k >= d {
+                (gp * u_a[k - d], gp * u_b[k - d])
+            } else {
+                (0.0, 0.0)
+            };
             let ya = cascade(pb, &mut spa, xa);
             let yb = cascade(pb, &mut spb, xb);
             let ua = cascade(cb, &mut sca, gc * (r_a[k] - ya)) + u_ff_a[k];

@@ -1,7 +1,7 @@
 //! Uncertain plant populations: members drawn around the nominal, each swept with PI and
 //! CLI, summarized the way a design review reads them.
 //!
-//! Draws are reproducible on every platform: member `i` uses ChaCha8 seeded with the
+//! Draws are reproducible on every platform: member `i` uses `ChaCha8` seeded with the
 //! preset's seed on stream `i`, so a member does not depend on how many others are drawn
 //! or on the order threads run in. A drawn member is the physical plant: the nominal's
 //! gain normalization is kept, never redone (DESIGN §3).
@@ -162,15 +162,39 @@ impl Population {
             match d {
                 Draw::ModeHz { mode, dist } => {
                     let v = dist.sample(&mut rng);
-                    change(*mode, ModeChange { hz: Some(v), ..ModeChange::default() }, format!("mode{mode}.hz"), v);
+                    change(
+                        *mode,
+                        ModeChange {
+                            hz: Some(v),
+                            ..ModeChange::default()
+                        },
+                        format!("mode{mode}.hz"),
+                        v,
+                    );
                 }
                 Draw::ModeZeta { mode, dist } => {
                     let v = dist.sample(&mut rng);
-                    change(*mode, ModeChange { zeta: Some(v), ..ModeChange::default() }, format!("mode{mode}.zeta"), v);
+                    change(
+                        *mode,
+                        ModeChange {
+                            zeta: Some(v),
+                            ..ModeChange::default()
+                        },
+                        format!("mode{mode}.zeta"),
+                        v,
+                    );
                 }
                 Draw::ModeGain { mode, dist } => {
                     let v = dist.sample(&mut rng);
-                    change(*mode, ModeChange { gain: Some(v), ..ModeChange::default() }, format!("mode{mode}.gain"), v);
+                    change(
+                        *mode,
+                        ModeChange {
+                            gain: Some(v),
+                            ..ModeChange::default()
+                        },
+                        format!("mode{mode}.gain"),
+                        v,
+                    );
                 }
                 Draw::Gain(dist) => {
                     let v = dist.sample(&mut rng);
@@ -195,7 +219,10 @@ impl Population {
         }
         let plant = match error {
             Some(e) => Err(e),
-            None => fam.zpk(fs).map(|g| g.series(&extra)).map_err(|e| e.to_string()),
+            None => fam
+                .zpk(fs)
+                .map(|g| g.series(&extra))
+                .map_err(|e| e.to_string()),
         };
         Member {
             index,
@@ -303,16 +330,27 @@ impl PopulationResult {
     /// The member with the worst minimum `ta` for `arch` (first on ties).
     pub fn worst(&self, arch: Arch) -> Option<&MemberResult> {
         let a = usize::from(arch == Arch::Cli);
-        self.members.iter().max_by(|x, y| x.min[a].cmp(&y.min[a]).then(y.index.cmp(&x.index)))
+        self.members
+            .iter()
+            .max_by(|x, y| x.min[a].cmp(&y.min[a]).then(y.index.cmp(&x.index)))
     }
 }
 
 impl Study {
     /// Sweep `count` members of `pop` with both architectures; `at_td` is reported at the
     /// sweep value of index `td_index`.
-    pub fn run_population(&self, pop: &Population, count: usize, td_index: usize) -> Result<PopulationResult> {
+    pub fn run_population(
+        &self,
+        pop: &Population,
+        count: usize,
+        td_index: usize,
+    ) -> Result<PopulationResult> {
         let trajectories = self.trajectories();
-        let longest = trajectories.iter().map(Trajectory::length).max().unwrap_or(0);
+        let longest = trajectories
+            .iter()
+            .map(Trajectory::length)
+            .max()
+            .unwrap_or(0);
         let td_index = td_index.min(self.sweep.len().saturating_sub(1));
         // The feedforward inputs are the nominal's: computed once, to the horizon cap.
         let inputs = self.step_inputs(crate::seek::HORIZON_CAP);
@@ -323,9 +361,16 @@ impl Study {
                 self.member_result(pop, i, &taps, longest, td_index, &inputs, ws)
             })
             .collect();
-        let pick = |f: &dyn Fn(&MemberResult) -> SettleTime| members.iter().map(f).collect::<Vec<_>>();
-        let min_stats = [ArchStats::of(&pick(&|m| m.min[0])), ArchStats::of(&pick(&|m| m.min[1]))];
-        let td_stats = [ArchStats::of(&pick(&|m| m.at_td[0])), ArchStats::of(&pick(&|m| m.at_td[1]))];
+        let pick =
+            |f: &dyn Fn(&MemberResult) -> SettleTime| members.iter().map(f).collect::<Vec<_>>();
+        let min_stats = [
+            ArchStats::of(&pick(&|m| m.min[0])),
+            ArchStats::of(&pick(&|m| m.min[1])),
+        ];
+        let td_stats = [
+            ArchStats::of(&pick(&|m| m.at_td[0])),
+            ArchStats::of(&pick(&|m| m.at_td[1])),
+        ];
         let mut cli_vs_pi = [0usize; 3];
         for m in &members {
             let k = match m.min[1].cmp(&m.min[0]) {
@@ -395,12 +440,24 @@ impl Study {
 
     /// Every settle time of member `index` (PI, CLI, per sweep value), or why there are
     /// none: the same computation as [`Study::run_population`], one member at a time.
-    pub fn member_sweep(&self, pop: &Population, index: usize) -> std::result::Result<[Vec<SettleTime>; 2], MemberStatus> {
+    pub fn member_sweep(
+        &self,
+        pop: &Population,
+        index: usize,
+    ) -> std::result::Result<[Vec<SettleTime>; 2], MemberStatus> {
         let trajectories = self.trajectories();
-        let longest = trajectories.iter().map(Trajectory::length).max().unwrap_or(0);
+        let longest = trajectories
+            .iter()
+            .map(Trajectory::length)
+            .max()
+            .unwrap_or(0);
         let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
-        let plant = pop.member(index, &self.family, self.fs).plant.map_err(MemberStatus::Invalid)?;
-        let cl = CaseLoop::new(&plant, &self.design.compensator).map_err(|e| MemberStatus::Invalid(e.to_string()))?;
+        let plant = pop
+            .member(index, &self.family, self.fs)
+            .plant
+            .map_err(MemberStatus::Invalid)?;
+        let cl = CaseLoop::new(&plant, &self.design.compensator)
+            .map_err(|e| MemberStatus::Invalid(e.to_string()))?;
         if !cl.is_stable() {
             return Err(MemberStatus::Unstable);
         }

@@ -144,7 +144,12 @@ impl Study {
         let a = usize::from(arch == Arch::Cli);
         ws.step.resize(n, 0.0);
         ws.u.resize(n, 0.0);
-        cl.sim.simulate(&inputs.r[a][..n], &inputs.u_ff[a][..n], &mut ws.u, &mut ws.step);
+        cl.sim.simulate(
+            &inputs.r[a][..n],
+            &inputs.u_ff[a][..n],
+            &mut ws.u,
+            &mut ws.step,
+        );
         suffix_envelope_into(&ws.step, &mut ws.envelope);
         taps.iter()
             .map(|t| settle_by_convolution(&ws.step, &ws.envelope, t, self.band, horizon))

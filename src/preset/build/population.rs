@@ -25,7 +25,10 @@ fn dist(path: &str, d: &DistSpec, lowest: f64, highest: f64) -> R<Distribution> 
             finite(&format!("{path}.lo"), lo)?;
             finite(&format!("{path}.hi"), hi)?;
             if sd < 0.0 {
-                return Err(invalid(format!("{path}.sd"), format!("must be ≥ 0, but is {sd}")));
+                return Err(invalid(
+                    format!("{path}.sd"),
+                    format!("must be ≥ 0, but is {sd}"),
+                ));
             }
             Distribution::Normal { mean, sd, lo, hi }
         }
@@ -88,7 +91,9 @@ pub(super) fn build(p: &PopulationSpec, family: &Family, fs: f64) -> R<Populatio
                     dist: dist(&format!("{path}.gain"), gain, f64::MIN, f64::MAX)?,
                 }
             }
-            Perturbation::Gain(g) => Draw::Gain(dist(&format!("{path}.Gain"), g, f64::MIN, f64::MAX)?),
+            Perturbation::Gain(g) => {
+                Draw::Gain(dist(&format!("{path}.Gain"), g, f64::MIN, f64::MAX)?)
+            }
             Perturbation::Resonance { hz, zeta } => Draw::Resonance {
                 hz: dist(&format!("{path}.hz"), hz, f64::MIN_POSITIVE, nyquist)?,
                 zeta: dist(&format!("{path}.zeta"), zeta, 0.0, f64::MAX)?,
@@ -100,7 +105,10 @@ pub(super) fn build(p: &PopulationSpec, family: &Family, fs: f64) -> R<Populatio
                         format!("delay must satisfy min ≤ max ≤ {MAX_ORDER}, but is {min}..{max}"),
                     ));
                 }
-                Draw::Delay { min: *min, max: *max }
+                Draw::Delay {
+                    min: *min,
+                    max: *max,
+                }
             }
         });
     }
