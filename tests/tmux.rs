@@ -179,7 +179,7 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
                 .is_some_and(|l| l.trim_end().ends_with(suffix))
         }
     };
-    t.wait_until("the PI view", header_ends("band +/-5%  PI"));
+    t.wait_until("the PI view", header_ends("band +/-5%  PI  ZPETC"));
     t.keys(&["a", "a", "1"]);
     t.wait_for("PI + CLI");
     // Play the cursor to the end of the window.

@@ -126,6 +126,8 @@ fn keys_change_the_state() {
     update(&mut a, Message::NextScreen);
     assert_eq!(a.screen, Screen::PoleZero);
     update(&mut a, Message::NextScreen);
+    assert_eq!(a.screen, Screen::Population);
+    update(&mut a, Message::NextScreen);
     assert_eq!(a.screen, Screen::Seek);
     update(&mut a, key('m'));
     assert_eq!(a.markers, Markers::Braille);
@@ -189,7 +191,7 @@ fn every_screen_snapshot_in_ascii() {
     let mut a = app(true, false);
     for (w, h) in [(80u16, 24u16), (140, 45)] {
         for s in Screen::ALL {
-            a.screen = s;
+            update(&mut a, Message::Show(s));
             let t = render(&a, w, h);
             assert_ascii(&t, &format!("{s:?} {w}x{h}"));
             insta::assert_snapshot!(format!("{s:?}_{w}x{h}").to_lowercase(), t.backend());
@@ -434,4 +436,53 @@ mod disk {
         );
         assert_eq!(a.results, good);
     }
+}
+
+#[test]
+fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
+    let mut a = app(true, false);
+    update(&mut a, key('i'));
+    let r = a.results.as_ref().unwrap();
+    assert_eq!(
+        r.study.design.inverse.method,
+        seekbench::inverse::Method::NpzIgnore
+    );
+    assert_eq!(a.status.as_deref(), Some("inversion: NPZ-Ignore"));
+    for _ in 0..4 {
+        update(&mut a, key('i'));
+    }
+    assert_eq!(
+        a.results.as_ref().unwrap().study.design.inverse.method,
+        seekbench::inverse::Method::Zpetc
+    );
+
+    update(&mut a, key('5'));
+    assert_eq!(a.screen, Screen::Population);
+    let pop = a
+        .results
+        .as_ref()
+        .unwrap()
+        .population
+        .clone()
+        .expect("the population ran");
+    assert_eq!(pop.members.len(), 1000);
+    let worst = pop.worst(Arch::Pi).unwrap().clone();
+    let t = text(&render(&a, 140, 45));
+    assert!(t.contains("PI min ta") && t.contains("CLI min ta"), "{t}");
+    update(&mut a, key('w'));
+    assert_eq!(a.screen, Screen::Seek);
+    let r = a.results.as_ref().unwrap();
+    assert_eq!(
+        r.study.cases[a.case].name,
+        format!("population member #{}", worst.index)
+    );
+    // The opened member's seek has the population's settle time for it.
+    let best_pi = r.sweep.cases[a.case].arch[0]
+        .ta
+        .iter()
+        .copied()
+        .min()
+        .unwrap();
+    assert_eq!(best_pi, worst.min[0]);
+    assert!(text(&render(&a, 140, 45)).contains(&format!("population member #{}", worst.index)));
 }

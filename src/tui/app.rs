@@ -13,7 +13,7 @@ use crate::{
 
 use super::widgets::plot::Markers;
 
-/// The screens, keys `1`–`4`.
+/// The screens, keys `1`–`5`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Screen {
     /// The time response of the current seek.
@@ -24,15 +24,18 @@ pub enum Screen {
     Frequency,
     /// The z-plane and the inverse filters.
     PoleZero,
+    /// Histograms of the population's settle times.
+    Population,
 }
 
 impl Screen {
     /// All screens in key order.
-    pub const ALL: [Screen; 4] = [
+    pub const ALL: [Screen; 5] = [
         Screen::Seek,
         Screen::Sweep,
         Screen::Frequency,
         Screen::PoleZero,
+        Screen::Population,
     ];
 
     /// Tab title.
@@ -42,6 +45,18 @@ impl Screen {
             Screen::Sweep => "2 Sweep",
             Screen::Frequency => "3 Frequency",
             Screen::PoleZero => "4 Poles & zeros",
+            Screen::Population => "5 Population",
+        }
+    }
+
+    /// Short title for narrow terminals.
+    pub fn short_title(self) -> &'static str {
+        match self {
+            Screen::Seek => "1 Seek",
+            Screen::Sweep => "2 Sweep",
+            Screen::Frequency => "3 Freq",
+            Screen::PoleZero => "4 P/Z",
+            Screen::Population => "5 Pop",
         }
     }
 
@@ -162,6 +177,8 @@ pub struct Results {
     pub freq: Vec<FrequencyResponses>,
     /// Closed-loop poles of the current case.
     pub loop_poles: Vec<crate::lti::Complex64>,
+    /// The population's results, once the population screen asked for them.
+    pub population: Option<crate::study::PopulationResult>,
 }
 
 impl Results {
@@ -214,6 +231,8 @@ pub struct App {
     pub quit: bool,
     /// Where exports go.
     pub export_dir: PathBuf,
+    /// Inversion method chosen with `i` (None: the preset's).
+    pub method: Option<crate::inverse::Method>,
 }
 
 /// Settle bands `{`/`}` step through.
@@ -250,6 +269,7 @@ impl App {
             results: None,
             quit: false,
             export_dir: PathBuf::from("."),
+            method: None,
         };
         app.select_preset(0);
         app
@@ -266,6 +286,7 @@ impl App {
     pub fn select_preset(&mut self, i: usize) {
         self.preset = i.min(self.presets.len().saturating_sub(1));
         self.case = 0;
+        self.method = None;
         if let Some((band, n)) = self.study().map(|s| (s.band, s.sweep.len())) {
             self.band = band;
             self.td_index = n.saturating_sub(1);
@@ -288,6 +309,19 @@ impl App {
         };
         let mut study = base.clone();
         study.band = self.band;
+        if let Some(m) = self.method {
+            match study.with_method(m) {
+                Ok(s) => study = s,
+                Err(e) => {
+                    self.status = Some(format!("{e}; back to the preset's method"));
+                    self.method = None;
+                }
+            }
+        }
+        self.rebuild(study);
+    }
+
+    fn rebuild(&mut self, study: Study) {
         let sweep = match study.sweep() {
             Ok(s) => s,
             Err(e) => {
@@ -308,8 +342,98 @@ impl App {
             margins,
             freq,
             loop_poles: Vec::new(),
+            population: None,
         });
         self.recompute_seeks();
+        if self.screen == Screen::Population {
+            self.ensure_population();
+        }
+    }
+
+    /// Run the population (if the preset declares one and it has not run yet).
+    pub fn ensure_population(&mut self) {
+        let td_index = self.td_index;
+        let Some(r) = self.results.as_mut() else {
+            return;
+        };
+        if r.population.is_some() {
+            return;
+        }
+        let Some(pop) = r.study.population.clone() else {
+            return;
+        };
+        match r.study.run_population(&pop, pop.count, td_index) {
+            Ok(p) => r.population = Some(p),
+            Err(e) => self.status = Some(format!("population failed: {e}")),
+        }
+    }
+
+    /// Open population member `index` as a case of its own in the seek screen.
+    pub fn open_member(&mut self, index: usize) {
+        let Some(r) = self.results.as_mut() else {
+            return;
+        };
+        let Some(case) = r.study.population_case(index) else {
+            self.status = Some(format!("member #{index} has no valid plant"));
+            return;
+        };
+        let name = case.name.clone();
+        if let Some(i) = r.study.cases.iter().position(|c| c.name == name) {
+            self.case = i;
+        } else {
+            r.study.cases.push(case);
+            self.case = r.study.cases.len() - 1;
+            match r.study.sweep() {
+                Ok(s) => r.sweep = s,
+                Err(e) => {
+                    self.status = Some(format!("sweep failed: {e}"));
+                    return;
+                }
+            }
+            let hz = r.study.frequency_grid(FREQ_POINTS);
+            r.margins.push(r.study.margins(self.case));
+            r.freq.push(r.study.frequency_responses(self.case, &hz));
+        }
+        self.screen = Screen::Seek;
+        self.cursor = 0;
+        self.recompute_seeks();
+        self.status = Some(format!("opened {name}"));
+    }
+
+    /// Invert with the next method that is defined for this preset (population members
+    /// opened as cases are dropped: they belong to the previous design's comparison).
+    pub fn cycle_method(&mut self) {
+        let Some(base) = self.study().cloned() else {
+            return;
+        };
+        let current = self.method.unwrap_or(base.design.inverse.method);
+        let all = crate::inverse::Method::ALL;
+        let start = all
+            .iter()
+            .position(|m| *m == current)
+            .unwrap_or(all.len() - 1);
+        let mut skipped = Vec::new();
+        for step in 1..=all.len() {
+            let m = all[(start + step) % all.len()];
+            if base.with_method(m).is_ok() {
+                self.method = Some(m);
+                let n = base.cases.len();
+                self.case = self.case.min(n.saturating_sub(1));
+                self.recompute_all();
+                self.status = Some(if skipped.is_empty() {
+                    format!("inversion: {}", m.name())
+                } else {
+                    format!(
+                        "inversion: {} ({} undefined here)",
+                        m.name(),
+                        skipped.join(", ")
+                    )
+                });
+                return;
+            }
+            skipped.push(m.name());
+        }
+        self.status = Some("no other inversion method is defined for this plant".into());
     }
 
     /// After a band change: the sweep and the seeks (margins and frequency responses do
@@ -320,6 +444,7 @@ impl App {
             return;
         };
         r.study.band = band;
+        r.population = None;
         match r.study.sweep() {
             Ok(s) => r.sweep = s,
             Err(e) => {

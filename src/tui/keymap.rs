@@ -53,6 +53,10 @@ pub enum Message {
     Restart,
     /// Reload the preset files from disk.
     Reload,
+    /// Invert with the next method.
+    CycleMethod,
+    /// Open the population's worst member in the seek screen.
+    OpenWorst,
     /// A playback tick (from the clock, not a key).
     Tick,
 }
@@ -98,6 +102,12 @@ pub const KEYMAP: &[Binding] = &[
         label: "4",
         message: Message::Show(Screen::PoleZero),
         help: "poles & zeros, ZPETC filters",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('5'), NONE)],
+        label: "5",
+        message: Message::Show(Screen::Population),
+        help: "population: ta histograms",
     },
     Binding {
         keys: &[(KeyCode::Tab, NONE)],
@@ -204,6 +214,18 @@ pub const KEYMAP: &[Binding] = &[
         label: "m",
         message: Message::CycleMarkers,
         help: "markers: braille/blocks/ASCII",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('i'), NONE)],
+        label: "i",
+        message: Message::CycleMethod,
+        help: "next inversion method",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('w'), NONE)],
+        label: "w",
+        message: Message::OpenWorst,
+        help: "open the worst member",
     },
     Binding {
         keys: &[(KeyCode::Char('e'), NONE)],

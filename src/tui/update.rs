@@ -32,6 +32,8 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::Show(s) => app.screen = s,
         Message::NextScreen => app.screen = app.screen.next(),
         Message::PrevScreen => app.screen = app.screen.prev(),
+        Message::CycleMethod => app.cycle_method(),
+        Message::OpenWorst => open_worst(app),
         Message::Up => move_selection(app, -1),
         Message::Down => move_selection(app, 1),
         Message::ToggleFocus => {
@@ -41,19 +43,8 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             };
         }
         Message::ToggleArch => app.view = app.view.next(),
-        Message::TdShorter | Message::TdLonger => {
-            let n = app.results.as_ref().map_or(0, |r| r.study.sweep.len());
-            // The sweep runs long to short: shorter td is the next index.
-            let i = if msg == Message::TdShorter {
-                (app.td_index + 1).min(n.saturating_sub(1))
-            } else {
-                app.td_index.saturating_sub(1)
-            };
-            if i != app.td_index {
-                app.td_index = i;
-                app.recompute_seeks();
-            }
-        }
+        Message::TdShorter => step_td(app, true),
+        Message::TdLonger => step_td(app, false),
         Message::BandTighter | Message::BandWider => {
             let next = if msg == Message::BandTighter {
                 BANDS.iter().rev().find(|&&b| b < app.band - 1e-12)
@@ -115,7 +106,40 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             }
         }
     }
+    if app.screen == super::app::Screen::Population {
+        app.ensure_population();
+    }
     None
+}
+
+/// The next shorter (more aggressive) or longer `td` of the sweep, re-simulated.
+fn step_td(app: &mut App, shorter: bool) {
+    let n = app.results.as_ref().map_or(0, |r| r.study.sweep.len());
+    // The sweep runs long to short: shorter td is the next index.
+    let i = if shorter {
+        (app.td_index + 1).min(n.saturating_sub(1))
+    } else {
+        app.td_index.saturating_sub(1)
+    };
+    if i != app.td_index {
+        app.td_index = i;
+        app.recompute_seeks();
+    }
+}
+
+/// Open the population's worst PI member as a case in the seek screen.
+fn open_worst(app: &mut App) {
+    app.ensure_population();
+    let worst = app
+        .results
+        .as_ref()
+        .and_then(|r| r.population.as_ref())
+        .and_then(|p| p.worst(crate::inverse::Arch::Pi))
+        .map(|m| m.index);
+    match worst {
+        Some(i) => app.open_member(i),
+        None => app.status = Some("this preset declares no population".into()),
+    }
 }
 
 fn move_selection(app: &mut App, step: isize) {

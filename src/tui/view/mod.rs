@@ -10,6 +10,7 @@
 
 mod frequency;
 mod polezero;
+mod population;
 mod seek;
 mod sweep;
 
@@ -122,6 +123,7 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
             Screen::Sweep => sweep::render(&ctx, r, screen, buf),
             Screen::Frequency => frequency::render(&ctx, r, screen, buf),
             Screen::PoleZero => polezero::render(&ctx, r, screen, buf),
+            Screen::Population => population::render(&ctx, r, screen, buf),
         },
         _ => load_error(&ctx, screen, buf),
     }
@@ -166,7 +168,12 @@ fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         } else {
             ctx.theme.dim()
         };
-        spans.push(Span::styled(format!(" {} ", s.title()), style));
+        let title = if area.width >= WIDE {
+            s.title()
+        } else {
+            s.short_title()
+        };
+        spans.push(Span::styled(format!(" {title} "), style));
     }
     if let Some(td) = app.td() {
         let of = app
@@ -179,6 +186,12 @@ fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             trim_float(100.0 * app.band),
             app.view.name(),
         )));
+        if let Some(r) = &app.results {
+            spans.push(Span::styled(
+                format!("  {}", r.study.design.inverse.method.name()),
+                ctx.theme.dim(),
+            ));
+        }
         if area.width >= WIDE {
             spans.push(Span::styled(
                 format!("  markers {}", app.markers.name()),
@@ -199,7 +212,7 @@ fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         let keys: [(&str, &str); 10] = [
             ("q", "quit"),
             ("?", "help"),
-            ("1-4", "screen"),
+            ("1-5", "screen"),
             ("a", "PI/CLI"),
             ("[]", "td"),
             ("{}", "band"),
@@ -223,11 +236,21 @@ fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     line.render(area, buf);
 }
 
+/// The cases shown: the results' (population members opened as cases included).
+fn case_names(ctx: &Ctx<'_>) -> Vec<String> {
+    let cases = match (&ctx.app.results, ctx.app.study()) {
+        (Some(r), _) => &r.study.cases,
+        (None, Some(s)) => &s.cases,
+        (None, None) => return Vec::new(),
+    };
+    cases.iter().map(|c| c.name.clone()).collect()
+}
+
 fn case_name(ctx: &Ctx<'_>) -> String {
-    ctx.app
-        .study()
-        .and_then(|s| s.cases.get(ctx.app.case))
-        .map_or_else(|| "-".to_string(), |c| c.name.clone())
+    case_names(ctx)
+        .get(ctx.app.case)
+        .cloned()
+        .unwrap_or_else(|| "-".to_string())
 }
 
 fn selector_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
@@ -266,10 +289,7 @@ fn selector_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
 
 fn preset_lists(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
-    let cases: Vec<String> = app
-        .study()
-        .map(|s| s.cases.iter().map(|c| c.name.clone()).collect())
-        .unwrap_or_default();
+    let cases = case_names(ctx);
     let want = u16::try_from(cases.len() + 2)
         .unwrap_or(u16::MAX)
         .min(area.height / 2);

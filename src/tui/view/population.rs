@@ -1,0 +1,224 @@
+//! Screen 5: the population. Side-by-side histograms of each member's minimum `ta` for
+//! PI and CLI, the median and 95th percentile marked, members that never settle in a bar
+//! of their own; `w` opens the worst member in the seek screen.
+//!
+//! ```text
+//! +- PI  median 2.50  p95 4.75  worst 5.25 -+ +- CLI ... -+
+//! |        #                                | |           |
+//! |     #  #  #                             | |           |
+//! |  #  #  #  #  #      #                   | |           |
+//! | 2.25 2.50 …                 n/s         | |           |
+//! +-----------------------------------------+ +-----------+
+//! ```
+
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    text::{Line, Span},
+    widgets::{Paragraph, Widget, Wrap},
+};
+
+use super::{Ctx, ta_text};
+use crate::{
+    inverse::Arch,
+    seek::SettleTime,
+    study::population::{ArchStats, PopulationResult},
+    tui::app::Results,
+};
+
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let Some(pop) = &r.population else {
+        let msg = if r.study.population.is_some() {
+            "The population has not run (see the status line)."
+        } else {
+            "This preset declares no population. Add one to the preset, e.g.\n\n  population: (count: 1000, seed: 1,\n    draws: [ModeHz(mode: 0, hz: Uniform(lo: 40.0, hi: 140.0))]),"
+        };
+        Paragraph::new(msg)
+            .wrap(Wrap { trim: false })
+            .block(ctx.block("population"))
+            .render(area, buf);
+        return;
+    };
+    let [hist, info] = Layout::vertical([Constraint::Min(0), Constraint::Length(6)]).areas(area);
+    let [left, right] =
+        Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(hist);
+    let (lo, hi) = span(pop);
+    // The same bins on both sides, sized for the narrower pane.
+    let width = left.width.min(right.width).saturating_sub(2);
+    let slots = usize::from(width).saturating_sub(4).max(1) / 2;
+    let per_bin = (hi - lo + 1).div_ceil(slots.max(1)).max(1);
+    let n_bins = (hi - lo + 1).div_ceil(per_bin) + 1;
+    let col_w = (usize::from(width) / n_bins).clamp(1, 6);
+    let bins = Bins {
+        lo,
+        hi,
+        per_bin,
+        col_w,
+    };
+    histogram(ctx, r, pop, Arch::Pi, bins, left, buf);
+    histogram(ctx, r, pop, Arch::Cli, bins, right, buf);
+    summary(ctx, r, pop, info, buf);
+}
+
+/// The settled range of minimum `ta` over both architectures, samples.
+fn span(p: &PopulationResult) -> (usize, usize) {
+    let v = p
+        .members
+        .iter()
+        .flat_map(|m| m.min.iter().filter_map(|t| t.samples()));
+    let (lo, hi) = v.fold((usize::MAX, 0), |(a, b), k| (a.min(k), b.max(k)));
+    if lo > hi { (0, 0) } else { (lo, hi) }
+}
+
+/// Histogram bins: samples `lo..=hi`, `per_bin` samples each.
+#[derive(Debug, Clone, Copy)]
+struct Bins {
+    lo: usize,
+    hi: usize,
+    per_bin: usize,
+    col_w: usize,
+}
+
+fn histogram(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    pop: &PopulationResult,
+    arch: Arch,
+    Bins {
+        lo,
+        hi,
+        per_bin,
+        col_w,
+    }: Bins,
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let a = usize::from(arch == Arch::Cli);
+    let st: &ArchStats = &pop.min_stats[a];
+    let unit = r.study.time_unit;
+    let style = if arch == Arch::Pi {
+        ctx.theme.pi()
+    } else {
+        ctx.theme.cli()
+    };
+    let title = Line::from(vec![
+        Span::styled(format!("{} min ta ", arch.name()), style),
+        Span::raw(format!(
+            "med {} p95 {} worst {}",
+            short(st.median, unit),
+            short(st.p95, unit),
+            short(st.worst, unit)
+        )),
+    ]);
+    let block = ctx.block(title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if inner.height < 3 || inner.width < 8 {
+        return;
+    }
+    // One bin per sample when they fit, else evenly merged; then the "n/s" bin.
+    let bins = (hi - lo + 1).div_ceil(per_bin);
+    let mut counts = vec![0usize; bins + 1];
+    for m in &pop.members {
+        match m.min[a].samples() {
+            Some(k) => counts[(k - lo) / per_bin] += 1,
+            None => counts[bins] += 1,
+        }
+    }
+    let peak = counts.iter().copied().max().unwrap_or(1).max(1);
+    let bar_rows = usize::from(inner.height - 2);
+    buf.set_stringn(
+        inner.x + inner.width.saturating_sub(12),
+        inner.y,
+        format!("peak {peak:>6}"),
+        12,
+        ctx.theme.dim(),
+    );
+    let mut next_label = inner.x;
+    let bar_glyph = ctx.sym("█", "#");
+    let bin_of = |t: SettleTime| t.samples().map_or(bins, |k| (k - lo) / per_bin);
+    let (median_bin, p95_bin) = (bin_of(st.median), bin_of(st.p95));
+    for (b, &c) in counts.iter().enumerate() {
+        let x = inner.x + u16::try_from(b * col_w).unwrap_or(u16::MAX);
+        if x >= inner.x + inner.width {
+            break;
+        }
+        let h = (c * bar_rows).div_ceil(peak).min(bar_rows);
+        for row in 0..h {
+            let y = inner.y + inner.height - 2 - u16::try_from(row).unwrap_or(0);
+            for dx in 0..col_w.saturating_sub(1).max(1) {
+                let xx = x + u16::try_from(dx).unwrap_or(0);
+                if xx < inner.x + inner.width {
+                    buf[(xx, y)].set_symbol(bar_glyph).set_style(style);
+                }
+            }
+        }
+        let mark = match (b == median_bin, b == p95_bin) {
+            (true, true) => "M9",
+            (true, false) => "M",
+            (false, true) => "95",
+            _ => "",
+        };
+        if !mark.is_empty() {
+            let y = inner.y + inner.height - 2 - u16::try_from(h.min(bar_rows - 1)).unwrap_or(0);
+            buf.set_stringn(x, y, mark, col_w.max(2), ctx.theme.key());
+        }
+        let label = if b == bins {
+            "n/s".to_string()
+        } else {
+            format!("{:.2}", (lo + b * per_bin) as f64 / unit)
+        };
+        let w = u16::try_from(label.len()).unwrap_or(5);
+        if x >= next_label && x + w <= inner.x + inner.width {
+            buf.set_stringn(
+                x,
+                inner.y + inner.height - 1,
+                &label,
+                label.len(),
+                ctx.theme.axis(),
+            );
+            next_label = x + w + 1;
+        }
+    }
+}
+
+fn short(t: SettleTime, unit: f64) -> String {
+    t.samples()
+        .map_or_else(|| "n/s".to_string(), |k| format!("{:.2}", k as f64 / unit))
+}
+
+fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: &mut Buffer) {
+    let unit = r.study.time_unit;
+    let n = pop.members.len().max(1) as f64;
+    let troubled = pop.troubled();
+    let worst_pi = pop.worst(Arch::Pi).map(|m| m.index);
+    let lines = vec![
+        Line::raw(format!(
+            "{} members, settled PI {:.1} % CLI {:.1} %; CLI better {:.1} %, equal {:.1} %, worse {:.1} %",
+            pop.members.len(),
+            100.0 * pop.min_stats[0].settled as f64 / n,
+            100.0 * pop.min_stats[1].settled as f64 / n,
+            100.0 * pop.cli_vs_pi[0] as f64 / n,
+            100.0 * pop.cli_vs_pi[1] as f64 / n,
+            100.0 * pop.cli_vs_pi[2] as f64 / n,
+        )),
+        Line::raw(format!(
+            "at td {}: median PI {} CLI {}.  M median, 95 95th pct, n/s never settles",
+            pop.td,
+            ta_text(pop.td_stats[0].median, unit),
+            ta_text(pop.td_stats[1].median, unit)
+        )),
+        Line::from(vec![
+            Span::styled(" w", ctx.theme.key()),
+            Span::raw(format!(
+                " opens the worst member (PI #{}) in the seek screen; {} unstable or never settling",
+                worst_pi.map_or_else(|| "-".to_string(), |i| i.to_string()),
+                troubled.len()
+            )),
+        ]),
+    ];
+    Paragraph::new(lines)
+        .wrap(Wrap { trim: true })
+        .block(ctx.block("population summary"))
+        .render(area, buf);
+}
