@@ -5,6 +5,7 @@
 //! (`cases[1].plant.modes[0].zeta`) and what is wrong in plain words.
 
 pub mod build;
+pub mod hostile;
 pub mod schema;
 
 use std::{

@@ -34,7 +34,10 @@ impl Horizon {
     pub fn new(poles: &[Complex64], trajectory: usize, preview: usize, n: usize, d: usize) -> Self {
         let rho = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
         let decay_samples = decay_samples(rho);
-        let fixed = trajectory + preview + 2 * n + d;
+        let fixed = trajectory
+            .saturating_add(preview)
+            .saturating_add(n.saturating_mul(2))
+            .saturating_add(d);
         let wanted = fixed.saturating_add(decay_samples);
         if wanted <= HORIZON_CAP {
             return Self {

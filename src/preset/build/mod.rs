@@ -130,6 +130,7 @@ pub fn build(b: &Bench) -> R<Study> {
         ));
     }
     let sweep = sweep_values(&b.sweep)?;
+    check_trajectory_length(&b.sweep, time_unit, profile, b.settle_band)?;
     let nominal = ctx.nominal("nominal", &b.nominal)?;
     let comp = ctx.compensator(&b.compensator)?;
     let design = design(b, &nominal.0, &comp)?;
@@ -156,6 +157,36 @@ pub fn build(b: &Bench) -> R<Study> {
         family: nominal.1,
         population,
     })
+}
+
+/// Longest trajectory accepted, in samples (half the horizon cap, so that every seek
+/// has room to settle inside the horizon).
+pub const MAX_TRAJECTORY_SAMPLES: f64 = (crate::seek::HORIZON_CAP / 2) as f64;
+
+/// The sweep's longest trajectory must fit the horizon.
+fn check_trajectory_length(
+    s: &super::schema::SweepSpec,
+    unit: f64,
+    profile: Profile,
+    band: f64,
+) -> R<()> {
+    let samples = s.from * unit;
+    let duration = match s.of {
+        SweepKind::DesiredSettle => profile.duration_for_desired_settle(samples, band),
+        SweepKind::Duration => samples,
+    };
+    if !(duration.is_finite() && duration <= MAX_TRAJECTORY_SAMPLES) {
+        return Err(invalid(
+            "sweep.from",
+            format!(
+                "the longest trajectory would last {duration:.0} samples, above the limit of \
+                 {MAX_TRAJECTORY_SAMPLES} (half the {}-sample horizon cap); lower sweep.from or \
+                 the time unit",
+                crate::seek::HORIZON_CAP
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Longest series or preview accepted.

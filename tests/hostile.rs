@@ -1,0 +1,70 @@
+//! Hostile input: every input the fuzzer ever crashed on stays a regression test, and a
+//! seeded proptest throws random RON-ish text and random mutations of the shipped presets
+//! at the loader. Nothing may panic; what fails must say where.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use proptest::{prelude::*, test_runner::Config};
+use seekbench::preset::{self, hostile};
+
+#[test]
+fn fuzz_regressions_load_or_fail_cleanly() {
+    let dir = std::path::Path::new("tests/fuzz-regressions");
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let data = std::fs::read(e.unwrap().path()).unwrap();
+        if let Some(text) = hostile::decode(&data) {
+            let _ = hostile::exercise(&text);
+        }
+        n += 1;
+    }
+    assert!(n > 0, "keep the fuzzer's crashes as regressions");
+}
+
+/// A load error must name a location: a line and column, or a field path, or the file.
+fn names_a_location(e: &preset::PresetError) -> bool {
+    e.position.is_some() || e.path.is_some()
+}
+
+fn ronish() -> impl Strategy<Value = String> {
+    let token = prop_oneof![
+        Just("Bench(".to_string()),
+        Just(")".to_string()),
+        Just("[".to_string()),
+        Just("]".to_string()),
+        Just(",".to_string()),
+        Just(":".to_string()),
+        Just("name".to_string()),
+        Just("sample_rate_hz".to_string()),
+        Just("nominal".to_string()),
+        Just("Discrete(num: [0.0, 1.0], den: [1.0, -0.5])".to_string()),
+        Just("Nominal".to_string()),
+        Just("\"x\"".to_string()),
+        Just("NaN".to_string()),
+        Just("-inf".to_string()),
+        any::<f64>().prop_map(|v| format!("{v:?}")),
+        any::<i64>().prop_map(|v| v.to_string()),
+        "[a-z_]{1,12}",
+        "[ -~]{0,6}",
+    ];
+    prop::collection::vec(token, 0..60).prop_map(|v| v.join(" "))
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 400, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed), ..Config::default() })]
+
+    #[test]
+    fn random_ronish_text_never_panics(text in ronish()) {
+        if let Err(e) = hostile::exercise(&text) {
+            prop_assert!(names_a_location(&e), "no location in: {e}");
+        }
+    }
+
+    #[test]
+    fn mutations_of_shipped_presets_never_panic(which in 0usize..6, ops in prop::collection::vec(any::<u8>(), 0..48)) {
+        let (_, base) = preset::BUILTIN[which % preset::BUILTIN.len()];
+        let text = hostile::mutate(base, &ops);
+        if let Err(e) = hostile::exercise(&text) {
+            prop_assert!(names_a_location(&e), "no location in: {e}");
+        }
+    }
+}
