@@ -13,9 +13,24 @@ impl std::fmt::Display for ZFmt {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let z = self.0;
         if z.im == 0.0 {
-            write!(f, "{:.6}", z.re)
+            write!(f, "{}", Num(z.re, 6))
         } else {
-            write!(f, "{:.6} ± {:.6}j", z.re, z.im.abs())
+            write!(f, "{} ± {}j", Num(z.re, 6), Num(z.im.abs(), 6))
+        }
+    }
+}
+
+/// A number in words: `.1` decimals in the ordinary range, scientific notation outside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64, pub usize);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (x, p) = (self.0, self.1);
+        if x == 0.0 || (1e-4..1e6).contains(&x.abs()) {
+            write!(f, "{x:.p$}")
+        } else {
+            write!(f, "{x:.6e}")
         }
     }
 }
@@ -69,8 +84,8 @@ pub enum Error {
     },
     /// The nominal closed loop `HCLo` has a pole on or outside the unit circle.
     #[error(
-        "the nominal closed loop is unstable: pole at z = {} (|z| = {radius:.9}); \
-         the compensator does not stabilize the nominal plant", ZFmt(*pole)
+        "the nominal closed loop is unstable: pole at z = {} (|z| = {}); \
+         the compensator does not stabilize the nominal plant", ZFmt(*pole), Num(*radius, 9)
     )]
     UnstableNominalLoop {
         /// The offending pole.
@@ -80,9 +95,9 @@ pub enum Error {
     },
     /// A compensator zero on or outside the unit circle.
     #[error(
-        "the compensator has a zero at z = {} (|z| = {radius:.6}), on or outside the unit \
+        "the compensator has a zero at z = {} (|z| = {}), on or outside the unit \
          circle: it must be minimum phase, because the closed-loop inverse inverts its zeros",
-        ZFmt(*zero)
+        ZFmt(*zero), Num(*radius, 6)
     )]
     NonMinimumPhaseCompensator {
         /// The offending zero.

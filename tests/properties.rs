@@ -33,7 +33,10 @@ fn plant() -> impl Strategy<Value = Zpk> {
         .prop_map(|((r1, a1), (r2, a2), real_nmp, cplx, delay)| {
             let p1 = Complex64::from_polar(r1, a1);
             let p2 = Complex64::from_polar(r2, a2);
-            let mut zeros: Vec<Complex64> = real_nmp.into_iter().map(|z| Complex64::new(z, 0.0)).collect();
+            let mut zeros: Vec<Complex64> = real_nmp
+                .into_iter()
+                .map(|z| Complex64::new(z, 0.0))
+                .collect();
             if let Some((r, a)) = cplx {
                 let z = Complex64::from_polar(r, a);
                 zeros.push(z);
@@ -48,7 +51,12 @@ fn plant() -> impl Strategy<Value = Zpk> {
 /// A PI controller `K (1 − c q)/(1 − q)`.
 fn compensator() -> impl Strategy<Value = Zpk> {
     (0.01f64..0.3, 0.5f64..0.97).prop_map(|(k, c)| {
-        Zpk::new(vec![Complex64::new(c, 0.0)], vec![Complex64::new(1.0, 0.0)], k, 0)
+        Zpk::new(
+            vec![Complex64::new(c, 0.0)],
+            vec![Complex64::new(1.0, 0.0)],
+            k,
+            0,
+        )
     })
 }
 

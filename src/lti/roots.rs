@@ -96,9 +96,26 @@ pub fn eigenvalues(mut m: DMatrix<f64>) -> Option<Vec<Complex64>> {
     if !m.iter().all(|x| x.is_finite()) {
         return None;
     }
+    // Scale by a power of two (exact) so that no entry is near overflow or underflow;
+    // the eigenvalues scale with it.
+    let big = m.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+    if big == 0.0 {
+        return Some(vec![Complex64::new(0.0, 0.0); n]);
+    }
+    let scale = 2f64.powi(-(big.log2().round() as i32));
+    if scale != 1.0 {
+        m *= scale;
+    }
     balance(&mut m);
+    if !m.iter().all(|x| x.is_finite()) {
+        return None;
+    }
     let schur = Schur::try_new(m, f64::EPSILON, SCHUR_ITERATIONS_PER_DIM * n.max(4))?;
-    let ev: Vec<Complex64> = schur.complex_eigenvalues().iter().copied().collect();
+    let ev: Vec<Complex64> = schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z / scale)
+        .collect();
     if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
         Some(pair_conjugates(&ev))
     } else {
@@ -125,7 +142,7 @@ fn balance(m: &mut DMatrix<f64>) {
                     row += m[(i, j)].abs();
                 }
             }
-            if col == 0.0 || row == 0.0 {
+            if col == 0.0 || row == 0.0 || !(col.is_finite() && row.is_finite()) {
                 continue;
             }
             let total = col + row;
