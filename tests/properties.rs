@@ -164,8 +164,8 @@ proptest! {
         Loop::new(&po, &c).simulate(&r, &u_ff, &mut u, &mut y);
         let scale = peak(&y);
         // y = q^d Bu Bu*/Bu(1)² · δ: 2n + 1 taps after d samples, palindromic, then nothing.
-        for k in 0..dl {
-            prop_assert!(y[k].abs() <= 1e-9 * scale);
+        for v in &y[..dl] {
+            prop_assert!(v.abs() <= 1e-9 * scale);
         }
         for j in 0..=2 * n {
             prop_assert!((y[dl + j] - y[dl + 2 * n - j]).abs() <= 1e-9 * scale, "tap {j}");
