@@ -101,9 +101,10 @@ impl Trajectory {
         self.distance * self.profile.shape(k as f64 / self.duration)
     }
 
-    /// The first sample index at which `yd = D` for good: `⌈Tm⌉`.
+    /// The first sample index at which `yd = D` for good: `⌈Tm⌉`, and 1 for a pure step
+    /// (`yd(0) = 0` always: the seek starts at rest).
     pub fn length(&self) -> usize {
-        self.duration.max(0.0).ceil() as usize
+        (self.duration.max(0.0).ceil() as usize).max(1)
     }
 
     /// Fill `yd` with samples `0 .. yd.len()`.

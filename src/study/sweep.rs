@@ -13,16 +13,32 @@
 //! be outside it, so the exact scan for the last band exit starts there and runs back.
 //! The result is the settle time DESIGN's horizon rule gives, sample for sample (a test
 //! checks it against direct simulation of every seek).
+//!
+//! The shortcut is only as good as `S`. A step `yd` is the harshest input the inverses
+//! see (an inverse of a high-order strictly proper plant answers a step with impulses of
+//! 10¹⁴ or more), so `S` carries rounding of order `ε · max(|r|, |u_ff|, |u|)`, which the
+//! convolution multiplies by `Σ |Δyd|`. Where that estimate is not far below the band,
+//! or a sample lands within it of the band edge, the seek is simulated directly instead:
+//! ill-conditioned benches are slower, never wrong.
 
 use super::{CaseLoop, Study, SweepOf};
 use crate::{
     error::Result,
     inverse::Arch,
-    seek::{Horizon, SettleTime, Signals, Trajectory, in_band},
+    seek::{Horizon, SettleTime, Signals, Trajectory, settle_time::BAND_EDGE_TOL},
 };
 
 /// Relative safety margin on the tail bound, far above the rounding of the convolution.
 const BOUND_MARGIN: f64 = 1e-9;
+
+/// Rounding of a simulated step response per unit of its largest signal, in units of
+/// `ε`: a generous multiple of the few operations per sample of each DF2T section,
+/// accumulated over the sections and the loop.
+const STEP_ROUNDING_ULPS: f64 = 1024.0;
+
+/// The shortcut is used only when its rounding estimate is below this fraction of the
+/// band half-width.
+const USABLE_FRACTION: f64 = 1e-3;
 
 /// The minimum achievable settle time of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -151,9 +167,32 @@ impl Study {
             &mut ws.step,
         );
         suffix_envelope_into(&ws.step, &mut ws.envelope);
+        let rounding = inputs.rounding(a, &ws.u);
         taps.iter()
-            .map(|t| settle_by_convolution(&ws.step, &ws.envelope, t, self.band, horizon))
+            .map(|t| {
+                settle_by_convolution(&ws.step, &ws.envelope, rounding, t, self.band, horizon)
+                    .unwrap_or_else(|| self.settle_directly(cl, arch, t, horizon))
+            })
             .collect()
+    }
+
+    /// The settle time of one seek by direct simulation (the fallback of the shortcut).
+    fn settle_directly(
+        &self,
+        cl: &CaseLoop,
+        arch: Arch,
+        taps: &Taps,
+        horizon: &Horizon,
+    ) -> SettleTime {
+        crate::seek::run(
+            &self.design,
+            &cl.sim,
+            arch,
+            &taps.trajectory,
+            self.band,
+            horizon,
+        )
+        .settle
     }
 
     /// [`Study::sweep_arch_with`] for PI and CLI together, their two step responses
@@ -180,11 +219,19 @@ impl Study {
         );
         let mut out = [Vec::new(), Vec::new()];
         for (a, slot) in out.iter_mut().enumerate() {
-            let step = if a == 0 { &ws.step } else { &ws.step_b };
+            let (step, u) = if a == 0 {
+                (&ws.step, &ws.u)
+            } else {
+                (&ws.step_b, &ws.u_b)
+            };
             suffix_envelope_into(step, &mut ws.envelope);
+            let rounding = inputs.rounding(a, u);
             *slot = taps
                 .iter()
-                .map(|t| settle_by_convolution(step, &ws.envelope, t, self.band, horizon))
+                .map(|t| {
+                    settle_by_convolution(step, &ws.envelope, rounding, t, self.band, horizon)
+                        .unwrap_or_else(|| self.settle_directly(cl, Arch::ALL[a], t, horizon))
+                })
                 .collect();
         }
         out
@@ -198,10 +245,12 @@ impl Study {
         let mut out = StepInputs {
             r: [vec![0.0; n], vec![0.0; n]],
             u_ff: [vec![0.0; n], vec![0.0; n]],
+            peak: [0.0; 2],
         };
         for (a, arch) in Arch::ALL.iter().enumerate() {
             let (r, u) = (&mut out.r[a], &mut out.u_ff[a]);
             self.design.feedforward(*arch, &yd, r, u, &mut scratch);
+            out.peak[a] = max_abs(r).max(max_abs(u));
         }
         out
     }
@@ -226,9 +275,22 @@ pub struct StepInputs {
     pub r: [Vec<f64>; 2],
     /// `u_ff` for PI, CLI.
     pub u_ff: [Vec<f64>; 2],
+    /// `max(|r|, |u_ff|)` for PI, CLI.
+    pub peak: [f64; 2],
 }
 
 impl StepInputs {
+    /// The rounding estimate of the step response of architecture `a` (0 PI, 1 CLI)
+    /// whose simulation drove the plant with `u`.
+    fn rounding(&self, a: usize, u: &[f64]) -> f64 {
+        let peak = self.peak[a].max(max_abs(u));
+        if peak.is_finite() {
+            STEP_ROUNDING_ULPS * f64::EPSILON * peak.max(1.0)
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Samples.
     pub fn len(&self) -> usize {
         self.r[0].len()
@@ -251,11 +313,25 @@ pub struct Workspace {
 }
 
 /// A trajectory's increments, reversed so that the convolution runs forward in memory.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Taps {
     rev: Vec<f64>,
     abs_rev: Vec<f64>,
+    /// `Σ |Δyd|`: the gain from rounding in `S` to rounding in `y`.
+    variation: f64,
     target: f64,
+    trajectory: Trajectory,
+}
+
+/// `max |x|` (NaN propagates as infinity).
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0_f64, |m, v| {
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            m.max(v.abs())
+        }
+    })
 }
 
 /// `Σ aᵢ bᵢ` over the common length, four partial sums at a time (vectorizable).
@@ -305,29 +381,40 @@ impl Taps {
             rev[len - i] = v - prev;
             prev = v;
         }
-        let abs_rev = rev.iter().map(|v| v.abs()).collect();
+        let abs_rev: Vec<f64> = rev.iter().map(|v| v.abs()).collect();
         Self {
+            variation: abs_rev.iter().sum(),
             rev,
             abs_rev,
             target: t.distance,
+            trajectory: *t,
         }
     }
 }
 
-/// The settle time of a trajectory (its [`Taps`]) from the step response `step` and its
-/// suffix envelope (see the module docs).
+/// The settle time of a trajectory (its [`Taps`]) from the step response `step`, its
+/// suffix envelope and the rounding estimate of `step` (see the module docs); `None`
+/// where that rounding could change the answer, and the seek must be simulated.
 pub fn settle_by_convolution(
     step: &[f64],
     envelope: &[f64],
+    rounding: f64,
     taps: &Taps,
     band: f64,
     horizon: &Horizon,
-) -> SettleTime {
+) -> Option<SettleTime> {
     let n = step.len().min(horizon.samples).min(envelope.len());
     let target = taps.target;
     if n == 0 {
-        return SettleTime::NotSettled;
+        return Some(SettleTime::NotSettled);
     }
+    // Rounding carried into y, and the band edge in_band uses.
+    let slack = rounding * taps.variation;
+    let half_width = band * target.abs();
+    if slack.is_nan() || slack > USABLE_FRACTION * half_width {
+        return None;
+    }
+    let edge = half_width * (1.0 + BAND_EDGE_TOL);
     // A trajectory longer than the horizon only uses the increments the horizon sees.
     let full = taps.rev.len() - 1;
     let len = full.min(n - 1);
@@ -339,7 +426,7 @@ pub fn settle_by_convolution(
         dot(&rev[len - m..], &step[k - m..=k])
     };
     // Tail bound B(k) = Σ |Δyd(i)| E(k − i), non-increasing in k for k ≥ len.
-    let limit = band * target.abs() * (1.0 - BOUND_MARGIN);
+    let limit = half_width * (1.0 - BOUND_MARGIN) - slack;
     let bound = |k: usize| -> f64 { dot(abs_rev, &envelope[k - len..=k]) };
     let start = if bound(n - 1) > limit {
         n
@@ -368,18 +455,24 @@ pub fn settle_by_convolution(
         }
         hi
     };
+    // Scan back for the last exit; a sample within the rounding of the edge could fall
+    // either side of it, so the shortcut declines to call it.
     let mut ts = 0;
     for k in (0..start).rev() {
-        if !in_band(y_at(k), target, band) {
+        let off = (y_at(k) - target).abs() - edge;
+        if off.is_nan() || off.abs() <= 2.0 * slack {
+            return None;
+        }
+        if off > 0.0 {
             ts = k + 1;
             break;
         }
     }
-    if ts >= n || ts + horizon.confirmation > n {
+    Some(if ts >= n || ts + horizon.confirmation > n {
         SettleTime::NotSettled
     } else {
         SettleTime::Settled(ts)
-    }
+    })
 }
 
 /// The minimum settled value and every sweep value that reaches it (sweep order, which
@@ -394,4 +487,93 @@ pub fn minimum(values: &[f64], ta: &[SettleTime]) -> Option<Minimum> {
         .collect();
     at.sort_by(|a, b| b.total_cmp(a));
     Some(Minimum { samples: best, at })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::seek::{Profile, settle_time::settle_time};
+
+    fn horizon(samples: usize) -> Horizon {
+        Horizon {
+            samples,
+            rho: 0.5,
+            decay_samples: 10,
+            capped: false,
+            confirmation: 0,
+        }
+    }
+
+    /// A first-order step response `S(k) = 1 − a^k`, `n` samples.
+    fn first_order(a: f64, n: usize) -> Vec<f64> {
+        (0..n).map(|k| 1.0 - a.powi(k as i32)).collect()
+    }
+
+    #[test]
+    fn convolution_equals_the_scan_of_the_convolved_output() {
+        let n = 200;
+        let step = first_order(0.8, n);
+        let env = suffix_envelope(&step);
+        for duration in [0.0, 1.0, 3.5, 12.0, 40.0] {
+            let t = Trajectory {
+                profile: Profile::BangBang,
+                distance: 2.0,
+                duration,
+            };
+            let taps = Taps::of(&t);
+            let yd = t.samples(n);
+            let y: Vec<f64> = (0..n)
+                .map(|k| {
+                    (0..=k)
+                        .map(|i| (yd[i] - if i == 0 { 0.0 } else { yd[i - 1] }) * step[k - i])
+                        .sum()
+                })
+                .collect();
+            let direct = settle_time(&y, 2.0, 0.01, 0);
+            let fast = settle_by_convolution(&step, &env, 1e-15, &taps, 0.01, &horizon(n));
+            assert_eq!(fast, Some(direct), "Tm = {duration}");
+        }
+    }
+
+    #[test]
+    fn the_shortcut_declines_when_its_rounding_could_change_the_answer() {
+        let n = 100;
+        let step = first_order(0.7, n);
+        let env = suffix_envelope(&step);
+        let step_yd = Trajectory {
+            profile: Profile::BangBang,
+            distance: 1.0,
+            duration: 0.0,
+        };
+        let taps = Taps::of(&step_yd);
+        // Rounding comparable to the band: no answer.
+        assert_eq!(
+            settle_by_convolution(&step, &env, 1e-4, &taps, 0.05, &horizon(n)),
+            None
+        );
+        // A band whose edge (widened by BAND_EDGE_TOL) falls on y(6) = 1 − 0.7⁵ to within
+        // the rounding: no answer either.
+        let band = 0.7_f64.powi(5) / (1.0 + BAND_EDGE_TOL);
+        assert_eq!(
+            settle_by_convolution(&step, &env, 1e-12, &taps, band, &horizon(n)),
+            None
+        );
+        // Away from the edge the same rounding is harmless.
+        assert_eq!(
+            settle_by_convolution(&step, &env, 1e-12, &taps, band * 1.01, &horizon(n)),
+            Some(SettleTime::Settled(6))
+        );
+    }
+
+    #[test]
+    fn non_finite_inputs_make_the_rounding_infinite() {
+        let inputs = StepInputs {
+            r: [vec![1.0], vec![1.0]],
+            u_ff: [vec![f64::NAN], vec![0.0]],
+            peak: [f64::INFINITY, 1.0],
+        };
+        assert!(inputs.rounding(0, &[0.0]).is_infinite());
+        assert!(inputs.rounding(1, &[f64::NAN]).is_infinite());
+        assert!(inputs.rounding(1, &[2.0]) < 1e-12);
+    }
 }
