@@ -101,7 +101,7 @@ struct Cli {
     population: bool,
 
     /// Members of each population instead of the preset's count. Example: --members 10000
-    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::preset::MAX_MEMBERS as u64))]
     members: Option<u64>,
 
     /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8).

@@ -237,6 +237,15 @@ fn population(
         return Ok(None);
     };
     let count = members.unwrap_or(pop.count);
+    let limit = crate::preset::MAX_MEMBER_SWEEP_POINTS;
+    if count.saturating_mul(s.sweep.len()) > limit {
+        return Err(BatchError::BadInput(format!(
+            "{}: {count} members × {} sweep points is above the limit of {limit} member-points; \
+             ask for fewer members",
+            s.name,
+            s.sweep.len()
+        )));
+    }
     let td_index = s.sweep.len().saturating_sub(1);
     let r = s
         .run_population(pop, count, td_index)

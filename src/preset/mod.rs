@@ -15,7 +15,9 @@ use std::{
 
 use serde_path_to_error::Segment;
 
-pub use build::{MAX_CASES, MAX_ORDER, MAX_SWEEP_POINTS, build};
+pub use build::{
+    MAX_CASES, MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS, MAX_ORDER, MAX_SWEEP_POINTS, build,
+};
 pub use schema::Bench;
 
 use crate::study::Study;

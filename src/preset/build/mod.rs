@@ -13,6 +13,7 @@ mod case;
 mod compensator;
 mod plant;
 mod population;
+pub use population::{MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS};
 
 use std::collections::HashSet;
 
@@ -138,7 +139,7 @@ pub fn build(b: &Bench) -> R<Study> {
     let population = b
         .population
         .as_ref()
-        .map(|p| population::build(p, &nominal.1, fs))
+        .map(|p| population::build(p, &nominal.1, fs, sweep.len()))
         .transpose()?;
     Ok(Study {
         name: b.name.clone(),

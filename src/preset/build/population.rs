@@ -9,8 +9,12 @@ use crate::{
     },
 };
 
-/// Most members a preset may declare (`--members` may ask for more).
+/// Most members a preset may declare (and `--members` may ask for).
 pub const MAX_MEMBERS: usize = 1_000_000;
+
+/// Most members × sweep points a preset may declare: 10⁸ seeks for PI and CLI, about
+/// half a minute on two cores, so a hostile file cannot hold the bench for hours.
+pub const MAX_MEMBER_SWEEP_POINTS: usize = 50_000_000;
 
 fn dist(path: &str, d: &DistSpec, lowest: f64, highest: f64) -> R<Distribution> {
     let out = match *d {
@@ -58,11 +62,26 @@ fn mode_index(path: &str, family: &Family, mode: usize) -> R<()> {
 }
 
 /// Check and convert a population spec.
-pub(super) fn build(p: &PopulationSpec, family: &Family, fs: f64) -> R<Population> {
+pub(super) fn build(
+    p: &PopulationSpec,
+    family: &Family,
+    fs: f64,
+    sweep_points: usize,
+) -> R<Population> {
     if p.count == 0 || p.count > MAX_MEMBERS {
         return Err(invalid(
             "population.count",
             format!("must be between 1 and {MAX_MEMBERS}, but is {}", p.count),
+        ));
+    }
+    if p.count.saturating_mul(sweep_points) > MAX_MEMBER_SWEEP_POINTS {
+        return Err(invalid(
+            "population.count",
+            format!(
+                "{} members × {sweep_points} sweep points is above the limit of \
+                 {MAX_MEMBER_SWEEP_POINTS} member-points; lower the count or coarsen the sweep",
+                p.count
+            ),
         ));
     }
     let nyquist = fs / 2.0 * (1.0 - 1e-9);
