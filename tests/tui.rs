@@ -404,6 +404,47 @@ mod disk {
     }
 
     #[test]
+    fn a_large_population_runs_in_the_background_and_the_bench_stays_live() {
+        let d = scratch("population");
+        let p = d.join("disk-drive.ron");
+        let text = fs::read_to_string("presets/disk-drive.ron")
+            .unwrap()
+            .replace("count: 1000,", "count: 3500,");
+        fs::write(&p, &text).unwrap();
+        let mut a = App::new(vec![PresetEntry::load(read_file(&p).unwrap())], true, false);
+        update(&mut a, key('5'));
+        assert!(
+            a.is_busy(),
+            "3500 members × 29 values run in the background"
+        );
+        let t = super::text(&super::render(&a, 100, 30));
+        assert!(t.contains("Running 3500 members"), "{t}");
+        // Keys are handled while it runs; the worst member is not there yet.
+        update(&mut a, key('w'));
+        assert_eq!(a.screen, Screen::Population);
+        assert!(a.status.as_deref().unwrap().contains("still running"));
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+        while !a.poll_population() {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the population never finished"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        assert!(!a.is_busy());
+        let r = a.results.as_ref().unwrap();
+        let got = r.population.clone().expect("the population landed");
+        let pop = r.study.population.clone().unwrap();
+        let inline = r.study.run_population(&pop, pop.count, a.td_index).unwrap();
+        assert_eq!(got, inline, "the same result as an inline run");
+        assert_eq!(a.status.as_deref(), Some("population: 3500 members done"));
+        // A band change (here from the seek screen) drops the result.
+        update(&mut a, key('1'));
+        update(&mut a, key('}'));
+        assert!(a.results.as_ref().unwrap().population.is_none() && !a.is_busy());
+    }
+
+    #[test]
     fn reload_takes_changes_and_keeps_the_last_good_bench() {
         let d = scratch("reload");
         let p = d.join("disk-drive.ron");

@@ -1,7 +1,10 @@
 //! The bench's state: plain data, no terminal. Views borrow it; [`super::update`] changes
 //! it. Everything shown is computed by the core's public API and kept in [`Results`].
 
-use std::path::PathBuf;
+use std::{
+    path::PathBuf,
+    sync::{Arc, OnceLock},
+};
 
 use crate::{
     inverse::Arch,
@@ -179,6 +182,26 @@ pub struct Results {
     pub loop_poles: Vec<crate::lti::Complex64>,
     /// The population's results, once the population screen asked for them.
     pub population: Option<crate::study::PopulationResult>,
+    /// A population running in the background (dropped with these results).
+    pub pending: Option<PendingPopulation>,
+}
+
+/// Populations up to this many members × sweep points run inline (about 20 ms on the
+/// disk drive's 1000 members); larger ones on a background thread, the bench live.
+pub const INLINE_MEMBER_POINTS: usize = 100_000;
+
+/// A population run on a background thread: its result lands in `slot`.
+#[derive(Debug, Clone)]
+pub struct PendingPopulation {
+    /// Members being run.
+    pub members: usize,
+    slot: Arc<OnceLock<Result<crate::study::PopulationResult, String>>>,
+}
+
+impl PartialEq for PendingPopulation {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.slot, &other.slot)
+    }
 }
 
 impl Results {
@@ -343,6 +366,7 @@ impl App {
             freq,
             loop_poles: Vec::new(),
             population: None,
+            pending: None,
         });
         self.recompute_seeks();
         if self.screen == Screen::Population {
@@ -356,16 +380,57 @@ impl App {
         let Some(r) = self.results.as_mut() else {
             return;
         };
-        if r.population.is_some() {
+        if r.population.is_some() || r.pending.is_some() {
             return;
         }
         let Some(pop) = r.study.population.clone() else {
             return;
         };
-        match r.study.run_population(&pop, pop.count, td_index) {
-            Ok(p) => r.population = Some(p),
+        if pop.count.saturating_mul(r.study.sweep.len()) <= INLINE_MEMBER_POINTS {
+            match r.study.run_population(&pop, pop.count, td_index) {
+                Ok(p) => r.population = Some(p),
+                Err(e) => self.status = Some(format!("population failed: {e}")),
+            }
+            return;
+        }
+        let members = pop.count;
+        let slot = Arc::new(OnceLock::new());
+        let (study, out) = (r.study.clone(), Arc::clone(&slot));
+        std::thread::spawn(move || {
+            let result = study
+                .run_population(&pop, pop.count, td_index)
+                .map_err(|e| e.to_string());
+            // The bench may have moved on and dropped its end: nothing to do then.
+            let _ = out.set(result);
+        });
+        r.pending = Some(PendingPopulation { members, slot });
+        self.status = Some(format!(
+            "population: running {members} members on all cores…"
+        ));
+    }
+
+    /// True while a population runs in the background.
+    pub fn is_busy(&self) -> bool {
+        self.results.as_ref().is_some_and(|r| r.pending.is_some())
+    }
+
+    /// Take a finished background population; true when something changed on screen.
+    pub fn poll_population(&mut self) -> bool {
+        let Some(r) = self.results.as_mut() else {
+            return false;
+        };
+        let Some(result) = r.pending.as_ref().and_then(|p| p.slot.get()) else {
+            return false;
+        };
+        match result {
+            Ok(p) => {
+                self.status = Some(format!("population: {} members done", p.members.len()));
+                r.population = Some(p.clone());
+            }
             Err(e) => self.status = Some(format!("population failed: {e}")),
         }
+        r.pending = None;
+        true
     }
 
     /// Open population member `index` as a case of its own in the seek screen.
@@ -445,6 +510,7 @@ impl App {
         };
         r.study.band = band;
         r.population = None;
+        r.pending = None;
         match r.study.sweep() {
             Ok(s) => r.sweep = s,
             Err(e) => {

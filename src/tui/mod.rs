@@ -178,7 +178,11 @@ where
             on_frame(terminal);
             dirty = false;
         }
-        let timeout = if app.playing { TICK } else { IDLE_WAKE };
+        let timeout = if app.playing || app.is_busy() {
+            TICK
+        } else {
+            IDLE_WAKE
+        };
         match events.next(timeout).wrap_err("reading the terminal")? {
             Some(Event::Resize(..)) => dirty = true,
             Some(ev) => {
@@ -195,6 +199,9 @@ where
                 dirty = true;
             }
             None => {}
+        }
+        if app.poll_population() {
+            dirty = true;
         }
         if events.exhausted() && (!app.playing || events.is_terminal()) {
             break;

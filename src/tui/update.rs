@@ -138,6 +138,16 @@ fn open_worst(app: &mut App) {
         .map(|m| m.index);
     match worst {
         Some(i) => app.open_member(i),
+        None if app.is_busy() => {
+            app.status = Some("the population is still running; try again when it is done".into());
+        }
+        None if app
+            .results
+            .as_ref()
+            .is_some_and(|r| r.study.population.is_some()) =>
+        {
+            app.status = Some("the population has no member to open".into());
+        }
         None => app.status = Some("this preset declares no population".into()),
     }
 }

@@ -28,10 +28,16 @@ use crate::{
 
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let Some(pop) = &r.population else {
-        let msg = if r.study.population.is_some() {
-            "The population has not run (see the status line)."
+        let msg = if let Some(p) = &r.pending {
+            format!(
+                "Running {} members × {} sweep values on all cores; the bench stays live.",
+                p.members,
+                r.study.sweep.len()
+            )
+        } else if r.study.population.is_some() {
+            "The population has not run (see the status line).".to_string()
         } else {
-            "This preset declares no population. Add one to the preset, e.g.\n\n  population: (count: 1000, seed: 1,\n    draws: [ModeHz(mode: 0, hz: Uniform(lo: 40.0, hi: 140.0))]),"
+            "This preset declares no population. Add one to the preset, e.g.\n\n  population: (count: 1000, seed: 1,\n    draws: [ModeHz(mode: 0, hz: Uniform(lo: 40.0, hi: 140.0))]),".to_string()
         };
         Paragraph::new(msg)
             .wrap(Wrap { trim: false })
