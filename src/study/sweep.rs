@@ -17,9 +17,11 @@
 //! The shortcut is only as good as `S`. A step `yd` is the harshest input the inverses
 //! see (an inverse of a high-order strictly proper plant answers a step with impulses of
 //! 10¹⁴ or more), so `S` carries rounding of order `ε · max(|r|, |u_ff|, |u|)`, which the
-//! convolution multiplies by `Σ |Δyd|`. Where that estimate is not far below the band,
-//! or a sample lands within it of the band edge, the seek is simulated directly instead:
-//! ill-conditioned benches are slower, never wrong.
+//! convolution multiplies by `Σ |Δyd|`. Where that a-priori estimate is not far below the
+//! band, the rounding is measured instead: `S` is simulated again from inputs scaled by 3
+//! (which rounds differently), and a multiple of the largest difference is used. Where the
+//! estimate is still too large, or a sample lands within it of the band edge, the seek is
+//! simulated directly: ill-conditioned benches are slower, never wrong.
 
 use super::{CaseLoop, Study, SweepOf};
 use crate::{
@@ -38,7 +40,12 @@ const STEP_ROUNDING_ULPS: f64 = 1024.0;
 
 /// The shortcut is used only when its rounding estimate is below this fraction of the
 /// band half-width.
-const USABLE_FRACTION: f64 = 1e-3;
+const USABLE_FRACTION: f64 = 1e-2;
+
+/// The measured rounding is the largest difference of two simulations of `S` times this
+/// (on the shipped presets the difference between the shortcut and direct simulation
+/// stays within 5× the measured difference).
+const MEASURED_SAFETY: f64 = 32.0;
 
 /// The minimum achievable settle time of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -166,12 +173,60 @@ impl Study {
             &mut ws.u,
             &mut ws.step,
         );
-        suffix_envelope_into(&ws.step, &mut ws.envelope);
-        let rounding = inputs.rounding(a, &ws.u);
+        let step = StepResponse {
+            arch,
+            s: &ws.step,
+            u: &ws.u,
+        };
+        self.settle_all(
+            cl,
+            &step,
+            taps,
+            horizon,
+            inputs,
+            &mut ws.envelope,
+            &mut ws.probe,
+        )
+    }
+
+    /// The settle time of every trajectory from one step response: by the shortcut with
+    /// the a-priori rounding estimate, then with the measured one, then directly.
+    #[allow(clippy::too_many_arguments)]
+    fn settle_all(
+        &self,
+        cl: &CaseLoop,
+        step: &StepResponse<'_>,
+        taps: &[Taps],
+        horizon: &Horizon,
+        inputs: &StepInputs,
+        envelope: &mut Vec<f64>,
+        probe: &mut [Vec<f64>; 4],
+    ) -> Vec<SettleTime> {
+        let a = usize::from(step.arch == Arch::Cli);
+        suffix_envelope_into(step.s, envelope);
+        let mut rounding = inputs.rounding(a, step.u);
+        let mut measured = false;
+        let mut measure = |rounding: &mut f64| {
+            *rounding = rounding.min(measured_rounding(cl, inputs, a, step.s, probe));
+        };
+        if !usable(rounding, taps, self.band) {
+            measure(&mut rounding);
+            measured = true;
+        }
+        let fast =
+            |t: &Taps, r: f64| settle_by_convolution(step.s, envelope, r, t, self.band, horizon);
         taps.iter()
             .map(|t| {
-                settle_by_convolution(&ws.step, &ws.envelope, rounding, t, self.band, horizon)
-                    .unwrap_or_else(|| self.settle_directly(cl, arch, t, horizon))
+                fast(t, rounding)
+                    .or_else(|| {
+                        if measured {
+                            return None;
+                        }
+                        measure(&mut rounding);
+                        measured = true;
+                        fast(t, rounding)
+                    })
+                    .unwrap_or_else(|| self.settle_directly(cl, step.arch, t, horizon))
             })
             .collect()
     }
@@ -224,15 +279,20 @@ impl Study {
             } else {
                 (&ws.step_b, &ws.u_b)
             };
-            suffix_envelope_into(step, &mut ws.envelope);
-            let rounding = inputs.rounding(a, u);
-            *slot = taps
-                .iter()
-                .map(|t| {
-                    settle_by_convolution(step, &ws.envelope, rounding, t, self.band, horizon)
-                        .unwrap_or_else(|| self.settle_directly(cl, Arch::ALL[a], t, horizon))
-                })
-                .collect();
+            let step = StepResponse {
+                arch: Arch::ALL[a],
+                s: step,
+                u,
+            };
+            *slot = self.settle_all(
+                cl,
+                &step,
+                taps,
+                horizon,
+                inputs,
+                &mut ws.envelope,
+                &mut ws.probe,
+            );
         }
         out
     }
@@ -310,6 +370,57 @@ pub struct Workspace {
     step_b: Vec<f64>,
     u_b: Vec<f64>,
     envelope: Vec<f64>,
+    /// `r`, `u_ff`, `u`, `y` of the rounding probe.
+    probe: [Vec<f64>; 4],
+}
+
+/// A simulated unit step response and the plant input that produced it.
+struct StepResponse<'a> {
+    arch: Arch,
+    s: &'a [f64],
+    u: &'a [f64],
+}
+
+/// True when the a-priori `rounding` leaves the shortcut worth trying on every trajectory.
+fn usable(rounding: f64, taps: &[Taps], band: f64) -> bool {
+    taps.iter()
+        .all(|t| rounding * t.variation <= USABLE_FRACTION * band * t.target.abs())
+}
+
+/// The rounding of the step response `step` of architecture `a`, measured: `S` again
+/// from inputs scaled by 3, times [`MEASURED_SAFETY`] the largest difference (never
+/// below a few ulps of `S`).
+fn measured_rounding(
+    cl: &CaseLoop,
+    inputs: &StepInputs,
+    a: usize,
+    step: &[f64],
+    probe: &mut [Vec<f64>; 4],
+) -> f64 {
+    let n = step.len();
+    let [r, f, u, y] = probe;
+    r.clear();
+    r.extend(inputs.r[a][..n].iter().map(|v| 3.0 * v));
+    f.clear();
+    f.extend(inputs.u_ff[a][..n].iter().map(|v| 3.0 * v));
+    u.resize(n, 0.0);
+    y.resize(n, 0.0);
+    cl.sim.simulate(r, f, u, y);
+    let diff = max_abs_diff(step, y, 1.0 / 3.0);
+    let floor = 4.0 * f64::EPSILON * max_abs(step).max(1.0);
+    if diff.is_finite() {
+        MEASURED_SAFETY * diff.max(floor)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// `max |a − s·b|` (NaN propagates as infinity).
+fn max_abs_diff(a: &[f64], b: &[f64], s: f64) -> f64 {
+    a.iter().zip(b).fold(0.0_f64, |m, (x, y)| {
+        let d = (x - s * y).abs();
+        if d.is_nan() { f64::INFINITY } else { m.max(d) }
+    })
 }
 
 /// A trajectory's increments, reversed so that the convolution runs forward in memory.
@@ -548,7 +659,7 @@ mod tests {
         let taps = Taps::of(&step_yd);
         // Rounding comparable to the band: no answer.
         assert_eq!(
-            settle_by_convolution(&step, &env, 1e-4, &taps, 0.05, &horizon(n)),
+            settle_by_convolution(&step, &env, 1e-3, &taps, 0.05, &horizon(n)),
             None
         );
         // A band whose edge (widened by BAND_EDGE_TOL) falls on y(6) = 1 − 0.7⁵ to within
