@@ -434,15 +434,25 @@ pub struct Taps {
     trajectory: Trajectory,
 }
 
-/// `max |x|` (NaN propagates as infinity).
+/// `max |x|`, in four lanes (vectorizable); infinity when any sample is NaN or infinite
+/// (`v · 0` is NaN exactly then).
 fn max_abs(x: &[f64]) -> f64 {
-    x.iter().fold(0.0_f64, |m, v| {
-        if v.is_nan() {
-            f64::INFINITY
-        } else {
-            m.max(v.abs())
+    let (mut m, mut z) = ([0.0_f64; 4], [0.0_f64; 4]);
+    let chunks = x.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for ((l, zl), v) in m.iter_mut().zip(&mut z).zip(c) {
+            *l = l.max(v.abs());
+            *zl += v * 0.0;
         }
-    })
+    }
+    let tail = rest.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let zero = z.iter().sum::<f64>() + rest.iter().map(|v| v * 0.0).sum::<f64>();
+    if zero.is_nan() {
+        f64::INFINITY
+    } else {
+        m[0].max(m[1]).max(m[2].max(m[3])).max(tail)
+    }
 }
 
 /// `Σ aᵢ bᵢ` over the common length, four partial sums at a time (vectorizable).
