@@ -4,6 +4,7 @@
 //! - [`sweep`]: `ta(td)` per case and architecture, and the minimum achievable `ta`.
 //! - [`frequency`]: loop gains, `yd → y` responses, margins.
 
+pub mod convolution;
 pub mod family;
 pub mod frequency;
 pub mod population;

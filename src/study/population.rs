@@ -17,7 +17,8 @@ use rayon::prelude::*;
 
 use super::{
     CaseLoop, Family, ModeChange, Study,
-    sweep::{StepInputs, Taps, Workspace},
+    convolution::{StepInputs, Taps},
+    sweep::Workspace,
 };
 use crate::{
     error::Result,

@@ -1,51 +1,22 @@
 //! `ta(td)` sweeps (the paper's Figs. 6, 8, 11) and the minimum achievable settle time.
 //!
-//! Every system between `yd` and `y` is linear and starts at rest, so the response to any
-//! trajectory is the trajectory's increments convolved with one step response `S`:
-//!
-//! ```text
-//! y(k) = Σᵢ Δyd(i) · S(k − i),     Δyd(i) = yd(i) − yd(i − 1),  i ≤ L = ⌈Tm⌉
-//! ```
-//!
-//! One simulation per case and architecture thus serves the whole sweep. Past the end of
-//! the move, `|y(k) − D| ≤ Σᵢ |Δyd(i)| · E(k − i)` with `E(m) = max_{m' ≥ m} |S(m') − 1|`
-//! (a suffix maximum over the horizon): where that bound is inside the band no sample can
-//! be outside it, so the exact scan for the last band exit starts there and runs back.
-//! The result is the settle time DESIGN's horizon rule gives, sample for sample (a test
-//! checks it against direct simulation of every seek).
-//!
-//! The shortcut is only as good as `S`. A step `yd` is the harshest input the inverses
-//! see (an inverse of a high-order strictly proper plant answers a step with impulses of
-//! 10¹⁴ or more), so `S` carries rounding of order `ε · max(|r|, |u_ff|, |u|)`, which the
-//! convolution multiplies by `Σ |Δyd|`. Where that a-priori estimate is not far below the
-//! band, the rounding is measured instead: `S` is simulated again from inputs scaled by 3
-//! (which rounds differently), and a multiple of the largest difference is used. Where the
-//! estimate is still too large, or a sample lands within it of the band edge, the seek is
-//! simulated directly: ill-conditioned benches are slower, never wrong.
+//! One simulated step response per case and architecture serves the whole sweep
+//! ([`super::convolution`]); a seek the shortcut cannot place to the sample is simulated
+//! directly. A test checks every preset, case, architecture and td against direct
+//! simulation.
 
-use super::{CaseLoop, Study, SweepOf};
+use super::{
+    CaseLoop, Study, SweepOf,
+    convolution::{
+        StepInputs, StepResponse, Taps, measured_rounding, settle_by_convolution,
+        suffix_envelope_into, usable,
+    },
+};
 use crate::{
     error::Result,
     inverse::Arch,
-    seek::{Horizon, SettleTime, Signals, Trajectory, settle_time::BAND_EDGE_TOL},
+    seek::{Horizon, SettleTime, Signals, Trajectory},
 };
-
-/// Relative safety margin on the tail bound, far above the rounding of the convolution.
-const BOUND_MARGIN: f64 = 1e-9;
-
-/// Rounding of a simulated step response per unit of its largest signal, in units of
-/// `ε`: a generous multiple of the few operations per sample of each DF2T section,
-/// accumulated over the sections and the loop.
-const STEP_ROUNDING_ULPS: f64 = 1024.0;
-
-/// The shortcut is used only when its rounding estimate is below this fraction of the
-/// band half-width.
-const USABLE_FRACTION: f64 = 1e-2;
-
-/// The measured rounding is the largest difference of two simulations of `S` times this
-/// (on the shipped presets the difference between the shortcut and direct simulation
-/// stays within 5× the measured difference).
-const MEASURED_SAFETY: f64 = 32.0;
 
 /// The minimum achievable settle time of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -302,17 +273,12 @@ impl Study {
     pub fn step_inputs(&self, n: usize) -> StepInputs {
         let yd = vec![1.0; n];
         let mut scratch = Vec::new();
-        let mut out = StepInputs {
-            r: [vec![0.0; n], vec![0.0; n]],
-            u_ff: [vec![0.0; n], vec![0.0; n]],
-            peak: [0.0; 2],
-        };
+        let (mut r, mut u_ff) = ([vec![0.0; n], vec![0.0; n]], [vec![0.0; n], vec![0.0; n]]);
         for (a, arch) in Arch::ALL.iter().enumerate() {
-            let (r, u) = (&mut out.r[a], &mut out.u_ff[a]);
-            self.design.feedforward(*arch, &yd, r, u, &mut scratch);
-            out.peak[a] = max_abs(r).max(max_abs(u));
+            self.design
+                .feedforward(*arch, &yd, &mut r[a], &mut u_ff[a], &mut scratch);
         }
-        out
+        StepInputs::new(r, u_ff)
     }
 
     /// The unit step response `yd = 1(k) → y` of `arch` on a case loop, `n` samples.
@@ -324,41 +290,6 @@ impl Study {
             .feedforward(arch, &s.yd, &mut s.r, &mut s.u_ff, &mut scratch);
         cl.sim.simulate(&s.r, &s.u_ff, &mut s.u, &mut s.y);
         s.y
-    }
-}
-
-/// The feedforward inputs of a unit-step `yd`, PI then CLI: identical for every true
-/// plant, so a sweep or a population computes them once.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepInputs {
-    /// `r` for PI, CLI.
-    pub r: [Vec<f64>; 2],
-    /// `u_ff` for PI, CLI.
-    pub u_ff: [Vec<f64>; 2],
-    /// `max(|r|, |u_ff|)` for PI, CLI.
-    pub peak: [f64; 2],
-}
-
-impl StepInputs {
-    /// The rounding estimate of the step response of architecture `a` (0 PI, 1 CLI)
-    /// whose simulation drove the plant with `u`.
-    fn rounding(&self, a: usize, u: &[f64]) -> f64 {
-        let peak = self.peak[a].max(max_abs(u));
-        if peak.is_finite() {
-            STEP_ROUNDING_ULPS * f64::EPSILON * peak.max(1.0)
-        } else {
-            f64::INFINITY
-        }
-    }
-
-    /// Samples.
-    pub fn len(&self) -> usize {
-        self.r[0].len()
-    }
-
-    /// True for none.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 }
 
@@ -374,228 +305,6 @@ pub struct Workspace {
     probe: [Vec<f64>; 4],
 }
 
-/// A simulated unit step response and the plant input that produced it.
-struct StepResponse<'a> {
-    arch: Arch,
-    s: &'a [f64],
-    u: &'a [f64],
-}
-
-/// True when the a-priori `rounding` leaves the shortcut worth trying on every trajectory.
-fn usable(rounding: f64, taps: &[Taps], band: f64) -> bool {
-    taps.iter()
-        .all(|t| rounding * t.variation <= USABLE_FRACTION * band * t.target.abs())
-}
-
-/// The rounding of the step response `step` of architecture `a`, measured: `S` again
-/// from inputs scaled by 3, times [`MEASURED_SAFETY`] the largest difference (never
-/// below a few ulps of `S`).
-fn measured_rounding(
-    cl: &CaseLoop,
-    inputs: &StepInputs,
-    a: usize,
-    step: &[f64],
-    probe: &mut [Vec<f64>; 4],
-) -> f64 {
-    let n = step.len();
-    let [r, f, u, y] = probe;
-    r.clear();
-    r.extend(inputs.r[a][..n].iter().map(|v| 3.0 * v));
-    f.clear();
-    f.extend(inputs.u_ff[a][..n].iter().map(|v| 3.0 * v));
-    u.resize(n, 0.0);
-    y.resize(n, 0.0);
-    cl.sim.simulate(r, f, u, y);
-    let diff = max_abs_diff(step, y, 1.0 / 3.0);
-    let floor = 4.0 * f64::EPSILON * max_abs(step).max(1.0);
-    if diff.is_finite() {
-        MEASURED_SAFETY * diff.max(floor)
-    } else {
-        f64::INFINITY
-    }
-}
-
-/// `max |a − s·b|` (NaN propagates as infinity).
-fn max_abs_diff(a: &[f64], b: &[f64], s: f64) -> f64 {
-    a.iter().zip(b).fold(0.0_f64, |m, (x, y)| {
-        let d = (x - s * y).abs();
-        if d.is_nan() { f64::INFINITY } else { m.max(d) }
-    })
-}
-
-/// A trajectory's increments, reversed so that the convolution runs forward in memory.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Taps {
-    rev: Vec<f64>,
-    abs_rev: Vec<f64>,
-    /// `Σ |Δyd|`: the gain from rounding in `S` to rounding in `y`.
-    variation: f64,
-    target: f64,
-    trajectory: Trajectory,
-}
-
-/// `max |x|`, in four lanes (vectorizable); infinity when any sample is NaN or infinite
-/// (`v · 0` is NaN exactly then).
-fn max_abs(x: &[f64]) -> f64 {
-    let (mut m, mut z) = ([0.0_f64; 4], [0.0_f64; 4]);
-    let chunks = x.chunks_exact(4);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for ((l, zl), v) in m.iter_mut().zip(&mut z).zip(c) {
-            *l = l.max(v.abs());
-            *zl += v * 0.0;
-        }
-    }
-    let tail = rest.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-    let zero = z.iter().sum::<f64>() + rest.iter().map(|v| v * 0.0).sum::<f64>();
-    if zero.is_nan() {
-        f64::INFINITY
-    } else {
-        m[0].max(m[1]).max(m[2].max(m[3])).max(tail)
-    }
-}
-
-/// `Σ aᵢ bᵢ` over the common length, four partial sums at a time (vectorizable).
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0_f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-        acc[2] += x[2] * y[2];
-        acc[3] += x[3] * y[3];
-    }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
-/// `E(m) = max_{m' ≥ m} |S(m') − 1|`.
-pub fn suffix_envelope(step: &[f64]) -> Vec<f64> {
-    let mut e = Vec::new();
-    suffix_envelope_into(step, &mut e);
-    e
-}
-
-/// [`suffix_envelope`] into a reused buffer.
-pub fn suffix_envelope_into(step: &[f64], e: &mut Vec<f64>) {
-    e.clear();
-    e.resize(step.len(), 0.0);
-    let mut m = 0.0_f64;
-    for (k, s) in step.iter().enumerate().rev() {
-        m = m.max((s - 1.0).abs());
-        e[k] = m;
-    }
-}
-
-impl Taps {
-    /// The increments `Δyd(i) = yd(i) − yd(i − 1)`, `i = 0..=⌈Tm⌉`, of a trajectory.
-    pub fn of(t: &Trajectory) -> Self {
-        let len = t.length();
-        let mut rev = vec![0.0; len + 1];
-        let mut prev = 0.0;
-        for i in 0..=len {
-            let v = t.at(i);
-            rev[len - i] = v - prev;
-            prev = v;
-        }
-        let abs_rev: Vec<f64> = rev.iter().map(|v| v.abs()).collect();
-        Self {
-            variation: abs_rev.iter().sum(),
-            rev,
-            abs_rev,
-            target: t.distance,
-            trajectory: *t,
-        }
-    }
-}
-
-/// The settle time of a trajectory (its [`Taps`]) from the step response `step`, its
-/// suffix envelope and the rounding estimate of `step` (see the module docs); `None`
-/// where that rounding could change the answer, and the seek must be simulated.
-pub fn settle_by_convolution(
-    step: &[f64],
-    envelope: &[f64],
-    rounding: f64,
-    taps: &Taps,
-    band: f64,
-    horizon: &Horizon,
-) -> Option<SettleTime> {
-    let n = step.len().min(horizon.samples).min(envelope.len());
-    let target = taps.target;
-    if n == 0 {
-        return Some(SettleTime::NotSettled);
-    }
-    // Rounding carried into y, and the band edge in_band uses.
-    let slack = rounding * taps.variation;
-    let half_width = band * target.abs();
-    if slack.is_nan() || slack > USABLE_FRACTION * half_width {
-        return None;
-    }
-    let edge = half_width * (1.0 + BAND_EDGE_TOL);
-    // A trajectory longer than the horizon only uses the increments the horizon sees.
-    let full = taps.rev.len() - 1;
-    let len = full.min(n - 1);
-    let rev = &taps.rev[full - len..];
-    let abs_rev = &taps.abs_rev[full - len..];
-    // y(k) = Σ_{i ≤ min(k, len)} Δyd(i) S(k − i).
-    let y_at = |k: usize| -> f64 {
-        let m = k.min(len);
-        dot(&rev[len - m..], &step[k - m..=k])
-    };
-    // Tail bound B(k) = Σ |Δyd(i)| E(k − i), non-increasing in k for k ≥ len.
-    let limit = half_width * (1.0 - BOUND_MARGIN) - slack;
-    let bound = |k: usize| -> f64 { dot(abs_rev, &envelope[k - len..=k]) };
-    let start = if bound(n - 1) > limit {
-        n
-    } else {
-        // Smallest k in [len, n) with B(k) ≤ limit: gallop up from len (the answer is
-        // usually a few samples past the trajectory), then bisect the last bracket.
-        let (mut lo, mut step_size) = (len, 1);
-        let mut hi = loop {
-            let probe = (lo + step_size).min(n - 1);
-            if bound(probe) <= limit || probe == n - 1 {
-                break probe;
-            }
-            lo = probe;
-            step_size *= 2;
-        };
-        if bound(len) <= limit {
-            hi = len;
-        }
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if bound(mid) <= limit {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        hi
-    };
-    // Scan back for the last exit; a sample within the rounding of the edge could fall
-    // either side of it, so the shortcut declines to call it.
-    let mut ts = 0;
-    for k in (0..start).rev() {
-        let off = (y_at(k) - target).abs() - edge;
-        if off.is_nan() || off.abs() <= 2.0 * slack {
-            return None;
-        }
-        if off > 0.0 {
-            ts = k + 1;
-            break;
-        }
-    }
-    Some(if ts >= n || ts + horizon.confirmation > n {
-        SettleTime::NotSettled
-    } else {
-        SettleTime::Settled(ts)
-    })
-}
-
 /// The minimum settled value and every sweep value that reaches it (sweep order, which
 /// runs from long to short).
 pub fn minimum(values: &[f64], ta: &[SettleTime]) -> Option<Minimum> {
@@ -608,93 +317,4 @@ pub fn minimum(values: &[f64], ta: &[SettleTime]) -> Option<Minimum> {
         .collect();
     at.sort_by(|a, b| b.total_cmp(a));
     Some(Minimum { samples: best, at })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::seek::{Profile, settle_time::settle_time};
-
-    fn horizon(samples: usize) -> Horizon {
-        Horizon {
-            samples,
-            rho: 0.5,
-            decay_samples: 10,
-            capped: false,
-            confirmation: 0,
-        }
-    }
-
-    /// A first-order step response `S(k) = 1 − a^k`, `n` samples.
-    fn first_order(a: f64, n: usize) -> Vec<f64> {
-        (0..n).map(|k| 1.0 - a.powi(k as i32)).collect()
-    }
-
-    #[test]
-    fn convolution_equals_the_scan_of_the_convolved_output() {
-        let n = 200;
-        let step = first_order(0.8, n);
-        let env = suffix_envelope(&step);
-        for duration in [0.0, 1.0, 3.5, 12.0, 40.0] {
-            let t = Trajectory {
-                profile: Profile::BangBang,
-                distance: 2.0,
-                duration,
-            };
-            let taps = Taps::of(&t);
-            let yd = t.samples(n);
-            let y: Vec<f64> = (0..n)
-                .map(|k| {
-                    (0..=k)
-                        .map(|i| (yd[i] - if i == 0 { 0.0 } else { yd[i - 1] }) * step[k - i])
-                        .sum()
-                })
-                .collect();
-            let direct = settle_time(&y, 2.0, 0.01, 0);
-            let fast = settle_by_convolution(&step, &env, 1e-15, &taps, 0.01, &horizon(n));
-            assert_eq!(fast, Some(direct), "Tm = {duration}");
-        }
-    }
-
-    #[test]
-    fn the_shortcut_declines_when_its_rounding_could_change_the_answer() {
-        let n = 100;
-        let step = first_order(0.7, n);
-        let env = suffix_envelope(&step);
-        let step_yd = Trajectory {
-            profile: Profile::BangBang,
-            distance: 1.0,
-            duration: 0.0,
-        };
-        let taps = Taps::of(&step_yd);
-        // Rounding comparable to the band: no answer.
-        assert_eq!(
-            settle_by_convolution(&step, &env, 1e-3, &taps, 0.05, &horizon(n)),
-            None
-        );
-        // A band whose edge (widened by BAND_EDGE_TOL) falls on y(6) = 1 − 0.7⁵ to within
-        // the rounding: no answer either.
-        let band = 0.7_f64.powi(5) / (1.0 + BAND_EDGE_TOL);
-        assert_eq!(
-            settle_by_convolution(&step, &env, 1e-12, &taps, band, &horizon(n)),
-            None
-        );
-        // Away from the edge the same rounding is harmless.
-        assert_eq!(
-            settle_by_convolution(&step, &env, 1e-12, &taps, band * 1.01, &horizon(n)),
-            Some(SettleTime::Settled(6))
-        );
-    }
-
-    #[test]
-    fn non_finite_inputs_make_the_rounding_infinite() {
-        let inputs = StepInputs {
-            r: [vec![1.0], vec![1.0]],
-            u_ff: [vec![f64::NAN], vec![0.0]],
-            peak: [f64::INFINITY, 1.0],
-        };
-        assert!(inputs.rounding(0, &[0.0]).is_infinite());
-        assert!(inputs.rounding(1, &[f64::NAN]).is_infinite());
-        assert!(inputs.rounding(1, &[2.0]) < 1e-12);
-    }
 }
