@@ -148,11 +148,7 @@ impl Study {
 
     /// The longest trajectory of the sweep, in samples.
     pub fn longest_trajectory(&self) -> usize {
-        self.trajectories()
-            .iter()
-            .map(Trajectory::length)
-            .max()
-            .unwrap_or(0)
+        longest(&self.trajectories())
     }
 
     /// The loop of case `i`.
@@ -211,4 +207,13 @@ impl Study {
     pub fn unit_ms(&self) -> f64 {
         self.time_unit * 1000.0 / self.fs
     }
+}
+
+/// The longest of `trajectories`, in samples (0 for none).
+fn longest(trajectories: &[Trajectory]) -> usize {
+    trajectories
+        .iter()
+        .map(Trajectory::length)
+        .max()
+        .unwrap_or(0)
 }

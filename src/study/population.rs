@@ -24,7 +24,7 @@ use crate::{
     error::Result,
     inverse::Arch,
     lti::{ModalModel, ModalTerm, Zpk},
-    seek::{SettleTime, Trajectory},
+    seek::SettleTime,
 };
 
 /// Attempts at a bounded normal draw before falling back to the nearest bound.
@@ -347,11 +347,7 @@ impl Study {
         td_index: usize,
     ) -> Result<PopulationResult> {
         let trajectories = self.trajectories();
-        let longest = trajectories
-            .iter()
-            .map(Trajectory::length)
-            .max()
-            .unwrap_or(0);
+        let longest = super::longest(&trajectories);
         let td_index = td_index.min(self.sweep.len().saturating_sub(1));
         // The feedforward inputs are the nominal's: computed once, to the horizon cap.
         let inputs = self.step_inputs(crate::seek::HORIZON_CAP);
@@ -447,11 +443,7 @@ impl Study {
         index: usize,
     ) -> std::result::Result<[Vec<SettleTime>; 2], MemberStatus> {
         let trajectories = self.trajectories();
-        let longest = trajectories
-            .iter()
-            .map(Trajectory::length)
-            .max()
-            .unwrap_or(0);
+        let longest = super::longest(&trajectories);
         let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
         let plant = pop
             .member(index, &self.family, self.fs)

@@ -66,11 +66,7 @@ impl Study {
     /// Sweep every case with both architectures.
     pub fn sweep(&self) -> Result<SweepResult> {
         let trajectories = self.trajectories();
-        let longest = trajectories
-            .iter()
-            .map(Trajectory::length)
-            .max()
-            .unwrap_or(0);
+        let longest = super::longest(&trajectories);
         let loops = (0..self.cases.len())
             .map(|i| self.case_loop(i))
             .collect::<Result<Vec<_>>>()?;
