@@ -176,42 +176,7 @@ fn reference() -> Reference {
 
 /// Direct-form closed loop in Dd with polynomial plant and compensator.
 fn loop_y(p: &(DdPoly, DdPoly), r: &Reference, rin: &[f64], uff: &[f64]) -> Vec<f64> {
-    let n = rin.len();
-    let (mut u, mut y, mut e, mut uc) = (
-        vec![Dd::ZERO; n],
-        vec![Dd::ZERO; n],
-        vec![Dd::ZERO; n],
-        vec![Dd::ZERO; n],
-    );
-    for k in 0..n {
-        let mut acc = Dd::ZERO;
-        for (i, b) in p.0.0.iter().enumerate().skip(1) {
-            if k >= i {
-                acc = acc.add(b.mul(u[k - i]));
-            }
-        }
-        for (i, a) in p.1.0.iter().enumerate().skip(1) {
-            if k >= i {
-                acc = acc.sub(a.mul(y[k - i]));
-            }
-        }
-        y[k] = acc;
-        e[k] = Dd::from(rin[k]).sub(y[k]);
-        let mut acc = Dd::ZERO;
-        for (i, b) in r.cn.0.iter().enumerate() {
-            if k >= i {
-                acc = acc.add(b.mul(e[k - i]));
-            }
-        }
-        for (i, a) in r.cd.0.iter().enumerate().skip(1) {
-            if k >= i {
-                acc = acc.sub(a.mul(uc[k - i]));
-            }
-        }
-        uc[k] = acc;
-        u[k] = uc[k].add(Dd::from(uff[k]));
-    }
-    y.iter().map(|v| v.to_f64()).collect()
+    common::dd_loop_poly(p, &(r.cn.clone(), r.cd.clone()), rin, uff).0
 }
 
 fn bang_bang(td: f64, n: usize) -> Vec<f64> {

@@ -175,8 +175,17 @@ pub fn dd_filter(num: &DdPoly, den: &DdPoly, x: &[Dd]) -> Vec<Dd> {
 /// in `Dd` (a separate realization from the simulator's sections). `P` needs a delay.
 pub fn dd_loop(p: &Zpk, c: &Zpk, r: &[f64], u_ff: &[f64]) -> (Vec<f64>, Vec<f64>) {
     assert!(p.delay >= 1, "the reference loop needs a plant delay");
-    let (pn, pd) = DdPoly::of(p);
-    let (cn, cd) = DdPoly::of(c);
+    dd_loop_poly(&DdPoly::of(p), &DdPoly::of(c), r, u_ff)
+}
+
+/// [`dd_loop`] on polynomials in q⁻¹: plant `(num, den)` with `num[0] = 0` (a delay),
+/// compensator `(num, den)`, both with `den[0] = 1`. Returns `(y, u)`.
+pub fn dd_loop_poly(
+    (pn, pd): &(DdPoly, DdPoly),
+    (cn, cd): &(DdPoly, DdPoly),
+    r: &[f64],
+    u_ff: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
     let n = r.len();
     let (mut u, mut y, mut e, mut uc) = (
         vec![Dd::ZERO; n],
@@ -184,33 +193,19 @@ pub fn dd_loop(p: &Zpk, c: &Zpk, r: &[f64], u_ff: &[f64]) -> (Vec<f64>, Vec<f64>
         vec![Dd::ZERO; n],
         vec![Dd::ZERO; n],
     );
+    // Σ_{i ≥ from} c_i · x(k − i) over the past samples there are.
+    let conv = |c: &DdPoly, x: &[Dd], k: usize, from: usize| {
+        c.0.iter()
+            .enumerate()
+            .skip(from)
+            .take_while(|(i, _)| *i <= k)
+            .fold(Dd::ZERO, |acc, (i, b)| acc.add(b.mul(x[k - i])))
+    };
     for k in 0..n {
         // y(k) depends on u up to k − 1 (pn[0] = 0 since the plant has a delay).
-        let mut acc = Dd::ZERO;
-        for (i, b) in pn.0.iter().enumerate().skip(1) {
-            if k >= i {
-                acc = acc.add(b.mul(u[k - i]));
-            }
-        }
-        for (i, a) in pd.0.iter().enumerate().skip(1) {
-            if k >= i {
-                acc = acc.sub(a.mul(y[k - i]));
-            }
-        }
-        y[k] = acc;
+        y[k] = conv(pn, &u, k, 1).sub(conv(pd, &y, k, 1));
         e[k] = Dd::from(r[k]).sub(y[k]);
-        let mut acc = Dd::ZERO;
-        for (i, b) in cn.0.iter().enumerate() {
-            if k >= i {
-                acc = acc.add(b.mul(e[k - i]));
-            }
-        }
-        for (i, a) in cd.0.iter().enumerate().skip(1) {
-            if k >= i {
-                acc = acc.sub(a.mul(uc[k - i]));
-            }
-        }
-        uc[k] = acc;
+        uc[k] = conv(cn, &e, k, 0).sub(conv(cd, &uc, k, 1));
         u[k] = uc[k].add(Dd::from(u_ff[k]));
     }
     (
