@@ -36,33 +36,17 @@ impl Tmux {
         String::from_utf8_lossy(&out.stdout).into_owned()
     }
 
-    /// Start the bench in a 100×30 pane; after it exits the shell prints its exit code
-    /// and the terminal settings, then waits.
-    fn start(&self, extra: &str) {
-        let bin = env!("CARGO_BIN_EXE_seekbench");
-        let script = format!(
-            "cd {dir} && {bin} {extra}; echo EXIT=$?; stty -a | tr '\\n' ' '; echo; sleep 60",
-            dir = env!("CARGO_MANIFEST_DIR")
-        );
-        self.cmd(&[
-            "new-session",
-            "-d",
-            "-s",
-            "e2e",
-            "-x",
-            "100",
-            "-y",
-            "30",
-            "sh",
-            "-c",
-            &script,
-        ]);
+    /// Start the bench with `args` in a 100×30 pane; after it exits the shell prints its
+    /// exit code and the terminal settings, then waits.
+    fn start(&self, args: &str) {
+        self.start_with_env("", args);
     }
 
-    fn start_with_env(&self, env: &str) {
+    /// [`Tmux::start`] with environment assignments `env` (`A=1 B=2`).
+    fn start_with_env(&self, env: &str, args: &str) {
         let bin = env!("CARGO_BIN_EXE_seekbench");
         let script = format!(
-            "cd {dir} && env {env} {bin} --ascii; echo EXIT=$?; stty -a | tr '\\n' ' '; echo; sleep 60",
+            "cd {dir} && env {env} {bin} {args}; echo EXIT=$?; stty -a | tr '\\n' ' '; echo; sleep 60",
             dir = env!("CARGO_MANIFEST_DIR")
         );
         self.cmd(&[
@@ -197,7 +181,10 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
 #[test]
 fn a_panic_restores_the_terminal_before_the_report() {
     let t = Tmux::new("panic");
-    t.start_with_env("SEEKBENCH_FAULT=panic RUST_BACKTRACE=0 RUST_LIB_BACKTRACE=0");
+    t.start_with_env(
+        "SEEKBENCH_FAULT=panic RUST_BACKTRACE=0 RUST_LIB_BACKTRACE=0",
+        "--ascii",
+    );
     t.assert_restored("101");
     let p = t.cmd(&["capture-pane", "-p", "-S", "-500", "-t", "e2e"]);
     assert!(
