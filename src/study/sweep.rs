@@ -15,7 +15,7 @@ use super::{
 use crate::{
     error::Result,
     inverse::Arch,
-    seek::{Horizon, SettleTime, Signals, Trajectory},
+    seek::{Horizon, SettleTime, Signals},
 };
 
 /// The minimum achievable settle time of a sweep.
@@ -76,20 +76,18 @@ impl Study {
         let mut ws = Workspace::default();
         let mut cases = Vec::with_capacity(self.cases.len());
         for ((case, cl), horizon) in self.cases.iter().zip(&loops).zip(horizons) {
+            let ta = if cl.is_stable() {
+                self.sweep_both_with(cl, &taps, &horizon, &inputs, &mut ws)
+            } else {
+                [0, 1].map(|_| vec![SettleTime::NotSettled; trajectories.len()])
+            };
             let arch = Arch::ALL
-                .iter()
-                .map(|&a| {
-                    let ta = if cl.is_stable() {
-                        self.sweep_arch_with(cl, a, &taps, &horizon, &inputs, &mut ws)
-                    } else {
-                        vec![SettleTime::NotSettled; trajectories.len()]
-                    };
-                    let minimum = minimum(&self.sweep, &ta);
-                    ArchSweep {
-                        arch: a,
-                        ta,
-                        minimum,
-                    }
+                .into_iter()
+                .zip(ta)
+                .map(|(arch, ta)| ArchSweep {
+                    arch,
+                    minimum: minimum(&self.sweep, &ta),
+                    ta,
                 })
                 .collect();
             cases.push(CaseSweep {
@@ -104,56 +102,6 @@ impl Study {
             of: self.sweep_of,
             cases,
         })
-    }
-
-    /// Settle times of `arch` on a (stable) case loop for each trajectory.
-    pub fn sweep_arch(
-        &self,
-        cl: &CaseLoop,
-        arch: Arch,
-        trajectories: &[Trajectory],
-        horizon: &Horizon,
-    ) -> Vec<SettleTime> {
-        let inputs = self.step_inputs(horizon.samples);
-        let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
-        self.sweep_arch_with(cl, arch, &taps, horizon, &inputs, &mut Workspace::default())
-    }
-
-    /// [`Study::sweep_arch`] with the feedforward inputs computed once (they are the same
-    /// for every true plant) and reusable buffers.
-    pub fn sweep_arch_with(
-        &self,
-        cl: &CaseLoop,
-        arch: Arch,
-        taps: &[Taps],
-        horizon: &Horizon,
-        inputs: &StepInputs,
-        ws: &mut Workspace,
-    ) -> Vec<SettleTime> {
-        let n = horizon.samples.min(inputs.len());
-        let a = usize::from(arch == Arch::Cli);
-        ws.step.resize(n, 0.0);
-        ws.u.resize(n, 0.0);
-        cl.sim.simulate(
-            &inputs.r[a][..n],
-            &inputs.u_ff[a][..n],
-            &mut ws.u,
-            &mut ws.step,
-        );
-        let step = StepResponse {
-            arch,
-            s: &ws.step,
-            u: &ws.u,
-        };
-        self.settle_all(
-            cl,
-            &step,
-            taps,
-            horizon,
-            inputs,
-            &mut ws.envelope,
-            &mut ws.probe,
-        )
     }
 
     /// The settle time of every trajectory from one step response: by the shortcut with
@@ -217,8 +165,10 @@ impl Study {
         .settle
     }
 
-    /// [`Study::sweep_arch_with`] for PI and CLI together, their two step responses
-    /// simulated side by side.
+    /// Settle times of PI and CLI on a (stable) case loop for each trajectory (its
+    /// [`Taps`]), from the unit-step feedforward inputs computed once (they are the same
+    /// for every true plant) and reusable buffers; the two step responses are simulated
+    /// side by side.
     pub fn sweep_both_with(
         &self,
         cl: &CaseLoop,
