@@ -12,7 +12,8 @@
 mod common;
 
 use common::{
-    Dd, DdPoly, Models, RandomBench, dd_filter, dd_loop, from_dd, max_rel_diff, peak, to_dd,
+    Dd, DdPoly, Models, RandomBench, dd_filter, dd_loop, difference, from_dd, hcl_times,
+    max_rel_diff, peak, to_dd,
 };
 use seekbench::{
     inverse::{Arch, Design, DesignOptions},
@@ -148,19 +149,9 @@ fn identity_3_pi_and_cli_differ_by_hcl_times_the_inverse_error() {
             .shift(n)
             .add(&fir.scale(Dd::from(-1.0)))
             .shift(d);
-        let (pn, pd) = DdPoly::of(truth);
-        let (cn, cd) = DdPoly::of(&run.bench.compensator);
-        let hcl_num = pn.mul(&cn);
-        let hcl_den = pd.mul(&cd).add(&hcl_num);
         let w = dd_filter(&w_poly, &DdPoly::one(), &to_dd(&pi.signals.yd));
-        let rhs = from_dd(&dd_filter(&hcl_num, &hcl_den, &w));
-        let lhs: Vec<f64> = pi
-            .signals
-            .y
-            .iter()
-            .zip(&cli.signals.y)
-            .map(|(a, b)| a - b)
-            .collect();
+        let rhs = hcl_times(truth, &run.bench.compensator, &w);
+        let lhs = difference(&pi.signals.y, &cli.signals.y);
         let scale = peak(&pi.signals.y).max(peak(&cli.signals.y));
         let err = max_rel_diff(&lhs, &rhs, scale);
         // The difference itself is often small next to the signals: hold it to its own

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Dd, DdPoly, Models, dd_filter, from_dd, max_rel_diff, peak, to_dd};
+use common::{Dd, DdPoly, Models, dd_filter, difference, hcl_times, max_rel_diff, peak, to_dd};
 use seekbench::{
     inverse::{Arch, DEFAULT_UNINVERTIBLE_RADIUS, Design, DesignOptions, Method, Partition},
     lti::{Complex64, Zpk},
@@ -158,18 +158,8 @@ fn every_method_keeps_eq_17() {
                 .zip(&res_yd)
                 .map(|(a, b)| a.sub(*b))
                 .collect();
-            let (pn, pd) = DdPoly::of(&b.truth);
-            let (cn, cd) = DdPoly::of(&b.compensator);
-            let num = pn.mul(&cn);
-            let den = pd.mul(&cd).add(&num);
-            let rhs = from_dd(&dd_filter(&num, &den, &w));
-            let lhs: Vec<f64> = pi
-                .signals
-                .y
-                .iter()
-                .zip(&cli.signals.y)
-                .map(|(a, b)| a - b)
-                .collect();
+            let rhs = hcl_times(&b.truth, &b.compensator, &w);
+            let lhs = difference(&pi.signals.y, &cli.signals.y);
             let scale = peak(&pi.signals.y).max(peak(&cli.signals.y));
             let err = max_rel_diff(&lhs, &rhs, scale);
             assert!(

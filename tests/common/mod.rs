@@ -423,3 +423,18 @@ impl Models {
         }
     }
 }
+
+/// `HCL · w` for the true plant `truth` in the loop with `c` (eq. 17's right-hand side
+/// for the inverse error `w`), with `HCL = PC/(1 + PC)` multiplied out in Dd.
+pub fn hcl_times(truth: &Zpk, c: &Zpk, w: &[Dd]) -> Vec<f64> {
+    let (pn, pd) = DdPoly::of(truth);
+    let (cn, cd) = DdPoly::of(c);
+    let num = pn.mul(&cn);
+    let den = pd.mul(&cd).add(&num);
+    from_dd(&dd_filter(&num, &den, w))
+}
+
+/// `a − b`, sample by sample.
+pub fn difference(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
