@@ -36,11 +36,11 @@ fn benches(c: &mut Criterion) {
         b.iter(|| black_box(study.sweep().unwrap()));
     });
 
-    let traj = study.trajectory(1.0, study.sweep_of);
+    let traj = study.trajectory(1.0, study.sweep_of());
     let mut s = Signals::zeros(N);
     traj.sample_into(&mut s.yd);
     study
-        .design
+        .design()
         .feedforward(Arch::Pi, &s.yd, &mut s.r, &mut s.u_ff, &mut Vec::new());
     let mut g = c.benchmark_group("loop");
     g.throughput(Throughput::Elements(N as u64));

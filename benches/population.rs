@@ -10,11 +10,11 @@ use seekbench::preset::{self, BUILTIN};
 fn population(c: &mut Criterion) {
     let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
     let study = preset::load_str(text).unwrap();
-    let pop = study.population.clone().unwrap();
+    let pop = study.population().cloned().unwrap();
     let mut g = c.benchmark_group("population");
     g.sample_size(20);
     g.bench_function("disk-drive/10000-members", |b| {
-        b.iter(|| black_box(study.run_population(&pop, 10_000, 28).unwrap()));
+        b.iter(|| black_box(study.run_population(&pop, 10_000, 28)));
     });
     g.finish();
 }

@@ -22,20 +22,23 @@ fn frames(c: &mut Criterion) {
         .collect();
     let mut app = App::new(presets, false, true);
     let mut term = Terminal::new(TestBackend::new(200, 60)).unwrap();
+    let sel = app.selection;
     for s in Screen::ALL {
-        app.screen = s;
+        app.ui.screen = s;
         c.bench_function(&format!("frame/resimulate+render/{s:?}"), |b| {
             b.iter(|| {
-                app.recompute_seeks();
+                app.results.as_mut().unwrap().reseek(&sel).unwrap();
                 term.draw(|f| view::render(&app, f)).unwrap();
                 black_box(term.backend().buffer().area);
             });
         });
     }
-    app.screen = Screen::Seek;
+    app.ui.screen = Screen::Seek;
     c.bench_function("frame/resweep+render/Seek", |b| {
         b.iter(|| {
-            app.recompute_band();
+            let r = app.results.take().unwrap();
+            let band = r.study.band();
+            app.results = Some(r.with_band(band, &sel).unwrap());
             term.draw(|f| view::render(&app, f)).unwrap();
             black_box(term.backend().buffer().area);
         });

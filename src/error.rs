@@ -35,6 +35,24 @@ impl std::fmt::Display for Num {
     }
 }
 
+/// A number in the shortest form that reads back to the same `f64`, with an exponent
+/// outside the ordinary range (`1.5`, `0`, `1e300`, `5e-324`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl std::fmt::Display for Short {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x == 0.0 {
+            f.write_str("0")
+        } else if (1e-4..1e6).contains(&x.abs()) || !x.is_finite() {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 /// Result alias of the core.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -125,7 +143,7 @@ pub enum Error {
         why: String,
     },
     /// A parameter outside its meaningful range.
-    #[error("{what} must be {expected}, but is {value}")]
+    #[error("{what} must be {expected}, but is {}", Short(*value))]
     OutOfRange {
         /// Which parameter.
         what: String,
@@ -133,6 +151,14 @@ pub enum Error {
         expected: String,
         /// What it is.
         value: f64,
+    },
+    /// A value that breaks a rule of the bench (a duplicate name, an empty list).
+    #[error("{what}: {why}")]
+    Invalid {
+        /// What is wrong.
+        what: String,
+        /// Why, in plain words.
+        why: String,
     },
     /// A numerical computation that did not converge.
     #[error("{what} did not converge")]

@@ -1,9 +1,12 @@
-//! Writing files so that nothing is ever half-written or overwritten by accident.
+//! Files in and out, so that nothing is half-written, overwritten by accident, or read
+//! without a bound.
 //!
 //! Everything is first written to a temporary file in the destination directory, flushed
-//! and synced, then moved into place: `write_atomic` replaces (goldens), `write_new`
-//! refuses to replace (exports: a hard link is created atomically and fails if the name
-//! exists, so a race can never clobber a file).
+//! and synced, then moved into place: `write_atomic` replaces one file, `write_set`
+//! replaces a set only once every member is staged (goldens), `write_new` refuses to
+//! replace (exports: a hard link is created atomically and fails if the name exists, so a
+//! race can never clobber a file). `read_regular` reads only regular files, and never
+//! more than its limit, so `/dev/zero` or a FIFO cannot fill memory or hang a run.
 
 use std::{
     fs::{self, File, OpenOptions},
@@ -58,6 +61,117 @@ pub fn write_atomic(dest: &Path, bytes: &[u8]) -> io::Result<()> {
     fs::rename(&tmp, dest).inspect_err(|_| {
         let _ = fs::remove_file(&tmp);
     })
+}
+
+/// Replace every `(dest, bytes)` of a set, or none: each file is staged next to its
+/// destination first; a destination that is in the way (not a regular file) or a stage
+/// that fails leaves every old file as it was.
+pub fn write_set(items: &[(PathBuf, Vec<u8>)]) -> io::Result<()> {
+    for (dest, _) in items {
+        if let Ok(meta) = fs::symlink_metadata(dest) {
+            if !meta.is_file() {
+                return Err(io::Error::other(format!(
+                    "{} is in the way: it exists and is not a regular file",
+                    dest.display()
+                )));
+            }
+        }
+    }
+    let mut staged: Vec<(PathBuf, &Path)> = Vec::with_capacity(items.len());
+    for (dest, bytes) in items {
+        match write_temp(dest, plain, &mut |w| w.write_all(bytes)) {
+            Ok(tmp) => staged.push((tmp, dest)),
+            Err(e) => {
+                for (tmp, _) in &staged {
+                    let _ = fs::remove_file(tmp);
+                }
+                return Err(io::Error::new(
+                    e.kind(),
+                    format!("cannot write {}: {e}", dest.display()),
+                ));
+            }
+        }
+    }
+    for (i, (tmp, dest)) in staged.iter().enumerate() {
+        if let Err(e) = fs::rename(tmp, dest) {
+            for (t, _) in &staged[i..] {
+                let _ = fs::remove_file(t);
+            }
+            return Err(io::Error::new(
+                e.kind(),
+                format!("cannot replace {}: {e}", dest.display()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Why a file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// It is not a regular file (a directory, FIFO, device or socket).
+    #[error("is not a regular file ({0}); give a file")]
+    NotRegular(&'static str),
+    /// It is larger than the limit.
+    #[error("is larger than the limit of {0} bytes")]
+    TooLarge(u64),
+    /// It is not UTF-8 text.
+    #[error("is not UTF-8 text (first bad byte at offset {0})")]
+    NotText(usize),
+    /// The system refused.
+    #[error("cannot read: {0}")]
+    Io(#[from] io::Error),
+}
+
+fn kind_of(meta: &fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_dir() {
+        "a directory"
+    } else if t.is_symlink() {
+        "a symbolic link"
+    } else {
+        special_kind(t)
+    }
+}
+
+#[cfg(unix)]
+fn special_kind(t: fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "a special file"
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: fs::FileType) -> &'static str {
+    "a special file"
+}
+
+/// Read a regular file as text, never more than `limit` bytes. The file is opened
+/// without blocking on a FIFO (its type is checked before it is opened), and read with a
+/// hard cap of `limit + 1` bytes, so a file that grows while it is read is refused too.
+pub fn read_regular(path: &Path, limit: u64) -> Result<String, ReadError> {
+    use std::io::Read;
+    let meta = fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(ReadError::NotRegular(kind_of(&meta)));
+    }
+    let f = File::open(path)?;
+    if !f.metadata()?.is_file() {
+        return Err(ReadError::NotRegular("a special file"));
+    }
+    let mut bytes = Vec::new();
+    f.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(ReadError::TooLarge(limit));
+    }
+    String::from_utf8(bytes).map_err(|e| ReadError::NotText(e.utf8_error().valid_up_to()))
 }
 
 /// Create `dest` with what `write` produces, atomically, failing with
@@ -132,6 +246,40 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.to_string(), "disk full");
         assert_eq!(fs::read_dir(&d).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn a_set_is_replaced_whole_or_not_at_all() {
+        let d = scratch_dir("set");
+        let (a, b) = (d.join("a.json"), d.join("b.json"));
+        write_set(&[(a.clone(), b"1".to_vec()), (b.clone(), b"1".to_vec())]).unwrap();
+        // A directory in the way of the second file: the first keeps its old content.
+        fs::remove_file(&b).unwrap();
+        fs::create_dir(&b).unwrap();
+        let e = write_set(&[(a.clone(), b"2".to_vec()), (b.clone(), b"2".to_vec())]).unwrap_err();
+        assert!(e.to_string().contains("in the way"), "{e}");
+        assert_eq!(fs::read_to_string(&a).unwrap(), "1");
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 2, "no stage left behind");
+    }
+
+    #[test]
+    fn only_regular_files_are_read_and_never_past_the_limit() {
+        let d = scratch_dir("read");
+        let p = d.join("x.ron");
+        fs::write(&p, "12345").unwrap();
+        assert_eq!(read_regular(&p, 5).unwrap(), "12345");
+        assert!(matches!(read_regular(&p, 4), Err(ReadError::TooLarge(4))));
+        assert!(matches!(
+            read_regular(&d, 4),
+            Err(ReadError::NotRegular("a directory"))
+        ));
+        #[cfg(unix)]
+        assert!(matches!(
+            read_regular(Path::new("/dev/zero"), 4),
+            Err(ReadError::NotRegular("a device"))
+        ));
+        fs::write(&p, [0x66, 0xff]).unwrap();
+        assert!(matches!(read_regular(&p, 4), Err(ReadError::NotText(1))));
     }
 
     #[test]

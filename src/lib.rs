@@ -3,7 +3,7 @@
 //! The core (everything but [`tui`]) is pure computation and knows nothing of terminals:
 //!
 //! ```text
-//! lti  ←  inverse  ←  seek  ←  study  ←  preset  ←  batch, tui  ←  main
+//! lti  ←  inverse  ←  seek  ←  study  ←  {preset, report}  ←  batch, tui  ←  main
 //! ```
 //!
 //! It reproduces and extends Rigney, Pao & Lawrence, *Model Inversion Architectures for
@@ -17,7 +17,9 @@ pub use error::{Error, Result};
 pub mod batch;
 pub mod inverse;
 pub mod io;
+pub mod limits;
 pub mod preset;
+pub mod report;
 pub mod seek;
 pub mod study;
 pub mod tui;

@@ -101,7 +101,7 @@ struct Cli {
     population: bool,
 
     /// Members of each population instead of the preset's count. Example: --members 10000
-    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::preset::MAX_MEMBERS as u64))]
+    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_MEMBERS as u64))]
     members: Option<u64>,
 
     /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8).
@@ -147,9 +147,19 @@ fn main() -> ExitCode {
     match seekbench::tui::run(&cli.paths, cli.ascii) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("seekbench: {e:?}");
+            say_error(&format!("{e:#}"));
             ExitCode::from(2)
         }
+    }
+}
+
+/// `seekbench: error: …` on stderr, one line per line of the message; a closed or full
+/// stderr is ignored (the exit code still says what happened).
+fn say_error(msg: &str) {
+    use std::io::Write;
+    let mut err = std::io::stderr().lock();
+    for line in msg.lines() {
+        let _ = writeln!(err, "seekbench: error: {line}");
     }
 }
 
@@ -184,11 +194,12 @@ fn run_batch(cli: &Cli) -> ExitCode {
     let stdout = std::io::stdout();
     let stderr = std::io::stderr();
     match batch::run(&opts, &mut stdout.lock(), &mut stderr.lock()) {
-        // A closed pipe (`seekbench --batch | head`) is not an error.
+        // A closed pipe (`seekbench --batch | head`) is not an error; a golden verdict
+        // was decided before any output and is returned as it is.
         Ok(Outcome::Ok) | Err(BatchError::BrokenPipe) => ExitCode::SUCCESS,
         Ok(Outcome::Regression) => ExitCode::from(1),
-        Err(BatchError::BadInput(msg) | BatchError::Io(msg)) => {
-            eprintln!("seekbench: error: {msg}");
+        Err(e) => {
+            say_error(&e.to_string());
             ExitCode::from(2)
         }
     }

@@ -184,7 +184,21 @@ fn trace_prints_every_signal_on_and_off_the_grid() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let s = stdout(&o);
-    let mut lines = s.lines();
+    // The header names everything the numbers depend on.
+    let header: Vec<&str> = s.lines().take_while(|l| l.starts_with('#')).collect();
+    let h = header.join("\n");
+    for want in [
+        "preset: disk-drive",
+        "case: nominal",
+        "architecture: CLI",
+        "inversion: ZPETC",
+        "band: 0.05",
+        "td: 1 units",
+        "settle: 9 samples",
+    ] {
+        assert!(h.contains(want), "{want} not in\n{h}");
+    }
+    let mut lines = s.lines().skip(header.len());
     assert_eq!(lines.next().unwrap(), "k,t_ms,yd,r,u_ff,u,y");
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -236,10 +250,14 @@ fn frequency_responses_as_csv() {
     let o = run(&["--batch", "disk-drive", "--freq", "low-frequency error"]);
     assert_eq!(o.status.code(), Some(0));
     let s = stdout(&o);
-    assert!(s.starts_with(
-        "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg\n"
-    ));
-    assert_eq!(s.lines().count(), 401);
+    assert!(s.starts_with("# seekbench frequency responses"), "{s}");
+    assert!(s.lines().nth(1).unwrap().contains("inversion: ZPETC"));
+    let rows: Vec<&str> = s.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(
+        rows[0],
+        "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg"
+    );
+    assert_eq!(rows.len(), 401);
 }
 
 #[test]
@@ -327,12 +345,12 @@ fn populations_in_every_format() {
         lines
             .next()
             .unwrap()
-            .starts_with("preset,member,params,status,pi_min_samples")
+            .starts_with("preset,method,member,params,status,pi_min_samples")
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 50);
     assert!(
-        rows[0].starts_with("disk-drive,0,mode0.hz=119.2208"),
+        rows[0].starts_with("disk-drive,ZPETC,0,mode0.hz=119.2208"),
         "{}",
         rows[0]
     );

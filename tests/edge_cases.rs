@@ -2,7 +2,13 @@
 //! in any output, and the fast sweep still equals direct simulation sample for sample.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use seekbench::{batch::PresetReport, inverse::Arch, preset, seek::SettleTime, study::Study};
+use seekbench::{
+    inverse::Arch,
+    preset,
+    report::{Analysis, PresetReport},
+    seek::SettleTime,
+    study::Study,
+};
 
 fn bench(body: &str) -> Result<Study, String> {
     preset::load_str(body).map_err(|e| e.to_string())
@@ -24,10 +30,10 @@ fn check_consistent(s: &Study) -> seekbench::study::SweepResult {
     let sweep = s.sweep().unwrap();
     for (ci, cs) in sweep.cases.iter().enumerate() {
         let cl = s.case_loop(ci).unwrap();
-        for a in &cs.arch {
-            for (j, &v) in s.sweep.iter().enumerate() {
-                let seek = s.seek_on(&cl, a.arch, v);
-                assert_eq!(seek.settle, a.ta[j], "{} / {:?} / {v}", cs.case, a.arch);
+        for (arch, a) in cs.arch.iter() {
+            for (j, &v) in s.sweep_values().iter().enumerate() {
+                let seek = s.seek_on(&cl, arch, v);
+                assert_eq!(seek.settle, a.ta[j], "{} / {arch:?} / {v}", cs.case);
                 if cl.is_stable() {
                     let sig = &seek.signals;
                     for x in sig
@@ -44,10 +50,12 @@ fn check_consistent(s: &Study) -> seekbench::study::SweepResult {
             }
         }
     }
-    let rep = PresetReport::new("edge", s, &sweep);
+    let analysis = Analysis::of(s).unwrap();
+    assert_eq!(analysis.sweep, sweep);
+    let rep = PresetReport::new("edge", s, &analysis);
     let json = serde_json::to_value(&rep).unwrap();
     walk(&json);
-    for i in 0..s.cases.len() {
+    for i in 0..s.cases().len() {
         let m = s.margins(i);
         for c in m.gain_crossovers.iter().chain(&m.phase_crossovers) {
             assert!(c.hz.is_finite() && c.margin.is_finite());
@@ -57,11 +65,7 @@ fn check_consistent(s: &Study) -> seekbench::study::SweepResult {
 }
 
 fn min(sweep: &seekbench::study::SweepResult, case: usize, arch: Arch) -> Option<usize> {
-    sweep.cases[case]
-        .arch
-        .iter()
-        .find(|a| a.arch == arch)
-        .unwrap()
+    sweep.cases[case].arch[arch]
         .minimum
         .as_ref()
         .map(|m| m.samples)
@@ -80,7 +84,7 @@ fn a_10_hz_mode_sampled_at_100_khz() {
             cases: [(name: "nominal", plant: Nominal), (name: "mode at 12 Hz", plant: NominalWithMode(mode: 0, hz: 12.0))])"#,
     )
     .unwrap();
-    assert_eq!(s.design.n(), 1);
+    assert_eq!(s.design().n(), 1);
     let sweep = check_consistent(&s);
     // Nominally PI and CLI track: 1 unit (1000 samples) plus a few samples of delay.
     assert_eq!(min(&sweep, 0, Arch::Pi), Some(1003));
@@ -107,8 +111,8 @@ fn a_20th_order_plant() {
         modes.join(", ")
     ))
     .unwrap();
-    assert_eq!(s.design.nominal.poles.len(), 20);
-    assert_eq!(s.design.n(), 2);
+    assert_eq!(s.design().nominal.poles.len(), 20);
+    assert_eq!(s.design().n(), 2);
     let sweep = check_consistent(&s);
     assert!(min(&sweep, 0, Arch::Cli).is_some());
 }
@@ -128,14 +132,14 @@ fn zeros_within_1e9_of_the_unit_circle() {
     // On the circle within rounding (inside by 5e-10, outside by 5e-10): uninvertible.
     for z in ["-0.9999999995", "-1.0000000005", "-1.0"] {
         let s = case(z).unwrap();
-        assert_eq!(s.design.n(), 1, "z = {z}");
+        assert_eq!(s.design().n(), 1, "z = {z}");
         let sweep = check_consistent(&s);
         assert!(min(&sweep, 0, Arch::Cli).is_some(), "z = {z}");
     }
     // Inside by 2e-9: invertible; Po† gets a pole at z ≈ −1 that rings for ever — the
     // bench says so (not settled within the capped horizon), with finite numbers.
     let s = case("-0.999999998").unwrap();
-    assert_eq!(s.design.n(), 0);
+    assert_eq!(s.design().n(), 0);
     check_consistent(&s);
     // At z = +1 (within 1e-9) ZPETC is undefined, and says why.
     let e = case("0.9999999999").unwrap_err();
@@ -158,7 +162,7 @@ fn repeated_roots() {
     )
     .unwrap();
     // The triple pole comes back within the cluster's conditioning (≈ eps^(1/3)).
-    for p in &s.design.nominal.poles {
+    for p in &s.design().nominal.poles {
         assert!((p - 0.9).norm() < 1e-4, "{p}");
     }
     let sweep = check_consistent(&s);
@@ -185,7 +189,7 @@ fn coefficients_spanning_1e_minus_12_to_1e12() {
     let plain = check_consistent(&make(1.0, 1.0));
     let scaled = check_consistent(&make(1e-12, 1e12));
     for (a, b) in plain.cases.iter().zip(&scaled.cases) {
-        for (x, y) in a.arch.iter().zip(&b.arch) {
+        for (x, y) in a.arch.values().zip(b.arch.values()) {
             assert_eq!(
                 x.ta, y.ta,
                 "{}: a loop scaled by 1e±12 settles the same",
@@ -207,7 +211,7 @@ fn a_destabilizing_true_plant_is_shown_unstable_and_the_others_still_run() {
     assert!(
         sweep.cases[1]
             .arch
-            .iter()
+            .values()
             .all(|a| a.ta.iter().all(|t| *t == SettleTime::NotSettled))
     );
     assert_eq!(min(&sweep, 0, Arch::Cli), Some(9));
@@ -231,7 +235,7 @@ fn a_sweep_where_nothing_settles() {
     let sweep = check_consistent(&s);
     for c in &sweep.cases {
         assert!(c.horizon.capped && !c.unstable, "{}", c.case);
-        for a in &c.arch {
+        for a in c.arch.values() {
             assert!(
                 a.ta.iter().all(|t| *t == SettleTime::NotSettled),
                 "{}",
@@ -240,7 +244,7 @@ fn a_sweep_where_nothing_settles() {
             assert!(a.minimum.is_none());
         }
     }
-    let rep = PresetReport::new("edge", &s, &sweep);
+    let rep = PresetReport::new("edge", &s, &Analysis::of(&s).unwrap());
     let table = seekbench::batch::table::render(&rep);
     assert!(table.contains("not settled anywhere in the sweep"));
 }

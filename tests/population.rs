@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use seekbench::{
-    inverse::Arch,
+    inverse::{Arch, PerArch},
     preset::{self, BUILTIN},
     seek::SettleTime,
     study::{
@@ -22,24 +22,28 @@ fn disk_drive() -> Study {
 fn every_member_and_td_matches_direct_simulation() {
     let s = disk_drive();
     let pop = s
-        .population
-        .clone()
+        .population()
+        .cloned()
         .expect("disk-drive declares a population");
-    let result = s.run_population(&pop, 200, 28).unwrap();
+    let result = s.run_population(&pop, 200, 28);
     assert_eq!(result.members.len(), 200);
     let mut checked = 0;
     for m in &result.members {
         let sweeps = s.member_sweep(&pop, m.index).unwrap();
-        let plant = pop.member(m.index, &s.family, s.fs).plant.unwrap();
-        let cl = CaseLoop::new(&plant, &s.design.compensator).unwrap();
-        for (a, arch) in Arch::ALL.iter().enumerate() {
-            for (j, &td) in s.sweep.iter().enumerate() {
-                let direct = s.seek_on(&cl, *arch, td).settle;
-                assert_eq!(direct, sweeps[a][j], "member {} {arch:?} td {td}", m.index);
+        let plant = pop.member(m.index, s.family(), s.fs()).plant.unwrap();
+        let cl = CaseLoop::new(&plant, &s.design().compensator).unwrap();
+        for arch in Arch::ALL {
+            for (j, &td) in s.sweep_values().iter().enumerate() {
+                let direct = s.seek_on(&cl, arch, td).settle;
+                assert_eq!(
+                    direct, sweeps[arch][j],
+                    "member {} {arch:?} td {td}",
+                    m.index
+                );
                 checked += 1;
             }
-            assert_eq!(m.min[a], sweeps[a].iter().copied().min().unwrap());
-            assert_eq!(m.at_td[a], sweeps[a][28]);
+            assert_eq!(m.min[arch], sweeps[arch].iter().copied().min().unwrap());
+            assert_eq!(m.at_value[arch], sweeps[arch][28]);
         }
     }
     assert_eq!(checked, 200 * 29 * 2);
@@ -48,9 +52,9 @@ fn every_member_and_td_matches_direct_simulation() {
 #[test]
 fn draws_are_reproducible_from_the_seed() {
     let s = disk_drive();
-    let pop = s.population.clone().unwrap();
-    let a = pop.member(0, &s.family, s.fs);
-    let b = pop.member(0, &s.family, s.fs);
+    let pop = s.population().cloned().unwrap();
+    let a = pop.member(0, s.family(), s.fs());
+    let b = pop.member(0, s.family(), s.fs());
     assert_eq!(a, b);
     // ChaCha8, seed 2006, stream 0: pinned so that a change of generator shows.
     let (name, hz) = &a.params[0];
@@ -62,12 +66,12 @@ fn draws_are_reproducible_from_the_seed() {
         "the first draw of seed 2006 moved"
     );
     // Members do not depend on how many are drawn, nor on their order.
-    let r1 = s.run_population(&pop, 50, 28).unwrap();
-    let r2 = s.run_population(&pop, 80, 28).unwrap();
+    let r1 = s.run_population(&pop, 50, 28);
+    let r2 = s.run_population(&pop, 80, 28);
     assert_eq!(r1.members[..], r2.members[..50]);
     // The whole uniform range is used.
     let hz: Vec<f64> = (0..2000)
-        .map(|i| pop.member(i, &s.family, s.fs).params[0].1)
+        .map(|i| pop.member(i, s.family(), s.fs()).params[0].1)
         .collect();
     let (lo, hi) = hz
         .iter()
@@ -87,7 +91,7 @@ fn unstable_and_unsettled_members_are_counted_and_listed() {
         seed: 7,
         draws: vec![Draw::Gain(Distribution::Uniform { lo: 0.5, hi: 6.0 })],
     };
-    let r = s.run_population(&pop, 300, 28).unwrap();
+    let r = s.run_population(&pop, 300, 28);
     let unstable = r
         .members
         .iter()
@@ -99,7 +103,10 @@ fn unstable_and_unsettled_members_are_counted_and_listed() {
         .iter()
         .filter(|m| m.status == MemberStatus::Unstable)
     {
-        assert_eq!(m.min, [SettleTime::NotSettled; 2]);
+        assert_eq!(
+            m.min,
+            PerArch::new(SettleTime::NotSettled, SettleTime::NotSettled)
+        );
         assert!(
             m.params[0].1 > 2.0,
             "member {} unstable at gain {}",
@@ -109,7 +116,7 @@ fn unstable_and_unsettled_members_are_counted_and_listed() {
     }
     let troubled = r.troubled();
     assert!(troubled.len() >= unstable);
-    for a in 0..2 {
+    for a in Arch::ALL {
         let st = &r.min_stats[a];
         assert_eq!(st.count, 300);
         assert_eq!(
@@ -123,25 +130,28 @@ fn unstable_and_unsettled_members_are_counted_and_listed() {
         }
         assert_eq!(st.worst, SettleTime::NotSettled);
     }
-    assert_eq!(r.cli_vs_pi.iter().sum::<usize>(), 300);
+    let c = r.cli_vs_pi;
+    // Unstable members are compared with nothing: they are never "equal".
+    assert_eq!(c.not_compared, unstable);
+    assert_eq!(c.better + c.equal + c.worse + c.not_compared, 300);
 }
 
 #[test]
 fn a_population_member_is_a_physical_plant_not_renormalized() {
     let s = disk_drive();
-    let pop = s.population.clone().unwrap();
+    let pop = s.population().cloned().unwrap();
     for i in 0..20 {
-        let m = pop.member(i, &s.family, s.fs);
+        let m = pop.member(i, s.family(), s.fs());
         let p = m.plant.unwrap();
         // Same numerator and gain as the nominal: only the pivot mode's poles move.
-        assert_eq!(p.zeros, s.design.nominal.zeros);
-        assert_eq!(p.gain, s.design.nominal.gain);
-        assert_eq!(p.delay, s.design.nominal.delay);
+        assert_eq!(p.zeros, s.design().nominal.zeros);
+        assert_eq!(p.gain, s.design().nominal.gain);
+        assert_eq!(p.delay, s.design().nominal.delay);
         let hz = m.params[0].1;
         // The DC gain scales as (90/hz)² × the 5 kHz mode's: a shifted pivot mode.
-        let ratio = p.dc_gain() / s.design.nominal.dc_gain();
+        let ratio = p.dc_gain() / s.design().nominal.dc_gain();
         let w = |f: f64| {
-            let w = std::f64::consts::TAU * f / s.fs;
+            let w = std::f64::consts::TAU * f / s.fs();
             let r = (-0.3 * w).exp();
             1.0 - 2.0 * r * (w * (1.0 - 0.09_f64).sqrt()).cos() + r * r
         };

@@ -40,17 +40,17 @@ fn every_preset_sweeps_and_the_fast_sweep_equals_direct_simulation() {
     for (id, _) in BUILTIN {
         let study = load(id);
         let sweep = study.sweep().unwrap();
-        assert_eq!(sweep.cases.len(), study.cases.len());
+        assert_eq!(sweep.cases.len(), study.cases().len());
         let mut settled = 0;
         for (ci, cs) in sweep.cases.iter().enumerate() {
-            for a in &cs.arch {
-                assert_eq!(a.ta.len(), study.sweep.len());
-                for (j, &v) in study.sweep.iter().enumerate() {
-                    let direct = study.seek(ci, a.arch, v).unwrap();
+            for (arch, a) in cs.arch.iter() {
+                assert_eq!(a.ta.len(), study.sweep_values().len());
+                for (j, &v) in study.sweep_values().iter().enumerate() {
+                    let direct = study.seek(ci, arch, v).unwrap();
                     assert_eq!(
                         direct.settle, a.ta[j],
-                        "{id} / {} / {:?} / td {v}: direct {:?} vs sweep {:?}",
-                        cs.case, a.arch, direct.settle, a.ta[j]
+                        "{id} / {} / {arch:?} / td {v}: direct {:?} vs sweep {:?}",
+                        cs.case, direct.settle, a.ta[j]
                     );
                     settled += usize::from(a.ta[j].is_settled());
                 }
@@ -235,10 +235,9 @@ fn disk_drive_reproduces_the_paper_against_an_independent_computation() {
     let sweep = study.sweep().unwrap();
     let r = reference();
     for (c, cs) in sweep.cases.iter().enumerate() {
-        for (j, &td) in study.sweep.iter().enumerate() {
+        for (j, &td) in study.sweep_values().iter().enumerate() {
             let want = reference_ta(&r, c, td);
-            for (a, arch) in cs.arch.iter().zip([Arch::Pi, Arch::Cli]) {
-                assert_eq!(a.arch, arch);
+            for (arch, a) in cs.arch.iter() {
                 let got = a.ta[j].samples();
                 let w = want[usize::from(arch == Arch::Cli)];
                 assert_eq!(
@@ -250,16 +249,17 @@ fn disk_drive_reproduces_the_paper_against_an_independent_computation() {
         }
     }
     // The figures the README quotes (normalized units of 4 samples), pinned to the sample.
-    let min = |c: usize, a: usize| {
+    let min = |c: usize, a: Arch| {
         let m = sweep.cases[c].arch[a].minimum.clone().unwrap();
-        (m.samples, m.at)
+        (m.samples, m.at, m.at_sweep_limit)
     };
-    assert_eq!(min(0, 0), (10, vec![1.25, 1.0])); // nominal PI: 2.50 (paper 2.25 at td 1)
-    assert_eq!(min(0, 1), (9, vec![1.0])); //         nominal CLI: 2.25 (paper 2.25 at td 1)
-    assert_eq!(min(1, 0), (20, vec![1.25, 1.0])); // LF error PI: 5.00 (paper 5 at td 1)
-    assert_eq!(min(1, 1), (15, vec![2.75])); //       LF error CLI: 3.75 (paper 3.5 at td 2.75)
-    assert_eq!(min(2, 0), (14, vec![1.25, 1.0])); // 3.5 kHz PI: 3.50 (paper 4 at td 1.5)
-    assert_eq!(min(2, 1), (13, vec![1.25, 1.0])); // 3.5 kHz CLI: 3.25 (paper 3.5 at td 1)
+    let (pi, cli) = (Arch::Pi, Arch::Cli);
+    assert_eq!(min(0, pi), (10, vec![1.25, 1.0], true)); // nominal PI: 2.50 (paper 2.25 at td 1)
+    assert_eq!(min(0, cli), (9, vec![1.0], true)); //       nominal CLI: 2.25 (paper 2.25 at td 1)
+    assert_eq!(min(1, pi), (20, vec![1.25, 1.0], true)); // LF error PI: 5.00 (paper 5 at td 1)
+    assert_eq!(min(1, cli), (15, vec![2.75], false)); //    LF error CLI: 3.75 (paper 3.5 at td 2.75)
+    assert_eq!(min(2, pi), (14, vec![1.25, 1.0], true)); // 3.5 kHz PI: 3.50 (paper 4 at td 1.5)
+    assert_eq!(min(2, cli), (13, vec![1.25, 1.0], true)); // 3.5 kHz CLI: 3.25 (paper 3.5 at td 1)
 }
 
 #[test]
@@ -268,8 +268,8 @@ fn disk_drive_phase_error_near_1_khz_low_frequency_case() {
     // functions pointwise: PI −6.9°, CLI −2.3° — CLI clearly smaller, as in the paper.
     let study = load("disk-drive");
     let fr = study.frequency_responses(1, &[1000.0]);
-    let pi = fr.pi[0].arg().to_degrees();
-    let cli = fr.cli[0].arg().to_degrees();
+    let pi = fr.tracking.pi[0].arg().to_degrees();
+    let cli = fr.tracking.cli[0].arg().to_degrees();
     assert!((pi - -6.93).abs() < 0.01, "PI {pi}");
     assert!((cli - -2.34).abs() < 0.01, "CLI {cli}");
     // Independently: y/yd for CLI = HCL·HCLo†, from the reference polynomials in f64.

@@ -62,8 +62,8 @@ fn text(t: &Terminal<TestBackend>) -> String {
 fn opens_on_the_disk_drive_at_the_most_aggressive_td() {
     let a = app(true, false);
     let r = a.results.as_ref().unwrap();
-    assert_eq!(r.study.name, "Disk drive, 4th-order NMP");
-    assert_eq!(a.td(), Some(1.0));
+    assert_eq!(r.study.name(), "Disk drive, 4th-order NMP");
+    assert_eq!(a.sweep_value(), Some(1.0));
     assert_eq!(r.seek(Arch::Cli).settle, SettleTime::Settled(9));
     assert_eq!(r.seek(Arch::Pi).settle, SettleTime::Settled(10));
 }
@@ -72,84 +72,88 @@ fn opens_on_the_disk_drive_at_the_most_aggressive_td() {
 fn keys_change_the_state() {
     let mut a = app(true, false);
     update(&mut a, key('a'));
-    assert_eq!(a.view, ArchView::Pi);
+    assert_eq!(a.ui.view, ArchView::Pi);
     update(&mut a, key('a'));
-    assert_eq!(a.view, ArchView::Cli);
+    assert_eq!(a.ui.view, ArchView::Cli);
     update(&mut a, key('a'));
-    assert_eq!(a.view, ArchView::Both);
+    assert_eq!(a.ui.view, ArchView::Both);
 
     // td longer: re-simulated at once, the sweep's settle time at that td.
     update(&mut a, key(']'));
-    assert_eq!(a.td(), Some(1.25));
+    assert_eq!(a.sweep_value(), Some(1.25));
     let r = a.results.as_ref().unwrap();
-    let cs = &r.sweep.cases[0];
-    assert_eq!(r.seek(Arch::Cli).settle, cs.arch[1].ta[27]);
+    let cs = &r.analysis.sweep.cases[0];
+    assert_eq!(r.seek(Arch::Cli).settle, cs.arch[Arch::Cli].ta[27]);
     assert_eq!(
         r.seek(Arch::Pi).trajectory.duration,
-        r.study.trajectory(1.25, r.study.sweep_of).duration
+        r.study.trajectory(1.25, r.study.sweep_of()).duration
     );
     update(&mut a, key('['));
     update(&mut a, key('['));
-    assert_eq!(a.td(), Some(1.0), "no shorter td than the sweep's last");
+    assert_eq!(
+        a.sweep_value(),
+        Some(1.0),
+        "no shorter td than the sweep's last"
+    );
 
     // Cursor stepping and play.
     update(&mut a, Message::StepForward);
     update(&mut a, Message::StepForward);
     update(&mut a, Message::StepForward);
     update(&mut a, Message::StepBack);
-    assert_eq!(a.cursor, 2);
+    assert_eq!(a.cursor.k, 2);
     update(&mut a, key('+'));
     update(&mut a, key('+'));
-    assert_eq!(a.speed, 4);
+    assert_eq!(a.cursor.speed, 4);
     update(&mut a, Message::PlayPause);
-    assert!(a.playing);
+    assert!(a.cursor.playing);
     update(&mut a, Message::Tick);
     update(&mut a, Message::Tick);
-    assert_eq!(a.cursor, 10);
+    assert_eq!(a.cursor.k, 10);
     update(&mut a, Message::PlayPause);
-    assert!(!a.playing);
+    assert!(!a.cursor.playing);
     update(&mut a, key('r'));
-    assert_eq!(a.cursor, 0);
+    assert_eq!(a.cursor.k, 0);
 
     // Band: ±5 % → ±2 % re-sweeps, and settle times can only grow.
     let before = a.results.as_ref().unwrap().seek(Arch::Cli).settle;
     update(&mut a, Message::BandTighter);
-    assert!((a.band - 0.02).abs() < 1e-15);
+    assert!((a.band().unwrap() - 0.02).abs() < 1e-15);
     let after = a.results.as_ref().unwrap().seek(Arch::Cli).settle;
     assert!(after.samples().unwrap() >= before.samples().unwrap());
     update(&mut a, Message::BandWider);
-    assert!((a.band - 0.05).abs() < 1e-15);
+    assert!((a.band().unwrap() - 0.05).abs() < 1e-15);
 
     // Screens, markers, help.
     update(&mut a, key('3'));
-    assert_eq!(a.screen, Screen::Frequency);
+    assert_eq!(a.ui.screen, Screen::Frequency);
     update(&mut a, Message::NextScreen);
-    assert_eq!(a.screen, Screen::PoleZero);
+    assert_eq!(a.ui.screen, Screen::PoleZero);
     update(&mut a, Message::NextScreen);
-    assert_eq!(a.screen, Screen::Population);
+    assert_eq!(a.ui.screen, Screen::Population);
     update(&mut a, Message::NextScreen);
-    assert_eq!(a.screen, Screen::Seek);
+    assert_eq!(a.ui.screen, Screen::Seek);
     update(&mut a, key('m'));
-    assert_eq!(a.markers, Markers::Braille);
+    assert_eq!(a.ui.markers, Markers::Braille);
     update(&mut a, key('?'));
-    assert_eq!(a.overlay, Overlay::Help);
+    assert_eq!(a.ui.overlay, Overlay::Help);
     update(&mut a, Message::CloseOverlay);
-    assert_eq!(a.overlay, Overlay::None);
+    assert_eq!(a.ui.overlay, Overlay::None);
 
     // Lists: Enter moves the focus to the cases; ↓ selects the next case.
     update(&mut a, Message::ToggleFocus);
-    assert_eq!(a.focus, Focus::Cases);
+    assert_eq!(a.ui.focus, Focus::Cases);
     update(&mut a, Message::Down);
-    assert_eq!(a.case, 1);
+    assert_eq!(a.selection.case, 1);
     let r = a.results.as_ref().unwrap();
     assert_eq!(
         r.seek(Arch::Pi).settle,
-        r.sweep.cases[1].arch[0].ta[a.td_index]
+        r.analysis.sweep.cases[1].arch[Arch::Pi].ta[a.selection.sweep_index]
     );
     update(&mut a, Message::ToggleFocus);
     update(&mut a, Message::Down);
-    assert_eq!(a.preset, 1);
-    assert_eq!(a.case, 0);
+    assert_eq!(a.selection.preset, 1);
+    assert_eq!(a.selection.case, 0);
     update(&mut a, key('q'));
     assert!(a.quit);
 }
@@ -197,7 +201,7 @@ fn every_screen_snapshot_in_ascii() {
             insta::assert_snapshot!(format!("{s:?}_{w}x{h}").to_lowercase(), t.backend());
         }
     }
-    a.overlay = Overlay::Help;
+    a.ui.overlay = Overlay::Help;
     let t = render(&a, 80, 24);
     assert_ascii(&t, "help");
     insta::assert_snapshot!("help_80x24", t.backend());
@@ -208,12 +212,13 @@ fn every_preset_and_case_renders_in_ascii() {
     let mut a = app(true, false);
     for p in 0..a.presets.len() {
         a.select_preset(p);
-        let cases = a.results.as_ref().unwrap().study.cases.len();
+        let cases = a.results.as_ref().unwrap().study.cases().len();
         for c in 0..cases {
-            a.case = c;
-            a.recompute_seeks();
+            a.selection.case = c;
+            let sel = a.selection;
+            a.results.as_mut().unwrap().reseek(&sel).unwrap();
             for s in Screen::ALL {
-                a.screen = s;
+                a.ui.screen = s;
                 assert_ascii(&render(&a, 80, 24), &format!("preset {p} case {c} {s:?}"));
             }
         }
@@ -222,7 +227,7 @@ fn every_preset_and_case_renders_in_ascii() {
 
 #[test]
 fn small_terminals_say_so_and_tiny_areas_do_not_panic() {
-    let a = app(false, true);
+    let mut a = app(false, true);
     let t = text(&render(&a, 60, 20));
     assert!(t.contains("terminal too small"), "{t}");
     for (w, h) in [
@@ -235,8 +240,7 @@ fn small_terminals_say_so_and_tiny_areas_do_not_panic() {
         (300, 100),
     ] {
         for s in Screen::ALL {
-            let mut a = a.clone();
-            a.screen = s;
+            a.ui.screen = s;
             let mut buf = Buffer::empty(Rect::new(0, 0, w, h));
             view::render_to(&a, buf.area, &mut buf);
         }
@@ -256,7 +260,7 @@ fn no_color_leaves_every_cell_uncoloured_and_pi_cli_apart() {
         s.contains("* PI") && s.contains("o CLI"),
         "legend text tells them apart"
     );
-    a.color = true;
+    a.ui.color = true;
     let t = render(&a, 140, 45);
     assert!(
         t.backend()
@@ -286,12 +290,12 @@ fn the_run_loop_runs_a_scripted_session() {
         frames.push(text(term));
     })
     .unwrap();
-    assert_eq!(a.view, ArchView::Pi);
-    assert_eq!(a.td(), Some(1.25));
-    assert_eq!(a.screen, Screen::Seek);
+    assert_eq!(a.ui.view, ArchView::Pi);
+    assert_eq!(a.sweep_value(), Some(1.25));
+    assert_eq!(a.ui.screen, Screen::Seek);
     // Played to the end of the window, then stopped.
-    assert!(!a.playing);
-    assert_eq!(a.cursor, a.seek_window() - 1);
+    assert!(!a.cursor.playing);
+    assert_eq!(a.cursor.k, a.seek_window() - 1);
     assert!(frames.len() > 6, "one frame per change and per tick");
     assert!(frames[1].contains("ta against td"), "{}", frames[1]);
 }
@@ -347,18 +351,71 @@ mod disk {
         assert_eq!(
             f,
             [
-                "seekbench-disk-drive-nominal-td1-seek-2.csv",
-                "seekbench-disk-drive-nominal-td1-seek.csv",
+                "seekbench-disk-drive-nominal-cli-td1-2.csv",
+                "seekbench-disk-drive-nominal-cli-td1.csv",
+                "seekbench-disk-drive-nominal-pi-td1-2.csv",
+                "seekbench-disk-drive-nominal-pi-td1.csv",
                 "seekbench-disk-drive-sweep-2.csv",
                 "seekbench-disk-drive-sweep.csv",
             ]
         );
-        let seek = fs::read_to_string(d.join(&f[1])).unwrap();
-        assert!(seek.starts_with("k,t_ms,t_units,yd,r_pi,u_ff_pi,u_pi,y_pi,r_cli,u_cli,y_cli\n"));
+        let seek = fs::read_to_string(d.join(&f[3])).unwrap();
+        let rows: Vec<&str> = seek.lines().filter(|l| !l.starts_with('#')).collect();
+        assert_eq!(rows[0], "k,t_ms,yd,r,u_ff,u,y");
         let r = a.results.as_ref().unwrap();
-        assert_eq!(seek.lines().count(), r.seek(Arch::Pi).signals.len() + 1);
-        let sweep = fs::read_to_string(d.join(&f[3])).unwrap();
+        assert_eq!(rows.len(), r.seek(Arch::Pi).signals.len() + 1);
+        let sweep = fs::read_to_string(d.join(&f[5])).unwrap();
         assert!(sweep.contains("disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true"));
+    }
+
+    /// The bench's export of a seek and `--trace` of the same seek are the same file.
+    #[test]
+    fn export_and_trace_of_the_same_seek_are_identical() {
+        let d = scratch("same");
+        let mut a = app(true, false);
+        a.export_dir = d.clone();
+        // Somewhere off the defaults: the third case, a longer td, a tighter band, ZMETC.
+        update(&mut a, Message::ToggleFocus);
+        update(&mut a, Message::Down);
+        update(&mut a, Message::Down);
+        for _ in 0..3 {
+            update(&mut a, key(']'));
+        }
+        update(&mut a, key('{'));
+        update(&mut a, key('i'));
+        update(&mut a, key('i'));
+        let r = a.results.as_ref().unwrap();
+        assert_eq!(r.study.design().inverse.method.key(), "zmetc");
+        let (band, td) = (r.study.band(), a.sweep_value().unwrap());
+        assert_eq!((band, td), (0.02, 1.75));
+        press(&mut a, key('e'));
+        for arch in ["pi", "cli"] {
+            let exported = fs::read(d.join(format!(
+                "seekbench-disk-drive-unmodeled-3-5-khz-mode-{arch}-td1.75.csv"
+            )))
+            .unwrap();
+            // The same bench from a file with that band, traced with that method.
+            let preset = d.join("disk-drive.ron");
+            fs::write(
+                &preset,
+                fs::read_to_string("presets/disk-drive.ron")
+                    .unwrap()
+                    .replace("settle_band: 0.05", "settle_band: 0.02"),
+            )
+            .unwrap();
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
+                .args(["--batch", preset.to_str().unwrap(), "--trace"])
+                .args(["unmodeled 3.5 kHz mode", "--arch", arch, "--td", "1.75"])
+                .args(["--method", "zmetc"])
+                .output()
+                .unwrap();
+            assert_eq!(out.status.code(), Some(0));
+            assert_eq!(
+                String::from_utf8_lossy(&exported),
+                String::from_utf8_lossy(&out.stdout),
+                "{arch}"
+            );
+        }
     }
 
     struct FailAfter {
@@ -421,10 +478,11 @@ mod disk {
         assert!(t.contains("Running 3500 members"), "{t}");
         // Keys are handled while it runs; the worst member is not there yet.
         update(&mut a, key('w'));
-        assert_eq!(a.screen, Screen::Population);
+        assert_eq!(a.ui.screen, Screen::Population);
         assert!(a.status.as_deref().unwrap().contains("still running"));
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
-        while !a.poll_population() {
+        while a.is_busy() {
+            a.poll_jobs();
             assert!(
                 std::time::Instant::now() < deadline,
                 "the population never finished"
@@ -433,9 +491,11 @@ mod disk {
         }
         assert!(!a.is_busy());
         let r = a.results.as_ref().unwrap();
-        let got = r.population.clone().expect("the population landed");
-        let pop = r.study.population.clone().unwrap();
-        let inline = r.study.run_population(&pop, pop.count, a.td_index).unwrap();
+        let got = r.population.clone().expect("the population landed").result;
+        let pop = r.study.population().cloned().unwrap();
+        let inline = r
+            .study
+            .run_population(&pop, pop.count, a.selection.sweep_index);
         assert_eq!(got, inline, "the same result as an inline run");
         assert_eq!(a.status.as_deref(), Some("population: 3500 members done"));
         // A band change (here from the seek screen) drops the result.
@@ -451,12 +511,12 @@ mod disk {
         let text = fs::read_to_string("presets/disk-drive.ron").unwrap();
         fs::write(&p, &text).unwrap();
         let mut a = App::new(vec![PresetEntry::load(read_file(&p).unwrap())], true, false);
-        let before = a.results.as_ref().unwrap().sweep.clone();
+        let before = a.results.as_ref().unwrap().analysis.sweep.clone();
         // A valid change: the pivot mode at 50 Hz instead of 40.
         fs::write(&p, text.replace("hz: 40.0", "hz: 50.0")).unwrap();
         press(&mut a, Message::Reload);
         assert_eq!(a.status.as_deref(), Some("reloaded"));
-        assert_ne!(a.results.as_ref().unwrap().sweep, before);
+        assert_ne!(a.results.as_ref().unwrap().analysis.sweep, before);
         let good = a.results.clone();
         // A broken file: the error is shown, the last good bench stays.
         fs::write(&p, text.replace("settle_band: 0.05", "settle_band: 5.0")).unwrap();
@@ -485,7 +545,7 @@ fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
     update(&mut a, key('i'));
     let r = a.results.as_ref().unwrap();
     assert_eq!(
-        r.study.design.inverse.method,
+        r.study.design().inverse.method,
         seekbench::inverse::Method::NpzIgnore
     );
     assert_eq!(a.status.as_deref(), Some("inversion: NPZ-Ignore"));
@@ -493,37 +553,38 @@ fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
         update(&mut a, key('i'));
     }
     assert_eq!(
-        a.results.as_ref().unwrap().study.design.inverse.method,
+        a.results.as_ref().unwrap().study.design().inverse.method,
         seekbench::inverse::Method::Zpetc
     );
 
     update(&mut a, key('5'));
-    assert_eq!(a.screen, Screen::Population);
+    assert_eq!(a.ui.screen, Screen::Population);
     let pop = a
         .results
         .as_ref()
         .unwrap()
         .population
         .clone()
-        .expect("the population ran");
+        .expect("the population ran")
+        .result;
     assert_eq!(pop.members.len(), 1000);
     let worst = pop.worst(Arch::Pi).unwrap().clone();
     let t = text(&render(&a, 140, 45));
     assert!(t.contains("PI min ta") && t.contains("CLI min ta"), "{t}");
     update(&mut a, key('w'));
-    assert_eq!(a.screen, Screen::Seek);
+    assert_eq!(a.ui.screen, Screen::Seek);
     let r = a.results.as_ref().unwrap();
     assert_eq!(
-        r.study.cases[a.case].name,
+        r.study.cases()[a.selection.case].name,
         format!("population member #{}", worst.index)
     );
     // The opened member's seek has the population's settle time for it.
-    let best_pi = r.sweep.cases[a.case].arch[0]
+    let best_pi = r.analysis.sweep.cases[a.selection.case].arch[Arch::Pi]
         .ta
         .iter()
         .copied()
         .min()
         .unwrap();
-    assert_eq!(best_pi, worst.min[0]);
+    assert_eq!(best_pi, worst.min[Arch::Pi]);
     assert!(text(&render(&a, 140, 45)).contains(&format!("population member #{}", worst.index)));
 }

@@ -4,9 +4,12 @@
 //! [`RELATIVE_TOLERANCE`] (margins come from a bisection refined to machine precision,
 //! so 1e-9 leaves only rounding differences between platforms).
 
-use std::{fmt::Write, path::Path};
+use std::{fmt::Write as _, io::Write, path::Path};
 
-use super::report::{ArchReport, CaseReport, PresetReport};
+use super::{BatchError, Outcome, io_error};
+use crate::report::{
+    ArchReport, CaseReport, MinimumReport, PopulationReport, PresetReport, Report,
+};
 
 /// Relative tolerance for every figure that is not a settle time.
 pub const RELATIVE_TOLERANCE: f64 = 1e-9;
@@ -43,13 +46,7 @@ pub fn diff(old: &PresetReport, new: &PresetReport) -> Vec<String> {
         ));
         return out;
     }
-    let (om, nm) = (&old.model, &new.model);
-    if (om.n, om.d, om.preview) != (nm.n, nm.d, nm.preview) {
-        out.push(format!(
-            "{id}: model n, d, preview: {}, {}, {} → {}, {}, {}",
-            om.n, om.d, om.preview, nm.n, nm.d, nm.preview
-        ));
-    }
+    model_diff(&mut out, id, old, new);
     for c in &new.cases {
         match old.cases.iter().find(|o| o.name == c.name) {
             None => out.push(format!("{id} / {}: new case (not in the golden)", c.name)),
@@ -70,11 +67,46 @@ pub fn diff(old: &PresetReport, new: &PresetReport) -> Vec<String> {
     out
 }
 
+/// The inverse design: method, `n`, `d`, preview, the uninvertible zeros and the radius.
+fn model_diff(out: &mut Vec<String>, id: &str, old: &PresetReport, new: &PresetReport) {
+    let (om, nm) = (&old.model, &new.model);
+    if om.method != nm.method {
+        out.push(format!(
+            "{id}: inversion method {} → {}",
+            om.method, nm.method
+        ));
+    }
+    if (om.n, om.d, om.preview) != (nm.n, nm.d, nm.preview) {
+        out.push(format!(
+            "{id}: model n, d, preview: {}, {}, {} → {}, {}, {}",
+            om.n, om.d, om.preview, nm.n, nm.d, nm.preview
+        ));
+    }
+    if !close(om.uninvertible_radius, nm.uninvertible_radius) {
+        out.push(format!(
+            "{id}: uninvertible radius {} → {}",
+            om.uninvertible_radius, nm.uninvertible_radius
+        ));
+    }
+    let zeros_moved = om.uninvertible_zeros.len() != nm.uninvertible_zeros.len()
+        || om
+            .uninvertible_zeros
+            .iter()
+            .zip(&nm.uninvertible_zeros)
+            .any(|(a, b)| !close(a[0], b[0]) || !close(a[1], b[1]));
+    if zeros_moved {
+        out.push(format!(
+            "{id}: uninvertible zeros {:?} → {:?}",
+            om.uninvertible_zeros, nm.uninvertible_zeros
+        ));
+    }
+}
+
 fn population_diff(
     out: &mut Vec<String>,
     id: &str,
-    old: Option<&super::report::PopulationReport>,
-    new: Option<&super::report::PopulationReport>,
+    old: Option<&PopulationReport>,
+    new: Option<&PopulationReport>,
 ) {
     let (o, n) = match (old, new) {
         (None, None) => return,
@@ -95,7 +127,7 @@ fn population_diff(
         ("min ta", &o.min_ta, &n.min_ta),
         ("ta at td", &o.ta_at_td, &n.ta_at_td),
     ] {
-        for (a, b) in os.iter().zip(ns) {
+        for (a, b) in os.values().zip(ns.values()) {
             for (stat, x, y) in [
                 ("median", a.median_samples, b.median_samples),
                 ("95th percentile", a.p95_samples, b.p95_samples),
@@ -165,18 +197,15 @@ fn case_diff(out: &mut Vec<String>, new: &PresetReport, oc: &CaseReport, c: &Cas
             out.push(format!("{at} / loop: {what} {a:?} → {b:?}"));
         }
     }
-    for a in &c.arch {
-        match oc.arch.iter().find(|o| o.arch == a.arch) {
-            None => out.push(format!("{at} / {}: new architecture", a.arch)),
-            Some(oa) => arch_diff(
-                out,
-                &format!("{at} / {}", a.arch.to_uppercase()),
-                &new.sweep_of,
-                &new.sweep,
-                oa,
-                a,
-            ),
-        }
+    for (arch, a) in c.arch.iter() {
+        arch_diff(
+            out,
+            &format!("{at} / {}", arch.name()),
+            &new.sweep_of,
+            &new.sweep,
+            &oc.arch[arch],
+            a,
+        );
     }
 }
 
@@ -199,12 +228,23 @@ fn arch_diff(
             out.push(format!("{at} / {of} {v:.2}: ta {} → {}", show(a), show(b)));
         }
     }
-    let min =
-        |m: &Option<super::report::MinimumReport>| m.as_ref().map(|m| (m.samples, m.at.clone()));
+    let min = |m: &Option<MinimumReport>| {
+        m.as_ref()
+            .map(|m| (m.samples, m.at.clone(), m.at_sweep_limit))
+    };
     if min(&old.minimum) != min(&new.minimum) {
-        let fmt = |m: &Option<super::report::MinimumReport>| match m {
+        let fmt = |m: &Option<MinimumReport>| match m {
             None => "not settled".to_string(),
-            Some(m) => format!("{:.2} at {of} {:?}", m.ta, m.at),
+            Some(m) => format!(
+                "{:.2} at {of} {:?}{}",
+                m.ta,
+                m.at,
+                if m.at_sweep_limit {
+                    " (sweep limit)"
+                } else {
+                    ""
+                }
+            ),
         };
         out.push(format!(
             "{at}: minimum ta {} → {}",
@@ -230,4 +270,76 @@ pub fn render(diffs: &[String]) -> String {
         let _ = writeln!(s, "  {d}");
     }
     s
+}
+
+/// Record the goldens of a report: the whole set is staged and replaces the old one only
+/// once every file is written.
+pub fn bless(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, BatchError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| BatchError::Io(format!("cannot create {}: {e}", dir.display())))?;
+    let mut set = Vec::with_capacity(rep.presets.len());
+    for p in &rep.presets {
+        let text = serde_json::to_string_pretty(p)
+            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
+        set.push((path_for(dir, &p.id), format!("{text}\n").into_bytes()));
+    }
+    crate::io::write_set(&set).map_err(|e| {
+        BatchError::Io(format!(
+            "{e}; the goldens in {} are unchanged",
+            dir.display()
+        ))
+    })?;
+    writeln!(
+        err,
+        "recorded {} golden file(s) in {}",
+        rep.presets.len(),
+        dir.display()
+    )
+    .map_err(|e| io_error(&e))?;
+    Ok(Outcome::Ok)
+}
+
+/// Read the golden of preset `id` in `dir`.
+fn read_golden(dir: &Path, id: &str) -> Result<PresetReport, BatchError> {
+    let path = path_for(dir, id);
+    let text = crate::io::read_regular(&path, crate::limits::MAX_FILE_BYTES).map_err(|e| {
+        BatchError::Golden(format!(
+            "{}: the golden of preset {id} {e}; record it with --bless",
+            path.display()
+        ))
+    })?;
+    serde_json::from_str(&text)
+        .map_err(|e| BatchError::Golden(format!("{}: not a seekbench golden: {e}", path.display())))
+}
+
+/// Compare a report with the goldens in `dir`. The verdict is decided before anything is
+/// written, so a closed output can never turn drift into success.
+pub fn compare(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, BatchError> {
+    let mut drift = Vec::new();
+    for p in &rep.presets {
+        drift.extend(diff(&read_golden(dir, &p.id)?, p));
+    }
+    let outcome = if drift.is_empty() {
+        Outcome::Ok
+    } else {
+        Outcome::Regression
+    };
+    let text = if drift.is_empty() {
+        format!(
+            "golden: {} preset(s) match {} (settle times to the sample, other figures to {:e} relative)\n",
+            rep.presets.len(),
+            dir.display(),
+            RELATIVE_TOLERANCE
+        )
+    } else {
+        format!(
+            "golden: {} difference(s) from {}:\n{}",
+            drift.len(),
+            dir.display(),
+            render(&drift)
+        )
+    };
+    // A note that cannot be written does not change the verdict.
+    let _ = err.write_all(text.as_bytes());
+    Ok(outcome)
 }

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::report::{ArchReport, PresetReport};
+use crate::report::{ArchReport, PopulationReport, PresetReport, Report, fixed};
 
 /// A simple aligned text table (first column left-aligned, others right-aligned).
 pub struct TextTable {
@@ -71,7 +71,7 @@ fn crossings(margin: &[f64], hz: &[f64], unit: &str) -> String {
     margin
         .iter()
         .zip(hz)
-        .map(|(m, f)| format!("{} {unit} @ {f:.1}", super::fixed(*m, 2)))
+        .map(|(m, f)| format!("{} {unit} @ {}", fixed(*m, 2), fixed(*f, 1)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -83,12 +83,17 @@ fn minimum_line(a: &ArchReport, of: &str) -> String {
             a.arch.to_uppercase()
         ),
         Some(m) => format!(
-            "{:<3} {:.2} ({} samples, {:.3} ms) at {of} = {}",
+            "{:<3} {:.2} ({} samples, {:.3} ms) at {of} = {}{}",
             a.arch.to_uppercase(),
             m.ta,
             m.samples,
             m.ms,
-            list(&m.at, 2)
+            list(&m.at, 2),
+            if m.at_sweep_limit {
+                " (sweep limit: a shorter value might do better)"
+            } else {
+                ""
+            }
         ),
     }
 }
@@ -172,7 +177,7 @@ pub fn render(p: &PresetReport) -> String {
     );
     let mut header = vec![format!("{of} [units]")];
     for (i, c) in p.cases.iter().enumerate() {
-        for a in &c.arch {
+        for a in c.arch.values() {
             header.push(format!("[{}] {}", i + 1, a.arch.to_uppercase()));
         }
     }
@@ -180,7 +185,7 @@ pub fn render(p: &PresetReport) -> String {
     for (j, v) in p.sweep.iter().enumerate() {
         let mut row = vec![format!("{v:.2}")];
         for c in &p.cases {
-            for a in &c.arch {
+            for a in c.arch.values() {
                 row.push(ta_cell(a.ta.get(j).copied().flatten()));
             }
         }
@@ -193,19 +198,25 @@ pub fn render(p: &PresetReport) -> String {
     );
     for c in &p.cases {
         let _ = writeln!(o, "    {}", c.name);
-        for a in &c.arch {
+        for a in c.arch.values() {
             let _ = writeln!(o, "      {}", minimum_line(a, of));
         }
     }
     if let Some(pop) = &p.population {
-        o.push_str(&render_population(&p.id, &p.name, p.time_unit_samples, pop));
+        o.push_str(&render_population(
+            &p.id,
+            &p.name,
+            &p.model.method,
+            p.time_unit_samples,
+            pop,
+        ));
     }
     o
 }
 
 /// The `--method all` table: per preset, the minimum `ta` of every case × architecture
 /// under every method, with the `td` reaching it.
-pub fn render_methods(rep: &super::report::Report) -> String {
+pub fn render_methods(rep: &Report) -> String {
     let mut o = String::new();
     let mut ids: Vec<&str> = Vec::new();
     for p in &rep.presets {
@@ -249,10 +260,10 @@ pub fn render_methods(rep: &super::report::Report) -> String {
         let mut t = TextTable::new(header);
         if let Some(first) = runs.first() {
             for (ci, c) in first.cases.iter().enumerate() {
-                for (ai, a) in c.arch.iter().enumerate() {
+                for (arch, a) in c.arch.iter() {
                     let mut row = vec![c.name.clone(), a.arch.to_uppercase()];
                     for p in &runs {
-                        let cell = p.cases.get(ci).and_then(|c| c.arch.get(ai)).map_or_else(
+                        let cell = p.cases.get(ci).map(|c| &c.arch[arch]).map_or_else(
                             || "-".to_string(),
                             |a| match &a.minimum {
                                 None => "not settled".to_string(),
@@ -281,13 +292,14 @@ pub fn render_methods(rep: &super::report::Report) -> String {
 pub fn render_population(
     id: &str,
     name: &str,
+    method: &str,
     unit: f64,
-    p: &super::report::PopulationReport,
+    p: &PopulationReport,
 ) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "{id} — {name}: population of {} members (seed {})",
+        "{id} — {name}: population of {} members (seed {}), {method}",
         p.count, p.seed
     );
     let ta = |v: Option<usize>| {
@@ -309,7 +321,7 @@ pub fn render_population(
             "95th pct".into(),
             "worst".into(),
         ]);
-        for s in stats {
+        for s in stats.values() {
             t.row(vec![
                 s.arch.to_uppercase(),
                 format!("{:.1} %", 100.0 * s.settled_fraction),

@@ -4,23 +4,23 @@ use std::io::Write;
 
 use serde::Serialize;
 
-use super::{BatchError, Format, TraceRequest, fixed};
-use crate::{lti::margins::wrap_degrees, study::Study};
+use super::{BatchError, Format, TraceRequest, io_error};
+use crate::{
+    lti::{Complex64, margins::wrap_degrees},
+    report::{fixed, seek as seek_report},
+    study::Study,
+};
 
 /// Points of the `--freq` log grid.
 pub const FREQ_POINTS: usize = 400;
 
-fn io(e: &std::io::Error) -> BatchError {
-    super::io_error(e)
-}
-
 fn case_index(study: &Study, case: &str) -> Result<usize, BatchError> {
     study.case_index(case).ok_or_else(|| {
-        BatchError::BadInput(format!(
+        BatchError::Usage(format!(
             "no case named \"{case}\" in {}; its cases are: {}",
-            study.name,
+            study.name(),
             study
-                .cases
+                .cases()
                 .iter()
                 .map(|c| format!("\"{}\"", c.name))
                 .collect::<Vec<_>>()
@@ -29,29 +29,8 @@ fn case_index(study: &Study, case: &str) -> Result<usize, BatchError> {
     })
 }
 
-#[derive(Serialize)]
-struct TraceJson<'a> {
-    schema: &'static str,
-    preset: &'a str,
-    case: &'a str,
-    arch: &'static str,
-    sweep_of: &'static str,
-    value: f64,
-    duration_samples: f64,
-    horizon_samples: usize,
-    settle_samples: Option<usize>,
-    settle_ms: Option<f64>,
-    settle: Option<f64>,
-    k: Vec<usize>,
-    t_ms: Vec<f64>,
-    yd: &'a [f64],
-    r: &'a [f64],
-    u_ff: &'a [f64],
-    u: &'a [f64],
-    y: &'a [f64],
-}
-
-/// Print one seek: CSV `k,t_ms,yd,r,u_ff,u,y` (shortest round-trip precision), or JSON.
+/// Print one seek: CSV (a `#` header naming preset, case, architecture, method, band and
+/// sweep value, then `k,t_ms,yd,r,u_ff,u,y`), or JSON.
 pub fn trace(
     id: &str,
     study: &Study,
@@ -60,7 +39,7 @@ pub fn trace(
     out: &mut dyn Write,
 ) -> Result<(), BatchError> {
     if !(t.value.is_finite() && t.value > 0.0) {
-        return Err(BatchError::BadInput(format!(
+        return Err(BatchError::Usage(format!(
             "--td must be a positive number of normalized units, not {}",
             t.value
         )));
@@ -68,51 +47,14 @@ pub fn trace(
     let case = case_index(study, &t.case)?;
     let seek = study
         .seek(case, t.arch, t.value)
-        .map_err(|e| BatchError::BadInput(e.to_string()))?;
-    let s = &seek.signals;
-    let ms_per_sample = 1000.0 / study.fs;
-    if format == Format::Json {
-        let doc = TraceJson {
-            schema: "seekbench.trace/1",
-            preset: id,
-            case: &t.case,
-            arch: t.arch.key(),
-            sweep_of: study.sweep_of.key(),
-            value: t.value,
-            duration_samples: seek.trajectory.duration,
-            horizon_samples: seek.horizon.samples,
-            settle_samples: seek.settle.samples(),
-            settle_ms: seek.settle.ms(study.fs),
-            settle: seek.settle.normalized(study.time_unit),
-            k: (0..s.len()).collect(),
-            t_ms: (0..s.len()).map(|k| k as f64 * ms_per_sample).collect(),
-            yd: &s.yd,
-            r: &s.r,
-            u_ff: &s.u_ff,
-            u: &s.u,
-            y: &s.y,
-        };
-        let text = serde_json::to_string(&doc)
-            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
-        writeln!(out, "{text}").map_err(|e| io(&e))?;
-        return Ok(());
-    }
-    let mut w = std::io::BufWriter::new(out);
-    writeln!(w, "k,t_ms,yd,r,u_ff,u,y").map_err(|e| io(&e))?;
-    for k in 0..s.len() {
-        writeln!(
-            w,
-            "{k},{},{},{},{},{},{}",
-            k as f64 * ms_per_sample,
-            s.yd[k],
-            s.r[k],
-            s.u_ff[k],
-            s.u[k],
-            s.y[k]
-        )
-        .map_err(|e| io(&e))?;
-    }
-    w.flush().map_err(|e| io(&e))
+        .map_err(|e| BatchError::core(id, e))?;
+    let header = seek_report::SeekHeader::new(id, study, case, t.value, &seek);
+    let written = if format == Format::Json {
+        seek_report::write_json(out, &header, &seek)
+    } else {
+        seek_report::write_csv(out, &header, &seek)
+    };
+    written.map_err(|e| io_error(&e))
 }
 
 #[derive(Serialize)]
@@ -120,6 +62,7 @@ struct FreqJson<'a> {
     schema: &'static str,
     preset: &'a str,
     case: &'a str,
+    method: String,
     hz: Vec<f64>,
     loop_mag_db: Vec<f64>,
     loop_phase_deg: Vec<f64>,
@@ -127,6 +70,16 @@ struct FreqJson<'a> {
     pi_phase_deg: Vec<f64>,
     cli_mag_db: Vec<f64>,
     cli_phase_deg: Vec<f64>,
+}
+
+fn db(v: &[Complex64]) -> Vec<f64> {
+    v.iter().map(|z| 20.0 * z.norm().log10()).collect()
+}
+
+fn deg(v: &[Complex64]) -> Vec<f64> {
+    v.iter()
+        .map(|z| wrap_degrees(z.arg().to_degrees()))
+        .collect()
 }
 
 /// Print a case's loop gain and PI/CLI `yd → y` (preview delay removed) on a log grid,
@@ -140,13 +93,13 @@ pub fn frequency(
     out: &mut dyn Write,
 ) -> Result<(), BatchError> {
     let i = case_index(study, case)?;
+    let nyquist = study.fs() / 2.0;
     if let Some(f) = hz
         .iter()
-        .find(|f| !(f.is_finite() && **f > 0.0 && **f < study.fs / 2.0))
+        .find(|f| !(f.is_finite() && **f > 0.0 && **f < nyquist))
     {
-        return Err(BatchError::BadInput(format!(
-            "--hz {f}: a frequency must be above 0 and below Nyquist ({} Hz)",
-            study.fs / 2.0
+        return Err(BatchError::Usage(format!(
+            "--hz {f}: a frequency must be above 0 and below Nyquist ({nyquist} Hz)"
         )));
     }
     let hz = if hz.is_empty() {
@@ -155,52 +108,50 @@ pub fn frequency(
         hz.to_vec()
     };
     let fr = study.frequency_responses(i, &hz);
-    let db = |v: &[num_complex::Complex64]| {
-        v.iter()
-            .map(|z| 20.0 * z.norm().log10())
-            .collect::<Vec<_>>()
-    };
-    let deg = |v: &[num_complex::Complex64]| {
-        v.iter()
-            .map(|z| wrap_degrees(z.arg().to_degrees()))
-            .collect::<Vec<_>>()
-    };
     let doc = FreqJson {
         schema: "seekbench.freq/1",
         preset: id,
         case,
+        method: study.design().inverse.method.name(),
         hz: fr.hz.clone(),
         loop_mag_db: db(&fr.loop_gain),
         loop_phase_deg: deg(&fr.loop_gain),
-        pi_mag_db: db(&fr.pi),
-        pi_phase_deg: deg(&fr.pi),
-        cli_mag_db: db(&fr.cli),
-        cli_phase_deg: deg(&fr.cli),
+        pi_mag_db: db(&fr.tracking.pi),
+        pi_phase_deg: deg(&fr.tracking.pi),
+        cli_mag_db: db(&fr.tracking.cli),
+        cli_phase_deg: deg(&fr.tracking.cli),
     };
     if format == Format::Json {
         let text = serde_json::to_string(&doc)
             .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
-        return writeln!(out, "{text}").map_err(|e| io(&e));
+        return writeln!(out, "{text}").map_err(|e| io_error(&e));
     }
     let mut w = std::io::BufWriter::new(out);
-    writeln!(
-        w,
-        "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg"
-    )
-    .map_err(|e| io(&e))?;
-    for j in 0..doc.hz.len() {
+    let rows = (|| -> std::io::Result<()> {
+        writeln!(w, "# seekbench frequency responses ({})", doc.schema)?;
         writeln!(
             w,
-            "{},{},{},{},{},{},{}",
-            fixed(doc.hz[j], 6),
-            fixed(doc.loop_mag_db[j], 6),
-            fixed(doc.loop_phase_deg[j], 6),
-            fixed(doc.pi_mag_db[j], 6),
-            fixed(doc.pi_phase_deg[j], 6),
-            fixed(doc.cli_mag_db[j], 6),
-            fixed(doc.cli_phase_deg[j], 6)
-        )
-        .map_err(|e| io(&e))?;
-    }
-    w.flush().map_err(|e| io(&e))
+            "# preset: {id}; case: {case}; inversion: {}",
+            doc.method.escape_debug()
+        )?;
+        writeln!(
+            w,
+            "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg"
+        )?;
+        for j in 0..doc.hz.len() {
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{}",
+                crate::report::num(doc.hz[j]),
+                fixed(doc.loop_mag_db[j], 6),
+                fixed(doc.loop_phase_deg[j], 6),
+                fixed(doc.pi_mag_db[j], 6),
+                fixed(doc.pi_phase_deg[j], 6),
+                fixed(doc.cli_mag_db[j], 6),
+                fixed(doc.cli_phase_deg[j], 6)
+            )?;
+        }
+        w.flush()
+    })();
+    rows.map_err(|e| io_error(&e))
 }

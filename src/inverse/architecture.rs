@@ -17,7 +17,7 @@
 
 use num_complex::Complex64;
 
-use super::{Inverse, Method, Partition};
+use super::{Arch, Inverse, Method, Partition};
 use crate::{
     error::{Error, Result},
     lti::{Filter, RealizedFilter, Tf, Zpk, ss::feedback_poles},
@@ -27,36 +27,6 @@ use crate::{
 pub const STABILITY_TOL: f64 = 1e-9;
 /// Compensator zeros within this distance of the unit circle count as on it.
 pub const COMPENSATOR_ZERO_TOL: f64 = 1e-9;
-
-/// Feedforward architecture.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Arch {
-    /// Plant inverse: `u_ff = Po†·yd`, `r = q^(n+d)·yd`.
-    Pi,
-    /// Closed-loop inverse: `r = HCLo†·yd`, `u_ff = 0`.
-    Cli,
-}
-
-impl Arch {
-    /// Both architectures, PI first.
-    pub const ALL: [Arch; 2] = [Arch::Pi, Arch::Cli];
-
-    /// Display name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Arch::Pi => "PI",
-            Arch::Cli => "CLI",
-        }
-    }
-
-    /// Lower-case name, as on the command line.
-    pub fn key(self) -> &'static str {
-        match self {
-            Arch::Pi => "pi",
-            Arch::Cli => "cli",
-        }
-    }
-}
 
 /// Options of the inverse design.
 #[derive(Debug, Clone, Copy, PartialEq)]

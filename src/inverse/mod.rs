@@ -3,14 +3,17 @@
 //! - [`partition`]: the zero partition `B = Bc·Bu` (eq. 3–4).
 //! - [`zpetc`]: Tomizuka's zero phase error tracking controller (eq. 5).
 //! - [`methods`]: NPZ-Ignore, ZMETC, truncated series and preview inversion.
+//! - [`arch`]: the two architectures and [`PerArch`], one value per architecture.
 //! - [`architecture`]: plant inverse (PI, eq. 1) and closed-loop inverse (CLI, eq. 2).
 
+pub mod arch;
 pub mod architecture;
 pub mod methods;
 pub mod partition;
 pub mod zpetc;
 
-pub use architecture::{Arch, Design, DesignOptions};
+pub use arch::{Arch, PerArch};
+pub use architecture::{Design, DesignOptions};
 pub use partition::{DEFAULT_UNINVERTIBLE_RADIUS, Partition};
 pub use zpetc::zpetc;
 

@@ -95,7 +95,7 @@ pub fn decode(data: &[u8]) -> Option<String> {
 /// case at the sweep's most aggressive value. Returns the load error, if any.
 pub fn exercise(text: &str) -> Result<(), super::PresetError> {
     let study = super::load_str(text)?;
-    let v = *study.sweep.last().unwrap_or(&1.0);
+    let v = *study.sweep_values().last().unwrap_or(&1.0);
     for arch in Arch::ALL {
         let _ = study.seek(0, arch, v);
     }

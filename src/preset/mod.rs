@@ -15,15 +15,11 @@ use std::{
 
 use serde_path_to_error::Segment;
 
-pub use build::{
-    MAX_CASES, MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS, MAX_ORDER, MAX_SWEEP_POINTS, build,
-};
+pub use crate::limits::MAX_FILE_BYTES;
+pub use build::build;
 pub use schema::Bench;
 
 use crate::study::Study;
-
-/// Largest preset file accepted, in bytes.
-pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
 /// Where a preset came from.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -8,8 +8,7 @@
 
 use num_complex::Complex64;
 
-/// The cap on the horizon, in samples.
-pub const HORIZON_CAP: usize = 20_000;
+pub use crate::limits::HORIZON_CAP;
 /// The decay every transient must reach within the horizon.
 pub const DECAY: f64 = 1e-10;
 

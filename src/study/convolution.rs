@@ -24,6 +24,7 @@
 //! simulated directly: ill-conditioned benches are slower, never wrong.
 
 use super::CaseLoop;
+use crate::inverse::{Arch, PerArch};
 use crate::seek::{Horizon, SettleTime, Trajectory, settle_time::BAND_EDGE_TOL};
 
 /// Relative safety margin on the tail bound, far above the rounding of the convolution.
@@ -47,24 +48,24 @@ const MEASURED_SAFETY: f64 = 32.0;
 /// plant, so a sweep or a population computes them once.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepInputs {
-    /// `r` for PI, CLI.
-    pub r: [Vec<f64>; 2],
-    /// `u_ff` for PI, CLI.
-    pub u_ff: [Vec<f64>; 2],
-    /// `max(|r|, |u_ff|)` for PI, CLI.
-    peak: [f64; 2],
+    /// `r` per architecture.
+    pub r: PerArch<Vec<f64>>,
+    /// `u_ff` per architecture.
+    pub u_ff: PerArch<Vec<f64>>,
+    /// `max(|r|, |u_ff|)` per architecture.
+    peak: PerArch<f64>,
 }
 
 impl StepInputs {
     /// The inputs `r`, `u_ff` of PI and CLI for `yd = 1(k)`.
-    pub fn new(r: [Vec<f64>; 2], u_ff: [Vec<f64>; 2]) -> Self {
-        let peak = [0, 1].map(|a| max_abs(&r[a]).max(max_abs(&u_ff[a])));
+    pub fn new(r: PerArch<Vec<f64>>, u_ff: PerArch<Vec<f64>>) -> Self {
+        let peak = PerArch::from_fn(|a| max_abs(&r[a]).max(max_abs(&u_ff[a])));
         Self { r, u_ff, peak }
     }
 
-    /// The rounding estimate of the step response of architecture `a` (0 PI, 1 CLI)
-    /// whose simulation drove the plant with `u`.
-    pub(super) fn rounding(&self, a: usize, u: &[f64]) -> f64 {
+    /// The rounding estimate of the step response of architecture `a` whose simulation
+    /// drove the plant with `u`.
+    pub(super) fn rounding(&self, a: Arch, u: &[f64]) -> f64 {
         let peak = self.peak[a].max(max_abs(u));
         if peak.is_finite() {
             STEP_ROUNDING_ULPS * f64::EPSILON * peak.max(1.0)
@@ -75,7 +76,7 @@ impl StepInputs {
 
     /// Samples.
     pub fn len(&self) -> usize {
-        self.r[0].len()
+        self.r.pi.len()
     }
 
     /// True for none.
@@ -86,7 +87,7 @@ impl StepInputs {
 
 /// A simulated unit step response and the plant input that produced it.
 pub(super) struct StepResponse<'a> {
-    pub arch: crate::inverse::Arch,
+    pub arch: Arch,
     pub s: &'a [f64],
     pub u: &'a [f64],
 }
@@ -103,7 +104,7 @@ pub(super) fn usable(rounding: f64, taps: &[Taps], band: f64) -> bool {
 pub(super) fn measured_rounding(
     cl: &CaseLoop,
     inputs: &StepInputs,
-    a: usize,
+    a: Arch,
     step: &[f64],
     probe: &mut [Vec<f64>; 4],
 ) -> f64 {
@@ -385,12 +386,12 @@ mod tests {
     #[test]
     fn non_finite_inputs_make_the_rounding_infinite() {
         let inputs = StepInputs {
-            r: [vec![1.0], vec![1.0]],
-            u_ff: [vec![f64::NAN], vec![0.0]],
-            peak: [f64::INFINITY, 1.0],
+            r: PerArch::new(vec![1.0], vec![1.0]),
+            u_ff: PerArch::new(vec![f64::NAN], vec![0.0]),
+            peak: PerArch::new(f64::INFINITY, 1.0),
         };
-        assert!(inputs.rounding(0, &[0.0]).is_infinite());
-        assert!(inputs.rounding(1, &[f64::NAN]).is_infinite());
-        assert!(inputs.rounding(1, &[2.0]) < 1e-12);
+        assert!(inputs.rounding(Arch::Pi, &[0.0]).is_infinite());
+        assert!(inputs.rounding(Arch::Cli, &[f64::NAN]).is_infinite());
+        assert!(inputs.rounding(Arch::Cli, &[2.0]) < 1e-12);
     }
 }

@@ -277,10 +277,9 @@ pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeEr
 
 impl From<ChangeError> for Error {
     fn from(e: ChangeError) -> Self {
-        Error::OutOfRange {
-            what: e.field.to_string(),
-            expected: e.message,
-            value: f64::NAN,
+        Error::Invalid {
+            what: format!("the mode change ({})", e.field),
+            why: e.message,
         }
     }
 }

@@ -5,7 +5,7 @@ use num_complex::Complex64;
 
 use super::Study;
 use crate::{
-    inverse::Arch,
+    inverse::PerArch,
     lti::{Margins, log_grid, margins},
 };
 
@@ -19,51 +19,41 @@ pub struct FrequencyResponses {
     pub hz: Vec<f64>,
     /// Loop gain `C·P`.
     pub loop_gain: Vec<Complex64>,
-    /// `yd → y` with PI, preview delay removed.
-    pub pi: Vec<Complex64>,
-    /// `yd → y` with CLI, preview delay removed.
-    pub cli: Vec<Complex64>,
-}
-
-/// Margins of one case's loop.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LoopSummary {
-    /// Case name.
-    pub case: String,
-    /// Every crossing.
-    pub margins: Margins,
+    /// `yd → y` per architecture, preview delay removed.
+    pub tracking: PerArch<Vec<Complex64>>,
 }
 
 impl Study {
     /// A log frequency grid of `n` points from `fs·10⁻⁴` to just below Nyquist.
     pub fn frequency_grid(&self, n: usize) -> Vec<f64> {
-        log_grid(self.fs * 1e-4, self.fs * 0.5 * (1.0 - 1e-6), n)
+        let fs = self.fs();
+        log_grid(fs * 1e-4, fs * 0.5 * (1.0 - 1e-6), n)
     }
 
     /// Loop gain and tracking responses of case `case` at `hz`.
     pub fn frequency_responses(&self, case: usize, hz: &[f64]) -> FrequencyResponses {
-        let p = &self.cases[case].plant;
-        let c = &self.design.compensator;
+        let p = &self.cases()[case].plant;
+        let (design, fs) = (self.design(), self.fs());
+        let c = &design.compensator;
         let loop_gain = hz
             .iter()
             .map(|&f| {
-                let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / self.fs);
+                let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs);
                 p.eval_z(z) * c.eval_z(z)
             })
             .collect();
         FrequencyResponses {
             hz: hz.to_vec(),
             loop_gain,
-            pi: self.design.tracking_response(Arch::Pi, p, hz, self.fs),
-            cli: self.design.tracking_response(Arch::Cli, p, hz, self.fs),
+            tracking: PerArch::from_fn(|arch| design.tracking_response(arch, p, hz, fs)),
         }
     }
 
     /// Every gain and phase crossover of case `case`'s loop gain.
     pub fn margins(&self, case: usize) -> Margins {
-        let p = &self.cases[case].plant;
-        let c = &self.design.compensator;
-        let fs = self.fs;
+        let p = &self.cases()[case].plant;
+        let c = &self.design().compensator;
+        let fs = self.fs();
         margins(
             |f| {
                 let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs);
@@ -72,15 +62,5 @@ impl Study {
             fs * MARGIN_LOW_FRACTION,
             fs * 0.5 * (1.0 - 1e-9),
         )
-    }
-
-    /// Margins of every case, in case order (the nominal case first when it is first).
-    pub fn loop_summaries(&self) -> Vec<LoopSummary> {
-        (0..self.cases.len())
-            .map(|i| LoopSummary {
-                case: self.cases[i].name.clone(),
-                margins: self.margins(i),
-            })
-            .collect()
     }
 }

@@ -9,16 +9,17 @@ pub mod family;
 pub mod frequency;
 pub mod population;
 pub mod sweep;
+pub(crate) mod validate;
 
 pub use family::{Family, ModeChange};
-pub use frequency::{FrequencyResponses, LoopSummary};
+pub use frequency::FrequencyResponses;
 pub use population::{Population, PopulationResult};
 pub use sweep::{ArchSweep, CaseSweep, Minimum, SweepResult};
 
 use num_complex::Complex64;
 
 use crate::{
-    error::Result,
+    error::{Error, Result},
     inverse::{Arch, Design, architecture::STABILITY_TOL},
     lti::Zpk,
     seek::{self, Horizon, Loop, Profile, Seek, Trajectory},
@@ -61,9 +62,9 @@ pub struct Case {
     pub plant: Zpk,
 }
 
-/// A complete, validated bench.
+/// The parts of a study, before validation (what a bench file describes).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Study {
+pub struct StudyParts {
     /// Bench name.
     pub name: String,
     /// Sample rate in Hz.
@@ -80,14 +81,22 @@ pub struct Study {
     pub distance: f64,
     /// Settle band β (fraction of the move).
     pub band: f64,
-    /// Sweep values (normalized units), in the order given (long to short).
-    pub sweep: Vec<f64>,
+    /// Sweep values (normalized units), long to short.
+    pub sweep_values: Vec<f64>,
     /// What the sweep values mean.
     pub sweep_of: SweepOf,
     /// The nominal's physical description (for populations).
     pub family: Family,
-    /// An uncertain population around the nominal, if the preset declares one.
+    /// An uncertain population around the nominal, if the bench declares one.
     pub population: Option<Population>,
+}
+
+/// A complete, validated bench. Its fields are private: every change goes through a
+/// constructor that validates again ([`Study::with_band`], [`Study::with_method`],
+/// [`Study::with_case`]), so a `Study` is always one the validator has seen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    parts: StudyParts,
 }
 
 /// A true plant's loop, ready to simulate.
@@ -124,25 +133,125 @@ impl CaseLoop {
 }
 
 impl Study {
+    /// Validate the parts of a study.
+    ///
+    /// Errors name the quantity that is wrong: a name that is empty, a sample rate,
+    /// time unit, band or distance out of range, a sweep that is empty, inverted or too
+    /// long for the horizon, no cases or too many, a duplicate case name, a case plant that
+    /// is not finite or above the order limit.
+    pub fn new(parts: StudyParts) -> Result<Study> {
+        validate::study(&parts)?;
+        Ok(Study { parts })
+    }
+
+    /// Bench name.
+    pub fn name(&self) -> &str {
+        &self.parts.name
+    }
+
+    /// Sample rate in Hz.
+    pub fn fs(&self) -> f64 {
+        self.parts.fs
+    }
+
+    /// Samples per normalized time unit.
+    pub fn time_unit(&self) -> f64 {
+        self.parts.time_unit
+    }
+
+    /// PI and CLI designed on the nominal plant.
+    pub fn design(&self) -> &Design {
+        &self.parts.design
+    }
+
+    /// The true plants.
+    pub fn cases(&self) -> &[Case] {
+        &self.parts.cases
+    }
+
+    /// Trajectory shape.
+    pub fn profile(&self) -> Profile {
+        self.parts.profile
+    }
+
+    /// Move distance `D`.
+    pub fn distance(&self) -> f64 {
+        self.parts.distance
+    }
+
+    /// Settle band β (fraction of the move).
+    pub fn band(&self) -> f64 {
+        self.parts.band
+    }
+
+    /// Sweep values (normalized units), in the order given (long to short).
+    pub fn sweep_values(&self) -> &[f64] {
+        &self.parts.sweep_values
+    }
+
+    /// What the sweep values mean.
+    pub fn sweep_of(&self) -> SweepOf {
+        self.parts.sweep_of
+    }
+
+    /// The nominal's physical description.
+    pub fn family(&self) -> &Family {
+        &self.parts.family
+    }
+
+    /// The uncertain population, if the bench declares one.
+    pub fn population(&self) -> Option<&Population> {
+        self.parts.population.as_ref()
+    }
+
+    /// The validated parts.
+    pub fn parts(&self) -> &StudyParts {
+        &self.parts
+    }
+
+    /// The same bench with another settle band (validated again: the band changes every
+    /// trajectory's duration).
+    pub fn with_band(&self, band: f64) -> Result<Study> {
+        let mut parts = self.parts.clone();
+        parts.band = band;
+        Study::new(parts)
+    }
+
+    /// The same bench with its inverses built by another method.
+    pub fn with_method(&self, method: crate::inverse::Method) -> Result<Study> {
+        let mut parts = self.parts.clone();
+        parts.design = self.parts.design.with_method(method)?;
+        Study::new(parts)
+    }
+
+    /// The same bench with one more true plant (its name must be new).
+    pub fn with_case(&self, case: Case) -> Result<Study> {
+        let mut parts = self.parts.clone();
+        parts.cases.push(case);
+        Study::new(parts)
+    }
+
     /// The trajectory for a sweep value `v` (normalized units) of kind `of`.
     pub fn trajectory(&self, v: f64, of: SweepOf) -> Trajectory {
-        let samples = v * self.time_unit;
+        let p = &self.parts;
+        let samples = v * p.time_unit;
         let duration = match of {
-            SweepOf::DesiredSettle => self.profile.duration_for_desired_settle(samples, self.band),
+            SweepOf::DesiredSettle => p.profile.duration_for_desired_settle(samples, p.band),
             SweepOf::Duration => samples,
         };
         Trajectory {
-            profile: self.profile,
-            distance: self.distance,
+            profile: p.profile,
+            distance: p.distance,
             duration,
         }
     }
 
     /// The sweep's trajectories, in sweep order.
     pub fn trajectories(&self) -> Vec<Trajectory> {
-        self.sweep
+        self.parts
+            .sweep_values
             .iter()
-            .map(|&v| self.trajectory(v, self.sweep_of))
+            .map(|&v| self.trajectory(v, self.parts.sweep_of))
             .collect()
     }
 
@@ -153,26 +262,26 @@ impl Study {
 
     /// The loop of case `i`.
     pub fn case_loop(&self, i: usize) -> Result<CaseLoop> {
-        CaseLoop::new(&self.cases[i].plant, &self.design.compensator)
+        let case = self.parts.cases.get(i).ok_or_else(|| Error::Invalid {
+            what: format!("case {i}"),
+            why: format!("the bench has {} case(s)", self.parts.cases.len()),
+        })?;
+        CaseLoop::new(&case.plant, &self.parts.design.compensator)
     }
 
     /// The horizon for a case's loop and a longest trajectory of `trajectory` samples:
     /// the same for both architectures (DESIGN §1).
     pub fn horizon(&self, cl: &CaseLoop, trajectory: usize) -> Horizon {
+        let design = &self.parts.design;
         let mut poles = cl.poles.clone();
-        poles.extend(self.design.feedforward_poles(Arch::Pi));
-        poles.extend(self.design.feedforward_poles(Arch::Cli));
-        Horizon::new(
-            &poles,
-            trajectory,
-            self.design.preview(),
-            self.design.n(),
-            self.design.d(),
-        )
+        for arch in Arch::ALL {
+            poles.extend(design.feedforward_poles(arch));
+        }
+        Horizon::new(&poles, trajectory, design.preview(), design.n(), design.d())
     }
 
     /// One seek of case `case` with `arch` at sweep value `v` (normalized, of kind
-    /// `self.sweep_of`, on or off the grid). The horizon covers the sweep's longest
+    /// `self.sweep_of()`, on or off the grid). The horizon covers the sweep's longest
     /// trajectory, so the settle time equals the sweep's at grid points.
     pub fn seek(&self, case: usize, arch: Arch, v: f64) -> Result<Seek> {
         let cl = self.case_loop(case)?;
@@ -181,31 +290,30 @@ impl Study {
 
     /// [`Study::seek`] on an already built case loop.
     pub fn seek_on(&self, cl: &CaseLoop, arch: Arch, v: f64) -> Seek {
-        let traj = self.trajectory(v, self.sweep_of);
+        let traj = self.trajectory(v, self.parts.sweep_of);
         let horizon = self.horizon(cl, self.longest_trajectory().max(traj.length()));
-        let mut s = seek::run(&self.design, &cl.sim, arch, &traj, self.band, &horizon);
+        let mut s = seek::run(
+            &self.parts.design,
+            &cl.sim,
+            arch,
+            &traj,
+            self.parts.band,
+            &horizon,
+        );
         if !cl.is_stable() {
             s.settle = seek::SettleTime::NotSettled;
         }
         s
     }
 
-    /// The same bench with its inverses built by another method.
-    pub fn with_method(&self, method: crate::inverse::Method) -> Result<Study> {
-        Ok(Study {
-            design: self.design.with_method(method)?,
-            ..self.clone()
-        })
-    }
-
     /// Index of the case named `name`.
     pub fn case_index(&self, name: &str) -> Option<usize> {
-        self.cases.iter().position(|c| c.name == name)
+        self.parts.cases.iter().position(|c| c.name == name)
     }
 
     /// Milliseconds per normalized unit.
     pub fn unit_ms(&self) -> f64 {
-        self.time_unit * 1000.0 / self.fs
+        self.parts.time_unit * 1000.0 / self.parts.fs
     }
 }
 

@@ -14,8 +14,8 @@ use super::{
 };
 use crate::{
     error::Result,
-    inverse::Arch,
-    seek::{Horizon, SettleTime, Signals},
+    inverse::{Arch, PerArch},
+    seek::{Horizon, SettleTime},
 };
 
 /// The minimum achievable settle time of a sweep.
@@ -25,13 +25,14 @@ pub struct Minimum {
     pub samples: usize,
     /// Every sweep value that reaches it, the longest (least aggressive) first.
     pub at: Vec<f64>,
+    /// True when the shortest sweep value reaches it: the grid ends there, and a shorter
+    /// value might do better.
+    pub at_sweep_limit: bool,
 }
 
 /// One architecture's sweep on one case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArchSweep {
-    /// The architecture.
-    pub arch: Arch,
     /// `ta` per sweep value.
     pub ta: Vec<SettleTime>,
     /// The minimum, if anything settled.
@@ -47,8 +48,8 @@ pub struct CaseSweep {
     pub horizon: Horizon,
     /// True when the case's closed loop is unstable (then nothing settles).
     pub unstable: bool,
-    /// PI then CLI.
-    pub arch: Vec<ArchSweep>,
+    /// Per architecture.
+    pub arch: PerArch<ArchSweep>,
 }
 
 /// A whole study's sweep.
@@ -67,39 +68,33 @@ impl Study {
     pub fn sweep(&self) -> Result<SweepResult> {
         let trajectories = self.trajectories();
         let longest = super::longest(&trajectories);
-        let loops = (0..self.cases.len())
+        let loops = (0..self.cases().len())
             .map(|i| self.case_loop(i))
             .collect::<Result<Vec<_>>>()?;
         let horizons: Vec<Horizon> = loops.iter().map(|cl| self.horizon(cl, longest)).collect();
         let inputs = self.step_inputs(horizons.iter().map(|h| h.samples).max().unwrap_or(0));
         let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
         let mut ws = Workspace::default();
-        let mut cases = Vec::with_capacity(self.cases.len());
-        for ((case, cl), horizon) in self.cases.iter().zip(&loops).zip(horizons) {
+        let mut cases = Vec::with_capacity(self.cases().len());
+        for ((case, cl), horizon) in self.cases().iter().zip(&loops).zip(horizons) {
             let ta = if cl.is_stable() {
                 self.sweep_both_with(cl, &taps, &horizon, &inputs, &mut ws)
             } else {
-                [0, 1].map(|_| vec![SettleTime::NotSettled; trajectories.len()])
+                PerArch::from_fn(|_| vec![SettleTime::NotSettled; trajectories.len()])
             };
-            let arch = Arch::ALL
-                .into_iter()
-                .zip(ta)
-                .map(|(arch, ta)| ArchSweep {
-                    arch,
-                    minimum: minimum(&self.sweep, &ta),
-                    ta,
-                })
-                .collect();
             cases.push(CaseSweep {
                 case: case.name.clone(),
                 horizon,
                 unstable: !cl.is_stable(),
-                arch,
+                arch: ta.map(|ta| ArchSweep {
+                    minimum: minimum(self.sweep_values(), &ta),
+                    ta,
+                }),
             });
         }
         Ok(SweepResult {
-            values: self.sweep.clone(),
-            of: self.sweep_of,
+            values: self.sweep_values().to_vec(),
+            of: self.sweep_of(),
             cases,
         })
     }
@@ -117,19 +112,19 @@ impl Study {
         envelope: &mut Vec<f64>,
         probe: &mut [Vec<f64>; 4],
     ) -> Vec<SettleTime> {
-        let a = usize::from(step.arch == Arch::Cli);
+        let a = step.arch;
         suffix_envelope_into(step.s, envelope);
         let mut rounding = inputs.rounding(a, step.u);
         let mut measured = false;
         let mut measure = |rounding: &mut f64| {
             *rounding = rounding.min(measured_rounding(cl, inputs, a, step.s, probe));
         };
-        if !usable(rounding, taps, self.band) {
+        let band = self.band();
+        if !usable(rounding, taps, band) {
             measure(&mut rounding);
             measured = true;
         }
-        let fast =
-            |t: &Taps, r: f64| settle_by_convolution(step.s, envelope, r, t, self.band, horizon);
+        let fast = |t: &Taps, r: f64| settle_by_convolution(step.s, envelope, r, t, band, horizon);
         taps.iter()
             .map(|t| {
                 fast(t, rounding)
@@ -155,11 +150,11 @@ impl Study {
         horizon: &Horizon,
     ) -> SettleTime {
         crate::seek::run(
-            &self.design,
+            self.design(),
             &cl.sim,
             arch,
             &taps.trajectory,
-            self.band,
+            self.band(),
             horizon,
         )
         .settle
@@ -176,32 +171,28 @@ impl Study {
         horizon: &Horizon,
         inputs: &StepInputs,
         ws: &mut Workspace,
-    ) -> [Vec<SettleTime>; 2] {
+    ) -> PerArch<Vec<SettleTime>> {
         let n = horizon.samples.min(inputs.len());
-        for v in [&mut ws.step, &mut ws.u, &mut ws.step_b, &mut ws.u_b] {
+        for v in ws.step.values_mut().chain(ws.u.values_mut()) {
             v.resize(n, 0.0);
         }
+        let (r, u_ff) = (&inputs.r, &inputs.u_ff);
+        let (step, u) = (&mut ws.step, &mut ws.u);
         cl.sim.simulate_pair(
-            (&inputs.r[0][..n], &inputs.u_ff[0][..n]),
-            (&inputs.r[1][..n], &inputs.u_ff[1][..n]),
-            &mut ws.u,
-            &mut ws.u_b,
-            &mut ws.step,
-            &mut ws.step_b,
+            (&r.pi[..n], &u_ff.pi[..n]),
+            (&r.cli[..n], &u_ff.cli[..n]),
+            &mut u.pi,
+            &mut u.cli,
+            &mut step.pi,
+            &mut step.cli,
         );
-        let mut out = [Vec::new(), Vec::new()];
-        for (a, slot) in out.iter_mut().enumerate() {
-            let (step, u) = if a == 0 {
-                (&ws.step, &ws.u)
-            } else {
-                (&ws.step_b, &ws.u_b)
-            };
+        PerArch::from_fn(|arch| {
             let step = StepResponse {
-                arch: Arch::ALL[a],
-                s: step,
-                u,
+                arch,
+                s: &ws.step[arch],
+                u: &ws.u[arch],
             };
-            *slot = self.settle_all(
+            self.settle_all(
                 cl,
                 &step,
                 taps,
@@ -209,9 +200,8 @@ impl Study {
                 inputs,
                 &mut ws.envelope,
                 &mut ws.probe,
-            );
-        }
-        out
+            )
+        })
     }
 
     /// The feedforward inputs `(r, u_ff)` of a unit-step `yd` for both architectures,
@@ -219,33 +209,21 @@ impl Study {
     pub fn step_inputs(&self, n: usize) -> StepInputs {
         let yd = vec![1.0; n];
         let mut scratch = Vec::new();
-        let (mut r, mut u_ff) = ([vec![0.0; n], vec![0.0; n]], [vec![0.0; n], vec![0.0; n]]);
-        for (a, arch) in Arch::ALL.iter().enumerate() {
-            self.design
-                .feedforward(*arch, &yd, &mut r[a], &mut u_ff[a], &mut scratch);
-        }
-        StepInputs::new(r, u_ff)
-    }
-
-    /// The unit step response `yd = 1(k) → y` of `arch` on a case loop, `n` samples.
-    pub fn step_response(&self, cl: &CaseLoop, arch: Arch, n: usize) -> Vec<f64> {
-        let mut s = Signals::zeros(n);
-        s.yd.fill(1.0);
-        let mut scratch = Vec::new();
-        self.design
-            .feedforward(arch, &s.yd, &mut s.r, &mut s.u_ff, &mut scratch);
-        cl.sim.simulate(&s.r, &s.u_ff, &mut s.u, &mut s.y);
-        s.y
+        let signals = PerArch::from_fn(|arch| {
+            let (mut r, mut u_ff) = (vec![0.0; n], vec![0.0; n]);
+            self.design()
+                .feedforward(arch, &yd, &mut r, &mut u_ff, &mut scratch);
+            (r, u_ff)
+        });
+        StepInputs::new(signals.as_ref().map(|s| s.0.clone()), signals.map(|s| s.1))
     }
 }
 
 /// Buffers one thread reuses across sweeps.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
-    step: Vec<f64>,
-    u: Vec<f64>,
-    step_b: Vec<f64>,
-    u_b: Vec<f64>,
+    step: PerArch<Vec<f64>>,
+    u: PerArch<Vec<f64>>,
     envelope: Vec<f64>,
     /// `r`, `u_ff`, `u`, `y` of the rounding probe.
     probe: [Vec<f64>; 4],
@@ -262,5 +240,11 @@ pub fn minimum(values: &[f64], ta: &[SettleTime]) -> Option<Minimum> {
         .map(|(&v, _)| v)
         .collect();
     at.sort_by(|a, b| b.total_cmp(a));
-    Some(Minimum { samples: best, at })
+    let shortest = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let at_sweep_limit = at.last().is_some_and(|&v| v == shortest);
+    Some(Minimum {
+        samples: best,
+        at,
+        at_sweep_limit,
+    })
 }

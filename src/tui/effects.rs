@@ -1,8 +1,12 @@
 //! The two things the bench does to the disk: export (never overwriting, never leaving
-//! half a file) and reload (keeping the last good bench when a file broke).
+//! half a set) and reload (keeping the last good bench when a file broke).
+//!
+//! Export writes, for the current case and sweep value, one seek file per architecture
+//! through the same writer as `--trace` (so each equals `seekbench --batch PRESET --trace
+//! CASE --arch A --td V` byte for byte) and the sweep in the `--batch --format csv`
+//! layout.
 
 use std::{
-    fmt::Write as _,
     fs::File,
     io::{self, BufWriter, Write},
     path::{Path, PathBuf},
@@ -13,9 +17,9 @@ use super::{
     update::Effect,
 };
 use crate::{
-    batch::{PresetReport, Report, SCHEMA, csv},
     inverse::Arch,
     preset::{self, Origin},
+    report::{self, PresetReport, Report, seek::SeekHeader},
 };
 
 /// How an export file is written to; tests inject writers that fail part-way.
@@ -42,7 +46,7 @@ pub fn perform_with(app: &mut App, effect: Effect, writer: WriterFactory) {
                         .iter()
                         .map(|p| p.display().to_string())
                         .collect::<Vec<_>>()
-                        .join(" and ")
+                        .join(", ")
                 ),
                 Err(e) => format!("export failed, nothing written: {e}"),
             });
@@ -51,97 +55,57 @@ pub fn perform_with(app: &mut App, effect: Effect, writer: WriterFactory) {
     }
 }
 
-fn slug(s: &str) -> String {
-    let mut out: String = s
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_lowercase()
-            } else {
-                '-'
-            }
-        })
-        .collect();
-    while out.contains("--") {
-        out = out.replace("--", "-");
-    }
-    out.trim_matches('-').to_string()
-}
-
-/// The seek CSV: every sample of both architectures.
-pub fn seek_csv(app: &App) -> Option<String> {
+/// The files an export writes: `(file stem, contents)`, seeks first, then the sweep.
+pub fn export_files(app: &App) -> Option<Vec<(String, Vec<u8>)>> {
     let r = app.results.as_ref()?;
-    let (pi, cli) = (r.seek(Arch::Pi), r.seek(Arch::Cli));
-    let ms = 1000.0 / r.study.fs;
-    let mut s = String::from("k,t_ms,t_units,yd,r_pi,u_ff_pi,u_pi,y_pi,r_cli,u_cli,y_cli\n");
-    for k in 0..pi.signals.len().min(cli.signals.len()) {
-        let _ = writeln!(
-            s,
-            "{k},{},{},{},{},{},{},{},{},{},{}",
-            k as f64 * ms,
-            k as f64 / r.study.time_unit,
-            pi.signals.yd[k],
-            pi.signals.r[k],
-            pi.signals.u_ff[k],
-            pi.signals.u[k],
-            pi.signals.y[k],
-            cli.signals.r[k],
-            cli.signals.u[k],
-            cli.signals.y[k]
-        );
+    let entry = app.presets.get(app.selection.preset)?;
+    let id = &entry.source.id;
+    let value = app.sweep_value()?;
+    let mut files = Vec::new();
+    for arch in Arch::ALL {
+        let seek = r.seek(arch);
+        let header = SeekHeader::new(id, &r.study, app.selection.case, value, seek);
+        let mut bytes = Vec::new();
+        report::seek::write_csv(&mut bytes, &header, seek).ok()?;
+        files.push((report::seek::file_stem(&header), bytes));
     }
-    Some(s)
+    let rep = Report::new(vec![PresetReport::new(id, &r.study, &r.analysis)]);
+    files.push((
+        format!("seekbench-{}-sweep", report::seek::slug(id)),
+        report::csv::sweeps_string(&rep, false).into_bytes(),
+    ));
+    Some(files)
 }
 
-/// The sweep CSV, in the `--batch --format csv` layout.
-pub fn sweep_csv(app: &App) -> Option<String> {
-    let r = app.results.as_ref()?;
-    let id = &app.presets.get(app.preset)?.source.id;
-    let rep = Report {
-        schema: SCHEMA.to_string(),
-        presets: vec![PresetReport::new(id, &r.study, &r.sweep)],
-        undefined: Vec::new(),
-    };
-    Some(csv::render(&rep))
-}
-
-/// Write both files into the export directory under fresh names.
+/// Write every export file into the export directory under fresh names: all or none.
 pub fn export(app: &App, writer: WriterFactory) -> io::Result<Vec<PathBuf>> {
-    let (Some(seek), Some(sweep), Some(td)) = (seek_csv(app), sweep_csv(app), app.td()) else {
-        return Err(io::Error::other("there is no simulation to export"));
-    };
-    let r = app
-        .results
-        .as_ref()
-        .ok_or_else(|| io::Error::other("no results"))?;
-    let id = slug(&app.presets[app.preset].source.id);
-    let case = slug(&r.study.cases[app.case].name);
-    let seek_path = crate::io::fresh_name(
-        &app.export_dir,
-        &format!("seekbench-{id}-{case}-td{td}-seek"),
-        "csv",
-    );
-    write_file(&seek_path, &seek, writer)?;
-    let sweep_path =
-        crate::io::fresh_name(&app.export_dir, &format!("seekbench-{id}-sweep"), "csv");
-    if let Err(e) = write_file(&sweep_path, &sweep, writer) {
-        // Both or neither: take the first file back.
-        let _ = std::fs::remove_file(&seek_path);
-        return Err(e);
+    let files =
+        export_files(app).ok_or_else(|| io::Error::other("there is no simulation to export"))?;
+    let mut written: Vec<PathBuf> = Vec::new();
+    for (stem, bytes) in files {
+        let path = crate::io::fresh_name(&app.export_dir, &stem, "csv");
+        if let Err(e) = write_file(&path, &bytes, writer) {
+            for p in &written {
+                let _ = std::fs::remove_file(p);
+            }
+            return Err(e);
+        }
+        written.push(path);
     }
-    Ok(vec![seek_path, sweep_path])
+    Ok(written)
 }
 
-fn write_file(path: &Path, text: &str, writer: WriterFactory) -> io::Result<()> {
-    crate::io::write_new_via(path, writer, &mut |w| w.write_all(text.as_bytes()))
+fn write_file(path: &Path, bytes: &[u8], writer: WriterFactory) -> io::Result<()> {
+    crate::io::write_new_via(path, writer, &mut |w| w.write_all(bytes))
 }
 
-/// Re-read every preset that came from a file. A file that no longer loads keeps its last
-/// good bench, and the error is shown.
+/// Re-read every preset that came from a file, and show the reloaded bench whole (its
+/// band, cases and method as the file now says). A file that no longer loads keeps its
+/// last good bench, and the error is shown.
 pub fn reload(app: &mut App) {
     let mut errors = Vec::new();
     let mut changed = false;
-    for entry in &mut app.presets {
+    for (i, entry) in app.presets.iter_mut().enumerate() {
         let Origin::File(path) = &entry.source.origin else {
             continue;
         };
@@ -152,23 +116,21 @@ pub fn reload(app: &mut App) {
                     continue;
                 }
                 let fresh = PresetEntry::load(src);
-                match &fresh.study {
-                    Ok(_) => {
-                        *entry = fresh;
-                        changed = true;
-                    }
-                    Err(e) if entry.study.is_ok() => {
-                        errors.push(format!("{e} (kept the last good bench)"));
-                    }
-                    Err(_) => *entry = fresh,
+                if let (Err(e), Ok(_)) = (&fresh.study, &entry.study) {
+                    errors.push(format!("{e} (kept the last good bench)"));
+                } else {
+                    *entry = fresh;
+                    changed |= i == app.selection.preset;
                 }
             }
         }
     }
     if changed {
-        let n = app.study().map_or(0, |s| s.cases.len());
-        app.case = app.case.min(n.saturating_sub(1));
-        app.recompute_all();
+        app.results = None;
+        app.jobs.cancel_all();
+        if let Some(s) = app.preset_study().cloned() {
+            app.install(s);
+        }
     }
     app.status = Some(if errors.is_empty() {
         if changed {

@@ -1,8 +1,9 @@
 //! The interactive bench: ratatui + crossterm, the only module that knows the terminal.
 //!
-//! - [`app`]: the state, plain data; [`update`]: messages change it; [`keymap`]: keys
-//!   become messages through one table; [`view`]: pure rendering; [`effects`]: export and
-//!   reload, the only disk access.
+//! - [`app`]: the state, plain data; [`results`]: what is computed for it through the
+//!   core and the report layer; [`update`]: messages change it; [`keymap`]: keys become
+//!   messages through one table; [`view`]: pure rendering; [`effects`]: export and
+//!   reload, the only disk access; [`jobs`]: background work, cancellable.
 //! - [`run_app`] is generic over the backend and the event source, so tests drive it with
 //!   a `TestBackend` and a scripted list of events.
 //! - The terminal is always restored: on quit, on a panic (the hook restores it before
@@ -11,7 +12,9 @@
 
 pub mod app;
 pub mod effects;
+pub mod jobs;
 pub mod keymap;
+pub mod results;
 pub mod theme;
 pub mod update;
 pub mod view;
@@ -178,7 +181,7 @@ where
             on_frame(terminal);
             dirty = false;
         }
-        let timeout = if app.playing || app.is_busy() {
+        let timeout = if app.cursor.playing || app.is_busy() {
             TICK
         } else {
             IDLE_WAKE
@@ -194,16 +197,16 @@ where
                     dirty = true;
                 }
             }
-            None if app.playing => {
+            None if app.cursor.playing => {
                 update::update(app, Message::Tick);
                 dirty = true;
             }
             None => {}
         }
-        if app.poll_population() {
+        if app.poll_jobs() {
             dirty = true;
         }
-        if events.exhausted() && (!app.playing || events.is_terminal()) {
+        if events.exhausted() && (!app.cursor.playing || events.is_terminal()) {
             break;
         }
     }

@@ -2,14 +2,15 @@
 //! which are returned to the caller and carried out by [`super::effects`].
 
 use super::{
-    app::{App, BANDS, Focus, Overlay, SPEEDS},
+    app::{App, BANDS, Focus, Overlay, SPEEDS, Screen},
     keymap::Message,
 };
+use crate::inverse::{Arch, Method};
 
 /// Work that leaves the process: done by the run loop after `update`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Effect {
-    /// Write the current seek and sweep to CSV.
+    /// Write the current seeks and the sweep to CSV.
     Export,
     /// Re-read the preset files.
     Reload,
@@ -17,114 +18,223 @@ pub enum Effect {
 
 /// Apply `msg` to the bench.
 pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
-    if app.overlay == Overlay::Help
+    if app.ui.overlay == Overlay::Help
         && !matches!(
             msg,
             Message::Help | Message::CloseOverlay | Message::Quit | Message::Tick
         )
     {
         // Any other key closes the help first, as pagers do.
-        app.overlay = Overlay::None;
+        app.ui.overlay = Overlay::None;
         return None;
     }
     match msg {
         Message::Quit => app.quit = true,
-        Message::Show(s) => app.screen = s,
-        Message::NextScreen => app.screen = app.screen.next(),
-        Message::PrevScreen => app.screen = app.screen.prev(),
-        Message::CycleMethod => app.cycle_method(),
+        Message::Show(s) => app.ui.screen = s,
+        Message::NextScreen => app.ui.screen = app.ui.screen.next(),
+        Message::PrevScreen => app.ui.screen = app.ui.screen.prev(),
+        Message::CycleMethod => cycle_method(app),
         Message::OpenWorst => open_worst(app),
         Message::Up => move_selection(app, -1),
         Message::Down => move_selection(app, 1),
         Message::ToggleFocus => {
-            app.focus = match app.focus {
+            app.ui.focus = match app.ui.focus {
                 Focus::Presets => Focus::Cases,
                 Focus::Cases => Focus::Presets,
             };
         }
-        Message::ToggleArch => app.view = app.view.next(),
-        Message::TdShorter => step_td(app, true),
-        Message::TdLonger => step_td(app, false),
-        Message::BandTighter | Message::BandWider => {
-            let next = if msg == Message::BandTighter {
-                BANDS.iter().rev().find(|&&b| b < app.band - 1e-12)
-            } else {
-                BANDS.iter().find(|&&b| b > app.band + 1e-12)
-            };
-            if let Some(&b) = next {
-                app.band = b;
-                app.recompute_band();
-                app.status = Some(format!("settle band ±{} %", 100.0 * app.band));
-            }
-        }
+        Message::ToggleArch => app.ui.view = app.ui.view.next(),
+        Message::TdShorter => step_sweep(app, true),
+        Message::TdLonger => step_sweep(app, false),
+        Message::BandTighter => step_band(app, true),
+        Message::BandWider => step_band(app, false),
         Message::CycleMarkers => {
-            app.markers = app.markers.next();
-            app.status = Some(format!("markers: {}", app.markers.name()));
+            app.ui.markers = app.ui.markers.next();
+            app.status = Some(format!("markers: {}", app.ui.markers.name()));
         }
         Message::Export => return Some(Effect::Export),
         Message::Reload => return Some(Effect::Reload),
         Message::Help => {
-            app.overlay = if app.overlay == Overlay::Help {
+            app.ui.overlay = if app.ui.overlay == Overlay::Help {
                 Overlay::None
             } else {
                 Overlay::Help
             };
         }
-        Message::CloseOverlay => app.overlay = Overlay::None,
-        Message::PlayPause => {
-            if !app.playing && app.cursor + 1 >= app.seek_window() {
-                app.cursor = 0;
-            }
-            app.playing = !app.playing;
-        }
-        Message::StepBack => {
-            app.playing = false;
-            app.cursor = app.cursor.saturating_sub(1);
-        }
-        Message::StepForward => {
-            app.playing = false;
-            app.cursor = (app.cursor + 1).min(app.seek_len().saturating_sub(1));
-        }
-        Message::Faster | Message::Slower => {
-            let i = SPEEDS.iter().position(|&s| s == app.speed).unwrap_or(0);
-            let j = if msg == Message::Faster {
-                (i + 1).min(SPEEDS.len() - 1)
-            } else {
-                i.saturating_sub(1)
-            };
-            app.speed = SPEEDS[j];
-            app.status = Some(format!("speed: {} sample(s) per frame", app.speed));
-        }
-        Message::Restart => app.cursor = 0,
-        Message::Tick => {
-            if app.playing {
-                let end = app.seek_window().saturating_sub(1);
-                app.cursor = (app.cursor + app.speed).min(end);
-                if app.cursor >= end {
-                    app.playing = false;
-                }
-            }
-        }
+        Message::CloseOverlay => app.ui.overlay = Overlay::None,
+        Message::PlayPause
+        | Message::StepBack
+        | Message::StepForward
+        | Message::Faster
+        | Message::Slower
+        | Message::Restart
+        | Message::Tick => cursor(app, msg),
     }
-    if app.screen == super::app::Screen::Population {
+    if app.ui.screen == Screen::Population {
         app.ensure_population();
     }
     None
 }
 
-/// The next shorter (more aggressive) or longer `td` of the sweep, re-simulated.
-fn step_td(app: &mut App, shorter: bool) {
-    let n = app.results.as_ref().map_or(0, |r| r.study.sweep.len());
-    // The sweep runs long to short: shorter td is the next index.
-    let i = if shorter {
-        (app.td_index + 1).min(n.saturating_sub(1))
-    } else {
-        app.td_index.saturating_sub(1)
-    };
-    if i != app.td_index {
-        app.td_index = i;
-        app.recompute_seeks();
+/// The cursor messages.
+fn cursor(app: &mut App, msg: Message) {
+    let (window, len) = (app.seek_window(), app.seek_len());
+    let c = &mut app.cursor;
+    match msg {
+        Message::PlayPause => {
+            if !c.playing && c.k + 1 >= window {
+                c.k = 0;
+            }
+            c.playing = !c.playing;
+        }
+        Message::StepBack => {
+            c.playing = false;
+            c.k = c.k.saturating_sub(1);
+        }
+        Message::StepForward => {
+            c.playing = false;
+            c.k = (c.k + 1).min(len.saturating_sub(1));
+        }
+        Message::Faster | Message::Slower => {
+            let i = SPEEDS.iter().position(|&s| s == c.speed).unwrap_or(0);
+            let j = if msg == Message::Faster {
+                (i + 1).min(SPEEDS.len() - 1)
+            } else {
+                i.saturating_sub(1)
+            };
+            c.speed = SPEEDS[j];
+            app.status = Some(format!("speed: {} sample(s) per frame", c.speed));
+        }
+        Message::Restart => c.k = 0,
+        Message::Tick if c.playing => {
+            let end = window.saturating_sub(1);
+            c.k = (c.k + c.speed).min(end);
+            if c.k >= end {
+                c.playing = false;
+            }
+        }
+        _ => {}
     }
+}
+
+/// Re-simulate the seeks after a selection change, reporting a failure.
+fn reseek(app: &mut App) {
+    let sel = app.selection;
+    if let Some(r) = app.results.as_mut() {
+        if let Err(e) = r.reseek(&sel) {
+            app.status = Some(format!("simulation failed: {e}"));
+        }
+    }
+    app.cursor.k = app.cursor.k.min(app.seek_len().saturating_sub(1));
+}
+
+/// The next shorter (more aggressive) or longer sweep value, re-simulated.
+fn step_sweep(app: &mut App, shorter: bool) {
+    let n = app.study().map_or(0, |s| s.sweep_values().len());
+    let cur = app.selection.sweep_index;
+    // The sweep runs long to short: shorter is the next index.
+    let i = if shorter {
+        (cur + 1).min(n.saturating_sub(1))
+    } else {
+        cur.saturating_sub(1)
+    };
+    if i != cur {
+        app.selection.sweep_index = i;
+        reseek(app);
+    }
+}
+
+/// A tighter or wider settle band: the sweep and the seeks again.
+fn step_band(app: &mut App, tighter: bool) {
+    let Some(band) = app.band() else {
+        return;
+    };
+    let next = if tighter {
+        BANDS.iter().rev().find(|&&b| b < band - 1e-12)
+    } else {
+        BANDS.iter().find(|&&b| b > band + 1e-12)
+    };
+    let (Some(&b), Some(r)) = (next, app.results.take()) else {
+        return;
+    };
+    app.jobs.cancel_all();
+    let keep = r.clone();
+    match r.with_band(b, &app.selection) {
+        Ok(r) => {
+            app.results = Some(r);
+            app.status = Some(format!("settle band ±{} %", 100.0 * b));
+        }
+        Err(e) => {
+            app.results = Some(keep);
+            app.status = Some(format!("band ±{} % refused: {e}", 100.0 * b));
+        }
+    }
+}
+
+/// Invert with the next method that is defined for this preset, at the current band
+/// (population members opened as cases are dropped: they belong to the previous
+/// design's comparison).
+fn cycle_method(app: &mut App) {
+    let (Some(base), Some(band)) = (app.preset_study().cloned(), app.band()) else {
+        return;
+    };
+    let current = app
+        .study()
+        .map_or(base.design().inverse.method, |s| s.design().inverse.method);
+    let all = Method::ALL;
+    let start = all
+        .iter()
+        .position(|m| *m == current)
+        .unwrap_or(all.len() - 1);
+    let mut skipped = Vec::new();
+    for step in 1..=all.len() {
+        let m = all[(start + step) % all.len()];
+        if let Ok(s) = base.with_band(band).and_then(|s| s.with_method(m)) {
+            app.install(s);
+            app.status = Some(if skipped.is_empty() {
+                format!("inversion: {}", m.name())
+            } else {
+                format!(
+                    "inversion: {} ({} undefined here)",
+                    m.name(),
+                    skipped.join(", ")
+                )
+            });
+            return;
+        }
+        skipped.push(m.name());
+    }
+    app.status = Some("no other inversion method is defined for this plant".into());
+}
+
+/// Open population member `index` as a case of its own in the seek screen.
+pub fn open_member(app: &mut App, index: usize) {
+    let Some(r) = app.results.as_ref() else {
+        return;
+    };
+    let Some(case) = r.study.population_case(index) else {
+        app.status = Some(format!("member #{index} has no valid plant"));
+        return;
+    };
+    let name = case.name.clone();
+    if let Some(i) = r.study.case_index(&name) {
+        app.selection.case = i;
+    } else {
+        match r.clone().with_case(case) {
+            Ok(r) => {
+                app.selection.case = r.study.cases().len() - 1;
+                app.results = Some(r);
+            }
+            Err(e) => {
+                app.status = Some(format!("cannot open member #{index}: {e}"));
+                return;
+            }
+        }
+    }
+    app.ui.screen = Screen::Seek;
+    app.cursor.k = 0;
+    reseek(app);
+    app.status = Some(format!("opened {name}"));
 }
 
 /// Open the population's worst PI member as a case in the seek screen.
@@ -134,18 +244,14 @@ fn open_worst(app: &mut App) {
         .results
         .as_ref()
         .and_then(|r| r.population.as_ref())
-        .and_then(|p| p.worst(crate::inverse::Arch::Pi))
+        .and_then(|p| p.result.worst(Arch::Pi))
         .map(|m| m.index);
     match worst {
-        Some(i) => app.open_member(i),
+        Some(i) => open_member(app, i),
         None if app.is_busy() => {
             app.status = Some("the population is still running; try again when it is done".into());
         }
-        None if app
-            .results
-            .as_ref()
-            .is_some_and(|r| r.study.population.is_some()) =>
-        {
+        None if app.study().is_some_and(|s| s.population().is_some()) => {
             app.status = Some("the population has no member to open".into());
         }
         None => app.status = Some("this preset declares no population".into()),
@@ -153,24 +259,24 @@ fn open_worst(app: &mut App) {
 }
 
 fn move_selection(app: &mut App, step: isize) {
-    match app.focus {
+    match app.ui.focus {
         Focus::Presets => {
             let n = app.presets.len();
-            let i = (app.preset as isize + step).clamp(0, n as isize - 1) as usize;
-            if i != app.preset {
+            let i = (app.selection.preset as isize + step).clamp(0, n as isize - 1) as usize;
+            if i != app.selection.preset {
                 app.select_preset(i);
-                app.cursor = 0;
+                app.cursor.k = 0;
             }
         }
         Focus::Cases => {
-            let n = app.results.as_ref().map_or(0, |r| r.study.cases.len());
+            let n = app.study().map_or(0, |s| s.cases().len());
             if n == 0 {
                 return;
             }
-            let i = (app.case as isize + step).clamp(0, n as isize - 1) as usize;
-            if i != app.case {
-                app.case = i;
-                app.recompute_seeks();
+            let i = (app.selection.case as isize + step).clamp(0, n as isize - 1) as usize;
+            if i != app.selection.case {
+                app.selection.case = i;
+                reseek(app);
             }
         }
     }

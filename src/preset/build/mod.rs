@@ -13,7 +13,6 @@ mod case;
 mod compensator;
 mod plant;
 mod population;
-pub use population::{MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS};
 
 use std::collections::HashSet;
 
@@ -25,16 +24,11 @@ use crate::{
     error::Error,
     inverse::{Design, DesignOptions, Method},
     seek::Profile,
-    study::{Case, Study, SweepOf},
+    study::{Case, Study, StudyParts, SweepOf, validate},
 };
 use plant::Ctx;
 
-/// Largest model order accepted (poles, or zeros plus delay).
-pub const MAX_ORDER: usize = 40;
-/// Most sweep points accepted.
-pub const MAX_SWEEP_POINTS: usize = 2000;
-/// Most cases accepted.
-pub const MAX_CASES: usize = 64;
+pub(super) use crate::limits::{MAX_CASES, MAX_ORDER, MAX_SERIES_LENGTH, MAX_SWEEP_POINTS};
 
 pub(super) type R<T> = Result<T, PresetError>;
 
@@ -101,37 +95,43 @@ fn sweep_values(s: &super::schema::SweepSpec) -> R<Vec<f64>> {
         .collect())
 }
 
+/// A core rule's verdict at a field path.
+pub(super) fn rule<T>(path: &str, r: crate::Result<T>) -> R<T> {
+    r.map_err(|e| match e {
+        Error::OutOfRange {
+            expected, value, ..
+        } => invalid(
+            path,
+            format!("must be {expected}, but is {}", crate::error::Short(value)),
+        ),
+        Error::Invalid { why, .. } => invalid(path, why),
+        other => invalid(path, other.to_string()),
+    })
+}
+
 /// Validate a bench and build its study.
 pub fn build(b: &Bench) -> R<Study> {
     if b.name.trim().is_empty() {
         return Err(invalid("name", "is empty"));
     }
-    let fs = positive("sample_rate_hz", b.sample_rate_hz)?;
+    let fs = rule("sample_rate_hz", validate::sample_rate(b.sample_rate_hz))?;
     let ctx = Ctx { fs };
     let time_unit = time_unit(b, fs)?;
-    finite("settle_band", b.settle_band)?;
-    if !(b.settle_band > 0.0 && b.settle_band < 1.0) {
-        return Err(invalid(
-            "settle_band",
-            format!(
-                "must be strictly between 0 and 1 (a fraction of the move), but is {}",
-                b.settle_band
-            ),
-        ));
-    }
+    let band = rule("settle_band", validate::band(b.settle_band))?;
     let (profile, distance) = match b.trajectory {
         TrajectorySpec::BangBang { distance } => (Profile::BangBang, distance),
         TrajectorySpec::MinimumJerk { distance } => (Profile::MinimumJerk, distance),
     };
-    finite("trajectory.distance", distance)?;
-    if distance == 0.0 {
-        return Err(invalid(
-            "trajectory.distance",
-            "is zero: a seek needs a move",
-        ));
-    }
-    let sweep = sweep_values(&b.sweep)?;
-    check_trajectory_length(&b.sweep, time_unit, profile, b.settle_band)?;
+    let distance = rule("trajectory.distance", validate::distance(distance))?;
+    let sweep_of = match b.sweep.of {
+        SweepKind::DesiredSettle => SweepOf::DesiredSettle,
+        SweepKind::Duration => SweepOf::Duration,
+    };
+    let sweep_values = sweep_values(&b.sweep)?;
+    rule(
+        "sweep",
+        validate::sweep_values(&sweep_values, time_unit, sweep_of, profile, band),
+    )?;
     let nominal = ctx.nominal("nominal", &b.nominal)?;
     let comp = ctx.compensator(&b.compensator)?;
     let design = design(b, &nominal.0, &comp)?;
@@ -139,59 +139,26 @@ pub fn build(b: &Bench) -> R<Study> {
     let population = b
         .population
         .as_ref()
-        .map(|p| population::build(p, &nominal.1, fs, sweep.len()))
+        .map(|p| population::build(p, &nominal.1, fs, sweep_values.len()))
         .transpose()?;
-    Ok(Study {
-        name: b.name.clone(),
-        fs,
-        time_unit,
-        design,
-        cases,
-        profile,
-        distance,
-        band: b.settle_band,
-        sweep,
-        sweep_of: match b.sweep.of {
-            SweepKind::DesiredSettle => SweepOf::DesiredSettle,
-            SweepKind::Duration => SweepOf::Duration,
-        },
-        family: nominal.1,
-        population,
-    })
+    rule(
+        "",
+        Study::new(StudyParts {
+            name: b.name.clone(),
+            fs,
+            time_unit,
+            design,
+            cases,
+            profile,
+            distance,
+            band,
+            sweep_values,
+            sweep_of,
+            family: nominal.1,
+            population,
+        }),
+    )
 }
-
-/// Longest trajectory accepted, in samples (half the horizon cap, so that every seek
-/// has room to settle inside the horizon).
-pub const MAX_TRAJECTORY_SAMPLES: f64 = (crate::seek::HORIZON_CAP / 2) as f64;
-
-/// The sweep's longest trajectory must fit the horizon.
-fn check_trajectory_length(
-    s: &super::schema::SweepSpec,
-    unit: f64,
-    profile: Profile,
-    band: f64,
-) -> R<()> {
-    let samples = s.from * unit;
-    let duration = match s.of {
-        SweepKind::DesiredSettle => profile.duration_for_desired_settle(samples, band),
-        SweepKind::Duration => samples,
-    };
-    if !(duration.is_finite() && duration <= MAX_TRAJECTORY_SAMPLES) {
-        return Err(invalid(
-            "sweep.from",
-            format!(
-                "the longest trajectory would last {duration:.0} samples, above the limit of \
-                 {MAX_TRAJECTORY_SAMPLES} (half the {}-sample horizon cap); lower sweep.from or \
-                 the time unit",
-                crate::seek::HORIZON_CAP
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// Longest series or preview accepted.
-pub const MAX_SERIES_LENGTH: usize = 1000;
 
 fn series_length(path: &str, n: usize) -> R<()> {
     if n == 0 || n > MAX_SERIES_LENGTH {
@@ -214,8 +181,11 @@ fn time_unit(b: &Bench, fs: f64) -> R<f64> {
             "time_unit_samples",
             "missing: give time_unit_samples or time_unit_ms",
         )),
-        (Some(s), None) => positive("time_unit_samples", s),
-        (None, Some(ms)) => Ok(positive("time_unit_ms", ms)? * fs / 1000.0),
+        (Some(s), None) => rule("time_unit_samples", validate::time_unit(s)),
+        (None, Some(ms)) => rule(
+            "time_unit_ms",
+            validate::time_unit(positive("time_unit_ms", ms)? * fs / 1000.0),
+        ),
     }
 }
 

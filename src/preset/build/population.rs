@@ -1,20 +1,14 @@
 //! A preset's `population`, checked: counts, bounds, mode indices.
 
-use super::{MAX_ORDER, R, finite, invalid};
+use super::{R, finite, invalid};
+use crate::limits::{MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS, MAX_ORDER};
 use crate::{
     preset::schema::{Distribution as DistSpec, Perturbation, PopulationSpec},
     study::{
         Family,
-        population::{Distribution, Draw, Population},
+        population::{Distribution, Draw, ModeParam, Population},
     },
 };
-
-/// Most members a preset may declare (and `--members` may ask for).
-pub const MAX_MEMBERS: usize = 1_000_000;
-
-/// Most members × sweep points a preset may declare: 10⁸ seeks for PI and CLI, about
-/// half a minute on two cores, so a hostile file cannot hold the bench for hours.
-pub const MAX_MEMBER_SWEEP_POINTS: usize = 50_000_000;
 
 fn dist(path: &str, d: &DistSpec, lowest: f64, highest: f64) -> R<Distribution> {
     let out = match *d {
@@ -61,6 +55,23 @@ fn mode_index(path: &str, family: &Family, mode: usize) -> R<()> {
     Ok(())
 }
 
+/// A draw of one parameter of a nominal mode, its distribution inside `range`.
+fn mode_draw(
+    path: &str,
+    family: &Family,
+    mode: usize,
+    param: ModeParam,
+    d: &DistSpec,
+    (lowest, highest): (f64, f64),
+) -> R<Draw> {
+    mode_index(path, family, mode)?;
+    Ok(Draw::Mode {
+        mode,
+        param,
+        dist: dist(&format!("{path}.{}", param.key()), d, lowest, highest)?,
+    })
+}
+
 /// Check and convert a population spec.
 pub(super) fn build(
     p: &PopulationSpec,
@@ -89,27 +100,25 @@ pub(super) fn build(
     for (i, d) in p.draws.iter().enumerate() {
         let path = format!("population.draws[{i}]");
         draws.push(match d {
-            Perturbation::ModeHz { mode, hz } => {
-                mode_index(&path, family, *mode)?;
-                Draw::ModeHz {
-                    mode: *mode,
-                    dist: dist(&format!("{path}.hz"), hz, f64::MIN_POSITIVE, nyquist)?,
-                }
-            }
+            Perturbation::ModeHz { mode, hz } => mode_draw(
+                &path,
+                family,
+                *mode,
+                ModeParam::Hz,
+                hz,
+                (f64::MIN_POSITIVE, nyquist),
+            )?,
             Perturbation::ModeZeta { mode, zeta } => {
-                mode_index(&path, family, *mode)?;
-                Draw::ModeZeta {
-                    mode: *mode,
-                    dist: dist(&format!("{path}.zeta"), zeta, 0.0, f64::MAX)?,
-                }
+                mode_draw(&path, family, *mode, ModeParam::Zeta, zeta, (0.0, f64::MAX))?
             }
-            Perturbation::ModeGain { mode, gain } => {
-                mode_index(&path, family, *mode)?;
-                Draw::ModeGain {
-                    mode: *mode,
-                    dist: dist(&format!("{path}.gain"), gain, f64::MIN, f64::MAX)?,
-                }
-            }
+            Perturbation::ModeGain { mode, gain } => mode_draw(
+                &path,
+                family,
+                *mode,
+                ModeParam::Gain,
+                gain,
+                (f64::MIN, f64::MAX),
+            )?,
             Perturbation::Gain(g) => {
                 Draw::Gain(dist(&format!("{path}.Gain"), g, f64::MIN, f64::MAX)?)
             }

@@ -14,7 +14,7 @@ use super::{Ctx, trim_float};
 use crate::{
     lti::{Complex64, margins::wrap_degrees},
     tui::{
-        app::Results,
+        results::Results,
         theme::{BAND_GLYPH, CLI_GLYPH, PI_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
@@ -84,8 +84,8 @@ fn plot_block(
         x: x.clone(),
         y,
         series,
-        markers: ctx.app.markers,
-        ascii: ctx.app.ascii,
+        markers: ctx.app.ui.markers,
+        ascii: ctx.app.ui.ascii,
         axis_style: ctx.theme.axis(),
     };
     (&plot).render(inner, buf);
@@ -98,11 +98,17 @@ fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf:
     let (x0, x1) = (x.min, x.max);
     let mut series = Vec::new();
     let mut spans = vec![Span::styled("|C P| [dB]  ", th.title())];
-    let mut order: Vec<usize> = (0..r.freq.len()).filter(|&i| i != app.case).collect();
-    order.push(app.case);
+    let mut order: Vec<usize> = (0..r.freq.len())
+        .filter(|&i| i != app.selection.case)
+        .collect();
+    order.push(app.selection.case);
     for &i in &order {
         let glyph = char::from_digit(u32::try_from(i + 1).unwrap_or(9) % 10, 10).unwrap_or('#');
-        let style: Style = if i == app.case { th.pi() } else { th.other(i) };
+        let style: Style = if i == app.selection.case {
+            th.pi()
+        } else {
+            th.other(i)
+        };
         let pts = lf
             .iter()
             .zip(&r.freq[i].loop_gain)
@@ -110,9 +116,13 @@ fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf:
             .collect();
         series.push(Series::line(pts, style, glyph));
     }
-    for (i, c) in r.study.cases.iter().enumerate() {
+    for (i, c) in r.study.cases().iter().enumerate() {
         let glyph = char::from_digit(u32::try_from(i + 1).unwrap_or(9) % 10, 10).unwrap_or('#');
-        let style = if i == app.case { th.pi() } else { th.other(i) };
+        let style = if i == app.selection.case {
+            th.pi()
+        } else {
+            th.other(i)
+        };
         spans.push(Span::styled(format!("{glyph} {}  ", c.name), style));
     }
     series.insert(
@@ -135,7 +145,7 @@ fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf:
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
-    let Some(cur) = r.freq.get(app.case) else {
+    let Some(cur) = r.freq.get(app.selection.case) else {
         return;
     };
     let lf: Vec<f64> = cur.hz.iter().map(|f| f.log10()).collect();
@@ -160,12 +170,18 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let pair = |f: fn(Complex64) -> f64| {
         vec![
             Series::line(
-                lf.iter().zip(&cur.pi).map(|(&x, &z)| (x, f(z))).collect(),
+                lf.iter()
+                    .zip(&cur.tracking.pi)
+                    .map(|(&x, &z)| (x, f(z)))
+                    .collect(),
                 th.pi(),
                 PI_GLYPH,
             ),
             Series::line(
-                lf.iter().zip(&cur.cli).map(|(&x, &z)| (x, f(z))).collect(),
+                lf.iter()
+                    .zip(&cur.tracking.cli)
+                    .map(|(&x, &z)| (x, f(z)))
+                    .collect(),
                 th.cli(),
                 CLI_GLYPH,
             ),

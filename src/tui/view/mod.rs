@@ -67,7 +67,7 @@ impl Ctx<'_> {
             .title(title)
             .title_style(self.theme.title())
             .border_style(self.theme.dim());
-        if self.app.ascii {
+        if self.app.ui.ascii {
             b.border_set(ASCII_BORDER)
         } else {
             b
@@ -76,7 +76,7 @@ impl Ctx<'_> {
 
     /// `↑`-style arrow, or its ASCII spelling.
     pub fn sym(&self, unicode: &'static str, ascii: &'static str) -> &'static str {
-        if self.app.ascii { ascii } else { unicode }
+        if self.app.ui.ascii { ascii } else { unicode }
     }
 }
 
@@ -90,7 +90,9 @@ pub fn render(app: &App, frame: &mut Frame) {
 pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
     let ctx = Ctx {
         app,
-        theme: Theme { color: app.color },
+        theme: Theme {
+            color: app.ui.color,
+        },
     };
     if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
         too_small(&ctx, area, buf);
@@ -118,7 +120,7 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
         Layout::horizontal([Constraint::Min(0), Constraint::Length(METRICS_WIDTH)]).areas(main);
     metrics_panel(&ctx, metrics, buf);
     match (app.study(), app.results.as_ref()) {
-        (Some(_), Some(r)) => match app.screen {
+        (Some(_), Some(r)) => match app.ui.screen {
             Screen::Seek => seek::render(&ctx, r, screen, buf),
             Screen::Sweep => sweep::render(&ctx, r, screen, buf),
             Screen::Frequency => frequency::render(&ctx, r, screen, buf),
@@ -127,10 +129,10 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
         },
         _ => load_error(&ctx, screen, buf),
     }
-    if app.overlay == Overlay::Help {
+    if app.ui.overlay == Overlay::Help {
         help_overlay(&ctx, area, buf);
     }
-    if app.ascii {
+    if app.ui.ascii {
         ascii_only(area, buf);
     }
 }
@@ -163,7 +165,7 @@ fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let mut spans = vec![Span::styled("seekbench ", ctx.theme.title())];
     for s in Screen::ALL {
-        let style = if s == app.screen {
+        let style = if s == app.ui.screen {
             ctx.theme.selected()
         } else {
             ctx.theme.dim()
@@ -175,26 +177,26 @@ fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         };
         spans.push(Span::styled(format!(" {title} "), style));
     }
-    if let Some(td) = app.td() {
+    if let Some(td) = app.sweep_value() {
         let of = app
             .results
             .as_ref()
-            .map_or("td", |r| r.study.sweep_of.key());
+            .map_or("td", |r| r.study.sweep_of().key());
         spans.push(Span::raw(format!(
             "  {of} {td:.2}  band {}{}%  {}",
             ctx.sym("±", "+/-"),
-            trim_float(100.0 * app.band),
-            app.view.name(),
+            trim_float(100.0 * app.band().unwrap_or(0.0)),
+            app.ui.view.name(),
         )));
         if let Some(r) = &app.results {
             spans.push(Span::styled(
-                format!("  {}", r.study.design.inverse.method.name()),
+                format!("  {}", r.study.design().inverse.method.name()),
                 ctx.theme.dim(),
             ));
         }
         if area.width >= WIDE {
             spans.push(Span::styled(
-                format!("  markers {}", app.markers.name()),
+                format!("  markers {}", app.ui.markers.name()),
                 ctx.theme.dim(),
             ));
         }
@@ -238,17 +240,16 @@ fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
 
 /// The cases shown: the results' (population members opened as cases included).
 fn case_names(ctx: &Ctx<'_>) -> Vec<String> {
-    let cases = match (&ctx.app.results, ctx.app.study()) {
-        (Some(r), _) => &r.study.cases,
-        (None, Some(s)) => &s.cases,
-        (None, None) => return Vec::new(),
+    let Some(study) = ctx.app.study().or_else(|| ctx.app.preset_study()) else {
+        return Vec::new();
     };
+    let cases = study.cases();
     cases.iter().map(|c| c.name.clone()).collect()
 }
 
 fn case_name(ctx: &Ctx<'_>) -> String {
     case_names(ctx)
-        .get(ctx.app.case)
+        .get(ctx.app.selection.case)
         .cloned()
         .unwrap_or_else(|| "-".to_string())
 }
@@ -258,7 +259,7 @@ fn selector_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let (l, r) = (ctx.sym("◂", "<"), ctx.sym("▸", ">"));
     let mut preset = app
         .presets
-        .get(app.preset)
+        .get(app.selection.preset)
         .map_or_else(String::new, super::app::PresetEntry::label);
     // Leave room for the case name on one line.
     let room = (area.width as usize)
@@ -268,7 +269,7 @@ fn selector_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         preset = preset.chars().take(room - 1).collect::<String>() + ctx.sym("…", "~");
     }
     let style = |f: Focus| {
-        if app.focus == f {
+        if app.ui.focus == f {
             ctx.theme.selected()
         } else {
             ctx.theme.text()
@@ -278,7 +279,7 @@ fn selector_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         Span::styled(" preset ", ctx.theme.dim()),
         Span::styled(format!("{l} {preset} {r}"), style(Focus::Presets)),
         Span::styled(
-            format!(" {}/{}", app.preset + 1, app.presets.len()),
+            format!(" {}/{}", app.selection.preset + 1, app.presets.len()),
             ctx.theme.dim(),
         ),
         Span::styled("  case ", ctx.theme.dim()),
@@ -296,7 +297,7 @@ fn preset_lists(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let [top, bottom] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(want.max(3))]).areas(area);
     let marker = |f: Focus| {
-        if app.focus == f {
+        if app.ui.focus == f {
             ctx.sym("▶ ", "> ")
         } else {
             "  "
@@ -313,7 +314,7 @@ fn preset_lists(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         buf,
         &format!("{}Presets", marker(Focus::Presets)),
         &labels,
-        app.preset,
+        app.selection.preset,
     );
     list(
         ctx,
@@ -321,7 +322,7 @@ fn preset_lists(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         buf,
         &format!("{}Cases", marker(Focus::Cases)),
         &cases,
-        app.case,
+        app.selection.case,
     );
 }
 
@@ -356,7 +357,12 @@ fn list(
 }
 
 fn load_error(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
-    let msg = match ctx.app.presets.get(ctx.app.preset).map(|p| &p.study) {
+    let msg = match ctx
+        .app
+        .presets
+        .get(ctx.app.selection.preset)
+        .map(|p| &p.study)
+    {
         Some(Err(e)) => format!("This preset does not load:\n\n{e}"),
         _ => "Nothing to show.".to_string(),
     };
@@ -399,20 +405,20 @@ fn metrics_panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let mut lines: Vec<Line> = Vec::new();
     let dim = ctx.theme.dim();
     let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
-    if let Some(td) = app.td() {
-        let tm = r.seeks.first().map_or(0.0, |k| k.trajectory.duration);
+    if let Some(td) = app.sweep_value() {
+        let tm = r.seeks.pi.trajectory.duration;
         lines.push(Line::from(vec![
-            Span::raw(format!("{} {td:.2}", s.sweep_of.key())),
+            Span::raw(format!("{} {td:.2}", s.sweep_of().key())),
             Span::styled(format!("  Tm {tm:.2} smp"), dim),
         ]));
     }
     lines.push(Line::styled(
         format!(
             "{} n {} d {} preview {}",
-            s.design.inverse.method.name(),
-            s.design.n(),
-            s.design.d(),
-            s.design.preview()
+            s.design().inverse.method.name(),
+            s.design().n(),
+            s.design().d(),
+            s.design().preview()
         ),
         dim,
     ));
@@ -426,7 +432,7 @@ fn metrics_panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         let seek = r.seek(a);
         lines.push(Line::from(vec![
             Span::styled(format!(" {:<4}", a.name()), style),
-            Span::raw(ta_text(seek.settle, s.time_unit)),
+            Span::raw(ta_text(seek.settle, s.time_unit())),
         ]));
     }
     lines.push(head("overshoot | peak |u|"));
@@ -451,15 +457,15 @@ fn metrics_panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
 }
 
 /// The minimum of the sweep and the loop margins, for the metrics panel.
-fn sweep_and_margins(ctx: &Ctx<'_>, r: &super::app::Results, lines: &mut Vec<Line<'static>>) {
+fn sweep_and_margins(ctx: &Ctx<'_>, r: &super::results::Results, lines: &mut Vec<Line<'static>>) {
     let app = ctx.app;
     let s = &r.study;
     let dim = ctx.theme.dim();
     let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
     lines.push(head("min ta over the sweep"));
-    if let Some(cs) = r.sweep.cases.get(app.case) {
-        for a in &cs.arch {
-            let style = if a.arch == Arch::Pi {
+    if let Some(cs) = r.analysis.sweep.cases.get(app.selection.case) {
+        for (arch, a) in cs.arch.iter() {
+            let style = if arch == Arch::Pi {
                 ctx.theme.pi()
             } else {
                 ctx.theme.cli()
@@ -468,11 +474,11 @@ fn sweep_and_margins(ctx: &Ctx<'_>, r: &super::app::Results, lines: &mut Vec<Lin
                 || "not settled".to_string(),
                 |m| {
                     let at: Vec<String> = m.at.iter().map(|v| trim_float(*v)).collect();
-                    format!("{:.2} @ {}", m.samples as f64 / s.time_unit, at.join(","))
+                    format!("{:.2} @ {}", m.samples as f64 / s.time_unit(), at.join(","))
                 },
             );
             lines.push(Line::from(vec![
-                Span::styled(format!(" {:<4}", a.arch.name()), style),
+                Span::styled(format!(" {:<4}", arch.name()), style),
                 Span::raw(txt),
             ]));
         }
@@ -481,7 +487,7 @@ fn sweep_and_margins(ctx: &Ctx<'_>, r: &super::app::Results, lines: &mut Vec<Lin
         }
     }
     lines.push(head("loop margins"));
-    if let Some(m) = r.margins.get(app.case) {
+    if let Some(m) = r.analysis.margins.get(app.selection.case) {
         match m.phase_margin() {
             Some(pm) => lines.push(Line::raw(format!(
                 " PM {:.1} deg @ {}",
@@ -557,7 +563,7 @@ fn help_overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         );
     }
     let note = "PI: u_ff = Po†·yd, r = q^(n+d)·yd   CLI: r = HCLo†·yd   markers * PI, o CLI";
-    let note = if ctx.app.ascii {
+    let note = if ctx.app.ui.ascii {
         "PI: u_ff = Po~*yd, r = q^(n+d)*yd   CLI: r = HCLo~*yd   markers * PI, o CLI"
     } else {
         note

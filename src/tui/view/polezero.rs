@@ -12,7 +12,7 @@ use super::{Ctx, sig};
 use crate::{
     lti::{Complex64, Poly},
     tui::{
-        app::Results,
+        results::Results,
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -69,7 +69,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 
 fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
-    let d = &r.study.design;
+    let d = &r.study.design();
     let part = d.partition();
     let title = Line::from(vec![
         Span::styled("z-plane ", th.title()),
@@ -123,8 +123,8 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         x: Axis::linear(-x_half, x_half, 3, |v| format!("{v:.1}")),
         y: Axis::linear(-y_half, y_half, 3, |v| format!("{v:.1}")),
         series,
-        markers: ctx.app.markers,
-        ascii: ctx.app.ascii,
+        markers: ctx.app.ui.markers,
+        ascii: ctx.app.ui.ascii,
         axis_style: th.axis(),
     };
     (&plot).render(inner, buf);
@@ -132,8 +132,8 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 
 fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
-    let ascii = ctx.app.ascii;
-    let d = &r.study.design;
+    let ascii = ctx.app.ui.ascii;
+    let d = &r.study.design();
     let part = d.partition();
     let dagger = if ascii { "~" } else { "†" };
     let head = |t: String| Line::styled(t, th.title());
@@ -168,7 +168,7 @@ fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             sig(r.loop_poles.iter().map(|p| p.norm()).fold(0.0, f64::max))
         )),
     ];
-    if let Some(c) = r.study.cases.get(ctx.app.case) {
+    if let Some(c) = r.study.cases().get(ctx.app.selection.case) {
         lines.push(Line::raw(format!(
             " plant poles: {}",
             roots_text(&c.plant.poles)

@@ -23,18 +23,20 @@ use crate::{
     inverse::Arch,
     seek::SettleTime,
     study::population::{ArchStats, PopulationResult},
-    tui::app::Results,
+    tui::results::Results,
 };
 
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
-    let Some(pop) = &r.population else {
-        let msg = if let Some(p) = &r.pending {
+    let Some(pop) = r.population.as_ref().map(|p| &p.result) else {
+        let msg = if let Some((job, _)) = ctx.app.jobs.population() {
             format!(
-                "Running {} members × {} sweep values on all cores; the bench stays live.",
-                p.members,
-                r.study.sweep.len()
+                "Running {} members × {} sweep values on all cores; {} done so far. The \
+                 bench stays live; switching preset, band or method cancels the run.",
+                job.total,
+                r.study.sweep_values().len(),
+                job.done()
             )
-        } else if r.study.population.is_some() {
+        } else if r.study.population().is_some() {
             "The population has not run (see the status line).".to_string()
         } else {
             "This preset declares no population. Add one to the preset, e.g.\n\n  population: (count: 1000, seed: 1,\n    draws: [ModeHz(mode: 0, hz: Uniform(lo: 40.0, hi: 140.0))]),".to_string()
@@ -71,7 +73,7 @@ fn span(p: &PopulationResult) -> (usize, usize) {
     let v = p
         .members
         .iter()
-        .flat_map(|m| m.min.iter().filter_map(|t| t.samples()));
+        .flat_map(|m| m.min.values().filter_map(|t| t.samples()));
     let (lo, hi) = v.fold((usize::MAX, 0), |(a, b), k| (a.min(k), b.max(k)));
     if lo > hi { (0, 0) } else { (lo, hi) }
 }
@@ -99,9 +101,8 @@ fn histogram(
     area: Rect,
     buf: &mut Buffer,
 ) {
-    let a = usize::from(arch == Arch::Cli);
-    let st: &ArchStats = &pop.min_stats[a];
-    let unit = r.study.time_unit;
+    let st: &ArchStats = &pop.min_stats[arch];
+    let unit = r.study.time_unit();
     let style = if arch == Arch::Pi {
         ctx.theme.pi()
     } else {
@@ -126,7 +127,7 @@ fn histogram(
     let bins = (hi - lo + 1).div_ceil(per_bin);
     let mut counts = vec![0usize; bins + 1];
     for m in &pop.members {
-        match m.min[a].samples() {
+        match m.min[arch].samples() {
             Some(k) => counts[(k - lo) / per_bin] += 1,
             None => counts[bins] += 1,
         }
@@ -194,25 +195,27 @@ fn short(t: SettleTime, unit: f64) -> String {
 }
 
 fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: &mut Buffer) {
-    let unit = r.study.time_unit;
+    let unit = r.study.time_unit();
     let n = pop.members.len().max(1) as f64;
+    let c = &pop.cli_vs_pi;
     let troubled = pop.troubled();
     let worst_pi = pop.worst(Arch::Pi).map(|m| m.index);
     let lines = vec![
         Line::raw(format!(
             "{} members, settled PI {:.1} % CLI {:.1} %; CLI better {:.1} %, equal {:.1} %, worse {:.1} %",
             pop.members.len(),
-            100.0 * pop.min_stats[0].settled as f64 / n,
-            100.0 * pop.min_stats[1].settled as f64 / n,
-            100.0 * pop.cli_vs_pi[0] as f64 / n,
-            100.0 * pop.cli_vs_pi[1] as f64 / n,
-            100.0 * pop.cli_vs_pi[2] as f64 / n,
+            100.0 * pop.min_stats.pi.settled as f64 / n,
+            100.0 * pop.min_stats.cli.settled as f64 / n,
+            100.0 * c.better as f64 / n,
+            100.0 * c.equal as f64 / n,
+            100.0 * c.worse as f64 / n,
         )),
         Line::raw(format!(
-            "at td {}: median PI {} CLI {}.  M median, 95 95th pct, n/s never settles",
-            pop.td,
-            ta_text(pop.td_stats[0].median, unit),
-            ta_text(pop.td_stats[1].median, unit)
+            "at {} {}: median PI {} CLI {}.  M median, 95 95th pct, n/s never settles",
+            r.study.sweep_of().key(),
+            super::trim_float(pop.value),
+            ta_text(pop.value_stats.pi.median, unit),
+            ta_text(pop.value_stats.cli.median, unit)
         )),
         Line::from(vec![
             Span::styled(" w", ctx.theme.key()),

@@ -24,7 +24,7 @@ use crate::{
     inverse::Arch,
     seek::{SettleTime, in_band},
     tui::{
-        app::Results,
+        results::Results,
         theme::{BAND_GLYPH, CLI_GLYPH, CURSOR_GLYPH, MARK_GLYPH, PI_GLYPH, YD_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
@@ -58,7 +58,7 @@ fn legend<'a>(
 
 /// x axis in normalized units over the shown window.
 fn time_axis(r: &Results, window: usize) -> Axis {
-    let unit = r.study.time_unit;
+    let unit = r.study.time_unit();
     let max = (window.saturating_sub(1)).max(1) as f64 / unit;
     Axis::linear(0.0, max, 5, |v| {
         super::trim_float((v * 100.0).round() / 100.0)
@@ -76,15 +76,15 @@ fn trace(v: &[f64], window: usize, unit: f64) -> Vec<(f64, f64)> {
 fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
-    let d = r.study.distance;
-    let band = app.band * d.abs();
-    let unit = r.study.time_unit;
+    let d = r.study.distance();
+    let band = r.study.band() * d.abs();
+    let unit = r.study.time_unit();
     let mut items = vec![
         (YD_GLYPH, "yd", th.reference()),
         (BAND_GLYPH, "band", th.band()),
     ];
     for a in Arch::ALL {
-        if app.view.shows(a) {
+        if app.ui.view.shows(a) {
             let (g, s) = if a == Arch::Pi {
                 (PI_GLYPH, th.pi())
             } else {
@@ -119,7 +119,7 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
             YD_GLYPH,
         ),
     ];
-    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
         let (g, s) = if a == Arch::Pi {
             (PI_GLYPH, th.pi())
         } else {
@@ -131,13 +131,13 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
             g,
         ));
     }
-    let cursor_t = app.cursor as f64 / unit;
+    let cursor_t = app.cursor.k as f64 / unit;
     series.push(Series::line(
         vec![(cursor_t, lo), (cursor_t, hi)],
         th.cursor(),
         CURSOR_GLYPH,
     ));
-    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
         let seek = r.seek(a);
         if let SettleTime::Settled(k) = seek.settle {
             if k < window {
@@ -165,8 +165,8 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
         x: time_axis(r, window),
         y,
         series,
-        markers: app.markers,
-        ascii: app.ascii,
+        markers: app.ui.markers,
+        ascii: app.ui.ascii,
         axis_style: th.axis(),
     };
     (&plot).render(inner, buf);
@@ -181,7 +181,7 @@ fn y_extent(
     band: f64,
 ) -> (f64, f64) {
     let (mut lo, mut hi) = (0.0_f64.min(d), d + band);
-    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
         for &v in r.seek(a).signals.y.iter().take(window) {
             if v.is_finite() {
                 lo = lo.min(v);
@@ -195,7 +195,7 @@ fn y_extent(
 fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
-    let unit = r.study.time_unit;
+    let unit = r.study.time_unit();
     let mut items = Vec::new();
     let mut series = Vec::new();
     let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
@@ -207,13 +207,13 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
             }
         }
     };
-    if app.view.shows(Arch::Pi) {
+    if app.ui.view.shows(Arch::Pi) {
         grow(&r.seek(Arch::Pi).signals.u_ff);
     }
-    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
         grow(&r.seek(a).signals.u);
     }
-    if app.view.shows(Arch::Pi) {
+    if app.ui.view.shows(Arch::Pi) {
         items.push(('+', "u_ff PI", th.other(0)));
         series.push(Series::line(
             trace(&r.seek(Arch::Pi).signals.u_ff, window, unit),
@@ -221,7 +221,7 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
             '+',
         ));
     }
-    for a in Arch::ALL.iter().copied().filter(|&a| app.view.shows(a)) {
+    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
         let (g, s) = if a == Arch::Pi {
             (PI_GLYPH, th.pi())
         } else {
@@ -236,7 +236,7 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
     }
     let pad = 0.05 * (hi - lo).max(1e-12);
     let (lo, hi) = (lo - pad, hi + pad);
-    let cursor_t = app.cursor as f64 / unit;
+    let cursor_t = app.cursor.k as f64 / unit;
     series.push(Series::line(
         vec![(cursor_t, lo), (cursor_t, hi)],
         th.cursor(),
@@ -257,8 +257,8 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
             ],
         },
         series,
-        markers: app.markers,
-        ascii: app.ascii,
+        markers: app.ui.markers,
+        ascii: app.ui.ascii,
         axis_style: th.axis(),
     };
     (&plot).render(inner, buf);
@@ -267,13 +267,17 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
 fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
-    let k = app.cursor;
-    let unit = r.study.time_unit;
-    let d = r.study.distance;
+    let k = app.cursor.k;
+    let unit = r.study.time_unit();
+    let d = r.study.distance();
     let block = ctx.block(format!(
         "cursor  {} x{}",
-        if app.playing { "playing" } else { "paused" },
-        app.speed
+        if app.cursor.playing {
+            "playing"
+        } else {
+            "paused"
+        },
+        app.cursor.speed
     ));
     let inner = block.inner(area);
     block.render(area, buf);
@@ -281,7 +285,7 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let yd = pi.signals.yd.get(k).copied().unwrap_or(d);
     let mut lines = vec![Line::raw(format!(
         "k {k}  t {:.4} ms = {:.2} units  yd {}",
-        k as f64 * 1000.0 / r.study.fs,
+        k as f64 * 1000.0 / r.study.fs(),
         k as f64 / unit,
         sig(yd)
     ))];
@@ -290,7 +294,7 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         let style = if a == Arch::Pi { th.pi() } else { th.cli() };
         let y = s.signals.y.get(k).copied().unwrap_or(f64::NAN);
         let u = s.signals.u.get(k).copied().unwrap_or(f64::NAN);
-        let inside = in_band(y, d, app.band);
+        let inside = in_band(y, d, r.study.band());
         let settled = match s.settle {
             SettleTime::Settled(ts) if k >= ts => format!("settled: ta {:.2}", ts as f64 / unit),
             SettleTime::Settled(_) => "settling".to_string(),

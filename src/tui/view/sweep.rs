@@ -12,7 +12,7 @@ use super::{Ctx, trim_float};
 use crate::{
     inverse::Arch,
     tui::{
-        app::Results,
+        results::Results,
         theme::{CLI_GLYPH, CURSOR_GLYPH, PI_GLYPH, YD_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
@@ -21,11 +21,11 @@ use crate::{
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
-    let unit = r.study.time_unit;
-    let Some(cs) = r.sweep.cases.get(app.case) else {
+    let unit = r.study.time_unit();
+    let Some(cs) = r.analysis.sweep.cases.get(app.selection.case) else {
         return;
     };
-    let of = r.sweep.of.key();
+    let of = r.analysis.sweep.of.key();
     let title = Line::from(vec![
         Span::styled(format!("ta against {of}, {} ", cs.case), th.title()),
         Span::styled(format!(" {PI_GLYPH} PI"), th.pi()),
@@ -38,6 +38,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let inner = block.inner(area);
     block.render(area, buf);
     let (xmin, xmax) = r
+        .analysis
         .sweep
         .values
         .iter()
@@ -48,7 +49,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         return;
     }
     let mut ymax = xmax;
-    for a in &cs.arch {
+    for a in cs.arch.values() {
         for t in &a.ta {
             if let Some(v) = t.normalized(unit) {
                 ymax = ymax.max(v);
@@ -62,18 +63,18 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         YD_GLYPH,
     )];
     let mut marks = Vec::new();
-    for a in &cs.arch {
-        if !app.view.shows(a.arch) {
+    for (arch, a) in cs.arch.iter() {
+        if !app.ui.view.shows(arch) {
             continue;
         }
-        let (g, s, m) = if a.arch == Arch::Pi {
+        let (g, s, m) = if arch == Arch::Pi {
             (PI_GLYPH, th.pi(), 'P')
         } else {
             (CLI_GLYPH, th.cli(), 'C')
         };
         // Gaps where a seek never settles.
         let mut run: Vec<(f64, f64)> = Vec::new();
-        for (v, t) in r.sweep.values.iter().zip(&a.ta) {
+        for (v, t) in r.analysis.sweep.values.iter().zip(&a.ta) {
             match t.normalized(unit) {
                 Some(ta) => run.push((*v, ta)),
                 None => {
@@ -95,7 +96,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             marks.push(Series::glyphs(pts, s, m));
         }
     }
-    if let Some(td) = app.td() {
+    if let Some(td) = app.sweep_value() {
         series.push(Series::line(
             vec![(td, 0.0), (td, ymax)],
             th.cursor(),
@@ -109,8 +110,8 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         }),
         y: Axis::linear(0.0, ymax, 4, |v| trim_float((v * 10.0).round() / 10.0)),
         series,
-        markers: app.markers,
-        ascii: app.ascii,
+        markers: app.ui.markers,
+        ascii: app.ui.ascii,
         axis_style: th.axis(),
     };
     (&plot).render(inner, buf);

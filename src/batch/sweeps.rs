@@ -1,0 +1,194 @@
+//! The sweep and population runs of a batch, and their output in every format.
+
+use std::io::Write;
+
+use super::{BatchError, Format, MethodChoice, Options, Outcome, io_error, table};
+use crate::{
+    inverse::Method,
+    report::{self, Analysis, PopulationReport, PresetReport, Report, UndefinedMethod},
+    study::Study,
+};
+
+/// Studies to run, each with its preset id.
+pub type Runs = Vec<(String, Study)>;
+
+/// One study with the method choice applied (`All` is not a single method).
+pub fn with_method(
+    id: &str,
+    study: &Study,
+    choice: MethodChoice,
+    option: &str,
+) -> Result<Study, BatchError> {
+    match choice {
+        MethodChoice::Preset => Ok(study.clone()),
+        MethodChoice::One(m) => study.with_method(m).map_err(|e| BatchError::core(id, e)),
+        MethodChoice::All => Err(BatchError::Usage(format!(
+            "{option} shows one seek or loop: give one --method, not all"
+        ))),
+    }
+}
+
+/// Apply a method choice: the studies to run and, for `All`, the undefined combinations.
+pub fn with_methods(
+    studies: Runs,
+    choice: MethodChoice,
+) -> Result<(Runs, Vec<UndefinedMethod>), BatchError> {
+    match choice {
+        MethodChoice::Preset => Ok((studies, Vec::new())),
+        MethodChoice::One(_) => studies
+            .into_iter()
+            .map(|(id, s)| with_method(&id, &s, choice, "--method").map(|s| (id, s)))
+            .collect::<Result<Vec<_>, _>>()
+            .map(|v| (v, Vec::new())),
+        MethodChoice::All => {
+            let mut runs = Vec::new();
+            let mut undefined = Vec::new();
+            for (id, s) in studies {
+                for m in Method::ALL {
+                    match s.with_method(m) {
+                        Ok(sm) => runs.push((id.clone(), sm)),
+                        Err(e) => undefined.push(UndefinedMethod {
+                            preset: id.clone(),
+                            method: m.name(),
+                            why: e.to_string(),
+                        }),
+                    }
+                }
+            }
+            Ok((runs, undefined))
+        }
+    }
+}
+
+/// Run a study's population (if it declares one) at the sweep's most aggressive value.
+fn population(
+    id: &str,
+    s: &Study,
+    members: Option<usize>,
+    with_members: bool,
+) -> Result<Option<PopulationReport>, BatchError> {
+    let Some(pop) = s.population() else {
+        return Ok(None);
+    };
+    let count = members.unwrap_or(pop.count);
+    let limit = crate::limits::MAX_MEMBER_SWEEP_POINTS;
+    let points = s.sweep_values().len();
+    if count.saturating_mul(points) > limit {
+        return Err(BatchError::Usage(format!(
+            "{id}: {count} members × {points} sweep points is above the limit of {limit} \
+             member-points; ask for fewer members"
+        )));
+    }
+    let r = s.run_population(pop, count, points.saturating_sub(1));
+    Ok(Some(PopulationReport::new(
+        pop,
+        &r,
+        s.time_unit(),
+        with_members,
+    )))
+}
+
+/// Sweep every study, with its population when it declares one.
+pub fn report_with(
+    studies: &[(String, Study)],
+    members: Option<usize>,
+    with_members: bool,
+) -> Result<Report, BatchError> {
+    let presets = studies
+        .iter()
+        .map(|(id, s)| {
+            let analysis = Analysis::of(s).map_err(|e| BatchError::core(id, e))?;
+            let mut p = PresetReport::new(id, s, &analysis);
+            p.population = population(id, s, members, with_members)?;
+            Ok(p)
+        })
+        .collect::<Result<Vec<_>, BatchError>>()?;
+    Ok(Report::new(presets))
+}
+
+/// Write the sweep report in the chosen format.
+pub fn write(rep: &Report, opts: &Options, out: &mut dyn Write) -> Result<(), BatchError> {
+    let all = opts.method == MethodChoice::All;
+    let text = match opts.format {
+        Format::Table if all => table::render_methods(rep),
+        Format::Table => rep
+            .presets
+            .iter()
+            .map(table::render)
+            .collect::<Vec<_>>()
+            .join("\n"),
+        Format::Json => json(rep)?,
+        Format::Csv => report::csv::sweeps_string(rep, all),
+    };
+    out.write_all(text.as_bytes()).map_err(|e| io_error(&e))
+}
+
+fn json(v: &impl serde::Serialize) -> Result<String, BatchError> {
+    serde_json::to_string_pretty(v)
+        .map(|s| format!("{s}\n"))
+        .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))
+}
+
+/// `--population`: only the populations, every member listed, each labelled with its
+/// preset and inversion method.
+pub fn population_only(
+    runs: &[(String, Study)],
+    opts: &Options,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<Outcome, BatchError> {
+    let mut pops = Vec::new();
+    for (id, s) in runs {
+        match population(id, s, opts.members, true)? {
+            Some(p) => pops.push((id.as_str(), s, p)),
+            None => {
+                writeln!(err, "{id}: declares no population (skipped)").map_err(|e| io_error(&e))?
+            }
+        }
+    }
+    if pops.is_empty() {
+        return Err(BatchError::Usage(
+            "--population: none of the presets declares a population".into(),
+        ));
+    }
+    let method = |s: &Study| s.design().inverse.method.name();
+    let text = match opts.format {
+        Format::Table => pops
+            .iter()
+            .map(|(id, s, p)| table::render_population(id, s.name(), &method(s), s.time_unit(), p))
+            .collect::<Vec<_>>()
+            .join("\n"),
+        Format::Csv => {
+            let methods: Vec<String> = pops.iter().map(|(_, s, _)| method(s)).collect();
+            let rows: Vec<report::csv::PopulationRows<'_>> = pops
+                .iter()
+                .zip(&methods)
+                .map(|((id, s, p), m)| report::csv::PopulationRows {
+                    id,
+                    unit: s.time_unit(),
+                    method: m,
+                    report: p,
+                })
+                .collect();
+            let mut v = Vec::new();
+            report::csv::write_population(&mut v, &rows).map_err(|e| io_error(&e))?;
+            String::from_utf8_lossy(&v).into_owned()
+        }
+        Format::Json => {
+            let doc: Vec<serde_json::Value> = pops
+                .iter()
+                .map(|(id, s, p)| {
+                    serde_json::json!({
+                        "id": id, "name": s.name(), "method": method(s), "population": p
+                    })
+                })
+                .collect();
+            json(&serde_json::json!({
+                "schema": "seekbench.population/1",
+                "presets": doc,
+            }))?
+        }
+    };
+    out.write_all(text.as_bytes()).map_err(|e| io_error(&e))?;
+    Ok(Outcome::Ok)
+}

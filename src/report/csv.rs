@@ -1,0 +1,139 @@
+//! The sweep and population tables as CSV (RFC 4180, written by the `csv` crate): one
+//! row per (preset, case, architecture, sweep value), or per member; empty settle fields
+//! mean "not settled". Fixed precision: sweep values and `ta` to 4 decimals, `ta_ms` to 6.
+
+use std::io::{self, Write};
+
+use super::{PopulationReport, Report, fixed};
+
+/// The header row of the sweep table.
+pub const HEADER: [&str; 9] = [
+    "preset",
+    "case",
+    "arch",
+    "sweep_of",
+    "td",
+    "ta_samples",
+    "ta_ms",
+    "ta",
+    "stable",
+];
+
+fn writer(out: &mut dyn Write) -> csv::Writer<&mut dyn Write> {
+    csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(out)
+}
+
+fn io_err(e: csv::Error) -> io::Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        other => io::Error::other(format!("{other:?}")),
+    }
+}
+
+fn opt<T>(v: Option<T>, f: impl Fn(T) -> String) -> String {
+    v.map(f).unwrap_or_default()
+}
+
+/// Write the sweep table; `with_method` adds a `method` column after `arch`
+/// (`--method all`).
+pub fn write_sweeps(out: &mut dyn Write, rep: &Report, with_method: bool) -> io::Result<()> {
+    let mut w = writer(out);
+    let mut header: Vec<&str> = HEADER.to_vec();
+    if with_method {
+        header.insert(3, "method");
+    }
+    w.write_record(&header).map_err(io_err)?;
+    for p in &rep.presets {
+        for c in &p.cases {
+            for (_, a) in c.arch.iter() {
+                for (j, v) in p.sweep.iter().enumerate() {
+                    let mut row = vec![p.id.clone(), c.name.clone(), a.arch.clone()];
+                    if with_method {
+                        row.push(p.model.method.clone());
+                    }
+                    row.extend([
+                        p.sweep_of.clone(),
+                        fixed(*v, 4),
+                        opt(a.ta_samples.get(j).copied().flatten(), |k| k.to_string()),
+                        opt(a.ta_ms.get(j).copied().flatten(), |x| fixed(x, 6)),
+                        opt(a.ta.get(j).copied().flatten(), |x| fixed(x, 4)),
+                        c.stable.to_string(),
+                    ]);
+                    w.write_record(&row).map_err(io_err)?;
+                }
+            }
+        }
+    }
+    w.flush()
+}
+
+/// One population to list member by member: preset id, samples per unit, method name,
+/// and the report.
+pub struct PopulationRows<'a> {
+    /// Preset id.
+    pub id: &'a str,
+    /// Samples per normalized unit.
+    pub unit: f64,
+    /// Inversion method.
+    pub method: &'a str,
+    /// The population report (with members).
+    pub report: &'a PopulationReport,
+}
+
+/// `--population --format csv`: one row per member.
+pub fn write_population(out: &mut dyn Write, pops: &[PopulationRows<'_>]) -> io::Result<()> {
+    let mut w = writer(out);
+    w.write_record([
+        "preset",
+        "method",
+        "member",
+        "params",
+        "status",
+        "pi_min_samples",
+        "cli_min_samples",
+        "pi_min",
+        "cli_min",
+        "td",
+        "pi_at_td_samples",
+        "cli_at_td_samples",
+    ])
+    .map_err(io_err)?;
+    let samples = |v: Option<usize>| opt(v, |k| k.to_string());
+    for p in pops {
+        let units = |v: Option<usize>| opt(v, |k| fixed(k as f64 / p.unit, 4));
+        for m in p.report.members.iter().flatten() {
+            let params = m
+                .params
+                .iter()
+                .map(|(n, v)| format!("{n}={}", super::num(*v)))
+                .collect::<Vec<_>>()
+                .join(";");
+            w.write_record([
+                p.id.to_string(),
+                p.method.to_string(),
+                m.index.to_string(),
+                params,
+                m.status.clone(),
+                samples(m.min_samples.pi),
+                samples(m.min_samples.cli),
+                units(m.min_samples.pi),
+                units(m.min_samples.cli),
+                fixed(p.report.td, 4),
+                samples(m.at_td_samples.pi),
+                samples(m.at_td_samples.cli),
+            ])
+            .map_err(io_err)?;
+        }
+    }
+    w.flush()
+}
+
+/// The sweep table as a string (the bench's export, tests).
+pub fn sweeps_string(rep: &Report, with_method: bool) -> String {
+    let mut v = Vec::new();
+    // Writing into memory cannot fail.
+    let _ = write_sweeps(&mut v, rep, with_method);
+    String::from_utf8_lossy(&v).into_owned()
+}

@@ -1,0 +1,83 @@
+//! The results model both front ends render, and its writers. Knows no terminal.
+//!
+//! - [`Analysis`]: what a study computes once (the sweep, every case's margins); the
+//!   batch report and the bench's screens are both made from it.
+//! - [`model`]: the serializable per-preset record behind JSON, CSV, the batch table and
+//!   the goldens ([`PresetReport`]); [`population`] its population part.
+//! - [`seek`]: one seek, sample by sample, with a header naming everything it depends
+//!   on: `--trace` and the bench's export write it through the same function.
+//! - [`csv`]: the sweep and population tables as CSV.
+
+pub mod csv;
+pub mod model;
+pub mod population;
+pub mod seek;
+mod serde_arch;
+
+pub use model::{
+    ArchReport, CaseReport, LoopReport, MinimumReport, ModelReport, PresetReport, Report, SCHEMA,
+    UndefinedMethod,
+};
+pub use population::PopulationReport;
+
+use crate::{
+    error::Result,
+    lti::Margins,
+    study::{Study, SweepResult},
+};
+
+/// Everything a study computes for its report: the sweep of every case and architecture,
+/// and every case's loop margins (computed here once for every front end).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// The sweep.
+    pub sweep: SweepResult,
+    /// Margins of every case's loop, in case order.
+    pub margins: Vec<Margins>,
+}
+
+impl Analysis {
+    /// Sweep `study` and compute its margins.
+    pub fn of(study: &Study) -> Result<Analysis> {
+        Ok(Analysis {
+            sweep: study.sweep()?,
+            margins: (0..study.cases().len()).map(|i| study.margins(i)).collect(),
+        })
+    }
+
+    /// After a new case was appended to `study`: the sweep again (its horizon is shared)
+    /// and the new case's margins only.
+    pub fn with_new_case(mut self, study: &Study) -> Result<Analysis> {
+        self.sweep = study.sweep()?;
+        for i in self.margins.len()..study.cases().len() {
+            self.margins.push(study.margins(i));
+        }
+        Ok(self)
+    }
+
+    /// After a band change: the sweep again (margins do not depend on the band).
+    pub fn with_band(mut self, study: &Study) -> Result<Analysis> {
+        self.sweep = study.sweep()?;
+        Ok(self)
+    }
+}
+
+/// A number printed for a file: the shortest form that reads back to the same `f64`,
+/// never a negative zero.
+pub fn num(x: f64) -> String {
+    if x == 0.0 {
+        "0".to_string()
+    } else {
+        format!("{x}")
+    }
+}
+
+/// `x` to `digits` decimals, never printing a negative zero (`-0.000`).
+pub fn fixed(x: f64, digits: usize) -> String {
+    let s = format!("{x:.digits$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}

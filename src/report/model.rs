@@ -1,0 +1,259 @@
+//! One serializable record per preset: the data behind every batch format (table, JSON,
+//! CSV), the goldens, and the bench's sweep export.
+//!
+//! JSON schema `seekbench.batch/1` (docs/formats.md): "not settled" is `null`; settle
+//! times are given in samples, milliseconds and normalized units; margins are arrays over
+//! every crossing in ascending frequency; per-architecture lists run PI then CLI.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Analysis, population::PopulationReport};
+use crate::{
+    inverse::{Arch, PerArch},
+    lti::Margins,
+    seek::SettleTime,
+    study::{ArchSweep, Study},
+};
+
+/// The JSON schema identifier.
+pub const SCHEMA: &str = "seekbench.batch/1";
+
+/// A whole batch run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Always [`SCHEMA`].
+    pub schema: String,
+    /// One entry per preset (and method, with `--method all`), in the order run.
+    pub presets: Vec<PresetReport>,
+    /// Methods that are undefined for a preset (with `--method all`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub undefined: Vec<UndefinedMethod>,
+}
+
+impl Report {
+    /// A report of these presets.
+    pub fn new(presets: Vec<PresetReport>) -> Self {
+        Self {
+            schema: SCHEMA.to_string(),
+            presets,
+            undefined: Vec::new(),
+        }
+    }
+}
+
+/// A method that cannot invert a preset's nominal plant, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UndefinedMethod {
+    /// Preset id.
+    pub preset: String,
+    /// Method name.
+    pub method: String,
+    /// Why.
+    pub why: String,
+}
+
+/// One preset's results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PresetReport {
+    /// Preset id (file stem).
+    pub id: String,
+    /// Bench name.
+    pub name: String,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Samples per normalized unit.
+    pub time_unit_samples: f64,
+    /// Milliseconds per normalized unit.
+    pub time_unit_ms: f64,
+    /// Settle band, fraction of the move.
+    pub settle_band: f64,
+    /// Trajectory profile name.
+    pub trajectory: String,
+    /// Move distance.
+    pub distance: f64,
+    /// `"td"` (desired settle time) or `"tm"` (duration).
+    pub sweep_of: String,
+    /// Sweep values, normalized units.
+    pub sweep: Vec<f64>,
+    /// The inverse design.
+    pub model: ModelReport,
+    /// Per true plant, the nominal case first when the preset lists it first.
+    pub cases: Vec<CaseReport>,
+    /// The population's results, for presets that declare one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<PopulationReport>,
+}
+
+/// The nominal design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelReport {
+    /// Inversion method.
+    pub method: String,
+    /// `n = deg Bu`.
+    pub n: usize,
+    /// Plant delay `d`.
+    pub d: usize,
+    /// Preview (wait) in samples.
+    pub preview: usize,
+    /// Uninvertible zeros `[re, im]` (conjugates listed once, `im ≥ 0`).
+    pub uninvertible_zeros: Vec<[f64; 2]>,
+    /// Radius ρ of the partition.
+    pub uninvertible_radius: f64,
+}
+
+/// One case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseReport {
+    /// Case name.
+    pub name: String,
+    /// False when the true closed loop is unstable (nothing settles).
+    pub stable: bool,
+    /// Samples simulated.
+    pub horizon_samples: usize,
+    /// True where the horizon cap bound.
+    pub horizon_capped: bool,
+    /// Loop margins.
+    #[serde(rename = "loop")]
+    pub loop_margins: LoopReport,
+    /// PI then CLI.
+    pub arch: PerArch<ArchReport>,
+}
+
+/// Margins over every crossing, ascending in frequency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoopReport {
+    /// Phase margin at each gain crossover, degrees.
+    pub phase_margin_deg: Vec<f64>,
+    /// Each gain crossover, Hz.
+    pub gain_crossover_hz: Vec<f64>,
+    /// Gain margin at each phase crossover, dB.
+    pub gain_margin_db: Vec<f64>,
+    /// Each phase crossover, Hz.
+    pub phase_crossover_hz: Vec<f64>,
+}
+
+/// One architecture's sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArchReport {
+    /// `"pi"` or `"cli"`.
+    pub arch: String,
+    /// Settle time per sweep value, samples (`null`: not settled).
+    pub ta_samples: Vec<Option<usize>>,
+    /// Settle time per sweep value, normalized units (`null`: not settled).
+    pub ta: Vec<Option<f64>>,
+    /// Settle time per sweep value, ms (`null`: not settled).
+    pub ta_ms: Vec<Option<f64>>,
+    /// The minimum, `null` when nothing settled.
+    pub minimum: Option<MinimumReport>,
+}
+
+/// The minimum achievable settle time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MinimumReport {
+    /// Samples.
+    pub samples: usize,
+    /// Normalized units.
+    pub ta: f64,
+    /// Milliseconds.
+    pub ms: f64,
+    /// Every sweep value reaching it, longest first.
+    pub at: Vec<f64>,
+    /// True when the shortest sweep value reaches it: a shorter one might do better.
+    #[serde(default)]
+    pub at_sweep_limit: bool,
+}
+
+impl LoopReport {
+    /// From margins.
+    pub fn from_margins(m: &Margins) -> Self {
+        Self {
+            phase_margin_deg: m.gain_crossovers.iter().map(|c| c.margin).collect(),
+            gain_crossover_hz: m.gain_crossovers.iter().map(|c| c.hz).collect(),
+            gain_margin_db: m.phase_crossovers.iter().map(|c| c.margin).collect(),
+            phase_crossover_hz: m.phase_crossovers.iter().map(|c| c.hz).collect(),
+        }
+    }
+}
+
+impl ArchReport {
+    fn new(arch: Arch, a: &ArchSweep, unit: f64, fs: f64) -> Self {
+        Self {
+            arch: arch.key().to_string(),
+            ta_samples: a.ta.iter().map(|t| t.samples()).collect(),
+            ta: a.ta.iter().map(|t| t.normalized(unit)).collect(),
+            ta_ms: a.ta.iter().map(|t| t.ms(fs)).collect(),
+            minimum: a.minimum.as_ref().map(|m| MinimumReport {
+                samples: m.samples,
+                ta: m.samples as f64 / unit,
+                ms: SettleTime::Settled(m.samples).ms(fs).unwrap_or(0.0),
+                at: m.at.clone(),
+                at_sweep_limit: m.at_sweep_limit,
+            }),
+        }
+    }
+}
+
+impl ModelReport {
+    /// The design of `study`.
+    pub fn of(study: &Study) -> Self {
+        let design = study.design();
+        let part = design.partition();
+        Self {
+            method: design.inverse.method.name(),
+            n: design.n(),
+            d: design.d(),
+            preview: design.preview(),
+            uninvertible_zeros: part
+                .uninvertible
+                .iter()
+                .filter(|z| z.im >= 0.0)
+                .map(|z| [z.re, z.im])
+                .collect(),
+            uninvertible_radius: part.radius,
+        }
+    }
+}
+
+impl PresetReport {
+    /// The report of a study from its analysis.
+    pub fn new(id: &str, study: &Study, analysis: &Analysis) -> Self {
+        let (unit, fs) = (study.time_unit(), study.fs());
+        let cases = analysis
+            .sweep
+            .cases
+            .iter()
+            .zip(&analysis.margins)
+            .map(|(c, m)| CaseReport {
+                name: c.case.clone(),
+                stable: !c.unstable,
+                horizon_samples: c.horizon.samples,
+                horizon_capped: c.horizon.capped,
+                loop_margins: LoopReport::from_margins(m),
+                arch: c
+                    .arch
+                    .as_ref()
+                    .map_with(|arch, a| ArchReport::new(arch, a, unit, fs)),
+            })
+            .collect();
+        Self {
+            id: id.to_string(),
+            name: study.name().to_string(),
+            sample_rate_hz: fs,
+            time_unit_samples: unit,
+            time_unit_ms: study.unit_ms(),
+            settle_band: study.band(),
+            trajectory: study.profile().name().to_string(),
+            distance: study.distance(),
+            sweep_of: analysis.sweep.of.key().to_string(),
+            sweep: analysis.sweep.values.clone(),
+            model: ModelReport::of(study),
+            cases,
+            population: None,
+        }
+    }
+
+    /// The report of `arch` in case `case`.
+    pub fn arch(&self, case: usize, arch: Arch) -> Option<&ArchReport> {
+        self.cases.get(case).map(|c| &c.arch[arch])
+    }
+}

@@ -1,0 +1,155 @@
+//! The population part of a preset's report.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    inverse::{Arch, PerArch},
+    seek::SettleTime,
+    study::{
+        Population, PopulationResult,
+        population::{ArchStats, MemberStatus},
+    },
+};
+
+/// A population run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PopulationReport {
+    /// Members drawn.
+    pub count: usize,
+    /// Generator seed (`ChaCha8`, member `i` on stream `i`).
+    pub seed: u64,
+    /// The sweep value `ta_at_td` figures refer to (normalized units; a duration in
+    /// `tm` sweeps).
+    pub td: f64,
+    /// PI then CLI: statistics of the minimum `ta` over the sweep.
+    pub min_ta: PerArch<PopulationStats>,
+    /// PI then CLI: statistics of `ta` at `td`.
+    pub ta_at_td: PerArch<PopulationStats>,
+    /// Fractions of members where CLI's minimum `ta` is strictly better, equal, worse
+    /// (unstable and invalid members are in none of the three).
+    pub cli_better: f64,
+    /// See `cli_better`.
+    pub cli_equal: f64,
+    /// See `cli_better`.
+    pub cli_worse: f64,
+    /// Members that are unstable, invalid, or never settle with one architecture.
+    pub troubled: Vec<TroubledMember>,
+    /// Every member (with `--population`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub members: Option<Vec<MemberReport>>,
+}
+
+/// Statistics of one architecture; `null` settle figures mean "not settled" (members
+/// that never settle count as +∞).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PopulationStats {
+    /// `"pi"` or `"cli"`.
+    pub arch: String,
+    /// Fraction of members that settle.
+    pub settled_fraction: f64,
+    /// Mean over the settled members, normalized units.
+    pub mean_settled: Option<f64>,
+    /// Median, samples.
+    pub median_samples: Option<usize>,
+    /// 95th percentile, samples.
+    pub p95_samples: Option<usize>,
+    /// Worst member, samples.
+    pub worst_samples: Option<usize>,
+}
+
+/// A member that needs a look.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TroubledMember {
+    /// Index.
+    pub index: usize,
+    /// `unstable`, `invalid: …`, or `not settled`.
+    pub status: String,
+    /// What was drawn.
+    pub params: Vec<(String, f64)>,
+}
+
+/// One member.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MemberReport {
+    /// Index.
+    pub index: usize,
+    /// What was drawn.
+    pub params: Vec<(String, f64)>,
+    /// `swept`, `unstable` or `invalid: …`.
+    pub status: String,
+    /// Minimum `ta` in samples, PI then CLI (`null`: never settles).
+    pub min_samples: PerArch<Option<usize>>,
+    /// `ta` at `td` in samples, PI then CLI.
+    pub at_td_samples: PerArch<Option<usize>>,
+}
+
+fn status(s: &MemberStatus) -> String {
+    match s {
+        MemberStatus::Swept => "swept".to_string(),
+        MemberStatus::Unstable => "unstable".to_string(),
+        MemberStatus::Invalid(why) => format!("invalid: {why}"),
+    }
+}
+
+impl PopulationStats {
+    fn new(arch: Arch, s: &ArchStats, unit: f64) -> Self {
+        Self {
+            arch: arch.key().to_string(),
+            settled_fraction: s.settled as f64 / s.count.max(1) as f64,
+            mean_settled: s.mean_settled.map(|m| m / unit),
+            median_samples: s.median.samples(),
+            p95_samples: s.p95.samples(),
+            worst_samples: s.worst.samples(),
+        }
+    }
+}
+
+impl PopulationReport {
+    /// From a population run; `with_members` lists every member.
+    pub fn new(pop: &Population, r: &PopulationResult, unit: f64, with_members: bool) -> Self {
+        let stats = |st: &PerArch<ArchStats>| {
+            st.as_ref()
+                .map_with(|a, s| PopulationStats::new(a, s, unit))
+        };
+        let n = r.members.len().max(1) as f64;
+        let troubled = r
+            .troubled()
+            .into_iter()
+            .map(|i| {
+                let m = &r.members[i];
+                TroubledMember {
+                    index: m.index,
+                    status: match m.status {
+                        MemberStatus::Swept => "not settled".to_string(),
+                        ref s => status(s),
+                    },
+                    params: m.params.clone(),
+                }
+            })
+            .collect();
+        let c = &r.cli_vs_pi;
+        Self {
+            count: r.members.len(),
+            seed: pop.seed,
+            td: r.value,
+            min_ta: stats(&r.min_stats),
+            ta_at_td: stats(&r.value_stats),
+            cli_better: c.better as f64 / n,
+            cli_equal: c.equal as f64 / n,
+            cli_worse: c.worse as f64 / n,
+            troubled,
+            members: with_members.then(|| {
+                r.members
+                    .iter()
+                    .map(|m| MemberReport {
+                        index: m.index,
+                        params: m.params.clone(),
+                        status: status(&m.status),
+                        min_samples: m.min.map(SettleTime::samples),
+                        at_td_samples: m.at_value.map(SettleTime::samples),
+                    })
+                    .collect()
+            }),
+        }
+    }
+}

@@ -1,0 +1,237 @@
+//! What a population draws and how a member is drawn.
+//!
+//! Draws are reproducible on every platform: member `i` uses `ChaCha8` seeded with the
+//! preset's seed on stream `i`, so a member does not depend on how many others are drawn
+//! or on the order threads run in. A drawn member is the physical plant: the nominal's
+//! gain normalization is kept, never redone (DESIGN §3).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution as _, StandardNormal};
+
+use crate::{
+    error::Result,
+    lti::{ModalModel, ModalTerm, Zpk},
+    study::{Family, ModeChange},
+};
+
+/// Attempts at a bounded normal draw before falling back to the nearest bound.
+const NORMAL_ATTEMPTS: usize = 1000;
+
+/// A distribution of one physical parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Distribution {
+    /// Uniform on `[lo, hi]`.
+    Uniform {
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// Normal with mean and standard deviation, redrawn until inside `[lo, hi]`.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+}
+
+impl Distribution {
+    /// One draw.
+    pub fn sample(&self, rng: &mut ChaCha8Rng) -> f64 {
+        match *self {
+            Distribution::Uniform { lo, hi } => lo + (hi - lo) * rng.random::<f64>(),
+            Distribution::Normal { mean, sd, lo, hi } => {
+                for _ in 0..NORMAL_ATTEMPTS {
+                    let z: f64 = StandardNormal.sample(rng);
+                    let v = mean + sd * z;
+                    if (lo..=hi).contains(&v) {
+                        return v;
+                    }
+                }
+                mean.clamp(lo, hi)
+            }
+        }
+    }
+
+    /// The bounds `[lo, hi]`.
+    pub fn bounds(&self) -> (f64, f64) {
+        match *self {
+            Distribution::Uniform { lo, hi } | Distribution::Normal { lo, hi, .. } => (lo, hi),
+        }
+    }
+}
+
+/// Which parameter of a nominal mode a draw changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ModeParam {
+    /// Natural frequency, Hz (the mode's residue kept).
+    Hz,
+    /// Damping ratio.
+    Zeta,
+    /// Modal (DC) gain.
+    Gain,
+}
+
+impl ModeParam {
+    /// Lower-case name: `hz`, `zeta`, `gain`.
+    pub fn key(self) -> &'static str {
+        match self {
+            ModeParam::Hz => "hz",
+            ModeParam::Zeta => "zeta",
+            ModeParam::Gain => "gain",
+        }
+    }
+
+    /// The change that sets this parameter to `v`.
+    pub fn change(self, v: f64) -> ModeChange {
+        let mut c = ModeChange::default();
+        match self {
+            ModeParam::Hz => c.hz = Some(v),
+            ModeParam::Zeta => c.zeta = Some(v),
+            ModeParam::Gain => c.gain = Some(v),
+        }
+        c
+    }
+}
+
+/// What a population draws, applied in order.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Draw {
+    /// One parameter of a nominal mode.
+    Mode {
+        /// Mode index.
+        mode: usize,
+        /// Which parameter.
+        param: ModeParam,
+        /// Its distribution.
+        dist: Distribution,
+    },
+    /// A multiplier on the overall gain.
+    Gain(Distribution),
+    /// An extra unmodeled resonance (ZOH of `ω²/(s² + 2ζωs + ω²)`).
+    Resonance {
+        /// Hz.
+        hz: Distribution,
+        /// ζ.
+        zeta: Distribution,
+    },
+    /// Extra delay samples, uniform on `[min, max]`.
+    Delay {
+        /// Fewest.
+        min: usize,
+        /// Most.
+        max: usize,
+    },
+}
+
+/// A population around the nominal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Population {
+    /// Members.
+    pub count: usize,
+    /// Generator seed.
+    pub seed: u64,
+    /// Draws, applied in order to each member.
+    pub draws: Vec<Draw>,
+}
+
+/// One drawn member.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Member {
+    /// Index (also its generator stream).
+    pub index: usize,
+    /// What was drawn: `(name, value)`.
+    pub params: Vec<(String, f64)>,
+    /// The plant, or why the draw gives none.
+    pub plant: Result<Zpk>,
+}
+
+impl Population {
+    /// Member `index`, drawn around `family` at sample rate `fs`.
+    pub fn member(&self, index: usize, family: &Family, fs: f64) -> Member {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        rng.set_stream(index as u64);
+        let mut fam = family.clone();
+        let mut extra = Zpk::gain_only(1.0);
+        let mut params = Vec::with_capacity(self.draws.len());
+        let mut first_error = None;
+        for d in &self.draws {
+            let step = draw_one(d, &mut rng, &mut fam, &mut extra, &mut params, fs);
+            if let Err(e) = step {
+                first_error.get_or_insert(e);
+            }
+        }
+        let plant = match first_error {
+            Some(e) => Err(e),
+            None => fam.zpk(fs).map(|g| g.series(&extra)),
+        };
+        Member {
+            index,
+            params,
+            plant,
+        }
+    }
+}
+
+/// Apply one draw to the member's family (mode changes, gain) or its extra factors.
+fn draw_one(
+    d: &Draw,
+    rng: &mut ChaCha8Rng,
+    fam: &mut Family,
+    extra: &mut Zpk,
+    params: &mut Vec<(String, f64)>,
+    fs: f64,
+) -> Result<()> {
+    match d {
+        Draw::Mode { mode, param, dist } => {
+            let v = dist.sample(rng);
+            params.push((format!("mode{mode}.{}", param.key()), v));
+            *fam = fam.with_mode(*mode, &param.change(v))?;
+        }
+        Draw::Gain(dist) => {
+            let v = dist.sample(rng);
+            params.push(("gain".into(), v));
+            *fam = fam.scaled(v);
+        }
+        Draw::Resonance { hz, zeta } => {
+            let (h, z) = (hz.sample(rng), zeta.sample(rng));
+            params.push(("resonance.hz".into(), h));
+            params.push(("resonance.zeta".into(), z));
+            let r = ModalModel::sum(vec![ModalTerm::resonance(h, z)]).zoh(1.0 / fs, 0)?;
+            *extra = extra.series(&r);
+        }
+        Draw::Delay { min, max } => {
+            let k = rng.random_range(*min as u64..=*max as u64) as usize;
+            params.push(("delay".into(), k as f64));
+            extra.delay += k;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_are_reproducible_and_order_free() {
+        let pop = Population {
+            count: 10,
+            seed: 42,
+            draws: vec![Draw::Gain(Distribution::Uniform { lo: 0.5, hi: 1.5 })],
+        };
+        let fam = Family::Discrete(Zpk::new(vec![], vec![], 1.0, 1));
+        let a = pop.member(7, &fam, 1000.0);
+        let b = pop.member(7, &fam, 1000.0);
+        assert_eq!(a, b);
+        assert_ne!(pop.member(3, &fam, 1000.0).params, a.params);
+        let g = a.params[0].1;
+        assert!((0.5..=1.5).contains(&g));
+    }
+}

@@ -1,0 +1,291 @@
+//! Uncertain plant populations: members drawn around the nominal, each swept with PI and
+//! CLI, summarized the way a design review reads them.
+//!
+//! - [`draw`]: distributions, draws and reproducible members.
+//! - [`stats`]: percentiles and the CLI-against-PI comparison.
+//!
+//! The inverse filters are the nominal's, built once; a member costs its closed-loop poles,
+//! two step responses and the sweep's convolutions ([`super::sweep`]), so its settle times
+//! are those of DESIGN's horizon rule, sample for sample. A run reports its progress and
+//! stops at the next member when asked to ([`Progress`]).
+
+pub mod draw;
+pub mod stats;
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+pub use draw::{Distribution, Draw, Member, ModeParam, Population};
+pub use stats::{ArchStats, Comparison};
+
+use super::{
+    CaseLoop, Study,
+    convolution::{StepInputs, Taps},
+    sweep::Workspace,
+};
+use crate::{
+    error::Error,
+    inverse::{Arch, PerArch},
+    seek::SettleTime,
+};
+
+/// How a member came out.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MemberStatus {
+    /// Its loop is stable and it was swept.
+    Swept,
+    /// Its closed loop is unstable: it never settles.
+    Unstable,
+    /// The draw gave no valid plant (the reason).
+    Invalid(Error),
+}
+
+/// One member's results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemberResult {
+    /// Index.
+    pub index: usize,
+    /// What was drawn.
+    pub params: Vec<(String, f64)>,
+    /// Swept, unstable, or invalid.
+    pub status: MemberStatus,
+    /// Minimum `ta` over the sweep per architecture (`NotSettled`: never settles).
+    pub min: PerArch<SettleTime>,
+    /// `ta` at the chosen sweep value per architecture.
+    pub at_value: PerArch<SettleTime>,
+}
+
+/// The population's results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PopulationResult {
+    /// The sweep value `at_value` refers to (normalized units).
+    pub value: f64,
+    /// Every member, in index order.
+    pub members: Vec<MemberResult>,
+    /// Statistics of the minimum `ta`.
+    pub min_stats: PerArch<ArchStats>,
+    /// Statistics of `ta` at `value`.
+    pub value_stats: PerArch<ArchStats>,
+    /// CLI's minimum `ta` against PI's.
+    pub cli_vs_pi: Comparison,
+}
+
+impl PopulationResult {
+    /// Indices of members that are unstable or never settle with either architecture.
+    pub fn troubled(&self) -> Vec<usize> {
+        self.members
+            .iter()
+            .filter(|m| m.status != MemberStatus::Swept || m.min.values().any(|t| !t.is_settled()))
+            .map(|m| m.index)
+            .collect()
+    }
+
+    /// The member with the worst minimum `ta` for `arch` (first on ties).
+    pub fn worst(&self, arch: Arch) -> Option<&MemberResult> {
+        self.members
+            .iter()
+            .max_by(|x, y| x.min[arch].cmp(&y.min[arch]).then(y.index.cmp(&x.index)))
+    }
+
+    fn summarize(value: f64, members: Vec<MemberResult>) -> Self {
+        let stats = |f: &dyn Fn(&MemberResult) -> PerArch<SettleTime>| {
+            PerArch::from_fn(|a| {
+                ArchStats::of(&members.iter().map(|m| f(m)[a]).collect::<Vec<_>>())
+            })
+        };
+        let min_stats = stats(&|m| m.min);
+        let value_stats = stats(&|m| m.at_value);
+        let mut cli_vs_pi = Comparison::default();
+        for m in &members {
+            cli_vs_pi.count((m.status == MemberStatus::Swept).then_some((m.min.pi, m.min.cli)));
+        }
+        Self {
+            value,
+            members,
+            min_stats,
+            value_stats,
+            cli_vs_pi,
+        }
+    }
+}
+
+/// Progress of a population run, shared with whoever watches it: members done, and a flag
+/// that stops the run before its next member.
+#[derive(Debug, Default)]
+pub struct Progress {
+    done: AtomicUsize,
+    cancelled: AtomicBool,
+}
+
+impl Progress {
+    /// Members finished so far.
+    pub fn done(&self) -> usize {
+        self.done.load(Ordering::Relaxed)
+    }
+
+    /// Ask the run to stop; members under way finish, no new one starts.
+    pub fn cancel(&self) {
+        self.cancelled.store(true, Ordering::Relaxed);
+    }
+
+    /// True once [`Progress::cancel`] was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed)
+    }
+
+    /// Before a member: false when the run was cancelled.
+    fn may_start(&self) -> bool {
+        !self.is_cancelled()
+    }
+
+    /// After a member: count it; false when the run was cancelled meanwhile.
+    fn tick(&self) -> bool {
+        self.done.fetch_add(1, Ordering::Relaxed);
+        !self.is_cancelled()
+    }
+}
+
+/// What every member of a run shares.
+struct RunShared<'a> {
+    pop: &'a Population,
+    taps: Vec<Taps>,
+    longest: usize,
+    index: usize,
+    inputs: StepInputs,
+}
+
+impl Study {
+    /// Sweep `count` members of `pop` with both architectures; `at_value` is reported at
+    /// the sweep value of index `index`.
+    pub fn run_population(&self, pop: &Population, count: usize, index: usize) -> PopulationResult {
+        let shared = self.run_shared(pop, index);
+        let members = (0..count)
+            .into_par_iter()
+            .map_init(Workspace::default, |ws, i| {
+                self.member_result(&shared, i, ws)
+            })
+            .collect();
+        PopulationResult::summarize(self.value_at(shared.index), members)
+    }
+
+    /// [`Study::run_population`] watched by `progress`: `None` when it was cancelled
+    /// before every member ran.
+    pub fn run_population_with(
+        &self,
+        pop: &Population,
+        count: usize,
+        index: usize,
+        progress: &Progress,
+    ) -> Option<PopulationResult> {
+        let shared = self.run_shared(pop, index);
+        let members: Option<Vec<MemberResult>> = (0..count)
+            .into_par_iter()
+            .map_init(Workspace::default, |ws, i| {
+                if !progress.may_start() {
+                    return None;
+                }
+                let m = self.member_result(&shared, i, ws);
+                progress.tick().then_some(m)
+            })
+            .collect();
+        members.map(|m| PopulationResult::summarize(self.value_at(shared.index), m))
+    }
+
+    fn value_at(&self, index: usize) -> f64 {
+        self.sweep_values().get(index).copied().unwrap_or(0.0)
+    }
+
+    fn run_shared<'a>(&self, pop: &'a Population, index: usize) -> RunShared<'a> {
+        let trajectories = self.trajectories();
+        RunShared {
+            pop,
+            longest: super::longest(&trajectories),
+            taps: trajectories.iter().map(Taps::of).collect(),
+            index: index.min(self.sweep_values().len().saturating_sub(1)),
+            // The feedforward inputs are the nominal's: computed once, to the horizon cap.
+            inputs: self.step_inputs(crate::limits::HORIZON_CAP),
+        }
+    }
+
+    fn member_result(&self, sh: &RunShared<'_>, index: usize, ws: &mut Workspace) -> MemberResult {
+        let member = sh.pop.member(index, self.family(), self.fs());
+        let never = PerArch::new(SettleTime::NotSettled, SettleTime::NotSettled);
+        let mut out = MemberResult {
+            index,
+            params: member.params,
+            status: MemberStatus::Swept,
+            min: never,
+            at_value: never,
+        };
+        let cl = match member
+            .plant
+            .and_then(|p| CaseLoop::new(&p, &self.design().compensator))
+        {
+            Ok(cl) => cl,
+            Err(e) => {
+                out.status = MemberStatus::Invalid(e);
+                return out;
+            }
+        };
+        if !cl.is_stable() {
+            out.status = MemberStatus::Unstable;
+            return out;
+        }
+        let horizon = self.horizon(&cl, sh.longest);
+        let ta = self.sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
+        // NotSettled sorts above every settle time, so the minimum is the best settled one.
+        out.min = ta
+            .as_ref()
+            .map(|t| t.iter().copied().min().unwrap_or(SettleTime::NotSettled));
+        out.at_value = ta.map(|t| t.get(sh.index).copied().unwrap_or(SettleTime::NotSettled));
+        out
+    }
+
+    /// Every settle time of member `index` (per architecture and sweep value), or why
+    /// there are none: the same computation as [`Study::run_population`], one member at a
+    /// time.
+    pub fn member_sweep(
+        &self,
+        pop: &Population,
+        index: usize,
+    ) -> Result<PerArch<Vec<SettleTime>>, MemberStatus> {
+        let trajectories = self.trajectories();
+        let longest = super::longest(&trajectories);
+        let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
+        let cl = pop
+            .member(index, self.family(), self.fs())
+            .plant
+            .and_then(|p| CaseLoop::new(&p, &self.design().compensator))
+            .map_err(MemberStatus::Invalid)?;
+        if !cl.is_stable() {
+            return Err(MemberStatus::Unstable);
+        }
+        let horizon = self.horizon(&cl, longest);
+        let inputs = self.step_inputs(horizon.samples);
+        Ok(self.sweep_both_with(&cl, &taps, &horizon, &inputs, &mut Workspace::default()))
+    }
+
+    /// Member `index` of the study's population as a case (to open in the seek screen).
+    pub fn population_case(&self, index: usize) -> Option<super::Case> {
+        let m = self.population()?.member(index, self.family(), self.fs());
+        Some(super::Case {
+            name: format!("population member #{index}"),
+            plant: m.plant.ok()?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cancelled_progress_stops_before_the_next_member() {
+        let p = Progress::default();
+        assert!(p.may_start() && p.tick());
+        p.cancel();
+        assert!(!p.may_start());
+        assert_eq!(p.done(), 1);
+    }
+}

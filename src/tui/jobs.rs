@@ -1,0 +1,170 @@
+//! Background work of the bench: one job per kind, on a thread of its own, so the bench
+//! stays live while a large population runs.
+//!
+//! A new job of a kind supersedes the running one, and a job whose handle is dropped is
+//! cancelled: its [`Progress`] flag stops the core's run before the next member, so
+//! twelve presses of a key never stack twelve runs. The bench polls for results between
+//! frames and shows how far a running job is.
+
+use std::{
+    sync::{
+        Arc,
+        mpsc::{self, Receiver, TryRecvError},
+    },
+    thread::JoinHandle,
+};
+
+use crate::study::{Population, PopulationResult, Study, population::Progress};
+
+/// A population result and what it was run for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PopulationDone {
+    /// The sweep index `at_value` refers to.
+    pub index: usize,
+    /// The result.
+    pub result: PopulationResult,
+}
+
+/// One job on a thread: its progress, its total, and where its result arrives.
+#[derive(Debug)]
+pub struct Job<T> {
+    /// What it is, for the status line.
+    pub label: String,
+    /// Units of work in all (members).
+    pub total: usize,
+    progress: Arc<Progress>,
+    result: Receiver<T>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl<T: Send + 'static> Job<T> {
+    /// Run `work` on a thread; it reports to the [`Progress`] it is given and returns
+    /// `None` when cancelled.
+    pub fn spawn(
+        label: String,
+        total: usize,
+        work: impl FnOnce(&Progress) -> Option<T> + Send + 'static,
+    ) -> Self {
+        let progress = Arc::new(Progress::default());
+        let (tx, rx) = mpsc::channel();
+        let p = Arc::clone(&progress);
+        let thread = std::thread::spawn(move || {
+            if let Some(v) = work(&p) {
+                // The bench may have dropped its end: nothing to do then.
+                let _ = tx.send(v);
+            }
+        });
+        Self {
+            label,
+            total,
+            progress,
+            result: rx,
+            thread: Some(thread),
+        }
+    }
+}
+
+impl<T> Job<T> {
+    /// Units done so far.
+    pub fn done(&self) -> usize {
+        self.progress.done()
+    }
+
+    /// The progress shared with the worker (tests watch it after the job is dropped).
+    pub fn progress(&self) -> Arc<Progress> {
+        Arc::clone(&self.progress)
+    }
+
+    /// The result, once it is there.
+    fn try_take(&mut self) -> Option<Result<T, ()>> {
+        match self.result.try_recv() {
+            Ok(v) => Some(Ok(v)),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => Some(Err(())),
+        }
+    }
+
+    /// Cancel and wait for the worker to stop (tests; the bench never blocks on it).
+    pub fn cancel_and_join(mut self) {
+        self.progress.cancel();
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+impl<T> Drop for Job<T> {
+    fn drop(&mut self) {
+        self.progress.cancel();
+    }
+}
+
+/// What a poll found.
+#[derive(Debug)]
+pub enum Finished {
+    /// A population run ended.
+    Population(Box<PopulationDone>),
+    /// A job's worker ended without a result (it panicked).
+    Failed(String),
+}
+
+/// The bench's jobs, one slot per kind.
+#[derive(Debug, Default)]
+pub struct Jobs {
+    population: Option<Job<PopulationDone>>,
+    /// The sweep index the running population job is for.
+    population_index: usize,
+}
+
+impl Jobs {
+    /// Run `count` members of `pop` on `study` in the background, at sweep index
+    /// `index`; a population job already running is cancelled.
+    pub fn start_population(&mut self, study: Study, pop: Population, count: usize, index: usize) {
+        let label = format!("population of {count} members");
+        self.population_index = index;
+        self.population = Some(Job::spawn(label, count, move |p| {
+            study
+                .run_population_with(&pop, count, index, p)
+                .map(|result| PopulationDone { index, result })
+        }));
+    }
+
+    /// Cancel every job (the preset or the design changed under them).
+    pub fn cancel_all(&mut self) {
+        self.population = None;
+    }
+
+    /// The running population job, if any, and the sweep index it is for.
+    pub fn population(&self) -> Option<(&Job<PopulationDone>, usize)> {
+        self.population.as_ref().map(|j| (j, self.population_index))
+    }
+
+    /// Take the running population job out (tests).
+    pub fn take_population(&mut self) -> Option<Job<PopulationDone>> {
+        self.population.take()
+    }
+
+    /// True while any job runs.
+    pub fn busy(&self) -> bool {
+        self.population.is_some()
+    }
+
+    /// `label done/total` of every running job, for the status line.
+    pub fn describe(&self) -> Option<String> {
+        self.population
+            .as_ref()
+            .map(|j| format!("{}: {}/{} done", j.label, j.done(), j.total))
+    }
+
+    /// A finished job's result, if one is there.
+    pub fn poll(&mut self) -> Option<Finished> {
+        let job = self.population.as_mut()?;
+        let got = job.try_take()?;
+        let label = job.label.clone();
+        self.population = None;
+        Some(match got {
+            Ok(done) => Finished::Population(Box::new(done)),
+            Err(()) => Finished::Failed(format!("{label} stopped without a result")),
+        })
+    }
+}

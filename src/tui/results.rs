@@ -1,0 +1,130 @@
+//! What the bench computes for the current preset, case and sweep value, through the
+//! core's public API and the report layer (the same [`Analysis`] the batch report is made
+//! from, so margins and minima are computed once and agree with `--batch`).
+
+use super::{app::Selection, jobs::PopulationDone};
+use crate::{
+    inverse::{Arch, PerArch},
+    lti::Complex64,
+    report::Analysis,
+    seek::Seek,
+    study::{FrequencyResponses, Study},
+};
+
+/// Points of the frequency-plot grid.
+pub const FREQ_POINTS: usize = 300;
+
+/// Everything computed for the current study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Results {
+    /// The study on screen: the preset's, with the band and method chosen in the bench
+    /// (the one place they are kept).
+    pub study: Study,
+    /// Its sweep and margins.
+    pub analysis: Analysis,
+    /// Frequency responses of every case on the plot grid.
+    pub freq: Vec<FrequencyResponses>,
+    /// The seeks at the selected case and sweep value.
+    pub seeks: PerArch<Seek>,
+    /// Closed-loop poles of the selected case.
+    pub loop_poles: Vec<Complex64>,
+    /// The population's results, once the population screen asked for them.
+    pub population: Option<PopulationDone>,
+}
+
+impl Results {
+    /// Compute everything for `study` at `sel` (clamped to what the study has).
+    pub fn compute(study: Study, sel: &Selection) -> crate::Result<Results> {
+        let analysis = Analysis::of(&study)?;
+        let hz = study.frequency_grid(FREQ_POINTS);
+        let freq = (0..study.cases().len())
+            .map(|i| study.frequency_responses(i, &hz))
+            .collect();
+        let sel = fit(&study, *sel);
+        let (seeks, loop_poles) = seeks(&study, &sel)?;
+        Ok(Results {
+            study,
+            analysis,
+            freq,
+            seeks,
+            loop_poles,
+            population: None,
+        })
+    }
+
+    /// `sel` clamped to this study's cases and sweep.
+    pub fn fit(&self, sel: Selection) -> Selection {
+        fit(&self.study, sel)
+    }
+
+    /// Re-simulate the two seeks at `sel`.
+    pub fn reseek(&mut self, sel: &Selection) -> crate::Result<()> {
+        let (seeks, poles) = seeks(&self.study, sel)?;
+        self.seeks = seeks;
+        self.loop_poles = poles;
+        Ok(())
+    }
+
+    /// The same results with another settle band: the sweep and the seeks again
+    /// (margins and frequency responses do not depend on the band).
+    pub fn with_band(mut self, band: f64, sel: &Selection) -> crate::Result<Results> {
+        self.study = self.study.with_band(band)?;
+        self.analysis = self.analysis.with_band(&self.study)?;
+        self.population = None;
+        self.reseek(sel)?;
+        Ok(self)
+    }
+
+    /// The same results with one more case (a population member opened as a case).
+    pub fn with_case(mut self, case: crate::study::Case) -> crate::Result<Results> {
+        self.study = self.study.with_case(case)?;
+        self.analysis = self.analysis.with_new_case(&self.study)?;
+        let hz = self.study.frequency_grid(FREQ_POINTS);
+        let i = self.study.cases().len() - 1;
+        self.freq.push(self.study.frequency_responses(i, &hz));
+        Ok(self)
+    }
+
+    /// The seek of `arch`.
+    pub fn seek(&self, arch: Arch) -> &Seek {
+        &self.seeks[arch]
+    }
+
+    /// Samples in the current seek.
+    pub fn seek_len(&self) -> usize {
+        self.seeks.pi.signals.len()
+    }
+
+    /// The samples the seek plot shows: until both seeks have settled and a margin
+    /// beyond, never less than the trajectory plus the preview.
+    pub fn seek_window(&self) -> usize {
+        let len = self.seek_len();
+        let traj = self.seeks.pi.trajectory.length();
+        let settle = self
+            .seeks
+            .values()
+            .filter_map(|s| s.settle.samples())
+            .max()
+            .unwrap_or(len);
+        let want = (settle.max(traj + self.study.design().preview()) as f64 * 1.6) as usize + 8;
+        want.clamp(8.min(len), len.max(1))
+    }
+}
+
+fn fit(study: &Study, sel: Selection) -> Selection {
+    Selection {
+        preset: sel.preset,
+        case: sel.case.min(study.cases().len().saturating_sub(1)),
+        sweep_index: sel
+            .sweep_index
+            .min(study.sweep_values().len().saturating_sub(1)),
+    }
+}
+
+fn seeks(study: &Study, sel: &Selection) -> crate::Result<(PerArch<Seek>, Vec<Complex64>)> {
+    let sel = fit(study, *sel);
+    let value = study.sweep_values()[sel.sweep_index];
+    let cl = study.case_loop(sel.case)?;
+    let seeks = PerArch::from_fn(|a| study.seek_on(&cl, a, value));
+    Ok((seeks, cl.poles))
+}
