@@ -22,4 +22,5 @@ pub mod preset;
 pub mod report;
 pub mod seek;
 pub mod study;
+#[cfg(feature = "tui")]
 pub mod tui;

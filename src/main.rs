@@ -14,7 +14,7 @@ use seekbench::{
 const EXAMPLES: &str = "\
 Examples:
   seekbench                                   the bench on the built-in presets and ./presets/*.ron
-  seekbench my-drive.ron                      the bench on a preset file
+  seekbench my-drive.ron                      the bench on that preset file only
   seekbench --batch                           every built-in preset, as a table
   seekbench --batch presets --format json     every preset in ./presets, as JSON
   seekbench --batch presets --golden tests/golden          compare with recorded results
@@ -34,9 +34,9 @@ Exit codes: 0 ok, 1 regression against the goldens, 2 bad input.";
 #[derive(Debug, Parser)]
 #[command(name = "seekbench", version, about, after_help = EXAMPLES)]
 struct Cli {
-    /// Preset files (.ron), directories of them, or built-in preset names. The bench adds
-    /// them to the built-in presets (a file replaces the built-in of the same name);
-    /// --batch runs only them (default: every built-in preset).
+    /// Preset files (.ron), directories of them, or (with --batch) built-in preset names.
+    /// The bench opens exactly these (default: the built-in presets and ./presets/*.ron);
+    /// --batch runs exactly these (default: every built-in preset).
     #[arg(value_name = "FILE|DIR")]
     paths: Vec<PathBuf>,
 
@@ -144,6 +144,12 @@ fn main() -> ExitCode {
     if cli.batch {
         return run_batch(&cli);
     }
+    run_bench(&cli)
+}
+
+/// The interactive bench.
+#[cfg(feature = "tui")]
+fn run_bench(cli: &Cli) -> ExitCode {
     match seekbench::tui::run(&cli.paths, cli.ascii) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -151,6 +157,15 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// Built without the bench: say so.
+#[cfg(not(feature = "tui"))]
+fn run_bench(_: &Cli) -> ExitCode {
+    say_error(
+        "this seekbench was built without the interactive bench (cargo feature `tui`); use --batch",
+    );
+    ExitCode::from(2)
 }
 
 /// `seekbench: error: …` on stderr, one line per line of the message; a closed or full

@@ -5,6 +5,7 @@
 //!
 //! tmux is required (`.ci/run` installs it); without it this test fails, it does not
 //! skip.
+#![cfg(feature = "tui")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::{

@@ -1,6 +1,7 @@
 //! The bench without a terminal: key handling on the app state, rendering into
 //! ratatui's `TestBackend` (insta snapshots of every screen in ASCII at 80×24 and
 //! 140×45), tiny areas, and the run loop driven by a scripted event source.
+#![cfg(feature = "tui")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::sync::atomic::AtomicBool;
@@ -502,6 +503,61 @@ mod disk {
         update(&mut a, key('1'));
         update(&mut a, key('}'));
         assert!(a.results.as_ref().unwrap().population.is_none() && !a.is_busy());
+    }
+
+    /// A superseded population job stops at its next member: after the cancel, no more
+    /// members finish than were under way (one per worker thread).
+    #[test]
+    fn a_superseded_population_job_stops_within_one_member() {
+        use seekbench::tui::jobs::{Finished, Jobs};
+        let study =
+            preset::load_str(&fs::read_to_string("presets/disk-drive.ron").unwrap()).unwrap();
+        let pop = study.population().cloned().unwrap();
+        let mut jobs = Jobs::default();
+        jobs.start_population(study.clone(), pop.clone(), 500_000, 28);
+        let old = jobs.population().unwrap().0.watch();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+        while old.progress.done() == 0 {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the job never started"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        // A new run of the same kind supersedes it.
+        jobs.start_population(study, pop, 10, 28);
+        assert!(old.progress.is_cancelled());
+        let at_cancel = old.progress.done();
+        while !old.finished.load(std::sync::atomic::Ordering::Acquire) {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the old job never stopped"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        let after = old.progress.done();
+        let threads = rayon::current_num_threads();
+        assert!(
+            after <= at_cancel + threads,
+            "{after} members done, {at_cancel} at the cancel, {threads} threads"
+        );
+        assert!(after < 500_000);
+        // The new job runs to the end and is the one that lands.
+        loop {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the new job never ended"
+            );
+            match jobs.poll() {
+                Some(Finished::Population(done)) => {
+                    assert_eq!(done.result.members.len(), 10);
+                    break;
+                }
+                Some(Finished::Failed(why)) => panic!("{why}"),
+                None => std::thread::sleep(std::time::Duration::from_millis(1)),
+            }
+        }
+        assert!(!jobs.busy());
     }
 
     #[test]

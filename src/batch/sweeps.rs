@@ -141,8 +141,9 @@ pub fn population_only(
     for (id, s) in runs {
         match population(id, s, opts.members, true)? {
             Some(p) => pops.push((id.as_str(), s, p)),
+            // A note that cannot be written changes nothing.
             None => {
-                writeln!(err, "{id}: declares no population (skipped)").map_err(|e| io_error(&e))?
+                let _ = writeln!(err, "{id}: declares no population (skipped)");
             }
         }
     }

@@ -122,15 +122,8 @@ fn margins_section(o: &mut String, p: &PresetReport) {
     }
 }
 
-/// Render one preset's report.
-pub fn render(p: &PresetReport) -> String {
-    let mut o = String::new();
-    let of = p.sweep_of.as_str();
-    let of_name = if of == "td" {
-        "desired settle time td"
-    } else {
-        "trajectory duration tm"
-    };
+/// The bench line and the inverse design.
+fn design_section(o: &mut String, p: &PresetReport) {
     let _ = writeln!(o, "{} — {}", p.id, p.name);
     let _ = writeln!(
         o,
@@ -163,7 +156,16 @@ pub fn render(p: &PresetReport) -> String {
         "  {}: n = {}, d = {}, preview {} samples; uninvertible zeros (|z| ≥ {}): {zeros}",
         p.model.method, p.model.n, p.model.d, p.model.preview, p.model.uninvertible_radius
     );
-    margins_section(&mut o, p);
+}
+
+/// The sweep: `ta` of every case and architecture per sweep value, then the minima.
+fn sweep_section(o: &mut String, p: &PresetReport) {
+    let of = p.sweep_of.as_str();
+    let of_name = if of == "td" {
+        "desired settle time td"
+    } else {
+        "trajectory duration tm"
+    };
     let _ = writeln!(
         o,
         "  settle time ta [units] against {of_name} [units] ({} points), cases: {}",
@@ -183,7 +185,7 @@ pub fn render(p: &PresetReport) -> String {
     }
     let mut t = TextTable::new(header);
     for (j, v) in p.sweep.iter().enumerate() {
-        let mut row = vec![format!("{v:.2}")];
+        let mut row = vec![fixed(*v, 2)];
         for c in &p.cases {
             for a in c.arch.values() {
                 row.push(ta_cell(a.ta.get(j).copied().flatten()));
@@ -202,6 +204,14 @@ pub fn render(p: &PresetReport) -> String {
             let _ = writeln!(o, "      {}", minimum_line(a, of));
         }
     }
+}
+
+/// Render one preset's report.
+pub fn render(p: &PresetReport) -> String {
+    let mut o = String::new();
+    design_section(&mut o, p);
+    margins_section(&mut o, p);
+    sweep_section(&mut o, p);
     if let Some(pop) = &p.population {
         o.push_str(&render_population(
             &p.id,
@@ -341,6 +351,12 @@ pub fn render_population(
         100.0 * p.cli_equal,
         100.0 * p.cli_worse
     );
+    troubled_section(&mut o, p);
+    o
+}
+
+/// The members that are unstable, invalid or never settle, the first twenty of them.
+fn troubled_section(o: &mut String, p: &PopulationReport) {
     if p.troubled.is_empty() {
         let _ = writeln!(
             o,
@@ -374,5 +390,4 @@ pub fn render_population(
             );
         }
     }
-    o
 }

@@ -215,14 +215,6 @@ impl Design {
             .collect()
     }
 
-    /// The nominal closed loop `HCLo = Po·C / (1 + Po·C)`, multiplied out (display only).
-    pub fn hclo(&self) -> Tf {
-        self.nominal
-            .to_tf()
-            .series(&self.compensator.to_tf())
-            .unity_feedback()
-    }
-
     /// `HCLo†` in the general, multiplied-out ZPETC form
     /// `(A·CD + q^d·B·CN)·Bu* / (Bc·CN·Bu(1)²)`, for cross-checking the well-conditioned
     /// form. Do not simulate with it at high sample rates.

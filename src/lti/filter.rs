@@ -31,21 +31,9 @@ impl Filter {
         self.zpk.eval_z(z) * self.fir.eval_complex(z.inv())
     }
 
-    /// Frequency response at each frequency in Hz for sample rate `fs`.
-    pub fn freq_response(&self, hz: &[f64], fs: f64) -> Vec<Complex64> {
-        hz.iter()
-            .map(|&f| self.eval_z(Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs)))
-            .collect()
-    }
-
     /// Poles (those of the factored part; the FIR has none).
     pub fn poles(&self) -> &[Complex64] {
         &self.zpk.poles
-    }
-
-    /// Largest pole radius.
-    pub fn spectral_radius(&self) -> f64 {
-        self.zpk.spectral_radius()
     }
 
     /// DC gain.

@@ -5,6 +5,8 @@
 //! (`cases[1].plant.modes[0].zeta`) and what is wrong in plain words.
 
 pub mod build;
+#[cfg(feature = "fuzzing")]
+#[doc(hidden)]
 pub mod hostile;
 pub mod schema;
 
@@ -146,9 +148,12 @@ pub fn parse(text: &str) -> Result<Bench, PresetError> {
         path,
         message: e.code.to_string(),
     };
-    // Optional fields are written plainly (`dc_gain: 1.0`, not `dc_gain: Some(1.0)`).
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    // Optional fields are written plainly (`dc_gain: 1.0`, not `dc_gain: Some(1.0)`), and
+    // a variant holding a struct as `Discrete(num: …, den: …)`, not `Discrete((num: …))`.
+    let options = ron::Options::default().with_default_extension(
+        ron::extensions::Extensions::IMPLICIT_SOME
+            | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
+    );
     let mut de =
         ron::Deserializer::from_str_with_options(text, &options).map_err(|e| spanned(e, None))?;
     match serde_path_to_error::deserialize::<_, Bench>(&mut de) {

@@ -6,12 +6,10 @@
 //! twelve presses of a key never stack twelve runs. The bench polls for results between
 //! frames and shows how far a running job is.
 
-use std::{
-    sync::{
-        Arc,
-        mpsc::{self, Receiver, TryRecvError},
-    },
-    thread::JoinHandle,
+use std::sync::{
+    Arc,
+    atomic::{AtomicBool, Ordering},
+    mpsc::{self, Receiver, TryRecvError},
 };
 
 use crate::study::{Population, PopulationResult, Study, population::Progress};
@@ -33,8 +31,18 @@ pub struct Job<T> {
     /// Units of work in all (members).
     pub total: usize,
     progress: Arc<Progress>,
+    finished: Arc<AtomicBool>,
     result: Receiver<T>,
-    thread: Option<JoinHandle<()>>,
+}
+
+/// What a watcher sees of a job, even after the bench dropped it: its progress, and
+/// whether its worker has ended.
+#[derive(Debug, Clone)]
+pub struct Watch {
+    /// The job's progress.
+    pub progress: Arc<Progress>,
+    /// Set when the worker thread ends.
+    pub finished: Arc<AtomicBool>,
 }
 
 impl<T: Send + 'static> Job<T> {
@@ -46,20 +54,23 @@ impl<T: Send + 'static> Job<T> {
         work: impl FnOnce(&Progress) -> Option<T> + Send + 'static,
     ) -> Self {
         let progress = Arc::new(Progress::default());
+        let finished = Arc::new(AtomicBool::new(false));
         let (tx, rx) = mpsc::channel();
-        let p = Arc::clone(&progress);
-        let thread = std::thread::spawn(move || {
+        let (p, f) = (Arc::clone(&progress), Arc::clone(&finished));
+        // Detached: a cancelled worker ends by itself at its next member.
+        std::thread::spawn(move || {
             if let Some(v) = work(&p) {
                 // The bench may have dropped its end: nothing to do then.
                 let _ = tx.send(v);
             }
+            f.store(true, Ordering::Release);
         });
         Self {
             label,
             total,
             progress,
+            finished,
             result: rx,
-            thread: Some(thread),
         }
     }
 }
@@ -70,25 +81,20 @@ impl<T> Job<T> {
         self.progress.done()
     }
 
-    /// The progress shared with the worker (tests watch it after the job is dropped).
-    pub fn progress(&self) -> Arc<Progress> {
-        Arc::clone(&self.progress)
+    /// A watch on the job that outlives it (tests observe a cancelled job with it).
+    pub fn watch(&self) -> Watch {
+        Watch {
+            progress: Arc::clone(&self.progress),
+            finished: Arc::clone(&self.finished),
+        }
     }
 
     /// The result, once it is there.
-    fn try_take(&mut self) -> Option<Result<T, ()>> {
+    fn try_take(&self) -> Option<Result<T, ()>> {
         match self.result.try_recv() {
             Ok(v) => Some(Ok(v)),
             Err(TryRecvError::Empty) => None,
             Err(TryRecvError::Disconnected) => Some(Err(())),
-        }
-    }
-
-    /// Cancel and wait for the worker to stop (tests; the bench never blocks on it).
-    pub fn cancel_and_join(mut self) {
-        self.progress.cancel();
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
         }
     }
 }
@@ -137,11 +143,6 @@ impl Jobs {
     /// The running population job, if any, and the sweep index it is for.
     pub fn population(&self) -> Option<(&Job<PopulationDone>, usize)> {
         self.population.as_ref().map(|j| (j, self.population_index))
-    }
-
-    /// Take the running population job out (tests).
-    pub fn take_population(&mut self) -> Option<Job<PopulationDone>> {
-        self.population.take()
     }
 
     /// True while any job runs.

@@ -213,31 +213,41 @@ where
     Ok(())
 }
 
-/// The presets the bench opens: the built-ins, then `./presets/*.ron`, then `paths`
-/// (files or directories); a file replaces the built-in of the same name.
+/// The presets the bench opens: with no paths, the built-ins and `./presets/*.ron` (a
+/// file replaces the built-in of the same name); with paths, exactly those files (a
+/// directory gives its `*.ron` files), in the order given.
 pub fn sources(paths: &[PathBuf]) -> Result<Vec<Source>> {
+    let read = |p: &Path| preset::read_file(p).map_err(|e| eyre!("{e}"));
     let mut files = Vec::new();
     let local = Path::new("presets");
-    if paths.is_empty() && local.is_dir() {
-        for f in preset::ron_files(local).map_err(|e| eyre!("{e}"))? {
-            files.push(preset::read_file(&f).map_err(|e| eyre!("{e}"))?);
+    if paths.is_empty() {
+        if local.is_dir() {
+            for f in preset::ron_files(local).map_err(|e| eyre!("{e}"))? {
+                files.push(read(&f)?);
+            }
         }
+        return Ok(preset::merge(files));
     }
     for p in paths {
         if p.is_dir() {
             for f in preset::ron_files(p).map_err(|e| eyre!("{e}"))? {
-                files.push(preset::read_file(&f).map_err(|e| eyre!("{e}"))?);
+                files.push(read(&f)?);
             }
         } else {
-            files.push(preset::read_file(p).map_err(|e| eyre!("{e}"))?);
+            files.push(read(p)?);
         }
     }
-    let mut all = preset::merge(files);
-    // Files named on the command line come first.
-    if !paths.is_empty() {
-        all.sort_by_key(|s| matches!(s.origin, preset::Origin::Builtin));
+    if files.is_empty() {
+        return Err(eyre!(
+            "no presets: {} hold no *.ron file",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
     }
-    Ok(all)
+    Ok(files)
 }
 
 /// True when the locale says UTF-8 (`LC_ALL`, `LC_CTYPE`, `LANG`, first set wins).

@@ -3,6 +3,8 @@
 
 use ratatui::style::{Color, Modifier, Style};
 
+use crate::inverse::Arch;
+
 /// The styles of one session.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Theme {
@@ -29,6 +31,14 @@ impl Theme {
             Style::default().fg(c)
         } else {
             Style::default()
+        }
+    }
+
+    /// The glyph and style of an architecture's trace.
+    pub fn arch(self, arch: Arch) -> (char, Style) {
+        match arch {
+            Arch::Pi => (PI_GLYPH, self.pi()),
+            Arch::Cli => (CLI_GLYPH, self.cli()),
         }
     }
 

@@ -30,25 +30,9 @@ impl Ctx {
                 },
             )?,
             CasePlant::NominalTimes(f) => nominal.0.series(&self.factor(path, f)?),
-            CasePlant::Discrete { num, den } => discrete(path, num, den)?,
-            CasePlant::ZerosPoles {
-                delay,
-                zeros,
-                poles,
-                modes,
-                dc_gain,
-                gain,
-            } => {
-                self.zeros_poles(path, *delay, zeros, poles, modes, *dc_gain, *gain)?
-                    .0
-            }
-            CasePlant::Modal {
-                gain,
-                modes,
-                times,
-                delay,
-                dc_gain,
-            } => self.modal(path, *gain, modes, times, *delay, *dc_gain)?.0,
+            CasePlant::Discrete(c) => discrete(path, c)?,
+            CasePlant::ZerosPoles(spec) => self.zeros_poles(path, spec)?.0,
+            CasePlant::Modal(spec) => self.modal(path, spec)?.0,
         };
         order_check(path, &g)?;
         Ok(g)

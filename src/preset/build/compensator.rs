@@ -13,7 +13,7 @@ impl Ctx {
     pub(super) fn compensator(&self, c: &Compensator) -> R<Zpk> {
         let path = "compensator";
         let g = match c {
-            Compensator::Discrete { num, den } => discrete(path, num, den)?,
+            Compensator::Discrete(c) => discrete(path, c)?,
             Compensator::ZerosPoles { zeros, poles, gain } => {
                 let z = roots("compensator.zeros", zeros)?;
                 let p = roots("compensator.poles", poles)?;

@@ -6,7 +6,7 @@ use num_complex::Complex64;
 use super::{MAX_ORDER, R, coefficients, finite, invalid, positive};
 use crate::{
     lti::{ModalModel, ModalTerm, Tf, Zpk},
-    preset::schema::{Factor, ModeSpec, Plant, ZPlane},
+    preset::schema::{Coefficients, Factor, ModalSpec, ModeSpec, Plant, ZPlane, ZerosPolesSpec},
     study::Family,
 };
 
@@ -38,7 +38,8 @@ pub(super) fn roots(path: &str, list: &[ZPlane]) -> R<Vec<Complex64>> {
     Ok(out)
 }
 
-pub(super) fn discrete(path: &str, num: &[f64], den: &[f64]) -> R<Zpk> {
+pub(super) fn discrete(path: &str, c: &Coefficients) -> R<Zpk> {
+    let (num, den) = (&c.num[..], &c.den[..]);
     if num.len() > MAX_ORDER + 1 || den.len() > MAX_ORDER + 1 {
         return Err(invalid(
             path,
@@ -158,19 +159,16 @@ impl Ctx {
         }
     }
 
-    /// A z-plane model (`ZerosPoles`): its zeros, its extra poles, and the model.
-    // The arguments are the RON variant's fields, one for one.
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn zeros_poles(
-        &self,
-        path: &str,
-        delay: usize,
-        zeros: &[ZPlane],
-        poles: &[ZPlane],
-        modes: &[ModeSpec],
-        dc_gain: Option<f64>,
-        gain: Option<f64>,
-    ) -> R<(Zpk, Family)> {
+    /// A z-plane model (`ZerosPoles`) and its family.
+    pub(super) fn zeros_poles(&self, path: &str, spec: &ZerosPolesSpec) -> R<(Zpk, Family)> {
+        let ZerosPolesSpec {
+            delay,
+            ref zeros,
+            ref poles,
+            ref modes,
+            dc_gain,
+            gain,
+        } = *spec;
         let z = roots(&format!("{path}.zeros"), zeros)?;
         let mut p = roots(&format!("{path}.poles"), poles)?;
         let extra = p.clone();
@@ -252,15 +250,15 @@ impl Ctx {
         Ok(g)
     }
 
-    pub(super) fn modal(
-        &self,
-        path: &str,
-        gain: f64,
-        modes: &[ModeSpec],
-        times: &[ModeSpec],
-        delay: usize,
-        dc_gain: Option<f64>,
-    ) -> R<(Zpk, Family)> {
+    /// A continuous modal plant (`Modal`) and its family.
+    pub(super) fn modal(&self, path: &str, spec: &ModalSpec) -> R<(Zpk, Family)> {
+        let ModalSpec {
+            gain,
+            ref modes,
+            ref times,
+            delay,
+            dc_gain,
+        } = *spec;
         finite(&format!("{path}.gain"), gain)?;
         if modes.is_empty() {
             return Err(invalid(format!("{path}.modes"), "needs at least one mode"));
@@ -309,26 +307,13 @@ impl Ctx {
 
     pub(super) fn nominal(&self, path: &str, p: &Plant) -> R<(Zpk, Family)> {
         match p {
-            Plant::Discrete { num, den } => {
-                let g = discrete(path, num, den)?;
+            Plant::Discrete(c) => {
+                let g = discrete(path, c)?;
                 order_check(path, &g)?;
                 Ok((g.clone(), Family::Discrete(g)))
             }
-            Plant::ZerosPoles {
-                delay,
-                zeros,
-                poles,
-                modes,
-                dc_gain,
-                gain,
-            } => self.zeros_poles(path, *delay, zeros, poles, modes, *dc_gain, *gain),
-            Plant::Modal {
-                gain,
-                modes,
-                times,
-                delay,
-                dc_gain,
-            } => self.modal(path, *gain, modes, times, *delay, *dc_gain),
+            Plant::ZerosPoles(spec) => self.zeros_poles(path, spec),
+            Plant::Modal(spec) => self.modal(path, spec),
         }
     }
 
@@ -361,7 +346,7 @@ impl Ctx {
                 }
                 Ok(Zpk::pure_delay(*d))
             }
-            Factor::Discrete { num, den } => discrete(path, num, den),
+            Factor::Discrete(c) => discrete(path, c),
         }
     }
 }

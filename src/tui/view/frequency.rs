@@ -15,7 +15,7 @@ use crate::{
     lti::{Complex64, margins::wrap_degrees},
     tui::{
         results::Results,
-        theme::{BAND_GLYPH, CLI_GLYPH, PI_GLYPH},
+        theme::BAND_GLYPH,
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -143,9 +143,7 @@ fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf:
 }
 
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
-    let app = ctx.app;
-    let th = ctx.theme;
-    let Some(cur) = r.freq.get(app.selection.case) else {
+    let Some(cur) = r.freq.get(ctx.app.selection.case) else {
         return;
     };
     let lf: Vec<f64> = cur.hz.iter().map(|f| f.log10()).collect();
@@ -164,67 +162,40 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         Constraint::Ratio(3, 10),
     ])
     .areas(area);
-
     loop_gains(ctx, r, &lf, &x, top, buf);
-
-    let pair = |f: fn(Complex64) -> f64| {
-        vec![
-            Series::line(
-                lf.iter()
-                    .zip(&cur.tracking.pi)
-                    .map(|(&x, &z)| (x, f(z)))
-                    .collect(),
-                th.pi(),
-                PI_GLYPH,
-            ),
-            Series::line(
-                lf.iter()
-                    .zip(&cur.tracking.cli)
-                    .map(|(&x, &z)| (x, f(z)))
-                    .collect(),
-                th.cli(),
-                CLI_GLYPH,
-            ),
-        ]
+    let tracking = |what: &'static str, f: fn(Complex64) -> f64, range: (f64, f64), unit| {
+        let th = ctx.theme;
+        let mut title = vec![Span::styled(what, th.title())];
+        let mut series = vec![Series::line(
+            vec![(x0, 0.0), (x1, 0.0)],
+            th.band(),
+            BAND_GLYPH,
+        )];
+        for a in ctx.app.ui.view.shown() {
+            let (g, s) = th.arch(a);
+            title.push(Span::styled(format!("  {g} {}", a.name()), s));
+            let pts = lf
+                .iter()
+                .zip(&cur.tracking[a])
+                .map(|(&x, &z)| (x, f(z)))
+                .collect();
+            series.push(Series::line(pts, s, g));
+        }
+        title.push(Span::styled("  preview delay removed", th.dim()));
+        (Line::from(title), series, range, unit)
     };
-    let title = |what: &'static str| {
-        Line::from(vec![
-            Span::styled(what, th.title()),
-            Span::styled(format!("  {PI_GLYPH} PI"), th.pi()),
-            Span::styled(format!("  {CLI_GLYPH} CLI"), th.cli()),
-            Span::styled("  preview delay removed", th.dim()),
-        ])
-    };
-    let mut mag = pair(db);
-    mag.insert(
-        0,
-        Series::line(vec![(x0, 0.0), (x1, 0.0)], th.band(), BAND_GLYPH),
-    );
-    plot_block(
-        ctx,
-        title("yd -> y [dB]"),
-        mag,
-        &x,
-        -40.0,
-        20.0,
-        "",
-        mid,
-        buf,
-    );
-    let mut ph = pair(|z| wrap_degrees(z.arg().to_degrees()));
-    ph.insert(
-        0,
-        Series::line(vec![(x0, 0.0), (x1, 0.0)], th.band(), BAND_GLYPH),
-    );
-    plot_block(
-        ctx,
-        title("yd -> y [deg]"),
-        ph,
-        &x,
-        -180.0,
-        180.0,
-        "deg",
-        bot,
-        buf,
-    );
+    for ((title, series, (lo, hi), unit), area) in [
+        (tracking("yd -> y [dB]", db, (-40.0, 20.0), ""), mid),
+        (
+            tracking(
+                "yd -> y [deg]",
+                |z| wrap_degrees(z.arg().to_degrees()),
+                (-180.0, 180.0),
+                "deg",
+            ),
+            bot,
+        ),
+    ] {
+        plot_block(ctx, title, series, &x, lo, hi, unit, area, buf);
+    }
 }

@@ -78,20 +78,13 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
     let th = ctx.theme;
     let d = r.study.distance();
     let band = r.study.band() * d.abs();
-    let unit = r.study.time_unit();
     let mut items = vec![
         (YD_GLYPH, "yd", th.reference()),
         (BAND_GLYPH, "band", th.band()),
     ];
-    for a in Arch::ALL {
-        if app.ui.view.shows(a) {
-            let (g, s) = if a == Arch::Pi {
-                (PI_GLYPH, th.pi())
-            } else {
-                (CLI_GLYPH, th.cli())
-            };
-            items.push((g, a.name(), s));
-        }
+    for a in app.ui.view.shown() {
+        let (g, s) = th.arch(a);
+        items.push((g, a.name(), s));
     }
     items.push((MARK_GLYPH, "settled", th.text()));
     let block = ctx.block(legend(ctx, "y", &items));
@@ -101,30 +94,46 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
     let (lo, hi) = y_extent(r, app, window, d, band);
     let pad = 0.05 * (hi - lo).max(f64::MIN_POSITIVE);
     let (lo, hi) = (lo - pad, hi + pad);
+    // Enough decimals to tell the band edges apart.
+    let decimals = ((-(band.max(1e-12)).log10()).ceil() as i64 + 1).clamp(0, 6) as usize;
+    let labels = [lo + pad, d - band, d + band]
+        .iter()
+        .map(|&v| (v, format!("{v:.decimals$}")))
+        .collect();
+    let plot = Plot {
+        x: time_axis(r, window),
+        y: Axis {
+            min: lo,
+            max: hi,
+            labels,
+        },
+        series: output_series(ctx, r, window, (lo, hi)),
+        markers: app.ui.markers,
+        ascii: app.ui.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+/// The band, `yd`, each shown `y`, the cursor and the settle marks, in drawing order.
+fn output_series(ctx: &Ctx<'_>, r: &Results, window: usize, (lo, hi): (f64, f64)) -> Vec<Series> {
+    let (app, th) = (ctx.app, ctx.theme);
+    let d = r.study.distance();
+    let band = r.study.band() * d.abs();
+    let unit = r.study.time_unit();
     let t_end = (window.saturating_sub(1)) as f64 / unit;
+    let edge = |v: f64| Series::line(vec![(0.0, v), (t_end, v)], th.band(), BAND_GLYPH);
     let mut series = vec![
-        Series::line(
-            vec![(0.0, d - band), (t_end, d - band)],
-            th.band(),
-            BAND_GLYPH,
-        ),
-        Series::line(
-            vec![(0.0, d + band), (t_end, d + band)],
-            th.band(),
-            BAND_GLYPH,
-        ),
+        edge(d - band),
+        edge(d + band),
         Series::line(
             trace(&r.seek(Arch::Pi).signals.yd, window, unit),
             th.reference(),
             YD_GLYPH,
         ),
     ];
-    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
-        let (g, s) = if a == Arch::Pi {
-            (PI_GLYPH, th.pi())
-        } else {
-            (CLI_GLYPH, th.cli())
-        };
+    for a in app.ui.view.shown() {
+        let (g, s) = th.arch(a);
         series.push(Series::line(
             trace(&r.seek(a).signals.y, window, unit),
             s,
@@ -137,39 +146,19 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
         th.cursor(),
         CURSOR_GLYPH,
     ));
-    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
+    for a in app.ui.view.shown() {
         let seek = r.seek(a);
         if let SettleTime::Settled(k) = seek.settle {
             if k < window {
-                let s = if a == Arch::Pi { th.pi() } else { th.cli() };
                 series.push(Series::glyphs(
                     vec![(k as f64 / unit, seek.signals.y[k])],
-                    s,
+                    th.arch(a).1,
                     MARK_GLYPH,
                 ));
             }
         }
     }
-    // Enough decimals to tell the band edges apart.
-    let decimals = ((-(band.max(1e-12)).log10()).ceil() as i64 + 1).clamp(0, 6) as usize;
-    let mut y = Axis {
-        min: lo,
-        max: hi,
-        labels: Vec::new(),
-    };
-    y.labels = [lo + pad, d - band, d + band]
-        .iter()
-        .map(|&v| (v, format!("{v:.decimals$}")))
-        .collect();
-    let plot = Plot {
-        x: time_axis(r, window),
-        y,
-        series,
-        markers: app.ui.markers,
-        ascii: app.ui.ascii,
-        axis_style: th.axis(),
-    };
-    (&plot).render(inner, buf);
+    series
 }
 
 /// The range of `yd`, the band and every shown `y` over the window.

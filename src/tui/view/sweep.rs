@@ -13,7 +13,7 @@ use crate::{
     inverse::Arch,
     tui::{
         results::Results,
-        theme::{CLI_GLYPH, CURSOR_GLYPH, PI_GLYPH, YD_GLYPH},
+        theme::{CURSOR_GLYPH, YD_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -26,21 +26,12 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         return;
     };
     let of = r.analysis.sweep.of.key();
-    let title = Line::from(vec![
-        Span::styled(format!("ta against {of}, {} ", cs.case), th.title()),
-        Span::styled(format!(" {PI_GLYPH} PI"), th.pi()),
-        Span::styled(format!(" {CLI_GLYPH} CLI"), th.cli()),
-        Span::styled(format!(" {YD_GLYPH} ta = {of}"), th.reference()),
-        Span::styled(" P/C min", th.text()),
-        Span::styled(format!(" {CURSOR_GLYPH} current"), th.cursor()),
-    ]);
+    let title = title(ctx, of, &cs.case);
     let block = ctx.block(title);
     let inner = block.inner(area);
     block.render(area, buf);
-    let (xmin, xmax) = r
-        .analysis
-        .sweep
-        .values
+    let values = &r.analysis.sweep.values;
+    let (xmin, xmax) = values
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
@@ -48,52 +39,29 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     if xmax <= xmin || !xmax.is_finite() {
         return;
     }
-    let mut ymax = xmax;
-    for a in cs.arch.values() {
-        for t in &a.ta {
-            if let Some(v) = t.normalized(unit) {
-                ymax = ymax.max(v);
-            }
-        }
-    }
-    let ymax = ymax * 1.05;
+    let ymax = cs
+        .arch
+        .values()
+        .flat_map(|a| a.ta.iter().filter_map(|t| t.normalized(unit)))
+        .fold(xmax, f64::max)
+        * 1.05;
     let mut series = vec![Series::line(
         vec![(0.0, 0.0), (xmax, xmax)],
         th.reference(),
         YD_GLYPH,
     )];
     let mut marks = Vec::new();
-    for (arch, a) in cs.arch.iter() {
-        if !app.ui.view.shows(arch) {
-            continue;
-        }
-        let (g, s, m) = if arch == Arch::Pi {
-            (PI_GLYPH, th.pi(), 'P')
-        } else {
-            (CLI_GLYPH, th.cli(), 'C')
-        };
-        // Gaps where a seek never settles.
-        let mut run: Vec<(f64, f64)> = Vec::new();
-        for (v, t) in r.analysis.sweep.values.iter().zip(&a.ta) {
-            match t.normalized(unit) {
-                Some(ta) => run.push((*v, ta)),
-                None => {
-                    if !run.is_empty() {
-                        series.push(Series::line(std::mem::take(&mut run), s, g));
-                    }
-                }
-            }
-        }
-        if !run.is_empty() {
-            series.push(Series::line(run, s, g));
-        }
+    for arch in app.ui.view.shown() {
+        let (g, s) = th.arch(arch);
+        let a = &cs.arch[arch];
+        series.extend(settled_runs(values, &a.ta, unit, s, g));
         if let Some(min) = &a.minimum {
             let pts = min
                 .at
                 .iter()
                 .map(|&v| (v, min.samples as f64 / unit))
                 .collect();
-            marks.push(Series::glyphs(pts, s, m));
+            marks.push(Series::glyphs(pts, s, min_glyph(arch)));
         }
     }
     if let Some(td) = app.sweep_value() {
@@ -115,4 +83,61 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         axis_style: th.axis(),
     };
     (&plot).render(inner, buf);
+}
+
+/// The title: what is plotted and a legend of exactly what is drawn.
+fn title(ctx: &Ctx<'_>, of: &str, case: &str) -> Line<'static> {
+    let (app, th) = (ctx.app, ctx.theme);
+    let mut title = vec![Span::styled(
+        format!("ta against {of}, {case} "),
+        th.title(),
+    )];
+    for a in app.ui.view.shown() {
+        let (g, s) = th.arch(a);
+        title.push(Span::styled(format!(" {g} {}", a.name()), s));
+    }
+    title.push(Span::styled(
+        format!(" {YD_GLYPH} ta = {of}"),
+        th.reference(),
+    ));
+    let mins: String = app.ui.view.shown().map(min_glyph).collect();
+    title.push(Span::styled(format!(" {mins} min"), th.text()));
+    title.push(Span::styled(
+        format!(" {CURSOR_GLYPH} current"),
+        th.cursor(),
+    ));
+    Line::from(title)
+}
+
+/// The glyph marking an architecture's minimum.
+fn min_glyph(arch: Arch) -> char {
+    match arch {
+        Arch::Pi => 'P',
+        Arch::Cli => 'C',
+    }
+}
+
+/// `ta` against the sweep value as lines, broken where a seek never settles.
+fn settled_runs(
+    values: &[f64],
+    ta: &[crate::seek::SettleTime],
+    unit: f64,
+    style: ratatui::style::Style,
+    glyph: char,
+) -> Vec<Series> {
+    let mut out = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    for (v, t) in values.iter().zip(ta) {
+        match t.normalized(unit) {
+            Some(ta) => run.push((*v, ta)),
+            None if !run.is_empty() => {
+                out.push(Series::line(std::mem::take(&mut run), style, glyph));
+            }
+            None => {}
+        }
+    }
+    if !run.is_empty() {
+        out.push(Series::line(run, style, glyph));
+    }
+    out
 }

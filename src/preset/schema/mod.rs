@@ -3,6 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
+mod population;
+pub use population::{Distribution, Perturbation, PopulationSpec};
+
 /// A complex number `(re, im)`; with `im ≠ 0` it stands for the conjugate pair.
 pub type ZPlane = (f64, f64);
 
@@ -43,57 +46,71 @@ pub struct Bench {
     pub population: Option<PopulationSpec>,
 }
 
-/// A plant model.
+/// Polynomial coefficients in ascending powers of z⁻¹: `num(z⁻¹)/den(z⁻¹)`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
+pub struct Coefficients {
+    /// Numerator, ascending powers of z⁻¹ (leading zeros are delays).
+    pub num: Vec<f64>,
+    /// Denominator, ascending powers of z⁻¹ (`den[0] ≠ 0`).
+    pub den: Vec<f64>,
+}
+
+/// z-plane zeros and poles, poles also as modes in Hz and ζ mapped by `z = e^{sT}`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZerosPolesSpec {
+    /// Pure delay in samples.
+    #[serde(default)]
+    pub delay: usize,
+    /// z-plane zeros.
+    #[serde(default)]
+    pub zeros: Vec<ZPlane>,
+    /// z-plane poles.
+    #[serde(default)]
+    pub poles: Vec<ZPlane>,
+    /// Pole pairs given as continuous modes, mapped by `z = e^{sT}`.
+    #[serde(default)]
+    pub modes: Vec<ModeSpec>,
+    /// Scale the model to this DC gain (give this or `gain`).
+    #[serde(default)]
+    pub dc_gain: Option<f64>,
+    /// Or give `k = B(0)/A(0)` directly.
+    #[serde(default)]
+    pub gain: Option<f64>,
+}
+
+/// A continuous sum of modes with signed modal gains, discretized by ZOH.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModalSpec {
+    /// Overall gain (multiplies every mode).
+    #[serde(default = "one")]
+    pub gain: f64,
+    /// The modes, summed.
+    pub modes: Vec<ModeSpec>,
+    /// Continuous factors in series with the sum (e.g. an actuator `Lag`), each with
+    /// its own gain (default 1 = unit DC gain).
+    #[serde(default)]
+    pub times: Vec<ModeSpec>,
+    /// Computation delay in samples, on top of the ZOH's one.
+    #[serde(default)]
+    pub delay: usize,
+    /// Scale the model to this DC gain (not with a rigid-body mode).
+    #[serde(default)]
+    pub dc_gain: Option<f64>,
+}
+
+/// A plant model.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub enum Plant {
-    /// Coefficients in ascending powers of z⁻¹: `num(z⁻¹)/den(z⁻¹)`.
-    Discrete {
-        /// Numerator, ascending powers of z⁻¹ (leading zeros are delays).
-        num: Vec<f64>,
-        /// Denominator, ascending powers of z⁻¹ (`den[0] ≠ 0`).
-        den: Vec<f64>,
-    },
-    /// z-plane zeros and poles, poles also as modes in Hz and ζ mapped by `z = e^{sT}`.
+    /// Coefficients in ascending powers of z⁻¹.
+    Discrete(Coefficients),
+    /// z-plane zeros and poles (and modes mapped to poles).
     #[serde(alias = "ZerosModes")]
-    ZerosPoles {
-        /// Pure delay in samples.
-        #[serde(default)]
-        delay: usize,
-        /// z-plane zeros.
-        #[serde(default)]
-        zeros: Vec<ZPlane>,
-        /// z-plane poles.
-        #[serde(default)]
-        poles: Vec<ZPlane>,
-        /// Pole pairs given as continuous modes, mapped by `z = e^{sT}`.
-        #[serde(default)]
-        modes: Vec<ModeSpec>,
-        /// Scale the model to this DC gain (give this or `gain`).
-        #[serde(default)]
-        dc_gain: Option<f64>,
-        /// Or give `k = B(0)/A(0)` directly.
-        #[serde(default)]
-        gain: Option<f64>,
-    },
-    /// A continuous sum of modes with signed modal gains, discretized by ZOH.
-    Modal {
-        /// Overall gain (multiplies every mode).
-        #[serde(default = "one")]
-        gain: f64,
-        /// The modes, summed.
-        modes: Vec<ModeSpec>,
-        /// Continuous factors in series with the sum (e.g. an actuator `Lag`), each with
-        /// its own gain (default 1 = unit DC gain).
-        #[serde(default)]
-        times: Vec<ModeSpec>,
-        /// Computation delay in samples, on top of the ZOH's one.
-        #[serde(default)]
-        delay: usize,
-        /// Scale the model to this DC gain (not with a rigid-body mode).
-        #[serde(default)]
-        dc_gain: Option<f64>,
-    },
+    ZerosPoles(ZerosPolesSpec),
+    /// A continuous modal sum, ZOH-discretized.
+    Modal(ModalSpec),
 }
 
 fn one() -> f64 {
@@ -135,12 +152,7 @@ pub enum ModeSpec {
 #[serde(deny_unknown_fields)]
 pub enum Compensator {
     /// Coefficients in ascending powers of z⁻¹.
-    Discrete {
-        /// Numerator.
-        num: Vec<f64>,
-        /// Denominator.
-        den: Vec<f64>,
-    },
+    Discrete(Coefficients),
     /// z-plane zeros and poles with `k = C(q = 0)`.
     ZerosPoles {
         /// z-plane zeros.
@@ -291,51 +303,12 @@ pub enum CasePlant {
     /// The nominal times an extra factor.
     NominalTimes(Factor),
     /// A full plant, coefficients.
-    Discrete {
-        /// Numerator.
-        num: Vec<f64>,
-        /// Denominator.
-        den: Vec<f64>,
-    },
+    Discrete(Coefficients),
     /// A full plant, z-plane.
     #[serde(alias = "ZerosModes")]
-    ZerosPoles {
-        /// Delay.
-        #[serde(default)]
-        delay: usize,
-        /// Zeros.
-        #[serde(default)]
-        zeros: Vec<ZPlane>,
-        /// Poles.
-        #[serde(default)]
-        poles: Vec<ZPlane>,
-        /// Modes.
-        #[serde(default)]
-        modes: Vec<ModeSpec>,
-        /// DC gain.
-        #[serde(default)]
-        dc_gain: Option<f64>,
-        /// Or `k`.
-        #[serde(default)]
-        gain: Option<f64>,
-    },
+    ZerosPoles(ZerosPolesSpec),
     /// A full plant, modal.
-    Modal {
-        /// Overall gain.
-        #[serde(default = "one")]
-        gain: f64,
-        /// Modes.
-        modes: Vec<ModeSpec>,
-        /// Continuous factors in series.
-        #[serde(default)]
-        times: Vec<ModeSpec>,
-        /// Extra delay.
-        #[serde(default)]
-        delay: usize,
-        /// DC gain.
-        #[serde(default)]
-        dc_gain: Option<f64>,
-    },
+    Modal(ModalSpec),
 }
 
 /// An extra factor multiplied into the nominal.
@@ -354,89 +327,5 @@ pub enum Factor {
     /// Extra delay samples.
     Delay(usize),
     /// A discrete factor.
-    Discrete {
-        /// Numerator.
-        num: Vec<f64>,
-        /// Denominator.
-        den: Vec<f64>,
-    },
-}
-
-/// A distribution of a physical parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub enum Distribution {
-    /// Uniform on `[lo, hi]`.
-    Uniform {
-        /// Lower bound.
-        lo: f64,
-        /// Upper bound.
-        hi: f64,
-    },
-    /// Normal, redrawn until inside `[lo, hi]`.
-    Normal {
-        /// Mean.
-        mean: f64,
-        /// Standard deviation.
-        sd: f64,
-        /// Lower bound.
-        lo: f64,
-        /// Upper bound.
-        hi: f64,
-    },
-}
-
-/// What a population draws.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub enum Perturbation {
-    /// A nominal mode's frequency, Hz.
-    ModeHz {
-        /// Mode index.
-        mode: usize,
-        /// Distribution of its frequency.
-        hz: Distribution,
-    },
-    /// A nominal mode's damping ratio.
-    ModeZeta {
-        /// Mode index.
-        mode: usize,
-        /// Distribution of ζ.
-        zeta: Distribution,
-    },
-    /// A nominal mode's modal gain (modal plants).
-    ModeGain {
-        /// Mode index.
-        mode: usize,
-        /// Distribution of the modal gain.
-        gain: Distribution,
-    },
-    /// The overall gain (a multiplier).
-    Gain(Distribution),
-    /// An extra unmodeled resonance with random frequency and ζ.
-    Resonance {
-        /// Frequency, Hz.
-        hz: Distribution,
-        /// ζ.
-        zeta: Distribution,
-    },
-    /// Extra delay samples, uniform on `[min, max]`.
-    Delay {
-        /// Fewest.
-        min: usize,
-        /// Most.
-        max: usize,
-    },
-}
-
-/// An uncertain plant population around the nominal.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct PopulationSpec {
-    /// Members.
-    pub count: usize,
-    /// Seed of the `ChaCha8` generator.
-    pub seed: u64,
-    /// What is drawn, applied in order.
-    pub draws: Vec<Perturbation>,
+    Discrete(Coefficients),
 }

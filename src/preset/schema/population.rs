@@ -1,0 +1,82 @@
+//! A bench's uncertain population: what is drawn and how.
+
+use serde::{Deserialize, Serialize};
+
+/// A distribution of a physical parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Distribution {
+    /// Uniform on `[lo, hi]`.
+    Uniform {
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// Normal, redrawn until inside `[lo, hi]`.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+}
+
+/// What a population draws.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Perturbation {
+    /// A nominal mode's frequency, Hz.
+    ModeHz {
+        /// Mode index.
+        mode: usize,
+        /// Distribution of its frequency.
+        hz: Distribution,
+    },
+    /// A nominal mode's damping ratio.
+    ModeZeta {
+        /// Mode index.
+        mode: usize,
+        /// Distribution of ζ.
+        zeta: Distribution,
+    },
+    /// A nominal mode's modal gain (modal plants).
+    ModeGain {
+        /// Mode index.
+        mode: usize,
+        /// Distribution of the modal gain.
+        gain: Distribution,
+    },
+    /// The overall gain (a multiplier).
+    Gain(Distribution),
+    /// An extra unmodeled resonance with random frequency and ζ.
+    Resonance {
+        /// Frequency, Hz.
+        hz: Distribution,
+        /// ζ.
+        zeta: Distribution,
+    },
+    /// Extra delay samples, uniform on `[min, max]`.
+    Delay {
+        /// Fewest.
+        min: usize,
+        /// Most.
+        max: usize,
+    },
+}
+
+/// An uncertain plant population around the nominal.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PopulationSpec {
+    /// Members.
+    pub count: usize,
+    /// Seed of the `ChaCha8` generator.
+    pub seed: u64,
+    /// What is drawn, applied in order.
+    pub draws: Vec<Perturbation>,
+}

@@ -1,0 +1,211 @@
+//! The bars around the screen: the header (screens, sweep value, band, method, running
+//! jobs), the hint or status line, and the preset and case lists (a column when wide, a
+//! one-line selector at 80 columns).
+
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    text::{Line, Span},
+    widgets::Widget,
+};
+
+use super::{Ctx, WIDE, trim_float};
+use crate::tui::app::{Focus, Screen};
+
+pub(super) fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let mut spans = vec![Span::styled("seekbench ", ctx.theme.title())];
+    for s in Screen::ALL {
+        let style = if s == app.ui.screen {
+            ctx.theme.selected()
+        } else {
+            ctx.theme.dim()
+        };
+        let title = if area.width >= WIDE {
+            s.title()
+        } else {
+            s.short_title()
+        };
+        spans.push(Span::styled(format!(" {title} "), style));
+    }
+    if let Some(td) = app.sweep_value() {
+        let of = app
+            .results
+            .as_ref()
+            .map_or("td", |r| r.study.sweep_of().key());
+        spans.push(Span::raw(format!(
+            "  {of} {td:.2}  band {}{}%  {}",
+            ctx.sym("±", "+/-"),
+            trim_float(100.0 * app.band().unwrap_or(0.0)),
+            app.ui.view.name(),
+        )));
+        if let Some(r) = &app.results {
+            spans.push(Span::styled(
+                format!("  {}", r.study.design().inverse.method.name()),
+                ctx.theme.dim(),
+            ));
+        }
+        if area.width >= WIDE {
+            spans.push(Span::styled(
+                format!("  markers {}", app.ui.markers.name()),
+                ctx.theme.dim(),
+            ));
+        }
+    }
+    if let Some(j) = app.jobs.describe() {
+        spans.push(Span::styled(format!("  [{j}]"), ctx.theme.key()));
+    }
+    Line::from(spans).render(area, buf);
+}
+
+pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+    let line = if let Some(s) = &ctx.app.status {
+        Line::from(vec![
+            Span::styled(" > ", ctx.theme.key()),
+            Span::raw(s.clone()),
+        ])
+    } else {
+        let keys: [(&str, &str); 10] = [
+            ("q", "quit"),
+            ("?", "help"),
+            ("1-5", "screen"),
+            ("a", "PI/CLI"),
+            ("[]", "td"),
+            ("{}", "band"),
+            ("Spc", "play"),
+            (ctx.sym("←→", "<>"), "step"),
+            ("e", "export"),
+            ("m", "markers"),
+        ];
+        let mut spans = Vec::new();
+        let mut used = 0;
+        for (k, what) in keys {
+            used += k.chars().count() + what.chars().count() + 2;
+            if used > area.width as usize {
+                break;
+            }
+            spans.push(Span::styled(format!(" {k}"), ctx.theme.key()));
+            spans.push(Span::styled(format!(" {what}"), ctx.theme.dim()));
+        }
+        Line::from(spans)
+    };
+    line.render(area, buf);
+}
+
+/// The cases shown: the results' (population members opened as cases included).
+fn case_names(ctx: &Ctx<'_>) -> Vec<String> {
+    let Some(study) = ctx.app.study().or_else(|| ctx.app.preset_study()) else {
+        return Vec::new();
+    };
+    let cases = study.cases();
+    cases.iter().map(|c| c.name.clone()).collect()
+}
+
+fn case_name(ctx: &Ctx<'_>) -> String {
+    case_names(ctx)
+        .get(ctx.app.selection.case)
+        .cloned()
+        .unwrap_or_else(|| "-".to_string())
+}
+
+pub(super) fn selector_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let (l, r) = (ctx.sym("◂", "<"), ctx.sym("▸", ">"));
+    let mut preset = app
+        .presets
+        .get(app.selection.preset)
+        .map_or_else(String::new, crate::tui::app::PresetEntry::label);
+    // Leave room for the case name on one line.
+    let room = (area.width as usize)
+        .saturating_sub(30 + case_name(ctx).chars().count())
+        .max(12);
+    if preset.chars().count() > room {
+        preset = preset.chars().take(room - 1).collect::<String>() + ctx.sym("…", "~");
+    }
+    let style = |f: Focus| {
+        if app.ui.focus == f {
+            ctx.theme.selected()
+        } else {
+            ctx.theme.text()
+        }
+    };
+    let line = Line::from(vec![
+        Span::styled(" preset ", ctx.theme.dim()),
+        Span::styled(format!("{l} {preset} {r}"), style(Focus::Presets)),
+        Span::styled(
+            format!(" {}/{}", app.selection.preset + 1, app.presets.len()),
+            ctx.theme.dim(),
+        ),
+        Span::styled("  case ", ctx.theme.dim()),
+        Span::styled(format!("{l} {} {r}", case_name(ctx)), style(Focus::Cases)),
+    ]);
+    line.render(area, buf);
+}
+
+pub(super) fn preset_lists(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let cases = case_names(ctx);
+    let want = u16::try_from(cases.len() + 2)
+        .unwrap_or(u16::MAX)
+        .min(area.height / 2);
+    let [top, bottom] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(want.max(3))]).areas(area);
+    let marker = |f: Focus| {
+        if app.ui.focus == f {
+            ctx.sym("▶ ", "> ")
+        } else {
+            "  "
+        }
+    };
+    let labels: Vec<String> = app
+        .presets
+        .iter()
+        .map(crate::tui::app::PresetEntry::label)
+        .collect();
+    list(
+        ctx,
+        top,
+        buf,
+        &format!("{}Presets", marker(Focus::Presets)),
+        &labels,
+        app.selection.preset,
+    );
+    list(
+        ctx,
+        bottom,
+        buf,
+        &format!("{}Cases", marker(Focus::Cases)),
+        &cases,
+        app.selection.case,
+    );
+}
+
+fn list(
+    ctx: &Ctx<'_>,
+    area: Rect,
+    buf: &mut Buffer,
+    title: &str,
+    items: &[String],
+    selected: usize,
+) {
+    let block = ctx.block(title.to_string());
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let rows = inner.height as usize;
+    let first = selected.saturating_sub(rows.saturating_sub(1));
+    for (row, (i, item)) in items.iter().enumerate().skip(first).take(rows).enumerate() {
+        let style = if i == selected {
+            ctx.theme.selected()
+        } else {
+            ctx.theme.text()
+        };
+        let y = inner.y + u16::try_from(row).unwrap_or(0);
+        buf.set_stringn(
+            inner.x,
+            y,
+            format!("{item:<w$}", w = inner.width as usize),
+            inner.width as usize,
+            style,
+        );
+    }
+}

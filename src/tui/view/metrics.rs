@@ -1,0 +1,135 @@
+//! The metrics panel: the sweep value and method, `ta` at it, overshoot and effort, the
+//! sweep's minimum and the loop margins.
+
+use ratatui::{
+    buffer::Buffer,
+    layout::Rect,
+    text::{Line, Span},
+    widgets::{Paragraph, Widget},
+};
+
+use super::{Ctx, hz, sig, ta_text, trim_float};
+use crate::inverse::Arch;
+
+pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+    let block = ctx.block("Metrics");
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let Some(r) = ctx.app.results.as_ref() else {
+        return;
+    };
+    let app = ctx.app;
+    let s = &r.study;
+    let mut lines: Vec<Line> = Vec::new();
+    let dim = ctx.theme.dim();
+    let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
+    if let Some(td) = app.sweep_value() {
+        let tm = r.seeks.pi.trajectory.duration;
+        lines.push(Line::from(vec![
+            Span::raw(format!("{} {td:.2}", s.sweep_of().key())),
+            Span::styled(format!("  Tm {tm:.2} smp"), dim),
+        ]));
+    }
+    lines.push(Line::styled(
+        format!(
+            "{} n {} d {} preview {}",
+            s.design().inverse.method.name(),
+            s.design().n(),
+            s.design().d(),
+            s.design().preview()
+        ),
+        dim,
+    ));
+    lines.push(head("ta at this td [units (smp)]"));
+    for a in Arch::ALL {
+        let style = if a == Arch::Pi {
+            ctx.theme.pi()
+        } else {
+            ctx.theme.cli()
+        };
+        let seek = r.seek(a);
+        lines.push(Line::from(vec![
+            Span::styled(format!(" {:<4}", a.name()), style),
+            Span::raw(ta_text(seek.settle, s.time_unit())),
+        ]));
+    }
+    lines.push(head("overshoot | peak |u|"));
+    for a in Arch::ALL {
+        let style = if a == Arch::Pi {
+            ctx.theme.pi()
+        } else {
+            ctx.theme.cli()
+        };
+        let m = r.seek(a).metrics;
+        lines.push(Line::from(vec![
+            Span::styled(format!(" {:<4}", a.name()), style),
+            Span::raw(format!("{:>6.2} % | {}", m.overshoot_pct, sig(m.peak_u))),
+        ]));
+    }
+    lines.push(Line::raw(format!(
+        " peak |u_ff| {}",
+        sig(r.seek(Arch::Pi).metrics.peak_u_ff)
+    )));
+    sweep_and_margins(ctx, r, &mut lines);
+    Paragraph::new(lines).render(inner, buf);
+}
+
+/// The minimum of the sweep and the loop margins, for the metrics panel.
+fn sweep_and_margins(
+    ctx: &Ctx<'_>,
+    r: &crate::tui::results::Results,
+    lines: &mut Vec<Line<'static>>,
+) {
+    let app = ctx.app;
+    let s = &r.study;
+    let dim = ctx.theme.dim();
+    let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
+    lines.push(head("min ta over the sweep"));
+    if let Some(cs) = r.analysis.sweep.cases.get(app.selection.case) {
+        for (arch, a) in cs.arch.iter() {
+            let style = if arch == Arch::Pi {
+                ctx.theme.pi()
+            } else {
+                ctx.theme.cli()
+            };
+            let txt = a.minimum.as_ref().map_or_else(
+                || "not settled".to_string(),
+                |m| {
+                    let at: Vec<String> = m.at.iter().map(|v| trim_float(*v)).collect();
+                    let limit = if m.at_sweep_limit { " (limit)" } else { "" };
+                    format!(
+                        "{:.2} @ {}{limit}",
+                        m.samples as f64 / s.time_unit(),
+                        at.join(",")
+                    )
+                },
+            );
+            lines.push(Line::from(vec![
+                Span::styled(format!(" {:<4}", arch.name()), style),
+                Span::raw(txt),
+            ]));
+        }
+        if cs.unstable {
+            lines.push(Line::styled(" closed loop UNSTABLE", ctx.theme.error()));
+        }
+    }
+    lines.push(head("loop margins"));
+    if let Some(m) = r.analysis.margins.get(app.selection.case) {
+        match m.phase_margin() {
+            Some(pm) => lines.push(Line::raw(format!(
+                " PM {:.1} deg @ {}",
+                pm.margin,
+                hz(pm.hz)
+            ))),
+            None => lines.push(Line::styled(" PM: no gain crossover", dim)),
+        }
+        match m.gain_margin() {
+            Some(gm) => lines.push(Line::raw(format!(
+                " GM {:.2} dB @ {}",
+                gm.margin,
+                hz(gm.hz)
+            ))),
+            None => lines.push(Line::styled(" GM: no phase crossover", dim)),
+        }
+    }
+}
