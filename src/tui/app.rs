@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+pub use super::results::Selection;
 use super::{jobs::Jobs, results::Results, widgets::plot::Markers};
 use crate::{
     inverse::Arch,
@@ -193,17 +194,6 @@ pub struct Cursor {
     pub playing: bool,
     /// Samples the cursor advances per tick.
     pub speed: usize,
-}
-
-/// What is selected: preset, case, sweep value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Selection {
-    /// Preset index.
-    pub preset: usize,
-    /// Case index.
-    pub case: usize,
-    /// Index of the current value in the sweep.
-    pub sweep_index: usize,
 }
 
 /// The bench.

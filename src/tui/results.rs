@@ -2,7 +2,7 @@
 //! core's public API and the report layer (the same [`Analysis`] the batch report is made
 //! from, so margins and minima are computed once and agree with `--batch`).
 
-use super::{app::Selection, jobs::PopulationDone};
+use super::jobs::PopulationDone;
 use crate::{
     inverse::{Arch, PerArch},
     lti::Complex64,
@@ -10,6 +10,17 @@ use crate::{
     seek::Seek,
     study::{FrequencyResponses, Study},
 };
+
+/// What is selected: preset, case, sweep value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Selection {
+    /// Preset index.
+    pub preset: usize,
+    /// Case index.
+    pub case: usize,
+    /// Index of the current value in the sweep.
+    pub sweep_index: usize,
+}
 
 /// Points of the frequency-plot grid.
 pub const FREQ_POINTS: usize = 300;

@@ -3,21 +3,21 @@
 use super::{R, finite, invalid};
 use crate::limits::{MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS, MAX_ORDER};
 use crate::{
-    preset::schema::{Distribution as DistSpec, Perturbation, PopulationSpec},
+    preset::schema::{Perturbation, PopulationSpec},
     study::{
         Family,
         population::{Distribution, Draw, ModeParam, Population},
     },
 };
 
-fn dist(path: &str, d: &DistSpec, lowest: f64, highest: f64) -> R<Distribution> {
+fn dist(path: &str, d: &Distribution, lowest: f64, highest: f64) -> R<Distribution> {
     let out = match *d {
-        DistSpec::Uniform { lo, hi } => {
+        Distribution::Uniform { lo, hi } => {
             finite(&format!("{path}.lo"), lo)?;
             finite(&format!("{path}.hi"), hi)?;
             Distribution::Uniform { lo, hi }
         }
-        DistSpec::Normal { mean, sd, lo, hi } => {
+        Distribution::Normal { mean, sd, lo, hi } => {
             finite(&format!("{path}.mean"), mean)?;
             finite(&format!("{path}.sd"), sd)?;
             finite(&format!("{path}.lo"), lo)?;
@@ -61,7 +61,7 @@ fn mode_draw(
     family: &Family,
     mode: usize,
     param: ModeParam,
-    d: &DistSpec,
+    d: &Distribution,
     (lowest, highest): (f64, f64),
 ) -> R<Draw> {
     mode_index(path, family, mode)?;

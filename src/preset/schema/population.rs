@@ -2,29 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A distribution of a physical parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub enum Distribution {
-    /// Uniform on `[lo, hi]`.
-    Uniform {
-        /// Lower bound.
-        lo: f64,
-        /// Upper bound.
-        hi: f64,
-    },
-    /// Normal, redrawn until inside `[lo, hi]`.
-    Normal {
-        /// Mean.
-        mean: f64,
-        /// Standard deviation.
-        sd: f64,
-        /// Lower bound.
-        lo: f64,
-        /// Upper bound.
-        hi: f64,
-    },
-}
+/// A distribution of a physical parameter: the core's own type, read as it is.
+pub use crate::study::population::Distribution;
 
 /// What a population draws.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]

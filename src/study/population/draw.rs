@@ -18,8 +18,10 @@ use crate::{
 /// Attempts at a bounded normal draw before falling back to the nearest bound.
 const NORMAL_ATTEMPTS: usize = 1000;
 
-/// A distribution of one physical parameter.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A distribution of one physical parameter (also the bench file's spelling of it:
+/// `Uniform(lo: …, hi: …)`, `Normal(mean: …, sd: …, lo: …, hi: …)`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
 pub enum Distribution {
     /// Uniform on `[lo, hi]`.
     Uniform {
