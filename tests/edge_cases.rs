@@ -111,7 +111,7 @@ fn a_20th_order_plant() {
         modes.join(", ")
     ))
     .unwrap();
-    assert_eq!(s.design().nominal.poles.len(), 20);
+    assert_eq!(s.design().nominal().poles.len(), 20);
     assert_eq!(s.design().n(), 2);
     let sweep = check_consistent(&s);
     assert!(min(&sweep, 0, Arch::Cli).is_some());
@@ -162,7 +162,7 @@ fn repeated_roots() {
     )
     .unwrap();
     // The triple pole comes back within the cluster's conditioning (≈ eps^(1/3)).
-    for p in &s.design().nominal.poles {
+    for p in &s.design().nominal().poles {
         assert!((p - 0.9).norm() < 1e-4, "{p}");
     }
     let sweep = check_consistent(&s);

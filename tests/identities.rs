@@ -207,7 +207,7 @@ fn zpetc_is_zero_phase_with_unit_dc_gain_on_random_models() {
     for case in 0..200 {
         let run = setup(&mut models, case % 4);
         let po = &run.bench.nominal;
-        let inv = &run.design.inverse;
+        let inv = &run.design.inverse();
         let fs = 1.0;
         let preview = run.design.preview() as u32;
         for i in 0..100 {
@@ -266,9 +266,9 @@ fn multiplied_out_cli_filter_in_f64_agrees_where_well_conditioned() {
         for i in 0..50 {
             let f = 0.4999 * (f64::from(i) + 0.5) / 50.0;
             let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f);
-            let c = run.design.compensator.eval_z(z);
+            let c = run.design.compensator().eval_z(z);
             let well =
-                run.design.inverse.filter.eval_z(z) / c + run.design.inverse.residual.eval_z(z);
+                run.design.inverse().filter.eval_z(z) / c + run.design.inverse().residual.eval_z(z);
             let gen_form = general.eval_z(z);
             let rel = (well - gen_form).norm() / well.norm().max(gen_form.norm()).max(1e-12);
             worst = worst.max(rel);

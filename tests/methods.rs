@@ -38,7 +38,7 @@ fn zmetc_has_unit_magnitude() {
         let (b, d) = designs(&mut m, 1 + case % 3, Method::Zmetc);
         for i in 0..FREQS {
             let z = on_circle(i);
-            let gg = b.nominal.eval_z(z) * d.inverse.filter.eval_z(z);
+            let gg = b.nominal.eval_z(z) * d.inverse().filter.eval_z(z);
             assert!(
                 (gg.norm() - 1.0).abs() < 1e-9,
                 "case {case}: |G G†| = {}",
@@ -58,7 +58,7 @@ fn npz_ignore_tracks_as_q_d_bu_over_bu1() {
         let bu1 = part.bu_at_one();
         for i in 0..FREQS {
             let z = on_circle(i);
-            let gg = b.nominal.eval_z(z) * d.inverse.filter.eval_z(z);
+            let gg = b.nominal.eval_z(z) * d.inverse().filter.eval_z(z);
             let want = z.powu(part.d() as u32).inv() * bu.eval_complex(z.inv()) / bu1;
             assert!(
                 (gg - want).norm() < 1e-9 * want.norm().max(1e-9),
@@ -74,7 +74,7 @@ fn tracking_error(g: &Zpk, d: &Design) -> f64 {
     (0..FREQS)
         .map(|i| {
             let z = on_circle(i);
-            let gg = g.eval_z(z) * d.inverse.filter.eval_z(z);
+            let gg = g.eval_z(z) * d.inverse().filter.eval_z(z);
             (gg - z.powu(d.preview() as u32).inv()).norm()
         })
         .fold(0.0, f64::max)
@@ -140,9 +140,9 @@ fn every_method_keeps_eq_17() {
             let l = Loop::new(&b.truth, &b.compensator);
             let pi = seek::run(&d, &l, Arch::Pi, &traj, 0.05, &horizon);
             let cli = seek::run(&d, &l, Arch::Cli, &traj, 0.05, &horizon);
-            let (rn, rd) = DdPoly::of(&d.inverse.residual.zpk);
+            let (rn, rd) = DdPoly::of(&d.inverse().residual.zpk);
             let fir = DdPoly(
-                d.inverse
+                d.inverse()
                     .residual
                     .fir
                     .coeffs()

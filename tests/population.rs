@@ -31,7 +31,7 @@ fn every_member_and_td_matches_direct_simulation() {
     for m in &result.members {
         let sweeps = s.member_sweep(&pop, m.index).unwrap();
         let plant = pop.member(m.index, s.family(), s.fs()).plant.unwrap();
-        let cl = CaseLoop::new(&plant, &s.design().compensator).unwrap();
+        let cl = CaseLoop::new(&plant, s.design().compensator()).unwrap();
         for arch in Arch::ALL {
             for (j, &td) in s.sweep_values().iter().enumerate() {
                 let direct = s.seek_on(&cl, arch, td).settle;
@@ -144,12 +144,12 @@ fn a_population_member_is_a_physical_plant_not_renormalized() {
         let m = pop.member(i, s.family(), s.fs());
         let p = m.plant.unwrap();
         // Same numerator and gain as the nominal: only the pivot mode's poles move.
-        assert_eq!(p.zeros, s.design().nominal.zeros);
-        assert_eq!(p.gain, s.design().nominal.gain);
-        assert_eq!(p.delay, s.design().nominal.delay);
+        assert_eq!(p.zeros, s.design().nominal().zeros);
+        assert_eq!(p.gain, s.design().nominal().gain);
+        assert_eq!(p.delay, s.design().nominal().delay);
         let hz = m.params[0].1;
         // The DC gain scales as (90/hz)² × the 5 kHz mode's: a shifted pivot mode.
-        let ratio = p.dc_gain() / s.design().nominal.dc_gain();
+        let ratio = p.dc_gain() / s.design().nominal().dc_gain();
         let w = |f: f64| {
             let w = std::f64::consts::TAU * f / s.fs();
             let r = (-0.3 * w).exp();

@@ -386,7 +386,7 @@ mod disk {
         update(&mut a, key('i'));
         update(&mut a, key('i'));
         let r = a.results.as_ref().unwrap();
-        assert_eq!(r.study.design().inverse.method.key(), "zmetc");
+        assert_eq!(r.study.design().method().key(), "zmetc");
         let (band, td) = (r.study.band(), a.sweep_value().unwrap());
         assert_eq!((band, td), (0.02, 1.75));
         press(&mut a, key('e'));
@@ -601,7 +601,7 @@ fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
     update(&mut a, key('i'));
     let r = a.results.as_ref().unwrap();
     assert_eq!(
-        r.study.design().inverse.method,
+        r.study.design().method(),
         seekbench::inverse::Method::NpzIgnore
     );
     assert_eq!(a.status.as_deref(), Some("inversion: NPZ-Ignore"));
@@ -609,7 +609,7 @@ fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
         update(&mut a, key('i'));
     }
     assert_eq!(
-        a.results.as_ref().unwrap().study.design().inverse.method,
+        a.results.as_ref().unwrap().study.design().method(),
         seekbench::inverse::Method::Zpetc
     );
 

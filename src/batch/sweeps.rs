@@ -152,7 +152,7 @@ pub fn population_only(
             "--population: none of the presets declares a population".into(),
         ));
     }
-    let method = |s: &Study| s.design().inverse.method.name();
+    let method = |s: &Study| s.design().method().name();
     let text = match opts.format {
         Format::Table => pops
             .iter()

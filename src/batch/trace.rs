@@ -112,7 +112,7 @@ pub fn frequency(
         schema: "seekbench.freq/1",
         preset: id,
         case,
-        method: study.design().inverse.method.name(),
+        method: study.design().method().name(),
         hz: fr.hz.clone(),
         loop_mag_db: db(&fr.loop_gain),
         loop_phase_deg: deg(&fr.loop_gain),

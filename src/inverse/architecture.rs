@@ -49,18 +49,12 @@ impl Default for DesignOptions {
 /// Both feedforward designs for a nominal plant `Po` and compensator `C`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
-    /// The nominal plant `Po`.
-    pub nominal: Zpk,
-    /// The compensator `C`.
-    pub compensator: Zpk,
-    /// `Po†` with its partition and preview.
-    pub inverse: Inverse,
-    /// `C⁻¹ · Po†`, the IIR part of `HCLo†`.
-    pub cli_ff: Filter,
-    /// Poles of the nominal closed loop `HCLo`.
-    pub nominal_loop_poles: Vec<Complex64>,
-    /// The options it was designed with.
-    pub options: DesignOptions,
+    nominal: Zpk,
+    compensator: Zpk,
+    inverse: Inverse,
+    cli_ff: Filter,
+    nominal_loop_poles: Vec<Complex64>,
+    options: DesignOptions,
     realized: Realized,
 }
 
@@ -129,6 +123,41 @@ impl Design {
                 ..self.options
             },
         )
+    }
+
+    /// The nominal plant `Po`.
+    pub fn nominal(&self) -> &Zpk {
+        &self.nominal
+    }
+
+    /// The compensator `C`.
+    pub fn compensator(&self) -> &Zpk {
+        &self.compensator
+    }
+
+    /// `Po†` with its method, partition, preview and residual `Po·Po†`.
+    pub fn inverse(&self) -> &Inverse {
+        &self.inverse
+    }
+
+    /// The inversion method.
+    pub fn method(&self) -> Method {
+        self.inverse.method
+    }
+
+    /// `C⁻¹ · Po†`, the IIR part of `HCLo†`.
+    pub fn cli_ff(&self) -> &Filter {
+        &self.cli_ff
+    }
+
+    /// Poles of the nominal closed loop `HCLo`.
+    pub fn nominal_loop_poles(&self) -> &[Complex64] {
+        &self.nominal_loop_poles
+    }
+
+    /// The options it was designed with.
+    pub fn options(&self) -> DesignOptions {
+        self.options
     }
 
     /// `n = deg Bu`.

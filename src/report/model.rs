@@ -199,7 +199,7 @@ impl ModelReport {
         let design = study.design();
         let part = design.partition();
         Self {
-            method: design.inverse.method.name(),
+            method: design.inverse().method.name(),
             n: design.n(),
             d: design.d(),
             preview: design.preview(),

@@ -34,7 +34,7 @@ impl Study {
     pub fn frequency_responses(&self, case: usize, hz: &[f64]) -> FrequencyResponses {
         let p = &self.cases()[case].plant;
         let (design, fs) = (self.design(), self.fs());
-        let c = &design.compensator;
+        let c = &design.compensator();
         let loop_gain = hz
             .iter()
             .map(|&f| {
@@ -52,7 +52,7 @@ impl Study {
     /// Every gain and phase crossover of case `case`'s loop gain.
     pub fn margins(&self, case: usize) -> Margins {
         let p = &self.cases()[case].plant;
-        let c = &self.design().compensator;
+        let c = &self.design().compensator();
         let fs = self.fs();
         margins(
             |f| {

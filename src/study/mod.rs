@@ -1,8 +1,12 @@
 //! A bench study: one nominal design, several true plants, a sweep of desired settle
-//! times, for both architectures (the paper's §V).
+//! times (or durations), for both architectures (the paper's §V).
 //!
+//! - [`Study`]: the validated bench (its invariants in `validate`).
 //! - [`sweep`]: `ta(td)` per case and architecture, and the minimum achievable `ta`.
+//! - [`convolution`]: the sweep's shortcut (one step response per case) and its checks.
 //! - [`frequency`]: loop gains, `yd → y` responses, margins.
+//! - [`family`]: the physical description a plant was built from, so a mode can change.
+//! - [`population`]: uncertain plant populations, their runs and summaries.
 
 pub mod convolution;
 pub mod family;
@@ -266,7 +270,7 @@ impl Study {
             what: format!("case {i}"),
             why: format!("the bench has {} case(s)", self.parts.cases.len()),
         })?;
-        CaseLoop::new(&case.plant, &self.parts.design.compensator)
+        CaseLoop::new(&case.plant, self.parts.design.compensator())
     }
 
     /// The horizon for a case's loop and a longest trajectory of `trajectory` samples:

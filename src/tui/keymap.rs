@@ -23,10 +23,10 @@ pub enum Message {
     ToggleFocus,
     /// PI / CLI / both.
     ToggleArch,
-    /// A shorter (more aggressive) `td`.
-    TdShorter,
-    /// A longer `td`.
-    TdLonger,
+    /// A shorter (more aggressive) sweep value (`td`, or `Tm` in duration sweeps).
+    ShorterSweepValue,
+    /// A longer sweep value.
+    LongerSweepValue,
     /// A tighter settle band.
     BandTighter,
     /// A wider settle band.
@@ -148,13 +148,13 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         keys: &[(KeyCode::Char('['), NONE)],
         label: "[",
-        message: Message::TdShorter,
+        message: Message::ShorterSweepValue,
         help: "shorter td (more aggressive)",
     },
     Binding {
         keys: &[(KeyCode::Char(']'), NONE)],
         label: "]",
-        message: Message::TdLonger,
+        message: Message::LongerSweepValue,
         help: "longer td",
     },
     Binding {

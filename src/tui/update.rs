@@ -44,8 +44,8 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             };
         }
         Message::ToggleArch => app.ui.view = app.ui.view.next(),
-        Message::TdShorter => step_sweep(app, true),
-        Message::TdLonger => step_sweep(app, false),
+        Message::ShorterSweepValue => step_sweep(app, true),
+        Message::LongerSweepValue => step_sweep(app, false),
         Message::BandTighter => step_band(app, true),
         Message::BandWider => step_band(app, false),
         Message::CycleMarkers => {
@@ -180,7 +180,7 @@ fn cycle_method(app: &mut App) {
     };
     let current = app
         .study()
-        .map_or(base.design().inverse.method, |s| s.design().inverse.method);
+        .map_or(base.design().method(), |s| s.design().method());
     let all = Method::ALL;
     let start = all
         .iter()

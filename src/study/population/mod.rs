@@ -220,7 +220,7 @@ impl Study {
         };
         let cl = match member
             .plant
-            .and_then(|p| CaseLoop::new(&p, &self.design().compensator))
+            .and_then(|p| CaseLoop::new(&p, self.design().compensator()))
         {
             Ok(cl) => cl,
             Err(e) => {
@@ -256,7 +256,7 @@ impl Study {
         let cl = pop
             .member(index, self.family(), self.fs())
             .plant
-            .and_then(|p| CaseLoop::new(&p, &self.design().compensator))
+            .and_then(|p| CaseLoop::new(&p, self.design().compensator()))
             .map_err(MemberStatus::Invalid)?;
         if !cl.is_stable() {
             return Err(MemberStatus::Unstable);

@@ -33,7 +33,7 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     lines.push(Line::styled(
         format!(
             "{} n {} d {} preview {}",
-            s.design().inverse.method.name(),
+            s.design().method().name(),
             s.design().n(),
             s.design().d(),
             s.design().preview()

@@ -88,7 +88,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     // round, and wide enough for every marked point (up to |z| = 3).
     let aspect = f64::from(inner.width) * 0.5 / f64::from(inner.height.max(1));
     let reach = d
-        .nominal
+        .nominal()
         .poles
         .iter()
         .chain(&part.invertible)
@@ -115,7 +115,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         Series::line(vec![(0.0, -y_half), (0.0, y_half)], th.dim(), ':'),
         Series::line(circle, th.reference(), '.'),
         Series::glyphs(pts(&r.loop_poles), th.cursor(), '+'),
-        Series::glyphs(pts(&d.nominal.poles), th.pi(), 'x'),
+        Series::glyphs(pts(&d.nominal().poles), th.pi(), 'x'),
         Series::glyphs(pts(&part.invertible), th.cli(), 'o'),
         Series::glyphs(pts(&part.uninvertible), th.error(), '@'),
     ];
@@ -153,8 +153,11 @@ fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             "PI: Po{dagger} = A Bu* / (Bc Bu(1)^2), preview {}",
             d.preview()
         )),
-        Line::raw(format!(" poles: {}", roots_text(d.inverse.filter.poles()))),
-        Line::raw(format!(" DC gain {}", sig(d.inverse.filter.dc_gain()))),
+        Line::raw(format!(
+            " poles: {}",
+            roots_text(d.inverse().filter.poles())
+        )),
+        Line::raw(format!(" DC gain {}", sig(d.inverse().filter.dc_gain()))),
         head(format!(
             "CLI: HCLo{dagger} = C^-1 Po{dagger} + q^d Bu Bu*/Bu(1)^2"
         )),
