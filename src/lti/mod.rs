@@ -2,6 +2,7 @@
 //! functions (polynomial and factored), their realizations, continuous modal models with
 //! ZOH discretization, frequency responses and stability margins.
 
+pub mod dd;
 pub mod filter;
 pub mod margins;
 pub mod modal;

@@ -1,53 +1,245 @@
-//! Polynomial roots and matrix eigenvalues that always return.
+//! Polynomial roots and matrix eigenvalues that always return, and roots that are those
+//! of exactly the coefficients given.
 //!
 //! nalgebra's `complex_eigenvalues()` iterates without a cap and can loop forever on
 //! companion matrices (nalgebra issue #611; `x¹⁰ − c` reproduces it). Here the companion
 //! matrix is balanced (Parlett–Reinsch) and handed to `Schur::try_new` with an iteration
-//! cap; if that gives up, the Aberth–Ehrlich simultaneous iteration takes over. Either way
-//! every root is polished by Newton's method on the original polynomial, and conjugates
-//! are paired exactly so that polynomials rebuilt from the roots have real coefficients.
+//! cap; if that gives up, the Aberth–Ehrlich simultaneous iteration in double takes over.
+//!
+//! Those estimates are then refined *together* by Aberth–Ehrlich steps whose residuals
+//! `p(z)`, `p'(z)` are evaluated in double-double ([`super::dd`]): the correction of each
+//! root accounts for every other, so a cluster keeps its symmetric spread (per-root
+//! Newton in double breaks it), and the residual is exact to ~32 digits, so a pair
+//! 1e-7 apart near z = 1 is resolved to the last bit of its doubles.
+//!
+//! A cluster that even the double-double residual cannot resolve — roots whose Newton
+//! inclusion disks `|z − zᵢ| ≤ n·|p(zᵢ)|/|p'(zᵢ)|` overlap — is a multiple root of the
+//! given coefficients to within what they define: it is returned as that many copies of
+//! its mean (the mean of a cluster is well conditioned), and reported in
+//! [`Roots::multiple`] so that the front ends can say so.
 
 use nalgebra::{DMatrix, Schur};
 use num_complex::Complex64;
 
-use super::poly::Poly;
+use super::{dd::DdPoly, poly::Poly};
 
 /// Iterations per unit of dimension allowed to the QR (Schur) iteration.
 const SCHUR_ITERATIONS_PER_DIM: usize = 60;
-/// Iteration cap for the Aberth–Ehrlich fallback.
+/// Iteration cap for the Aberth–Ehrlich fallback in double.
 const ABERTH_MAX_ITERATIONS: usize = 800;
-/// Newton polishing steps per root.
-const NEWTON_STEPS: usize = 4;
+/// Iteration cap for the double-double refinement (quadratic-to-cubic convergence from
+/// the eigenvalue estimates; linear only on unresolvable clusters, which the cap stops).
+const REFINE_MAX_ITERATIONS: usize = 200;
+
+/// A root of multiplicity above one, as the coefficients define it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Multiple {
+    /// Where (the mean of the cluster).
+    pub at: Complex64,
+    /// How many roots sit there.
+    pub count: usize,
+}
+
+/// The roots of a polynomial, and its multiple roots.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Roots {
+    /// Every root, conjugates exactly paired, multiple roots repeated.
+    pub roots: Vec<Complex64>,
+    /// The clusters its coefficients cannot resolve, each returned as one multiple root.
+    pub multiple: Vec<Multiple>,
+}
 
 /// Roots of `p(x) = Σ cᵢ xⁱ` (coefficients ascending). Exact zero roots are returned as
 /// `0`; conjugate pairs are exact conjugates; the order is unspecified.
 ///
 /// Returns an empty vector for a constant (or zero) polynomial.
 pub fn roots(c: &[f64]) -> Vec<Complex64> {
-    let mut c: Vec<f64> = c.to_vec();
-    while c.len() > 1 && c.last() == Some(&0.0) {
+    roots_of(&DdPoly::from_f64(c)).roots
+}
+
+/// The roots of a polynomial with double-double coefficients, refined against its
+/// double-double residual, with its unresolvable clusters (see the module docs).
+pub fn roots_of(p: &DdPoly) -> Roots {
+    let mut c = p.c.clone();
+    while c.len() > 1 && c.last().is_some_and(|x| x.hi == 0.0 && x.lo == 0.0) {
         c.pop();
     }
     if c.len() <= 1 {
-        return Vec::new();
+        return Roots::default();
     }
     // Roots at the origin: leading zero coefficients.
-    let zeros_at_origin = c.iter().take_while(|&&x| x == 0.0).count();
-    let c = &c[zeros_at_origin..];
-    let mut out = vec![Complex64::new(0.0, 0.0); zeros_at_origin];
-    let n = c.len() - 1;
-    match n {
-        0 => {}
-        1 => out.push(Complex64::new(-c[0] / c[1], 0.0)),
-        2 => out.extend(quadratic(c[2], c[1], c[0])),
-        _ => {
-            let p = Poly::new(c.to_vec());
-            let mut r = companion_roots(c).unwrap_or_else(|| aberth(&p));
-            for z in &mut r {
-                *z = polish(&p, *z);
+    let zeros_at_origin = c.iter().take_while(|x| x.hi == 0.0 && x.lo == 0.0).count();
+    let c = DdPoly {
+        c: c[zeros_at_origin..].to_vec(),
+    };
+    let mut out = Roots {
+        roots: vec![Complex64::new(0.0, 0.0); zeros_at_origin],
+        multiple: Vec::new(),
+    };
+    if zeros_at_origin > 1 {
+        out.multiple.push(Multiple {
+            at: Complex64::new(0.0, 0.0),
+            count: zeros_at_origin,
+        });
+    }
+    let n = c.c.len() - 1;
+    if n == 0 {
+        return out;
+    }
+    if n == 1 {
+        out.roots
+            .push(Complex64::new((-(c.c[0] / c.c[1])).to_f64(), 0.0));
+        return out;
+    }
+    let approx = c.to_f64();
+    let mut z = if n == 2 {
+        quadratic(approx[2], approx[1], approx[0]).to_vec()
+    } else {
+        companion_roots(&approx).unwrap_or_else(|| aberth(&Poly::new(approx.clone())))
+    };
+    refine(&c, &mut z);
+    let merged = merge_clusters(&c, z);
+    out.roots.extend(pair_conjugates(&merged.roots));
+    out.multiple.extend(merged.multiple);
+    out
+}
+
+/// Aberth–Ehrlich steps on every root at once, residuals in double-double, until every
+/// correction is below a few ulps (or the iteration cap, on unresolvable clusters).
+fn refine(p: &DdPoly, z: &mut [Complex64]) {
+    let n = z.len();
+    for _ in 0..REFINE_MAX_ITERATIONS {
+        let mut converged = true;
+        for i in 0..n {
+            let (pv, dp, _) = p.eval_with_derivative(z[i]);
+            let (pv, dp) = (pv.to_c64(), dp.to_c64());
+            if pv == Complex64::new(0.0, 0.0) || dp == Complex64::new(0.0, 0.0) {
+                continue;
             }
-            out.extend(pair_conjugates(&r));
+            let ratio = pv / dp;
+            let sum: Complex64 = (0..n)
+                .filter(|&j| j != i && z[j] != z[i])
+                .map(|j| (z[i] - z[j]).inv())
+                .sum();
+            let step = ratio / (Complex64::new(1.0, 0.0) - ratio * sum);
+            if !(step.re.is_finite() && step.im.is_finite()) {
+                continue;
+            }
+            if step.norm() > 4.0 * f64::EPSILON * z[i].norm().max(f64::MIN_POSITIVE) {
+                converged = false;
+            }
+            z[i] -= step;
         }
+        if converged {
+            break;
+        }
+    }
+}
+
+/// The center of a cluster of `k` roots: the root of `p⁽ᵏ⁻¹⁾` nearest their mean (a
+/// `k`-fold root is a simple root of the `(k − 1)`-th derivative, and the mean of a
+/// cluster is one to second order), found by Newton's method in double-double. A cluster
+/// that straddles the real axis of a real polynomial has a real center.
+fn cluster_center(p: &DdPoly, members: &[Complex64]) -> Complex64 {
+    let k = members.len();
+    let mut at = members.iter().sum::<Complex64>() / k as f64;
+    let reach = members
+        .iter()
+        .map(|m| (m - at).norm())
+        .fold(0.0_f64, f64::max);
+    let straddles = members.iter().any(|m| m.im >= 0.0) && members.iter().any(|m| m.im <= 0.0);
+    if straddles || at.im.abs() <= reach {
+        at.im = 0.0;
+    }
+    let start = at;
+    let mut d = p.clone();
+    for _ in 1..k {
+        d = d.derivative();
+    }
+    for _ in 0..40 {
+        let (v, dv, _) = d.eval_with_derivative(at);
+        let (v, dv) = (v.to_c64(), dv.to_c64());
+        if v == Complex64::new(0.0, 0.0) || dv == Complex64::new(0.0, 0.0) {
+            break;
+        }
+        let step = v / dv;
+        if !(step.re.is_finite() && step.im.is_finite()) {
+            break;
+        }
+        at -= step;
+        if step.norm() <= 4.0 * f64::EPSILON * at.norm() {
+            break;
+        }
+    }
+    // Newton that wandered off the cluster found another root of the derivative.
+    if (at - start).norm() <= 2.0 * reach + 8.0 * f64::EPSILON * start.norm() {
+        at
+    } else {
+        start
+    }
+}
+
+/// Merge every cluster of roots whose inclusion disks overlap into one multiple root at
+/// its mean.
+fn merge_clusters(p: &DdPoly, z: Vec<Complex64>) -> Roots {
+    let n = z.len();
+    let radius: Vec<f64> = z
+        .iter()
+        .map(|&zi| {
+            let (pv, dp, bound) = p.eval_with_derivative(zi);
+            let (pv, dp) = (pv.to_c64().norm(), dp.to_c64().norm());
+            // The root as stored is a double: at least half an ulp from the true one.
+            let stored = 0.5 * f64::EPSILON * zi.norm();
+            if dp > 0.0 {
+                n as f64 * (pv + bound) / dp + stored
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect();
+    // Union-find over overlapping disks.
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(parent: &mut [usize], i: usize) -> usize {
+        let mut r = i;
+        while parent[r] != r {
+            r = parent[r];
+        }
+        parent[i] = r;
+        r
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            if (z[i] - z[j]).norm() <= radius[i] + radius[j] {
+                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                parent[a] = b;
+            }
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut root_of: Vec<usize> = Vec::new();
+    for i in 0..n {
+        let r = find(&mut parent, i);
+        match root_of.iter().position(|&x| x == r) {
+            Some(g) => groups[g].push(i),
+            None => {
+                root_of.push(r);
+                groups.push(vec![i]);
+            }
+        }
+    }
+    let mut out = Roots::default();
+    for g in groups {
+        if g.len() == 1 {
+            out.roots.push(z[g[0]]);
+            continue;
+        }
+        let members: Vec<Complex64> = g.iter().map(|&i| z[i]).collect();
+        let at = cluster_center(p, &members);
+        out.roots.extend(std::iter::repeat_n(at, g.len()));
+        out.multiple.push(Multiple {
+            at,
+            count: g.len(),
+        });
     }
     out
 }
@@ -225,26 +417,6 @@ fn aberth(p: &Poly) -> Vec<Complex64> {
     z
 }
 
-/// A few Newton steps on the original polynomial, kept only while the residual drops.
-fn polish(p: &Poly, mut z: Complex64) -> Complex64 {
-    let mut best = p.eval_complex(z).norm();
-    for _ in 0..NEWTON_STEPS {
-        let (pv, dp) = p.eval_with_derivative(z);
-        if dp.norm() == 0.0 || pv.norm() == 0.0 {
-            break;
-        }
-        let cand = z - pv / dp;
-        let r = p.eval_complex(cand).norm();
-        if r.is_finite() && r < best {
-            best = r;
-            z = cand;
-        } else {
-            break;
-        }
-    }
-    z
-}
-
 /// Make a root list exactly conjugate-symmetric: near-real roots become real, and each
 /// root in the upper half plane is matched with its nearest partner in the lower half
 /// plane and the pair replaced by an exact conjugate pair.
@@ -406,13 +578,44 @@ mod tests {
             Complex64::new(2.0, 0.0),
         ];
         let p = Poly::from_roots(&want);
-        let got = pair_conjugates(
-            &aberth(&p)
-                .into_iter()
-                .map(|z| polish(&p, z))
-                .collect::<Vec<_>>(),
-        );
-        assert_roots_match(&got, &want, 1e-12);
+        let mut got = aberth(&p);
+        refine(&DdPoly::from_f64(p.coeffs()), &mut got);
+        assert_roots_match(&pair_conjugates(&got), &want, 1e-12);
+    }
+
+    #[test]
+    fn a_close_pair_near_one_is_resolved_symmetrically() {
+        // (x − 1)² − δ² with δ² = 1 − c₂ exact: the roots are 1 ± √(1 − c₂) to the bit.
+        let c2 = 1.0 - 2.004_889e-13;
+        let r = roots_of(&DdPoly::from_f64(&[c2, -2.0, 1.0]));
+        assert!(r.multiple.is_empty(), "{:?}", r.multiple);
+        let d = (1.0 - c2).sqrt();
+        let s = sorted(r.roots);
+        assert!((s[0].re - (1.0 - d)).abs() <= f64::EPSILON, "{s:?}");
+        assert!((s[1].re - (1.0 + d)).abs() <= f64::EPSILON, "{s:?}");
+        // The same pair inside a quartic: the cluster is still resolved, root by root.
+        let p = DdPoly::from_f64(&[c2, -2.0, 1.0]).mul(&DdPoly::from_f64(&[0.3, -1.1, 1.0]));
+        let s = sorted(roots_of(&p).roots);
+        assert!((s[2].re - (1.0 - d)).abs() <= 2.0 * f64::EPSILON, "{s:?}");
+        assert!((s[3].re - (1.0 + d)).abs() <= 2.0 * f64::EPSILON, "{s:?}");
+    }
+
+    #[test]
+    fn exact_multiple_roots_are_reported_as_such() {
+        let r = roots_of(&DdPoly::from_f64(&[1.0, -2.0, 1.0]));
+        assert_eq!(r.roots, vec![Complex64::new(1.0, 0.0); 2]);
+        assert_eq!(r.multiple.len(), 1);
+        assert_eq!(r.multiple[0].count, 2);
+        // (1 + x)³⁹: one 39-fold root at −1, not 39 scattered ones.
+        let mut p = DdPoly::one();
+        for _ in 0..39 {
+            p = p.mul(&DdPoly::from_f64(&[1.0, 1.0]));
+        }
+        let r = roots_of(&p);
+        assert_eq!(r.multiple.len(), 1, "{:?}", r.multiple);
+        assert_eq!(r.multiple[0].count, 39);
+        assert!((r.multiple[0].at - Complex64::new(-1.0, 0.0)).norm() < 1e-12);
+        assert!(r.roots.iter().all(|z| (z + 1.0).norm() < 1e-12));
     }
 
     #[test]
