@@ -11,6 +11,7 @@ pub mod roots;
 pub mod sections;
 pub mod ss;
 pub mod tf;
+pub mod zoh;
 pub mod zpk;
 
 pub use filter::{Filter, RealizedFilter};

@@ -7,17 +7,15 @@
 //! - mode `K ωₙ² / (s² + 2ζωₙ s + ωₙ²)` (DC gain `K`; `K ωₙ²` is its residue, the
 //!   high-frequency gain that a shift of `ωₙ` keeps).
 //!
-//! ZOH: `Φ = e^{AT}`, `Γ = ∫₀ᵀ e^{Aτ} dτ B`, both from one matrix exponential of the
-//! augmented matrix `[[A, B], [0, 0]]·T` (Van Loan). The discrete poles are `e^{λT}` of
-//! the known continuous poles (exact, never from a characteristic polynomial), and the
-//! numerator comes from the Markov parameters `hₖ = C Φᵏ⁻¹ Γ`:
-//! `B(q) = A(q) · Σ hₖ qᵏ` truncated at the order — no cancellation between
-//! near-identical characteristic polynomials, so `K T²/2`-sized numerators keep their digits.
+//! The sum (and products) are assembled as one continuous state space and discretized by
+//! [`super::zoh`]: a double-double Van Loan exponential, poles `e^{λT}` of the known
+//! continuous poles, the numerator from Markov parameters in double-double, so that the
+//! zeros keep their digits at any sample rate.
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 use num_complex::Complex64;
 
-use super::{poly::Poly, zpk::Zpk};
+use super::{zoh::Discretized, zpk::Zpk};
 use crate::error::{Error, Result};
 
 /// One term of a modal sum.
@@ -75,6 +73,7 @@ impl ModalTerm {
                 c: RowDVector::from_row_slice(&[gain, 0.0]),
                 d: 0.0,
                 poles: self.poles(),
+                blocks: vec![2],
             },
             ModalTerm::Lag { hz, gain } => {
                 let w = std::f64::consts::TAU * hz;
@@ -84,6 +83,7 @@ impl ModalTerm {
                     c: RowDVector::from_element(1, gain),
                     d: 0.0,
                     poles: self.poles(),
+                    blocks: vec![1],
                 }
             }
             ModalTerm::Mode { hz, zeta, gain } => {
@@ -95,6 +95,7 @@ impl ModalTerm {
                     c: RowDVector::from_row_slice(&[gain, 0.0]),
                     d: 0.0,
                     poles: self.poles(),
+                    blocks: vec![2],
                 }
             }
         }
@@ -162,6 +163,11 @@ impl ModalModel {
     /// ZOH discretization at sample period `t` seconds plus `extra_delay` samples of
     /// computation delay.
     pub fn zoh(&self, t: f64, extra_delay: usize) -> Result<Zpk> {
+        self.discretize(t, extra_delay).map(|d| d.zpk)
+    }
+
+    /// [`ModalModel::zoh`], with the multiple zeros its numerator has.
+    pub fn discretize(&self, t: f64, extra_delay: usize) -> Result<Discretized> {
         if !(t.is_finite() && t > 0.0) {
             return Err(Error::OutOfRange {
                 what: "the sample period".into(),
@@ -202,6 +208,9 @@ impl ModalModel {
 /// Continuous state space with its (analytically known) poles.
 #[derive(Debug, Clone, PartialEq)]
 struct ContinuousSs {
+    /// Sizes of the diagonal blocks of `a` (one per term, in order): `a` is block lower
+    /// triangular, so its characteristic polynomial is the product of theirs.
+    blocks: Vec<usize>,
     a: DMatrix<f64>,
     b: DVector<f64>,
     c: RowDVector<f64>,
@@ -229,6 +238,7 @@ impl ContinuousSs {
             c,
             d: self.d + o.d,
             poles,
+            blocks: [self.blocks.clone(), o.blocks.clone()].concat(),
         }
     }
 
@@ -253,54 +263,24 @@ impl ContinuousSs {
             c,
             d: self.d * next.d,
             poles,
+            blocks: [self.blocks.clone(), next.blocks.clone()].concat(),
         }
     }
 
-    fn zoh(&self, t: f64, extra_delay: usize) -> Result<Zpk> {
-        let n = self.order();
-        let (phi, gamma) = zoh_matrices(&self.a, &self.b, t);
-        // Discrete poles e^{λT}, and A(q) = Π(1 − e^{λT} q).
-        let zpoles: Vec<Complex64> = self.poles.iter().map(|l| (l * t).exp()).collect();
-        let den = Poly::from_reciprocal_roots(&zpoles);
-        // Markov parameters h₀ = D, hₖ = C Φᵏ⁻¹ Γ.
-        let mut h = vec![self.d];
-        let mut v = gamma.clone();
-        for _ in 0..n {
-            h.push((&self.c * &v)[0]);
-            v = &phi * v;
-        }
-        let mut b = vec![0.0; n + 1];
-        for (j, bj) in b.iter_mut().enumerate() {
-            *bj = (0..=j).map(|i| den.coeff(i) * h[j - i]).sum();
-        }
-        if !b.iter().all(|x| x.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "the ZOH-discretized numerator".into(),
-                value: f64::NAN,
-            });
-        }
-        let lead = b.iter().take_while(|&&x| x == 0.0).count();
-        if lead == b.len() {
-            return Err(Error::ZeroPolynomial {
-                what: "the ZOH-discretized numerator".into(),
-            });
-        }
-        let num = Poly::new(b[lead..].to_vec());
-        let zeros = num.reversed().roots();
-        Ok(Zpk::new(zeros, zpoles, num.coeff(0), lead + extra_delay))
+    fn zoh(&self, t: f64, extra_delay: usize) -> Result<Discretized> {
+        super::zoh::zoh(
+            &super::zoh::Continuous {
+                a: &self.a,
+                b: &self.b,
+                c: &self.c,
+                d: self.d,
+                poles: &self.poles,
+                blocks: &self.blocks,
+            },
+            t,
+            extra_delay,
+        )
     }
-}
-
-/// `(Φ, Γ)` of the ZOH discretization of `x' = A x + B u` at period `t`.
-pub fn zoh_matrices(a: &DMatrix<f64>, b: &DVector<f64>, t: f64) -> (DMatrix<f64>, DVector<f64>) {
-    let n = a.nrows();
-    let mut m = DMatrix::zeros(n + 1, n + 1);
-    m.view_mut((0, 0), (n, n)).copy_from(&(a * t));
-    m.view_mut((0, n), (n, 1)).copy_from(&(b * t));
-    let e = m.exp();
-    let phi = e.view((0, 0), (n, n)).into_owned();
-    let gamma = e.view((0, n), (n, 1)).column(0).into_owned();
-    (phi, gamma)
 }
 
 #[cfg(test)]

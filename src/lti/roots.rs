@@ -98,7 +98,7 @@ pub fn roots_of(p: &DdPoly) -> Roots {
         companion_roots(&approx).unwrap_or_else(|| aberth(&Poly::new(approx.clone())))
     };
     refine(&c, &mut z);
-    let merged = merge_clusters(&c, z);
+    let merged = merge_clusters(&c, &z);
     out.roots.extend(pair_conjugates(&merged.roots));
     out.multiple.extend(merged.multiple);
     out
@@ -108,6 +108,15 @@ pub fn roots_of(p: &DdPoly) -> Roots {
 /// correction is below a few ulps (or the iteration cap, on unresolvable clusters).
 fn refine(p: &DdPoly, z: &mut [Complex64]) {
     let n = z.len();
+    // The iteration keeps whatever symmetry it starts with: two real estimates of a
+    // complex pair would stay real, a conjugate pair of estimates of two real roots would
+    // stay conjugate, coinciding estimates would move as one. Each estimate is moved off
+    // by a tiny step in a direction of its own (the golden angle apart), so that the
+    // roots, not the start, decide; simple roots pull the steps back in a few iterations.
+    for (i, zi) in z.iter_mut().enumerate() {
+        let angle = 0.3 + 2.399_963_229_728_653 * i as f64;
+        *zi += Complex64::from_polar(1e-9 * (1.0 + zi.norm()), angle);
+    }
     for _ in 0..REFINE_MAX_ITERATIONS {
         let mut converged = true;
         for i in 0..n {
@@ -181,7 +190,17 @@ fn cluster_center(p: &DdPoly, members: &[Complex64]) -> Complex64 {
 
 /// Merge every cluster of roots whose inclusion disks overlap into one multiple root at
 /// its mean.
-fn merge_clusters(p: &DdPoly, z: Vec<Complex64>) -> Roots {
+/// The root of `i`'s set in a union-find forest.
+fn find(parent: &mut [usize], i: usize) -> usize {
+    let mut r = i;
+    while parent[r] != r {
+        r = parent[r];
+    }
+    parent[i] = r;
+    r
+}
+
+fn merge_clusters(p: &DdPoly, z: &[Complex64]) -> Roots {
     let n = z.len();
     let radius: Vec<f64> = z
         .iter()
@@ -199,14 +218,6 @@ fn merge_clusters(p: &DdPoly, z: Vec<Complex64>) -> Roots {
         .collect();
     // Union-find over overlapping disks.
     let mut parent: Vec<usize> = (0..n).collect();
-    fn find(parent: &mut [usize], i: usize) -> usize {
-        let mut r = i;
-        while parent[r] != r {
-            r = parent[r];
-        }
-        parent[i] = r;
-        r
-    }
     for i in 0..n {
         for j in i + 1..n {
             if (z[i] - z[j]).norm() <= radius[i] + radius[j] {
@@ -219,12 +230,11 @@ fn merge_clusters(p: &DdPoly, z: Vec<Complex64>) -> Roots {
     let mut root_of: Vec<usize> = Vec::new();
     for i in 0..n {
         let r = find(&mut parent, i);
-        match root_of.iter().position(|&x| x == r) {
-            Some(g) => groups[g].push(i),
-            None => {
-                root_of.push(r);
-                groups.push(vec![i]);
-            }
+        if let Some(g) = root_of.iter().position(|&x| x == r) {
+            groups[g].push(i);
+        } else {
+            root_of.push(r);
+            groups.push(vec![i]);
         }
     }
     let mut out = Roots::default();
@@ -236,10 +246,7 @@ fn merge_clusters(p: &DdPoly, z: Vec<Complex64>) -> Roots {
         let members: Vec<Complex64> = g.iter().map(|&i| z[i]).collect();
         let at = cluster_center(p, &members);
         out.roots.extend(std::iter::repeat_n(at, g.len()));
-        out.multiple.push(Multiple {
-            at,
-            count: g.len(),
-        });
+        out.multiple.push(Multiple { at, count: g.len() });
     }
     out
 }

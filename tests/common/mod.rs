@@ -9,6 +9,8 @@
 //!   compensators.
 #![allow(dead_code)]
 
+pub mod mp;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use seekbench::lti::{Complex64, Zpk};

@@ -1,0 +1,271 @@
+//! Zero-order-hold discretization of a continuous state space, accurate at any sample
+//! rate.
+//!
+//! `Φ = e^{AT}` and `Γ = ∫₀ᵀ e^{Aτ} dτ B` come from one matrix exponential of the
+//! augmented matrix `[[A, B], [0, 0]]·T` (Van Loan 1978), computed in double-double by
+//! scaling, a Taylor series and squaring. The discrete poles are `e^{λT}` of the known
+//! continuous poles (never from a characteristic polynomial); the numerator comes from the
+//! Markov parameters `hₖ = C Φᵏ⁻¹ Γ`, `B(q) = A(q)·Σ hₖ qᵏ` truncated at the order, formed
+//! in double-double; its zeros are refined against its double-double residual
+//! ([`super::roots::roots_of`]). At high sample rates the numerator's zeros crowd z = 1
+//! and its double coefficients could not carry them (a rigid body with 30/300/3000 Hz
+//! modes at 100 kHz lost three digits that way); its double-double coefficients do.
+
+use nalgebra::{DMatrix, DVector, RowDVector};
+use num_complex::Complex64;
+
+use super::{
+    dd::{Dd, DdPoly},
+    roots::{Roots, roots_of},
+    zpk::Zpk,
+};
+use crate::error::{Error, Result};
+
+/// A square matrix of double-doubles, row-major.
+#[derive(Debug, Clone, PartialEq)]
+struct DdMatrix {
+    n: usize,
+    a: Vec<Dd>,
+}
+
+impl DdMatrix {
+    fn identity(n: usize) -> Self {
+        let mut a = vec![Dd::ZERO; n * n];
+        for i in 0..n {
+            a[i * n + i] = Dd::ONE;
+        }
+        Self { n, a }
+    }
+
+    fn from_f64(m: &DMatrix<f64>) -> Self {
+        let n = m.nrows();
+        let mut a = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                a.push(Dd::from_f64(m[(i, j)]));
+            }
+        }
+        Self { n, a }
+    }
+
+    fn at(&self, i: usize, j: usize) -> Dd {
+        self.a[i * self.n + j]
+    }
+
+    fn mul(&self, o: &DdMatrix) -> DdMatrix {
+        let n = self.n;
+        let mut a = vec![Dd::ZERO; n * n];
+        for i in 0..n {
+            for k in 0..n {
+                let x = self.a[i * n + k];
+                if x.hi == 0.0 {
+                    continue;
+                }
+                for j in 0..n {
+                    a[i * n + j] = a[i * n + j] + x * o.a[k * n + j];
+                }
+            }
+        }
+        DdMatrix { n, a }
+    }
+
+    fn add(&self, o: &DdMatrix) -> DdMatrix {
+        DdMatrix {
+            n: self.n,
+            a: self.a.iter().zip(&o.a).map(|(&x, &y)| x + y).collect(),
+        }
+    }
+
+    fn scale(&self, k: f64) -> DdMatrix {
+        DdMatrix {
+            n: self.n,
+            a: self.a.iter().map(|x| x.mul_f64(k)).collect(),
+        }
+    }
+
+    /// The largest absolute row sum.
+    fn norm_inf(&self) -> f64 {
+        (0..self.n)
+            .map(|i| {
+                (0..self.n)
+                    .map(|j| self.at(i, j).to_f64().abs())
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// `e^M` by scaling (an exact power of two), a Taylor series to double-double
+    /// precision, and squaring.
+    fn exp(&self) -> DdMatrix {
+        let norm = self.norm_inf();
+        let squarings = if norm > 0.5 {
+            (norm / 0.5).log2().ceil() as i32
+        } else {
+            0
+        };
+        let m = self.scale(2f64.powi(-squarings));
+        let mut sum = DdMatrix::identity(self.n);
+        let mut term = DdMatrix::identity(self.n);
+        for k in 1..60_u32 {
+            term = term.mul(&m).scale(1.0 / f64::from(k));
+            sum = sum.add(&term);
+            if term.norm_inf() <= 1e-36 * sum.norm_inf() {
+                break;
+            }
+        }
+        for _ in 0..squarings {
+            sum = sum.mul(&sum);
+        }
+        sum
+    }
+}
+
+/// The ZOH model: its factored form and the multiple zeros its numerator has.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Discretized {
+    /// `k · q^d · Π(1 − zᵢq)/Π(1 − pⱼq)`.
+    pub zpk: Zpk,
+    /// Zeros the numerator's coefficients define only as a multiple root.
+    pub multiple_zeros: Vec<super::roots::Multiple>,
+}
+
+/// A continuous state space `x' = A x + B u, y = C x + D u` with `A` block lower
+/// triangular.
+#[derive(Debug, Clone, Copy)]
+pub struct Continuous<'a> {
+    /// `A`.
+    pub a: &'a DMatrix<f64>,
+    /// `B`.
+    pub b: &'a DVector<f64>,
+    /// `C`.
+    pub c: &'a RowDVector<f64>,
+    /// `D`.
+    pub d: f64,
+    /// The eigenvalues of `A`, known analytically.
+    pub poles: &'a [Complex64],
+    /// The sizes of `A`'s diagonal blocks, in order (their sum is the order).
+    pub blocks: &'a [usize],
+}
+
+/// ZOH of a continuous state space at period `t`, with `extra_delay` samples of
+/// computation delay.
+///
+/// The numerator needs a denominator consistent with `Φ` to the last double-double digit
+/// (a zero cluster near z = 1 moves by 1e-8 for a denominator rounded to doubles), so
+/// `A(q) = det(I − qΦ)` is formed from `Φ`'s own diagonal blocks, in double-double; the
+/// model's poles are `e^{λT}` of the continuous ones.
+pub fn zoh(sys: &Continuous<'_>, t: f64, extra_delay: usize) -> Result<Discretized> {
+    let Continuous {
+        a,
+        b,
+        c,
+        d,
+        poles,
+        blocks,
+    } = *sys;
+    let n = a.nrows();
+    let mut m = DMatrix::zeros(n + 1, n + 1);
+    m.view_mut((0, 0), (n, n)).copy_from(&(a * t));
+    m.view_mut((0, n), (n, 1)).copy_from(&(b * t));
+    let e = DdMatrix::from_f64(&m).exp();
+    if !e.a.iter().all(|x| x.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "the ZOH matrix exponential".into(),
+            value: f64::NAN,
+        });
+    }
+    // Markov parameters h₀ = D, hₖ = C Φᵏ⁻¹ Γ, all in double-double.
+    let mut v: Vec<Dd> = (0..n).map(|i| e.at(i, n)).collect();
+    let mut h = vec![Dd::from_f64(d)];
+    for _ in 0..n {
+        h.push(
+            (0..n)
+                .map(|i| v[i].mul_f64(c[i]))
+                .fold(Dd::ZERO, |s, x| s + x),
+        );
+        v = (0..n)
+            .map(|i| (0..n).fold(Dd::ZERO, |s, j| s + e.at(i, j) * v[j]))
+            .collect();
+    }
+    // Discrete poles e^{λT}; A(q) = det(I − qΦ) = Π det(I − qΦᵢᵢ) over the diagonal
+    // blocks; B(q) = A(q)·H(q) mod q^{n+1}.
+    let zpoles: Vec<Complex64> = poles.iter().map(|l| (l * t).exp()).collect();
+    let den = block_char_poly(&e, blocks);
+    let num: Vec<Dd> = (0..=n)
+        .map(|j| {
+            (0..=j).fold(Dd::ZERO, |s, i| {
+                s + den.c.get(i).copied().unwrap_or(Dd::ZERO) * h[j - i]
+            })
+        })
+        .collect();
+    if !num.iter().all(|x| x.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "the ZOH-discretized numerator".into(),
+            value: f64::NAN,
+        });
+    }
+    let lead = num.iter().take_while(|x| x.hi == 0.0).count();
+    if lead == num.len() {
+        return Err(Error::ZeroPolynomial {
+            what: "the ZOH-discretized numerator".into(),
+        });
+    }
+    // Zeros in z: the roots of z^m B(1/z), i.e. of B's coefficients reversed.
+    let body = &num[lead..];
+    let gain = body[0].to_f64();
+    let mut rev = body.to_vec();
+    rev.reverse();
+    let Roots { roots, multiple } = roots_of(&DdPoly { c: rev });
+    Ok(Discretized {
+        zpk: Zpk::new(roots, zpoles, gain, lead + extra_delay),
+        multiple_zeros: multiple,
+    })
+}
+
+/// `det(I − qΦ)` for `Φ` block lower triangular with diagonal blocks of `blocks` sizes
+/// (1 or 2): `Π (1 − tr(Φᵢᵢ) q + det(Φᵢᵢ) q²)`, in double-double.
+fn block_char_poly(e: &DdMatrix, blocks: &[usize]) -> DdPoly {
+    let mut p = DdPoly::one();
+    let mut i = 0;
+    for &size in blocks {
+        let f = if size == 1 {
+            DdPoly {
+                c: vec![Dd::ONE, -e.at(i, i)],
+            }
+        } else {
+            {
+                let (a, b, c, d) = (
+                    e.at(i, i),
+                    e.at(i, i + 1),
+                    e.at(i + 1, i),
+                    e.at(i + 1, i + 1),
+                );
+                DdPoly {
+                    c: vec![Dd::ONE, -(a + d), a * d - b * c],
+                }
+            }
+        };
+        p = p.mul(&f);
+        i += size;
+    }
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_exponential_of_a_rotation() {
+        // e^{[[0, −θ], [θ, 0]]} = [[cos θ, −sin θ], [sin θ, cos θ]].
+        let th = 0.7;
+        let m = DMatrix::from_row_slice(2, 2, &[0.0, -th, th, 0.0]);
+        let e = DdMatrix::from_f64(&m).exp();
+        assert!((e.at(0, 0).to_f64() - th.cos()).abs() < 1e-16);
+        assert!((e.at(1, 0).to_f64() - th.sin()).abs() < 1e-16);
+        // A large argument goes through squarings.
+        let m = DMatrix::from_row_slice(1, 1, &[-20.0]);
+        let e = DdMatrix::from_f64(&m).exp();
+        assert!((e.at(0, 0).to_f64() / (-20.0_f64).exp() - 1.0).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,327 @@
+//! Right to the sample on benches written outside the project (issue: clustered roots,
+//! fast-sampled modes, every margin, capped horizons), each case against the independent
+//! arbitrary-precision reference of `common::mp`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::mp::{self, C, M};
+use seekbench::lti::{Complex64, ModalModel, ModalTerm, Tf};
+
+/// The ZOH of a continuous `(A, B, C)` as ascending-q coefficients `(num, den)` at full
+/// precision, rounded to doubles: what a user pastes from MATLAB's `c2d`.
+fn zoh_coefficients(
+    a: &[Vec<f64>],
+    b: &[f64],
+    c: &[f64],
+    poles: &[Complex64],
+    t: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = a.len();
+    let (phi, gamma) = mp::zoh(a, b, t);
+    // Markov parameters h_k = C Φ^{k−1} Γ.
+    let mut v = gamma.clone();
+    let mut h = vec![M::zero()];
+    for _ in 0..n {
+        h.push((0..n).fold(M::zero(), |s, i| &s + &(&M::f(c[i]) * &v[i])));
+        v = (0..n)
+            .map(|i| (0..n).fold(M::zero(), |s, j| &s + &(phi.at(i, j) * &v[j])))
+            .collect();
+    }
+    // A(q) = Π (1 − e^{λT} q) at full precision.
+    let mut den = vec![C::one()];
+    for l in poles {
+        let p = C::new(&M::f(l.re) * &M::f(t), &M::f(l.im) * &M::f(t)).exp();
+        let mut next = vec![C::zero(); den.len() + 1];
+        for (i, d) in den.iter().enumerate() {
+            next[i] = &next[i] + d;
+            next[i + 1] = &next[i + 1] - &(d * &p);
+        }
+        den = next;
+    }
+    let den: Vec<M> = den.into_iter().map(|c| c.re).collect();
+    let num: Vec<f64> = (0..=n)
+        .map(|j| {
+            (0..=j)
+                .fold(M::zero(), |s, i| &s + &(&den[i] * &h[j - i]))
+                .to_f64()
+        })
+        .collect();
+    (num, den.iter().map(M::to_f64).collect())
+}
+
+/// A bench file with a `Discrete` nominal and compensator, written out as a user would
+/// (every coefficient printed to round-trip).
+fn discrete_bench(
+    fs: f64,
+    unit: f64,
+    (num, den): (&[f64], &[f64]),
+    (cn, cd): (&[f64], &[f64]),
+    sweep: (f64, f64, f64),
+) -> String {
+    format!(
+        "Bench(name: \"outside bench\", sample_rate_hz: {fs:?}, time_unit_samples: {unit:?},
+         nominal: Discrete(num: {num:?}, den: {den:?}),
+         compensator: Discrete(num: {cn:?}, den: {cd:?}),
+         trajectory: BangBang(distance: 1.0), settle_band: 0.05,
+         sweep: (from: {:?}, to: {:?}, step: {:?}),
+         cases: [(name: \"nominal\", plant: Nominal)])",
+        sweep.0, sweep.1, sweep.2
+    )
+}
+
+/// `K (1 − e^{−2πf_i T} q)(1 − e^{−2πf_z T} q) / ((1 − q)(1 − e^{−2πf_p T} q))`.
+fn pi_lead(k: f64, fi: f64, fz: f64, fp: f64, fs: f64) -> (Vec<f64>, Vec<f64>) {
+    let c = |f: f64| (-std::f64::consts::TAU * f / fs).exp();
+    let (ci, cz, cp) = (c(fi), c(fz), c(fp));
+    (
+        vec![k, -k * (ci + cz), k * ci * cz],
+        vec![1.0, -(1.0 + cp), cp],
+    )
+}
+
+/// A continuous modal plant as a state space: a rigid body `K/s²` (states position,
+/// velocity) plus modes `K rᵢ/(s² + 2ζᵢωᵢ s + ωᵢ²)` (each a position–velocity pair): the
+/// reference's own construction, shared with the core only through its numbers.
+struct Modal {
+    a: Vec<Vec<f64>>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    poles: Vec<Complex64>,
+}
+
+fn modal(k: f64, rigid: bool, modes: &[(f64, f64, f64)]) -> Modal {
+    let n = 2 * (usize::from(rigid) + modes.len());
+    let mut m = Modal {
+        a: vec![vec![0.0; n]; n],
+        b: vec![0.0; n],
+        c: vec![0.0; n],
+        poles: Vec::new(),
+    };
+    let mut i = 0;
+    if rigid {
+        m.a[0][1] = 1.0;
+        m.b[1] = 1.0;
+        m.c[0] = k;
+        m.poles.extend([Complex64::new(0.0, 0.0); 2]);
+        i = 2;
+    }
+    for &(hz, zeta, r) in modes {
+        let w = std::f64::consts::TAU * hz;
+        m.a[i][i + 1] = 1.0;
+        m.a[i + 1][i] = -w * w;
+        m.a[i + 1][i + 1] = -2.0 * zeta * w;
+        m.b[i + 1] = 1.0;
+        m.c[i] = k * r;
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        m.poles.push(Complex64::new(-zeta * w, wd));
+        m.poles.push(Complex64::new(-zeta * w, -wd));
+        i += 2;
+    }
+    m
+}
+
+/// Frequencies (angles θ = ωT in rad) that test a model hard: a log grid from 1e-3 to
+/// just below π, and for every pole and zero angle φ the points φ ± 1e-3, 2e-3.
+///
+/// Closer than that a factored model cannot follow the coefficients to 1e-12: each root
+/// is a double, half an ulp from the coefficients' own, and moves the response by about
+/// ε/|z − pᵢ| — 1e-13 at 1e-3 rad from a pole on the unit circle (docs/numerics.md).
+fn hard_angles(zpk: &seekbench::lti::Zpk) -> Vec<f64> {
+    let mut th: Vec<f64> = (0..200)
+        .map(|i| 1e-3 * (std::f64::consts::PI * 0.999_999 / 1e-3).powf(f64::from(i) / 199.0))
+        .collect();
+    for p in zpk.poles.iter().chain(&zpk.zeros) {
+        let phi = p.arg().abs();
+        for d in [1e-3, 2e-3] {
+            for t in [phi - d, phi + d] {
+                if t > 0.0 && t < std::f64::consts::PI {
+                    th.push(t);
+                }
+            }
+        }
+    }
+    th
+}
+
+/// The largest relative difference between the factored model and the coefficient
+/// polynomial, evaluated at full precision at the same complex doubles `z = e^{jθ}`.
+fn worst_factored_error(num: &[f64], den: &[f64]) -> (f64, usize) {
+    let zpk = Tf::new(num, den, "the model").unwrap().to_zpk();
+    let angles = hard_angles(&zpk);
+    let worst = angles
+        .iter()
+        .map(|&t| {
+            let z = Complex64::from_polar(1.0, t);
+            let ours = C::f(zpk.eval_z(z));
+            let q = C::f(z).inv();
+            let want = &mp::eval(num, &q) / &mp::eval(den, &q);
+            ours.rel_diff(&want)
+        })
+        .fold(0.0_f64, f64::max);
+    (worst, angles.len())
+}
+
+/// A settle time by its definition, on a reference output.
+fn settle(y: &[f64], target: f64, band: f64) -> Option<usize> {
+    let edge = band * target.abs() * (1.0 + 1e-9);
+    let k = y
+        .iter()
+        .rposition(|v| (v - target).abs() > edge)
+        .map_or(0, |i| i + 1);
+    (k < y.len()).then_some(k)
+}
+
+/// Every settle time of the bench's sweep against the reference: ZPETC from the plant's
+/// zeros found at full precision, both architectures' inputs filtered at full precision,
+/// the loop simulated at full precision from the exact coefficients.
+fn sweep_against_reference(text: &str, plant: (&[f64], &[f64]), comp: (&[f64], &[f64])) {
+    use seekbench::inverse::Arch;
+    let s = seekbench::preset::load_str(text).unwrap();
+    let sweep = s.sweep().unwrap();
+    let design = s.design();
+    let zeros = &design.nominal().zeros;
+    for (j, &v) in s.sweep_values().iter().enumerate() {
+        let seek = s.seek(0, Arch::Pi, v).unwrap();
+        let yd = &seek.signals.yd;
+        let (inputs, preview) = mp::zpetc_inputs(plant, comp, zeros, 1.0 - 1e-9, yd);
+        assert_eq!(preview, design.preview());
+        for (arch, (r, u_ff)) in Arch::ALL.into_iter().zip(inputs.iter()) {
+            let y = mp::simulate_loop(plant, comp, r, u_ff);
+            let want = settle(&y, s.distance(), s.band());
+            let got = sweep.cases[0].arch[arch].ta[j].samples();
+            assert_eq!(got, want, "{arch:?} at td {v}");
+        }
+    }
+}
+
+/// A rigid body and a 15 Hz mode sampled at 2 kHz, with an integrator and a lead, every
+/// polynomial written as coefficients: the double pole at z = 1 becomes a pair 4.5e-7
+/// apart that per-root Newton in double could not keep.
+#[test]
+fn a_rigid_body_with_a_mode_at_2_khz_from_coefficients() {
+    let fs = 2000.0;
+    let m = modal(2.0e5, true, &[(15.0, 0.1, -0.5)]);
+    let (num, den) = zoh_coefficients(&m.a, &m.b, &m.c, &m.poles, 1.0 / fs);
+    let (err, points) = worst_factored_error(&num, &den);
+    assert!(
+        points >= 200 && err < 1e-12,
+        "{err:e} over {points} frequencies"
+    );
+    let (cn, cd) = pi_lead(15.0, 20.0, 40.0, 400.0, fs);
+    let text = discrete_bench(fs, 4.0, (&num, &den), (&cn, &cd), (8.0, 1.0, 0.25));
+    sweep_against_reference(&text, (&num, &den), (&cn, &cd));
+}
+
+/// A chain of first-order blocks: `gain / (s + a)³` (`a = 0`: `gain / s³`).
+fn triple(gain: f64, a: f64) -> Modal {
+    Modal {
+        a: vec![vec![-a, 0.0, 0.0], vec![1.0, -a, 0.0], vec![0.0, 1.0, -a]],
+        b: vec![1.0, 0.0, 0.0],
+        c: vec![0.0, 0.0, gain],
+        poles: vec![Complex64::new(-a, 0.0); 3],
+    }
+}
+
+/// `2/(s + 1)³` and `1/s³` sampled by ZOH at 10 and 100 times their bandwidth: triple
+/// poles written as coefficients, each a cluster the coefficients spread by ε^{1/3}.
+#[test]
+fn triple_poles_from_coefficients() {
+    for (m, what) in [(triple(2.0, 1.0), "2/(s+1)^3"), (triple(1.0, 0.0), "1/s^3")] {
+        for t in [0.1, 0.01] {
+            let (num, den) = zoh_coefficients(&m.a, &m.b, &m.c, &m.poles, t);
+            let (err, points) = worst_factored_error(&num, &den);
+            assert!(points >= 200 && err < 1e-12, "{what} at T = {t}: {err:e}");
+        }
+    }
+}
+
+/// The edge-case bench's triple pole at 0.9, given as `[1, −2.7, 2.43, −0.729]`: its
+/// roots are those of exactly these doubles, a cluster 1e-5 wide.
+#[test]
+fn the_repeated_roots_bench_follows_its_coefficients() {
+    let (err, _) = worst_factored_error(&[0.0, 0.001, 0.001, 0.00025], &[1.0, -2.7, 2.43, -0.729]);
+    assert!(err < 1e-12, "{err:e}");
+}
+
+/// A voice-coil stage at 40 kHz: a rigid body behind a 200 Hz amplifier pole, poles
+/// 1, 1, 0.969 written as coefficients; its sweep against the reference.
+#[test]
+fn a_voice_coil_stage_at_40_khz_from_coefficients() {
+    let fs = 40_000.0;
+    let wa = std::f64::consts::TAU * 200.0;
+    let k = 1.0e7;
+    let m = Modal {
+        a: vec![vec![0.0, 1.0, 0.0], vec![0.0, 0.0, k], vec![0.0, 0.0, -wa]],
+        b: vec![0.0, 0.0, wa],
+        c: vec![1.0, 0.0, 0.0],
+        poles: vec![
+            Complex64::new(0.0, 0.0),
+            Complex64::new(0.0, 0.0),
+            Complex64::new(-wa, 0.0),
+        ],
+    };
+    let (num, den) = zoh_coefficients(&m.a, &m.b, &m.c, &m.poles, 1.0 / fs);
+    let (err, points) = worst_factored_error(&num, &den);
+    assert!(
+        points >= 200 && err < 1e-12,
+        "{err:e} over {points} frequencies"
+    );
+    let (cn, cd) = pi_lead(0.5, 20.0, 30.0, 1500.0, fs);
+    let text = discrete_bench(fs, 20.0, (&num, &den), (&cn, &cd), (8.0, 1.0, 1.0));
+    sweep_against_reference(&text, (&num, &den), (&cn, &cd));
+}
+
+/// The largest relative difference between the core's ZOH of a modal plant and the
+/// reference `C (zI − Φ)⁻¹ Γ` at full precision, on the hard frequencies of the result.
+fn worst_zoh_error(model: &ModalModel, reference: &Modal, fs: f64) -> f64 {
+    let g = model.zoh(1.0 / fs, 0).unwrap();
+    let (phi, gamma) = mp::zoh(&reference.a, &reference.b, 1.0 / fs);
+    hard_angles(&g)
+        .iter()
+        .map(|&t| {
+            let z = Complex64::from_polar(1.0, t);
+            let want = mp::ss_at(&phi, &gamma, &reference.c, 0.0, &C::f(z));
+            C::f(g.eval_z(z)).rel_diff(&want)
+        })
+        .fold(0.0_f64, f64::max)
+}
+
+/// A rigid body and 30/300/3000 Hz modes with residues of both signs, at 20, 50 and
+/// 100 kHz, and a 10 Hz mode at 200 kHz: the numerator's zeros crowd z = 1, where double
+/// coefficients could not carry them.
+#[test]
+fn zoh_of_modal_plants_at_high_sample_rates() {
+    let modes = [
+        (30.0, 0.02, 0.3),
+        (300.0, 0.01, -0.05),
+        (3000.0, 0.005, 0.01),
+    ];
+    let model = ModalModel::sum(
+        std::iter::once(ModalTerm::Rigid { gain: 1.0e4 })
+            .chain(
+                modes
+                    .iter()
+                    .map(|&(hz, zeta, dc)| ModalTerm::Mode { hz, zeta, gain: dc }),
+            )
+            .collect(),
+    );
+    // The reference's residues: a mode of DC gain K has residue K ωₙ².
+    let residues: Vec<(f64, f64, f64)> = modes
+        .iter()
+        .map(|&(hz, zeta, dc)| (hz, zeta, dc * (std::f64::consts::TAU * hz).powi(2) / 1.0e4))
+        .collect();
+    let reference = modal(1.0e4, true, &residues);
+    for fs in [20_000.0, 50_000.0, 100_000.0] {
+        let err = worst_zoh_error(&model, &reference, fs);
+        assert!(err < 1e-10, "at {fs} Hz: {err:e}");
+    }
+    let one = ModalModel::sum(vec![ModalTerm::Mode {
+        hz: 10.0,
+        zeta: 0.01,
+        gain: 1.0,
+    }]);
+    let w = std::f64::consts::TAU * 10.0;
+    let err = worst_zoh_error(&one, &modal(w * w, false, &[(10.0, 0.01, 1.0)]), 200_000.0);
+    assert!(err < 1e-10, "10 Hz at 200 kHz: {err:e}");
+}
