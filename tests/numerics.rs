@@ -325,3 +325,62 @@ fn zoh_of_modal_plants_at_high_sample_rates() {
     let err = worst_zoh_error(&one, &modal(w * w, false, &[(10.0, 0.01, 1.0)]), 200_000.0);
     assert!(err < 1e-10, "10 Hz at 200 kHz: {err:e}");
 }
+
+/// `(1 + z⁻¹)³⁹` as coefficients: one 39-fold zero at z = −1 (not 39 scattered ones, as
+/// companion eigenvalues alone would give), and the bench says so.
+#[test]
+fn a_39_fold_zero_is_one_multiple_root_and_is_named() {
+    let mut num = vec![0.0, 1.0];
+    for _ in 0..39 {
+        let mut next = vec![0.0; num.len() + 1];
+        for (i, c) in num.iter().enumerate() {
+            next[i] += c;
+            next[i + 1] += c;
+        }
+        num = next;
+    }
+    let k = 2f64.powi(-40);
+    let num: Vec<f64> = num.iter().map(|c| c * k).collect();
+    let text = discrete_bench(
+        1000.0,
+        4.0,
+        (&num, &[1.0, -0.5]),
+        (&[0.5], &[1.0]),
+        (10.0, 1.0, 1.0),
+    );
+    let s = seekbench::preset::load_str(&text).unwrap();
+    assert_eq!(s.design().n(), 39);
+    assert!(
+        s.design()
+            .nominal()
+            .zeros
+            .iter()
+            .all(|z| (z + 1.0).norm() < 1e-12)
+    );
+    assert_eq!(s.warnings().len(), 1, "{:?}", s.warnings());
+    let w = &s.warnings()[0];
+    assert!(w.starts_with("nominal: a 39-fold zero at z = -1"), "{w}");
+    // A rigid body written as [1, −2, 1] is a double pole at z = 1, said as well.
+    let text = discrete_bench(
+        1000.0,
+        4.0,
+        (&[0.0, 0.001, 0.001], &[1.0, -2.0, 1.0]),
+        (&[20.0, -19.0], &[1.0, -0.3]),
+        (8.0, 1.0, 1.0),
+    );
+    let s = seekbench::preset::load_str(&text).unwrap();
+    assert!(
+        s.warnings()[0].contains("a 2-fold pole at z = 1"),
+        "{:?}",
+        s.warnings()
+    );
+    let table = seekbench::batch::table::render(&seekbench::report::PresetReport::new(
+        "rigid",
+        &s,
+        &seekbench::report::Analysis::of(&s).unwrap(),
+    ));
+    assert!(
+        table.contains("warning: nominal: a 2-fold pole at z = 1"),
+        "{table}"
+    );
+}

@@ -156,6 +156,9 @@ fn design_section(o: &mut String, p: &PresetReport) {
         "  {}: n = {}, d = {}, preview {} samples; uninvertible zeros (|z| ≥ {}): {zeros}",
         p.model.method, p.model.n, p.model.d, p.model.preview, p.model.uninvertible_radius
     );
+    for w in &p.warnings {
+        let _ = writeln!(o, "  warning: {w}");
+    }
 }
 
 /// The sweep: `ta` of every case and architecture per sweep value, then the minima.

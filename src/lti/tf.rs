@@ -152,8 +152,35 @@ impl Tf {
 
     /// The factored form (roots of numerator and denominator).
     pub fn to_zpk(&self) -> Zpk {
-        Zpk::new(self.zeros(), self.poles(), self.num.coeff(0), self.delay)
+        self.factor().zpk
     }
+
+    /// The factored form, with the multiple zeros and poles its coefficients define
+    /// (clusters they cannot resolve, each returned as one multiple root).
+    pub fn factor(&self) -> Factored {
+        let roots = |p: &Poly| {
+            let mut c = p.coeffs().to_vec();
+            c.reverse();
+            super::roots::roots_of(&super::dd::DdPoly::from_f64(&c))
+        };
+        let (z, p) = (roots(&self.num), roots(&self.den));
+        Factored {
+            zpk: Zpk::new(z.roots, p.roots, self.num.coeff(0), self.delay),
+            multiple_zeros: z.multiple,
+            multiple_poles: p.multiple,
+        }
+    }
+}
+
+/// A factored model and the multiple roots its coefficients define.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Factored {
+    /// The factored model.
+    pub zpk: Zpk,
+    /// Multiple zeros (clusters the coefficients cannot resolve).
+    pub multiple_zeros: Vec<super::roots::Multiple>,
+    /// Multiple poles.
+    pub multiple_poles: Vec<super::roots::Multiple>,
 }
 
 fn check_coeffs(c: &[f64], what: &str) -> Result<()> {

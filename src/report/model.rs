@@ -82,6 +82,10 @@ pub struct PresetReport {
     /// The population's results, for presets that declare one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub population: Option<PopulationReport>,
+    /// What the user should be told about the bench (multiple roots its coefficients
+    /// define), each naming its field.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// The nominal design.
@@ -249,6 +253,7 @@ impl PresetReport {
             model: ModelReport::of(study),
             cases,
             population: None,
+            warnings: study.warnings().to_vec(),
         }
     }
 

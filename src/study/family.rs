@@ -8,7 +8,7 @@ use num_complex::Complex64;
 
 use crate::{
     error::{Error, Result},
-    lti::{ModalModel, ModalTerm, Zpk},
+    lti::{ModalModel, ModalTerm, Zpk, zoh::Discretized},
 };
 
 /// How a plant was described.
@@ -77,9 +77,18 @@ pub fn mode_poles(term: &ModalTerm, t: f64) -> Vec<Complex64> {
 impl Family {
     /// The discrete model at sample rate `fs`.
     pub fn zpk(&self, fs: f64) -> Result<Zpk> {
+        self.discretize(fs).map(|d| d.zpk)
+    }
+
+    /// [`Family::zpk`], with the multiple zeros a ZOH numerator has.
+    pub fn discretize(&self, fs: f64) -> Result<Discretized> {
         let t = 1.0 / fs;
+        let plain = |zpk: Zpk| Discretized {
+            zpk,
+            multiple_zeros: Vec::new(),
+        };
         match self {
-            Family::Discrete(g) => Ok(g.clone()),
+            Family::Discrete(g) => Ok(plain(g.clone())),
             Family::ZPlane {
                 zeros,
                 poles,
@@ -91,7 +100,7 @@ impl Family {
                 for m in modes {
                     p.extend(mode_poles(m, t));
                 }
-                Ok(Zpk::new(zeros.clone(), p, *gain, *delay))
+                Ok(plain(Zpk::new(zeros.clone(), p, *gain, *delay)))
             }
             Family::Modal {
                 terms,
@@ -105,7 +114,7 @@ impl Family {
                     factors,
                     gain: *gain,
                 }
-                .zoh(t, *delay)
+                .discretize(t, *delay)
             }
         }
     }

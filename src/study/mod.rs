@@ -93,6 +93,9 @@ pub struct StudyParts {
     pub family: Family,
     /// An uncertain population around the nominal, if the bench declares one.
     pub population: Option<Population>,
+    /// What the bench's user should be told (multiple roots its coefficients define),
+    /// each naming the field it concerns.
+    pub warnings: Vec<String>,
 }
 
 /// A complete, validated bench. Its fields are private: every change goes through a
@@ -206,6 +209,11 @@ impl Study {
     /// The uncertain population, if the bench declares one.
     pub fn population(&self) -> Option<&Population> {
         self.parts.population.as_ref()
+    }
+
+    /// What the bench's user should be told about it.
+    pub fn warnings(&self) -> &[String] {
+        &self.parts.warnings
     }
 
     /// The validated parts.

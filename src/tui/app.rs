@@ -297,6 +297,14 @@ impl App {
             return;
         };
         self.selection.sweep_index = study.sweep_values().len().saturating_sub(1);
+        if let Some(w) = study.warnings().first() {
+            let more = study.warnings().len() - 1;
+            self.status = Some(if more > 0 {
+                format!("warning: {w} (and {more} more)")
+            } else {
+                format!("warning: {w}")
+            });
+        }
         self.install(study);
     }
 

@@ -2,7 +2,7 @@
 
 use super::{
     R, invalid,
-    plant::{Ctx, discrete, order_check},
+    plant::{Ctx, order_check},
 };
 use crate::{
     lti::Zpk,
@@ -30,7 +30,7 @@ impl Ctx {
                 },
             )?,
             CasePlant::NominalTimes(f) => nominal.0.series(&self.factor(path, f)?),
-            CasePlant::Discrete(c) => discrete(path, c)?,
+            CasePlant::Discrete(c) => self.discrete(path, c)?,
             CasePlant::ZerosPoles(spec) => self.zeros_poles(path, spec)?.0,
             CasePlant::Modal(spec) => self.modal(path, spec)?.0,
         };

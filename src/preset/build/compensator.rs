@@ -4,7 +4,7 @@ use num_complex::Complex64;
 
 use super::{
     R, finite,
-    plant::{Ctx, discrete, order_check, roots},
+    plant::{Ctx, order_check, roots},
     positive,
 };
 use crate::{lti::Zpk, preset::schema::Compensator};
@@ -13,7 +13,7 @@ impl Ctx {
     pub(super) fn compensator(&self, c: &Compensator) -> R<Zpk> {
         let path = "compensator";
         let g = match c {
-            Compensator::Discrete(c) => discrete(path, c)?,
+            Compensator::Discrete(c) => self.discrete(path, c)?,
             Compensator::ZerosPoles { zeros, poles, gain } => {
                 let z = roots("compensator.zeros", zeros)?;
                 let p = roots("compensator.poles", poles)?;

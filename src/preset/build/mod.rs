@@ -115,7 +115,7 @@ pub fn build(b: &Bench) -> R<Study> {
         return Err(invalid("name", "is empty"));
     }
     let fs = rule("sample_rate_hz", validate::sample_rate(b.sample_rate_hz))?;
-    let ctx = Ctx { fs };
+    let ctx = Ctx::new(fs);
     let time_unit = time_unit(b, fs)?;
     let band = rule("settle_band", validate::band(b.settle_band))?;
     let (profile, distance) = match b.trajectory {
@@ -156,6 +156,7 @@ pub fn build(b: &Bench) -> R<Study> {
             sweep_of,
             family: nominal.1,
             population,
+            warnings: ctx.warnings.take(),
         }),
     )
 }

@@ -5,13 +5,32 @@ use num_complex::Complex64;
 
 use super::{MAX_ORDER, R, coefficients, finite, invalid, positive};
 use crate::{
-    lti::{ModalModel, ModalTerm, Tf, Zpk},
+    lti::{ModalModel, ModalTerm, Tf, Zpk, roots::Multiple},
     preset::schema::{Coefficients, Factor, ModalSpec, ModeSpec, Plant, ZPlane, ZerosPolesSpec},
     study::Family,
 };
 
 pub(super) struct Ctx {
     pub(super) fs: f64,
+    /// What the bench should be told, with the field it concerns.
+    pub(super) warnings: std::cell::RefCell<Vec<String>>,
+}
+
+/// A multiple root in words: `a 2-fold root at z = 1`.
+fn multiple_words(m: &[Multiple], what: &str) -> Option<String> {
+    (!m.is_empty()).then(|| {
+        let list: Vec<String> = m
+            .iter()
+            .map(|m| {
+                format!(
+                    "a {}-fold {what} at z = {}",
+                    m.count,
+                    crate::error::ZFmt(m.at)
+                )
+            })
+            .collect();
+        list.join(", ")
+    })
 }
 
 pub(super) fn roots(path: &str, list: &[ZPlane]) -> R<Vec<Complex64>> {
@@ -38,7 +57,38 @@ pub(super) fn roots(path: &str, list: &[ZPlane]) -> R<Vec<Complex64>> {
     Ok(out)
 }
 
-pub(super) fn discrete(path: &str, c: &Coefficients) -> R<Zpk> {
+impl Ctx {
+    /// A bench context at sample rate `fs`.
+    pub(super) fn new(fs: f64) -> Self {
+        Self {
+            fs,
+            warnings: std::cell::RefCell::new(Vec::new()),
+        }
+    }
+
+    /// Note multiple roots the coefficients at `path` define.
+    pub(super) fn warn_multiple(&self, path: &str, zeros: &[Multiple], poles: &[Multiple]) {
+        for (m, what) in [(zeros, "zero"), (poles, "pole")] {
+            if let Some(w) = multiple_words(m, what) {
+                self.warnings.borrow_mut().push(format!(
+                    "{path}: {w}: the coefficients define it only as a multiple root (its \
+                     copies cannot be told apart), so it is treated as one"
+                ));
+            }
+        }
+    }
+
+    /// A model given by coefficients, factored.
+    pub(super) fn discrete(&self, path: &str, c: &Coefficients) -> R<Zpk> {
+        let (zpk, zeros, poles) = discrete(path, c)?;
+        self.warn_multiple(path, &zeros, &poles);
+        Ok(zpk)
+    }
+}
+
+type Factoring = (Zpk, Vec<Multiple>, Vec<Multiple>);
+
+fn discrete(path: &str, c: &Coefficients) -> R<Factoring> {
     let (num, den) = (&c.num[..], &c.den[..]);
     if num.len() > MAX_ORDER + 1 || den.len() > MAX_ORDER + 1 {
         return Err(invalid(
@@ -59,7 +109,8 @@ pub(super) fn discrete(path: &str, c: &Coefficients) -> R<Zpk> {
         ));
     }
     let tf = Tf::new(num, den, "the model").map_err(|e| invalid(path, e.to_string()))?;
-    Ok(tf.to_zpk())
+    let f = tf.factor();
+    Ok((f.zpk, f.multiple_zeros, f.multiple_poles))
 }
 
 pub(super) fn order_check(path: &str, g: &Zpk) -> R<()> {
@@ -245,9 +296,12 @@ impl Ctx {
 
     /// The discrete model of a family, checked.
     pub(super) fn family_zpk(&self, path: &str, f: &Family) -> R<Zpk> {
-        let g = f.zpk(self.fs).map_err(|e| invalid(path, e.to_string()))?;
-        order_check(path, &g)?;
-        Ok(g)
+        let d = f
+            .discretize(self.fs)
+            .map_err(|e| invalid(path, e.to_string()))?;
+        self.warn_multiple(path, &d.multiple_zeros, &[]);
+        order_check(path, &d.zpk)?;
+        Ok(d.zpk)
     }
 
     /// A continuous modal plant (`Modal`) and its family.
@@ -308,7 +362,7 @@ impl Ctx {
     pub(super) fn nominal(&self, path: &str, p: &Plant) -> R<(Zpk, Family)> {
         match p {
             Plant::Discrete(c) => {
-                let g = discrete(path, c)?;
+                let g = self.discrete(path, c)?;
                 order_check(path, &g)?;
                 Ok((g.clone(), Family::Discrete(g)))
             }
@@ -346,7 +400,7 @@ impl Ctx {
                 }
                 Ok(Zpk::pure_delay(*d))
             }
-            Factor::Discrete(c) => discrete(path, c),
+            Factor::Discrete(c) => self.discrete(path, c),
         }
     }
 }
