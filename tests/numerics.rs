@@ -1,7 +1,12 @@
 //! Right to the sample on benches written outside the project (issue: clustered roots,
 //! fast-sampled modes, every margin, capped horizons), each case against the independent
 //! arbitrary-precision reference of `common::mp`.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::unreadable_literal,
+    clippy::type_complexity
+)]
 
 mod common;
 
@@ -383,4 +388,195 @@ fn a_39_fold_zero_is_one_multiple_root_and_is_named() {
         table.contains("warning: nominal: a 2-fold pole at z = 1"),
         "{table}"
     );
+}
+
+/// `b(s)/a(s)` (descending powers, `a` monic, `b` of lower degree) in controllable
+/// canonical form, with its continuous poles.
+fn tf_ss(b: &[f64], a: &[f64], poles: Vec<Complex64>) -> Modal {
+    let n = a.len() - 1;
+    let mut m = Modal {
+        a: vec![vec![0.0; n]; n],
+        b: vec![0.0; n],
+        c: vec![0.0; n],
+        poles,
+    };
+    for i in 0..n - 1 {
+        m.a[i][i + 1] = 1.0;
+    }
+    for j in 0..n {
+        m.a[n - 1][j] = -a[n - j];
+    }
+    m.b[n - 1] = 1.0;
+    for (i, &bi) in b.iter().rev().enumerate() {
+        m.c[i] = bi;
+    }
+    m
+}
+
+/// The margins of a discrete loop given by coefficients, each crossing checked against
+/// its definition at full precision: `|L| = 1` at a gain crossover, `∠L = −180°` at a
+/// phase crossover, to 1e-9.
+fn checked_margins(num: &[f64], den: &[f64], fs: f64) -> seekbench::lti::Margins {
+    let zpk = Tf::new(num, den, "L").unwrap().to_zpk();
+    let m = seekbench::lti::margins(&zpk, fs);
+    let l = |hz: f64| {
+        let q = C::f(Complex64::from_polar(1.0, std::f64::consts::TAU * hz / fs)).inv();
+        &mp::eval(num, &q) / &mp::eval(den, &q)
+    };
+    for c in &m.gain_crossovers {
+        let mag = l(c.hz).norm().to_f64();
+        assert!(
+            (mag - 1.0).abs() < 1e-9,
+            "|L| = {mag} at the gain crossover {c:?}"
+        );
+    }
+    for c in &m.phase_crossovers {
+        let v = l(c.hz);
+        let (re, im, mag) = (v.re.to_f64(), v.im.to_f64(), v.norm().to_f64());
+        assert!(
+            re < 0.0 && im.abs() < 1e-9 * mag,
+            "L = {re} + {im}j at {c:?}"
+        );
+    }
+    m
+}
+
+/// python-control's pinned discrete margins (`margin_test.py::test_stability_margins_discrete`:
+/// continuous loops ZOH-sampled, `(gm, pm, sm, wpc, wgc, wms)` in ratio, deg and rad/s),
+/// each compared to its stated relative tolerance.
+#[test]
+fn python_control_discrete_margins() {
+    let tau = std::f64::consts::TAU;
+    let pi = std::f64::consts::PI;
+    let c = Complex64::new;
+    let zeta_w = 0.2 * tau;
+    let cases: [(&[f64], &[f64], Vec<Complex64>, f64, [f64; 6], f64); 4] = [
+        (
+            &[2.0],
+            &[1.0, 3.0, 2.0, 0.0],
+            vec![c(0.0, 0.0), c(-1.0, 0.0), c(-2.0, 0.0)],
+            1e-2,
+            [2.955761, 32.398492, 0.429535, 1.403725, 0.749367, 0.923898],
+            1e-5,
+        ),
+        (
+            &[2.0],
+            &[1.0, 3.0, 3.0, 1.0],
+            vec![c(-1.0, 0.0); 3],
+            0.1,
+            [3.4927, 65.4212, 0.5763, 1.6283, 0.76625, 1.2019],
+            1e-4,
+        ),
+        (
+            &[1.1 * 4.0 * pi * pi],
+            &[1.0, 2.0 * zeta_w, tau * tau],
+            vec![
+                c(-zeta_w, tau * 0.96_f64.sqrt()),
+                c(-zeta_w, -tau * 0.96_f64.sqrt()),
+            ],
+            0.05,
+            [2.3842, 18.161, 0.26953, 11.712, 8.7478, 9.1504],
+            1e-4,
+        ),
+        (
+            &[5e4],
+            &[1.0, 101.0, 10101.0, 10100.0, 10000.0],
+            vec![
+                c(-0.5, 0.75_f64.sqrt()),
+                c(-0.5, -0.75_f64.sqrt()),
+                c(-50.0, 7500_f64.sqrt()),
+                c(-50.0, -7500_f64.sqrt()),
+            ],
+            1e-3,
+            [18.8766, 26.3564, 0.406841, 9.76358, 2.32933, 2.55986],
+            1e-5,
+        ),
+    ];
+    for (b, a, poles, dt, [gm, pm, sm, wpc, wgc, wms], rtol) in cases {
+        let s = tf_ss(b, a, poles);
+        let (num, den) = zoh_coefficients(&s.a, &s.b, &s.c, &s.poles, dt);
+        let m = checked_margins(&num, &den, 1.0 / dt);
+        let close = |got: f64, want: f64, what: &str| {
+            assert!(
+                (got / want - 1.0).abs() <= rtol,
+                "{a:?} {what}: {got} against {want}"
+            );
+        };
+        let g = m.gain_margin().unwrap();
+        close(10f64.powf(g.margin / 20.0), gm, "gm");
+        close(tau * g.hz, wpc, "wpc");
+        let p = m.phase_margin().unwrap();
+        close(p.margin, pm, "pm");
+        close(tau * p.hz, wgc, "wgc");
+        let md = m.modulus.unwrap();
+        close(md.value, sm, "sm");
+        close(tau * md.hz, wms, "wms");
+    }
+}
+
+/// python-control's Nyquist cases: `L(−1)` real and negative is a phase crossover at
+/// Nyquist with gain margin `−1/L(−1)`; positive is none; and an even moving average
+/// (`|L(−1)| = 0`) has no gain crossover there.
+#[test]
+fn python_control_nyquist_margins() {
+    // L(z) = num/den in z, descending; in q: den [1, d1], num [0, b0].
+    for (b0, d1, gm) in [(1.0, -1.0, 2.0), (1.5, -0.5, 1.0), (0.4, 0.2, 2.0)] {
+        let m = checked_margins(&[0.0, b0], &[1.0, d1], 1.0);
+        let g = m.gain_margin().unwrap();
+        assert_eq!(g.endpoint, Some(seekbench::lti::Endpoint::Nyquist));
+        assert_eq!(g.hz, 0.5);
+        assert!(
+            (10f64.powf(g.margin / 20.0) / gm - 1.0).abs() < 1e-9,
+            "{g:?}"
+        );
+    }
+    let m = checked_margins(&[0.0, 0.4], &[1.0, 2.0], 1.0);
+    assert!(m.phase_crossovers.iter().all(|c| c.hz < 0.5));
+    let n = 16;
+    let mut num = vec![0.0];
+    num.extend(vec![1.0 / f64::from(n); n as usize]);
+    let mut den: Vec<f64> = num.iter().map(|x| -x).collect();
+    den[0] = 1.0;
+    let m = checked_margins(&num, &den, 1.0);
+    let p = m.phase_margin().unwrap();
+    assert!(p.margin > 0.0 && p.hz < 0.49, "{p:?}");
+}
+
+/// A resonance peaking 1 dB above 0 dB, ζ = 1e-3 and 1e-4, at twelve positions: both of
+/// its gain crossovers are found, every time.
+#[test]
+fn both_crossings_of_a_sharp_resonance() {
+    let fs = 1000.0;
+    for zeta in [1e-3, 1e-4] {
+        for i in 0..12 {
+            let f0 = fs * (0.01 + 0.03 * f64::from(i));
+            let r = ModalModel::sum(vec![ModalTerm::resonance(f0, zeta)])
+                .zoh(1.0 / fs, 0)
+                .unwrap();
+            // Scale to a peak 1 dB above 0 dB (the peak found by golden section).
+            let at = |f: f64| {
+                r.eval_z(Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs))
+                    .norm()
+            };
+            let (mut a, mut b) = (f0 * (1.0 - 20.0 * zeta), f0 * (1.0 + 20.0 * zeta));
+            for _ in 0..200 {
+                let (c, d) = (b - 0.618 * (b - a), a + 0.618 * (b - a));
+                if at(c) > at(d) { b = d } else { a = c }
+            }
+            let peak = at(0.5 * (a + b));
+            let k = 10f64.powf(1.0 / 20.0) / peak;
+            let l = r.scaled(k);
+            let tf = l.to_tf();
+            let m = checked_margins(tf.delayed_num().coeffs(), tf.den().coeffs(), fs);
+            assert_eq!(
+                m.gain_crossovers.len(),
+                2,
+                "ζ {zeta} at {f0} Hz: {:?}",
+                m.gain_crossovers
+            );
+            for c in &m.gain_crossovers {
+                assert!((c.hz - f0).abs() < 10.0 * zeta * f0, "{c:?} around {f0}");
+            }
+        }
+    }
 }

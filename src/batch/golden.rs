@@ -192,10 +192,33 @@ fn case_diff(out: &mut Vec<String>, new: &PresetReport, oc: &CaseReport, c: &Cas
             &ol.phase_crossover_hz,
             &nl.phase_crossover_hz,
         ),
+        (
+            "delay_margin_samples",
+            &ol.delay_margin_samples,
+            &nl.delay_margin_samples,
+        ),
     ] {
         if a.len() != b.len() || a.iter().zip(b.iter()).any(|(x, y)| !close(*x, *y)) {
             out.push(format!("{at} / loop: {what} {a:?} → {b:?}"));
         }
+    }
+    if ol.phase_crossover_endpoint != nl.phase_crossover_endpoint {
+        out.push(format!(
+            "{at} / loop: phase_crossover_endpoint {:?} → {:?}",
+            ol.phase_crossover_endpoint, nl.phase_crossover_endpoint
+        ));
+    }
+    let modulus = |l: &super::super::report::LoopReport| (l.modulus_margin, l.modulus_margin_hz);
+    let ((ov, of), (nv, nf)) = (modulus(ol), modulus(nl));
+    let same = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(x), Some(y)) => close(x, y),
+        (None, None) => true,
+        _ => false,
+    };
+    if !same(ov, nv) || !same(of, nf) {
+        out.push(format!(
+            "{at} / loop: modulus margin {ov:?} @ {of:?} → {nv:?} @ {nf:?}"
+        ));
     }
     for (arch, a) in c.arch.iter() {
         arch_diff(

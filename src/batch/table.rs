@@ -64,14 +64,22 @@ fn list(values: &[f64], digits: usize) -> String {
         .join(", ")
 }
 
-fn crossings(margin: &[f64], hz: &[f64], unit: &str) -> String {
+fn crossings(margin: &[f64], hz: &[f64], unit: &str, ends: &[Option<String>]) -> String {
     if margin.is_empty() {
         return "none".to_string();
     }
     margin
         .iter()
         .zip(hz)
-        .map(|(m, f)| format!("{} {unit} @ {}", fixed(*m, 2), fixed(*f, 1)))
+        .enumerate()
+        .map(|(i, (m, f))| {
+            let end = match ends.get(i).and_then(Option::as_deref) {
+                Some("nyquist") => " (Nyquist)",
+                Some("dc") => " (DC)",
+                _ => "",
+            };
+            format!("{} {unit} @ {}{end}", fixed(*m, 2), fixed(*f, 1))
+        })
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -112,13 +120,39 @@ fn margins_section(o: &mut String, p: &PresetReport) {
         let _ = writeln!(
             o,
             "      phase margin [deg] @ gain crossover [Hz]:  {}",
-            crossings(&m.phase_margin_deg, &m.gain_crossover_hz, "deg")
+            crossings(&m.phase_margin_deg, &m.gain_crossover_hz, "deg", &[])
         );
+        if !m.delay_margin_samples.is_empty() {
+            let dm: Vec<String> = m
+                .delay_margin_samples
+                .iter()
+                .zip(&m.delay_margin_s)
+                .map(|(k, s)| format!("{} ({} ms)", fixed(*k, 2), fixed(s * 1e3, 4)))
+                .collect();
+            let _ = writeln!(
+                o,
+                "      delay margin [samples], each crossover:   {}",
+                dm.join(", ")
+            );
+        }
         let _ = writeln!(
             o,
             "      gain margin [dB] @ phase crossover [Hz]:   {}",
-            crossings(&m.gain_margin_db, &m.phase_crossover_hz, "dB")
+            crossings(
+                &m.gain_margin_db,
+                &m.phase_crossover_hz,
+                "dB",
+                &m.phase_crossover_endpoint
+            )
         );
+        if let (Some(v), Some(f)) = (m.modulus_margin, m.modulus_margin_hz) {
+            let _ = writeln!(
+                o,
+                "      modulus margin min|1 + L| @ [Hz]:          {} @ {}",
+                fixed(v, 4),
+                fixed(f, 1)
+            );
+        }
     }
 }
 

@@ -1,17 +1,39 @@
-//! Stability margins of a loop gain `L(e^{jωT})`, every crossing of it.
+//! Stability margins of a discrete loop gain `L(e^{jωT})`, every crossing of it — what
+//! MATLAB's `allmargin` reports: each gain crossover with its phase margin and delay
+//! margin, each phase crossover with its gain margin, and the modulus margin.
 //!
-//! A dense logarithmic grid finds every gain crossover (`|L| = 1`) and every phase
-//! crossover (`L` on the negative real axis, i.e. `∠L = −180°` modulo 360°), then
-//! bisection refines each to machine precision in `log f`. Working on `Im L` rather than
-//! an unwrapped phase makes the search immune to phase wrapping; conditionally stable
-//! loops simply have several phase crossovers.
+//! The loop is known factored, so the search knows where `L` changes fast: a dense
+//! logarithmic grid is joined by points packed around every pole and zero near the unit
+//! circle (spaced a fraction of its distance to the circle, so a resonance of ζ = 1e-4
+//! peaking 1 dB above 0 dB shows both its crossings), and it starts low enough to reach
+//! the lowest gain crossover of a type-k loop. Each sign change of `log|L|` or of `Im L`
+//! (with `Re L < 0`) is bisected to machine precision. The ends of the axis are looked at
+//! on their own: `L` is real at DC (without an integrator) and at Nyquist, where `Im L`
+//! does not change sign, so a phase crossover there is found by `L < 0` and flagged as an
+//! endpoint.
 
 use num_complex::Complex64;
 
-/// Grid points for the crossing search.
+use super::zpk::Zpk;
+
+/// Points of the logarithmic grid.
 const GRID_POINTS: usize = 6000;
-/// Bisection steps per crossing (each halves the bracket in `log f`).
-const BISECTION_STEPS: usize = 80;
+/// Bisection steps per crossing (each halves the bracket).
+const BISECTION_STEPS: usize = 100;
+/// Lowest start of the search, as a fraction of the sample rate (a type-k loop's search
+/// is lowered from `1e-6` in decades down to this until `|L| > 1`).
+const LOWEST_FRACTION: f64 = 1e-15;
+/// Poles and zeros farther than this from the unit circle get no refinement points.
+const REFINE_REACH: f64 = 0.5;
+
+/// Where on the frequency axis a crossing sits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Endpoint {
+    /// At DC, where `L` is real.
+    Dc,
+    /// At the Nyquist frequency, where `L` is real.
+    Nyquist,
+}
 
 /// One crossing: its frequency and the margin there.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,6 +42,17 @@ pub struct Crossing {
     pub hz: f64,
     /// Phase margin in degrees (gain crossovers) or gain margin in dB (phase crossovers).
     pub margin: f64,
+    /// Set when the crossing is an end of the axis.
+    pub endpoint: Option<Endpoint>,
+}
+
+/// The modulus margin `min |1 + L|` (the distance of the Nyquist curve to −1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Modulus {
+    /// `min |1 + L|`.
+    pub value: f64,
+    /// Where, Hz.
+    pub hz: f64,
 }
 
 /// All margins of a loop, ascending in frequency.
@@ -27,8 +60,13 @@ pub struct Crossing {
 pub struct Margins {
     /// Gain crossovers `|L| = 1`, each with its phase margin `180° + ∠L` in degrees.
     pub gain_crossovers: Vec<Crossing>,
+    /// The delay margin of each gain crossover, in samples: the extra delay that turns
+    /// its phase margin to zero, `(PM mod 360°) / ωT`.
+    pub delay_margins: Vec<f64>,
     /// Phase crossovers `∠L = −180°`, each with its gain margin `−20 log₁₀|L|` in dB.
     pub phase_crossovers: Vec<Crossing>,
+    /// The modulus margin, `None` when `L` is infinite everywhere it was evaluated.
+    pub modulus: Option<Modulus>,
 }
 
 impl Margins {
@@ -51,60 +89,193 @@ impl Margins {
     }
 }
 
-/// Margins of the loop gain `l(f)` (a function of frequency in Hz) between `f_lo` and
-/// `f_hi` Hz.
-pub fn margins(l: impl Fn(f64) -> Complex64, f_lo: f64, f_hi: f64) -> Margins {
-    let (a, b) = (f_lo.ln(), f_hi.ln());
-    let grid: Vec<f64> = (0..GRID_POINTS)
+/// The frequencies of the search, ascending: a log grid from `lo` to just below Nyquist
+/// and, around each pole and zero within [`REFINE_REACH`] of the unit circle, points
+/// spaced a quarter of its distance to the circle.
+fn search_grid(l: &Zpk, fs: f64, lo: f64) -> Vec<f64> {
+    let hi = fs * 0.5 * (1.0 - 1e-12);
+    let (a, b) = (lo.ln(), hi.ln());
+    let mut f: Vec<f64> = (0..GRID_POINTS)
         .map(|i| (a + (b - a) * i as f64 / (GRID_POINTS - 1) as f64).exp())
         .collect();
-    let vals: Vec<Complex64> = grid.iter().map(|&f| l(f)).collect();
+    for p in l.poles.iter().chain(&l.zeros) {
+        let dist = (1.0 - p.norm()).abs();
+        if dist > REFINE_REACH || p.im < 0.0 {
+            continue;
+        }
+        let width = dist.max(1e-13);
+        let angle = p.arg();
+        for k in -80..=80 {
+            let th = angle + width * f64::from(k) / 4.0;
+            f.push(th * fs / std::f64::consts::TAU);
+        }
+        for m in [8.0, 16.0, 32.0, 64.0, 128.0] {
+            for s in [-1.0, 1.0] {
+                f.push((angle + s * width * m * 20.0) * fs / std::f64::consts::TAU);
+            }
+        }
+    }
+    f.retain(|&x| x >= lo && x <= hi && x.is_finite());
+    f.sort_by(f64::total_cmp);
+    f.dedup();
+    f
+}
+
+/// The start of the search: `fs·1e-6`, lowered in decades while a loop with an
+/// integrator is still below 0 dB there (its gain crossover, where `|L|` rises through 1
+/// toward DC, lies lower).
+fn search_start(l: &Zpk, fs: f64) -> f64 {
+    let at = |f: f64| l.eval_z(Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs));
+    let integrator = l
+        .poles
+        .iter()
+        .any(|p| (p - Complex64::new(1.0, 0.0)).norm() < 1e-6);
+    let mut lo = fs * 1e-6;
+    while integrator && at(lo).norm() < 1.0 && lo > fs * LOWEST_FRACTION {
+        lo /= 10.0;
+    }
+    lo
+}
+
+/// Every crossing and the modulus margin of the loop gain `l` at sample rate `fs`.
+pub fn margins(l: &Zpk, fs: f64) -> Margins {
+    let at = |f: f64| l.eval_z(Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs));
+    let lo = search_start(l, fs);
+    let grid = search_grid(l, fs, lo);
+    let vals: Vec<Complex64> = grid.iter().map(|&f| at(f)).collect();
     let mut out = Margins::default();
     let log_mag = |z: Complex64| z.norm().ln();
+    let nyquist = fs * 0.5;
     for i in 1..grid.len() {
         let (f0, f1) = (grid[i - 1], grid[i]);
         let (l0, l1) = (vals[i - 1], vals[i]);
-        // Gain crossover: log|L| changes sign.
         let (g0, g1) = (log_mag(l0), log_mag(l1));
         if g0.is_finite() && g1.is_finite() && (g0 > 0.0) != (g1 > 0.0) {
-            let f = bisect(|f| log_mag(l(f)), f0, f1, g0);
-            let lf = l(f);
+            let f = bisect(|f| log_mag(at(f)), f0, f1, g0);
             out.gain_crossovers.push(Crossing {
                 hz: f,
-                margin: wrap_degrees(180.0 + lf.arg().to_degrees()),
+                margin: wrap_degrees(180.0 + at(f).arg().to_degrees()),
+                endpoint: None,
             });
         }
-        // Phase crossover: Im L changes sign with Re L < 0.
         if (l0.im >= 0.0) != (l1.im >= 0.0) && (l0.re < 0.0 || l1.re < 0.0) {
-            let f = bisect(|f| l(f).im, f0, f1, l0.im);
-            let lf = l(f);
-            if lf.re < 0.0 {
+            let f = bisect(|f| at(f).im, f0, f1, l0.im);
+            let lf = at(f);
+            if lf.re < 0.0 && lf.im.abs() <= 1e-6 * lf.norm() {
                 out.phase_crossovers.push(Crossing {
                     hz: f,
                     margin: -20.0 * lf.norm().log10(),
+                    endpoint: None,
                 });
             }
         }
     }
+    endpoints(l, fs, &mut out);
+    out.gain_crossovers.sort_by(|a, b| a.hz.total_cmp(&b.hz));
+    out.phase_crossovers.sort_by(|a, b| a.hz.total_cmp(&b.hz));
+    out.delay_margins = out
+        .gain_crossovers
+        .iter()
+        .map(|c| {
+            let pm = c.margin.rem_euclid(360.0).to_radians();
+            pm / (std::f64::consts::TAU * c.hz / fs)
+        })
+        .collect();
+    out.modulus = modulus(&grid, &vals, at, nyquist);
     out
 }
 
-/// Bisection in `log f` for a sign change of `g` on `[f0, f1]`; `g0 = g(f0)`.
+/// Crossings at the ends of the axis, where `L` is real and `Im L` has no sign change.
+fn endpoints(l: &Zpk, fs: f64, out: &mut Margins) {
+    let at_end = |z: f64| l.eval_z(Complex64::new(z, 0.0));
+    for (z, hz, end) in [
+        (-1.0, fs * 0.5, Endpoint::Nyquist),
+        (1.0, 0.0, Endpoint::Dc),
+    ] {
+        let v = at_end(z);
+        if !(v.re.is_finite() && v.norm() > 0.0) {
+            continue;
+        }
+        // A crossing the grid found a hair inside the end is this one.
+        let near = |c: &Crossing| (c.hz - hz).abs() <= 1e-9 * fs;
+        out.phase_crossovers.retain(|c| !near(c));
+        out.gain_crossovers.retain(|c| !near(c));
+        if v.re < 0.0 {
+            out.phase_crossovers.push(Crossing {
+                hz,
+                margin: -20.0 * v.norm().log10(),
+                endpoint: Some(end),
+            });
+        }
+        if (v.norm() - 1.0).abs() <= 1e-12 {
+            out.gain_crossovers.push(Crossing {
+                hz,
+                margin: wrap_degrees(180.0 + v.arg().to_degrees()),
+                endpoint: Some(end),
+            });
+        }
+    }
+}
+
+/// `min |1 + L|` over the grid, refined by golden-section search around the smallest.
+fn modulus(
+    grid: &[f64],
+    vals: &[Complex64],
+    at: impl Fn(f64) -> Complex64,
+    nyquist: f64,
+) -> Option<Modulus> {
+    let (i, _) = vals
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (i, (v + 1.0).norm()))
+        .filter(|(_, d)| d.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let (mut a, mut b) = (grid[i.saturating_sub(1)], grid[(i + 1).min(grid.len() - 1)]);
+    let d = |f: f64| (at(f) + 1.0).norm();
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..100 {
+        let (c, e) = (b - g * (b - a), a + g * (b - a));
+        if d(c) < d(e) {
+            b = e;
+        } else {
+            a = c;
+        }
+    }
+    let f = 0.5 * (a + b);
+    let (best_f, best) = [(f, d(f)), (grid[i], d(grid[i]))]
+        .into_iter()
+        .min_by(|x, y| x.1.total_cmp(&y.1))?;
+    // The end at Nyquist, where the grid stops short.
+    let ny = d(nyquist);
+    Some(if ny.is_finite() && ny < best {
+        Modulus {
+            value: ny,
+            hz: nyquist,
+        }
+    } else {
+        Modulus {
+            value: best,
+            hz: best_f,
+        }
+    })
+}
+
+/// Bisection for a sign change of `g` on `[f0, f1]`; `g0 = g(f0)`.
 fn bisect(g: impl Fn(f64) -> f64, f0: f64, f1: f64, g0: f64) -> f64 {
-    let (mut lo, mut hi) = (f0.ln(), f1.ln());
+    let (mut lo, mut hi) = (f0, f1);
     let s0 = g0 >= 0.0;
     for _ in 0..BISECTION_STEPS {
         let mid = 0.5 * (lo + hi);
         if mid <= lo || mid >= hi {
             break;
         }
-        if (g(mid.exp()) >= 0.0) == s0 {
+        if (g(mid) >= 0.0) == s0 {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    (0.5 * (lo + hi)).exp()
+    0.5 * (lo + hi)
 }
 
 /// An angle in degrees wrapped into `(−180, 180]`.
@@ -121,28 +292,6 @@ pub fn wrap_degrees(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use approx::assert_relative_eq;
-
-    #[test]
-    fn continuous_textbook_loop() {
-        // L(s) = 1/(s(s+1)(s+2))·K with K = 2: GM = 20 log10(6/2) = 9.54 dB at √2 rad/s.
-        let l = |f: f64| {
-            let s = Complex64::new(0.0, std::f64::consts::TAU * f);
-            2.0 / (s * (s + 1.0) * (s + 2.0))
-        };
-        let m = margins(l, 1e-3, 10.0);
-        let gm = m.gain_margin().unwrap();
-        assert_relative_eq!(gm.margin, 20.0 * 3.0_f64.log10(), max_relative = 1e-9);
-        assert_relative_eq!(
-            gm.hz,
-            2.0_f64.sqrt() / std::f64::consts::TAU,
-            max_relative = 1e-9
-        );
-        let pm = m.phase_margin().unwrap();
-        // |L(jw)| = 1 ⇔ w⁶ + 5w⁴ + 4w² − 4 = 0 → w = 0.7494 rad/s; PM = 32.6°.
-        assert_relative_eq!(pm.hz * std::f64::consts::TAU, 0.749_4, max_relative = 1e-3);
-        assert_relative_eq!(pm.margin, 32.6, max_relative = 2e-3);
-    }
 
     #[test]
     fn wrap() {
@@ -150,5 +299,31 @@ mod tests {
         assert_eq!(wrap_degrees(-180.0), 180.0);
         assert_eq!(wrap_degrees(45.0), 45.0);
         assert_eq!(wrap_degrees(-540.0), 180.0);
+    }
+
+    #[test]
+    fn a_phase_crossover_at_nyquist_is_found_and_flagged() {
+        // L = 1/(z − 1) = q/(1 − q): L(−1) = −1/2, a gain margin of 2 (6.02 dB) at Nyquist.
+        let l = Zpk::new(vec![], vec![Complex64::new(1.0, 0.0)], 1.0, 1);
+        let m = margins(&l, 1.0);
+        let gm = m.gain_margin().unwrap();
+        assert_eq!(gm.endpoint, Some(Endpoint::Nyquist));
+        assert!((gm.margin - 20.0 * 2f64.log10()).abs() < 1e-12);
+        assert_eq!(gm.hz, 0.5);
+    }
+
+    #[test]
+    fn a_type_1_loop_sampled_fast_has_its_phase_margin() {
+        // k q/(1 − q) with its crossover at 5e-8 of the sample rate: PM ≈ 90°.
+        let fs = 1e6;
+        let k = std::f64::consts::TAU * 0.05 / fs;
+        let l = Zpk::new(vec![], vec![Complex64::new(1.0, 0.0)], k, 1);
+        let m = margins(&l, fs);
+        let pm = m.phase_margin().unwrap();
+        assert!((pm.hz - 0.05).abs() < 1e-6, "{pm:?}");
+        assert!((pm.margin - 90.0).abs() < 1e-3, "{pm:?}");
+        // Its delay margin: PM / ωT samples.
+        let want = std::f64::consts::FRAC_PI_2 / (std::f64::consts::TAU * pm.hz / fs);
+        assert!((m.delay_margins[0] / want - 1.0).abs() < 1e-3);
     }
 }

@@ -15,7 +15,7 @@ pub mod zoh;
 pub mod zpk;
 
 pub use filter::{Filter, RealizedFilter};
-pub use margins::{Crossing, Margins, margins};
+pub use margins::{Crossing, Endpoint, Margins, Modulus, margins};
 pub use modal::{ModalModel, ModalTerm};
 pub use poly::Poly;
 pub use sections::{Biquad, Sections};

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::{Analysis, population::PopulationReport};
 use crate::{
     inverse::{Arch, PerArch},
-    lti::Margins,
+    lti::{Endpoint, Margins},
     seek::SettleTime,
     study::{ArchSweep, Study},
 };
@@ -123,17 +123,34 @@ pub struct CaseReport {
     pub arch: PerArch<ArchReport>,
 }
 
-/// Margins over every crossing, ascending in frequency.
+/// Margins over every crossing, ascending in frequency (what MATLAB's `allmargin` gives).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LoopReport {
     /// Phase margin at each gain crossover, degrees.
     pub phase_margin_deg: Vec<f64>,
     /// Each gain crossover, Hz.
     pub gain_crossover_hz: Vec<f64>,
+    /// The delay margin of each gain crossover, samples: the extra delay that turns its
+    /// phase margin to zero, `(PM mod 360°)/ωT`.
+    #[serde(default)]
+    pub delay_margin_samples: Vec<f64>,
+    /// The same in seconds.
+    #[serde(default)]
+    pub delay_margin_s: Vec<f64>,
     /// Gain margin at each phase crossover, dB.
     pub gain_margin_db: Vec<f64>,
     /// Each phase crossover, Hz.
     pub phase_crossover_hz: Vec<f64>,
+    /// `"dc"` or `"nyquist"` for a phase crossover at an end of the axis (`L` real
+    /// there), `null` inside.
+    #[serde(default)]
+    pub phase_crossover_endpoint: Vec<Option<String>>,
+    /// The modulus margin `min |1 + L|` (`null`: none found).
+    #[serde(default)]
+    pub modulus_margin: Option<f64>,
+    /// Where, Hz.
+    #[serde(default)]
+    pub modulus_margin_hz: Option<f64>,
 }
 
 /// One architecture's sweep.
@@ -168,13 +185,27 @@ pub struct MinimumReport {
 }
 
 impl LoopReport {
-    /// From margins.
-    pub fn from_margins(m: &Margins) -> Self {
+    /// From margins, at sample rate `fs`.
+    pub fn from_margins(m: &Margins, fs: f64) -> Self {
+        let end = |e: Option<Endpoint>| {
+            e.map(|e| {
+                match e {
+                    Endpoint::Dc => "dc",
+                    Endpoint::Nyquist => "nyquist",
+                }
+                .to_string()
+            })
+        };
         Self {
             phase_margin_deg: m.gain_crossovers.iter().map(|c| c.margin).collect(),
             gain_crossover_hz: m.gain_crossovers.iter().map(|c| c.hz).collect(),
+            delay_margin_samples: m.delay_margins.clone(),
+            delay_margin_s: m.delay_margins.iter().map(|d| d / fs).collect(),
             gain_margin_db: m.phase_crossovers.iter().map(|c| c.margin).collect(),
             phase_crossover_hz: m.phase_crossovers.iter().map(|c| c.hz).collect(),
+            phase_crossover_endpoint: m.phase_crossovers.iter().map(|c| end(c.endpoint)).collect(),
+            modulus_margin: m.modulus.map(|x| x.value),
+            modulus_margin_hz: m.modulus.map(|x| x.hz),
         }
     }
 }
@@ -232,7 +263,7 @@ impl PresetReport {
                 stable: !c.unstable,
                 horizon_samples: c.horizon.samples,
                 horizon_capped: c.horizon.capped,
-                loop_margins: LoopReport::from_margins(m),
+                loop_margins: LoopReport::from_margins(m, fs),
                 arch: c
                     .arch
                     .as_ref()

@@ -9,9 +9,6 @@ use crate::{
     lti::{Margins, log_grid, margins},
 };
 
-/// Lowest frequency of the margin search, as a fraction of the sample rate.
-const MARGIN_LOW_FRACTION: f64 = 1e-6;
-
 /// Frequency responses of one case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrequencyResponses {
@@ -49,18 +46,10 @@ impl Study {
         }
     }
 
-    /// Every gain and phase crossover of case `case`'s loop gain.
+    /// Every gain and phase crossover of case `case`'s loop gain, its delay and
+    /// modulus margins.
     pub fn margins(&self, case: usize) -> Margins {
         let p = &self.cases()[case].plant;
-        let c = &self.design().compensator();
-        let fs = self.fs();
-        margins(
-            |f| {
-                let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs);
-                p.eval_z(z) * c.eval_z(z)
-            },
-            fs * MARGIN_LOW_FRACTION,
-            fs * 0.5 * (1.0 - 1e-9),
-        )
+        margins(&p.series(self.design().compensator()), self.fs())
     }
 }
