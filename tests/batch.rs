@@ -97,11 +97,11 @@ fn table_json_and_csv_agree() {
     let mut lines = c.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable"
+        "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable,status"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 3 * 2 * 29);
-    assert!(rows.contains(&"disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true"));
+    assert!(rows.contains(&"disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true,settled"));
 }
 
 #[test]

@@ -27,7 +27,7 @@ fn reference_settle(s: &Study, case: usize, arch: Arch, v: f64) -> SettleTime {
         &seek.signals.r,
         &seek.signals.u_ff,
     );
-    settle_time(&y, s.distance(), s.band(), seek.horizon.confirmation)
+    settle_time(&y, s.distance(), s.band())
 }
 
 /// "minimum-phase: no uninvertible zeros, PI and CLI coincide for every true plant (eq. 14)":

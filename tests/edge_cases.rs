@@ -90,7 +90,8 @@ fn a_10_hz_mode_sampled_at_100_khz() {
     assert_eq!(min(&sweep, 0, Arch::Pi), Some(1003));
     assert_eq!(min(&sweep, 0, Arch::Cli), Some(1003));
     // The shifted, lightly damped mode rings past the 20,000-sample cap: honestly not
-    // settled, and the cap's confirmation window was applied.
+    // settled (or unconfirmed where it is in the band at the cap: the tail bound past it
+    // cannot confirm a ring that slow).
     assert!(sweep.cases[1].horizon.capped);
     assert_eq!(min(&sweep, 1, Arch::Pi), None);
 }

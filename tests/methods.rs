@@ -135,7 +135,6 @@ fn every_method_keeps_eq_17() {
                 rho: 0.0,
                 decay_samples: 0,
                 capped: false,
-                confirmation: 0,
             };
             let l = Loop::new(&b.truth, &b.compensator);
             let pi = seek::run(&d, &l, Arch::Pi, &traj, 0.05, &horizon);

@@ -580,3 +580,63 @@ fn both_crossings_of_a_sharp_resonance() {
         }
     }
 }
+
+/// A compensator–plant dipole: the loop is in the band within a few samples and then,
+/// with a pole at 0.99999, drifts out of it after sample 100,000 — far past the
+/// 20,000-sample cap. The settle time is unconfirmed, not a number; a simulation run far
+/// past the cap agrees with the bound (and shows the drift).
+#[test]
+fn a_dipole_past_the_horizon_cap_is_unconfirmed() {
+    use seekbench::{inverse::Arch, seek::SettleTime};
+    let text = r#"Bench(name: "dipole", sample_rate_hz: 1000.0, time_unit_samples: 4.0,
+        nominal: Discrete(num: [0.0, 0.5], den: [1.0, -0.5]),
+        compensator: Discrete(num: [0.5], den: [1.0]),
+        trajectory: BangBang(distance: 1.0), settle_band: 0.05,
+        sweep: (from: 4.0, to: 1.0, step: 1.0),
+        cases: [(name: "dipole", plant: NominalTimes(Discrete(num: [1.0, -0.999991], den: [1.0, -0.99999])))])"#;
+    let s = seekbench::preset::load_str(text).unwrap();
+    let sweep = s.sweep().unwrap();
+    let case = &sweep.cases[0];
+    assert!(case.horizon.capped);
+    let seek = s.seek(0, Arch::Pi, 1.0).unwrap();
+    assert!(
+        matches!(seek.settle, SettleTime::Unconfirmed(k) if k < 20),
+        "{:?}",
+        seek.settle
+    );
+    assert!(
+        case.arch
+            .pi
+            .ta
+            .iter()
+            .all(|t| matches!(t, SettleTime::Unconfirmed(_)))
+    );
+    assert!(
+        case.arch.pi.minimum.is_none(),
+        "an unconfirmed settle is no minimum"
+    );
+    // The long run: the same seek over 300,000 samples.
+    let n = 300_000;
+    let yd = seek.trajectory.samples(n);
+    let (mut r, mut u_ff, mut u, mut y) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    s.design()
+        .feedforward(Arch::Pi, &yd, &mut r, &mut u_ff, &mut Vec::new());
+    let cl = s.case_loop(0).unwrap();
+    cl.sim.simulate(&r, &u_ff, &mut u, &mut y);
+    let exit = y.iter().rposition(|v| (v - 1.0).abs() > 0.05).unwrap();
+    assert!(exit > 100_000, "the drift leaves the band at {exit}");
+    // And the bound holds: the true error after the cap stays below it.
+    let bound = s.tail_bound(&cl, Arch::Pi);
+    let cap = case.horizon.samples;
+    let worst_after = y[cap..]
+        .iter()
+        .map(|v| (v - 1.0).abs())
+        .fold(0.0_f64, f64::max);
+    let since_end = cap - seek.trajectory.length();
+    assert!(
+        worst_after <= bound.at(since_end),
+        "{worst_after} above the bound {}",
+        bound.at(since_end)
+    );
+    assert!(bound.at(since_end) > 0.05);
+}

@@ -66,7 +66,6 @@ fn horizon(n: usize) -> Horizon {
         rho: 0.0,
         decay_samples: 0,
         capped: false,
-        confirmation: 0,
     }
 }
 
@@ -118,8 +117,8 @@ proptest! {
     #[test]
     fn settle_time_is_monotone_in_the_band(y in prop::collection::vec(-0.5f64..2.0, 1..200), b1 in 0.001f64..0.5, b2 in 0.001f64..0.5) {
         let (tight, wide) = if b1 <= b2 { (b1, b2) } else { (b2, b1) };
-        let t = settle_time(&y, 1.0, tight, 0);
-        let w = settle_time(&y, 1.0, wide, 0);
+        let t = settle_time(&y, 1.0, tight);
+        let w = settle_time(&y, 1.0, wide);
         // A wider band settles no later (not settled sorts last).
         prop_assert!(w <= t, "wide {w:?} after tight {t:?}");
         if let SettleTime::Settled(k) = t {

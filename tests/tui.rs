@@ -366,7 +366,7 @@ mod disk {
         let r = a.results.as_ref().unwrap();
         assert_eq!(rows.len(), r.seek(Arch::Pi).signals.len() + 1);
         let sweep = fs::read_to_string(d.join(&f[5])).unwrap();
-        assert!(sweep.contains("disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true"));
+        assert!(sweep.contains("disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true,settled"));
     }
 
     /// The bench's export of a seek and `--trace` of the same seek are the same file.

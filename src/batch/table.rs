@@ -225,7 +225,11 @@ fn sweep_section(o: &mut String, p: &PresetReport) {
         let mut row = vec![fixed(*v, 2)];
         for c in &p.cases {
             for a in c.arch.values() {
-                row.push(ta_cell(a.ta.get(j).copied().flatten()));
+                let unconfirmed = a.unconfirmed_samples.get(j).copied().flatten();
+                row.push(match unconfirmed {
+                    Some(_) => "unconfirmed".to_string(),
+                    None => ta_cell(a.ta.get(j).copied().flatten()),
+                });
             }
         }
         t.row(row);

@@ -229,19 +229,24 @@ impl Design {
         hz.iter()
             .map(|&f| {
                 let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs);
-                let pz = p.eval_z(z);
-                let cz = self.compensator.eval_z(z);
-                let hcl = pz * cz / (1.0 + pz * cz);
-                let pdag = self.inverse.filter.eval_z(z);
-                let v = match arch {
-                    // y/yd = HCL · (q^(n+d) + C⁻¹ Po†)
-                    Arch::Pi => hcl * (z.powu(n).inv() + pdag / cz),
-                    // y/yd = HCL · HCLo†,  HCLo† = C⁻¹ Po† + Po Po†
-                    Arch::Cli => hcl * (pdag / cz + self.inverse.residual.eval_z(z)),
-                };
-                v * z.powu(n)
+                self.tracking_at(arch, p, z) * z.powu(n)
             })
             .collect()
+    }
+
+    /// `G(z) = y/yd` of `arch` with the true plant `p`, at any `z` off its poles.
+    pub fn tracking_at(&self, arch: Arch, p: &Zpk, z: Complex64) -> Complex64 {
+        let n = self.preview() as u32;
+        let pz = p.eval_z(z);
+        let cz = self.compensator.eval_z(z);
+        let hcl = pz * cz / (1.0 + pz * cz);
+        let pdag = self.inverse.filter.eval_z(z);
+        match arch {
+            // y/yd = HCL · (q^(n+d) + C⁻¹ Po†)
+            Arch::Pi => hcl * (z.powu(n).inv() + pdag / cz),
+            // y/yd = HCL · HCLo†,  HCLo† = C⁻¹ Po† + Po Po†
+            Arch::Cli => hcl * (pdag / cz + self.inverse.residual.eval_z(z)),
+        }
     }
 
     /// `HCLo†` in the general, multiplied-out ZPETC form

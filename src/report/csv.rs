@@ -7,7 +7,7 @@ use std::io::{self, Write};
 use super::{PopulationReport, Report, fixed};
 
 /// The header row of the sweep table.
-pub const HEADER: [&str; 9] = [
+pub const HEADER: [&str; 10] = [
     "preset",
     "case",
     "arch",
@@ -17,6 +17,7 @@ pub const HEADER: [&str; 9] = [
     "ta_ms",
     "ta",
     "stable",
+    "status",
 ];
 
 fn writer(out: &mut dyn Write) -> csv::Writer<&mut dyn Write> {
@@ -29,6 +30,18 @@ fn io_err(e: csv::Error) -> io::Error {
     match e.into_kind() {
         csv::ErrorKind::Io(e) => e,
         other => io::Error::other(format!("{other:?}")),
+    }
+}
+
+/// `settled`, `unconfirmed` (in the band to the end of a capped horizon, unproven
+/// after) or `not settled`.
+fn status(a: &super::ArchReport, j: usize) -> &'static str {
+    if a.ta_samples.get(j).copied().flatten().is_some() {
+        "settled"
+    } else if a.unconfirmed_samples.get(j).copied().flatten().is_some() {
+        "unconfirmed"
+    } else {
+        "not settled"
     }
 }
 
@@ -60,6 +73,7 @@ pub fn write_sweeps(out: &mut dyn Write, rep: &Report, with_method: bool) -> io:
                         opt(a.ta_ms.get(j).copied().flatten(), |x| fixed(x, 6)),
                         opt(a.ta.get(j).copied().flatten(), |x| fixed(x, 4)),
                         c.stable.to_string(),
+                        status(a, j).to_string(),
                     ]);
                     w.write_record(&row).map_err(io_err)?;
                 }

@@ -164,6 +164,11 @@ pub struct ArchReport {
     pub ta: Vec<Option<f64>>,
     /// Settle time per sweep value, ms (`null`: not settled).
     pub ta_ms: Vec<Option<f64>>,
+    /// Where the horizon cap cut a seek short and the tail bound could not confirm its
+    /// settle: the index from which it stays in the band as far as simulated, samples
+    /// (its `ta_samples` is `null`). Absent when every settle is confirmed.
+    #[serde(default, skip_serializing_if = "all_none")]
+    pub unconfirmed_samples: Vec<Option<usize>>,
     /// The minimum, `null` when nothing settled.
     pub minimum: Option<MinimumReport>,
 }
@@ -210,6 +215,10 @@ impl LoopReport {
     }
 }
 
+fn all_none(v: &[Option<usize>]) -> bool {
+    v.iter().all(Option::is_none)
+}
+
 impl ArchReport {
     fn new(arch: Arch, a: &ArchSweep, unit: f64, fs: f64) -> Self {
         Self {
@@ -217,6 +226,7 @@ impl ArchReport {
             ta_samples: a.ta.iter().map(|t| t.samples()).collect(),
             ta: a.ta.iter().map(|t| t.normalized(unit)).collect(),
             ta_ms: a.ta.iter().map(|t| t.ms(fs)).collect(),
+            unconfirmed_samples: a.ta.iter().map(|t| t.unconfirmed()).collect(),
             minimum: a.minimum.as_ref().map(|m| MinimumReport {
                 samples: m.samples,
                 ta: m.samples as f64 / unit,

@@ -3,8 +3,9 @@
 //! With ρ the largest pole radius among the true closed loop and both feedforward filters,
 //! `K = ⌈ln 1e-10 / ln ρ⌉` samples let every transient decay by 10¹⁰. The horizon is the
 //! longest trajectory + the preview + `2n + d` + `K`, capped at 20,000 samples. Where the
-//! cap binds, a settle index also needs a confirmation window before the end: two periods
-//! of the slowest oscillatory pole that has not decayed by then.
+//! cap binds, a settle index must be confirmed by the bound on the tail beyond it
+//! ([`super::tail`]); DESIGN's confirmation window (two periods of the slowest undecayed
+//! oscillatory pole) could pass a slow drift that leaves the band later, the bound cannot.
 
 use num_complex::Complex64;
 
@@ -21,10 +22,8 @@ pub struct Horizon {
     pub rho: f64,
     /// `K`, the decay samples (`usize::MAX` when ρ ≥ 1).
     pub decay_samples: usize,
-    /// True when the cap bound.
+    /// True when the cap bound: settle times need the tail bound.
     pub capped: bool,
-    /// Samples that must stay in the band after the settle index (0 unless capped).
-    pub confirmation: usize,
 }
 
 impl Horizon {
@@ -38,28 +37,11 @@ impl Horizon {
             .saturating_add(n.saturating_mul(2))
             .saturating_add(d);
         let wanted = fixed.saturating_add(decay_samples);
-        if wanted <= HORIZON_CAP {
-            return Self {
-                samples: wanted,
-                rho,
-                decay_samples,
-                capped: false,
-                confirmation: 0,
-            };
-        }
-        let samples = HORIZON_CAP;
-        // Two periods of the slowest undecayed oscillatory pole.
-        let period = poles
-            .iter()
-            .filter(|p| p.im != 0.0 && p.norm().powf(samples as f64) > DECAY)
-            .map(|p| std::f64::consts::TAU / p.arg().abs())
-            .fold(0.0, f64::max);
         Self {
-            samples,
+            samples: wanted.min(HORIZON_CAP),
             rho,
             decay_samples,
-            capped: true,
-            confirmation: (2.0 * period - 1e-9).ceil().clamp(0.0, samples as f64) as usize,
+            capped: wanted > HORIZON_CAP,
         }
     }
 }
@@ -92,22 +74,17 @@ mod tests {
         assert_eq!(h.decay_samples, 219);
         assert_eq!(h.samples, 40 + 4 + 4 + 2 + 219);
         assert!(!h.capped);
-        assert_eq!(h.confirmation, 0);
         assert_eq!(decay_samples(0.0), 0);
         assert_eq!(decay_samples(1.0), usize::MAX);
     }
 
     #[test]
-    fn the_cap_and_its_confirmation_window() {
-        // A lightly damped pole pair at 10 samples per period, radius 0.99999.
+    fn the_cap() {
         let p = Complex64::from_polar(0.99999, std::f64::consts::TAU / 10.0);
         let h = Horizon::new(&[p, p.conj(), Complex64::new(0.5, 0.0)], 40, 4, 2, 2);
         assert!(h.capped);
         assert_eq!(h.samples, HORIZON_CAP);
-        assert_eq!(h.confirmation, 20);
-        // An unstable pole caps the horizon too.
         let h = Horizon::new(&[Complex64::new(1.01, 0.0)], 10, 0, 0, 0);
         assert!(h.capped);
-        assert_eq!(h.confirmation, 0);
     }
 }

@@ -8,11 +8,13 @@
 pub mod closed_loop;
 pub mod horizon;
 pub mod settle_time;
+pub mod tail;
 pub mod trajectory;
 
 pub use closed_loop::Loop;
 pub use horizon::{HORIZON_CAP, Horizon};
 pub use settle_time::{SettleTime, in_band, settle_time};
+pub use tail::TailBound;
 pub use trajectory::{Profile, Trajectory};
 
 use crate::inverse::{Arch, Design};
@@ -101,7 +103,7 @@ pub fn run(
     design.feedforward(arch, &s.yd, &mut s.r, &mut s.u_ff, &mut scratch);
     plant_loop.simulate(&s.r, &s.u_ff, &mut s.u, &mut s.y);
     let target = trajectory.distance;
-    let settle = settle_time(&s.y, target, band, horizon.confirmation);
+    let settle = settle_time(&s.y, target, band);
     let metrics = metrics(&s, target);
     Seek {
         arch,

@@ -2,7 +2,9 @@
 //!
 //! `ts` is the first sample `k` with `|y(j) − D| ≤ β|D|` for every `j ≥ k` up to the
 //! horizon. A response still outside the band at the last sample is *not settled*, a value
-//! of its own, never a number.
+//! of its own, never a number. Where the horizon cap cut the simulation short, a settle
+//! index the tail bound beyond the cap cannot confirm is *unconfirmed* ([`super::tail`]):
+//! it stays in the band as far as simulated, and nothing proves it stays after.
 
 use std::fmt;
 
@@ -11,16 +13,36 @@ use std::fmt;
 pub enum SettleTime {
     /// Settled at this sample index (samples after the seek start).
     Settled(usize),
+    /// In the band from this index to the end of a capped horizon, but the bound on the
+    /// tail beyond the cap cannot confirm that it stays there.
+    Unconfirmed(usize),
     /// Outside the band at the end of the horizon (or unstable).
     NotSettled,
 }
 
 impl SettleTime {
-    /// The sample count, if settled.
+    /// The sample count, if settled (an unconfirmed settle is not a settle time).
     pub fn samples(self) -> Option<usize> {
         match self {
             SettleTime::Settled(k) => Some(k),
+            SettleTime::Unconfirmed(_) | SettleTime::NotSettled => None,
+        }
+    }
+
+    /// The index from which the response stays in the band as far as it was simulated
+    /// (settled or unconfirmed).
+    pub fn in_band_from(self) -> Option<usize> {
+        match self {
+            SettleTime::Settled(k) | SettleTime::Unconfirmed(k) => Some(k),
             SettleTime::NotSettled => None,
+        }
+    }
+
+    /// The unconfirmed index, if that is what it is.
+    pub fn unconfirmed(self) -> Option<usize> {
+        match self {
+            SettleTime::Unconfirmed(k) => Some(k),
+            _ => None,
         }
     }
 
@@ -44,6 +66,7 @@ impl fmt::Display for SettleTime {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SettleTime::Settled(k) => write!(f, "{k}"),
+            SettleTime::Unconfirmed(k) => write!(f, "unconfirmed ({k})"),
             SettleTime::NotSettled => f.write_str("not settled"),
         }
     }
@@ -64,18 +87,16 @@ pub fn in_band(y: f64, target: f64, band: f64) -> bool {
     (y - target).abs() <= band * target.abs() * (1.0 + BAND_EDGE_TOL)
 }
 
-/// Settle time of `y` toward `target` in the band `β` (fraction of `|target|`).
-///
-/// `confirmation` samples must remain inside the band after the settle index before the
-/// end of `y` (DESIGN: required only where the horizon cap binds; pass 0 otherwise).
-pub fn settle_time(y: &[f64], target: f64, band: f64, confirmation: usize) -> SettleTime {
+/// Settle time of `y` toward `target` in the band `β` (fraction of `|target|`), over the
+/// samples given.
+pub fn settle_time(y: &[f64], target: f64, band: f64) -> SettleTime {
     let n = y.len();
     // Scan back from the end for the last sample outside the band.
     let k = match y.iter().rposition(|&v| !in_band(v, target, band)) {
         Some(last_out) => last_out + 1,
         None => 0,
     };
-    if n == 0 || k >= n || k + confirmation > n {
+    if n == 0 || k >= n {
         SettleTime::NotSettled
     } else {
         SettleTime::Settled(k)
@@ -90,38 +111,31 @@ mod tests {
     fn hand_built_edge_cases() {
         // Settles at k = 0: inside from the start.
         assert_eq!(
-            settle_time(&[1.0, 1.0, 1.0], 1.0, 0.05, 0),
+            settle_time(&[1.0, 1.0, 1.0], 1.0, 0.05),
             SettleTime::Settled(0)
         );
         // Leaves the band on the last sample: not settled.
         assert_eq!(
-            settle_time(&[1.0, 1.0, 1.2], 1.0, 0.05, 0),
+            settle_time(&[1.0, 1.0, 1.2], 1.0, 0.05),
             SettleTime::NotSettled
         );
         // Never enters.
         assert_eq!(
-            settle_time(&[0.0, 0.5, 0.9], 1.0, 0.05, 0),
+            settle_time(&[0.0, 0.5, 0.9], 1.0, 0.05),
             SettleTime::NotSettled
         );
         // Overshoots and comes back: the last exit counts.
         let y = [0.0, 0.6, 0.97, 1.08, 1.02, 0.99, 1.0];
-        assert_eq!(settle_time(&y, 1.0, 0.05, 0), SettleTime::Settled(4));
+        assert_eq!(settle_time(&y, 1.0, 0.05), SettleTime::Settled(4));
         // Band exactly touched counts as inside (0.95 and 1.05 are on the edge; they are
         // exact in binary for these operands: |0.75 − 1.0| = 0.25 = 0.25·1).
         let y = [0.0, 0.75, 1.25, 1.0];
-        assert_eq!(settle_time(&y, 1.0, 0.25, 0), SettleTime::Settled(1));
+        assert_eq!(settle_time(&y, 1.0, 0.25), SettleTime::Settled(1));
         // Negative moves use |D|.
         let y = [0.0, -0.5, -1.1, -0.98];
-        assert_eq!(settle_time(&y, -1.0, 0.05, 0), SettleTime::Settled(3));
+        assert_eq!(settle_time(&y, -1.0, 0.05), SettleTime::Settled(3));
         // Empty response.
-        assert_eq!(settle_time(&[], 1.0, 0.05, 0), SettleTime::NotSettled);
-    }
-
-    #[test]
-    fn confirmation_window() {
-        let y = [0.0, 0.0, 1.0, 1.0, 1.0];
-        assert_eq!(settle_time(&y, 1.0, 0.05, 3), SettleTime::Settled(2));
-        assert_eq!(settle_time(&y, 1.0, 0.05, 4), SettleTime::NotSettled);
+        assert_eq!(settle_time(&[], 1.0, 0.05), SettleTime::NotSettled);
     }
 
     #[test]

@@ -139,8 +139,9 @@ fn max_abs_diff(a: &[f64], b: &[f64], s: f64) -> f64 {
 pub struct Taps {
     rev: Vec<f64>,
     abs_rev: Vec<f64>,
-    /// `Σ |Δyd|`: the gain from rounding in `S` to rounding in `y`.
-    variation: f64,
+    /// `Σ |Δyd|`: the gain from rounding in `S` to rounding in `y`, and from the tail
+    /// of `S` to the tail of `y`.
+    pub(super) variation: f64,
     target: f64,
     pub(super) trajectory: Trajectory,
 }
@@ -300,7 +301,7 @@ pub fn settle_by_convolution(
             break;
         }
     }
-    Some(if ts >= n || ts + horizon.confirmation > n {
+    Some(if ts >= n {
         SettleTime::NotSettled
     } else {
         SettleTime::Settled(ts)
@@ -318,7 +319,6 @@ mod tests {
             rho: 0.5,
             decay_samples: 10,
             capped: false,
-            confirmation: 0,
         }
     }
 
@@ -347,7 +347,7 @@ mod tests {
                         .sum()
                 })
                 .collect();
-            let direct = settle_time(&y, 2.0, 0.01, 0);
+            let direct = settle_time(&y, 2.0, 0.01);
             let fast = settle_by_convolution(&step, &env, 1e-15, &taps, 0.01, &horizon(n));
             assert_eq!(fast, Some(direct), "Tm = {duration}");
         }

@@ -26,7 +26,7 @@ use crate::{
     error::{Error, Result},
     inverse::{Arch, Design, architecture::STABILITY_TOL},
     lti::Zpk,
-    seek::{self, Horizon, Loop, Profile, Seek, Trajectory},
+    seek::{self, Horizon, Loop, Profile, Seek, TailBound, Trajectory},
 };
 
 /// What the sweep values mean.
@@ -109,6 +109,8 @@ pub struct Study {
 /// A true plant's loop, ready to simulate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseLoop {
+    /// The true plant.
+    pub plant: Zpk,
     /// The loop.
     pub sim: Loop,
     /// Closed-loop poles.
@@ -127,6 +129,7 @@ impl CaseLoop {
             .filter(|z| z.norm() >= 1.0 - STABILITY_TOL)
             .max_by(|a, b| a.norm().total_cmp(&b.norm()));
         Ok(Self {
+            plant: p.clone(),
             sim: Loop::new(p, c),
             poles,
             unstable_pole,
@@ -314,8 +317,33 @@ impl Study {
         );
         if !cl.is_stable() {
             s.settle = seek::SettleTime::NotSettled;
+        } else if horizon.capped {
+            let variation = s
+                .signals
+                .yd
+                .windows(2)
+                .map(|w| (w[1] - w[0]).abs())
+                .sum::<f64>()
+                + s.signals.yd.first().map_or(0.0, |v| v.abs());
+            s.settle = confirmed(
+                s.settle,
+                &horizon,
+                &self.tail_bound(cl, arch),
+                variation,
+                traj.length(),
+                self.parts.band * self.parts.distance.abs(),
+            );
         }
         s
+    }
+
+    /// The bound on the step response's tail of `arch` on a case loop (for seeks whose
+    /// horizon the cap cut short).
+    pub fn tail_bound(&self, cl: &CaseLoop, arch: Arch) -> TailBound {
+        let design = &self.parts.design;
+        let mut poles = cl.poles.clone();
+        poles.extend(design.feedforward_poles(arch));
+        TailBound::new(|z| design.tracking_at(arch, &cl.plant, z), &poles)
     }
 
     /// Index of the case named `name`.
@@ -326,6 +354,31 @@ impl Study {
     /// Milliseconds per normalized unit.
     pub fn unit_ms(&self) -> f64 {
         self.parts.time_unit * 1000.0 / self.parts.fs
+    }
+}
+
+/// A settle index on a capped horizon, confirmed by the tail bound or marked unconfirmed
+/// (`variation` = `Σ|Δyd|`, the move lasting `length` samples, the band `half_width`).
+pub fn confirmed(
+    settle: seek::SettleTime,
+    horizon: &Horizon,
+    bound: &TailBound,
+    variation: f64,
+    length: usize,
+    half_width: f64,
+) -> seek::SettleTime {
+    match settle {
+        seek::SettleTime::Settled(k)
+            if horizon.capped
+                && !bound.confirms(
+                    variation,
+                    horizon.samples.saturating_sub(length),
+                    half_width,
+                ) =>
+        {
+            seek::SettleTime::Unconfirmed(k)
+        }
+        other => other,
     }
 }
 

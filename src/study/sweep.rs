@@ -125,9 +125,12 @@ impl Study {
             measured = true;
         }
         let fast = |t: &Taps, r: f64| settle_by_convolution(step.s, envelope, r, t, band, horizon);
+        // The cap cut the horizon short: each settle index needs the tail bound.
+        let bound = horizon.capped.then(|| self.tail_bound(cl, a));
+        let half_width = band * self.distance().abs();
         taps.iter()
             .map(|t| {
-                fast(t, rounding)
+                let settle = fast(t, rounding)
                     .or_else(|| {
                         if measured {
                             return None;
@@ -136,7 +139,18 @@ impl Study {
                         measured = true;
                         fast(t, rounding)
                     })
-                    .unwrap_or_else(|| self.settle_directly(cl, step.arch, t, horizon))
+                    .unwrap_or_else(|| self.settle_directly(cl, step.arch, t, horizon));
+                match &bound {
+                    Some(b) => super::confirmed(
+                        settle,
+                        horizon,
+                        b,
+                        t.variation,
+                        t.trajectory.length(),
+                        half_width,
+                    ),
+                    None => settle,
+                }
             })
             .collect()
     }

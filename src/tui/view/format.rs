@@ -13,9 +13,12 @@ pub(crate) fn trim_float(x: f64) -> String {
 
 /// A settle time as `2.50 (10)`, or `not settled`.
 pub(crate) fn ta_text(t: crate::seek::SettleTime, unit: f64) -> String {
-    match t.samples() {
-        Some(k) => format!("{:.2} ({k})", k as f64 / unit),
-        None => "not settled".to_string(),
+    match t {
+        crate::seek::SettleTime::Settled(k) => format!("{:.2} ({k})", k as f64 / unit),
+        crate::seek::SettleTime::Unconfirmed(k) => {
+            format!("unconfirmed ({:.2}?)", k as f64 / unit)
+        }
+        crate::seek::SettleTime::NotSettled => "not settled".to_string(),
     }
 }
 

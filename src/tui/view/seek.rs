@@ -287,6 +287,12 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         let settled = match s.settle {
             SettleTime::Settled(ts) if k >= ts => format!("settled: ta {:.2}", ts as f64 / unit),
             SettleTime::Settled(_) => "settling".to_string(),
+            SettleTime::Unconfirmed(ts) => {
+                format!(
+                    "unconfirmed past the cap (in band from {:.2})",
+                    ts as f64 / unit
+                )
+            }
             SettleTime::NotSettled => "never settles".to_string(),
         };
         lines.push(Line::from(vec![
