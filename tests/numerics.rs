@@ -640,3 +640,71 @@ fn a_dipole_past_the_horizon_cap_is_unconfirmed() {
     );
     assert!(bound.at(since_end) > 0.05);
 }
+
+/// A pure delay of 12 samples under a gain of 0.01: a nearly nilpotent closed-loop matrix
+/// the capped eigenvalue iteration cannot split. Its poles come from the factored
+/// characteristic polynomial instead: `z¹² + 0.01 = 0`, twelve poles of radius 0.01^(1/12).
+#[test]
+fn closed_loop_poles_of_a_long_pure_delay() {
+    let mut num = vec![0.0; 12];
+    num.push(1.0);
+    let text = discrete_bench(1000.0, 4.0, (&num, &[1.0]), (&[0.01], &[1.0]), (8.0, 1.0, 1.0))
+        .replace(
+            "cases: [(name: \"nominal\", plant: Nominal)]",
+            "cases: [(name: \"nominal\", plant: Nominal), (name: \"more delay\", plant: NominalTimes(Delay(9)))]",
+        );
+    let s = seekbench::preset::load_str(&text).unwrap();
+    let cl = s.case_loop(0).unwrap();
+    assert!(cl.is_stable());
+    let radius = 0.01_f64.powf(1.0 / 12.0);
+    let nonzero: Vec<_> = cl.poles.iter().filter(|p| p.norm() > 1e-6).collect();
+    assert_eq!(nonzero.len(), 12, "{:?}", cl.poles);
+    for p in nonzero {
+        assert!((p.norm() - radius).abs() < 1e-12, "{p}");
+        assert!((p.powu(12) + 0.01).norm() < 1e-14, "{p}");
+    }
+    let sweep = s.sweep().unwrap();
+    assert!(sweep.cases.iter().all(|c| !c.unstable));
+}
+
+/// The simulation's realization keeps its digits at high sample rates: the step response
+/// of a modal plant (5 Hz well damped, 30/300/3000 Hz modes of mixed sign) through the
+/// core's sections against the reference state space, at 20 and 100 kHz.
+#[test]
+fn sections_simulate_a_fast_sampled_modal_plant_to_1e_12() {
+    let modes = [
+        (5.0, 0.7, 1.0),
+        (30.0, 0.02, 0.3),
+        (300.0, 0.01, -0.05),
+        (3000.0, 0.005, 0.01),
+    ];
+    let model = ModalModel::sum(
+        modes
+            .iter()
+            .map(|&(hz, zeta, dc)| ModalTerm::Mode { hz, zeta, gain: dc })
+            .collect(),
+    );
+    let residues: Vec<(f64, f64, f64)> = modes
+        .iter()
+        .map(|&(hz, zeta, dc)| (hz, zeta, dc * (std::f64::consts::TAU * hz).powi(2)))
+        .collect();
+    let reference = modal(1.0, false, &residues);
+    for fs in [20_000.0, 100_000.0] {
+        let g = model.zoh(1.0 / fs, 0).unwrap();
+        let n = 20_000;
+        let y = seekbench::lti::Sections::from_zpk(&g).filter(&vec![1.0; n]);
+        let (phi, gamma) = mp::zoh(&reference.a, &reference.b, 1.0 / fs);
+        let m = reference.a.len();
+        let mut x = vec![M::zero(); m];
+        let mut worst = 0.0_f64;
+        for yk in &y {
+            let want = (0..m).fold(M::zero(), |s, i| &s + &(&M::f(reference.c[i]) * &x[i]));
+            worst = worst.max((yk - want.to_f64()).abs());
+            x = (0..m)
+                .map(|i| &(0..m).fold(M::zero(), |s, j| &s + &(phi.at(i, j) * &x[j])) + &gamma[i])
+                .collect();
+        }
+        // The response peaks near 1.5.
+        assert!(worst < 1.5e-12, "at {fs} Hz: {worst:e}");
+    }
+}

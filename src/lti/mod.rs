@@ -18,7 +18,7 @@ pub use filter::{Filter, RealizedFilter};
 pub use margins::{Crossing, Endpoint, Margins, Modulus, margins};
 pub use modal::{ModalModel, ModalTerm};
 pub use poly::Poly;
-pub use sections::{Biquad, Sections};
+pub use sections::{Section, Sections};
 pub use ss::Ss;
 pub use tf::Tf;
 pub use zpk::Zpk;

@@ -1,38 +1,85 @@
-//! Cascaded second-order sections: the realization every simulation runs through.
+//! Cascaded sections: the realization every simulation runs through, well conditioned at
+//! any sample rate.
 //!
-//! A factored model `k · q^d · Π(1 − zᵢq)/Π(1 − pⱼq)` is grouped into real sections
-//! `(1 + b₁q + b₂q²)/(1 + a₁q + a₂q²)`, each run in transposed direct form II. With every
-//! section's `b₀ = 1`, the cascade's direct feedthrough is exactly the gain `k` and its
-//! free response is the sum of the sections' first states, which makes the closed-loop
-//! algebra (and an algebraic loop, when `d = 0`) cheap. Poles are paired with their
-//! nearest zeros (as scipy's `zpk2sos`), which keeps the intermediate signals small.
+//! A factored model `k · q^d · Π(1 − zᵢq)/Π(1 − pⱼq)` is grouped into real sections, each
+//! with unit feedthrough, `y = x + c·s`, its states `s` driven by its input:
+//!
+//! - a complex pole pair `a ± jb` in *coupled form*, `s⁺ = [[a, −b], [b, a]]·s + [x, 0]`,
+//!   with two zeros `z₁, z₂`: `y = x + γ₁s₁ + γ₂s₂`, `γ₁ = (a − z₁) + (a − z₂)`,
+//!   `γ₂ = ((z₁ − a)(z₂ − a) − b²)/b`;
+//! - a real pole `p` with a zero `z`: `s⁺ = p·s + x`, `y = x + (p − z)·s`;
+//! - leftover zeros as a short FIR, `y = x + c₁x₋₁ + c₂x₋₂`.
+//!
+//! Every coefficient is a pole's own coordinate or a difference of a pole and a zero taken
+//! from their values, never a sum that cancels: a transposed-direct-form biquad stores a
+//! pole pair near z = 1 as `1 − 2r cos θ q + r² q²` and loses `1/θ²` of its digits (at
+//! 100 kHz a step response of a rigid body with 30/300/3000 Hz modes was off by 4e-10;
+//! here by 2e-13, `tests/numerics.rs`). Poles closest to the unit circle come first, each
+//! with its nearest zeros, which keeps the intermediate signals small. With unit
+//! feedthrough in every section the cascade's direct feedthrough is exactly the gain `k`
+//! and its free response is the sum of the sections' own, which makes the closed-loop
+//! algebra (and an algebraic loop, when `d = 0`) cheap.
 
 use num_complex::Complex64;
 
-use super::{poly::Poly, roots::pair_conjugates, zpk::Zpk};
+use super::{roots::pair_conjugates, zpk::Zpk};
 
-/// One real section `(1 + b₁q + b₂q²) / (1 + a₁q + a₂q²)`.
+/// One section with unit feedthrough, `y = x + free(s)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Biquad {
-    /// Numerator `q` coefficient.
-    pub b1: f64,
-    /// Numerator `q²` coefficient.
-    pub b2: f64,
-    /// Denominator `q` coefficient.
-    pub a1: f64,
-    /// Denominator `q²` coefficient.
-    pub a2: f64,
+pub enum Section {
+    /// A complex pole pair `a ± jb` (coupled form) with two zeros.
+    Coupled {
+        /// Real part of the pole.
+        a: f64,
+        /// Imaginary part of the pole (positive).
+        b: f64,
+        /// `γ₁`.
+        g1: f64,
+        /// `γ₂`.
+        g2: f64,
+    },
+    /// A real pole `p` with a zero `z` (`k = p − z`; no zero is `z = 0`).
+    Real {
+        /// The pole.
+        p: f64,
+        /// `p − z`.
+        k: f64,
+    },
+    /// Zeros without poles: `1 + c₁q + c₂q²`.
+    Fir {
+        /// `c₁`.
+        c1: f64,
+        /// `c₂`.
+        c2: f64,
+    },
 }
 
-impl Biquad {
-    /// One transposed-direct-form-II step: returns the output and updates `s`.
-    #[inline]
-    pub fn step(&self, x: f64, s: &mut [f64; 2]) -> f64 {
-        let y = x + s[0];
-        s[0] = self.b1 * x - self.a1 * y + s[1];
-        s[1] = self.b2 * x - self.a2 * y;
-        y
+impl Section {
+    /// The section as a state space `(A, B, C)` with `D = 1` (its states as the cascade
+    /// keeps them; a real section has one).
+    pub fn matrices(&self) -> ([f64; 4], [f64; 2], [f64; 2], usize) {
+        match *self {
+            Section::Coupled { a, b, g1, g2 } => ([a, -b, b, a], [1.0, 0.0], [g1, g2], 2),
+            Section::Real { p, k } => ([p, 0.0, 0.0, 0.0], [1.0, 0.0], [k, 0.0], 1),
+            Section::Fir { c1, c2 } => ([0.0, 0.0, 1.0, 0.0], [1.0, 0.0], [c1, c2], 2),
+        }
     }
+
+    fn rank(&self) -> u8 {
+        match self {
+            Section::Coupled { .. } => 0,
+            Section::Real { .. } => 1,
+            Section::Fir { .. } => 2,
+        }
+    }
+}
+
+/// The states of a cascade, one block per kind of section.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CascadeState {
+    coupled: Vec<[f64; 2]>,
+    real: Vec<f64>,
+    fir: Vec<[f64; 2]>,
 }
 
 /// `k · q^d · Π sections`: a cascade realization of a [`Zpk`].
@@ -42,140 +89,182 @@ pub struct Sections {
     pub gain: f64,
     /// Input delay `d` in samples.
     pub delay: usize,
-    /// The sections, run in order.
-    pub biquads: Vec<Biquad>,
+    /// The sections, run in order: the coupled ones, then the real, then the FIR ones
+    /// (each group in the order of its poles' nearness to the unit circle), so that the
+    /// inner loops run over three slices without a branch per sample.
+    pub sections: Vec<Section>,
+    coupled: Vec<[f64; 4]>,
+    real: Vec<[f64; 2]>,
+    fir: Vec<[f64; 2]>,
 }
 
-/// A real factor: one real root or a conjugate pair, as `(c₁, c₂)` of `1 + c₁q + c₂q²`.
-#[derive(Debug, Clone, Copy)]
-struct Factor {
-    c1: f64,
-    c2: f64,
-    /// A representative root, for pairing.
-    root: Complex64,
-    /// How many roots (1 or 2).
-    count: usize,
+/// The zero (or zero pair) nearest `p` among `zeros`, removed from them.
+fn take_nearest(zeros: &mut Vec<Complex64>, p: Complex64) -> Option<Complex64> {
+    let i = zeros
+        .iter()
+        .enumerate()
+        .min_by(|(_, a), (_, b)| (**a - p).norm().total_cmp(&(**b - p).norm()))
+        .map(|(i, _)| i)?;
+    Some(zeros.swap_remove(i))
 }
 
-fn factors(roots: &[Complex64]) -> Vec<Factor> {
-    let paired = pair_conjugates(roots);
-    let mut reals: Vec<f64> = paired
-        .iter()
-        .filter(|z| z.im == 0.0)
-        .map(|z| z.re)
-        .collect();
-    let mut out: Vec<Factor> = paired
-        .iter()
-        .filter(|z| z.im > 0.0)
-        .map(|z| Factor {
-            c1: -2.0 * z.re,
-            c2: z.norm_sqr(),
-            root: *z,
-            count: 2,
-        })
-        .collect();
-    // Real roots: pair neighbours (sorted), the odd one out stays first order.
-    reals.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
-    let mut it = reals.chunks(2);
-    for ch in it.by_ref() {
-        match *ch {
-            [r1, r2] => out.push(Factor {
-                c1: -(r1 + r2),
-                c2: r1 * r2,
-                root: Complex64::new(r1, 0.0),
-                count: 2,
-            }),
-            [r] => out.push(Factor {
-                c1: -r,
-                c2: 0.0,
-                root: Complex64::new(r, 0.0),
-                count: 1,
-            }),
-            _ => {}
-        }
-    }
-    out
+/// The section of a complex pole pair `p, p̄` with zeros `z₁, z₂` (either conjugates or
+/// two reals; a missing zero is `0`).
+fn coupled(p: Complex64, z1: Complex64, z2: Complex64) -> Section {
+    let (a, b) = (p.re, p.im);
+    let g1 = ((Complex64::new(a, 0.0) - z1) + (Complex64::new(a, 0.0) - z2)).re;
+    let g2 = (((z1 - a) * (z2 - a)).re - b * b) / b;
+    Section::Coupled { a, b, g1, g2 }
 }
 
 impl Sections {
-    /// The cascade realization of `g`: pole factors taken closest to the unit circle
-    /// first, each with the nearest remaining zero factor.
+    /// The cascade realization of `g`: poles closest to the unit circle first, each with
+    /// its nearest zeros.
     pub fn from_zpk(g: &Zpk) -> Self {
-        let mut pf = factors(&g.poles);
-        pf.sort_by(|a, b| b.root.norm().total_cmp(&a.root.norm()));
-        let mut zf = factors(&g.zeros);
-        let mut biquads = Vec::with_capacity(pf.len().max(zf.len()));
-        for p in &pf {
-            let best = zf
-                .iter()
-                .enumerate()
-                .min_by(|(_, a), (_, b)| {
-                    (a.root - p.root)
-                        .norm()
-                        .total_cmp(&(b.root - p.root).norm())
-                })
-                .map(|(i, _)| i);
-            let (b1, b2) = match best {
-                Some(i) => {
-                    let z = zf.swap_remove(i);
-                    (z.c1, z.c2)
-                }
-                None => (0.0, 0.0),
-            };
-            biquads.push(Biquad {
-                b1,
-                b2,
-                a1: p.c1,
-                a2: p.c2,
-            });
-        }
-        // Leftover zeros become FIR sections, two roots at a time.
-        let mut pending: Option<Factor> = None;
-        for z in zf {
-            if z.count == 1 {
-                if let Some(prev) = pending.take() {
-                    let poly = &Poly::new([1.0, prev.c1]) * &Poly::new([1.0, z.c1]);
-                    biquads.push(Biquad {
-                        b1: poly.coeff(1),
-                        b2: poly.coeff(2),
-                        a1: 0.0,
-                        a2: 0.0,
-                    });
+        let poles = pair_conjugates(&g.poles);
+        let zeros = pair_conjugates(&g.zeros);
+        // Zero "units": a real zero, or the upper member of a conjugate pair.
+        let mut real_zeros: Vec<Complex64> =
+            zeros.iter().copied().filter(|z| z.im == 0.0).collect();
+        let mut pair_zeros: Vec<Complex64> = zeros.iter().copied().filter(|z| z.im > 0.0).collect();
+        let mut units: Vec<Complex64> = poles.iter().copied().filter(|p| p.im >= 0.0).collect();
+        units.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        let mut sections = Vec::with_capacity(units.len() + zeros.len() / 2);
+        let zero = Complex64::new(0.0, 0.0);
+        for p in units {
+            if p.im > 0.0 {
+                // The nearer of: the nearest conjugate zero pair, or the two nearest reals.
+                let pair = pair_zeros
+                    .iter()
+                    .map(|z| (z - p).norm())
+                    .fold(f64::INFINITY, f64::min);
+                let real = real_zeros
+                    .iter()
+                    .map(|z| (z - p).norm())
+                    .fold(f64::INFINITY, f64::min);
+                let section = if pair <= real && pair.is_finite() {
+                    let z = take_nearest(&mut pair_zeros, p).unwrap_or(zero);
+                    coupled(p, z, z.conj())
                 } else {
-                    pending = Some(z);
-                }
+                    let z1 = take_nearest(&mut real_zeros, p).unwrap_or(zero);
+                    let z2 = take_nearest(&mut real_zeros, p).unwrap_or(zero);
+                    coupled(p, z1, z2)
+                };
+                sections.push(section);
             } else {
-                biquads.push(Biquad {
-                    b1: z.c1,
-                    b2: z.c2,
-                    a1: 0.0,
-                    a2: 0.0,
+                let z = take_nearest(&mut real_zeros, p).unwrap_or(zero);
+                sections.push(Section::Real {
+                    p: p.re,
+                    k: p.re - z.re,
                 });
             }
         }
-        if let Some(z) = pending {
-            biquads.push(Biquad {
-                b1: z.c1,
-                b2: 0.0,
-                a1: 0.0,
-                a2: 0.0,
+        // Leftover zeros become FIR sections, two roots at a time.
+        for z in pair_zeros {
+            sections.push(Section::Fir {
+                c1: -2.0 * z.re,
+                c2: z.norm_sqr(),
             });
         }
-        Self {
-            gain: g.gain,
-            delay: g.delay,
-            biquads,
+        for ch in real_zeros.chunks(2) {
+            sections.push(match *ch {
+                [z1, z2] => Section::Fir {
+                    c1: -(z1.re + z2.re),
+                    c2: z1.re * z2.re,
+                },
+                [z] => Section::Fir { c1: -z.re, c2: 0.0 },
+                _ => continue,
+            });
         }
+        Self::from_sections(g.gain, g.delay, sections)
+    }
+
+    /// A cascade of `sections` (stably sorted by kind) behind gain and delay.
+    pub fn from_sections(gain: f64, delay: usize, mut sections: Vec<Section>) -> Self {
+        sections.sort_by_key(Section::rank);
+        let mut out = Self {
+            gain,
+            delay,
+            sections: Vec::new(),
+            coupled: Vec::new(),
+            real: Vec::new(),
+            fir: Vec::new(),
+        };
+        for s in &sections {
+            match *s {
+                Section::Coupled { a, b, g1, g2 } => out.coupled.push([a, b, g1, g2]),
+                Section::Real { p, k } => out.real.push([p, k]),
+                Section::Fir { c1, c2 } => out.fir.push([c1, c2]),
+            }
+        }
+        out.sections = sections;
+        out
+    }
+
+    /// A cascade state at rest.
+    pub fn state(&self) -> CascadeState {
+        CascadeState {
+            coupled: vec![[0.0; 2]; self.coupled.len()],
+            real: vec![0.0; self.real.len()],
+            fir: vec![[0.0; 2]; self.fir.len()],
+        }
+    }
+
+    /// The free response of the sections (the output less their input), from the states
+    /// before the step.
+    #[inline]
+    pub fn free(&self, st: &CascadeState) -> f64 {
+        let c: f64 = self
+            .coupled
+            .iter()
+            .zip(&st.coupled)
+            .map(|(q, s)| q[2] * s[0] + q[3] * s[1])
+            .sum();
+        let r: f64 = self.real.iter().zip(&st.real).map(|(q, s)| q[1] * s).sum();
+        let f: f64 = self
+            .fir
+            .iter()
+            .zip(&st.fir)
+            .map(|(q, s)| q[0] * s[0] + q[1] * s[1])
+            .sum();
+        c + r + f
+    }
+
+    /// One sample through the sections (not the gain or delay): the output, the states
+    /// advanced.
+    #[inline]
+    pub fn step(&self, st: &mut CascadeState, x: f64) -> f64 {
+        let mut v = x;
+        for (q, s) in self.coupled.iter().zip(st.coupled.iter_mut()) {
+            let [a, b, g1, g2] = *q;
+            let y = v + g1 * s[0] + g2 * s[1];
+            let s0 = a * s[0] - b * s[1] + v;
+            s[1] = b * s[0] + a * s[1];
+            s[0] = s0;
+            v = y;
+        }
+        for (q, s) in self.real.iter().zip(st.real.iter_mut()) {
+            let y = v + q[1] * *s;
+            *s = q[0] * *s + v;
+            v = y;
+        }
+        for (q, s) in self.fir.iter().zip(st.fir.iter_mut()) {
+            let y = v + q[0] * s[0] + q[1] * s[1];
+            s[1] = s[0];
+            s[0] = v;
+            v = y;
+        }
+        v
     }
 
     /// Number of sections.
     pub fn len(&self) -> usize {
-        self.biquads.len()
+        self.sections.len()
     }
 
     /// True for a pure gain and delay.
     pub fn is_empty(&self) -> bool {
-        self.biquads.is_empty()
+        self.sections.is_empty()
     }
 
     /// Filter a whole signal from rest: `y = k q^d Π sections · x`. `y` must be as long
@@ -187,10 +276,11 @@ impl Sections {
         for (yk, &xk) in y[d..n].iter_mut().zip(x) {
             *yk = self.gain * xk;
         }
-        for bq in &self.biquads {
-            let mut s = [0.0; 2];
+        for section in &self.sections {
+            let one = Self::from_sections(1.0, 0, vec![*section]);
+            let mut st = one.state();
             for v in &mut y[d..n] {
-                *v = bq.step(*v, &mut s);
+                *v = one.step(&mut st, *v);
             }
         }
     }

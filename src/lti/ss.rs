@@ -78,12 +78,15 @@ impl Ss {
             c[d - 1] = 1.0;
             out = out.then(&Ss { a, b, c, d: 0.0 });
         }
-        for bq in &s.biquads {
-            // y = x + s₁;  s₁⁺ = (b₁−a₁)x − a₁s₁ + s₂;  s₂⁺ = (b₂−a₂)x − a₂s₁.
+        for section in &s.sections {
+            // y = x + C s, s⁺ = A s + B x (the section's own states).
+            let (a, b, c, n) = section.matrices();
             let sec = Ss {
-                a: DMatrix::from_row_slice(2, 2, &[-bq.a1, 1.0, -bq.a2, 0.0]),
-                b: DVector::from_column_slice(&[bq.b1 - bq.a1, bq.b2 - bq.a2]),
-                c: RowDVector::from_row_slice(&[1.0, 0.0]),
+                a: DMatrix::from_row_slice(2, 2, &a)
+                    .view((0, 0), (n, n))
+                    .into_owned(),
+                b: DVector::from_column_slice(&b[..n]),
+                c: RowDVector::from_row_slice(&c[..n]),
                 d: 1.0,
             };
             out = out.then(&sec);
@@ -135,10 +138,46 @@ pub fn matrix_poles(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
 /// Poles of the negative-feedback loop `y = P u, u = C(r − y)`: the eigenvalues of the
 /// closed-loop state matrix built from both section realizations. Includes the poles at
 /// the origin that the delays contribute.
+///
+/// Where the capped eigenvalue iteration gives up (a long pure delay under a small gain
+/// makes a nearly nilpotent matrix it cannot split), the poles are the roots of the
+/// characteristic polynomial `A_P·C_D + q^d·B_P·C_N`, formed in double-double from the
+/// factors and refined against its double-double residual.
 pub fn feedback_poles(plant: &super::Zpk, comp: &super::Zpk) -> Result<Vec<Complex64>> {
     let p = Ss::from_sections(&Sections::from_zpk(plant));
     let c = Ss::from_sections(&Sections::from_zpk(comp));
-    matrix_poles(&p.closed_loop_matrix(&c)?)
+    match matrix_poles(&p.closed_loop_matrix(&c)?) {
+        Ok(poles) => Ok(poles),
+        Err(e) => characteristic_poles(plant, comp).ok_or(e),
+    }
+}
+
+/// The closed-loop poles as the roots of `A_P(q)·C_D(q) + q^{d_P + d_C}·B_P(q)·C_N(q)`
+/// (in z: the polynomial's coefficients reversed).
+fn characteristic_poles(plant: &super::Zpk, comp: &super::Zpk) -> Option<Vec<Complex64>> {
+    use super::dd::{Dd, DdPoly};
+    let num = |g: &super::Zpk| {
+        let mut p = DdPoly::from_reciprocal_roots(&g.zeros);
+        for c in &mut p.c {
+            *c = c.mul_f64(g.gain);
+        }
+        p
+    };
+    let den = |g: &super::Zpk| DdPoly::from_reciprocal_roots(&g.poles);
+    let mut feedback = num(plant).mul(&num(comp));
+    let mut shifted = vec![Dd::ZERO; plant.delay + comp.delay];
+    shifted.append(&mut feedback.c);
+    feedback.c = shifted;
+    let mut chi = den(plant).mul(&den(comp)).add(&feedback);
+    while chi.c.len() > 1 && chi.c.last().is_some_and(|x| x.hi == 0.0) {
+        chi.c.pop();
+    }
+    chi.c.reverse();
+    let roots = super::roots::roots_of(&chi).roots;
+    roots
+        .iter()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+        .then_some(roots)
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ use num_complex::Complex64;
 
 use crate::{
     error::Result,
-    lti::{Biquad, Sections, Zpk, ss::feedback_poles},
+    lti::{Sections, Zpk, ss::feedback_poles},
 };
 
 /// The loop of a true plant `P` and the compensator `C`.
@@ -46,16 +46,15 @@ impl Loop {
             self.simulate_algebraic(r, u_ff, u, y, n);
             return;
         }
-        let mut sp = vec![[0.0_f64; 2]; self.plant.len()];
-        let mut sc = vec![[0.0_f64; 2]; self.comp.len()];
+        let (mut sp, mut sc) = (self.plant.state(), self.comp.state());
         let (gp, gc) = (self.plant.gain, self.comp.gain);
-        let (pb, cb) = (&self.plant.biquads[..], &self.comp.biquads[..]);
+        let (pb, cb) = (&self.plant, &self.comp);
         // Before the delay has passed the plant only sees zeros (it starts at rest).
         for k in 0..n {
             let x = if k >= d { gp * u[k - d] } else { 0.0 };
-            let yk = cascade(pb, &mut sp, x);
+            let yk = pb.step(&mut sp, x);
             let e = r[k] - yk;
-            let uk = cascade(cb, &mut sc, gc * e) + u_ff[k];
+            let uk = cb.step(&mut sc, gc * e) + u_ff[k];
             y[k] = yk;
             u[k] = uk;
         }
@@ -93,8 +92,8 @@ impl Loop {
             self.simulate(r_b, u_ff_b, u_b, y_b);
             return;
         }
-        let (pb, cb) = (&self.plant.biquads[..], &self.comp.biquads[..]);
-        let (mut spa, mut sca) = (vec![[0.0_f64; 2]; pb.len()], vec![[0.0_f64; 2]; cb.len()]);
+        let (pb, cb) = (&self.plant, &self.comp);
+        let (mut spa, mut sca) = (pb.state(), cb.state());
         let (mut spb, mut scb) = (spa.clone(), sca.clone());
         let (gp, gc) = (self.plant.gain, self.comp.gain);
         for k in 0..n {
@@ -103,10 +102,10 @@ impl Loop {
             } else {
                 (0.0, 0.0)
             };
-            let ya = cascade(pb, &mut spa, xa);
-            let yb = cascade(pb, &mut spb, xb);
-            let ua = cascade(cb, &mut sca, gc * (r_a[k] - ya)) + u_ff_a[k];
-            let ub = cascade(cb, &mut scb, gc * (r_b[k] - yb)) + u_ff_b[k];
+            let ya = pb.step(&mut spa, xa);
+            let yb = pb.step(&mut spb, xb);
+            let ua = cb.step(&mut sca, gc * (r_a[k] - ya)) + u_ff_a[k];
+            let ub = cb.step(&mut scb, gc * (r_b[k] - yb)) + u_ff_b[k];
             y_a[k] = ya;
             y_b[k] = yb;
             u_a[k] = ua;
@@ -116,31 +115,21 @@ impl Loop {
 
     /// `d = 0`: `y = g_P u + F_P`, `u = g_C (r − y) + F_C + u_ff`, solved for `u`.
     fn simulate_algebraic(&self, r: &[f64], u_ff: &[f64], u: &mut [f64], y: &mut [f64], n: usize) {
-        let mut sp = vec![[0.0_f64; 2]; self.plant.len()];
-        let mut sc = vec![[0.0_f64; 2]; self.comp.len()];
+        let (mut sp, mut sc) = (self.plant.state(), self.comp.state());
         let (gp, gc) = (self.plant.gain, self.comp.gain);
         let den = 1.0 + gp * gc;
         for k in 0..n {
-            // Free responses: with b₀ = 1 per section the cascade output is x + Σ s₁.
-            let fp: f64 = sp.iter().map(|s| s[0]).sum();
-            let fc: f64 = sc.iter().map(|s| s[0]).sum();
+            // Free responses: with unit feedthrough per section the cascade output is
+            // x + Σ free(sᵢ).
+            let fp = self.plant.free(&sp);
+            let fc = self.comp.free(&sc);
             let uk = (gc * (r[k] - fp) + fc + u_ff[k]) / den;
-            let yk = cascade(&self.plant.biquads, &mut sp, gp * uk);
-            let _ = cascade(&self.comp.biquads, &mut sc, gc * (r[k] - yk));
+            let yk = self.plant.step(&mut sp, gp * uk);
+            let _ = self.comp.step(&mut sc, gc * (r[k] - yk));
             y[k] = yk;
             u[k] = uk;
         }
     }
-}
-
-/// Run one sample through a cascade.
-#[inline]
-fn cascade(b: &[Biquad], s: &mut [[f64; 2]], x: f64) -> f64 {
-    let mut v = x;
-    for (bq, st) in b.iter().zip(s.iter_mut()) {
-        v = bq.step(v, st);
-    }
-    v
 }
 
 #[cfg(test)]

@@ -135,7 +135,7 @@ pub fn build(b: &Bench) -> R<Study> {
     let nominal = ctx.nominal("nominal", &b.nominal)?;
     let comp = ctx.compensator(&b.compensator)?;
     let design = design(b, &nominal.0, &comp)?;
-    let cases = cases(b, &ctx, &nominal)?;
+    let cases = cases(b, &ctx, &nominal, &comp)?;
     let population = b
         .population
         .as_ref()
@@ -233,7 +233,12 @@ fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: &crate::lti::Zpk) -> R<Des
 }
 
 /// The true plants, with unique names.
-fn cases(b: &Bench, ctx: &Ctx, nominal: &(crate::lti::Zpk, crate::study::Family)) -> R<Vec<Case>> {
+fn cases(
+    b: &Bench,
+    ctx: &Ctx,
+    nominal: &(crate::lti::Zpk, crate::study::Family),
+    comp: &crate::lti::Zpk,
+) -> R<Vec<Case>> {
     if b.cases.is_empty() {
         return Err(invalid(
             "cases",
@@ -263,6 +268,9 @@ fn cases(b: &Bench, ctx: &Ctx, nominal: &(crate::lti::Zpk, crate::study::Family)
             ));
         }
         let plant = ctx.case(&format!("{path}.plant"), nominal, &c.plant)?;
+        // Its loop must be one the bench can analyse (closed-loop poles found).
+        crate::study::CaseLoop::new(&plant, comp)
+            .map_err(|e| invalid(format!("{path}.plant"), format!("case \"{}\": {e}", c.name)))?;
         cases.push(Case {
             name: c.name.clone(),
             plant,
