@@ -125,11 +125,15 @@ fn sweep_and_margins(
         }
         match m.gain_margin() {
             Some(gm) => lines.push(Line::raw(format!(
-                " GM {:.2} dB @ {}",
+                " GM {:.2} dB @ {}{}",
                 gm.margin,
-                hz(gm.hz)
+                hz(gm.hz),
+                if gm.endpoint.is_some() { " (end)" } else { "" }
             ))),
             None => lines.push(Line::styled(" GM: no phase crossover", dim)),
+        }
+        if let Some(md) = m.modulus {
+            lines.push(Line::raw(format!(" MM {:.3} @ {}", md.value, hz(md.hz))));
         }
     }
 }
