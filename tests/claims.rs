@@ -122,11 +122,3 @@ fn the_disk_drive_population_favours_cli_at_the_median_and_pi_at_the_tail() {
         .unwrap();
     assert_eq!(best, worst.min.pi);
 }
-#[test]
-fn dbg_poles() {
-    let s = load("disk-drive");
-    let cl = s.case_loop(0).unwrap();
-    let mut p = cl.poles.clone();
-    p.sort_by(|a, b| a.re.total_cmp(&b.re));
-    eprintln!("{p:?}");
-}

@@ -644,3 +644,67 @@ fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
     assert_eq!(best_pi, worst.min[Arch::Pi]);
     assert!(text(&render(&a, 140, 45)).contains(&format!("population member #{}", worst.index)));
 }
+
+/// docs/gallery.md shows every screen at 110×32 in ASCII (the README the seek screen);
+/// each block after a `<!-- screen: NAME -->` marker must be what the bench draws now
+/// (trailing blanks trimmed, as a terminal capture has them). `SEEKBENCH_DOCS=bless`
+/// rewrites them.
+#[test]
+fn the_gallery_is_what_the_bench_draws() {
+    let mut a = app(true, false);
+    // Play the seek cursor to its end, as a user does before reading the cursor panel.
+    update(&mut a, Message::PlayPause);
+    for _ in 0..10_000 {
+        if !a.cursor.playing {
+            break;
+        }
+        update(&mut a, Message::Tick);
+    }
+    assert!(!a.cursor.playing, "the cursor stops at the end of the seek");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut stale = Vec::new();
+    for (file, screens) in [("README.md", 1), ("docs/gallery.md", Screen::ALL.len())] {
+        let path = root.join(file);
+        let doc = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = doc.lines().collect();
+        let mut out: Vec<String> = Vec::new();
+        let (mut at, mut shown) = (0, 0);
+        for (i, line) in lines.iter().enumerate() {
+            let Some(name) = line
+                .strip_prefix("<!-- screen: ")
+                .and_then(|r| r.strip_suffix(" -->"))
+            else {
+                continue;
+            };
+            let screen = *Screen::ALL
+                .iter()
+                .find(|s| format!("{s:?}").to_lowercase() == name)
+                .unwrap_or_else(|| panic!("{file}: no screen {name:?}"));
+            update(&mut a, Message::Show(screen));
+            let drawn: Vec<String> = text(&render(&a, 110, 32))
+                .lines()
+                .map(|l| l.trim_end().to_string())
+                .collect();
+            assert!(lines[i + 1].starts_with("```"), "{file} {name}: no fence");
+            let end = (i + 2..lines.len())
+                .find(|&j| lines[j].starts_with("```"))
+                .unwrap();
+            if lines[i + 2..end] != drawn {
+                stale.push(format!("{file}: {name}"));
+            }
+            out.extend(lines[at..i + 2].iter().map(|s| (*s).to_string()));
+            out.extend(drawn);
+            at = end;
+            shown += 1;
+        }
+        out.extend(lines[at..].iter().map(|s| (*s).to_string()));
+        assert_eq!(shown, screens, "{file}: screens shown");
+        if std::env::var("SEEKBENCH_DOCS").is_ok_and(|v| v == "bless") {
+            std::fs::write(&path, out.join("\n") + "\n").unwrap();
+        }
+    }
+    assert!(
+        std::env::var("SEEKBENCH_DOCS").is_ok_and(|v| v == "bless") || stale.is_empty(),
+        "differs from what the bench draws: {stale:?} (rerun with SEEKBENCH_DOCS=bless)"
+    );
+}

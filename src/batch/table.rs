@@ -131,7 +131,7 @@ fn margins_section(o: &mut String, p: &PresetReport) {
                 .collect();
             let _ = writeln!(
                 o,
-                "      delay margin [samples], each crossover:   {}",
+                "      delay margin [samples], each crossover:    {}",
                 dm.join(", ")
             );
         }
