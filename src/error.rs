@@ -53,6 +53,15 @@ impl std::fmt::Display for Short {
     }
 }
 
+/// `x` rounded up to two significant digits (`1.2008e13` → `1.3e13`).
+fn round_up(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let scale = 10f64.powi(x.log10().floor() as i32 - 1);
+    (x / scale).ceil() * scale
+}
+
 /// Result alias of the core.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -159,6 +168,26 @@ pub enum Error {
         what: String,
         /// Why, in plain words.
         why: String,
+    },
+    /// A run whose estimated work is above the budget.
+    #[error(
+        "{what} would take about {work:.2e} multiply-adds ({members} members × \
+         {per_member:.2e} each, estimated from the first ones), above the budget of \
+         {budget:.2e} (about a minute on two cores); ask for fewer members, or raise the \
+         budget with --budget {}",
+        Short(round_up(*work))
+    )]
+    OverBudget {
+        /// What would run.
+        what: String,
+        /// Members asked for.
+        members: usize,
+        /// Estimated work of one member.
+        per_member: f64,
+        /// Estimated work in all.
+        work: f64,
+        /// The budget.
+        budget: f64,
     },
     /// A numerical computation that did not converge.
     #[error("{what} did not converge")]

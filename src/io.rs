@@ -162,7 +162,7 @@ pub fn read_regular(path: &Path, limit: u64) -> Result<String, ReadError> {
     if !meta.is_file() {
         return Err(ReadError::NotRegular(kind_of(&meta)));
     }
-    let f = File::open(path)?;
+    let f = open_nonblocking(path)?;
     if !f.metadata()?.is_file() {
         return Err(ReadError::NotRegular("a special file"));
     }
@@ -172,6 +172,22 @@ pub fn read_regular(path: &Path, limit: u64) -> Result<String, ReadError> {
         return Err(ReadError::TooLarge(limit));
     }
     String::from_utf8(bytes).map_err(|e| ReadError::NotText(e.utf8_error().valid_up_to()))
+}
+
+/// Open for reading without blocking, should the path have been replaced by a FIFO
+/// since its type was checked (opening a FIFO blocks until a writer appears).
+#[cfg(unix)]
+fn open_nonblocking(path: &Path) -> io::Result<File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+}
+
+#[cfg(not(unix))]
+fn open_nonblocking(path: &Path) -> io::Result<File> {
+    File::open(path)
 }
 
 /// Create `dest` with what `write` produces, atomically, failing with

@@ -27,7 +27,19 @@ pub const MAX_DRAWS: usize = 64;
 pub const MAX_DRAWN_DELAY: usize = MAX_ORDER;
 /// Most members × sweep points a population may ask for.
 pub const MAX_MEMBER_SWEEP_POINTS: usize = 50_000_000;
-/// Most estimated work of one run, in simulated samples (members × 2 architectures ×
-/// horizon, plus sweep points × the convolution). About a minute on two cores; the
-/// command line can raise it with `--budget`.
-pub const WORK_BUDGET: f64 = 2e10;
+/// Most estimated work of a population run, in multiply-adds (a simulated state update
+/// counts as [`STATE_UPDATE_WORK`](crate::study::STATE_UPDATE_WORK)), estimated from the
+/// first members before the run starts: about a minute on the two cores of the machine
+/// in docs/benchmarks.md. `--budget` raises it.
+pub const WORK_BUDGET: f64 = 2.5e11;
+
+/// Largest damping ratio: above it a mode is two real poles decades apart (write them as
+/// `Lag` terms), and the ZOH of the slow one is indistinguishable from z = 1.
+pub const MAX_ZETA: f64 = 1e3;
+/// Range of a drawn multiplier on the overall gain.
+pub const GAIN_FACTOR_RANGE: (f64, f64) = (1e-6, 1e6);
+/// Largest magnitude of a drawn modal gain.
+pub const MODAL_GAIN_MAX: f64 = 1e12;
+/// Lowest frequency of `--freq --hz`, as a fraction of the sample rate: below it the
+/// loop gain of a type-k loop overflows and `z = e^(jωT)` is 1 to within rounding.
+pub const MIN_FREQUENCY_FRACTION: f64 = 1e-12;

@@ -104,7 +104,14 @@ struct Cli {
     #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_MEMBERS as u64))]
     members: Option<u64>,
 
-    /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8).
+    /// Most estimated work of the populations, in multiply-adds (default 2.5e11, about a
+    /// minute on two cores); a run estimated above it is refused before it starts.
+    /// Example: --budget 1e13
+    #[arg(long, value_name = "WORK", value_parser = parse_budget)]
+    budget: Option<f64>,
+
+    /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8, and for
+    /// TERM=dumb or vt100).
     #[arg(long, conflicts_with = "batch")]
     ascii: bool,
 }
@@ -119,11 +126,21 @@ fn parse_method(s: &str) -> Result<MethodArg, String> {
     if s.eq_ignore_ascii_case("all") {
         return Ok(MethodArg::All);
     }
-    Method::parse(s).map(MethodArg::One).ok_or_else(|| {
-        format!(
+    Method::parse(s).map(MethodArg::One).map_err(|e| match e {
+        seekbench::inverse::MethodParseError::Unknown(_) => format!(
             "unknown method {s:?}: use zpetc, npz-ignore, zmetc, series[=N], preview[=P] or all"
-        )
+        ),
+        other => other.to_string(),
     })
+}
+
+fn parse_budget(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "must be a positive number of multiply-adds, such as 1e13, but is {s:?}"
+        )),
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -140,17 +157,38 @@ enum ArchArg {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return arguments(&e),
+    };
     if cli.batch {
         return run_batch(&cli);
     }
     run_bench(&cli)
 }
 
+/// Help, the version, or an argument error, printed by clap: 0 for help and version, 2
+/// for an error; 2 as well when the text cannot be written (a full or closed output
+/// must not pass for success).
+fn arguments(e: &clap::Error) -> ExitCode {
+    let shown = e.print().is_ok();
+    match e.kind() {
+        clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion if shown => {
+            ExitCode::SUCCESS
+        }
+        _ => ExitCode::from(2),
+    }
+}
+
 /// The interactive bench.
 #[cfg(feature = "tui")]
 fn run_bench(cli: &Cli) -> ExitCode {
-    match seekbench::tui::run(&cli.paths, cli.ascii) {
+    let opts = seekbench::tui::Options {
+        paths: cli.paths.clone(),
+        ascii: cli.ascii,
+        budget: budget(cli),
+    };
+    match seekbench::tui::run(&opts) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             say_error(&format!("{e:#}"));
@@ -174,8 +212,13 @@ fn say_error(msg: &str) {
     use std::io::Write;
     let mut err = std::io::stderr().lock();
     for line in msg.lines() {
+        let line = seekbench::report::printable(line);
         let _ = writeln!(err, "seekbench: error: {line}");
     }
+}
+
+fn budget(cli: &Cli) -> f64 {
+    cli.budget.unwrap_or(seekbench::limits::WORK_BUDGET)
 }
 
 fn run_batch(cli: &Cli) -> ExitCode {
@@ -200,6 +243,7 @@ fn run_batch(cli: &Cli) -> ExitCode {
         hz: cli.hz.clone(),
         population_only: cli.population,
         members: cli.members.map(|m| m as usize),
+        budget: budget(cli),
         method: match cli.method {
             None => MethodChoice::Preset,
             Some(MethodArg::One(m)) => MethodChoice::One(m),

@@ -57,6 +57,9 @@ fn a_file_over_the_size_limit_is_refused() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("above the limit of 1048576 bytes"), "{err}");
+    assert!(
+        err.contains("larger than the limit of 1048576 bytes"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

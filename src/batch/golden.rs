@@ -295,14 +295,26 @@ pub fn render(diffs: &[String]) -> String {
     s
 }
 
+/// `--golden` names a directory (or, to bless, a path where one can be made).
+fn golden_dir(dir: &Path) -> Result<(), BatchError> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(BatchError::Usage(format!(
+            "--golden {}: is a file; give the directory of the goldens (one JSON file per preset)",
+            dir.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Record the goldens of a report: the whole set is staged and replaces the old one only
 /// once every file is written.
 pub fn bless(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, BatchError> {
+    golden_dir(dir)?;
     std::fs::create_dir_all(dir)
         .map_err(|e| BatchError::Io(format!("cannot create {}: {e}", dir.display())))?;
     let mut set = Vec::with_capacity(rep.presets.len());
     for p in &rep.presets {
-        let text = serde_json::to_string_pretty(p)
+        let text = crate::report::json::to_string_pretty(p)
             .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
         set.push((path_for(dir, &p.id), format!("{text}\n").into_bytes()));
     }
@@ -338,6 +350,7 @@ fn read_golden(dir: &Path, id: &str) -> Result<PresetReport, BatchError> {
 /// Compare a report with the goldens in `dir`. The verdict is decided before anything is
 /// written, so a closed output can never turn drift into success.
 pub fn compare(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, BatchError> {
+    golden_dir(dir)?;
     let mut drift = Vec::new();
     for p in &rep.presets {
         drift.extend(diff(&read_golden(dir, &p.id)?, p));

@@ -10,6 +10,7 @@
 //! Nothing here touches the terminal: output goes to the writers given, and every result
 //! comes from the [`report`](crate::report) layer the bench renders too.
 
+mod check;
 pub mod golden;
 pub mod sources;
 pub mod sweeps;
@@ -81,6 +82,8 @@ pub struct Options {
     pub population_only: bool,
     /// Override each population's member count.
     pub members: Option<usize>,
+    /// The work budget of the populations ([`crate::limits::WORK_BUDGET`] unless raised).
+    pub budget: f64,
 }
 
 /// How a batch run ended.
@@ -116,6 +119,10 @@ pub enum BatchError {
     /// Output or golden files could not be written.
     #[error("{0}")]
     Io(String),
+    /// seekbench disagreed with itself (a sweep's minimum that direct simulation does
+    /// not reproduce): a bug to report, never a result.
+    #[error("internal check failed: {0}; please report this with the preset")]
+    Internal(String),
     /// The reader of the output went away (`seekbench … | head`).
     #[error("the output was closed")]
     BrokenPipe,
@@ -176,7 +183,12 @@ pub fn run(
     if opts.population_only {
         return sweeps::population_only(&runs, opts, out, err);
     }
-    let mut rep = sweeps::report_with(&runs, opts.members, false)?;
+    let run = sweeps::PopulationRun {
+        members: opts.members,
+        budget: opts.budget,
+        with_members: false,
+    };
+    let mut rep = sweeps::report_with(&runs, run)?;
     rep.undefined = undefined;
     // The verdict (or the recorded set) comes first: a closed output afterwards cannot
     // turn drift into success, nor leave a bless half done.

@@ -1,71 +1,20 @@
 //! Which presets a batch run loads: files, directories of them, or built-in ids.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::BatchError;
 use crate::{
-    preset::{self, PresetError, Source},
+    preset::{self, Source},
     study::Study,
 };
 
-/// Resolve paths to preset sources: a directory gives its `*.ron` files, a file itself,
-/// and a name that is neither but is a built-in id gives that built-in. No paths: every
-/// built-in.
+/// Resolve paths to preset sources ([`preset::resolve`]: directories, files, built-in
+/// ids; empty directories and duplicate ids are errors). No paths: every built-in.
 pub fn sources(paths: &[PathBuf]) -> Result<Vec<Source>, BatchError> {
     if paths.is_empty() {
         return Ok(preset::builtin());
     }
-    let mut out: Vec<Source> = Vec::new();
-    let mut errors: Vec<PresetError> = Vec::new();
-    let mut push = |s: Source| {
-        if let Some(slot) = out.iter_mut().find(|o| o.id == s.id) {
-            *slot = s;
-        } else {
-            out.push(s);
-        }
-    };
-    for p in paths {
-        if p.is_dir() {
-            match preset::ron_files(p) {
-                Ok(files) => {
-                    for f in files {
-                        match preset::read_file(&f) {
-                            Ok(s) => push(s),
-                            Err(e) => errors.push(e),
-                        }
-                    }
-                }
-                Err(e) => errors.push(e),
-            }
-        } else if p.exists() {
-            match preset::read_file(p) {
-                Ok(s) => push(s),
-                Err(e) => errors.push(e),
-            }
-        } else if let Some(b) = preset::builtin()
-            .into_iter()
-            .find(|b| Path::new(&b.id) == p.as_path())
-        {
-            push(b);
-        } else {
-            errors.push(PresetError::file(
-                p.display().to_string(),
-                format!(
-                    "no such file, directory or built-in preset (built-in: {})",
-                    preset::BUILTIN
-                        .iter()
-                        .map(|(id, _)| *id)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        }
-    }
-    if errors.is_empty() {
-        Ok(out)
-    } else {
-        Err(BatchError::Presets(errors))
-    }
+    preset::resolve(paths, true).map_err(BatchError::Presets)
 }
 
 /// Load every source; all failures are reported together.

@@ -60,46 +60,117 @@ pub fn with_methods(
     }
 }
 
-/// Run a study's population (if it declares one) at the sweep's most aggressive value.
+/// How the populations of a run are run.
+#[derive(Debug, Clone, Copy)]
+pub struct PopulationRun {
+    /// Members instead of each preset's count.
+    pub members: Option<usize>,
+    /// The work budget ([`crate::limits::WORK_BUDGET`] unless raised).
+    pub budget: f64,
+    /// List every member in the report.
+    pub with_members: bool,
+}
+
+/// Every study's population estimated against the budget before any runs, so that a
+/// run over it is refused before work starts. The check holds for the whole run: the
+/// estimates add up.
+fn within_budget(studies: &[(String, Study)], run: PopulationRun) -> Result<(), BatchError> {
+    let mut total = 0.0;
+    for (id, s) in studies {
+        let Some(pop) = s.population() else {
+            continue;
+        };
+        let count = run.members.unwrap_or(pop.count);
+        let limit = crate::limits::MAX_MEMBER_SWEEP_POINTS;
+        let points = s.sweep_values().len();
+        if count.saturating_mul(points) > limit {
+            return Err(BatchError::Usage(format!(
+                "{id}: {count} members × {points} sweep points is above the limit of {limit} \
+                 member-points; ask for fewer members"
+            )));
+        }
+        total += s
+            .population_within(pop, count, run.budget - total)
+            .map_err(|e| BatchError::core(id, e))?;
+    }
+    Ok(())
+}
+
+/// Run a study's population (if it declares one) at the sweep's most aggressive value,
+/// with a progress bar on stderr when it is a terminal and the run is long.
 fn population(
     id: &str,
     s: &Study,
-    members: Option<usize>,
-    with_members: bool,
+    run: PopulationRun,
 ) -> Result<Option<PopulationReport>, BatchError> {
     let Some(pop) = s.population() else {
         return Ok(None);
     };
-    let count = members.unwrap_or(pop.count);
-    let limit = crate::limits::MAX_MEMBER_SWEEP_POINTS;
-    let points = s.sweep_values().len();
-    if count.saturating_mul(points) > limit {
-        return Err(BatchError::Usage(format!(
-            "{id}: {count} members × {points} sweep points is above the limit of {limit} \
-             member-points; ask for fewer members"
-        )));
-    }
-    let r = s.run_population(pop, count, points.saturating_sub(1));
+    let count = run.members.unwrap_or(pop.count);
+    let index = s.sweep_values().len().saturating_sub(1);
+    let r = if show_progress(s, pop, count) {
+        with_progress_bar(s, pop, count, index)?
+    } else {
+        s.run_population(pop, count, index)
+    };
+    super::check::worst_members(id, s, &r)?;
     Ok(Some(PopulationReport::new(
         pop,
         &r,
         s.time_unit(),
-        with_members,
+        run.with_members,
     )))
 }
 
+/// Work above which a run shows its progress (about a second on two cores).
+const PROGRESS_WORK: f64 = 4e9;
+
+fn show_progress(s: &Study, pop: &crate::study::population::Population, count: usize) -> bool {
+    use std::io::IsTerminal;
+    std::io::stderr().is_terminal() && s.population_work(pop, count) > PROGRESS_WORK
+}
+
+fn with_progress_bar(
+    s: &Study,
+    pop: &crate::study::population::Population,
+    count: usize,
+    index: usize,
+) -> Result<crate::study::population::PopulationResult, BatchError> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let progress = crate::study::population::Progress::default();
+    let finished = AtomicBool::new(false);
+    let bar = indicatif::ProgressBar::new(count as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {pos}/{len} members, {elapsed} (about {eta} left)",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(format!("population of {}", report::printable(s.name())));
+    let result = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            while !finished.load(Ordering::Relaxed) {
+                bar.set_position(progress.done() as u64);
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            }
+        });
+        let r = s.run_population_with(pop, count, index, &progress);
+        finished.store(true, Ordering::Relaxed);
+        r
+    });
+    bar.finish_and_clear();
+    result.ok_or_else(|| BatchError::Usage("the population run was cancelled".into()))
+}
+
 /// Sweep every study, with its population when it declares one.
-pub fn report_with(
-    studies: &[(String, Study)],
-    members: Option<usize>,
-    with_members: bool,
-) -> Result<Report, BatchError> {
+pub fn report_with(studies: &[(String, Study)], run: PopulationRun) -> Result<Report, BatchError> {
+    within_budget(studies, run)?;
     let presets = studies
         .iter()
         .map(|(id, s)| {
             let analysis = Analysis::of(s).map_err(|e| BatchError::core(id, e))?;
+            super::check::minima(id, s, &analysis)?;
             let mut p = PresetReport::new(id, s, &analysis);
-            p.population = population(id, s, members, with_members)?;
+            p.population = population(id, s, run)?;
             Ok(p)
         })
         .collect::<Result<Vec<_>, BatchError>>()?;
@@ -110,13 +181,14 @@ pub fn report_with(
 pub fn write(rep: &Report, opts: &Options, out: &mut dyn Write) -> Result<(), BatchError> {
     let all = opts.method == MethodChoice::All;
     let text = match opts.format {
-        Format::Table if all => table::render_methods(rep),
-        Format::Table => rep
-            .presets
-            .iter()
-            .map(table::render)
-            .collect::<Vec<_>>()
-            .join("\n"),
+        Format::Table if all => report::printable_lines(&table::render_methods(rep)),
+        Format::Table => report::printable_lines(
+            &rep.presets
+                .iter()
+                .map(table::render)
+                .collect::<Vec<_>>()
+                .join("\n"),
+        ),
         Format::Json => json(rep)?,
         Format::Csv => report::csv::sweeps_string(rep, all),
     };
@@ -124,7 +196,7 @@ pub fn write(rep: &Report, opts: &Options, out: &mut dyn Write) -> Result<(), Ba
 }
 
 fn json(v: &impl serde::Serialize) -> Result<String, BatchError> {
-    serde_json::to_string_pretty(v)
+    report::json::to_string_pretty(v)
         .map(|s| format!("{s}\n"))
         .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))
 }
@@ -137,9 +209,15 @@ pub fn population_only(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> Result<Outcome, BatchError> {
+    let run = PopulationRun {
+        members: opts.members,
+        budget: opts.budget,
+        with_members: true,
+    };
+    within_budget(runs, run)?;
     let mut pops = Vec::new();
     for (id, s) in runs {
-        match population(id, s, opts.members, true)? {
+        match population(id, s, run)? {
             Some(p) => pops.push((id.as_str(), s, p)),
             // A note that cannot be written changes nothing.
             None => {
@@ -154,11 +232,15 @@ pub fn population_only(
     }
     let method = |s: &Study| s.design().method().name();
     let text = match opts.format {
-        Format::Table => pops
-            .iter()
-            .map(|(id, s, p)| table::render_population(id, s.name(), &method(s), s.time_unit(), p))
-            .collect::<Vec<_>>()
-            .join("\n"),
+        Format::Table => report::printable_lines(
+            &pops
+                .iter()
+                .map(|(id, s, p)| {
+                    table::render_population(id, s.name(), &method(s), s.time_unit(), p)
+                })
+                .collect::<Vec<_>>()
+                .join("\n"),
+        ),
         Format::Csv => {
             let methods: Vec<String> = pops.iter().map(|(_, s, _)| method(s)).collect();
             let rows: Vec<report::csv::PopulationRows<'_>> = pops

@@ -41,7 +41,7 @@ pub fn trace(
     if !(t.value.is_finite() && t.value > 0.0) {
         return Err(BatchError::Usage(format!(
             "--td must be a positive number of normalized units, not {}",
-            t.value
+            crate::error::Short(t.value)
         )));
     }
     let case = case_index(study, &t.case)?;
@@ -94,12 +94,18 @@ pub fn frequency(
 ) -> Result<(), BatchError> {
     let i = case_index(study, case)?;
     let nyquist = study.fs() / 2.0;
+    let lowest = study.fs() * crate::limits::MIN_FREQUENCY_FRACTION;
     if let Some(f) = hz
         .iter()
-        .find(|f| !(f.is_finite() && **f > 0.0 && **f < nyquist))
+        .find(|f| !(f.is_finite() && **f >= lowest && **f <= nyquist))
     {
         return Err(BatchError::Usage(format!(
-            "--hz {f}: a frequency must be above 0 and below Nyquist ({nyquist} Hz)"
+            "--hz {}: a frequency must be from {} Hz ({} of the sample rate: below it \
+             z = e^(jωT) cannot be told from 1) to Nyquist ({} Hz)",
+            crate::error::Short(*f),
+            crate::error::Short(lowest),
+            crate::error::Short(crate::limits::MIN_FREQUENCY_FRACTION),
+            crate::error::Short(nyquist)
         )));
     }
     let hz = if hz.is_empty() {
@@ -122,7 +128,7 @@ pub fn frequency(
         cli_phase_deg: deg(&fr.tracking.cli),
     };
     if format == Format::Json {
-        let text = serde_json::to_string(&doc)
+        let text = crate::report::json::to_string(&doc)
             .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
         return writeln!(out, "{text}").map_err(|e| io_error(&e));
     }
@@ -131,8 +137,10 @@ pub fn frequency(
         writeln!(w, "# seekbench frequency responses ({})", doc.schema)?;
         writeln!(
             w,
-            "# preset: {id}; case: {case}; inversion: {}",
-            doc.method.escape_debug()
+            "# preset: {}; case: {}; inversion: {}",
+            crate::report::printable(id),
+            crate::report::printable(case),
+            doc.method
         )?;
         writeln!(
             w,

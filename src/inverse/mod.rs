@@ -80,25 +80,72 @@ impl Method {
         }
     }
 
-    /// Parse a command-line spelling (lengths optional: `series` is `series=16`).
-    pub fn parse(s: &str) -> Option<Method> {
+    /// Parse a command-line spelling: `zpetc`, `npz-ignore` (`npz`), `zmetc`,
+    /// `series[=N]` (`truncated-series`), `preview[=P]`; a length only where the method
+    /// has one, within [`MAX_SERIES_LENGTH`](crate::limits::MAX_SERIES_LENGTH), exactly
+    /// as in bench files.
+    pub fn parse(s: &str) -> Result<Method, MethodParseError> {
         let (name, len) = match s.split_once('=') {
-            Some((n, l)) => (n, Some(l.parse::<usize>().ok().filter(|&v| v > 0)?)),
+            Some((n, l)) => (n, Some(l)),
             None => (s, None),
         };
-        let len = len.unwrap_or(DEFAULT_SERIES_LENGTH);
+        let length = |what: &'static str| -> Result<usize, MethodParseError> {
+            let Some(l) = len else {
+                return Ok(DEFAULT_SERIES_LENGTH);
+            };
+            let max = crate::limits::MAX_SERIES_LENGTH;
+            match l.trim().parse::<u64>() {
+                Ok(v) if (1..=max as u64).contains(&v) => Ok(v as usize),
+                _ => Err(MethodParseError::Length {
+                    what,
+                    given: l.into(),
+                }),
+            }
+        };
+        let fixed = |m: Method| match len {
+            Some(l) => Err(MethodParseError::NoLength {
+                method: m.name(),
+                given: l.into(),
+            }),
+            None => Ok(m),
+        };
         match name.to_ascii_lowercase().as_str() {
-            "zpetc" => Some(Method::Zpetc),
-            "npz-ignore" | "npz" => Some(Method::NpzIgnore),
-            "zmetc" => Some(Method::Zmetc),
-            "series" | "truncated-series" => Some(Method::TruncatedSeries { terms: len }),
-            "preview" => Some(Method::Preview { samples: len }),
-            _ => None,
+            "zpetc" => fixed(Method::Zpetc),
+            "npz-ignore" | "npz" => fixed(Method::NpzIgnore),
+            "zmetc" => fixed(Method::Zmetc),
+            "series" | "truncated-series" => Ok(Method::TruncatedSeries {
+                terms: length("the series")?,
+            }),
+            "preview" => Ok(Method::Preview {
+                samples: length("the preview")?,
+            }),
+            _ => Err(MethodParseError::Unknown(s.into())),
+        }
+    }
+
+    /// Its length is within [`MAX_SERIES_LENGTH`](crate::limits::MAX_SERIES_LENGTH)
+    /// (a method built in code is held to the bound files and the command line are).
+    pub fn check(self) -> crate::Result<()> {
+        let max = crate::limits::MAX_SERIES_LENGTH;
+        let (what, n) = match self {
+            Method::TruncatedSeries { terms } => ("the series length", terms),
+            Method::Preview { samples } => ("the preview length", samples),
+            _ => return Ok(()),
+        };
+        if (1..=max).contains(&n) {
+            Ok(())
+        } else {
+            Err(crate::Error::OutOfRange {
+                what: what.into(),
+                expected: format!("from 1 to {max}"),
+                value: n as f64,
+            })
         }
     }
 
     /// The stable inverse of `g` by this method.
     pub fn invert(self, g: &crate::lti::Zpk, p: &Partition, what: &str) -> crate::Result<Inverse> {
+        self.check()?;
         match self {
             Method::Zpetc => zpetc(g, p, what),
             Method::NpzIgnore => methods::npz_ignore(g, p, what),
@@ -107,6 +154,33 @@ impl Method {
             Method::Preview { samples } => methods::preview_inversion(g, p, what, samples),
         }
     }
+}
+
+/// Why a command-line method spelling was refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MethodParseError {
+    /// Not a method's name.
+    #[error("unknown method {0:?}: use zpetc, npz-ignore, zmetc, series[=N] or preview[=P]")]
+    Unknown(String),
+    /// A length that is not a whole number within the limit.
+    #[error(
+        "{what} length must be a whole number from 1 to {max}, but is {given:?}",
+        max = crate::limits::MAX_SERIES_LENGTH
+    )]
+    Length {
+        /// `the series`, `the preview`.
+        what: &'static str,
+        /// What was given.
+        given: String,
+    },
+    /// A length given to a method that has none.
+    #[error("{method} takes no length, but {given:?} was given")]
+    NoLength {
+        /// The method.
+        method: String,
+        /// What was given.
+        given: String,
+    },
 }
 
 /// A causal stable approximate inverse `G†` of a model `G`.

@@ -5,6 +5,7 @@
 //! (`cases[1].plant.modes[0].zeta`) and what is wrong in plain words.
 
 pub mod build;
+pub mod files;
 #[cfg(feature = "fuzzing")]
 #[doc(hidden)]
 pub mod hostile;
@@ -12,13 +13,14 @@ pub mod schema;
 
 use std::{
     fmt::{self, Write as _},
-    path::{Path, PathBuf},
+    path::PathBuf,
 };
 
 use serde_path_to_error::Segment;
 
 pub use crate::limits::MAX_FILE_BYTES;
 pub use build::build;
+pub use files::{merge, read_file, resolve, ron_files};
 pub use schema::Bench;
 
 use crate::study::Study;
@@ -140,8 +142,10 @@ fn field_path(path: &serde_path_to_error::Path) -> String {
     out
 }
 
-/// Parse RON text into a [`Bench`] (no validation).
+/// Parse RON text into a [`Bench`] (no validation). A leading UTF-8 byte-order mark, as
+/// some editors write, is skipped; positions count from after it.
 pub fn parse(text: &str) -> Result<Bench, PresetError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let spanned = |e: ron::error::SpannedError, path: Option<String>| PresetError {
         file: None,
         position: Some((e.span.start.line, e.span.start.col)),
@@ -174,44 +178,6 @@ pub fn load_str(text: &str) -> Result<Study, PresetError> {
     build(&parse(text)?)
 }
 
-/// Read a preset file (refusing files over [`MAX_FILE_BYTES`]).
-pub fn read_file(path: &Path) -> Result<Source, PresetError> {
-    let name = path.display().to_string();
-    let meta = std::fs::metadata(path)
-        .map_err(|e| PresetError::file(name.clone(), format!("cannot read: {e}")))?;
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(PresetError::file(
-            name,
-            format!(
-                "is {} bytes, above the limit of {MAX_FILE_BYTES} bytes for a preset",
-                meta.len()
-            ),
-        ));
-    }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| PresetError::file(name.clone(), format!("cannot read: {e}")))?;
-    let id = path
-        .file_stem()
-        .map_or_else(|| name.clone(), |s| s.to_string_lossy().into_owned());
-    Ok(Source {
-        id,
-        origin: Origin::File(path.to_path_buf()),
-        text,
-    })
-}
-
-/// The `*.ron` files of a directory, sorted by name.
-pub fn ron_files(dir: &Path) -> Result<Vec<PathBuf>, PresetError> {
-    let rd = std::fs::read_dir(dir)
-        .map_err(|e| PresetError::file(dir.display().to_string(), format!("cannot list: {e}")))?;
-    let mut files: Vec<PathBuf> = rd
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    files.sort();
-    Ok(files)
-}
-
 macro_rules! builtin {
     ($($id:literal),* $(,)?) => {
         &[$(($id, include_str!(concat!("../../presets/", $id, ".ron")))),*]
@@ -238,18 +204,4 @@ pub fn builtin() -> Vec<Source> {
             text: (*text).to_string(),
         })
         .collect()
-}
-
-/// Built-in presets merged with files: a file replaces the built-in of the same id (in its
-/// place); other files follow in the order given. No id is listed twice.
-pub fn merge(files: Vec<Source>) -> Vec<Source> {
-    let mut out = builtin();
-    for f in files {
-        if let Some(slot) = out.iter_mut().find(|s| s.id == f.id) {
-            *slot = f;
-        } else {
-            out.push(f);
-        }
-    }
-    out
 }

@@ -9,6 +9,7 @@
 //! - [`csv`]: the sweep and population tables as CSV.
 
 pub mod csv;
+pub mod json;
 pub mod model;
 pub mod population;
 pub mod seek;
@@ -62,14 +63,39 @@ impl Analysis {
     }
 }
 
-/// A number printed for a file: the shortest form that reads back to the same `f64`,
-/// never a negative zero.
-pub fn num(x: f64) -> String {
-    if x == 0.0 {
-        "0".to_string()
-    } else {
-        format!("{x}")
+/// Text from a file made safe for a terminal: every control character (an ANSI escape,
+/// a newline inside a name, a carriage return, DEL, the C1 controls) is shown as its
+/// escape (`\u{1b}`, `\n`) instead of acting on the terminal; everything else is kept.
+pub fn printable(s: &str) -> std::borrow::Cow<'_, str> {
+    if !s.chars().any(char::is_control) {
+        return std::borrow::Cow::Borrowed(s);
     }
+    std::borrow::Cow::Owned(
+        s.chars()
+            .map(|c| {
+                if c.is_control() {
+                    c.escape_default().collect()
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect(),
+    )
+}
+
+/// [`printable`] for text of several lines: each line made safe, the line breaks kept.
+pub fn printable_lines(s: &str) -> String {
+    s.split('\n')
+        .map(|l| printable(l).into_owned())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A number printed for a file: the shortest form that reads back to the same `f64`
+/// (with an exponent outside 1e-4 … 1e6, so `1e-160` is not 160 zeros), never a
+/// negative zero.
+pub fn num(x: f64) -> String {
+    crate::error::Short(x).to_string()
 }
 
 /// `x` to `digits` decimals, never printing a negative zero (`-0.000`).

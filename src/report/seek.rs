@@ -121,7 +121,7 @@ impl SeekHeader {
 
 /// One line of text safe inside a `#` comment: control characters escaped.
 fn comment_safe(s: &str) -> String {
-    s.chars().flat_map(char::escape_debug).collect::<String>()
+    super::printable(s).into_owned()
 }
 
 /// Write `seek` as CSV: the header as `#` lines, then `k,t_ms,yd,r,u_ff,u,y`.
@@ -175,7 +175,8 @@ pub fn write_json(out: &mut dyn Write, header: &SeekHeader, seek: &Seek) -> io::
         u: &s.u,
         y: &s.y,
     };
-    serde_json::to_writer(&mut *out, &doc).map_err(io::Error::other)?;
+    let text = super::json::to_string(&doc).map_err(io::Error::other)?;
+    out.write_all(text.as_bytes())?;
     writeln!(out)
 }
 

@@ -228,6 +228,8 @@ impl Taps {
 /// The settle time of a trajectory (its [`Taps`]) from the step response `step`, its
 /// suffix envelope and the rounding estimate of `step` (see the module docs); `None`
 /// where that rounding could change the answer, and the seek must be simulated.
+///
+/// `work` grows by the multiply-adds spent (the unit of [`crate::limits::WORK_BUDGET`]).
 pub fn settle_by_convolution(
     step: &[f64],
     envelope: &[f64],
@@ -235,6 +237,22 @@ pub fn settle_by_convolution(
     taps: &Taps,
     band: f64,
     horizon: &Horizon,
+    work: &mut u64,
+) -> Option<SettleTime> {
+    let ops = std::cell::Cell::new(0u64);
+    let settle = scan(step, envelope, rounding, taps, band, horizon, &ops);
+    *work += ops.get();
+    settle
+}
+
+fn scan(
+    step: &[f64],
+    envelope: &[f64],
+    rounding: f64,
+    taps: &Taps,
+    band: f64,
+    horizon: &Horizon,
+    ops: &std::cell::Cell<u64>,
 ) -> Option<SettleTime> {
     let n = step.len().min(horizon.samples).min(envelope.len());
     let target = taps.target;
@@ -256,11 +274,15 @@ pub fn settle_by_convolution(
     // y(k) = Σ_{i ≤ min(k, len)} Δyd(i) S(k − i).
     let y_at = |k: usize| -> f64 {
         let m = k.min(len);
+        ops.set(ops.get() + m as u64 + 1);
         dot(&rev[len - m..], &step[k - m..=k])
     };
     // Tail bound B(k) = Σ |Δyd(i)| E(k − i), non-increasing in k for k ≥ len.
     let limit = half_width * (1.0 - BOUND_MARGIN) - slack;
-    let bound = |k: usize| -> f64 { dot(abs_rev, &envelope[k - len..=k]) };
+    let bound = |k: usize| -> f64 {
+        ops.set(ops.get() + len as u64 + 1);
+        dot(abs_rev, &envelope[k - len..=k])
+    };
     let start = if bound(n - 1) > limit {
         n
     } else {
@@ -348,7 +370,7 @@ mod tests {
                 })
                 .collect();
             let direct = settle_time(&y, 2.0, 0.01);
-            let fast = settle_by_convolution(&step, &env, 1e-15, &taps, 0.01, &horizon(n));
+            let fast = settle_by_convolution(&step, &env, 1e-15, &taps, 0.01, &horizon(n), &mut 0);
             assert_eq!(fast, Some(direct), "Tm = {duration}");
         }
     }
@@ -366,19 +388,19 @@ mod tests {
         let taps = Taps::of(&step_yd);
         // Rounding comparable to the band: no answer.
         assert_eq!(
-            settle_by_convolution(&step, &env, 1e-3, &taps, 0.05, &horizon(n)),
+            settle_by_convolution(&step, &env, 1e-3, &taps, 0.05, &horizon(n), &mut 0),
             None
         );
         // A band whose edge (widened by BAND_EDGE_TOL) falls on y(6) = 1 − 0.7⁵ to within
         // the rounding: no answer either.
         let band = 0.7_f64.powi(5) / (1.0 + BAND_EDGE_TOL);
         assert_eq!(
-            settle_by_convolution(&step, &env, 1e-12, &taps, band, &horizon(n)),
+            settle_by_convolution(&step, &env, 1e-12, &taps, band, &horizon(n), &mut 0),
             None
         );
         // Away from the edge the same rounding is harmless.
         assert_eq!(
-            settle_by_convolution(&step, &env, 1e-12, &taps, band * 1.01, &horizon(n)),
+            settle_by_convolution(&step, &env, 1e-12, &taps, band * 1.01, &horizon(n), &mut 0),
             Some(SettleTime::Settled(6))
         );
     }

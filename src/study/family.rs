@@ -8,6 +8,7 @@ use num_complex::Complex64;
 
 use crate::{
     error::{Error, Result},
+    limits::MAX_ZETA,
     lti::{ModalModel, ModalTerm, Zpk, zoh::Discretized},
 };
 
@@ -277,6 +278,15 @@ pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeEr
                 return Err(change_err(
                     "zeta",
                     format!("damping ratio must be ≥ 0, but is {zeta}"),
+                ));
+            }
+            if zeta > MAX_ZETA {
+                return Err(change_err(
+                    "zeta",
+                    format!(
+                        "damping ratio {zeta} is above {MAX_ZETA}: such a mode is two real \
+                         poles decades apart; write them as Lag terms"
+                    ),
                 ));
             }
             Ok(())

@@ -18,7 +18,7 @@ pub(crate) mod validate;
 pub use family::{Family, ModeChange};
 pub use frequency::FrequencyResponses;
 pub use population::{Population, PopulationResult};
-pub use sweep::{ArchSweep, CaseSweep, Minimum, SweepResult};
+pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
 
 use num_complex::Complex64;
 
@@ -299,6 +299,8 @@ impl Study {
     /// `self.sweep_of()`, on or off the grid). The horizon covers the sweep's longest
     /// trajectory, so the settle time equals the sweep's at grid points.
     pub fn seek(&self, case: usize, arch: Arch, v: f64) -> Result<Seek> {
+        let p = &self.parts;
+        validate::seek_value(v, p.time_unit, p.sweep_of, p.profile, p.band)?;
         let cl = self.case_loop(case)?;
         Ok(self.seek_on(&cl, arch, v))
     }

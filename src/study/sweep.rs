@@ -18,6 +18,13 @@ use crate::{
     seek::{Horizon, SettleTime},
 };
 
+/// The work of one state update in a simulation, in multiply-adds of the convolution's
+/// dot products (the unit of [`crate::limits::WORK_BUDGET`]): a recursion cannot be
+/// vectorized, a dot product can. Measured: 3.7e8 state updates and 2.2e9 multiply-adds
+/// per second on one core of the machine in docs/benchmarks.md (populations of the disk
+/// drive and of a flexible arm, solved for both rates).
+pub const STATE_UPDATE_WORK: u64 = 6;
+
 /// The minimum achievable settle time of a sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Minimum {
@@ -111,35 +118,51 @@ impl Study {
         inputs: &StepInputs,
         envelope: &mut Vec<f64>,
         probe: &mut [Vec<f64>; 4],
+        work: &mut u64,
     ) -> Vec<SettleTime> {
         let a = step.arch;
+        let states = self.loop_states(cl);
+        let n = step.s.len() as u64 * states;
+        let filters = self.design().feedforward_poles(a).len() as u64 * STATE_UPDATE_WORK;
+        let seek = horizon.samples as u64 * (states + filters);
         suffix_envelope_into(step.s, envelope);
         let mut rounding = inputs.rounding(a, step.u);
         let mut measured = false;
-        let mut measure = |rounding: &mut f64| {
+        let mut measure = |rounding: &mut f64, work: &mut u64| {
+            *work += n;
             *rounding = rounding.min(measured_rounding(cl, inputs, a, step.s, probe));
         };
         let band = self.band();
         if !usable(rounding, taps, band) {
-            measure(&mut rounding);
+            measure(&mut rounding, work);
             measured = true;
         }
-        let fast = |t: &Taps, r: f64| settle_by_convolution(step.s, envelope, r, t, band, horizon);
+        let scans = std::cell::Cell::new(0u64);
+        let fast = |t: &Taps, r: f64| {
+            let mut w = 0;
+            let settle = settle_by_convolution(step.s, envelope, r, t, band, horizon, &mut w);
+            scans.set(scans.get() + w);
+            settle
+        };
         // The cap cut the horizon short: each settle index needs the tail bound.
         let bound = horizon.capped.then(|| self.tail_bound(cl, a));
         let half_width = band * self.distance().abs();
-        taps.iter()
+        let out = taps
+            .iter()
             .map(|t| {
                 let settle = fast(t, rounding)
                     .or_else(|| {
                         if measured {
                             return None;
                         }
-                        measure(&mut rounding);
+                        measure(&mut rounding, work);
                         measured = true;
                         fast(t, rounding)
                     })
-                    .unwrap_or_else(|| self.settle_directly(cl, step.arch, t, horizon));
+                    .unwrap_or_else(|| {
+                        *work += seek;
+                        self.settle_directly(cl, step.arch, t, horizon)
+                    });
                 match &bound {
                     Some(b) => super::confirmed(
                         settle,
@@ -152,7 +175,15 @@ impl Study {
                     None => settle,
                 }
             })
-            .collect()
+            .collect();
+        *work += scans.get();
+        out
+    }
+
+    /// The work of one simulated sample of a case loop: its states (plant and
+    /// compensator, plus one for the output) × [`STATE_UPDATE_WORK`].
+    fn loop_states(&self, cl: &CaseLoop) -> u64 {
+        (cl.plant.order() + self.design().compensator().order() + 1) as u64 * STATE_UPDATE_WORK
     }
 
     /// The settle time of one seek by direct simulation (the fallback of the shortcut).
@@ -187,6 +218,7 @@ impl Study {
         ws: &mut Workspace,
     ) -> PerArch<Vec<SettleTime>> {
         let n = horizon.samples.min(inputs.len());
+        ws.work += 2 * n as u64 * self.loop_states(cl);
         for v in ws.step.values_mut().chain(ws.u.values_mut()) {
             v.resize(n, 0.0);
         }
@@ -214,6 +246,7 @@ impl Study {
                 inputs,
                 &mut ws.envelope,
                 &mut ws.probe,
+                &mut ws.work,
             )
         })
     }
@@ -241,6 +274,17 @@ pub struct Workspace {
     envelope: Vec<f64>,
     /// `r`, `u_ff`, `u`, `y` of the rounding probe.
     probe: [Vec<f64>; 4],
+    /// Work so far, in multiply-adds: the convolution's dot products, and samples ×
+    /// states × [`STATE_UPDATE_WORK`] of every simulation (step responses, rounding
+    /// probes, seeks simulated directly with their feedforward filters).
+    work: u64,
+}
+
+impl Workspace {
+    /// Work done with this workspace so far ([`crate::limits::WORK_BUDGET`]'s unit).
+    pub fn work(&self) -> u64 {
+        self.work
+    }
 }
 
 /// The minimum settled value and every sweep value that reaches it (sweep order, which

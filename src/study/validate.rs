@@ -32,7 +32,11 @@ pub(crate) fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Re
     } else {
         Err(out_of_range(
             what,
-            format!("between {lo:e} and {hi:e}{unit}"),
+            format!(
+                "between {} and {}{unit}",
+                crate::error::Short(lo),
+                crate::error::Short(hi)
+            ),
             v,
         ))
     }
@@ -141,6 +145,38 @@ pub(crate) fn sweep_values(
         ));
     }
     Ok(())
+}
+
+/// One sweep value asked for on its own (`--trace --td`): a trajectory of at least one
+/// sample and at most the limit, as every value of a sweep.
+pub(crate) fn seek_value(
+    v: f64,
+    unit: f64,
+    of: SweepOf,
+    profile: Profile,
+    band: f64,
+) -> Result<()> {
+    let samples = duration(v, unit, of, profile, band);
+    if v.is_finite() && v * unit >= 1.0 && samples.is_finite() && samples <= MAX_TRAJECTORY_SAMPLES
+    {
+        return Ok(());
+    }
+    let longest = match of {
+        SweepOf::Duration => MAX_TRAJECTORY_SAMPLES / unit,
+        // The desired settle time of the longest trajectory allowed.
+        SweepOf::DesiredSettle => MAX_TRAJECTORY_SAMPLES * profile.band_entry(band) / unit,
+    };
+    Err(out_of_range(
+        "the sweep value",
+        format!(
+            "from {} to {} units (one sample to the {MAX_TRAJECTORY_SAMPLES}-sample trajectory \
+             limit at {} samples per unit)",
+            crate::error::Num(1.0 / unit, 4),
+            crate::error::Num(longest, 4),
+            crate::error::Short(unit)
+        ),
+        v,
+    ))
 }
 
 /// Cases: between one and the limit, unique nonempty names, finite plants of bounded

@@ -159,9 +159,10 @@ impl PresetEntry {
             Origin::Builtin => "",
             Origin::File(_) => " (file)",
         };
+        let safe = crate::report::printable;
         match &self.study {
-            Ok(s) => format!("{}{tag}", s.name()),
-            Err(_) => format!("{} (error){tag}", self.source.id),
+            Ok(s) => format!("{}{tag}", safe(s.name())),
+            Err(_) => format!("{} (error){tag}", safe(&self.source.id)),
         }
     }
 }
@@ -217,6 +218,9 @@ pub struct App {
     pub export_dir: PathBuf,
     /// Set by quit.
     pub quit: bool,
+    /// The work budget of a population run ([`crate::limits::WORK_BUDGET`] unless
+    /// raised with `--budget`).
+    pub budget: f64,
 }
 
 /// Settle bands `{`/`}` step through.
@@ -253,6 +257,7 @@ impl App {
             status: None,
             export_dir: PathBuf::from("."),
             quit: false,
+            budget: crate::limits::WORK_BUDGET,
         };
         app.select_preset(0);
         app
@@ -354,7 +359,16 @@ impl App {
         let Some(pop) = r.study.population().cloned() else {
             return;
         };
+        if r.population_refused.is_some() {
+            return;
+        }
         let count = pop.count;
+        if let Err(e) = r.study.population_within(&pop, count, self.budget) {
+            let why = e.to_string();
+            self.status = Some(format!("population: {why}"));
+            r.population_refused = Some(why);
+            return;
+        }
         if count.saturating_mul(r.study.sweep_values().len()) <= INLINE_MEMBER_POINTS {
             r.population = Some(super::jobs::PopulationDone {
                 index,

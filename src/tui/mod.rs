@@ -215,39 +215,30 @@ where
 
 /// The presets the bench opens: with no paths, the built-ins and `./presets/*.ron` (a
 /// file replaces the built-in of the same name); with paths, exactly those files (a
-/// directory gives its `*.ron` files), in the order given.
+/// directory gives its `*.ron` files, a built-in's name that built-in), in the order
+/// given.
 pub fn sources(paths: &[PathBuf]) -> Result<Vec<Source>> {
-    let read = |p: &Path| preset::read_file(p).map_err(|e| eyre!("{e}"));
-    let mut files = Vec::new();
-    let local = Path::new("presets");
+    let say = |errors: Vec<preset::PresetError>| {
+        eyre!(
+            "{}",
+            errors
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("\n")
+        )
+    };
     if paths.is_empty() {
-        if local.is_dir() {
-            for f in preset::ron_files(local).map_err(|e| eyre!("{e}"))? {
-                files.push(read(&f)?);
-            }
-        }
+        let local = Path::new("presets");
+        let files = if local.is_dir() {
+            let files = preset::ron_files(local).map_err(say)?;
+            preset::resolve(&files, false).map_err(say)?
+        } else {
+            Vec::new()
+        };
         return Ok(preset::merge(files));
     }
-    for p in paths {
-        if p.is_dir() {
-            for f in preset::ron_files(p).map_err(|e| eyre!("{e}"))? {
-                files.push(read(&f)?);
-            }
-        } else {
-            files.push(read(p)?);
-        }
-    }
-    if files.is_empty() {
-        return Err(eyre!(
-            "no presets: {} hold no *.ron file",
-            paths
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
-    }
-    Ok(files)
+    preset::resolve(paths, true).map_err(say)
 }
 
 /// True when the locale says UTF-8 (`LC_ALL`, `LC_CTYPE`, `LANG`, first set wins).
@@ -261,13 +252,58 @@ pub fn locale_is_utf8() -> bool {
         })
 }
 
+/// What the terminal can show, from the environment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capabilities {
+    /// 7-bit ASCII only (no box drawing, no braille).
+    pub ascii: bool,
+    /// Colour.
+    pub color: bool,
+}
+
+impl Capabilities {
+    /// From `TERM`, `NO_COLOR` and whether the locale is UTF-8: `TERM=dumb` and the DEC
+    /// VT terminals (`vt100`, `vt220`, …) get ASCII without colour, as does an unset
+    /// `TERM`; `NO_COLOR` (non-empty) turns colour off; a locale that is not UTF-8 turns
+    /// ASCII on.
+    pub fn of(term: Option<&str>, no_color: Option<&str>, utf8_locale: bool) -> Self {
+        let term = term.unwrap_or("").to_ascii_lowercase();
+        let plain = term.is_empty() || term == "dumb" || term.starts_with("vt");
+        Capabilities {
+            ascii: plain || !utf8_locale,
+            color: !plain && no_color.is_none_or(str::is_empty),
+        }
+    }
+
+    /// Of this process's environment.
+    pub fn from_env() -> Self {
+        let term = std::env::var("TERM").ok();
+        let no_color = std::env::var("NO_COLOR").ok();
+        Self::of(term.as_deref(), no_color.as_deref(), locale_is_utf8())
+    }
+}
+
+/// How the bench is opened.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Preset files, directories or built-in names (empty: built-ins and ./presets).
+    pub paths: Vec<PathBuf>,
+    /// Draw with ASCII only, whatever the terminal can do.
+    pub ascii: bool,
+    /// The population work budget.
+    pub budget: f64,
+}
+
 /// Open the bench in the terminal.
-pub fn run(paths: &[PathBuf], ascii: bool) -> Result<()> {
+pub fn run(opts: &Options) -> Result<()> {
     color_eyre::install()?;
-    let presets: Vec<PresetEntry> = sources(paths)?.into_iter().map(PresetEntry::load).collect();
-    let ascii = ascii || !locale_is_utf8();
-    let color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
-    let mut app = App::new(presets, ascii, color);
+    let presets: Vec<PresetEntry> = sources(&opts.paths)?
+        .into_iter()
+        .map(PresetEntry::load)
+        .collect();
+    let caps = Capabilities::from_env();
+    let mut app = App::new(presets, opts.ascii || caps.ascii, caps.color);
+    app.budget = opts.budget;
 
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [

@@ -41,6 +41,8 @@ pub struct Results {
     pub loop_poles: Vec<Complex64>,
     /// The population's results, once the population screen asked for them.
     pub population: Option<PopulationDone>,
+    /// Why the population was not run (its estimated work is above the budget).
+    pub population_refused: Option<String>,
 }
 
 impl Results {
@@ -58,6 +60,7 @@ impl Results {
             analysis,
             freq,
             seeks,
+            population_refused: None,
             loop_poles,
             population: None,
         })

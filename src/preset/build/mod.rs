@@ -90,8 +90,9 @@ fn sweep_values(s: &super::schema::SweepSpec) -> R<Vec<f64>> {
             format!("has {count} points, above the limit of {MAX_SWEEP_POINTS}"),
         ));
     }
+    // A last value that rounding put just below `to` (0.3 − 3·0.1 = −5.6e-17) is `to`.
     Ok((0..count as usize)
-        .map(|i| s.from - i as f64 * s.step)
+        .map(|i| (s.from - i as f64 * s.step).max(s.to))
         .collect())
 }
 

@@ -3,7 +3,7 @@
 
 use num_complex::Complex64;
 
-use super::{MAX_ORDER, R, coefficients, finite, invalid, positive};
+use super::{MAX_ORDER, R, coefficients, finite, invalid};
 use crate::{
     lti::{ModalModel, ModalTerm, Tf, Zpk, roots::Multiple},
     preset::schema::{Coefficients, Factor, ModalSpec, ModeSpec, Plant, ZPlane, ZerosPolesSpec},
@@ -153,43 +153,10 @@ impl Ctx {
         1.0 / self.fs
     }
 
-    pub(super) fn nyquist(&self) -> f64 {
-        self.fs / 2.0
-    }
-
     pub(super) fn check_mode(&self, path: &str, m: &ModeSpec) -> R<()> {
-        match *m {
-            ModeSpec::Rigid { gain } => {
-                finite(&format!("{path}.gain"), gain)?;
-            }
-            ModeSpec::Lag { hz, gain } => {
-                positive(&format!("{path}.hz"), hz)?;
-                finite(&format!("{path}.gain"), gain)?;
-            }
-            ModeSpec::Mode { hz, zeta, gain } => {
-                positive(&format!("{path}.hz"), hz)?;
-                if hz >= self.nyquist() {
-                    return Err(invalid(
-                        format!("{path}.hz"),
-                        format!(
-                            "{hz} Hz is at or above the Nyquist frequency ({} Hz at {} Hz \
-                             sampling)",
-                            self.nyquist(),
-                            self.fs
-                        ),
-                    ));
-                }
-                finite(&format!("{path}.zeta"), zeta)?;
-                if zeta < 0.0 {
-                    return Err(invalid(
-                        format!("{path}.zeta"),
-                        format!("damping ratio must be ≥ 0, but is {zeta}"),
-                    ));
-                }
-                finite(&format!("{path}.gain"), gain)?;
-            }
-        }
-        Ok(())
+        // The core's rule (the same one mode changes and population draws meet).
+        crate::study::family::check_mode(&term(m), self.fs)
+            .map_err(|e| invalid(format!("{path}.{}", e.field), e.message))
     }
 
     /// The z-plane poles of a mode, `z = e^{sT}`.

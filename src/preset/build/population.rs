@@ -1,7 +1,11 @@
 //! A preset's `population`, checked: counts, bounds, mode indices.
 
 use super::{R, finite, invalid};
-use crate::limits::{MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS, MAX_ORDER};
+use crate::error::Short;
+use crate::limits::{
+    GAIN_FACTOR_RANGE, MAX_DRAWN_DELAY, MAX_DRAWS, MAX_MEMBER_SWEEP_POINTS, MAX_MEMBERS, MAX_ORDER,
+    MAX_ZETA, MODAL_GAIN_MAX,
+};
 use crate::{
     preset::schema::{Perturbation, PopulationSpec},
     study::{
@@ -10,39 +14,80 @@ use crate::{
     },
 };
 
+/// A distribution's rule, in words: finite numbers inside `[lowest, highest]`, a
+/// spread (a zero-spread draw gives every member the same value: that is a case, not a
+/// population), and for a normal a window it lands in often enough to be drawn from.
 fn dist(path: &str, d: &Distribution, lowest: f64, highest: f64) -> R<Distribution> {
-    let out = match *d {
+    let at = |field: &str| format!("{path}.{field}");
+    match *d {
         Distribution::Uniform { lo, hi } => {
-            finite(&format!("{path}.lo"), lo)?;
-            finite(&format!("{path}.hi"), hi)?;
-            Distribution::Uniform { lo, hi }
+            finite(&at("lo"), lo)?;
+            finite(&at("hi"), hi)?;
         }
         Distribution::Normal { mean, sd, lo, hi } => {
-            finite(&format!("{path}.mean"), mean)?;
-            finite(&format!("{path}.sd"), sd)?;
-            finite(&format!("{path}.lo"), lo)?;
-            finite(&format!("{path}.hi"), hi)?;
-            if sd < 0.0 {
+            finite(&at("mean"), mean)?;
+            finite(&at("sd"), sd)?;
+            finite(&at("lo"), lo)?;
+            finite(&at("hi"), hi)?;
+            if sd <= 0.0 {
                 return Err(invalid(
-                    format!("{path}.sd"),
-                    format!("must be ≥ 0, but is {sd}"),
+                    at("sd"),
+                    format!(
+                        "must be > 0, but is {sd}: a draw without spread gives every member \
+                         the same value (make it a case instead)"
+                    ),
                 ));
             }
-            Distribution::Normal { mean, sd, lo, hi }
+            if !(lo..=hi).contains(&mean) {
+                return Err(invalid(
+                    at("mean"),
+                    format!("must lie inside [lo, hi] = [{lo}, {hi}], but is {mean}"),
+                ));
+            }
         }
-    };
-    let (lo, hi) = out.bounds();
+    }
+    let (lo, hi) = d.bounds();
     if lo > hi {
         return Err(invalid(path, format!("lo ({lo}) is above hi ({hi})")));
     }
     if lo < lowest || hi > highest {
         return Err(invalid(
             path,
-            format!("[{lo}, {hi}] leaves the meaningful range [{lowest}, {highest}]"),
+            format!(
+                "[{lo}, {hi}] leaves the meaningful range [{}, {}]",
+                Short(lowest),
+                Short(highest)
+            ),
         ));
     }
-    Ok(out)
+    if lo == hi {
+        return Err(invalid(
+            path,
+            format!(
+                "has no spread (lo = hi = {lo}): every member would get the same value \
+                 (make it a case instead)"
+            ),
+        ));
+    }
+    if let Distribution::Normal { sd, .. } = *d {
+        let mass = d.probability_inside();
+        if mass < MIN_NORMAL_MASS {
+            return Err(invalid(
+                path,
+                format!(
+                    "a normal with sd {sd} lands inside [{lo}, {hi}] only {:.2} % of the time \
+                     (at least {} % is needed): give a smaller sd, or Uniform(lo, hi)",
+                    100.0 * mass,
+                    100.0 * MIN_NORMAL_MASS
+                ),
+            ));
+        }
+    }
+    Ok(*d)
 }
+
+/// Least probability a bounded normal's window must hold (so redrawing finds it).
+const MIN_NORMAL_MASS: f64 = 0.01;
 
 fn mode_index(path: &str, family: &Family, mode: usize) -> R<()> {
     let n = family.mode_count();
@@ -72,6 +117,41 @@ fn mode_draw(
     })
 }
 
+/// The largest member the draws can make stays within the order limit: the nominal's
+/// poles, two per drawn resonance, and every drawn delay at its longest.
+fn member_order(p: &PopulationSpec, family: &Family, fs: f64) -> R<()> {
+    let nominal = family.zpk(fs).map_or(0, |g| g.order());
+    let mut order = nominal;
+    let mut delay = 0;
+    for d in &p.draws {
+        match d {
+            Perturbation::Resonance { .. } => order += 2,
+            Perturbation::Delay { max, .. } => delay += max,
+            _ => {}
+        }
+    }
+    if delay > MAX_DRAWN_DELAY {
+        return Err(invalid(
+            "population.draws",
+            format!(
+                "draw up to {delay} samples of delay in all, above the limit of {MAX_DRAWN_DELAY}"
+            ),
+        ));
+    }
+    if order + delay > MAX_ORDER {
+        return Err(invalid(
+            "population.draws",
+            format!(
+                "a member could have order {} (the nominal's {} poles, two per resonance, \
+                 {delay} samples of delay), above the limit of {MAX_ORDER}",
+                order + delay,
+                nominal
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Check and convert a population spec.
 pub(super) fn build(
     p: &PopulationSpec,
@@ -95,6 +175,16 @@ pub(super) fn build(
             ),
         ));
     }
+    if p.draws.len() > MAX_DRAWS {
+        return Err(invalid(
+            "population.draws",
+            format!(
+                "has {} draws, above the limit of {MAX_DRAWS}",
+                p.draws.len()
+            ),
+        ));
+    }
+    member_order(p, family, fs)?;
     let nyquist = fs / 2.0 * (1.0 - 1e-9);
     let mut draws = Vec::with_capacity(p.draws.len());
     for (i, d) in p.draws.iter().enumerate() {
@@ -109,7 +199,7 @@ pub(super) fn build(
                 (f64::MIN_POSITIVE, nyquist),
             )?,
             Perturbation::ModeZeta { mode, zeta } => {
-                mode_draw(&path, family, *mode, ModeParam::Zeta, zeta, (0.0, f64::MAX))?
+                mode_draw(&path, family, *mode, ModeParam::Zeta, zeta, (0.0, MAX_ZETA))?
             }
             Perturbation::ModeGain { mode, gain } => mode_draw(
                 &path,
@@ -117,20 +207,31 @@ pub(super) fn build(
                 *mode,
                 ModeParam::Gain,
                 gain,
-                (f64::MIN, f64::MAX),
+                (-MODAL_GAIN_MAX, MODAL_GAIN_MAX),
             )?,
-            Perturbation::Gain(g) => {
-                Draw::Gain(dist(&format!("{path}.Gain"), g, f64::MIN, f64::MAX)?)
-            }
+            Perturbation::Gain(g) => Draw::Gain(dist(
+                &format!("{path}.Gain"),
+                g,
+                GAIN_FACTOR_RANGE.0,
+                GAIN_FACTOR_RANGE.1,
+            )?),
             Perturbation::Resonance { hz, zeta } => Draw::Resonance {
                 hz: dist(&format!("{path}.hz"), hz, f64::MIN_POSITIVE, nyquist)?,
-                zeta: dist(&format!("{path}.zeta"), zeta, 0.0, f64::MAX)?,
+                zeta: dist(&format!("{path}.zeta"), zeta, 0.0, MAX_ZETA)?,
             },
             Perturbation::Delay { min, max } => {
-                if min > max || *max > MAX_ORDER {
+                if min >= max || *max > MAX_DRAWN_DELAY {
                     return Err(invalid(
                         path,
-                        format!("delay must satisfy min ≤ max ≤ {MAX_ORDER}, but is {min}..{max}"),
+                        format!(
+                            "delay must satisfy min < max ≤ {MAX_DRAWN_DELAY}, but is \
+                             {min}..{max}{}",
+                            if min == max {
+                                " (no spread: make it a case, NominalTimes(Delay(n)))"
+                            } else {
+                                ""
+                            }
+                        ),
                     ));
                 }
                 Draw::Delay {

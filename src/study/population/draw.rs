@@ -15,8 +15,10 @@ use crate::{
     study::{Family, ModeChange},
 };
 
-/// Attempts at a bounded normal draw before falling back to the nearest bound.
-const NORMAL_ATTEMPTS: usize = 1000;
+/// Attempts at a bounded normal draw before falling back to the mean. Files must give
+/// a window holding at least 1 % of the distribution, so all of them fail with
+/// probability below 0.99^10000 ≈ 2e-44.
+const NORMAL_ATTEMPTS: usize = 10_000;
 
 /// A distribution of one physical parameter (also the bench file's spelling of it:
 /// `Uniform(lo: …, hi: …)`, `Normal(mean: …, sd: …, lo: …, hi: …)`).
@@ -61,12 +63,36 @@ impl Distribution {
         }
     }
 
+    /// The probability a draw of the unbounded distribution lands inside `[lo, hi]`
+    /// (1 for a uniform).
+    pub fn probability_inside(&self) -> f64 {
+        match *self {
+            Distribution::Uniform { .. } => 1.0,
+            Distribution::Normal { mean, sd, lo, hi } => {
+                let phi = |x: f64| 0.5 * (1.0 + erf((x - mean) / (sd * std::f64::consts::SQRT_2)));
+                (phi(hi) - phi(lo)).max(0.0)
+            }
+        }
+    }
+
     /// The bounds `[lo, hi]`.
     pub fn bounds(&self) -> (f64, f64) {
         match *self {
             Distribution::Uniform { lo, hi } | Distribution::Normal { lo, hi, .. } => (lo, hi),
         }
     }
+}
+
+/// The error function to 1.5e-7 (Abramowitz & Stegun 7.1.26): enough to tell whether a
+/// bounded normal can be drawn from.
+fn erf(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let y = 1.0 - poly * (-x * x).exp();
+    if x < 0.0 { -y } else { y }
 }
 
 /// Which parameter of a nominal mode a draw changes.

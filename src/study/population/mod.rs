@@ -146,6 +146,9 @@ impl Progress {
     }
 }
 
+/// Members swept to estimate a population's work.
+pub const PILOT_MEMBERS: usize = 8;
+
 /// What every member of a run shares.
 struct RunShared<'a> {
     pop: &'a Population,
@@ -190,6 +193,44 @@ impl Study {
             })
             .collect();
         members.map(|m| PopulationResult::summarize(self.value_at(shared.index), m))
+    }
+
+    /// The work of running `count` members ([`Workspace::work`]'s unit): the mean
+    /// of the first members' (up to [`PILOT_MEMBERS`], each swept once here) times
+    /// `count`. Deterministic: members are drawn from the preset's seed.
+    pub fn population_work(&self, pop: &Population, count: usize) -> f64 {
+        let shared = self.run_shared(pop, self.sweep_values().len().saturating_sub(1));
+        let pilots = count.clamp(1, PILOT_MEMBERS);
+        let total: u64 = (0..pilots)
+            .into_par_iter()
+            .map(|i| {
+                let mut ws = Workspace::default();
+                self.member_result(&shared, i, &mut ws);
+                ws.work()
+            })
+            .sum();
+        total as f64 / pilots as f64 * count as f64
+    }
+
+    /// [`Study::population_work`] held to `budget`: the estimate, or why it is refused.
+    pub fn population_within(
+        &self,
+        pop: &Population,
+        count: usize,
+        budget: f64,
+    ) -> crate::Result<f64> {
+        let work = self.population_work(pop, count);
+        if work <= budget {
+            Ok(work)
+        } else {
+            Err(Error::OverBudget {
+                what: format!("the population of {:?}", self.name()),
+                members: count,
+                per_member: work / count.max(1) as f64,
+                work,
+                budget,
+            })
+        }
     }
 
     fn value_at(&self, index: usize) -> f64 {

@@ -62,7 +62,7 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let line = if let Some(s) = &ctx.app.status {
         Line::from(vec![
             Span::styled(" > ", ctx.theme.key()),
-            Span::raw(s.clone()),
+            Span::raw(crate::report::printable(s).into_owned()),
         ])
     } else {
         let keys: [(&str, &str); 10] = [
@@ -98,7 +98,10 @@ fn case_names(ctx: &Ctx<'_>) -> Vec<String> {
         return Vec::new();
     };
     let cases = study.cases();
-    cases.iter().map(|c| c.name.clone()).collect()
+    cases
+        .iter()
+        .map(|c| crate::report::printable(&c.name).into_owned())
+        .collect()
 }
 
 fn case_name(ctx: &Ctx<'_>) -> String {

@@ -123,7 +123,8 @@ fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf:
         } else {
             th.other(i)
         };
-        spans.push(Span::styled(format!("{glyph} {}  ", c.name), style));
+        let name = crate::report::printable(&c.name);
+        spans.push(Span::styled(format!("{glyph} {name}  "), style));
     }
     series.insert(
         0,

@@ -36,6 +36,8 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
                 r.study.sweep_values().len(),
                 job.done()
             )
+        } else if let Some(why) = &r.population_refused {
+            format!("The population was not run: {why}.")
         } else if r.study.population().is_some() {
             "The population has not run (see the status line).".to_string()
         } else {
