@@ -4,6 +4,12 @@
 //! A value is bounded where it is read; work that each bound allows on its own but that
 //! multiplies up (members × sweep points × horizon) is bounded by [`WORK_BUDGET`].
 
+/// Lowest and highest sample rate, Hz: below 1 mHz a sample lasts longer than any bench,
+/// above 10 GHz the milliseconds of a sample are below what the outputs print.
+pub const SAMPLE_RATE_RANGE: (f64, f64) = (1e-3, 1e10);
+/// Smallest and largest `|D|`: beyond these the inverses' impulses over- or underflow.
+pub const DISTANCE_RANGE: (f64, f64) = (1e-12, 1e12);
+
 /// Largest bench or golden file read, in bytes.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 /// Largest model order (poles, or zeros plus delay).
@@ -43,3 +49,193 @@ pub const MODAL_GAIN_MAX: f64 = 1e12;
 /// Lowest frequency of `--freq --hz`, as a fraction of the sample rate: below it the
 /// loop gain of a type-k loop overflows and `z = e^(jωT)` is 1 to within rounding.
 pub const MIN_FREQUENCY_FRACTION: f64 = 1e-12;
+
+/// One row of the table of limits: what is bounded, where a user sets it, the bound.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Limit {
+    /// What is bounded.
+    pub what: &'static str,
+    /// Where a user sets it (file field, command-line flag).
+    pub set_by: &'static str,
+    /// The bound, in words.
+    pub bound: String,
+}
+
+fn e(x: f64) -> String {
+    crate::error::Short(x).to_string()
+}
+
+/// Every limit, as `seekbench --limits` prints it and docs/limits.md shows it.
+pub fn table() -> Vec<Limit> {
+    let mut rows = model_limits();
+    rows.extend(run_limits());
+    rows
+}
+
+fn row(what: &'static str, set_by: &'static str, bound: String) -> Limit {
+    Limit {
+        what,
+        set_by,
+        bound,
+    }
+}
+
+/// What a bench file describes.
+fn model_limits() -> Vec<Limit> {
+    vec![
+        row(
+            "bench or golden file",
+            "any path",
+            format!("regular file of at most {MAX_FILE_BYTES} bytes, UTF-8"),
+        ),
+        row(
+            "sample rate",
+            "sample_rate_hz",
+            format!(
+                "{} to {} Hz",
+                e(SAMPLE_RATE_RANGE.0),
+                e(SAMPLE_RATE_RANGE.1)
+            ),
+        ),
+        row(
+            "time unit",
+            "time_unit_samples, time_unit_ms",
+            format!("1 to {} samples", e(MAX_TRAJECTORY_SAMPLES)),
+        ),
+        row(
+            "move distance |D|",
+            "trajectory.distance",
+            format!("{} to {}", e(DISTANCE_RANGE.0), e(DISTANCE_RANGE.1)),
+        ),
+        row(
+            "settle band",
+            "settle_band",
+            "strictly between 0 and 1".into(),
+        ),
+        row(
+            "model order",
+            "nominal, cases, compensator",
+            format!("at most {MAX_ORDER} poles, or zeros plus delay"),
+        ),
+        row(
+            "damping ratio",
+            "zeta (modes, resonances, draws)",
+            format!("0 to {}", e(MAX_ZETA)),
+        ),
+        row("cases", "cases", format!("1 to {MAX_CASES}")),
+        row("sweep points", "sweep", format!("1 to {MAX_SWEEP_POINTS}")),
+        row(
+            "trajectory",
+            "sweep, --td",
+            format!(
+                "1 to {} samples (half the {HORIZON_CAP}-sample horizon cap)",
+                e(MAX_TRAJECTORY_SAMPLES)
+            ),
+        ),
+        row(
+            "horizon",
+            "(derived)",
+            format!(
+                "at most {HORIZON_CAP} samples; beyond, a tail bound confirms or the seek is unconfirmed"
+            ),
+        ),
+        row(
+            "series / preview length",
+            "inversion.method, --method",
+            format!("1 to {MAX_SERIES_LENGTH}"),
+        ),
+    ]
+}
+
+/// What a run may ask for.
+fn run_limits() -> Vec<Limit> {
+    vec![
+        row(
+            "population members",
+            "population.count, --members",
+            format!("1 to {MAX_MEMBERS}"),
+        ),
+        row(
+            "members x sweep points",
+            "population.count, --members",
+            format!("at most {MAX_MEMBER_SWEEP_POINTS}"),
+        ),
+        row(
+            "population draws",
+            "population.draws",
+            format!("at most {MAX_DRAWS}; a member of order at most {MAX_ORDER}"),
+        ),
+        row(
+            "drawn delay",
+            "Delay(min, max)",
+            format!("min < max, at most {MAX_DRAWN_DELAY} samples in all"),
+        ),
+        row(
+            "drawn gain factor",
+            "Gain(..)",
+            format!("{} to {}", e(GAIN_FACTOR_RANGE.0), e(GAIN_FACTOR_RANGE.1)),
+        ),
+        row(
+            "drawn modal gain",
+            "ModeGain(..)",
+            format!("|gain| at most {}", e(MODAL_GAIN_MAX)),
+        ),
+        row(
+            "drawn distribution",
+            "Uniform, Normal",
+            "finite, lo < hi; a normal's mean inside, >= 1 % of it inside".into(),
+        ),
+        row(
+            "population work",
+            "--budget",
+            format!(
+                "estimated at most {} multiply-adds (about a minute on two cores)",
+                e(WORK_BUDGET)
+            ),
+        ),
+        row(
+            "frequency",
+            "--hz",
+            format!(
+                "{} of the sample rate to Nyquist",
+                e(MIN_FREQUENCY_FRACTION)
+            ),
+        ),
+    ]
+}
+
+/// The table as text: one row per line, columns aligned.
+pub fn render() -> String {
+    use std::fmt::Write as _;
+    let rows = table();
+    let w0 = rows.iter().map(|r| r.what.len()).max().unwrap_or(0);
+    let w1 = rows.iter().map(|r| r.set_by.len()).max().unwrap_or(0);
+    let mut out = format!("{:<w0$}  {:<w1$}  bound\n", "what", "set by");
+    for r in rows {
+        let _ = writeln!(out, "{:<w0$}  {:<w1$}  {}", r.what, r.set_by, r.bound);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_limit_is_in_the_table_with_its_value() {
+        let t = super::render();
+        for v in [
+            super::MAX_FILE_BYTES.to_string(),
+            super::MAX_ORDER.to_string(),
+            super::MAX_SWEEP_POINTS.to_string(),
+            super::MAX_CASES.to_string(),
+            super::HORIZON_CAP.to_string(),
+            super::MAX_SERIES_LENGTH.to_string(),
+            super::MAX_MEMBERS.to_string(),
+            super::MAX_DRAWS.to_string(),
+            super::MAX_MEMBER_SWEEP_POINTS.to_string(),
+            "2.5e11".into(),
+            "1e-12 of the sample rate".into(),
+        ] {
+            assert!(t.contains(&v), "{v} missing from\n{t}");
+        }
+    }
+}

@@ -107,8 +107,12 @@ struct Cli {
     /// Most estimated work of the populations, in multiply-adds (default 2.5e11, about a
     /// minute on two cores); a run estimated above it is refused before it starts.
     /// Example: --budget 1e13
-    #[arg(long, value_name = "WORK", value_parser = parse_budget)]
+    #[arg(long, value_name = "WORK", value_parser = parse_budget, allow_negative_numbers = true)]
     budget: Option<f64>,
+
+    /// Print every limit on what a bench file or the command line may ask for, and exit.
+    #[arg(long, exclusive = true)]
+    limits: bool,
 
     /// Draw with 7-bit ASCII only (automatic when the locale is not UTF-8, and for
     /// TERM=dumb or vt100).
@@ -161,6 +165,14 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return arguments(&e),
     };
+    if cli.limits {
+        use std::io::Write;
+        let text = seekbench::limits::render();
+        return match std::io::stdout().lock().write_all(text.as_bytes()) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(_) => ExitCode::from(2),
+        };
+    }
     if cli.batch {
         return run_batch(&cli);
     }

@@ -12,8 +12,12 @@ fn fuzz_regressions_load_or_fail_cleanly() {
     let mut n = 0;
     for e in std::fs::read_dir(dir).unwrap() {
         let data = std::fs::read(e.unwrap().path()).unwrap();
+        // As the fuzzer read them then (all text), and as it reads them now (knobs last).
         if let Some(text) = hostile::decode(&data) {
             let _ = hostile::exercise(&text);
+        }
+        if let Some((text, knobs)) = hostile::decode_with_knobs(&data) {
+            let _ = hostile::exercise_with(&text, &knobs);
         }
         n += 1;
     }
@@ -59,11 +63,17 @@ proptest! {
         }
     }
 
+    /// Mutated presets through everything a user can ask (methods, margins, sweeps
+    /// checked against direct simulation, traces, population members).
     #[test]
-    fn mutations_of_shipped_presets_never_panic(which in 0usize..6, ops in prop::collection::vec(any::<u8>(), 0..48)) {
+    fn mutations_of_shipped_presets_never_panic(
+        which in 0usize..6,
+        ops in prop::collection::vec(any::<u8>(), 0..48),
+        knobs in prop::collection::vec(any::<u8>(), 8),
+    ) {
         let (_, base) = preset::BUILTIN[which % preset::BUILTIN.len()];
         let text = hostile::mutate(base, &ops);
-        if let Err(e) = hostile::exercise(&text) {
+        if let Err(e) = hostile::exercise_with(&text, &knobs) {
             prop_assert!(names_a_location(&e), "no location in: {e}");
         }
     }

@@ -232,3 +232,28 @@ fn a_vanished_terminal_ends_the_bench_instead_of_spinning() {
         sleep(Duration::from_millis(100));
     }
 }
+
+/// `TERM=vt100` (and `dumb`) get the ASCII bench without colour: the pane, read back
+/// with its escape sequences (`capture-pane -e`), holds no colour and no character
+/// outside 7-bit ASCII.
+#[test]
+fn a_vt100_gets_the_ascii_bench_without_colour() {
+    for term in ["vt100", "dumb"] {
+        let t = Tmux::new(&format!("plain-{term}"));
+        t.start_with_env(&format!("TERM={term}"), "");
+        t.wait_for("Metrics");
+        let raw = t.cmd(&["capture-pane", "-e", "-p", "-t", "e2e"]);
+        assert!(raw.is_ascii(), "{term}: non-ASCII cells:\n{raw}");
+        // Every SGR sequence: bold and reverse video are fine, defaults (39, 49) too; a
+        // foreground or background colour is not.
+        for seq in raw.split("\u{1b}[").skip(1) {
+            let Some(end) = seq.find('m') else { continue };
+            for p in seq[..end].split(';').filter_map(|p| p.parse::<u32>().ok()) {
+                let colour = matches!(p, 30..=38 | 40..=48 | 90..=97 | 100..=107);
+                assert!(!colour, "{term}: colour {p} in\n{raw}");
+            }
+        }
+        t.keys(&["q"]);
+        t.assert_restored("0");
+    }
+}

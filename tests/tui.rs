@@ -592,6 +592,17 @@ mod disk {
             a.status
         );
         assert_eq!(a.results, good);
+        // The file is replaced by a FIFO: refused at once (no read that waits for a
+        // writer), the last good bench kept.
+        #[cfg(unix)]
+        {
+            let made = std::process::Command::new("mkfifo").arg(&p).status();
+            assert!(made.is_ok_and(|s| s.success()));
+            press(&mut a, Message::Reload);
+            let s = a.status.clone().unwrap();
+            assert!(s.contains("is not a regular file (a FIFO)"), "{s}");
+            assert_eq!(a.results, good);
+        }
     }
 }
 
@@ -707,4 +718,81 @@ fn the_gallery_is_what_the_bench_draws() {
         std::env::var("SEEKBENCH_DOCS").is_ok_and(|v| v == "bless") || stale.is_empty(),
         "differs from what the bench draws: {stale:?} (rerun with SEEKBENCH_DOCS=bless)"
     );
+}
+
+#[test]
+fn a_population_over_the_work_budget_is_not_started_and_says_why() {
+    let mut a = app(true, false);
+    a.budget = 1e6;
+    update(&mut a, Message::Show(Screen::Population));
+    let r = a.results.as_ref().unwrap();
+    assert!(r.population.is_none() && !a.is_busy());
+    let why = r.population_refused.clone().unwrap();
+    assert!(why.contains("above the budget of 1.00e6"), "{why}");
+    assert!(a.status.as_deref().unwrap().contains("budget"));
+    let screen = text(&render(&a, 140, 45));
+    assert!(screen.contains("The population was not run"), "{screen}");
+    // Raised, it runs.
+    a.budget = seekbench::limits::WORK_BUDGET;
+    a.results.as_mut().unwrap().population_refused = None;
+    update(&mut a, Message::Show(Screen::Population));
+    assert!(a.results.as_ref().unwrap().population.is_some());
+}
+
+#[test]
+fn plain_terminals_get_the_ascii_colourless_bench() {
+    use seekbench::tui::Capabilities;
+    let caps = |term, no_color, utf8| Capabilities::of(term, no_color, utf8);
+    let plain = Capabilities {
+        ascii: true,
+        color: false,
+    };
+    assert_eq!(caps(Some("dumb"), None, true), plain);
+    assert_eq!(caps(Some("vt100"), None, true), plain);
+    assert_eq!(caps(Some("vt220"), None, true), plain);
+    assert_eq!(caps(None, None, true), plain);
+    assert_eq!(
+        caps(Some("xterm-256color"), None, true),
+        Capabilities {
+            ascii: false,
+            color: true
+        }
+    );
+    assert_eq!(
+        caps(Some("xterm-256color"), Some("1"), true),
+        Capabilities {
+            ascii: false,
+            color: false
+        }
+    );
+    assert_eq!(
+        caps(Some("screen"), Some(""), false),
+        Capabilities {
+            ascii: true,
+            color: true
+        }
+    );
+}
+
+#[test]
+fn names_with_control_characters_are_shown_escaped() {
+    let ron = std::fs::read_to_string("presets/disk-drive.ron")
+        .unwrap()
+        .replace(
+            "name: \"Disk drive, 4th-order NMP\"",
+            "name: \"Disk \\u{1b}[31mred\"",
+        );
+    let study = preset::load_str(&ron).unwrap();
+    assert!(study.name().contains('\u{1b}'));
+    let entry = PresetEntry {
+        source: preset::Source {
+            id: "ansi".into(),
+            origin: preset::Origin::Builtin,
+            text: ron,
+        },
+        study: Ok(study),
+    };
+    let a = App::new(vec![entry], true, false);
+    let screen = text(&render(&a, 140, 45));
+    assert!(screen.contains("Disk \\u{1b}[31mred"), "{screen}");
 }

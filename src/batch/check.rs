@@ -71,3 +71,62 @@ pub fn worst_members(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn disk_drive() -> Study {
+        let (_, text) = crate::preset::BUILTIN[0];
+        crate::preset::load_str(text).unwrap()
+    }
+
+    #[test]
+    fn every_minimum_of_a_shipped_preset_is_reproduced() {
+        let s = disk_drive();
+        let a = Analysis::of(&s).unwrap();
+        assert!(minima("disk-drive", &s, &a).unwrap() >= 6);
+    }
+
+    #[test]
+    fn a_sweep_that_disagrees_with_direct_simulation_fails_loudly() {
+        let s = disk_drive();
+        let mut a = Analysis::of(&s).unwrap();
+        let m = a.sweep.cases[1].arch[Arch::Cli].minimum.as_mut().unwrap();
+        m.samples -= 1;
+        let e = minima("disk-drive", &s, &a).unwrap_err();
+        assert!(matches!(e, BatchError::Internal(_)));
+        let text = e.to_string();
+        assert!(
+            text.starts_with(
+                "internal check failed: disk-drive: case \"low-frequency error\", CLI"
+            ),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn the_worst_members_of_a_population_are_reproduced() {
+        let s = disk_drive();
+        let pop = s.population().cloned().unwrap();
+        let r = s.run_population(&pop, 50, s.sweep_values().len() - 1);
+        worst_members("disk-drive", &s, &r).unwrap();
+        // The worst PI member said one sample worse than it is: still the worst, and the
+        // direct sweep disagrees.
+        let worst = r.worst(Arch::Pi).unwrap().clone();
+        let mut bad = r.clone();
+        let m = bad
+            .members
+            .iter_mut()
+            .find(|m| m.index == worst.index)
+            .unwrap();
+        m.min.pi = crate::seek::SettleTime::Settled(worst.min.pi.samples().unwrap() + 1);
+        assert_eq!(bad.worst(Arch::Pi).unwrap().index, worst.index);
+        let e = worst_members("disk-drive", &s, &bad).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains(&format!("population member #{}, PI", worst.index)),
+            "{e}"
+        );
+    }
+}

@@ -181,14 +181,14 @@ pub fn report_with(studies: &[(String, Study)], run: PopulationRun) -> Result<Re
 pub fn write(rep: &Report, opts: &Options, out: &mut dyn Write) -> Result<(), BatchError> {
     let all = opts.method == MethodChoice::All;
     let text = match opts.format {
-        Format::Table if all => report::printable_lines(&table::render_methods(rep)),
-        Format::Table => report::printable_lines(
-            &rep.presets
-                .iter()
-                .map(table::render)
-                .collect::<Vec<_>>()
-                .join("\n"),
-        ),
+        Format::Table if all => table::render_methods(&rep.printable()),
+        Format::Table => rep
+            .printable()
+            .presets
+            .iter()
+            .map(table::render)
+            .collect::<Vec<_>>()
+            .join("\n"),
         Format::Json => json(rep)?,
         Format::Csv => report::csv::sweeps_string(rep, all),
     };
@@ -232,15 +232,19 @@ pub fn population_only(
     }
     let method = |s: &Study| s.design().method().name();
     let text = match opts.format {
-        Format::Table => report::printable_lines(
-            &pops
-                .iter()
-                .map(|(id, s, p)| {
-                    table::render_population(id, s.name(), &method(s), s.time_unit(), p)
-                })
-                .collect::<Vec<_>>()
-                .join("\n"),
-        ),
+        Format::Table => pops
+            .iter()
+            .map(|(id, s, p)| {
+                table::render_population(
+                    &report::printable(id),
+                    &report::printable(s.name()),
+                    &method(s),
+                    s.time_unit(),
+                    p,
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("\n"),
         Format::Csv => {
             let methods: Vec<String> = pops.iter().map(|(_, s, _)| method(s)).collect();
             let rows: Vec<report::csv::PopulationRows<'_>> = pops

@@ -91,13 +91,144 @@ pub fn decode(data: &[u8]) -> Option<String> {
     })
 }
 
-/// Parse, validate, and when that succeeds run one seek of each architecture on the first
-/// case at the sweep's most aggressive value. Returns the load error, if any.
+/// Parse, validate, and when that succeeds run what a user can ask of a bench (see
+/// [`exercise_with`]) with no knobs.
 pub fn exercise(text: &str) -> Result<(), super::PresetError> {
-    let study = super::load_str(text)?;
-    let v = *study.sweep_values().last().unwrap_or(&1.0);
-    for arch in Arch::ALL {
-        let _ = study.seek(0, arch, v);
+    exercise_with(text, &[])
+}
+
+/// Split a fuzz input into the preset text (as [`decode`]) and the knobs: the last 8
+/// bytes choose the inversion method, the sweep values checked and a trace value.
+pub fn decode_with_knobs(data: &[u8]) -> Option<(String, Vec<u8>)> {
+    let cut = data.len().saturating_sub(8);
+    let (body, knobs) = data.split_at(cut);
+    Some((decode(body)?, knobs.to_vec()))
+}
+
+/// Work above which the full sweep is not run (cases × sweep points): a fuzz input
+/// must stay quick, and the sweep's cost within the limits is not a bug.
+const SWEEP_POINT_CASES: usize = 4000;
+
+fn knob(knobs: &[u8], i: usize) -> u8 {
+    knobs.get(i).copied().unwrap_or(0)
+}
+
+/// The method knob: the preset's own, or one of the five (lengths 1–64).
+fn method(knobs: &[u8]) -> Option<crate::inverse::Method> {
+    use crate::inverse::Method;
+    let len = usize::from(knob(knobs, 1) % 64) + 1;
+    match knob(knobs, 0) % 8 {
+        0 => Some(Method::Zpetc),
+        1 => Some(Method::NpzIgnore),
+        2 => Some(Method::Zmetc),
+        3 => Some(Method::TruncatedSeries { terms: len }),
+        4 => Some(Method::Preview { samples: len }),
+        _ => None,
     }
+}
+
+/// Parse and validate; when that succeeds, do what a user can ask of the bench and
+/// check the invariants on the way (a panic is the finding):
+/// - the inversion method chosen by the knobs, applied as `--method` applies it;
+/// - margins and frequency responses of every case;
+/// - the sweep, and for the sweep values the knobs pick, **the sweep's settle time
+///   equals the directly simulated seek's** (the fast path's one promise);
+/// - a trace at a value the knobs pick, on or off the grid, validated like `--td`;
+/// - a few population members, each member's sweep against direct simulation.
+///
+/// Returns the load error, if any.
+pub fn exercise_with(text: &str, knobs: &[u8]) -> Result<(), super::PresetError> {
+    let mut study = super::load_str(text)?;
+    if let Some(m) = method(knobs) {
+        match study.with_method(m) {
+            Ok(s) => study = s,
+            Err(_) => return Ok(()),
+        }
+    }
+    let cases = study.cases().len();
+    for case in 0..cases {
+        let _ = study.margins(case);
+        let hz = study.frequency_grid(16);
+        let fr = study.frequency_responses(case, &hz);
+        assert_eq!(fr.hz.len(), hz.len());
+    }
+    let values = study.sweep_values().to_vec();
+    if cases * values.len() <= SWEEP_POINT_CASES {
+        if let Ok(sweep) = study.sweep() {
+            sweep_matches_direct_simulation(&study, &sweep, knobs);
+        }
+    } else {
+        let v = *values.last().unwrap_or(&1.0);
+        for arch in Arch::ALL {
+            let _ = study.seek(0, arch, v);
+        }
+    }
+    // A trace value anywhere from a tenth of the shortest to ten times the longest.
+    let shortest = values.last().copied().unwrap_or(1.0);
+    let v = shortest * 0.1 * 100f64.powf(f64::from(knob(knobs, 3)) / 255.0);
+    let _ = study.seek(usize::from(knob(knobs, 4)) % cases.max(1), Arch::Pi, v);
+    population_members_match(&study);
     Ok(())
+}
+
+fn sweep_matches_direct_simulation(
+    study: &crate::study::Study,
+    sweep: &crate::study::SweepResult,
+    knobs: &[u8],
+) {
+    let values = study.sweep_values();
+    let picks = [
+        0,
+        values.len() - 1,
+        usize::from(knob(knobs, 2)) % values.len(),
+    ];
+    for (case, c) in sweep.cases.iter().enumerate() {
+        if c.unstable {
+            continue;
+        }
+        for arch in Arch::ALL {
+            for &j in &picks {
+                let Ok(direct) = study.seek(case, arch, values[j]) else {
+                    continue;
+                };
+                assert_eq!(
+                    c.arch[arch].ta[j], direct.settle,
+                    "sweep and direct simulation disagree: case {case}, {arch:?}, value {}",
+                    values[j]
+                );
+            }
+        }
+    }
+}
+
+fn population_members_match(study: &crate::study::Study) {
+    let Some(pop) = study.population().cloned() else {
+        return;
+    };
+    if study.sweep_values().len() > 64 {
+        return;
+    }
+    for index in 0..pop.count.min(2) {
+        let Ok(fast) = study.member_sweep(&pop, index) else {
+            continue;
+        };
+        let Some(case) = study.population_case(index) else {
+            continue;
+        };
+        let Ok(with) = study.with_case(case) else {
+            continue;
+        };
+        let last = with.cases().len() - 1;
+        for arch in Arch::ALL {
+            for (j, &v) in with.sweep_values().iter().enumerate() {
+                if let Ok(direct) = with.seek(last, arch, v) {
+                    assert_eq!(
+                        fast[arch][j], direct.settle,
+                        "population member {index}, {arch:?}, value {v}: the member sweep and \
+                         direct simulation disagree"
+                    );
+                }
+            }
+        }
+    }
 }

@@ -83,14 +83,6 @@ pub fn printable(s: &str) -> std::borrow::Cow<'_, str> {
     )
 }
 
-/// [`printable`] for text of several lines: each line made safe, the line breaks kept.
-pub fn printable_lines(s: &str) -> String {
-    s.split('\n')
-        .map(|l| printable(l).into_owned())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 /// A number printed for a file: the shortest form that reads back to the same `f64`
 /// (with an exponent outside 1e-4 … 1e6, so `1e-160` is not 160 zeros), never a
 /// negative zero.

@@ -39,6 +39,27 @@ impl Report {
             undefined: Vec::new(),
         }
     }
+
+    /// The same report with every text that came from a file made safe for a terminal
+    /// ([`super::printable`]): what the table prints. JSON and CSV keep the text as it is.
+    #[must_use]
+    pub fn printable(&self) -> Report {
+        let safe = |s: &String| super::printable(s).into_owned();
+        let mut r = self.clone();
+        for p in &mut r.presets {
+            p.id = safe(&p.id);
+            p.name = safe(&p.name);
+            p.warnings = p.warnings.iter().map(safe).collect();
+            for c in &mut p.cases {
+                c.name = safe(&c.name);
+            }
+        }
+        for u in &mut r.undefined {
+            u.preset = safe(&u.preset);
+            u.why = safe(&u.why);
+        }
+        r
+    }
 }
 
 /// A method that cannot invert a preset's nominal plant, and why.

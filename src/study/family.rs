@@ -244,7 +244,7 @@ pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeEr
         } else {
             Err(change_err(
                 field,
-                format!("must be a finite number, not {v}"),
+                format!("must be a finite number, not {}", crate::error::Short(v)),
             ))
         }
     };
@@ -254,7 +254,10 @@ pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeEr
             finite("hz", hz)?;
             finite("gain", gain)?;
             if hz <= 0.0 {
-                return Err(change_err("hz", format!("must be positive, but is {hz}")));
+                return Err(change_err(
+                    "hz",
+                    format!("must be positive, but is {}", crate::error::Short(hz)),
+                ));
             }
             Ok(())
         }
@@ -263,29 +266,38 @@ pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeEr
             finite("zeta", zeta)?;
             finite("gain", gain)?;
             if hz <= 0.0 {
-                return Err(change_err("hz", format!("must be positive, but is {hz}")));
+                return Err(change_err(
+                    "hz",
+                    format!("must be positive, but is {}", crate::error::Short(hz)),
+                ));
             }
             if hz >= fs / 2.0 {
                 return Err(change_err(
                     "hz",
                     format!(
-                        "{hz} Hz is at or above the Nyquist frequency ({} Hz at {fs} Hz sampling)",
-                        fs / 2.0
+                        "{} Hz is at or above the Nyquist frequency ({} Hz at {} Hz sampling)",
+                        crate::error::Short(hz),
+                        crate::error::Short(fs / 2.0),
+                        crate::error::Short(fs)
                     ),
                 ));
             }
             if zeta < 0.0 {
                 return Err(change_err(
                     "zeta",
-                    format!("damping ratio must be ≥ 0, but is {zeta}"),
+                    format!(
+                        "damping ratio must be ≥ 0, but is {}",
+                        crate::error::Short(zeta)
+                    ),
                 ));
             }
             if zeta > MAX_ZETA {
                 return Err(change_err(
                     "zeta",
                     format!(
-                        "damping ratio {zeta} is above {MAX_ZETA}: such a mode is two real \
-                         poles decades apart; write them as Lag terms"
+                        "damping ratio {} is above {MAX_ZETA}: such a mode is two real \
+                         poles decades apart; write them as Lag terms",
+                        crate::error::Short(zeta)
                     ),
                 ));
             }

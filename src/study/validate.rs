@@ -11,11 +11,7 @@ use crate::{
     seek::Profile,
 };
 
-/// Lowest and highest sample rate, Hz: below 1 mHz a sample lasts longer than any bench,
-/// above 10 GHz the milliseconds of a sample are below what the outputs print.
-pub const SAMPLE_RATE_RANGE: (f64, f64) = (1e-3, 1e10);
-/// Smallest and largest `|D|`: beyond these the inverses' impulses over- or underflow.
-pub const DISTANCE_RANGE: (f64, f64) = (1e-12, 1e12);
+pub use crate::limits::{DISTANCE_RANGE, SAMPLE_RATE_RANGE};
 
 fn out_of_range(what: &str, expected: impl Into<String>, value: f64) -> Error {
     Error::OutOfRange {

@@ -40,7 +40,10 @@ pub(super) fn finite(path: &str, v: f64) -> R<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(invalid(path, format!("must be a finite number, not {v}")))
+        Err(invalid(
+            path,
+            format!("must be a finite number, not {}", crate::error::Short(v)),
+        ))
     }
 }
 
@@ -49,7 +52,10 @@ pub(super) fn positive(path: &str, v: f64) -> R<f64> {
     if v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(path, format!("must be positive, but is {v}")))
+        Err(invalid(
+            path,
+            format!("must be positive, but is {}", crate::error::Short(v)),
+        ))
     }
 }
 
@@ -200,7 +206,10 @@ fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: &crate::lti::Zpk) -> R<Des
     if !(radius > 0.5 && radius <= 1.0) {
         return Err(invalid(
             "inversion.uninvertible_radius",
-            format!("must be in (0.5, 1], but is {radius}"),
+            format!(
+                "must be in (0.5, 1], but is {}",
+                crate::error::Short(radius)
+            ),
         ));
     }
     let method = match b.inversion.method {

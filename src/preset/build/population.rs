@@ -41,20 +41,30 @@ fn dist(path: &str, d: &Distribution, lowest: f64, highest: f64) -> R<Distributi
             if !(lo..=hi).contains(&mean) {
                 return Err(invalid(
                     at("mean"),
-                    format!("must lie inside [lo, hi] = [{lo}, {hi}], but is {mean}"),
+                    format!(
+                        "must lie inside [lo, hi] = [{}, {}], but is {}",
+                        Short(lo),
+                        Short(hi),
+                        Short(mean)
+                    ),
                 ));
             }
         }
     }
     let (lo, hi) = d.bounds();
     if lo > hi {
-        return Err(invalid(path, format!("lo ({lo}) is above hi ({hi})")));
+        return Err(invalid(
+            path,
+            format!("lo ({}) is above hi ({})", Short(lo), Short(hi)),
+        ));
     }
     if lo < lowest || hi > highest {
         return Err(invalid(
             path,
             format!(
-                "[{lo}, {hi}] leaves the meaningful range [{}, {}]",
+                "[{}, {}] leaves the meaningful range [{}, {}]",
+                Short(lo),
+                Short(hi),
                 Short(lowest),
                 Short(highest)
             ),
@@ -64,8 +74,9 @@ fn dist(path: &str, d: &Distribution, lowest: f64, highest: f64) -> R<Distributi
         return Err(invalid(
             path,
             format!(
-                "has no spread (lo = hi = {lo}): every member would get the same value \
-                 (make it a case instead)"
+                "has no spread (lo = hi = {}): every member would get the same value \
+                 (make it a case instead)",
+                Short(lo)
             ),
         ));
     }
@@ -75,8 +86,11 @@ fn dist(path: &str, d: &Distribution, lowest: f64, highest: f64) -> R<Distributi
             return Err(invalid(
                 path,
                 format!(
-                    "a normal with sd {sd} lands inside [{lo}, {hi}] only {:.2} % of the time \
+                    "a normal with sd {} lands inside [{}, {}] only {:.2} % of the time \
                      (at least {} % is needed): give a smaller sd, or Uniform(lo, hi)",
+                    Short(sd),
+                    Short(lo),
+                    Short(hi),
                     100.0 * mass,
                     100.0 * MIN_NORMAL_MASS
                 ),
