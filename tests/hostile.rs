@@ -78,3 +78,22 @@ proptest! {
         }
     }
 }
+
+/// The fuzzer's seeds start from working benches: every raw seed (a shipped preset
+/// followed by its 8 knob bytes) loads and runs everything the target runs.
+#[test]
+fn the_fuzz_seeds_are_valid_benches() {
+    let dir = std::path::Path::new("fuzz/seeds/preset");
+    let mut raw = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let path = e.unwrap().path();
+        let data = std::fs::read(&path).unwrap();
+        let (text, knobs) = hostile::decode_with_knobs(&data).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if name.starts_with("raw-") {
+            assert!(hostile::exercise_with(&text, &knobs).is_ok(), "{name}");
+            raw += 1;
+        }
+    }
+    assert!(raw >= 4);
+}
