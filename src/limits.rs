@@ -24,7 +24,7 @@ pub const HORIZON_CAP: usize = 20_000;
 /// settle inside the horizon.
 pub const MAX_TRAJECTORY_SAMPLES: f64 = (HORIZON_CAP / 2) as f64;
 /// Longest truncated series or preview, in samples.
-pub const MAX_SERIES_LENGTH: usize = 1000;
+pub const MAX_SERIES_LENGTH: usize = 4000;
 /// Most population members (in a file or with `--members`).
 pub const MAX_MEMBERS: usize = 1_000_000;
 /// Most draws in a population.

@@ -97,11 +97,13 @@ fn table_json_and_csv_agree() {
     let mut lines = c.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable,status"
+        "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable,status,band_edge"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 3 * 2 * 29);
-    assert!(rows.contains(&"disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true,settled"));
+    assert!(
+        rows.contains(&"disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true,settled,false")
+    );
 }
 
 #[test]
@@ -386,8 +388,8 @@ fn every_inversion_method_in_one_table() {
         "ZPETC",
         "NPZ-Ignore",
         "ZMETC",
-        "series N=16",
-        "preview P=16",
+        "series N=174 (auto)",
+        "preview P=183 (auto)",
     ] {
         assert!(t.contains(m), "{m}\n{t}");
     }

@@ -77,12 +77,12 @@ fn draws(list: &str) -> String {
 #[test]
 fn command_line_methods_are_bounded_as_in_files() {
     for (m, why) in [
-        ("preview=18446744073709551615", "from 1 to 1000"),
-        ("series=4611686018427387904", "from 1 to 1000"),
-        ("preview=100000000", "from 1 to 1000"),
-        ("series=100000", "from 1 to 1000"),
-        ("series=0", "from 1 to 1000"),
-        ("preview=-3", "from 1 to 1000"),
+        ("preview=18446744073709551615", "from 1 to 4000"),
+        ("series=4611686018427387904", "from 1 to 4000"),
+        ("preview=100000000", "from 1 to 4000"),
+        ("series=100000", "from 1 to 4000"),
+        ("series=0", "from 1 to 4000"),
+        ("preview=-3", "from 1 to 4000"),
         ("zpetc=5", "ZPETC takes no length"),
         ("zmetc=1", "ZMETC takes no length"),
         ("nonsense", "unknown method"),

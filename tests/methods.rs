@@ -90,8 +90,8 @@ fn series_and_preview_converge_to_exact_tracking() {
             method,
         };
         for make in [
-            (|n| Method::TruncatedSeries { terms: n }) as fn(usize) -> Method,
-            |n| Method::Preview { samples: n },
+            (|n| Method::TruncatedSeries { terms: Some(n) }) as fn(usize) -> Method,
+            |n| Method::Preview { samples: Some(n) },
         ] {
             let errs: Vec<f64> = [16usize, 64, 256, 1000]
                 .iter()
@@ -184,8 +184,8 @@ fn undefined_methods_are_errors_not_results() {
     );
     for method in [
         Method::Zmetc,
-        Method::TruncatedSeries { terms: 8 },
-        Method::Preview { samples: 8 },
+        Method::TruncatedSeries { terms: Some(8) },
+        Method::Preview { samples: Some(8) },
     ] {
         let o = DesignOptions {
             uninvertible_radius: DEFAULT_UNINVERTIBLE_RADIUS,
@@ -210,4 +210,190 @@ fn undefined_methods_are_errors_not_results() {
     }
     let p = Partition::of(&g, DEFAULT_UNINVERTIBLE_RADIUS);
     assert_eq!(p.n(), 1);
+}
+
+/// `max_ω |G(e^{jω}) G†(e^{jω}) e^{jω·preview} − 1|` from the plant and the filter
+/// themselves (not the design's own `G·G†`), on `points + 1` frequencies `0 … π`.
+fn independent_tracking_error(g: &Zpk, d: &Design, points: usize) -> f64 {
+    (0..=points)
+        .map(|i| {
+            let w = std::f64::consts::PI * i as f64 / points as f64;
+            let z = Complex64::from_polar(1.0, w);
+            let gg = g.eval_z(z) * d.inverse().filter.eval_z(z);
+            (gg * z.powi(d.preview() as i32) - 1.0).norm()
+        })
+        .fold(0.0, f64::max)
+}
+
+fn auto_methods() -> [Method; 2] {
+    [
+        Method::TruncatedSeries { terms: None },
+        Method::Preview { samples: None },
+    ]
+}
+
+fn with_length(m: Method, n: usize) -> Method {
+    match m {
+        Method::TruncatedSeries { .. } => Method::TruncatedSeries { terms: Some(n) },
+        _ => Method::Preview { samples: Some(n) },
+    }
+}
+
+fn length(m: Method) -> usize {
+    match m {
+        Method::TruncatedSeries { terms: Some(n) } | Method::Preview { samples: Some(n) } => n,
+        other => panic!("no length: {other:?}"),
+    }
+}
+
+/// The default N and P are the shortest whose guaranteed bound meets 1e-3, and the
+/// tracking error an independent evaluation measures meets it too: on every shipped
+/// preset where the methods are defined, and on zeros 1 % outside the unit circle.
+#[test]
+fn default_series_lengths_meet_the_stated_accuracy() {
+    use seekbench::inverse::methods::SERIES_ACCURACY;
+    let mut designs: Vec<(String, Zpk, Design)> = Vec::new();
+    for (id, text) in seekbench::preset::BUILTIN {
+        let s = seekbench::preset::load_str(text).unwrap();
+        for m in auto_methods() {
+            if let Ok(s) = s.with_method(m) {
+                let g = s.design().nominal().clone();
+                designs.push(((*id).to_string(), g, s.design().clone()));
+            }
+        }
+    }
+    assert!(
+        designs.len() >= 8,
+        "the methods are defined on most presets"
+    );
+    // A small static gain keeps every loop below stable (|C·G| < 0.1 on the circle).
+    let c = Zpk::new(Vec::new(), Vec::new(), 0.1, 0);
+    for (r, th) in [(1.01, 2.0), (1.01, 0.5), (1.01, 0.0)] {
+        let z = Complex64::from_polar(r, th);
+        let zeros = if th == 0.0 {
+            vec![z]
+        } else {
+            vec![z, z.conj()]
+        };
+        let dc: f64 = zeros.iter().map(|z| 1.0 - z).product::<Complex64>().re;
+        let g = Zpk::new(zeros, vec![Complex64::new(0.5, 0.0)], 0.01 * dc.signum(), 1);
+        for m in auto_methods() {
+            let o = DesignOptions {
+                uninvertible_radius: DEFAULT_UNINVERTIBLE_RADIUS,
+                method: m,
+            };
+            let d = Design::new(&g, &c, o).unwrap();
+            designs.push((format!("zeros at radius {r}, angle {th}"), g.clone(), d));
+        }
+    }
+    for (what, g, d) in &designs {
+        let inv = d.inverse();
+        let bound = inv.error_bound().unwrap();
+        assert!(
+            bound <= SERIES_ACCURACY,
+            "{what} {}: bound {bound:e}",
+            inv.name()
+        );
+        let measured = independent_tracking_error(g, d, 8192);
+        // The bound is exact arithmetic; the evaluation itself rounds at about 1e-15.
+        assert!(
+            measured <= bound + 1e-12,
+            "{what} {}: {measured:e} > {bound:e}",
+            inv.name()
+        );
+        // The shortest: one term less does not carry the guarantee.
+        let n = length(inv.method);
+        if n > 1 {
+            let shorter = d.with_method(with_length(inv.method, n - 1)).unwrap();
+            let b = shorter.inverse().error_bound().unwrap();
+            assert!(
+                b > SERIES_ACCURACY,
+                "{what}: {n} is not the shortest ({b:e})"
+            );
+        }
+    }
+}
+
+/// The figure printed next to a series method (and its warning) is the peak tracking
+/// error an independent evaluation finds.
+#[test]
+fn the_printed_tracking_error_is_the_independent_one() {
+    let (_, text) = seekbench::preset::BUILTIN[0];
+    let s = seekbench::preset::load_str(text).unwrap();
+    for m in [
+        Method::TruncatedSeries { terms: Some(16) },
+        Method::TruncatedSeries { terms: None },
+        Method::Preview { samples: Some(16) },
+        Method::Preview { samples: None },
+    ] {
+        let d = s.with_method(m).unwrap().design().clone();
+        let printed = d.inverse().tracking_error();
+        let independent = independent_tracking_error(d.nominal(), &d, 4096);
+        assert!(
+            (printed - independent).abs() <= 1e-9 * independent.max(1e-6),
+            "{}: {printed:e} against {independent:e}",
+            d.inverse().name()
+        );
+    }
+    // 16 terms on the disk drive: 171 % off a pure delay.
+    let d = s
+        .with_method(Method::TruncatedSeries { terms: Some(16) })
+        .unwrap();
+    let e = d.design().inverse().tracking_error();
+    assert!((e - 1.713).abs() < 5e-3, "{e}");
+}
+
+#[test]
+fn an_explicit_length_short_of_the_accuracy_is_warned_about() {
+    let (_, text) = seekbench::preset::BUILTIN[0];
+    let s = seekbench::preset::load_str(text).unwrap();
+    let short = s
+        .with_method(Method::TruncatedSeries { terms: Some(16) })
+        .unwrap();
+    let w = short.warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("inversion: series N=16 leaves G·G† up to 171.3 % from a pure delay"),
+        "{}",
+        w[0]
+    );
+    assert!(w[0].contains("the default length, 174,"), "{}", w[0]);
+    let short = s
+        .with_method(Method::Preview { samples: Some(16) })
+        .unwrap();
+    assert!(short.warnings()[0].starts_with("inversion: preview P=16 leaves"));
+    for m in auto_methods() {
+        assert!(s.with_method(m).unwrap().warnings().is_empty());
+    }
+    let long = s
+        .with_method(Method::TruncatedSeries { terms: Some(400) })
+        .unwrap();
+    assert!(long.warnings().is_empty(), "{:?}", long.warnings());
+}
+
+/// The series' error is not monotone in its length: the figures an independent
+/// implementation measured on the disk drive (N = 2 … 256).
+#[test]
+fn the_series_error_on_the_disk_drive_is_not_monotone_in_n() {
+    let (_, text) = seekbench::preset::BUILTIN[0];
+    let s = seekbench::preset::load_str(text).unwrap();
+    for (n, want) in [
+        (2, 2.69),
+        (4, 4.71),
+        (8, 1.35),
+        (16, 1.71),
+        (32, 0.553),
+        (64, 0.0763),
+        (128, 1.66e-3),
+        (256, 2.99e-7),
+    ] {
+        let d = s
+            .with_method(Method::TruncatedSeries { terms: Some(n) })
+            .unwrap();
+        let e = d.design().inverse().tracking_error();
+        assert!(
+            (e / want - 1.0).abs() < 0.01,
+            "N = {n}: {e:e}, want {want:e}"
+        );
+    }
 }

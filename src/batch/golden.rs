@@ -250,6 +250,21 @@ fn arch_diff(
         if a != b {
             out.push(format!("{at} / {of} {v:.2}: ta {} → {}", show(a), show(b)));
         }
+        let (ua, ub) = (
+            old.unconfirmed_samples.get(j).copied().flatten(),
+            new.unconfirmed_samples.get(j).copied().flatten(),
+        );
+        if ua != ub {
+            out.push(format!("{at} / {of} {v:.2}: unconfirmed {ua:?} → {ub:?}"));
+        }
+        let edge = |r: &ArchReport| r.band_edge.get(j).copied().unwrap_or(false);
+        if edge(old) != edge(new) {
+            out.push(format!(
+                "{at} / {of} {v:.2}: decided at the band edge {} → {}",
+                edge(old),
+                edge(new)
+            ));
+        }
     }
     let min = |m: &Option<MinimumReport>| {
         m.as_ref()

@@ -230,7 +230,7 @@ pub fn population_only(
             "--population: none of the presets declares a population".into(),
         ));
     }
-    let method = |s: &Study| s.design().method().name();
+    let method = |s: &Study| s.design().method_label();
     let text = match opts.format {
         Format::Table => pops
             .iter()

@@ -91,7 +91,7 @@ fn minimum_line(a: &ArchReport, of: &str) -> String {
             a.arch.to_uppercase()
         ),
         Some(m) => format!(
-            "{:<3} {:.2} ({} samples, {:.3} ms) at {of} = {}{}",
+            "{:<3} {:.2} ({} samples, {:.3} ms) at {of} = {}{}{}",
             a.arch.to_uppercase(),
             m.ta,
             m.samples,
@@ -99,6 +99,11 @@ fn minimum_line(a: &ArchReport, of: &str) -> String {
             list(&m.at, 2),
             if m.at_sweep_limit {
                 " (sweep limit: a shorter value might do better)"
+            } else {
+                ""
+            },
+            if m.at_band_edge {
+                " (decided at the band edge)"
             } else {
                 ""
             }
@@ -187,8 +192,13 @@ fn design_section(o: &mut String, p: &PresetReport) {
     };
     let _ = writeln!(
         o,
-        "  {}: n = {}, d = {}, preview {} samples; uninvertible zeros (|z| ≥ {}): {zeros}",
-        p.model.method, p.model.n, p.model.d, p.model.preview, p.model.uninvertible_radius
+        "  {}: n = {}, d = {}, preview {} samples; uninvertible zeros (|z| ≥ {}): {zeros}{}",
+        p.model.method,
+        p.model.n,
+        p.model.d,
+        p.model.preview,
+        p.model.uninvertible_radius,
+        p.model.tracking_note()
     );
     for w in &p.warnings {
         let _ = writeln!(o, "  warning: {w}");
@@ -226,15 +236,26 @@ fn sweep_section(o: &mut String, p: &PresetReport) {
         for c in &p.cases {
             for a in c.arch.values() {
                 let unconfirmed = a.unconfirmed_samples.get(j).copied().flatten();
+                let edge = if a.band_edge.get(j).copied().unwrap_or(false) {
+                    "*"
+                } else {
+                    ""
+                };
                 row.push(match unconfirmed {
                     Some(_) => "unconfirmed".to_string(),
-                    None => ta_cell(a.ta.get(j).copied().flatten()),
+                    None => format!("{}{edge}", ta_cell(a.ta.get(j).copied().flatten())),
                 });
             }
         }
         t.row(row);
     }
     o.push_str(&t.render(4));
+    if p.cases
+        .iter()
+        .any(|c| c.arch.values().any(ArchReport::any_band_edge))
+    {
+        let _ = writeln!(o, "{EDGE_LEGEND}");
+    }
     let _ = writeln!(
         o,
         "  minimum ta [units], every {of} reaching it (longest first):"
@@ -292,15 +313,30 @@ pub fn render_methods(rep: &Report) -> String {
             o,
             "  inversion methods (preview = the wait before the seek moves):"
         );
+        let w = runs
+            .iter()
+            .map(|p| p.model.method.chars().count())
+            .chain(
+                rep.undefined
+                    .iter()
+                    .filter(|u| u.preset == *id)
+                    .map(|u| u.method.chars().count()),
+            )
+            .max()
+            .unwrap_or(0);
         for p in &runs {
             let _ = writeln!(
                 o,
-                "    {:<14} n = {}, d = {}, preview {} samples",
-                p.model.method, p.model.n, p.model.d, p.model.preview
+                "    {:<w$}  n = {}, d = {}, preview {} samples{}",
+                p.model.method,
+                p.model.n,
+                p.model.d,
+                p.model.preview,
+                p.model.tracking_note()
             );
         }
         for u in rep.undefined.iter().filter(|u| u.preset == *id) {
-            let _ = writeln!(o, "    {:<14} undefined: {}", u.method, u.why);
+            let _ = writeln!(o, "    {:<w$}  undefined: {}", u.method, u.why);
         }
         let _ = writeln!(
             o,
@@ -319,8 +355,9 @@ pub fn render_methods(rep: &Report) -> String {
                             |a| match &a.minimum {
                                 None => "not settled".to_string(),
                                 Some(m) => format!(
-                                    "{:.2} @ {}",
+                                    "{:.2}{} @ {}",
                                     m.ta,
+                                    if m.at_band_edge { "*" } else { "" },
                                     m.at.iter()
                                         .map(|v| format!("{v}"))
                                         .collect::<Vec<_>>()
@@ -335,9 +372,22 @@ pub fn render_methods(rep: &Report) -> String {
             }
         }
         o.push_str(&t.render(4));
+        if runs.iter().any(|p| {
+            p.cases.iter().any(|c| {
+                c.arch
+                    .values()
+                    .any(|a| a.minimum.as_ref().is_some_and(|m| m.at_band_edge))
+            })
+        }) {
+            let _ = writeln!(o, "{EDGE_LEGEND}");
+        }
     }
     o
 }
+
+/// What a `*` after a settle time means.
+const EDGE_LEGEND: &str = "    * decided at the band edge: a sample lies within 1e-9 of the band, so a band a \
+hair narrower settles later; a knife-edge result, not a margin";
 
 /// The population section of a preset.
 pub fn render_population(

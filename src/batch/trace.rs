@@ -118,7 +118,7 @@ pub fn frequency(
         schema: "seekbench.freq/1",
         preset: id,
         case,
-        method: study.design().method().name(),
+        method: study.design().method_label(),
         hz: fr.hz.clone(),
         loop_mag_db: db(&fr.loop_gain),
         loop_phase_deg: deg(&fr.loop_gain),

@@ -140,9 +140,48 @@ impl Design {
         &self.inverse
     }
 
-    /// The inversion method.
+    /// The inversion method as asked for (a series method's length may be `None`: the
+    /// default from the accuracy). [`Design::inverse`]'s method has the length chosen.
     pub fn method(&self) -> Method {
-        self.inverse.method
+        self.options.method
+    }
+
+    /// The method as a user reads it: `ZPETC`, `series N=16`, and for a length chosen
+    /// from the accuracy, `series N=173 (auto)`.
+    pub fn method_label(&self) -> String {
+        let auto = matches!(
+            self.options.method,
+            Method::TruncatedSeries { terms: None } | Method::Preview { samples: None }
+        );
+        let name = self.inverse.name();
+        if auto { format!("{name} (auto)") } else { name }
+    }
+
+    /// What the design's own numbers say a user should know: an explicit series or
+    /// preview length whose guaranteed tracking error is above the accuracy the default
+    /// meets (with the length that would meet it).
+    pub fn warnings(&self) -> Vec<String> {
+        use super::methods::{SERIES_ACCURACY, default_preview_samples, default_series_terms};
+        let zeros = &self.inverse.partition.uninvertible;
+        let default = match self.options.method {
+            Method::TruncatedSeries { terms: Some(_) } => default_series_terms(zeros).0,
+            Method::Preview { samples: Some(_) } => default_preview_samples(zeros).0,
+            _ => return Vec::new(),
+        };
+        let Some(bound) = self.inverse.error_bound() else {
+            return Vec::new();
+        };
+        if bound <= SERIES_ACCURACY {
+            return Vec::new();
+        }
+        vec![format!(
+            "inversion: {} leaves G·G† up to {:.1} % from a pure delay (its guaranteed \
+             bound: {:.1} %); the default length, {default}, keeps it within {} %",
+            self.inverse.name(),
+            100.0 * self.inverse.tracking_error(),
+            100.0 * bound,
+            crate::error::Short(100.0 * SERIES_ACCURACY)
+        )]
     }
 
     /// `C⁻¹ · Po†`, the IIR part of `HCLo†`.

@@ -7,6 +7,10 @@
 //! | truncated series | `A/Bc · F_N` | `q^d Bu F_N → q^(d+n+N−1)` | `d + n + N − 1` |
 //! | preview inversion | `A/Bc · F_P` | `q^d Bu F_P → q^(d+n+P)` | `d + n + P` |
 //!
+//! Without a length, the series methods take the shortest one whose `G·G†` provably
+//! stays within [`SERIES_ACCURACY`] of the pure delay at every frequency (see
+//! [`series_bound`], [`preview_bound`]); docs/methods.md states every definition.
+//!
 //! Both series methods approximate `1/Bu` by its stable, noncausal expansion: with every
 //! zᵢ outside the unit circle, `1/Bu(q) = q⁻ⁿ/Π(−zᵢ) · Σ_{k≥0} cₖ q⁻ᵏ` where
 //! `Σ cₖ pᵏ = 1/Π(1 − p/zᵢ)` converges for `|p| ≤ 1`.
@@ -150,9 +154,123 @@ fn series_inverse(g: &Zpk, p: &Partition, method: Method, taps: &[f64]) -> Inver
     }
 }
 
-/// The truncated-series inverse with `terms` terms (Gross & Tomizuka 1994).
-pub fn truncated_series(g: &Zpk, p: &Partition, what: &str, terms: usize) -> Result<Inverse> {
-    let method = Method::TruncatedSeries { terms };
+/// The peak error of `G·G†` against a pure delay that the default series and preview
+/// lengths guarantee: `max_ω |G·G†(e^{jω}) e^{jω·preview} − 1| ≤ 1e-3`.
+pub const SERIES_ACCURACY: f64 = 1e-3;
+
+/// Coefficients computed to bound a series' tail: four times the longest series allowed.
+const TAIL_TERMS: usize = 4 * crate::limits::MAX_SERIES_LENGTH;
+
+/// What the neglected part of the series of `1/Bu` weighs: `Σ_{k≥N} |cₖ|` for every `N`
+/// up to the limit, the partial sums `Σ_{k<N} cₖ`, the exact sum, and
+/// `M = |k₀|·Π(1 + |zᵢ|) ≥ max_ω |k₀ Bu(e^{jω})|`.
+struct Tail {
+    neglected: Vec<f64>,
+    partial: Vec<f64>,
+    exact: f64,
+    m: f64,
+}
+
+impl Tail {
+    fn of(zeros: &[Complex64]) -> Tail {
+        let (c, exact) = anticausal_series(zeros, TAIL_TERMS);
+        // Beyond the computed terms the series decays at least as fast as ρ⁻ᵏ, ρ the
+        // smallest |zᵢ|; the last term times ρ/(ρ − 1) covers the rest (generously for a
+        // cluster, whose polynomial factor the ample count outlasts).
+        let rho = zeros.iter().map(|z| z.norm()).fold(f64::INFINITY, f64::min);
+        let last = c.last().map_or(0.0, |v| v.abs());
+        let beyond = if zeros.is_empty() || last == 0.0 {
+            0.0
+        } else if rho > 1.0 {
+            last * rho / (rho - 1.0) * TAIL_TERMS as f64
+        } else {
+            f64::INFINITY
+        };
+        let mut tail = vec![0.0; c.len() + 1];
+        tail[c.len()] = beyond;
+        for k in (0..c.len()).rev() {
+            tail[k] = tail[k + 1] + c[k].abs();
+        }
+        let mut partial = vec![0.0; c.len() + 1];
+        for k in 0..c.len() {
+            partial[k + 1] = partial[k] + c[k];
+        }
+        let m = zeros.iter().map(|z| (1.0 + z.norm()) / z.norm()).product();
+        Tail {
+            neglected: tail,
+            partial,
+            exact,
+            m,
+        }
+    }
+}
+
+/// A bound on the truncated series' tracking error with `n` terms (DC-corrected by
+/// `r = Σcₖ / Σ_{k<N} cₖ`): with `F − F_N` the neglected terms,
+/// `|G·G† e^{jω·preview} − 1| = |r(1 − k₀ Bu Σ_{k≥N} cₖ e^{−jωk}) − 1|
+///  ≤ |r − 1| + |r|·M·Σ_{k≥N}|cₖ|`.
+pub fn series_bound(zeros: &[Complex64], n: usize) -> f64 {
+    series_bound_of(&Tail::of(zeros), n)
+}
+
+fn series_bound_of(t: &Tail, n: usize) -> f64 {
+    let Some(&head) = t.partial.get(n) else {
+        return f64::INFINITY;
+    };
+    if head == 0.0 {
+        return f64::INFINITY;
+    }
+    let r = t.exact / head;
+    (r - 1.0).abs() + r.abs() * t.m * t.neglected[n]
+}
+
+/// A bound on the preview inversion's tracking error with `p` samples: the tail moved
+/// onto the last tap, `|G·G† e^{jω·preview} − 1| ≤ 2·M·Σ_{k≥P}|cₖ|`.
+pub fn preview_bound(zeros: &[Complex64], p: usize) -> f64 {
+    preview_bound_of(&Tail::of(zeros), p)
+}
+
+fn preview_bound_of(t: &Tail, p: usize) -> f64 {
+    t.neglected
+        .get(p)
+        .map_or(f64::INFINITY, |tail| 2.0 * t.m * tail)
+}
+
+/// The shortest length (from 1 to the limit) whose bound meets [`SERIES_ACCURACY`], or
+/// the limit when none does; with its bound.
+fn shortest(bound: impl Fn(usize) -> f64) -> (usize, f64) {
+    let max = crate::limits::MAX_SERIES_LENGTH;
+    (1..=max)
+        .map(|n| (n, bound(n)))
+        .find(|(_, b)| *b <= SERIES_ACCURACY)
+        .unwrap_or_else(|| (max, bound(max)))
+}
+
+/// The default number of terms of the truncated series for these uninvertible zeros.
+pub fn default_series_terms(zeros: &[Complex64]) -> (usize, f64) {
+    let t = Tail::of(zeros);
+    shortest(|n| series_bound_of(&t, n))
+}
+
+/// The default preview of the preview inversion for these uninvertible zeros.
+pub fn default_preview_samples(zeros: &[Complex64]) -> (usize, f64) {
+    let t = Tail::of(zeros);
+    shortest(|p| preview_bound_of(&t, p))
+}
+
+/// The truncated-series inverse with `terms` terms (Gross & Tomizuka 1994), or the
+/// default length when `None`.
+pub fn truncated_series(
+    g: &Zpk,
+    p: &Partition,
+    what: &str,
+    terms: Option<usize>,
+) -> Result<Inverse> {
+    let asked = Method::TruncatedSeries { terms };
+    check_bu_at_one(p, what, &asked.name())?;
+    check_outside(asked, p, what)?;
+    let terms = terms.unwrap_or_else(|| default_series_terms(&p.uninvertible).0);
+    let method = Method::TruncatedSeries { terms: Some(terms) };
     check_bu_at_one(p, what, &method.name())?;
     check_outside(method, p, what)?;
     if terms == 0 {
@@ -174,11 +292,21 @@ pub fn truncated_series(g: &Zpk, p: &Partition, what: &str, terms: usize) -> Res
     Ok(series_inverse(g, p, method, &c))
 }
 
-/// The preview-based stable inversion with `samples` of preview.
-pub fn preview_inversion(g: &Zpk, p: &Partition, what: &str, samples: usize) -> Result<Inverse> {
-    let method = Method::Preview { samples };
-    check_bu_at_one(p, what, &method.name())?;
-    check_outside(method, p, what)?;
+/// The preview-based stable inversion with `samples` of preview, or the default length
+/// when `None`.
+pub fn preview_inversion(
+    g: &Zpk,
+    p: &Partition,
+    what: &str,
+    samples: Option<usize>,
+) -> Result<Inverse> {
+    let asked = Method::Preview { samples };
+    check_bu_at_one(p, what, &asked.name())?;
+    check_outside(asked, p, what)?;
+    let samples = samples.unwrap_or_else(|| default_preview_samples(&p.uninvertible).0);
+    let method = Method::Preview {
+        samples: Some(samples),
+    };
     let (mut c, exact) = anticausal_series(&p.uninvertible, samples + 1);
     // The backward recursion's boundary condition: beyond the preview yd stays put, so
     // the rest of the series lands on the last tap.
@@ -226,8 +354,8 @@ mod tests {
         for inv in [
             npz_ignore(&g, &p, "g").unwrap(),
             zmetc(&g, &p, "g").unwrap(),
-            truncated_series(&g, &p, "g", 6).unwrap(),
-            preview_inversion(&g, &p, "g", 6).unwrap(),
+            truncated_series(&g, &p, "g", Some(6)).unwrap(),
+            preview_inversion(&g, &p, "g", Some(6)).unwrap(),
         ] {
             let dc = g.dc_gain() * inv.filter.dc_gain();
             assert!((dc - 1.0).abs() < 1e-12, "{:?}: {dc}", inv.method);
@@ -246,8 +374,8 @@ mod tests {
         let p = Partition::of(&g, DEFAULT_UNINVERTIBLE_RADIUS);
         for e in [
             zmetc(&g, &p, "the plant").unwrap_err(),
-            truncated_series(&g, &p, "the plant", 4).unwrap_err(),
-            preview_inversion(&g, &p, "the plant", 4).unwrap_err(),
+            truncated_series(&g, &p, "the plant", Some(4)).unwrap_err(),
+            preview_inversion(&g, &p, "the plant", Some(4)).unwrap_err(),
         ] {
             let s = e.to_string();
             assert!(s.contains("is on the unit circle"), "{s}");

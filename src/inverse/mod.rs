@@ -31,18 +31,17 @@ pub enum Method {
     Zmetc,
     /// The stable noncausal series of `1/Bu`, `terms` terms (Gross & Tomizuka 1994).
     TruncatedSeries {
-        /// Number of terms `N`.
-        terms: usize,
+        /// Number of terms `N`; `None`: the shortest that meets
+        /// [`SERIES_ACCURACY`](methods::SERIES_ACCURACY).
+        terms: Option<usize>,
     },
     /// The unstable part of `1/Bu` run backwards over `samples` of preview.
     Preview {
-        /// Preview length in samples.
-        samples: usize,
+        /// Preview length `P` in samples; `None`: the shortest that meets
+        /// [`SERIES_ACCURACY`](methods::SERIES_ACCURACY).
+        samples: Option<usize>,
     },
 }
-
-/// Terms of the truncated series and samples of preview when none are given.
-pub const DEFAULT_SERIES_LENGTH: usize = 16;
 
 impl Method {
     /// Every method with default lengths, in table order.
@@ -50,33 +49,43 @@ impl Method {
         Method::Zpetc,
         Method::NpzIgnore,
         Method::Zmetc,
-        Method::TruncatedSeries {
-            terms: DEFAULT_SERIES_LENGTH,
-        },
-        Method::Preview {
-            samples: DEFAULT_SERIES_LENGTH,
-        },
+        Method::TruncatedSeries { terms: None },
+        Method::Preview { samples: None },
     ];
 
-    /// Name, as in tables: `ZPETC`, `series N=16`.
+    /// Name, as in tables: `ZPETC`, `series N=16`, `series N=auto` (the length chosen
+    /// from the accuracy; an [`Inverse`] names the length it chose).
     pub fn name(self) -> String {
+        let len = |n: Option<usize>| n.map_or_else(|| "auto".to_string(), |n| n.to_string());
         match self {
             Method::Zpetc => "ZPETC".into(),
             Method::NpzIgnore => "NPZ-Ignore".into(),
             Method::Zmetc => "ZMETC".into(),
-            Method::TruncatedSeries { terms } => format!("series N={terms}"),
-            Method::Preview { samples } => format!("preview P={samples}"),
+            Method::TruncatedSeries { terms } => format!("series N={}", len(terms)),
+            Method::Preview { samples } => format!("preview P={}", len(samples)),
         }
     }
 
-    /// Command-line spelling: `zpetc`, `npz-ignore`, `zmetc`, `series=16`, `preview=16`.
+    /// Command-line spelling: `zpetc`, `npz-ignore`, `zmetc`, `series`, `series=16`,
+    /// `preview`, `preview=16`.
     pub fn key(self) -> String {
+        let len = |n: Option<usize>| n.map_or_else(String::new, |n| format!("={n}"));
         match self {
             Method::Zpetc => "zpetc".into(),
             Method::NpzIgnore => "npz-ignore".into(),
             Method::Zmetc => "zmetc".into(),
-            Method::TruncatedSeries { terms } => format!("series={terms}"),
-            Method::Preview { samples } => format!("preview={samples}"),
+            Method::TruncatedSeries { terms } => format!("series{}", len(terms)),
+            Method::Preview { samples } => format!("preview{}", len(samples)),
+        }
+    }
+
+    /// The same kind of method with its length forgotten (the default chosen again).
+    #[must_use]
+    pub fn kind(self) -> Method {
+        match self {
+            Method::TruncatedSeries { .. } => Method::TruncatedSeries { terms: None },
+            Method::Preview { .. } => Method::Preview { samples: None },
+            other => other,
         }
     }
 
@@ -89,13 +98,13 @@ impl Method {
             Some((n, l)) => (n, Some(l)),
             None => (s, None),
         };
-        let length = |what: &'static str| -> Result<usize, MethodParseError> {
+        let length = |what: &'static str| -> Result<Option<usize>, MethodParseError> {
             let Some(l) = len else {
-                return Ok(DEFAULT_SERIES_LENGTH);
+                return Ok(None);
             };
             let max = crate::limits::MAX_SERIES_LENGTH;
             match l.trim().parse::<u64>() {
-                Ok(v) if (1..=max as u64).contains(&v) => Ok(v as usize),
+                Ok(v) if (1..=max as u64).contains(&v) => Ok(Some(v as usize)),
                 _ => Err(MethodParseError::Length {
                     what,
                     given: l.into(),
@@ -128,8 +137,8 @@ impl Method {
     pub fn check(self) -> crate::Result<()> {
         let max = crate::limits::MAX_SERIES_LENGTH;
         let (what, n) = match self {
-            Method::TruncatedSeries { terms } => ("the series length", terms),
-            Method::Preview { samples } => ("the preview length", samples),
+            Method::TruncatedSeries { terms: Some(n) } => ("the series length", n),
+            Method::Preview { samples: Some(n) } => ("the preview length", n),
             _ => return Ok(()),
         };
         if (1..=max).contains(&n) {
@@ -196,4 +205,39 @@ pub struct Inverse {
     pub residual: Filter,
     /// The zero partition used.
     pub partition: Partition,
+}
+
+/// Frequencies on which [`Inverse::tracking_error`] is measured, `0 … π`.
+const TRACKING_GRID: usize = 4096;
+
+impl Inverse {
+    /// The method as it was built, its length included: `series N=169`.
+    pub fn name(&self) -> String {
+        self.method.name()
+    }
+
+    /// The peak error of `G·G†` against the pure delay it approximates,
+    /// `max_ω |G·G†(e^{jω}) e^{jω·preview} − 1|` on 4096 frequencies from 0 to Nyquist
+    /// (0 for exact inversion; ZPETC's is its high-frequency magnitude loss).
+    pub fn tracking_error(&self) -> f64 {
+        (0..=TRACKING_GRID)
+            .map(|i| {
+                let w = std::f64::consts::PI * i as f64 / TRACKING_GRID as f64;
+                let z = num_complex::Complex64::from_polar(1.0, w);
+                (self.residual.eval_z(z) * z.powi(self.preview as i32) - 1.0).norm()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// For the series methods, the guaranteed bound on [`Inverse::tracking_error`]
+    /// from the length and the zeros ([`methods::series_bound`],
+    /// [`methods::preview_bound`]).
+    pub fn error_bound(&self) -> Option<f64> {
+        let z = &self.partition.uninvertible;
+        match self.method {
+            Method::TruncatedSeries { terms: Some(n) } => Some(methods::series_bound(z, n)),
+            Method::Preview { samples: Some(p) } => Some(methods::preview_bound(z, p)),
+            _ => None,
+        }
+    }
 }

@@ -117,12 +117,13 @@ fn knob(knobs: &[u8], i: usize) -> u8 {
 fn method(knobs: &[u8]) -> Option<crate::inverse::Method> {
     use crate::inverse::Method;
     let len = usize::from(knob(knobs, 1) % 64) + 1;
-    match knob(knobs, 0) % 8 {
+    match knob(knobs, 0) % 9 {
         0 => Some(Method::Zpetc),
         1 => Some(Method::NpzIgnore),
         2 => Some(Method::Zmetc),
-        3 => Some(Method::TruncatedSeries { terms: len }),
-        4 => Some(Method::Preview { samples: len }),
+        3 => Some(Method::TruncatedSeries { terms: Some(len) }),
+        4 => Some(Method::Preview { samples: Some(len) }),
+        8 => Some(Method::TruncatedSeries { terms: None }),
         _ => None,
     }
 }

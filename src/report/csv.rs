@@ -7,7 +7,7 @@ use std::io::{self, Write};
 use super::{PopulationReport, Report, fixed};
 
 /// The header row of the sweep table.
-pub const HEADER: [&str; 10] = [
+pub const HEADER: [&str; 11] = [
     "preset",
     "case",
     "arch",
@@ -18,6 +18,7 @@ pub const HEADER: [&str; 10] = [
     "ta",
     "stable",
     "status",
+    "band_edge",
 ];
 
 fn writer(out: &mut dyn Write) -> csv::Writer<&mut dyn Write> {
@@ -74,6 +75,7 @@ pub fn write_sweeps(out: &mut dyn Write, rep: &Report, with_method: bool) -> io:
                         opt(a.ta.get(j).copied().flatten(), |x| fixed(x, 4)),
                         c.stable.to_string(),
                         status(a, j).to_string(),
+                        a.band_edge.get(j).copied().unwrap_or(false).to_string(),
                     ]);
                     w.write_record(&row).map_err(io_err)?;
                 }

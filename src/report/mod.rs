@@ -23,6 +23,7 @@ pub use population::PopulationReport;
 
 use crate::{
     error::Result,
+    inverse::PerArch,
     lti::Margins,
     study::{Study, SweepResult},
 };
@@ -35,13 +36,18 @@ pub struct Analysis {
     pub sweep: SweepResult,
     /// Margins of every case's loop, in case order.
     pub margins: Vec<Margins>,
+    /// Per case, architecture and sweep value: the settle time is decided at the band
+    /// edge (a knife edge, [`crate::seek::decided_at_band_edge`]).
+    pub band_edge: Vec<PerArch<Vec<bool>>>,
 }
 
 impl Analysis {
     /// Sweep `study` and compute its margins.
     pub fn of(study: &Study) -> Result<Analysis> {
+        let sweep = study.sweep()?;
         Ok(Analysis {
-            sweep: study.sweep()?,
+            band_edge: study.band_edges(&sweep)?,
+            sweep,
             margins: (0..study.cases().len()).map(|i| study.margins(i)).collect(),
         })
     }
@@ -50,6 +56,7 @@ impl Analysis {
     /// and the new case's margins only.
     pub fn with_new_case(mut self, study: &Study) -> Result<Analysis> {
         self.sweep = study.sweep()?;
+        self.band_edge = study.band_edges(&self.sweep)?;
         for i in self.margins.len()..study.cases().len() {
             self.margins.push(study.margins(i));
         }
@@ -59,6 +66,7 @@ impl Analysis {
     /// After a band change: the sweep again (margins do not depend on the band).
     pub fn with_band(mut self, study: &Study) -> Result<Analysis> {
         self.sweep = study.sweep()?;
+        self.band_edge = study.band_edges(&self.sweep)?;
         Ok(self)
     }
 }
@@ -81,6 +89,16 @@ pub fn printable(s: &str) -> std::borrow::Cow<'_, str> {
             })
             .collect(),
     )
+}
+
+/// A fraction as a percentage with three significant digits: `0.0710`, `171`.
+pub fn percent(x: f64) -> String {
+    let v = 100.0 * x;
+    if v == 0.0 || !v.is_finite() {
+        return fixed(v, 1);
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    fixed(v, digits)
 }
 
 /// A number printed for a file: the shortest form that reads back to the same `f64`

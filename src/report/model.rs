@@ -124,6 +124,12 @@ pub struct ModelReport {
     pub uninvertible_zeros: Vec<[f64; 2]>,
     /// Radius ρ of the partition.
     pub uninvertible_radius: f64,
+    /// For the series methods: the peak `|G·G† e^{jω·preview} − 1|`, measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_error: Option<f64>,
+    /// For the series methods: the guaranteed bound on `tracking_error`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_bound: Option<f64>,
 }
 
 /// One case.
@@ -190,6 +196,10 @@ pub struct ArchReport {
     /// (its `ta_samples` is `null`). Absent when every settle is confirmed.
     #[serde(default, skip_serializing_if = "all_none")]
     pub unconfirmed_samples: Vec<Option<usize>>,
+    /// Per sweep value: the settle time is decided at the band edge (a sample within
+    /// 1e-9 of `β`; a knife edge, not a margin). Absent when none is.
+    #[serde(default, skip_serializing_if = "none_true")]
+    pub band_edge: Vec<bool>,
     /// The minimum, `null` when nothing settled.
     pub minimum: Option<MinimumReport>,
 }
@@ -205,6 +215,9 @@ pub struct MinimumReport {
     pub ms: f64,
     /// Every sweep value reaching it, longest first.
     pub at: Vec<f64>,
+    /// True when a sweep value reaching it is decided at the band edge.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub at_band_edge: bool,
     /// True when the shortest sweep value reaches it: a shorter one might do better.
     #[serde(default)]
     pub at_sweep_limit: bool,
@@ -240,9 +253,14 @@ fn all_none(v: &[Option<usize>]) -> bool {
     v.iter().all(Option::is_none)
 }
 
+fn none_true(v: &[bool]) -> bool {
+    !v.contains(&true)
+}
+
 impl ArchReport {
-    fn new(arch: Arch, a: &ArchSweep, unit: f64, fs: f64) -> Self {
+    fn new(arch: Arch, a: &ArchSweep, edge: &[bool], unit: f64, fs: f64) -> Self {
         Self {
+            band_edge: edge.to_vec(),
             arch: arch.key().to_string(),
             ta_samples: a.ta.iter().map(|t| t.samples()).collect(),
             ta: a.ta.iter().map(|t| t.normalized(unit)).collect(),
@@ -254,8 +272,18 @@ impl ArchReport {
                 ms: SettleTime::Settled(m.samples).ms(fs).unwrap_or(0.0),
                 at: m.at.clone(),
                 at_sweep_limit: m.at_sweep_limit,
+                at_band_edge: a
+                    .ta
+                    .iter()
+                    .zip(edge)
+                    .any(|(t, &e)| e && t.samples() == Some(m.samples)),
             }),
         }
+    }
+
+    /// True when some settle time of this sweep is decided at the band edge.
+    pub fn any_band_edge(&self) -> bool {
+        self.band_edge.contains(&true)
     }
 }
 
@@ -265,7 +293,7 @@ impl ModelReport {
         let design = study.design();
         let part = design.partition();
         Self {
-            method: design.inverse().method.name(),
+            method: design.method_label(),
             n: design.n(),
             d: design.d(),
             preview: design.preview(),
@@ -276,6 +304,24 @@ impl ModelReport {
                 .map(|z| [z.re, z.im])
                 .collect(),
             uninvertible_radius: part.radius,
+            tracking_error: design
+                .inverse()
+                .error_bound()
+                .map(|_| design.inverse().tracking_error()),
+            error_bound: design.inverse().error_bound(),
+        }
+    }
+
+    /// `; G·G† within 0.071 % of q^176 (bound 0.098 %)` for a series method, else empty.
+    pub fn tracking_note(&self) -> String {
+        match (self.tracking_error, self.error_bound) {
+            (Some(e), Some(b)) => format!(
+                "; G·G† within {} % of q^{} (bound {} %)",
+                crate::report::percent(e),
+                self.preview,
+                crate::report::percent(b)
+            ),
+            _ => String::new(),
         }
     }
 }
@@ -289,7 +335,8 @@ impl PresetReport {
             .cases
             .iter()
             .zip(&analysis.margins)
-            .map(|(c, m)| CaseReport {
+            .zip(&analysis.band_edge)
+            .map(|((c, m), edge)| CaseReport {
                 name: c.case.clone(),
                 stable: !c.unstable,
                 horizon_samples: c.horizon.samples,
@@ -298,7 +345,7 @@ impl PresetReport {
                 arch: c
                     .arch
                     .as_ref()
-                    .map_with(|arch, a| ArchReport::new(arch, a, unit, fs)),
+                    .map_with(|arch, a| ArchReport::new(arch, a, &edge[arch], unit, fs)),
             })
             .collect();
         Self {
@@ -315,7 +362,7 @@ impl PresetReport {
             model: ModelReport::of(study),
             cases,
             population: None,
-            warnings: study.warnings().to_vec(),
+            warnings: study.warnings(),
         }
     }
 

@@ -69,7 +69,7 @@ impl SeekHeader {
                 .get(case)
                 .map_or_else(String::new, |c| c.name.clone()),
             arch: seek.arch.key(),
-            method: study.design().method().name(),
+            method: study.design().method_label(),
             preview: study.design().preview(),
             band: study.band(),
             sweep_of: study.sweep_of().key(),

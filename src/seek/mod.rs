@@ -13,7 +13,7 @@ pub mod trajectory;
 
 pub use closed_loop::Loop;
 pub use horizon::{HORIZON_CAP, Horizon};
-pub use settle_time::{SettleTime, in_band, settle_time};
+pub use settle_time::{SettleTime, decided_at_band_edge, in_band, settle_time};
 pub use tail::TailBound;
 pub use trajectory::{Profile, Trajectory};
 

@@ -90,9 +90,26 @@ pub fn in_band(y: f64, target: f64, band: f64) -> bool {
 /// Settle time of `y` toward `target` in the band `β` (fraction of `|target|`), over the
 /// samples given.
 pub fn settle_time(y: &[f64], target: f64, band: f64) -> SettleTime {
+    settle_with_edge(y, target, band * target.abs() * (1.0 + BAND_EDGE_TOL))
+}
+
+/// True when the settle time is decided at the band edge: a band `BAND_EDGE_TOL` wider
+/// or narrower gives another settle index, so some sample sits on the edge (within 1e-9
+/// of `β`) and the result is a knife edge, not a margin. Perfect tracking of a bang-bang
+/// `yd` does this whenever `td·unit` is a whole number of samples.
+pub fn decided_at_band_edge(y: &[f64], target: f64, band: f64) -> bool {
+    let edge = band * target.abs();
+    settle_with_edge(y, target, edge * (1.0 + BAND_EDGE_TOL))
+        != settle_with_edge(y, target, edge * (1.0 - BAND_EDGE_TOL))
+}
+
+/// Settle time with the band's half width `edge` given outright.
+fn settle_with_edge(y: &[f64], target: f64, edge: f64) -> SettleTime {
     let n = y.len();
     // Scan back from the end for the last sample outside the band.
-    let k = match y.iter().rposition(|&v| !in_band(v, target, band)) {
+    // NaN counts as outside: `(v − target).abs() <= edge` is false for it.
+    let inside = |v: f64| (v - target).abs() <= edge;
+    let k = match y.iter().rposition(|&v| !inside(v)) {
         Some(last_out) => last_out + 1,
         None => 0,
     };
@@ -136,6 +153,19 @@ mod tests {
         assert_eq!(settle_time(&y, -1.0, 0.05), SettleTime::Settled(3));
         // Empty response.
         assert_eq!(settle_time(&[], 1.0, 0.05), SettleTime::NotSettled);
+    }
+
+    #[test]
+    fn a_sample_on_the_band_edge_is_a_knife_edge() {
+        // 0.75 sits exactly on the 25 % edge: inside by the rule, one sample later if the
+        // band were a hair narrower.
+        let y = [0.0, 0.75, 1.0, 1.0];
+        assert!(decided_at_band_edge(&y, 1.0, 0.25));
+        let y = [0.0, 0.7, 0.9, 1.0];
+        assert!(!decided_at_band_edge(&y, 1.0, 0.25));
+        // An edge sample before a clear exit decides nothing.
+        let y = [0.75, 0.5, 1.0, 1.0];
+        assert!(!decided_at_band_edge(&y, 1.0, 0.25));
     }
 
     #[test]

@@ -215,8 +215,10 @@ impl Study {
     }
 
     /// What the bench's user should be told about it.
-    pub fn warnings(&self) -> &[String] {
-        &self.parts.warnings
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = self.parts.warnings.clone();
+        w.extend(self.parts.design.warnings());
+        w
     }
 
     /// The validated parts.
@@ -303,6 +305,47 @@ impl Study {
         validate::seek_value(v, p.time_unit, p.sweep_of, p.profile, p.band)?;
         let cl = self.case_loop(case)?;
         Ok(self.seek_on(&cl, arch, v))
+    }
+
+    /// True when the settle time of this seek is decided at the band edge
+    /// ([`seek::decided_at_band_edge`]): a knife-edge result, simulated directly.
+    pub fn at_band_edge(&self, case: usize, arch: Arch, v: f64) -> Result<bool> {
+        let s = self.seek(case, arch, v)?;
+        Ok(s.settle.is_settled()
+            && seek::decided_at_band_edge(&s.signals.y, self.parts.distance, self.parts.band))
+    }
+
+    /// For every settled point of `sweep`, whether it is decided at the band edge
+    /// (each simulated directly once); per case, per architecture, per sweep value.
+    pub fn band_edges(
+        &self,
+        sweep: &SweepResult,
+    ) -> Result<Vec<crate::inverse::PerArch<Vec<bool>>>> {
+        sweep
+            .cases
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let cl = self.case_loop(i)?;
+                Ok(crate::inverse::PerArch::from_fn(|arch| {
+                    c.arch[arch]
+                        .ta
+                        .iter()
+                        .zip(&sweep.values)
+                        .map(|(ta, &v)| {
+                            ta.is_settled() && {
+                                let s = self.seek_on(&cl, arch, v);
+                                seek::decided_at_band_edge(
+                                    &s.signals.y,
+                                    self.parts.distance,
+                                    self.parts.band,
+                                )
+                            }
+                        })
+                        .collect()
+                }))
+            })
+            .collect()
     }
 
     /// [`Study::seek`] on an already built case loop.

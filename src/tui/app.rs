@@ -302,8 +302,9 @@ impl App {
             return;
         };
         self.selection.sweep_index = study.sweep_values().len().saturating_sub(1);
-        if let Some(w) = study.warnings().first() {
-            let more = study.warnings().len() - 1;
+        let warnings = study.warnings();
+        if let Some(w) = warnings.first() {
+            let more = warnings.len() - 1;
             self.status = Some(if more > 0 {
                 format!("warning: {w} (and {more} more)")
             } else {

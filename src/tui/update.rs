@@ -184,7 +184,7 @@ fn cycle_method(app: &mut App) {
     let all = Method::ALL;
     let start = all
         .iter()
-        .position(|m| *m == current)
+        .position(|m| m.kind() == current.kind())
         .unwrap_or(all.len() - 1);
     let mut skipped = Vec::new();
     for step in 1..=all.len() {

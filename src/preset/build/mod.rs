@@ -217,11 +217,15 @@ fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: &crate::lti::Zpk) -> R<Des
         MethodSpec::NpzIgnore => Method::NpzIgnore,
         MethodSpec::Zmetc => Method::Zmetc,
         MethodSpec::TruncatedSeries { terms } => {
-            series_length("inversion.method.terms", terms)?;
+            if let Some(n) = terms {
+                series_length("inversion.method.terms", n)?;
+            }
             Method::TruncatedSeries { terms }
         }
         MethodSpec::Preview { samples } => {
-            series_length("inversion.method.samples", samples)?;
+            if let Some(n) = samples {
+                series_length("inversion.method.samples", n)?;
+            }
             Method::Preview { samples }
         }
     };

@@ -234,13 +234,15 @@ pub enum MethodSpec {
     Zmetc,
     /// Truncated noncausal series of `1/Bu`.
     TruncatedSeries {
-        /// Number of terms.
-        terms: usize,
+        /// Number of terms (default: the shortest that meets the stated accuracy).
+        #[serde(default)]
+        terms: Option<usize>,
     },
     /// Preview-based stable inversion.
     Preview {
-        /// Preview length in samples.
-        samples: usize,
+        /// Preview length in samples (default: the shortest that meets the accuracy).
+        #[serde(default)]
+        samples: Option<usize>,
     },
 }
 

@@ -41,7 +41,7 @@ pub(super) fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         )));
         if let Some(r) = &app.results {
             spans.push(Span::styled(
-                format!("  {}", r.study.design().method().name()),
+                format!("  {}", r.study.design().method_label()),
                 ctx.theme.dim(),
             ));
         }

@@ -53,4 +53,11 @@ pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         inner.width as usize,
         ctx.theme.dim(),
     );
+    buf.set_stringn(
+        inner.x,
+        inner.y + inner.height.saturating_sub(2),
+        "edge: ta decided at the band edge (a sample within 1e-9 of it): a knife edge, not a margin",
+        inner.width as usize,
+        ctx.theme.dim(),
+    );
 }

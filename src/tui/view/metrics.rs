@@ -33,7 +33,7 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     lines.push(Line::styled(
         format!(
             "{} n {} d {} preview {}",
-            s.design().method().name(),
+            s.design().method_label(),
             s.design().n(),
             s.design().d(),
             s.design().preview()
@@ -48,9 +48,17 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             ctx.theme.cli()
         };
         let seek = r.seek(a);
+        let edge = r
+            .analysis
+            .band_edge
+            .get(ctx.app.selection.case)
+            .and_then(|e| e[a].get(ctx.app.selection.sweep_index))
+            .copied()
+            .unwrap_or(false);
         lines.push(Line::from(vec![
             Span::styled(format!(" {:<4}", a.name()), style),
             Span::raw(ta_text(seek.settle, s.time_unit())),
+            Span::styled(if edge { " edge" } else { "" }, ctx.theme.dim()),
         ]));
     }
     lines.push(head("overshoot | peak |u|"));
@@ -97,6 +105,20 @@ fn sweep_and_margins(
                 |m| {
                     let at: Vec<String> = m.at.iter().map(|v| trim_float(*v)).collect();
                     let limit = if m.at_sweep_limit { " (limit)" } else { "" };
+                    let edge = r
+                        .analysis
+                        .band_edge
+                        .get(app.selection.case)
+                        .is_some_and(|e| {
+                            a.ta.iter()
+                                .zip(&e[arch])
+                                .any(|(t, &x)| x && t.samples() == Some(m.samples))
+                        });
+                    let limit = if edge {
+                        format!("{limit} edge")
+                    } else {
+                        limit.to_string()
+                    };
                     format!(
                         "{:.2} @ {}{limit}",
                         m.samples as f64 / s.time_unit(),
