@@ -134,8 +134,23 @@ fn keys_change_the_state() {
     assert_eq!(a.ui.screen, Screen::Population);
     update(&mut a, Message::NextScreen);
     assert_eq!(a.ui.screen, Screen::Seek);
+    // ASCII mode stays ASCII: `m` cannot switch to glyphs the terminal cannot draw.
     update(&mut a, key('m'));
-    assert_eq!(a.ui.markers, Markers::Braille);
+    assert_eq!(a.ui.markers, Markers::Ascii);
+    assert!(a.status.as_deref().unwrap().contains("ASCII mode"));
+    // In colour and UTF-8 the sets cycle; without colour only distinct glyphs remain.
+    let mut c = app(false, true);
+    assert_eq!(c.ui.markers, Markers::Braille);
+    update(&mut c, key('m'));
+    assert_eq!(c.ui.markers, Markers::HalfBlock);
+    let mut plain = app(false, false);
+    assert_eq!(
+        plain.ui.markers,
+        Markers::Ascii,
+        "NO_COLOR: * and o, not dots"
+    );
+    update(&mut plain, key('m'));
+    assert_eq!(plain.ui.markers, Markers::Ascii);
     update(&mut a, key('?'));
     assert_eq!(a.ui.overlay, Overlay::Help);
     update(&mut a, Message::CloseOverlay);
@@ -795,4 +810,33 @@ fn names_with_control_characters_are_shown_escaped() {
     let a = App::new(vec![entry], true, false);
     let screen = text(&render(&a, 140, 45));
     assert!(screen.contains("Disk \\u{1b}[31mred"), "{screen}");
+}
+
+#[test]
+fn an_unstable_case_says_so_with_its_pole() {
+    let ron = std::fs::read_to_string("presets/disk-drive.ron").unwrap().replace(
+        "(name: \"nominal\", plant: Nominal),",
+        "(name: \"nominal\", plant: Nominal),\n        (name: \"gain x10\", plant: NominalTimes(Gain(10.0))),",
+    );
+    let entry = PresetEntry {
+        source: preset::Source {
+            id: "unstable".into(),
+            origin: preset::Origin::Builtin,
+            text: ron.clone(),
+        },
+        study: Ok(preset::load_str(&ron).unwrap()),
+    };
+    let mut a = App::new(vec![entry], true, false);
+    a.selection.case = 1;
+    let sel = a.selection;
+    a.results.as_mut().unwrap().reseek(&sel).unwrap();
+    let t = render(&a, 140, 45);
+    let screen = text(&t);
+    assert!(
+        screen.contains("unstable loop: case \"gain x10\""),
+        "{screen}"
+    );
+    assert!(!screen.contains("inf"), "{screen}");
+    assert_ascii(&t, "unstable");
+    insta::assert_snapshot!("unstable_140x45", t.backend());
 }

@@ -239,7 +239,8 @@ impl App {
                 view: ArchView::Both,
                 focus: Focus::Presets,
                 overlay: Overlay::None,
-                markers: if ascii {
+                // Without colour only distinct glyphs tell the series apart.
+                markers: if ascii || !color {
                     Markers::Ascii
                 } else {
                     Markers::Braille

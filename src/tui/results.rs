@@ -104,6 +104,15 @@ impl Results {
         &self.seeks[arch]
     }
 
+    /// The closed-loop pole of largest radius when the selected case's loop is unstable.
+    pub fn unstable_pole(&self) -> Option<Complex64> {
+        self.loop_poles
+            .iter()
+            .copied()
+            .filter(|p| p.norm() >= 1.0 - crate::inverse::architecture::STABILITY_TOL)
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+    }
+
     /// Samples in the current seek.
     pub fn seek_len(&self) -> usize {
         self.seeks.pi.signals.len()

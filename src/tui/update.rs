@@ -1,6 +1,7 @@
 //! Messages change the state. Pure except for the two effects that touch the disk,
 //! which are returned to the caller and carried out by [`super::effects`].
 
+use super::widgets::plot::Markers;
 use super::{
     app::{App, BANDS, Focus, Overlay, SPEEDS, Screen},
     keymap::Message,
@@ -49,8 +50,20 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::BandTighter => step_band(app, true),
         Message::BandWider => step_band(app, false),
         Message::CycleMarkers => {
-            app.ui.markers = app.ui.markers.next();
-            app.status = Some(format!("markers: {}", app.ui.markers.name()));
+            // Braille and half blocks draw every series with the same glyph: without
+            // colour they cannot tell PI from CLI, and in ASCII mode they cannot be drawn.
+            if app.ui.ascii || !app.ui.color {
+                app.ui.markers = Markers::Ascii;
+                app.status = Some(if app.ui.ascii {
+                    "markers: ASCII (the bench is in ASCII mode)".into()
+                } else {
+                    "markers: ASCII (without colour only distinct glyphs tell the series apart)"
+                        .into()
+                });
+            } else {
+                app.ui.markers = app.ui.markers.next();
+                app.status = Some(format!("markers: {}", app.ui.markers.name()));
+            }
         }
         Message::Export => return Some(Effect::Export),
         Message::Reload => return Some(Effect::Reload),

@@ -62,7 +62,13 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         ]));
     }
     lines.push(head("overshoot | peak |u|"));
-    for a in Arch::ALL {
+    if r.unstable_pole().is_some() {
+        lines.push(Line::styled(" unstable loop", ctx.theme.error()));
+    }
+    for a in Arch::ALL
+        .into_iter()
+        .filter(|_| r.unstable_pole().is_none())
+    {
         let style = if a == Arch::Pi {
             ctx.theme.pi()
         } else {
@@ -135,24 +141,27 @@ fn sweep_and_margins(
             lines.push(Line::styled(" closed loop UNSTABLE", ctx.theme.error()));
         }
     }
-    lines.push(head("loop margins"));
+    lines.push(head("loop margins, every crossing"));
     if let Some(m) = r.analysis.margins.get(app.selection.case) {
-        match m.phase_margin() {
-            Some(pm) => lines.push(Line::raw(format!(
-                " PM {:.1} deg @ {}",
-                pm.margin,
-                hz(pm.hz)
-            ))),
-            None => lines.push(Line::styled(" PM: no gain crossover", dim)),
+        if m.gain_crossovers.is_empty() {
+            lines.push(Line::styled(" PM: no gain crossover", dim));
         }
-        match m.gain_margin() {
-            Some(gm) => lines.push(Line::raw(format!(
+        for c in &m.gain_crossovers {
+            lines.push(Line::raw(format!(" PM {:.1} deg @ {}", c.margin, hz(c.hz))));
+        }
+        if let Some(dm) = m.delay_margins.iter().copied().reduce(f64::min) {
+            lines.push(Line::raw(format!(" DM {dm:.2} smp (smallest)")));
+        }
+        if m.phase_crossovers.is_empty() {
+            lines.push(Line::styled(" GM: no phase crossover", dim));
+        }
+        for c in &m.phase_crossovers {
+            lines.push(Line::raw(format!(
                 " GM {:.2} dB @ {}{}",
-                gm.margin,
-                hz(gm.hz),
-                if gm.endpoint.is_some() { " (end)" } else { "" }
-            ))),
-            None => lines.push(Line::styled(" GM: no phase crossover", dim)),
+                c.margin,
+                hz(c.hz),
+                if c.endpoint.is_some() { " (end)" } else { "" }
+            )));
         }
         if let Some(md) = m.modulus {
             lines.push(Line::raw(format!(" MM {:.3} @ {}", md.value, hz(md.hz))));

@@ -38,10 +38,51 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         Layout::vertical([Constraint::Min(0), Constraint::Length(READOUT_ROWS)]).areas(area);
     let [top, bottom] =
         Layout::vertical([Constraint::Ratio(3, 5), Constraint::Ratio(2, 5)]).areas(plots);
+    if let Some(p) = r.unstable_pole() {
+        unstable(ctx, r, p, plots, buf);
+        return;
+    }
     let window = ctx.app.seek_window();
     output_plot(ctx, r, window, top, buf);
     effort_plot(ctx, r, window, bottom, buf);
     cursor_readout(ctx, r, readout, buf);
+}
+
+/// An unstable case: what there is to say instead of an empty plot.
+fn unstable(ctx: &Ctx<'_>, r: &Results, p: crate::lti::Complex64, area: Rect, buf: &mut Buffer) {
+    let case = r
+        .study
+        .cases()
+        .get(ctx.app.selection.case)
+        .map_or("", |c| c.name.as_str());
+    let others = r
+        .loop_poles
+        .iter()
+        .filter(|q| q.norm() >= 1.0 - crate::inverse::architecture::STABILITY_TOL && q.im >= 0.0)
+        .count();
+    let text = format!(
+        "unstable loop: case \"{}\" with this compensator has a closed-loop pole at z = {} \
+         (|z| = {:.6}){}. Nothing settles; the sweep and the margins show the same. Pick \
+         another case with Enter and arrows.",
+        crate::report::printable(case),
+        crate::error::ZFmt(p),
+        p.norm(),
+        if others > 1 {
+            format!(" and {} more on or outside the unit circle", others - 1)
+        } else {
+            String::new()
+        }
+    );
+    let text = if ctx.app.ui.ascii {
+        text.replace('±', "+/-")
+    } else {
+        text
+    };
+    Paragraph::new(text)
+        .wrap(ratatui::widgets::Wrap { trim: true })
+        .style(ctx.theme.error())
+        .block(ctx.block("seek"))
+        .render(area, buf);
 }
 
 fn legend<'a>(
