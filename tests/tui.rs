@@ -138,19 +138,6 @@ fn keys_change_the_state() {
     update(&mut a, key('m'));
     assert_eq!(a.ui.markers, Markers::Ascii);
     assert!(a.status.as_deref().unwrap().contains("ASCII mode"));
-    // In colour and UTF-8 the sets cycle; without colour only distinct glyphs remain.
-    let mut c = app(false, true);
-    assert_eq!(c.ui.markers, Markers::Braille);
-    update(&mut c, key('m'));
-    assert_eq!(c.ui.markers, Markers::HalfBlock);
-    let mut plain = app(false, false);
-    assert_eq!(
-        plain.ui.markers,
-        Markers::Ascii,
-        "NO_COLOR: * and o, not dots"
-    );
-    update(&mut plain, key('m'));
-    assert_eq!(plain.ui.markers, Markers::Ascii);
     update(&mut a, key('?'));
     assert_eq!(a.ui.overlay, Overlay::Help);
     update(&mut a, Message::CloseOverlay);
@@ -839,4 +826,58 @@ fn an_unstable_case_says_so_with_its_pole() {
     assert!(!screen.contains("inf"), "{screen}");
     assert_ascii(&t, "unstable");
     insta::assert_snapshot!("unstable_140x45", t.backend());
+}
+
+#[test]
+fn poles_and_zeros_beyond_the_plot_are_named_on_its_edge() {
+    let mut a = app(true, false);
+    let fast = a
+        .presets
+        .iter()
+        .position(|p| p.source.id == "fast-sampling")
+        .unwrap();
+    a.select_preset(fast);
+    update(&mut a, Message::Show(Screen::PoleZero));
+    let screen = text(&render(&a, 200, 60));
+    assert!(
+        screen.contains("off plot, on its edge: @ -3.590"),
+        "{screen}"
+    );
+}
+
+#[test]
+fn playback_slower_than_a_sample_per_frame() {
+    // Below one sample per frame: a sample every 2, 4, 8 frames.
+    let mut slow = app(true, false);
+    for _ in 0..3 {
+        update(&mut slow, key('-'));
+    }
+    assert_eq!(
+        (slow.cursor.rate(), slow.cursor.period),
+        ("x1/8".to_string(), 8)
+    );
+    update(&mut slow, Message::PlayPause);
+    for _ in 0..7 {
+        update(&mut slow, Message::Tick);
+    }
+    assert_eq!(slow.cursor.k, 0, "seven frames: not yet a sample");
+    update(&mut slow, Message::Tick);
+    assert_eq!(slow.cursor.k, 1);
+}
+
+#[test]
+fn markers_cycle_only_where_they_stay_distinct() {
+    // In colour and UTF-8 the sets cycle; without colour only distinct glyphs remain.
+    let mut c = app(false, true);
+    assert_eq!(c.ui.markers, Markers::Braille);
+    update(&mut c, key('m'));
+    assert_eq!(c.ui.markers, Markers::HalfBlock);
+    let mut plain = app(false, false);
+    assert_eq!(
+        plain.ui.markers,
+        Markers::Ascii,
+        "NO_COLOR: * and o, not dots"
+    );
+    update(&mut plain, key('m'));
+    assert_eq!(plain.ui.markers, Markers::Ascii);
 }

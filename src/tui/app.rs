@@ -193,8 +193,23 @@ pub struct Cursor {
     pub k: usize,
     /// Playing.
     pub playing: bool,
-    /// Samples the cursor advances per tick.
+    /// Samples the cursor advances per step.
     pub speed: usize,
+    /// Ticks per step: 1, or 2, 4, 8 for slower than a sample per frame.
+    pub period: usize,
+    /// Ticks since the last step.
+    pub ticks: usize,
+}
+
+impl Cursor {
+    /// The speed as the bench shows it: `x4`, `x1/8`.
+    pub fn rate(&self) -> String {
+        if self.period > 1 {
+            format!("x1/{}", self.period)
+        } else {
+            format!("x{}", self.speed)
+        }
+    }
 }
 
 /// The bench.
@@ -226,7 +241,20 @@ pub struct App {
 /// Settle bands `{`/`}` step through.
 pub const BANDS: [f64; 9] = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3];
 /// Playback speeds, samples per tick.
-pub const SPEEDS: [usize; 7] = [1, 2, 4, 8, 16, 32, 64];
+pub const SPEEDS: [(usize, usize); 12] = [
+    (1, 8),
+    (1, 4),
+    (1, 2),
+    (1, 1),
+    (2, 1),
+    (4, 1),
+    (8, 1),
+    (16, 1),
+    (32, 1),
+    (64, 1),
+    (128, 1),
+    (256, 1),
+];
 
 impl App {
     /// A bench on `presets` (at least one), first preset and case selected.
@@ -252,6 +280,8 @@ impl App {
                 k: 0,
                 playing: false,
                 speed: 1,
+                period: 1,
+                ticks: 0,
             },
             results: None,
             jobs: Jobs::default(),

@@ -109,17 +109,30 @@ fn cursor(app: &mut App, msg: Message) {
             c.k = (c.k + 1).min(len.saturating_sub(1));
         }
         Message::Faster | Message::Slower => {
-            let i = SPEEDS.iter().position(|&s| s == c.speed).unwrap_or(0);
+            let i = SPEEDS
+                .iter()
+                .position(|&s| s == (c.speed, c.period))
+                .unwrap_or(3);
             let j = if msg == Message::Faster {
                 (i + 1).min(SPEEDS.len() - 1)
             } else {
                 i.saturating_sub(1)
             };
-            c.speed = SPEEDS[j];
-            app.status = Some(format!("speed: {} sample(s) per frame", c.speed));
+            (c.speed, c.period) = SPEEDS[j];
+            c.ticks = 0;
+            app.status = Some(if c.period > 1 {
+                format!("speed: a sample every {} frames", c.period)
+            } else {
+                format!("speed: {} sample(s) per frame", c.speed)
+            });
         }
         Message::Restart => c.k = 0,
         Message::Tick if c.playing => {
+            c.ticks += 1;
+            if c.ticks < c.period {
+                return;
+            }
+            c.ticks = 0;
             let end = window.saturating_sub(1);
             c.k = (c.k + c.speed).min(end);
             if c.k >= end {

@@ -67,17 +67,37 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     filters(ctx, r, text, buf);
 }
 
+/// The farthest the z-plane reaches, in |re| and |im|.
+const MAX_REACH: f64 = 3.0;
+
 fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
     let d = &r.study.design();
     let part = d.partition();
-    let title = Line::from(vec![
+    // The plot reaches |z| = 3 at most (farther, the unit circle would shrink to a dot);
+    // what lies beyond is drawn on the edge and named in the title.
+    let all: Vec<(char, Complex64)> = d
+        .nominal()
+        .poles
+        .iter()
+        .map(|z| ('x', *z))
+        .chain(part.invertible.iter().map(|z| ('o', *z)))
+        .chain(part.uninvertible.iter().map(|z| ('@', *z)))
+        .chain(r.loop_poles.iter().map(|z| ('+', *z)))
+        .collect();
+    let off: Vec<String> = all
+        .iter()
+        .filter(|(_, z)| (z.re.abs().max(z.im.abs()) > MAX_REACH) && z.im >= 0.0)
+        .map(|(g, z)| format!("{g} {}", crate::error::ZFmt(*z)))
+        .collect();
+    let spans = vec![
         Span::styled("z-plane ", th.title()),
         Span::styled(" x Po poles", th.pi()),
         Span::styled(" o zeros", th.cli()),
         Span::styled(" @ uninvertible", th.error()),
         Span::styled(" + closed loop", th.cursor()),
-    ]);
+    ];
+    let title = Line::from(spans);
     let block = ctx.block(title);
     let inner = block.inner(area);
     block.render(area, buf);
@@ -96,7 +116,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         .chain(&r.loop_poles)
         .flat_map(|z| [z.re.abs(), z.im.abs()])
         .fold(1.0_f64, f64::max)
-        .min(3.0)
+        .min(MAX_REACH)
         * 1.15;
     let (x_half, y_half) = if reach * aspect >= reach {
         (reach * aspect, reach)
@@ -109,7 +129,17 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             (t.cos(), t.sin())
         })
         .collect();
-    let pts = |v: &[Complex64]| v.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
+    // A point beyond the plot is drawn where the ray to it leaves the plot.
+    let edge = |z: &Complex64| {
+        let over = (z.re.abs() / x_half).max(z.im.abs() / y_half);
+        if over > 1.0 {
+            let s = 0.999 / over;
+            (z.re * s, z.im * s)
+        } else {
+            (z.re, z.im)
+        }
+    };
+    let pts = |v: &[Complex64]| v.iter().map(edge).collect::<Vec<_>>();
     let series = vec![
         Series::line(vec![(-x_half, 0.0), (x_half, 0.0)], th.dim(), '-'),
         Series::line(vec![(0.0, -y_half), (0.0, y_half)], th.dim(), ':'),
@@ -128,6 +158,16 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         axis_style: th.axis(),
     };
     (&plot).render(inner, buf);
+    if !off.is_empty() {
+        // Named on the plot's top row, over the axis labels' side.
+        let note = format!("off plot, on its edge: {}", off.join(", "));
+        let note = if ctx.app.ui.ascii {
+            note.replace('±', "+/-")
+        } else {
+            note
+        };
+        buf.set_stringn(inner.x, inner.y, note, inner.width as usize, th.error());
+    }
 }
 
 fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
@@ -150,7 +190,8 @@ fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         )),
         Line::raw(format!(" invertible: {}", roots_text(&part.invertible))),
         head(format!(
-            "PI: Po{dagger} = A Bu* / (Bc Bu(1)^2), preview {}",
+            "PI: Po{dagger} by {}, preview {}",
+            d.method_label(),
             d.preview()
         )),
         Line::raw(format!(
@@ -159,7 +200,7 @@ fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         )),
         Line::raw(format!(" DC gain {}", sig(d.inverse().filter.dc_gain()))),
         head(format!(
-            "CLI: HCLo{dagger} = C^-1 Po{dagger} + q^d Bu Bu*/Bu(1)^2"
+            "CLI: HCLo{dagger} = C^-1 Po{dagger} + Po Po{dagger}"
         )),
         Line::raw(format!(
             " poles: {}",

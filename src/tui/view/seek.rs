@@ -301,13 +301,13 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let unit = r.study.time_unit();
     let d = r.study.distance();
     let block = ctx.block(format!(
-        "cursor  {} x{}",
+        "cursor  {} {}",
         if app.cursor.playing {
             "playing"
         } else {
             "paused"
         },
-        app.cursor.speed
+        app.cursor.rate()
     ));
     let inner = block.inner(area);
     block.render(area, buf);
