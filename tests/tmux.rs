@@ -175,6 +175,14 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
     t.wait_for("Keys (Esc closes)");
     t.keys(&["Escape"]);
     t.wait_until("the help closed", |p| !p.contains("Keys (Esc closes)"));
+    // The message log keeps what the status line showed.
+    t.keys(&["i"]);
+    t.wait_for("inversion: NPZ-Ignore");
+    t.keys(&["l"]);
+    let log = t.wait_for("Messages (l or Esc closes)");
+    assert!(log.contains("> inversion: NPZ-Ignore"), "{log}");
+    t.keys(&["l"]);
+    t.wait_until("the log closed", |p| !p.contains("Messages (l or Esc"));
     t.keys(&["q"]);
     t.assert_restored("0");
 }

@@ -881,3 +881,86 @@ fn markers_cycle_only_where_they_stay_distinct() {
     update(&mut plain, key('m'));
     assert_eq!(plain.ui.markers, Markers::Ascii);
 }
+
+#[test]
+fn the_population_summary_follows_td() {
+    let mut a = app(true, false);
+    update(&mut a, Message::Show(Screen::Population));
+    let first = a
+        .results
+        .as_ref()
+        .unwrap()
+        .population
+        .as_ref()
+        .unwrap()
+        .index;
+    assert_eq!(first, a.selection.sweep_index);
+    update(&mut a, Message::LongerSweepValue);
+    // Inline (1000 members) or in the background: wait for the job if there is one.
+    let t0 = std::time::Instant::now();
+    while a.is_busy() && t0.elapsed() < std::time::Duration::from_secs(60) {
+        a.poll_jobs();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let p = a.results.as_ref().unwrap().population.as_ref().unwrap();
+    assert_eq!(p.index, a.selection.sweep_index);
+    assert_ne!(p.index, first);
+    let screen = text(&render(&a, 140, 45));
+    let td = a.sweep_value().unwrap();
+    assert!(
+        screen.contains(&format!("at td {}", seekbench::report::num(td))),
+        "{screen}"
+    );
+}
+
+#[test]
+fn the_log_keeps_every_message_whole() {
+    let mut a = app(true, false);
+    let press = |c: KeyCode| Event::Key(KeyEvent::new(c, KeyModifiers::NONE));
+    let mut events = ScriptedEvents::new([
+        press(KeyCode::Char('m')),
+        press(KeyCode::Char('i')),
+        press(KeyCode::Char('i')),
+        press(KeyCode::Char('l')),
+    ]);
+    let mut t = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    let stop = AtomicBool::new(false);
+    run_app(&mut t, &mut a, &mut events, &stop, |_| {}).unwrap();
+    assert_eq!(a.ui.overlay, Overlay::Log);
+    assert_eq!(a.log.len(), 3, "{:?}", a.log);
+    a.ui.overlay = Overlay::None;
+    assert!(a.log[0].starts_with("markers: ASCII"));
+    assert!(a.log[1].starts_with("inversion: NPZ-Ignore"));
+    // A message longer than the status line: the log shows it whole, wrapped.
+    let long = "my.ron: population.draws[0].Gain.mean: must lie inside [lo, hi] = [0.5, 1.5], \
+                but is 100 (kept the last good bench)"
+        .to_string();
+    a.status = Some(long.clone());
+    a.log_status(None);
+    let status_line = text(&render(&a, 80, 24));
+    assert!(
+        !status_line.contains("(kept the last good bench)"),
+        "cut at 80 columns"
+    );
+    a.ui.overlay = Overlay::Log;
+    let screen = text(&render(&a, 80, 24));
+    let joined: String = screen.lines().map(str::trim).collect::<Vec<_>>().join(" ");
+    assert!(screen.contains("Messages (l or Esc closes)"), "{screen}");
+    for word in long.split_whitespace() {
+        assert!(joined.contains(word), "{word:?} missing:\n{screen}");
+    }
+    update(&mut a, key('l'));
+    assert_eq!(a.ui.overlay, Overlay::None);
+}
+
+#[test]
+fn ascii_mode_spells_symbols_in_ascii() {
+    assert_eq!(
+        seekbench::report::ascii_fold("|z| ≥ 1 × 2 ± 3 Po†"),
+        "|z| >= 1 x 2 +/- 3 Po~"
+    );
+    let mut a = app(true, false);
+    a.status = Some("uninvertible zeros (|z| ≥ 0.99) × 2".into());
+    let screen = text(&render(&a, 140, 45));
+    assert!(screen.contains("(|z| >= 0.99) x 2"), "{screen}");
+}

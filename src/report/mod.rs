@@ -91,6 +91,40 @@ pub fn printable(s: &str) -> std::borrow::Cow<'_, str> {
     )
 }
 
+/// Text for a 7-bit terminal: the symbols the bench's own messages use, spelled in ASCII
+/// (`≥` → `>=`, `×` → `x`, `±` → `+/-`, `†` → `~`, …); anything else non-ASCII is `?`.
+pub fn ascii_fold(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            c if c.is_ascii() => out.push(c),
+            '≥' => out.push_str(">="),
+            '≤' => out.push_str("<="),
+            '×' => out.push('x'),
+            '±' => out.push_str("+/-"),
+            '†' => out.push('~'),
+            '−' | '–' | '—' => out.push('-'),
+            '→' => out.push_str("->"),
+            '…' => out.push_str("..."),
+            '°' => out.push_str(" deg"),
+            'ζ' => out.push_str("zeta"),
+            'ω' => out.push('w'),
+            'β' => out.push_str("beta"),
+            'ρ' => out.push_str("rho"),
+            'μ' | 'µ' => out.push('u'),
+            '·' => out.push('*'),
+            '²' => out.push_str("^2"),
+            '⁻' => out.push('^'),
+            '¹' => out.push('1'),
+            '₀' => out.push('0'),
+            '“' | '”' => out.push('"'),
+            '‘' | '’' => out.push('\''),
+            _ => out.push('?'),
+        }
+    }
+    out
+}
+
 /// A fraction as a percentage with three significant digits: `0.0710`, `171`.
 pub fn percent(x: f64) -> String {
     let v = 100.0 * x;

@@ -135,6 +135,8 @@ pub enum Overlay {
     None,
     /// The key list.
     Help,
+    /// Every message of this session, whole.
+    Log,
 }
 
 /// A preset as the bench lists it.
@@ -236,7 +238,13 @@ pub struct App {
     /// The work budget of a population run ([`crate::limits::WORK_BUDGET`] unless
     /// raised with `--budget`).
     pub budget: f64,
+    /// Every status message of the session, oldest first, whole (the status line cuts
+    /// them at the terminal's width); at most [`LOG_LINES`].
+    pub log: Vec<String>,
 }
+
+/// Messages the log keeps.
+pub const LOG_LINES: usize = 500;
 
 /// Settle bands `{`/`}` step through.
 pub const BANDS: [f64; 9] = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3];
@@ -289,6 +297,7 @@ impl App {
             export_dir: PathBuf::from("."),
             quit: false,
             budget: crate::limits::WORK_BUDGET,
+            log: Vec::new(),
         };
         app.select_preset(0);
         app
@@ -411,6 +420,18 @@ impl App {
         let study = r.study.clone();
         self.jobs.start_population(study, pop, count, index);
         self.status = Some(format!("population: running {count} members on all cores…"));
+    }
+
+    /// Keep the status message in the log if it is new since `before`.
+    pub fn log_status(&mut self, before: Option<&str>) {
+        if let Some(s) = &self.status {
+            if before != Some(s.as_str()) {
+                if self.log.len() == LOG_LINES {
+                    self.log.remove(0);
+                }
+                self.log.push(s.clone());
+            }
+        }
     }
 
     /// Take finished background work; true when something changed on screen (a

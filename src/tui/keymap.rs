@@ -37,6 +37,8 @@ pub enum Message {
     Export,
     /// Show or hide the key list.
     Help,
+    /// Show or hide the message log.
+    Log,
     /// Close the overlay.
     CloseOverlay,
     /// Play or pause the cursor.
@@ -176,14 +178,14 @@ pub const KEYMAP: &[Binding] = &[
         help: "play / pause",
     },
     Binding {
-        keys: &[(KeyCode::Left, NONE), (KeyCode::Char('h'), NONE)],
-        label: "Left/h",
+        keys: &[(KeyCode::Left, NONE)],
+        label: "Left",
         message: Message::StepBack,
         help: "cursor one sample back",
     },
     Binding {
-        keys: &[(KeyCode::Right, NONE), (KeyCode::Char('l'), NONE)],
-        label: "Right/l",
+        keys: &[(KeyCode::Right, NONE)],
+        label: "Right",
         message: Message::StepForward,
         help: "cursor one sample forward",
     },
@@ -240,6 +242,12 @@ pub const KEYMAP: &[Binding] = &[
         help: "reload preset files",
     },
     Binding {
+        keys: &[(KeyCode::Char('l'), NONE)],
+        label: "l",
+        message: Message::Log,
+        help: "message log (every message, whole)",
+    },
+    Binding {
         keys: &[(KeyCode::Char('?'), NONE), (KeyCode::Char('?'), SHIFT)],
         label: "?",
         message: Message::Help,
@@ -249,7 +257,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Esc, NONE)],
         label: "Esc",
         message: Message::CloseOverlay,
-        help: "close the help",
+        help: "close the help or the log",
     },
     Binding {
         keys: &[(KeyCode::Char('q'), NONE), (KeyCode::Char('c'), CTRL)],

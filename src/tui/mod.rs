@@ -194,6 +194,7 @@ where
                     if let Some(effect) = update::update(app, msg) {
                         effects::perform(app, effect);
                     }
+                    app.log_status(None);
                     dirty = true;
                 }
             }
@@ -203,7 +204,9 @@ where
             }
             None => {}
         }
+        let before = app.status.clone();
         if app.poll_jobs() {
+            app.log_status(before.as_deref());
             dirty = true;
         }
         if events.exhausted() && (!app.cursor.playing || events.is_terminal()) {

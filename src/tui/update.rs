@@ -19,13 +19,13 @@ pub enum Effect {
 
 /// Apply `msg` to the bench.
 pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
-    if app.ui.overlay == Overlay::Help
+    if app.ui.overlay != Overlay::None
         && !matches!(
             msg,
-            Message::Help | Message::CloseOverlay | Message::Quit | Message::Tick
+            Message::Help | Message::Log | Message::CloseOverlay | Message::Quit | Message::Tick
         )
     {
-        // Any other key closes the help first, as pagers do.
+        // Any other key closes the overlay first, as pagers do.
         app.ui.overlay = Overlay::None;
         return None;
     }
@@ -72,6 +72,13 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
                 Overlay::None
             } else {
                 Overlay::Help
+            };
+        }
+        Message::Log => {
+            app.ui.overlay = if app.ui.overlay == Overlay::Log {
+                Overlay::None
+            } else {
+                Overlay::Log
             };
         }
         Message::CloseOverlay => app.ui.overlay = Overlay::None,

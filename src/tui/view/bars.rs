@@ -62,7 +62,14 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let line = if let Some(s) = &ctx.app.status {
         Line::from(vec![
             Span::styled(" > ", ctx.theme.key()),
-            Span::raw(crate::report::printable(s).into_owned()),
+            Span::raw({
+                let s = crate::report::printable(s).into_owned();
+                if ctx.app.ui.ascii {
+                    crate::report::ascii_fold(&s)
+                } else {
+                    s
+                }
+            }),
         ])
     } else {
         let keys: [(&str, &str); 10] = [

@@ -61,3 +61,47 @@ pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         ctx.theme.dim(),
     );
 }
+
+/// The message log: every status message of the session, newest last, wrapped whole.
+pub(super) fn log(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+    use ratatui::widgets::{Clear, Paragraph, Wrap};
+    let w = area.width.saturating_sub(4).max(10);
+    let h = area.height.saturating_sub(2).max(3);
+    let r = Rect::new(area.x + (area.width - w) / 2, area.y + 1, w, h);
+    Clear.render(r, buf);
+    let block = ctx.block("Messages (l or Esc closes)");
+    let inner = block.inner(r);
+    block.render(r, buf);
+    let safe = |s: &str| {
+        let s = crate::report::printable(s).into_owned();
+        if ctx.app.ui.ascii {
+            crate::report::ascii_fold(&s)
+        } else {
+            s
+        }
+    };
+    let lines: Vec<ratatui::text::Line<'_>> = if ctx.app.log.is_empty() {
+        vec![ratatui::text::Line::styled(
+            "no messages yet",
+            ctx.theme.dim(),
+        )]
+    } else {
+        ctx.app
+            .log
+            .iter()
+            .map(|m| ratatui::text::Line::raw(format!("> {}", safe(m))))
+            .collect()
+    };
+    // The newest at the bottom: skip what does not fit, counting wrapped rows.
+    let width = usize::from(inner.width.max(1));
+    let rows = |l: &ratatui::text::Line<'_>| l.width().div_ceil(width).max(1);
+    let mut used = 0;
+    let mut first = lines.len();
+    while first > 0 && used + rows(&lines[first - 1]) <= usize::from(inner.height) {
+        used += rows(&lines[first - 1]);
+        first -= 1;
+    }
+    Paragraph::new(lines[first..].to_vec())
+        .wrap(Wrap { trim: false })
+        .render(inner, buf);
+}

@@ -133,8 +133,10 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
         },
         _ => load_error(&ctx, screen, buf),
     }
-    if app.ui.overlay == Overlay::Help {
-        help::overlay(&ctx, area, buf);
+    match app.ui.overlay {
+        Overlay::Help => help::overlay(&ctx, area, buf),
+        Overlay::Log => help::log(&ctx, area, buf),
+        Overlay::None => {}
     }
     if app.ui.ascii {
         ascii_only(area, buf);
@@ -142,13 +144,18 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
 }
 
 /// The ASCII guarantee: text from preset files may hold any character; in ASCII mode a
-/// cell that is not 7-bit ASCII becomes `?`.
+/// cell that is not 7-bit ASCII becomes the first character of its ASCII spelling
+/// ([`crate::report::ascii_fold`]), `?` for what has none.
 fn ascii_only(area: Rect, buf: &mut Buffer) {
     for y in area.y..area.y + area.height {
         for x in area.x..area.x + area.width {
             let cell = &mut buf[(x, y)];
             if !cell.symbol().is_ascii() {
-                cell.set_symbol("?");
+                // One cell, one character: the first of its ASCII spelling (`≥` → `>`).
+                let folded = crate::report::ascii_fold(cell.symbol());
+                let mut one = [0u8; 4];
+                let c = folded.chars().next().unwrap_or('?');
+                cell.set_symbol(c.encode_utf8(&mut one));
             }
         }
     }
