@@ -46,6 +46,8 @@ pub const MAX_ZETA: f64 = 1e3;
 pub const GAIN_FACTOR_RANGE: (f64, f64) = (1e-6, 1e6);
 /// Largest magnitude of a drawn modal gain.
 pub const MODAL_GAIN_MAX: f64 = 1e12;
+/// Longest path typed at the bench's open prompt (key `o`), in characters.
+pub const MAX_PROMPT_CHARS: usize = 4096;
 /// Lowest frequency of `--freq --hz`, as a fraction of the sample rate: below it the
 /// loop gain of a type-k loop overflows and `z = e^(jωT)` is 1 to within rounding.
 pub const MIN_FREQUENCY_FRACTION: f64 = 1e-12;
@@ -194,6 +196,11 @@ fn run_limits() -> Vec<Limit> {
             ),
         ),
         row(
+            "path typed in the bench",
+            "key o",
+            format!("at most {MAX_PROMPT_CHARS} characters"),
+        ),
+        row(
             "frequency",
             "--hz",
             format!(
@@ -232,6 +239,7 @@ mod tests {
             super::MAX_MEMBERS.to_string(),
             super::MAX_DRAWS.to_string(),
             super::MAX_MEMBER_SWEEP_POINTS.to_string(),
+            super::MAX_PROMPT_CHARS.to_string(),
             "2.5e11".into(),
             "1e-12 of the sample rate".into(),
         ] {

@@ -160,3 +160,31 @@ fn markers_parse_quoted_arguments() {
         ]
     );
 }
+
+/// The README's key table names every key of the keymap, by the label help shows.
+#[cfg(feature = "tui")]
+#[test]
+fn the_readme_key_table_lists_every_key() {
+    let readme =
+        fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let table: String = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| key | does |"))
+        .take_while(|l| l.starts_with('|'))
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(!table.is_empty(), "README has no key table");
+    let missing: Vec<&str> = seekbench::tui::keymap::KEYMAP
+        .iter()
+        .map(|b| b.label)
+        .filter(|l| {
+            // `1`–`5` names the five screen keys.
+            !(table.contains(&format!("`{l}`"))
+                || ["1", "2", "3", "4", "5"].contains(l) && table.contains("`1`–`5`"))
+        })
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "keys missing from the README's table: {missing:?}"
+    );
+}

@@ -183,6 +183,36 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
     assert!(log.contains("> inversion: NPZ-Ignore"), "{log}");
     t.keys(&["l"]);
     t.wait_until("the log closed", |p| !p.contains("Messages (l or Esc"));
+    // The settle zoom, linear then log, then off.
+    t.keys(&["z"]);
+    let z = t.wait_for("e = y-D (band +/-0.05)");
+    assert!(z.contains("0.05|") && z.contains("-0.05|"), "{z}");
+    t.keys(&["z"]);
+    t.wait_for("log10 |y-D| (band 0.05)");
+    t.keys(&["z"]);
+    t.wait_until("the zoom closed", |p| !p.contains("log10 |y-D|"));
+    // Pin the NPZ-Ignore seek, go back to ZPETC: both are named.
+    t.keys(&["p"]);
+    t.wait_for("pinned: nominal, NPZ-Ignore, td 1, band 5 %");
+    t.keys(&["i", "i", "i", "i"]);
+    let both = t.wait_for("inversion: ZPETC");
+    assert!(
+        both.contains("% PI & CLI pinned: nominal, NPZ-Ignore"),
+        "{both}"
+    );
+    // The frequency cursor reads at 1 kHz, then a 1/24 decade higher.
+    t.keys(&["3"]);
+    t.wait_for("f 1.000 kHz  |C P| -4.25 dB  -130.08 deg");
+    t.keys(&["Right"]);
+    t.wait_for("f 1.101 kHz");
+    // Open a preset file from a path typed at the prompt.
+    t.keys(&["o"]);
+    t.wait_for("open preset file: _");
+    t.keys(&["-l", "presets/wafer-stage.ron"]);
+    t.wait_for("open preset file: presets/wafer-stage.ron_");
+    t.keys(&["Enter"]);
+    let opened = t.wait_for("opened presets/wafer-stage.ron");
+    assert!(opened.contains("(file)"), "{opened}");
     t.keys(&["q"]);
     t.assert_restored("0");
 }

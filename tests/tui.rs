@@ -20,7 +20,7 @@ use seekbench::{
     seek::SettleTime,
     tui::{
         ScriptedEvents,
-        app::{App, ArchView, Focus, Overlay, PresetEntry, Screen},
+        app::{App, ArchView, Focus, Overlay, PresetEntry, Screen, Zoom},
         keymap::{Message, message_for},
         run_app,
         update::update,
@@ -676,7 +676,7 @@ fn the_gallery_is_what_the_bench_draws() {
     assert!(!a.cursor.playing, "the cursor stops at the end of the seek");
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut stale = Vec::new();
-    for (file, screens) in [("README.md", 1), ("docs/gallery.md", Screen::ALL.len())] {
+    for (file, screens) in [("README.md", 1), ("docs/gallery.md", Screen::ALL.len() + 2)] {
         let path = root.join(file);
         let doc = std::fs::read_to_string(&path).unwrap();
         let lines: Vec<&str> = doc.lines().collect();
@@ -689,11 +689,20 @@ fn the_gallery_is_what_the_bench_draws() {
             else {
                 continue;
             };
-            let screen = *Screen::ALL
-                .iter()
-                .find(|s| format!("{s:?}").to_lowercase() == name)
-                .unwrap_or_else(|| panic!("{file}: no screen {name:?}"));
+            // The settle zoom's two views are shown as screens of their own.
+            let (screen, zoom) = match name {
+                "zoom" => (Screen::Seek, Zoom::Linear),
+                "zoom-log" => (Screen::Seek, Zoom::Log),
+                _ => (
+                    *Screen::ALL
+                        .iter()
+                        .find(|s| format!("{s:?}").to_lowercase() == name)
+                        .unwrap_or_else(|| panic!("{file}: no screen {name:?}")),
+                    Zoom::Off,
+                ),
+            };
             update(&mut a, Message::Show(screen));
+            a.ui.zoom = zoom;
             let drawn: Vec<String> = text(&render(&a, 110, 32))
                 .lines()
                 .map(|l| l.trim_end().to_string())

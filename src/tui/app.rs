@@ -135,8 +135,94 @@ pub enum Overlay {
     None,
     /// The key list.
     Help,
+    /// The terms and glyphs the screens use (the second page of `?`).
+    Terms,
     /// Every message of this session, whole.
     Log,
+}
+
+/// The settle zoom of the seek screen (key `z`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Zoom {
+    /// `y` and the effort, the whole seek.
+    Off,
+    /// The error `e = y − D` over a few band widths around the band.
+    Linear,
+    /// `log10 |e|`, the usual settle plot for disk drives.
+    Log,
+}
+
+impl Zoom {
+    /// The next zoom (`z`): off, linear, log, off.
+    #[must_use]
+    pub fn next(self) -> Self {
+        match self {
+            Zoom::Off => Zoom::Linear,
+            Zoom::Linear => Zoom::Log,
+            Zoom::Log => Zoom::Off,
+        }
+    }
+}
+
+/// The exogenous or plant-input signal the seek screen's lower plot shows (key `s`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Signal {
+    /// The plant input `u = C(r − y) + u_ff` of each architecture (and PI's `u_ff`).
+    U,
+    /// The feedforward `u_ff` (PI's `Po⁻¹ yd`; zero for CLI).
+    Uff,
+    /// The reference `r` (CLI's shaped `HCLo⁻¹ yd`; PI's delayed `yd`).
+    R,
+}
+
+impl Signal {
+    /// The next signal (`s`).
+    #[must_use]
+    pub fn next(self) -> Self {
+        match self {
+            Signal::U => Signal::Uff,
+            Signal::Uff => Signal::R,
+            Signal::R => Signal::U,
+        }
+    }
+
+    /// Its name as plotted.
+    pub fn name(self) -> &'static str {
+        match self {
+            Signal::U => "u",
+            Signal::Uff => "u_ff",
+            Signal::R => "r",
+        }
+    }
+
+    /// The samples of this signal in `s`.
+    pub fn of(self, s: &crate::seek::Signals) -> &[f64] {
+        match self {
+            Signal::U => &s.u,
+            Signal::Uff => &s.u_ff,
+            Signal::R => &s.r,
+        }
+    }
+}
+
+/// A seek pinned for comparison (key `p`): its output traces and what it was.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pinned {
+    /// What was pinned: case, method, td, band.
+    pub label: String,
+    /// The signals of each architecture shown when it was pinned.
+    pub signals: crate::inverse::PerArch<Option<crate::seek::Signals>>,
+    /// Its target `D` (its error is `y − D`).
+    pub distance: f64,
+    /// Its settle samples, per architecture shown.
+    pub settle: crate::inverse::PerArch<Option<usize>>,
+}
+
+/// A line being typed (key `o`: the path of a preset file to open).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Prompt {
+    /// The text typed so far.
+    pub text: String,
 }
 
 /// A preset as the bench lists it.
@@ -157,14 +243,20 @@ impl PresetEntry {
 
     /// Name in the list.
     pub fn label(&self) -> String {
-        let tag = match &self.source.origin {
-            Origin::Builtin => "",
-            Origin::File(_) => " (file)",
-        };
+        let (name, tag) = self.name_and_tag();
+        format!("{name}{tag}")
+    }
+
+    /// The name (control characters escaped) and the tag that says where it came from
+    /// (` (file)`, ` (error)`), kept apart so a narrow list can cut the name and keep
+    /// the tag.
+    pub fn name_and_tag(&self) -> (String, &'static str) {
         let safe = crate::report::printable;
-        match &self.study {
-            Ok(s) => format!("{}{tag}", safe(s.name())),
-            Err(_) => format!("{} (error){tag}", safe(&self.source.id)),
+        match (&self.study, &self.source.origin) {
+            (Ok(s), Origin::Builtin) => (safe(s.name()).into_owned(), ""),
+            (Ok(s), Origin::File(_)) => (safe(s.name()).into_owned(), " (file)"),
+            (Err(_), Origin::Builtin) => (safe(&self.source.id).into_owned(), " (error)"),
+            (Err(_), Origin::File(_)) => (safe(&self.source.id).into_owned(), " (error) (file)"),
         }
     }
 }
@@ -186,6 +278,10 @@ pub struct Ui {
     pub ascii: bool,
     /// Use colour.
     pub color: bool,
+    /// The seek screen's settle zoom.
+    pub zoom: Zoom,
+    /// The seek screen's lower plot.
+    pub signal: Signal,
 }
 
 /// The cursor that steps through the seek.
@@ -241,7 +337,17 @@ pub struct App {
     /// Every status message of the session, oldest first, whole (the status line cuts
     /// them at the terminal's width); at most [`LOG_LINES`].
     pub log: Vec<String>,
+    /// The frequency cursor, in 1/[`FREQ_STEPS_PER_DECADE`] decades from 1 kHz (so
+    /// 1 kHz and every decade from it are reached exactly).
+    pub freq_step: i32,
+    /// The seek pinned for comparison.
+    pub pinned: Option<Pinned>,
+    /// The path prompt of `o`, while it is open.
+    pub prompt: Option<Prompt>,
 }
+
+/// Steps of the frequency cursor per decade.
+pub const FREQ_STEPS_PER_DECADE: i32 = 24;
 
 /// Messages the log keeps.
 pub const LOG_LINES: usize = 500;
@@ -283,6 +389,8 @@ impl App {
                 },
                 ascii,
                 color,
+                zoom: Zoom::Off,
+                signal: Signal::U,
             },
             cursor: Cursor {
                 k: 0,
@@ -298,6 +406,9 @@ impl App {
             quit: false,
             budget: crate::limits::WORK_BUDGET,
             log: Vec::new(),
+            freq_step: 0,
+            pinned: None,
+            prompt: None,
         };
         app.select_preset(0);
         app
@@ -382,6 +493,26 @@ impl App {
     /// beyond, never less than the trajectory plus the preview.
     pub fn seek_window(&self) -> usize {
         self.results.as_ref().map_or(0, Results::seek_window)
+    }
+
+    /// The first sample the seek plot shows: 0 while the cursor is inside the window,
+    /// else the window follows the cursor (which then sits three quarters across it).
+    pub fn seek_start(&self) -> usize {
+        let (k, window, len) = (self.cursor.k, self.seek_window(), self.seek_len());
+        if k < window {
+            0
+        } else {
+            (k + window / 4 + 1).min(len).saturating_sub(window)
+        }
+    }
+
+    /// The frequency under the frequency cursor, Hz: `1 kHz · 10^(step/24)`, held inside
+    /// the plotted grid.
+    pub fn freq_cursor_hz(&self) -> Option<f64> {
+        let grid = self.results.as_ref()?.freq.first()?.hz.clone();
+        let (lo, hi) = (*grid.first()?, *grid.last()?);
+        let f = 1000.0 * 10f64.powf(f64::from(self.freq_step) / f64::from(FREQ_STEPS_PER_DECADE));
+        Some(f.clamp(lo, hi))
     }
 
     /// Run the population (if the preset declares one and it has not run for the

@@ -52,6 +52,46 @@ pub fn perform_with(app: &mut App, effect: Effect, writer: WriterFactory) {
             });
         }
         Effect::Reload => reload(app),
+        Effect::Open(path) => open(app, &path),
+    }
+}
+
+/// Read the preset file at `path` and show it: added to the list (or, when that file is
+/// already listed, re-read in its place). A file that does not load is listed with its
+/// error, which the status line repeats; the bench it replaces nothing.
+pub fn open(app: &mut App, path: &Path) {
+    let src = match preset::read_file(path) {
+        Ok(s) => s,
+        Err(e) => {
+            app.status = Some(format!("open: {e}"));
+            return;
+        }
+    };
+    let entry = PresetEntry::load(src);
+    let error = entry.study.as_ref().err().map(ToString::to_string);
+    let same = |e: &PresetEntry| match (&e.source.origin, &entry.source.origin) {
+        (Origin::File(a), Origin::File(b)) => same_file(a, b),
+        _ => false,
+    };
+    let i = if let Some(i) = app.presets.iter().position(same) {
+        app.presets[i] = entry;
+        i
+    } else {
+        app.presets.push(entry);
+        app.presets.len() - 1
+    };
+    app.select_preset(i);
+    app.cursor.k = 0;
+    app.status = Some(match error {
+        Some(e) => format!("open: {e}"),
+        None => format!("opened {}", path.display()),
+    });
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
     }
 }
 

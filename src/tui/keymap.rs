@@ -59,6 +59,22 @@ pub enum Message {
     CycleMethod,
     /// Open the population's worst member in the seek screen.
     OpenWorst,
+    /// The seek screen's settle zoom: off, `e` linear, `log |e|`.
+    Zoom,
+    /// The seek screen's lower plot: `u`, `u_ff`, `r`.
+    CycleSignal,
+    /// Pin the current seek for comparison.
+    Pin,
+    /// Drop the pinned seek.
+    Unpin,
+    /// Open a preset file (a path prompt).
+    OpenFile,
+    /// Cursor to the end (the seek's horizon, the highest frequency, the shortest td).
+    End,
+    /// Cursor a long step back (a tenth of the seek window, a decade).
+    PageBack,
+    /// Cursor a long step forward.
+    PageForward,
     /// A playback tick (from the clock, not a key).
     Tick,
 }
@@ -103,7 +119,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('4'), NONE)],
         label: "4",
         message: Message::Show(Screen::PoleZero),
-        help: "poles & zeros, ZPETC filters",
+        help: "poles & zeros, inverse filters",
     },
     Binding {
         keys: &[(KeyCode::Char('5'), NONE)],
@@ -139,7 +155,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Enter, NONE)],
         label: "Enter",
         message: Message::ToggleFocus,
-        help: "switch preset / case list",
+        help: "preset/case list; sweep: open seek",
     },
     Binding {
         keys: &[(KeyCode::Char('a'), NONE)],
@@ -172,8 +188,8 @@ pub const KEYMAP: &[Binding] = &[
         help: "wider settle band",
     },
     Binding {
-        keys: &[(KeyCode::Char(' '), NONE), (KeyCode::Char('p'), NONE)],
-        label: "Space/p",
+        keys: &[(KeyCode::Char(' '), NONE)],
+        label: "Space",
         message: Message::PlayPause,
         help: "play / pause",
     },
@@ -181,13 +197,31 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Left, NONE)],
         label: "Left",
         message: Message::StepBack,
-        help: "cursor one sample back",
+        help: "cursor back: sample, td, 1/24 dec",
     },
     Binding {
         keys: &[(KeyCode::Right, NONE)],
         label: "Right",
         message: Message::StepForward,
-        help: "cursor one sample forward",
+        help: "cursor forward (as Left)",
+    },
+    Binding {
+        keys: &[(KeyCode::PageUp, NONE)],
+        label: "PgUp",
+        message: Message::PageBack,
+        help: "cursor back 1/10 window, a decade",
+    },
+    Binding {
+        keys: &[(KeyCode::PageDown, NONE)],
+        label: "PgDn",
+        message: Message::PageForward,
+        help: "cursor forward (as PgUp)",
+    },
+    Binding {
+        keys: &[(KeyCode::End, NONE)],
+        label: "End",
+        message: Message::End,
+        help: "cursor to the end of the horizon",
     },
     Binding {
         keys: &[
@@ -210,6 +244,30 @@ pub const KEYMAP: &[Binding] = &[
         label: "r/Home",
         message: Message::Restart,
         help: "cursor to the seek start",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('z'), NONE)],
+        label: "z",
+        message: Message::Zoom,
+        help: "settle zoom: e, log |e|, off",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('s'), NONE)],
+        label: "s",
+        message: Message::CycleSignal,
+        help: "lower plot: u, u_ff, r",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('p'), NONE)],
+        label: "p",
+        message: Message::Pin,
+        help: "pin this seek to compare",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('P'), SHIFT), (KeyCode::Char('P'), NONE)],
+        label: "P",
+        message: Message::Unpin,
+        help: "drop the pinned seek",
     },
     Binding {
         keys: &[(KeyCode::Char('m'), NONE)],
@@ -240,6 +298,12 @@ pub const KEYMAP: &[Binding] = &[
         label: "R",
         message: Message::Reload,
         help: "reload preset files",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('o'), NONE)],
+        label: "o",
+        message: Message::OpenFile,
+        help: "open a preset file (path)",
     },
     Binding {
         keys: &[(KeyCode::Char('l'), NONE)],

@@ -188,6 +188,15 @@ where
         };
         match events.next(timeout).wrap_err("reading the terminal")? {
             Some(Event::Resize(..)) => dirty = true,
+            Some(Event::Key(key)) if app.prompt.is_some() => {
+                // The path prompt takes every key until Enter or Esc.
+                app.status = None;
+                if let Some(effect) = update::prompt_key(app, key) {
+                    effects::perform(app, effect);
+                }
+                app.log_status(None);
+                dirty = true;
+            }
             Some(ev) => {
                 if let Some(msg) = message_of(&ev) {
                     app.status = None;

@@ -22,8 +22,17 @@ pub const YD_GLYPH: char = '.';
 pub const BAND_GLYPH: char = '-';
 /// Glyph of the cursor.
 pub const CURSOR_GLYPH: char = '|';
-/// Glyph marking a settle time or a minimum.
-pub const MARK_GLYPH: char = 'X';
+/// Glyph of PI's `u_ff`.
+pub const UFF_GLYPH: char = '+';
+
+/// The glyph marking an architecture's settle time: distinct, so that without colour
+/// PI's and CLI's marks are told apart.
+pub fn settle_glyph(arch: Arch) -> char {
+    match arch {
+        Arch::Pi => 'X',
+        Arch::Cli => '#',
+    }
+}
 
 impl Theme {
     fn fg(self, c: Color) -> Style {
@@ -39,6 +48,14 @@ impl Theme {
         match arch {
             Arch::Pi => (PI_GLYPH, self.pi()),
             Arch::Cli => (CLI_GLYPH, self.cli()),
+        }
+    }
+
+    /// The glyph and style of a pinned seek's trace (`p`).
+    pub fn pinned(self, arch: Arch) -> (char, Style) {
+        match arch {
+            Arch::Pi => ('%', self.fg(Color::LightGreen)),
+            Arch::Cli => ('&', self.fg(Color::LightBlue)),
         }
     }
 

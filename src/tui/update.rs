@@ -1,20 +1,75 @@
 //! Messages change the state. Pure except for the two effects that touch the disk,
 //! which are returned to the caller and carried out by [`super::effects`].
 
+use std::path::PathBuf;
+
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+
 use super::widgets::plot::Markers;
 use super::{
-    app::{App, BANDS, Focus, Overlay, SPEEDS, Screen},
+    app::{App, BANDS, FREQ_STEPS_PER_DECADE, Focus, Overlay, Pinned, Prompt, SPEEDS, Screen},
     keymap::Message,
 };
-use crate::inverse::{Arch, Method};
+use crate::inverse::{Arch, Method, PerArch};
 
 /// Work that leaves the process: done by the run loop after `update`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Effect {
     /// Write the current seeks and the sweep to CSV.
     Export,
     /// Re-read the preset files.
     Reload,
+    /// Read a preset file and show it.
+    Open(PathBuf),
+}
+
+/// A key while the path prompt is open: typed into it, `Enter` opens the file, `Esc`
+/// (or Ctrl-C) closes the prompt.
+pub fn prompt_key(app: &mut App, key: KeyEvent) -> Option<Effect> {
+    if key.kind == KeyEventKind::Release {
+        return None;
+    }
+    let prompt = app.prompt.as_mut()?;
+    match key.code {
+        KeyCode::Esc => {
+            app.prompt = None;
+            app.status = Some("open: cancelled".into());
+        }
+        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => {
+            app.prompt = None;
+            app.status = Some("open: cancelled".into());
+        }
+        KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
+            prompt.text.clear();
+        }
+        KeyCode::Backspace => {
+            prompt.text.pop();
+        }
+        KeyCode::Enter => {
+            let text = prompt.text.trim().to_string();
+            app.prompt = None;
+            if text.is_empty() {
+                app.status = Some("open: no path given".into());
+                return None;
+            }
+            return Some(Effect::Open(expand_home(&text)));
+        }
+        KeyCode::Char(c)
+            if !c.is_control() && prompt.text.chars().count() < crate::limits::MAX_PROMPT_CHARS =>
+        {
+            prompt.text.push(c);
+        }
+        _ => {}
+    }
+    None
+}
+
+/// `~/x` as the shell would read it.
+fn expand_home(text: &str) -> PathBuf {
+    match (text.strip_prefix("~/"), std::env::var_os("HOME")) {
+        (Some(rest), Some(home)) => PathBuf::from(home).join(rest),
+        _ => PathBuf::from(text),
+    }
 }
 
 /// Apply `msg` to the bench.
@@ -36,8 +91,20 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::PrevScreen => app.ui.screen = app.ui.screen.prev(),
         Message::CycleMethod => cycle_method(app),
         Message::OpenWorst => open_worst(app),
+        Message::Zoom | Message::CycleSignal | Message::Pin | Message::Unpin => {
+            seek_view(app, msg);
+        }
+        Message::OpenFile => app.prompt = Some(Prompt::default()),
         Message::Up => move_selection(app, -1),
         Message::Down => move_selection(app, 1),
+        Message::ToggleFocus if app.ui.screen == Screen::Sweep => {
+            // The td under the sweep cursor opens in the seek screen.
+            app.ui.screen = Screen::Seek;
+            app.cursor.k = 0;
+            if let Some(v) = app.sweep_value() {
+                app.status = Some(format!("seek at td {}", super::view::trim_float(v)));
+            }
+        }
         Message::ToggleFocus => {
             app.ui.focus = match app.ui.focus {
                 Focus::Presets => Focus::Cases,
@@ -49,29 +116,15 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::LongerSweepValue => step_sweep(app, false),
         Message::BandTighter => step_band(app, true),
         Message::BandWider => step_band(app, false),
-        Message::CycleMarkers => {
-            // Braille and half blocks draw every series with the same glyph: without
-            // colour they cannot tell PI from CLI, and in ASCII mode they cannot be drawn.
-            if app.ui.ascii || !app.ui.color {
-                app.ui.markers = Markers::Ascii;
-                app.status = Some(if app.ui.ascii {
-                    "markers: ASCII (the bench is in ASCII mode)".into()
-                } else {
-                    "markers: ASCII (without colour only distinct glyphs tell the series apart)"
-                        .into()
-                });
-            } else {
-                app.ui.markers = app.ui.markers.next();
-                app.status = Some(format!("markers: {}", app.ui.markers.name()));
-            }
-        }
+        Message::CycleMarkers => cycle_markers(app),
         Message::Export => return Some(Effect::Export),
         Message::Reload => return Some(Effect::Reload),
         Message::Help => {
-            app.ui.overlay = if app.ui.overlay == Overlay::Help {
-                Overlay::None
-            } else {
-                Overlay::Help
+            // `?` opens the keys, then the terms, then closes.
+            app.ui.overlay = match app.ui.overlay {
+                Overlay::Help => Overlay::Terms,
+                Overlay::Terms => Overlay::None,
+                _ => Overlay::Help,
             };
         }
         Message::Log => {
@@ -82,9 +135,30 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             };
         }
         Message::CloseOverlay => app.ui.overlay = Overlay::None,
+        Message::StepBack
+        | Message::StepForward
+        | Message::PageBack
+        | Message::PageForward
+        | Message::End
+            if app.ui.screen == Screen::Sweep =>
+        {
+            sweep_cursor(app, msg);
+        }
+        Message::StepBack
+        | Message::StepForward
+        | Message::PageBack
+        | Message::PageForward
+        | Message::End
+            if app.ui.screen == Screen::Frequency =>
+        {
+            freq_cursor(app, msg);
+        }
         Message::PlayPause
         | Message::StepBack
         | Message::StepForward
+        | Message::PageBack
+        | Message::PageForward
+        | Message::End
         | Message::Faster
         | Message::Slower
         | Message::Restart
@@ -94,6 +168,55 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         app.ensure_population();
     }
     None
+}
+
+/// The next marker set, where it stays distinct.
+fn cycle_markers(app: &mut App) {
+    // Braille and half blocks draw every series with the same glyph: without
+    // colour they cannot tell PI from CLI, and in ASCII mode they cannot be drawn.
+    if app.ui.ascii || !app.ui.color {
+        app.ui.markers = Markers::Ascii;
+        app.status = Some(if app.ui.ascii {
+            "markers: ASCII (the bench is in ASCII mode)".into()
+        } else {
+            "markers: ASCII (without colour only distinct glyphs tell the series apart)".into()
+        });
+    } else {
+        app.ui.markers = app.ui.markers.next();
+        app.status = Some(format!("markers: {}", app.ui.markers.name()));
+    }
+}
+
+/// The seek screen's views: zoom, lower signal, pinning.
+fn seek_view(app: &mut App, msg: Message) {
+    match msg {
+        Message::Zoom => {
+            app.ui.zoom = app.ui.zoom.next();
+            app.ui.screen = Screen::Seek;
+            app.status = Some(
+                match app.ui.zoom {
+                    super::app::Zoom::Off => "settle zoom off",
+                    super::app::Zoom::Linear => "settle zoom: e = y - D around the band",
+                    super::app::Zoom::Log => "settle zoom: log10 |e|",
+                }
+                .into(),
+            );
+        }
+        Message::CycleSignal => {
+            app.ui.signal = app.ui.signal.next();
+            app.ui.screen = Screen::Seek;
+            app.status = Some(format!("lower plot: {}", app.ui.signal.name()));
+        }
+        Message::Pin => pin(app),
+        Message::Unpin => {
+            app.status = Some(if app.pinned.take().is_some() {
+                "pinned seek dropped".into()
+            } else {
+                "nothing is pinned".into()
+            });
+        }
+        _ => {}
+    }
 }
 
 /// The cursor messages.
@@ -114,6 +237,18 @@ fn cursor(app: &mut App, msg: Message) {
         Message::StepForward => {
             c.playing = false;
             c.k = (c.k + 1).min(len.saturating_sub(1));
+        }
+        Message::PageBack => {
+            c.playing = false;
+            c.k = c.k.saturating_sub((window / 10).max(1));
+        }
+        Message::PageForward => {
+            c.playing = false;
+            c.k = (c.k + (window / 10).max(1)).min(len.saturating_sub(1));
+        }
+        Message::End => {
+            c.playing = false;
+            c.k = len.saturating_sub(1);
         }
         Message::Faster | Message::Slower => {
             let i = SPEEDS
@@ -140,7 +275,13 @@ fn cursor(app: &mut App, msg: Message) {
                 return;
             }
             c.ticks = 0;
-            let end = window.saturating_sub(1);
+            // Playback stops where the plot's window ends, or at the horizon once the
+            // cursor has been moved past the window.
+            let end = if c.k + 1 < window {
+                window.saturating_sub(1)
+            } else {
+                len.saturating_sub(1)
+            };
             c.k = (c.k + c.speed).min(end);
             if c.k >= end {
                 c.playing = false;
@@ -148,6 +289,87 @@ fn cursor(app: &mut App, msg: Message) {
         }
         _ => {}
     }
+}
+
+/// The sweep screen's td cursor: Left/Right one sweep value, PgUp/PgDn a tenth of the
+/// sweep, End the shortest td.
+fn sweep_cursor(app: &mut App, msg: Message) {
+    let n = app.study().map_or(0, |s| s.sweep_values().len());
+    if n == 0 {
+        return;
+    }
+    let cur = app.selection.sweep_index;
+    let page = (n / 10).max(1);
+    // The sweep runs from long to short td; the plot's axis from short to long, so
+    // Right (towards longer td) is a lower index.
+    let i = match msg {
+        Message::StepBack => (cur + 1).min(n - 1),
+        Message::StepForward => cur.saturating_sub(1),
+        Message::PageBack => (cur + page).min(n - 1),
+        Message::PageForward => cur.saturating_sub(page),
+        _ => n - 1,
+    };
+    if i != cur {
+        app.selection.sweep_index = i;
+        reseek(app);
+    }
+}
+
+/// The frequency screen's cursor: Left/Right 1/24 decade, PgUp/PgDn a decade, End
+/// Nyquist; the steps count from 1 kHz, so decades from it are hit exactly.
+fn freq_cursor(app: &mut App, msg: Message) {
+    let Some(grid) = app.results.as_ref().and_then(|r| r.freq.first()) else {
+        return;
+    };
+    let (Some(&lo), Some(&hi)) = (grid.hz.first(), grid.hz.last()) else {
+        return;
+    };
+    let per = f64::from(FREQ_STEPS_PER_DECADE);
+    // The steps that keep the cursor inside the grid.
+    let min = ((lo / 1000.0).log10() * per).ceil() as i32;
+    let max = ((hi / 1000.0).log10() * per).floor() as i32;
+    let step = match msg {
+        Message::StepBack => app.freq_step - 1,
+        Message::StepForward => app.freq_step + 1,
+        Message::PageBack => app.freq_step - FREQ_STEPS_PER_DECADE,
+        Message::PageForward => app.freq_step + FREQ_STEPS_PER_DECADE,
+        _ => max,
+    };
+    app.freq_step = step.clamp(min.min(max), max);
+}
+
+/// Pin the current seek (the architectures shown) for comparison.
+fn pin(app: &mut App) {
+    let (Some(r), Some(td)) = (app.results.as_ref(), app.sweep_value()) else {
+        app.status = Some("nothing to pin".into());
+        return;
+    };
+    if r.unstable_pole().is_some() {
+        app.status = Some("an unstable seek cannot be pinned".into());
+        return;
+    }
+    let view = app.ui.view;
+    let case = r
+        .study
+        .cases()
+        .get(app.selection.case)
+        .map_or("", |c| c.name.as_str());
+    let label = format!(
+        "{}, {}, td {}, band {} %",
+        crate::report::printable(case),
+        r.study.design().method_label(),
+        super::view::trim_float(td),
+        100.0 * r.study.band()
+    );
+    let signals = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).signals.clone()));
+    let settle = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).settle.samples()).flatten());
+    app.status = Some(format!("pinned: {label}"));
+    app.pinned = Some(Pinned {
+        label,
+        signals,
+        distance: r.study.distance(),
+        settle,
+    });
 }
 
 /// Re-simulate the seeks after a selection change, reporting a failure.
@@ -267,7 +489,22 @@ pub fn open_member(app: &mut App, index: usize) {
     app.ui.screen = Screen::Seek;
     app.cursor.k = 0;
     reseek(app);
-    app.status = Some(format!("opened {name}"));
+    let drawn = app
+        .study()
+        .and_then(|s| s.population_member(index))
+        .map(|m| {
+            m.params
+                .iter()
+                .map(|(p, v)| format!("{p} = {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .unwrap_or_default();
+    app.status = Some(if drawn.is_empty() {
+        format!("opened {name}")
+    } else {
+        format!("opened {name}: {drawn}")
+    });
 }
 
 /// Open the population's worst PI member as a case in the seek screen.

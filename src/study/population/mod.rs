@@ -307,9 +307,16 @@ impl Study {
         Ok(self.sweep_both_with(&cl, &taps, &horizon, &inputs, &mut Workspace::default()))
     }
 
-    /// Member `index` of the study's population as a case (to open in the seek screen).
+    /// Member `index` of the study's population as drawn: its parameters and its plant
+    /// (`None` without a population).
+    pub fn population_member(&self, index: usize) -> Option<draw::Member> {
+        Some(self.population()?.member(index, self.family(), self.fs()))
+    }
+
+    /// Population member `index` as a case of its own (`None` without a population, or
+    /// when the draw gives no valid plant).
     pub fn population_case(&self, index: usize) -> Option<super::Case> {
-        let m = self.population()?.member(index, self.family(), self.fs());
+        let m = self.population_member(index)?;
         Some(super::Case {
             name: format!("population member #{index}"),
             plant: m.plant.ok()?,

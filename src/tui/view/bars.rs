@@ -59,7 +59,23 @@ pub(super) fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
 }
 
 pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
-    let line = if let Some(s) = &ctx.app.status {
+    let line = if let Some(p) = &ctx.app.prompt {
+        // The end of a long path stays in view.
+        let room = usize::from(area.width).saturating_sub(48).max(8);
+        let text = crate::report::printable(&p.text).into_owned();
+        let n = text.chars().count();
+        let shown: String = if n > room {
+            text.chars().skip(n - room).collect()
+        } else {
+            text
+        };
+        Line::from(vec![
+            Span::styled(" open preset file: ", ctx.theme.key()),
+            Span::raw(shown),
+            Span::styled("_", ctx.theme.cursor()),
+            Span::styled("   Enter opens, Esc cancels", ctx.theme.dim()),
+        ])
+    } else if let Some(s) = &ctx.app.status {
         Line::from(vec![
             Span::styled(" > ", ctx.theme.key()),
             Span::raw({
@@ -167,10 +183,21 @@ pub(super) fn preset_lists(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             "  "
         }
     };
+    // Cut each name to the column and keep its tag, so every row stays told apart.
+    let width = usize::from(top.width.saturating_sub(2));
     let labels: Vec<String> = app
         .presets
         .iter()
-        .map(crate::tui::app::PresetEntry::label)
+        .map(|p| {
+            let (name, tag) = p.name_and_tag();
+            let room = width.saturating_sub(tag.chars().count());
+            if name.chars().count() > room {
+                let cut: String = name.chars().take(room.saturating_sub(1)).collect();
+                format!("{cut}{}{tag}", ctx.sym("…", "~"))
+            } else {
+                format!("{name}{tag}")
+            }
+        })
         .collect();
     list(
         ctx,

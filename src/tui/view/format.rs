@@ -45,3 +45,51 @@ pub(crate) fn hz(f: f64) -> String {
         format!("{f:.1} Hz")
     }
 }
+
+/// Five significant digits without trailing zeros (`139.05`, `0.00312`): drawn
+/// parameters as a user would write them.
+pub(crate) fn sig5(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return sig(x);
+    }
+    let digits = (4 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Two decimals, never `-0.00`.
+pub(crate) fn fixed2(x: f64) -> String {
+    let s = format!("{x:.2}");
+    if s == "-0.00" { "0.00".to_string() } else { s }
+}
+
+/// Four significant digits without trailing zeros (`0.05`, `-0.15`, `1.2e-5`).
+pub(crate) fn sig_trim(x: f64) -> String {
+    let s = sig(x);
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn numbers_print_as_read() {
+        assert_eq!(super::sig_trim(0.05), "0.05");
+        assert_eq!(super::sig_trim(0.05 * 3.0), "0.15");
+        assert_eq!(super::sig_trim(100.0), "100");
+        assert_eq!(super::sig_trim(1.25e-5), "1.25e-5");
+        assert_eq!(super::trim_float(-0.00001), "0");
+        assert_eq!(super::fixed2(-0.001), "0.00");
+        assert_eq!(super::sig5(139.051_234), "139.05");
+        assert_eq!(super::sig5(0.003_12), "0.00312");
+        assert_eq!(super::sig5(12_345_678.0), "12345678");
+        assert_eq!(super::fixed2(-6.928_776), "-6.93");
+    }
+}

@@ -7,15 +7,15 @@ use ratatui::{
     layout::{Constraint, Layout, Rect},
     style::Style,
     text::{Line, Span},
-    widgets::Widget,
+    widgets::{Paragraph, Widget},
 };
 
-use super::{Ctx, trim_float};
+use super::{Ctx, fixed2, hz, trim_float};
 use crate::{
     lti::{Complex64, margins::wrap_degrees},
     tui::{
         results::Results,
-        theme::BAND_GLYPH,
+        theme::{BAND_GLYPH, CURSOR_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -63,7 +63,7 @@ fn range(series: &[Series], floor: f64, ceil: f64) -> (f64, f64) {
 fn plot_block(
     ctx: &Ctx<'_>,
     title: Line<'_>,
-    series: Vec<Series>,
+    mut series: Vec<Series>,
     x: &Axis,
     floor: f64,
     ceil: f64,
@@ -74,12 +74,34 @@ fn plot_block(
     let block = ctx.block(title);
     let inner = block.inner(area);
     block.render(area, buf);
+    let rows = usize::from(inner.height.saturating_sub(2));
     let y = if unit == "deg" {
-        Axis::linear(-180.0, 180.0, 3, |v| format!("{v:.0}"))
+        // ±180 and the quarter turns, as many as there are rows for.
+        let step = if rows >= 7 { 90.0 } else { 180.0 };
+        let labels = (-2..=2)
+            .map(|i| f64::from(i) * 90.0)
+            .filter(|v| (v / step).fract() == 0.0)
+            .map(|v| (v, format!("{v:.0}")))
+            .collect();
+        Axis {
+            min: -180.0,
+            max: 180.0,
+            labels,
+        }
     } else {
         let (lo, hi) = range(&series, floor, ceil);
-        Axis::linear(lo, hi, 3, |v| trim_float(v.round()))
+        Axis::nice(lo, hi, rows.saturating_sub(1).clamp(3, 6), |v| {
+            trim_float(v.round())
+        })
     };
+    if let Some(f) = ctx.app.freq_cursor_hz() {
+        let lf = f.log10();
+        series.push(Series::line(
+            vec![(lf, y.min), (lf, y.max)],
+            ctx.theme.cursor(),
+            CURSOR_GLYPH,
+        ));
+    }
     let plot = Plot {
         x: x.clone(),
         y,
@@ -91,13 +113,46 @@ fn plot_block(
     (&plot).render(inner, buf);
 }
 
+/// The readout at the frequency cursor, computed there (not read off the grid): the loop
+/// gain and each architecture's `yd → y`, as `--batch --freq CASE --hz F` prints them.
+fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let th = ctx.theme;
+    let block = ctx.block(format!(
+        "cursor: {} 1/24 decade, PgUp/PgDn a decade",
+        ctx.sym("←→", "<>")
+    ));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let Some(f) = ctx.app.freq_cursor_hz() else {
+        return;
+    };
+    let at = r.study.frequency_responses(ctx.app.selection.case, &[f]);
+    let deg = |z: Complex64| fixed2(wrap_degrees(z.arg().to_degrees()));
+    let mut lines = Vec::new();
+    if let Some(&l) = at.loop_gain.first() {
+        lines.push(Line::from(vec![
+            Span::styled(format!("f {}", hz(f)), th.cursor()),
+            Span::raw(format!("  |C P| {} dB  {} deg", fixed2(db(l)), deg(l))),
+        ]));
+    }
+    for a in crate::inverse::Arch::ALL {
+        if let Some(&z) = at.tracking[a].first() {
+            lines.push(Line::styled(
+                format!("{:<4}yd->y {} dB  {} deg", a.name(), fixed2(db(z)), deg(z)),
+                th.arch(a).1,
+            ));
+        }
+    }
+    Paragraph::new(lines).render(inner, buf);
+}
+
 /// The loop gains of every case; the current one drawn last, in full colour.
 fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
     let (x0, x1) = (x.min, x.max);
     let mut series = Vec::new();
-    let mut spans = vec![Span::styled("|C P| [dB]  ", th.title())];
+    let mut spans = vec![Span::styled("|C P| [dB] over f [Hz]  ", th.title())];
     let mut order: Vec<usize> = (0..r.freq.len())
         .filter(|&i| i != app.selection.case)
         .collect();
@@ -157,12 +212,26 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         max: x1,
         labels: decades(x0, x1),
     };
-    let [top, mid, bot] = Layout::vertical([
-        Constraint::Ratio(2, 5),
-        Constraint::Ratio(3, 10),
-        Constraint::Ratio(3, 10),
-    ])
-    .areas(area);
+    let [plots, cursor] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(READOUT_ROWS)]).areas(area);
+    readout(ctx, r, cursor, buf);
+    // Tall: three plots stacked. Short: the two yd -> y plots side by side, so each
+    // keeps rows enough for its labels.
+    let (top, mag, phase) = if plots.height >= TALL {
+        let [t, m, p] = Layout::vertical([
+            Constraint::Ratio(2, 5),
+            Constraint::Ratio(3, 10),
+            Constraint::Ratio(3, 10),
+        ])
+        .areas(plots);
+        (t, m, p)
+    } else {
+        let [t, b] =
+            Layout::vertical([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(plots);
+        let [m, p] =
+            Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(b);
+        (t, m, p)
+    };
     loop_gains(ctx, r, &lf, &x, top, buf);
     let tracking = |what: &'static str, f: fn(Complex64) -> f64, range: (f64, f64), unit| {
         let th = ctx.theme;
@@ -174,7 +243,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         )];
         for a in ctx.app.ui.view.shown() {
             let (g, s) = th.arch(a);
-            title.push(Span::styled(format!("  {g} {}", a.name()), s));
+            title.push(Span::styled(format!(" {g} {}", a.name()), s));
             let pts = lf
                 .iter()
                 .zip(&cur.tracking[a])
@@ -182,11 +251,11 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
                 .collect();
             series.push(Series::line(pts, s, g));
         }
-        title.push(Span::styled("  preview delay removed", th.dim()));
+        title.push(Span::styled("  f [Hz], preview delay removed", th.dim()));
         (Line::from(title), series, range, unit)
     };
     for ((title, series, (lo, hi), unit), area) in [
-        (tracking("yd -> y [dB]", db, (-40.0, 20.0), ""), mid),
+        (tracking("yd -> y [dB]", db, (-40.0, 20.0), ""), mag),
         (
             tracking(
                 "yd -> y [deg]",
@@ -194,9 +263,14 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
                 (-180.0, 180.0),
                 "deg",
             ),
-            bot,
+            phase,
         ),
     ] {
         plot_block(ctx, title, series, &x, lo, hi, unit, area, buf);
     }
 }
+
+/// Rows of the cursor readout (two borders, three lines).
+const READOUT_ROWS: u16 = 5;
+/// Rows from which the three plots are stacked.
+const TALL: u16 = 30;

@@ -9,57 +9,84 @@ use ratatui::{
 use super::Ctx;
 use crate::tui::keymap::KEYMAP;
 
-pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+/// The terms the screens use, explained (the help's notes; the second page of `?` when
+/// the key table leaves no room for them).
+fn notes(ctx: &Ctx<'_>) -> [&'static str; 5] {
+    [
+        "units: times in the preset's time unit (the cursor box says 1 unit = N samples); smp = samples",
+        "Tm: the trajectory's move time, smp   X PI settles, # CLI settles   P, C: sweep minima",
+        "edge: ta decided at the band edge (a sample within 1e-9 of it): a knife edge, not a margin",
+        if ctx.app.ui.ascii {
+            "PI: u_ff = Po~*yd, r = q^(n+d)*yd   CLI: r = HCLo~*yd   traces * PI, o CLI, % & pinned"
+        } else {
+            "PI: u_ff = Po†·yd, r = q^(n+d)·yd   CLI: r = HCLo†·yd   traces * PI, o CLI, % & pinned"
+        },
+        "e = y - D: the error to the target; the settle band is |e| <= band x |D|",
+    ]
+}
+
+/// The key table in two columns, the notes under it when there is room; with `terms`,
+/// the notes alone.
+pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer, terms: bool) {
     let rows = KEYMAP.len().div_ceil(2);
-    let h = u16::try_from(rows + 4).unwrap_or(u16::MAX).min(area.height);
+    let notes = notes(ctx);
+    let note_rows = u16::try_from(notes.len()).unwrap_or(0);
+    let keys_h = u16::try_from(rows + 2).unwrap_or(u16::MAX);
+    let fits = keys_h + note_rows < area.height;
+    let h = if terms {
+        note_rows + 2
+    } else if fits {
+        keys_h + note_rows + 1
+    } else {
+        (keys_h + 1).min(area.height)
+    };
     let w = area.width.min(96);
     let rect = Rect {
         x: area.x + (area.width - w) / 2,
-        y: area.y + (area.height - h) / 2,
+        y: area.y + (area.height.saturating_sub(h)) / 2,
         width: w,
         height: h,
     };
     Clear.render(rect, buf);
-    let block = ctx.block("Keys (Esc closes)");
+    let title = match (terms, fits) {
+        (true, _) => "Terms and glyphs (? or Esc closes)",
+        (false, true) => "Keys (Esc closes)",
+        (false, false) => "Keys (? again: terms and glyphs; Esc closes)",
+    };
+    let block = ctx.block(title);
     let inner = block.inner(rect);
     block.render(rect, buf);
-    let col_w = inner.width / 2;
-    for (i, b) in KEYMAP.iter().enumerate() {
-        let (col, row) = (i / rows, i % rows);
-        let x = inner.x + u16::try_from(col).unwrap_or(0) * col_w;
-        let y = inner.y + u16::try_from(row).unwrap_or(0);
-        if y >= inner.y + inner.height {
-            continue;
+    let mut y = inner.y;
+    if !terms {
+        let col_w = inner.width / 2;
+        for (i, b) in KEYMAP.iter().enumerate() {
+            let (col, row) = (i / rows, i % rows);
+            let x = inner.x + u16::try_from(col).unwrap_or(0) * col_w;
+            let y = inner.y + u16::try_from(row).unwrap_or(0);
+            if y >= inner.y + inner.height {
+                continue;
+            }
+            buf.set_stringn(x, y, format!("{:>8} ", b.label), 9, ctx.theme.key());
+            buf.set_stringn(
+                x + 9,
+                y,
+                b.help,
+                col_w.saturating_sub(10) as usize,
+                ctx.theme.text(),
+            );
         }
-        buf.set_stringn(x, y, format!("{:>8} ", b.label), 9, ctx.theme.key());
-        buf.set_stringn(
-            x + 9,
-            y,
-            b.help,
-            col_w.saturating_sub(10) as usize,
-            ctx.theme.text(),
-        );
+        if !fits {
+            return;
+        }
+        y = inner.y + u16::try_from(rows + 1).unwrap_or(0);
     }
-    let note = "PI: u_ff = Po†·yd, r = q^(n+d)·yd   CLI: r = HCLo†·yd   markers * PI, o CLI";
-    let note = if ctx.app.ui.ascii {
-        "PI: u_ff = Po~*yd, r = q^(n+d)*yd   CLI: r = HCLo~*yd   markers * PI, o CLI"
-    } else {
-        note
-    };
-    buf.set_stringn(
-        inner.x,
-        inner.y + inner.height.saturating_sub(1),
-        note,
-        inner.width as usize,
-        ctx.theme.dim(),
-    );
-    buf.set_stringn(
-        inner.x,
-        inner.y + inner.height.saturating_sub(2),
-        "edge: ta decided at the band edge (a sample within 1e-9 of it): a knife edge, not a margin",
-        inner.width as usize,
-        ctx.theme.dim(),
-    );
+    for note in notes {
+        if y >= inner.y + inner.height {
+            break;
+        }
+        buf.set_stringn(inner.x, y, note, inner.width as usize, ctx.theme.dim());
+        y += 1;
+    }
 }
 
 /// The message log: every status message of the session, newest last, wrapped whole.

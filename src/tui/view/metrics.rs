@@ -30,10 +30,11 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             Span::styled(format!("  Tm {tm:.2} smp"), dim),
         ]));
     }
+    // The method on a line of its own: a series' length would push the preview off.
+    lines.push(Line::styled(s.design().method_label(), dim));
     lines.push(Line::styled(
         format!(
-            "{} n {} d {} preview {}",
-            s.design().method_label(),
+            " n {}  d {}  preview {} smp",
             s.design().n(),
             s.design().d(),
             s.design().preview()
@@ -141,7 +142,7 @@ fn sweep_and_margins(
             lines.push(Line::styled(" closed loop UNSTABLE", ctx.theme.error()));
         }
     }
-    lines.push(head("loop margins, every crossing"));
+    lines.push(head("loop margins (every one)"));
     if let Some(m) = r.analysis.margins.get(app.selection.case) {
         if m.gain_crossovers.is_empty() {
             lines.push(Line::styled(" PM: no gain crossover", dim));

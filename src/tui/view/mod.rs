@@ -17,8 +17,9 @@ mod polezero;
 mod population;
 mod seek;
 mod sweep;
+mod zoom;
 
-pub(super) use format::{hz, sig, ta_text, trim_float};
+pub(super) use format::{fixed2, hz, sig, sig_trim, sig5, ta_text, trim_float};
 
 use ratatui::{
     Frame,
@@ -40,8 +41,15 @@ pub const MIN_WIDTH: u16 = 80;
 pub const MIN_HEIGHT: u16 = 24;
 /// Width from which the preset and case lists get a column of their own.
 pub const WIDE: u16 = 110;
-/// Width of the list column.
+/// Width of the list column at 110 columns; wider terminals give it more (see
+/// [`list_width`]).
 pub const LIST_WIDTH: u16 = 26;
+
+/// The list column's width at `width` columns: 26 at 110, growing with the terminal to
+/// 40 (so preset names are not cut where there is room for them).
+pub fn list_width(width: u16) -> u16 {
+    (LIST_WIDTH + width.saturating_sub(WIDE) / 5).min(40)
+}
 /// Width of the metrics panel.
 pub const METRICS_WIDTH: u16 = 29;
 
@@ -111,8 +119,11 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
     bars::header_line(&ctx, header, buf);
     bars::hint_line(&ctx, hints, buf);
     let main = if area.width >= WIDE {
-        let [lists, rest] =
-            Layout::horizontal([Constraint::Length(LIST_WIDTH), Constraint::Min(0)]).areas(body);
+        let [lists, rest] = Layout::horizontal([
+            Constraint::Length(list_width(area.width)),
+            Constraint::Min(0),
+        ])
+        .areas(body);
         bars::preset_lists(&ctx, lists, buf);
         rest
     } else {
@@ -134,7 +145,8 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
         _ => load_error(&ctx, screen, buf),
     }
     match app.ui.overlay {
-        Overlay::Help => help::overlay(&ctx, area, buf),
+        Overlay::Help => help::overlay(&ctx, area, buf, false),
+        Overlay::Terms => help::overlay(&ctx, area, buf, true),
         Overlay::Log => help::log(&ctx, area, buf),
         Overlay::None => {}
     }

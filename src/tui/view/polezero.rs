@@ -70,6 +70,43 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 /// The farthest the z-plane reaches, in |re| and |im|.
 const MAX_REACH: f64 = 3.0;
 
+/// The z-plane's block with its legend: in the title where it fits, else on two rows
+/// under the plot. Returns the plot's area.
+fn framed(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) -> Rect {
+    let th = ctx.theme;
+    let items = [
+        Span::styled(" x Po poles", th.pi()),
+        Span::styled(" o zeros", th.cli()),
+        Span::styled(" @ uninvertible", th.error()),
+        Span::styled(" + closed loop", th.cursor()),
+    ];
+    let legend_w: usize = items.iter().map(Span::width).sum::<usize>() + 10;
+    let below = legend_w > usize::from(area.width.saturating_sub(2));
+    let title = if below {
+        Line::styled("z-plane", th.title())
+    } else {
+        let mut spans = vec![Span::styled("z-plane ", th.title())];
+        spans.extend(items.iter().cloned());
+        Line::from(spans)
+    };
+    let block = ctx.block(title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if below && inner.height > 8 {
+        let [plot, legend] =
+            Layout::vertical([Constraint::Min(0), Constraint::Length(3)]).areas(inner);
+        let rows = vec![
+            Line::from(items[..2].to_vec()),
+            Line::from(items[2].clone()),
+            Line::from(items[3].clone()),
+        ];
+        Paragraph::new(rows).render(legend, buf);
+        plot
+    } else {
+        inner
+    }
+}
+
 fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
     let d = &r.study.design();
@@ -90,17 +127,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         .filter(|(_, z)| (z.re.abs().max(z.im.abs()) > MAX_REACH) && z.im >= 0.0)
         .map(|(g, z)| format!("{g} {}", crate::error::ZFmt(*z)))
         .collect();
-    let spans = vec![
-        Span::styled("z-plane ", th.title()),
-        Span::styled(" x Po poles", th.pi()),
-        Span::styled(" o zeros", th.cli()),
-        Span::styled(" @ uninvertible", th.error()),
-        Span::styled(" + closed loop", th.cursor()),
-    ];
-    let title = Line::from(spans);
-    let block = ctx.block(title);
-    let inner = block.inner(area);
-    block.render(area, buf);
+    let inner = framed(ctx, area, buf);
     if inner.width < 8 || inner.height < 5 {
         return;
     }

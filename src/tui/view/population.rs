@@ -49,7 +49,10 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             .render(area, buf);
         return;
     };
-    let [hist, info] = Layout::vertical([Constraint::Min(0), Constraint::Length(6)]).areas(area);
+    // The summary's five lines, and a row for each that wraps at this width.
+    let info_rows = if area.width < 70 { 9 } else { 7 };
+    let [hist, info] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(info_rows)]).areas(area);
     let [left, right] =
         Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(hist);
     let (lo, hi) = span(pop);
@@ -110,39 +113,54 @@ fn histogram(
     } else {
         ctx.theme.cli()
     };
-    let title = Line::from(vec![
-        Span::styled(format!("{} min ta ", arch.name()), style),
-        Span::raw(format!(
-            "med {} p95 {} worst {}",
-            short(st.median, unit),
-            short(st.p95, unit),
-            short(st.worst, unit)
-        )),
-    ]);
+    let stats = format!(
+        "med {} p95 {} worst {}",
+        short(st.median, unit),
+        short(st.p95, unit),
+        short(st.worst, unit)
+    );
+    // Narrow panes (80 columns) keep the title short and print the statistics on the
+    // pane's first rows, so nothing is cut.
+    let narrow = area.width < u16::try_from(stats.len() + 16).unwrap_or(u16::MAX);
+    let title = if narrow {
+        Line::from(Span::styled(
+            format!("{} min ta [units]", arch.name()),
+            style,
+        ))
+    } else {
+        Line::from(vec![
+            Span::styled(format!("{} min ta [units] ", arch.name()), style),
+            Span::raw(stats),
+        ])
+    };
     let block = ctx.block(title);
     let inner = block.inner(area);
     block.render(area, buf);
-    if inner.height < 3 || inner.width < 8 {
+    let text_rows: u16 = if narrow { 2 } else { 0 };
+    if inner.height < 3 + text_rows || inner.width < 8 {
         return;
     }
-    // One bin per sample when they fit, else evenly merged; then the "n/s" bin.
     let bins = (hi - lo + 1).div_ceil(per_bin);
-    let mut counts = vec![0usize; bins + 1];
-    for m in &pop.members {
-        match m.min[arch].samples() {
-            Some(k) => counts[(k - lo) / per_bin] += 1,
-            None => counts[bins] += 1,
-        }
-    }
+    let counts = counts(pop, arch, lo, per_bin, bins);
     let peak = counts.iter().copied().max().unwrap_or(1).max(1);
-    let bar_rows = usize::from(inner.height - 2);
-    buf.set_stringn(
-        inner.x + inner.width.saturating_sub(12),
-        inner.y,
-        format!("peak {peak:>6}"),
-        12,
-        ctx.theme.dim(),
-    );
+    let bar_rows = usize::from(inner.height - 2 - text_rows);
+    let w = usize::from(inner.width);
+    if narrow {
+        let (a, b) = (
+            format!("med {} p95 {}", short(st.median, unit), short(st.p95, unit)),
+            format!("worst {}  peak {peak}", short(st.worst, unit)),
+        );
+        buf.set_stringn(inner.x, inner.y, a, w, ctx.theme.text());
+        buf.set_stringn(inner.x, inner.y + 1, b, w, ctx.theme.dim());
+    } else {
+        buf.set_stringn(
+            inner.x + inner.width.saturating_sub(12),
+            inner.y,
+            format!("peak {peak:>6}"),
+            12,
+            ctx.theme.dim(),
+        );
+    }
     let mut next_label = inner.x;
     let bar_glyph = ctx.sym("█", "#");
     let bin_of = |t: SettleTime| t.samples().map_or(bins, |k| (k - lo) / per_bin);
@@ -191,6 +209,37 @@ fn histogram(
     }
 }
 
+/// Members per bin: one bin per `per_bin` samples from `lo`, then the "n/s" bin.
+fn counts(
+    pop: &PopulationResult,
+    arch: Arch,
+    lo: usize,
+    per_bin: usize,
+    bins: usize,
+) -> Vec<usize> {
+    let mut counts = vec![0usize; bins + 1];
+    for m in &pop.members {
+        match m.min[arch].samples() {
+            Some(k) => counts[(k - lo) / per_bin] += 1,
+            None => counts[bins] += 1,
+        }
+    }
+    counts
+}
+
+/// What member `index` drew, as `mode0.hz 139.05, gain 1.02`.
+pub(crate) fn drawn(study: &crate::study::Study, index: usize) -> String {
+    study
+        .population_member(index)
+        .map_or_else(String::new, |m| {
+            m.params
+                .iter()
+                .map(|(name, v)| format!("{} {}", crate::report::printable(name), super::sig5(*v)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+}
+
 fn short(t: SettleTime, unit: f64) -> String {
     t.samples()
         .map_or_else(|| "n/s".to_string(), |k| format!("{:.2}", k as f64 / unit))
@@ -204,29 +253,39 @@ fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: 
     let worst_pi = pop.worst(Arch::Pi).map(|m| m.index);
     let lines = vec![
         Line::raw(format!(
-            "{} members, settled PI {:.1} % CLI {:.1} %; CLI better {:.1} %, equal {:.1} %, worse {:.1} %",
+            "{} members; settled PI {:.1} %, CLI {:.1} %",
             pop.members.len(),
             100.0 * pop.min_stats.pi.settled as f64 / n,
             100.0 * pop.min_stats.cli.settled as f64 / n,
+        )),
+        Line::raw(format!(
+            "CLI against PI: better {:.1} %, equal {:.1} %, worse {:.1} %",
             100.0 * c.better as f64 / n,
             100.0 * c.equal as f64 / n,
             100.0 * c.worse as f64 / n,
         )),
         Line::raw(format!(
-            "at {} {}: median PI {} CLI {}.  M median, 95 95th pct, n/s never settles",
+            "at {} {}: median PI {}, CLI {}",
             r.study.sweep_of().key(),
             super::trim_float(pop.value),
             ta_text(pop.value_stats.pi.median, unit),
             ta_text(pop.value_stats.cli.median, unit)
         )),
         Line::from(vec![
-            Span::styled(" w", ctx.theme.key()),
+            Span::styled("w", ctx.theme.key()),
             Span::raw(format!(
-                " opens the worst member (PI #{}) in the seek screen; {} unstable or never settling",
+                " opens the worst, PI #{}{}; {} unstable or never settling",
                 worst_pi.map_or_else(|| "-".to_string(), |i| i.to_string()),
+                worst_pi
+                    .map(|i| format!(" ({})", drawn(&r.study, i)))
+                    .unwrap_or_default(),
                 troubled.len()
             )),
         ]),
+        Line::styled(
+            "M median, 95 95th percentile, n/s never settles",
+            ctx.theme.dim(),
+        ),
     ];
     Paragraph::new(lines)
         .wrap(Wrap { trim: true })

@@ -15,6 +15,7 @@
 use ratatui::{
     buffer::Buffer,
     layout::{Constraint, Layout, Rect},
+    style::Style,
     text::{Line, Span},
     widgets::{Paragraph, Widget},
 };
@@ -24,8 +25,9 @@ use crate::{
     inverse::Arch,
     seek::{SettleTime, in_band},
     tui::{
+        app::{Signal, Zoom},
         results::Results,
-        theme::{BAND_GLYPH, CLI_GLYPH, CURSOR_GLYPH, MARK_GLYPH, PI_GLYPH, YD_GLYPH},
+        theme::{BAND_GLYPH, CURSOR_GLYPH, UFF_GLYPH, YD_GLYPH, settle_glyph},
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -36,16 +38,77 @@ const READOUT_ROWS: u16 = 5;
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let [plots, readout] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(READOUT_ROWS)]).areas(area);
-    let [top, bottom] =
-        Layout::vertical([Constraint::Ratio(3, 5), Constraint::Ratio(2, 5)]).areas(plots);
     if let Some(p) = r.unstable_pole() {
         unstable(ctx, r, p, plots, buf);
         return;
     }
-    let window = ctx.app.seek_window();
-    output_plot(ctx, r, window, top, buf);
-    effort_plot(ctx, r, window, bottom, buf);
+    let view = View::of(ctx, r);
+    if ctx.app.ui.zoom == Zoom::Off {
+        let [top, bottom] =
+            Layout::vertical([Constraint::Ratio(3, 5), Constraint::Ratio(2, 5)]).areas(plots);
+        output_plot(ctx, r, &view, top, buf);
+        effort_plot(ctx, r, &view, bottom, buf);
+    } else {
+        // The zoom takes both plots' rows: this is where PI and CLI are told apart.
+        super::zoom::render(ctx, r, &view, plots, buf);
+    }
     cursor_readout(ctx, r, readout, buf);
+}
+
+/// The samples a plot shows, `[start, end)`, and the time unit.
+pub(super) struct View {
+    /// First sample shown.
+    pub start: usize,
+    /// One past the last sample shown.
+    pub end: usize,
+    /// Samples per normalized time unit.
+    pub unit: f64,
+}
+
+impl View {
+    fn of(ctx: &Ctx<'_>, r: &Results) -> Self {
+        let start = ctx.app.seek_start();
+        let end = (start + ctx.app.seek_window())
+            .min(r.seek_len())
+            .max(start + 1);
+        Self {
+            start,
+            end,
+            unit: r.study.time_unit(),
+        }
+    }
+
+    /// Time of sample `k`, normalized units.
+    pub fn t(&self, k: usize) -> f64 {
+        k as f64 / self.unit
+    }
+
+    /// The shown part of `v` as plot points.
+    pub fn trace(&self, v: &[f64]) -> Vec<(f64, f64)> {
+        self.trace_map(v, |x| x)
+    }
+
+    /// The shown part of `v` through `f`.
+    pub fn trace_map(&self, v: &[f64], f: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
+        v.iter()
+            .enumerate()
+            .take(self.end)
+            .skip(self.start)
+            .map(|(k, &y)| (self.t(k), f(y)))
+            .collect()
+    }
+
+    /// The time axis over the shown samples.
+    pub fn axis(&self) -> Axis {
+        let (t0, t1) = (self.t(self.start), self.t(self.end.saturating_sub(1)));
+        let t1 = if t1 > t0 { t1 } else { t0 + 1.0 / self.unit };
+        Axis::nice(t0, t1, 6, super::trim_float)
+    }
+
+    /// True when sample `k` is shown.
+    pub fn shows(&self, k: usize) -> bool {
+        (self.start..self.end).contains(&k)
+    }
 }
 
 /// An unstable case: what there is to say instead of an empty plot.
@@ -85,54 +148,39 @@ fn unstable(ctx: &Ctx<'_>, r: &Results, p: crate::lti::Complex64, area: Rect, bu
         .render(area, buf);
 }
 
-fn legend<'a>(
-    ctx: &Ctx<'_>,
-    what: &'a str,
-    items: &[(char, &'a str, ratatui::style::Style)],
-) -> Line<'a> {
+/// A plot title: what is plotted, then a legend of exactly what is drawn.
+pub(super) fn legend(ctx: &Ctx<'_>, what: &str, items: &[(char, String, Style)]) -> Line<'static> {
     let mut spans = vec![Span::styled(format!("{what} "), ctx.theme.title())];
-    for &(g, name, style) in items {
-        spans.push(Span::styled(format!(" {g} {name}"), style));
+    for (g, name, style) in items {
+        let text = if name.is_empty() {
+            format!(" {g}")
+        } else {
+            format!(" {g} {name}")
+        };
+        spans.push(Span::styled(text, *style));
     }
     Line::from(spans)
 }
 
-/// x axis in normalized units over the shown window.
-fn time_axis(r: &Results, window: usize) -> Axis {
-    let unit = r.study.time_unit();
-    let max = (window.saturating_sub(1)).max(1) as f64 / unit;
-    Axis::linear(0.0, max, 5, |v| {
-        super::trim_float((v * 100.0).round() / 100.0)
-    })
-}
-
-fn trace(v: &[f64], window: usize, unit: f64) -> Vec<(f64, f64)> {
-    v.iter()
-        .take(window)
-        .enumerate()
-        .map(|(k, &y)| (k as f64 / unit, y))
-        .collect()
-}
-
-fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut Buffer) {
+fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
     let d = r.study.distance();
     let band = r.study.band() * d.abs();
     let mut items = vec![
-        (YD_GLYPH, "yd", th.reference()),
-        (BAND_GLYPH, "band", th.band()),
+        (YD_GLYPH, "yd".to_string(), th.reference()),
+        (BAND_GLYPH, "band".to_string(), th.band()),
     ];
     for a in app.ui.view.shown() {
         let (g, s) = th.arch(a);
-        items.push((g, a.name(), s));
+        items.push((g, a.name().to_string(), s));
     }
-    items.push((MARK_GLYPH, "settled", th.text()));
-    let block = ctx.block(legend(ctx, "y", &items));
+    items.extend(settle_legend(ctx, area.width));
+    let block = with_pinned(ctx, ctx.block(legend(ctx, "y", &items)));
     let inner = block.inner(area);
     block.render(area, buf);
 
-    let (lo, hi) = y_extent(r, app, window, d, band);
+    let (lo, hi) = y_extent(r, app, view, d, band);
     let pad = 0.05 * (hi - lo).max(f64::MIN_POSITIVE);
     let (lo, hi) = (lo - pad, hi + pad);
     // Enough decimals to tell the band edges apart.
@@ -142,13 +190,13 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
         .map(|&v| (v, format!("{v:.decimals$}")))
         .collect();
     let plot = Plot {
-        x: time_axis(r, window),
+        x: view.axis(),
         y: Axis {
             min: lo,
             max: hi,
             labels,
         },
-        series: output_series(ctx, r, window, (lo, hi)),
+        series: output_series(ctx, r, view, (lo, hi)),
         markers: app.ui.markers,
         ascii: app.ui.ascii,
         axis_style: th.axis(),
@@ -156,127 +204,202 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
     (&plot).render(inner, buf);
 }
 
-/// The band, `yd`, each shown `y`, the cursor and the settle marks, in drawing order.
-fn output_series(ctx: &Ctx<'_>, r: &Results, window: usize, (lo, hi): (f64, f64)) -> Vec<Series> {
+/// A plot block with the pinned seek's legend (its glyphs and what it was) on its
+/// bottom border.
+pub(super) fn with_pinned<'a>(
+    ctx: &Ctx<'_>,
+    block: ratatui::widgets::Block<'a>,
+) -> ratatui::widgets::Block<'a> {
+    let Some(p) = &ctx.app.pinned else {
+        return block;
+    };
+    let mut spans = Vec::new();
+    for a in Arch::ALL.into_iter().filter(|&a| p.signals[a].is_some()) {
+        let (g, s) = ctx.theme.pinned(a);
+        spans.push(Span::styled(format!(" {g} {}", a.name()), s));
+    }
+    spans.push(Span::styled(
+        format!(" pinned: {} (P drops it) ", p.label),
+        ctx.theme.text(),
+    ));
+    block.title_bottom(Line::from(spans))
+}
+
+/// Legend entries of the settle marks of the shown architectures: `X PI settled`, or
+/// in a narrow block `X # settled` (each glyph in its architecture's colour; help says
+/// which is which).
+pub(super) fn settle_legend(ctx: &Ctx<'_>, width: u16) -> Vec<(char, String, Style)> {
+    let shown: Vec<Arch> = ctx.app.ui.view.shown().collect();
+    let compact = width < 90 && shown.len() > 1;
+    shown
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| {
+            let name = if !compact {
+                format!("{} settled", a.name())
+            } else if i + 1 == shown.len() {
+                "settled".to_string()
+            } else {
+                String::new()
+            };
+            (settle_glyph(a), name, ctx.theme.arch(a).1)
+        })
+        .collect()
+}
+
+/// The band, `yd`, the pinned and the shown `y`, the cursor and the settle marks, in
+/// drawing order.
+fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) -> Vec<Series> {
     let (app, th) = (ctx.app, ctx.theme);
     let d = r.study.distance();
     let band = r.study.band() * d.abs();
-    let unit = r.study.time_unit();
-    let t_end = (window.saturating_sub(1)) as f64 / unit;
-    let edge = |v: f64| Series::line(vec![(0.0, v), (t_end, v)], th.band(), BAND_GLYPH);
+    let (t0, t1) = (view.t(view.start), view.t(view.end.saturating_sub(1)));
+    let edge = |v: f64| Series::line(vec![(t0, v), (t1, v)], th.band(), BAND_GLYPH);
     let mut series = vec![
         edge(d - band),
         edge(d + band),
         Series::line(
-            trace(&r.seek(Arch::Pi).signals.yd, window, unit),
+            view.trace(&r.seek(Arch::Pi).signals.yd),
             th.reference(),
             YD_GLYPH,
         ),
     ];
-    for a in app.ui.view.shown() {
-        let (g, s) = th.arch(a);
-        series.push(Series::line(
-            trace(&r.seek(a).signals.y, window, unit),
-            s,
-            g,
-        ));
-    }
-    let cursor_t = app.cursor.k as f64 / unit;
-    series.push(Series::line(
-        vec![(cursor_t, lo), (cursor_t, hi)],
-        th.cursor(),
-        CURSOR_GLYPH,
-    ));
-    for a in app.ui.view.shown() {
-        let seek = r.seek(a);
-        if let SettleTime::Settled(k) = seek.settle {
-            if k < window {
-                series.push(Series::glyphs(
-                    vec![(k as f64 / unit, seek.signals.y[k])],
-                    th.arch(a).1,
-                    MARK_GLYPH,
-                ));
+    if let Some(p) = &app.pinned {
+        for a in Arch::ALL {
+            if let Some(sig) = &p.signals[a] {
+                let (g, s) = th.pinned(a);
+                series.push(Series::line(view.trace(&sig.y), s, g));
             }
         }
     }
+    for a in app.ui.view.shown() {
+        let (g, s) = th.arch(a);
+        series.push(Series::line(view.trace(&r.seek(a).signals.y), s, g));
+    }
+    series.push(cursor_line(ctx, view, lo, hi));
+    series.extend(settle_marks(ctx, r, view, |y| y));
     series
 }
 
-/// The range of `yd`, the band and every shown `y` over the window.
-fn y_extent(
-    r: &Results,
-    app: &crate::tui::app::App,
-    window: usize,
-    d: f64,
-    band: f64,
-) -> (f64, f64) {
-    let (mut lo, mut hi) = (0.0_f64.min(d), d + band);
-    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
-        for &v in r.seek(a).signals.y.iter().take(window) {
-            if v.is_finite() {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-        }
-    }
-    (lo, hi)
+/// The cursor's vertical line.
+pub(super) fn cursor_line(ctx: &Ctx<'_>, view: &View, lo: f64, hi: f64) -> Series {
+    let t = view.t(ctx.app.cursor.k);
+    Series::line(vec![(t, lo), (t, hi)], ctx.theme.cursor(), CURSOR_GLYPH)
 }
 
-fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut Buffer) {
-    let app = ctx.app;
-    let th = ctx.theme;
-    let unit = r.study.time_unit();
-    let mut items = Vec::new();
-    let mut series = Vec::new();
-    let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
+/// The settle marks of the shown architectures at `(ta, f(y(ta)))`.
+pub(super) fn settle_marks(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    view: &View,
+    f: impl Fn(f64) -> f64,
+) -> Vec<Series> {
+    ctx.app
+        .ui
+        .view
+        .shown()
+        .filter_map(|a| {
+            let seek = r.seek(a);
+            let SettleTime::Settled(k) = seek.settle else {
+                return None;
+            };
+            let y = *seek.signals.y.get(k)?;
+            view.shows(k).then(|| {
+                Series::glyphs(
+                    vec![(view.t(k), f(y))],
+                    ctx.theme.arch(a).1,
+                    settle_glyph(a),
+                )
+            })
+        })
+        .collect()
+}
+
+/// The range of `yd`, the band and every shown `y` (and the pinned ones) over the view.
+fn y_extent(r: &Results, app: &crate::tui::app::App, view: &View, d: f64, band: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (0.0_f64.min(d), d + band);
     let mut grow = |v: &[f64]| {
-        for &x in v.iter().take(window) {
+        for &x in v.iter().take(view.end).skip(view.start) {
             if x.is_finite() {
                 lo = lo.min(x);
                 hi = hi.max(x);
             }
         }
     };
-    if app.ui.view.shows(Arch::Pi) {
-        grow(&r.seek(Arch::Pi).signals.u_ff);
+    for a in app.ui.view.shown() {
+        grow(&r.seek(a).signals.y);
     }
-    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
-        grow(&r.seek(a).signals.u);
+    if let Some(p) = &app.pinned {
+        for s in p.signals.values().flatten() {
+            grow(&s.y);
+        }
     }
-    if app.ui.view.shows(Arch::Pi) {
-        items.push(('+', "u_ff PI", th.other(0)));
+    (lo, hi)
+}
+
+/// The lower plot: the signal chosen with `s` for each shown architecture (and the
+/// pinned seek's), with PI's `u_ff` alongside `u`.
+fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let th = ctx.theme;
+    let signal = app.ui.signal;
+    let mut items: Vec<(char, String, Style)> = Vec::new();
+    let mut series = Vec::new();
+    if signal == Signal::U && app.ui.view.shows(Arch::Pi) {
+        items.push((UFF_GLYPH, "u_ff PI".into(), th.other(0)));
         series.push(Series::line(
-            trace(&r.seek(Arch::Pi).signals.u_ff, window, unit),
+            view.trace(&r.seek(Arch::Pi).signals.u_ff),
             th.other(0),
-            '+',
+            UFF_GLYPH,
         ));
     }
-    for a in Arch::ALL.iter().copied().filter(|&a| app.ui.view.shows(a)) {
-        let (g, s) = if a == Arch::Pi {
-            (PI_GLYPH, th.pi())
-        } else {
-            (CLI_GLYPH, th.cli())
-        };
-        items.push((g, if a == Arch::Pi { "u PI" } else { "u CLI" }, s));
+    if signal == Signal::R {
+        items.push((YD_GLYPH, "yd".into(), th.reference()));
         series.push(Series::line(
-            trace(&r.seek(a).signals.u, window, unit),
+            view.trace(&r.seek(Arch::Pi).signals.yd),
+            th.reference(),
+            YD_GLYPH,
+        ));
+    }
+    if let Some(p) = &app.pinned {
+        for a in Arch::ALL {
+            if let Some(sig) = &p.signals[a] {
+                let (g, s) = th.pinned(a);
+                items.push((g, String::new(), s));
+                series.push(Series::line(view.trace(signal.of(sig)), s, g));
+            }
+        }
+        if let Some(last) = items.last_mut() {
+            last.1 = "pinned".into();
+        }
+    }
+    for a in app.ui.view.shown() {
+        let (g, s) = th.arch(a);
+        items.push((g, format!("{} {}", signal.name(), a.name()), s));
+        series.push(Series::line(
+            view.trace(signal.of(&r.seek(a).signals)),
             s,
             g,
         ));
     }
+    let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
+    for s in &series {
+        for &(_, v) in &s.points {
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
     let pad = 0.05 * (hi - lo).max(1e-12);
     let (lo, hi) = (lo - pad, hi + pad);
-    let cursor_t = app.cursor.k as f64 / unit;
-    series.push(Series::line(
-        vec![(cursor_t, lo), (cursor_t, hi)],
-        th.cursor(),
-        CURSOR_GLYPH,
-    ));
-    let block = ctx.block(legend(ctx, "u", &items));
+    series.push(cursor_line(ctx, view, lo, hi));
+    let what = format!("{} [{}]", signal.name(), signal_unit(signal));
+    let block = ctx.block(legend(ctx, &what, &items));
     let inner = block.inner(area);
     block.render(area, buf);
     let plot = Plot {
-        x: time_axis(r, window),
+        x: view.axis(),
         y: Axis {
             min: lo,
             max: hi,
@@ -294,6 +417,14 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, window: usize, area: Rect, buf: &mut 
     (&plot).render(inner, buf);
 }
 
+/// What a lower-plot signal is measured in.
+fn signal_unit(s: Signal) -> &'static str {
+    match s {
+        Signal::U | Signal::Uff => "plant input",
+        Signal::R => "as y",
+    }
+}
+
 fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
@@ -301,29 +432,32 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let unit = r.study.time_unit();
     let d = r.study.distance();
     let block = ctx.block(format!(
-        "cursor  {} {}",
+        "cursor  {} {}  (1 unit = {} samples)",
         if app.cursor.playing {
             "playing"
         } else {
             "paused"
         },
-        app.cursor.rate()
+        app.cursor.rate(),
+        super::trim_float(unit)
     ));
     let inner = block.inner(area);
     block.render(area, buf);
     let pi = r.seek(Arch::Pi);
     let yd = pi.signals.yd.get(k).copied().unwrap_or(d);
     let mut lines = vec![Line::raw(format!(
-        "k {k}  t {:.4} ms = {:.2} units  yd {}",
+        "k {k} smp  t {:.4} ms = {:.2} units  of {}  yd {}",
         k as f64 * 1000.0 / r.study.fs(),
         k as f64 / unit,
+        r.seek_len(),
         sig(yd)
     ))];
     for a in Arch::ALL {
         let s = r.seek(a);
-        let style = if a == Arch::Pi { th.pi() } else { th.cli() };
+        let style = th.arch(a).1;
         let y = s.signals.y.get(k).copied().unwrap_or(f64::NAN);
-        let u = s.signals.u.get(k).copied().unwrap_or(f64::NAN);
+        let shown = app.ui.signal.of(&s.signals).get(k).copied();
+        let u = shown.unwrap_or(f64::NAN);
         let inside = in_band(y, d, r.study.band());
         let settled = match s.settle {
             SettleTime::Settled(ts) if k >= ts => format!("settled: ta {:.2}", ts as f64 / unit),
@@ -339,9 +473,10 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         lines.push(Line::from(vec![
             Span::styled(format!("{:<4}", a.name()), style),
             Span::raw(format!(
-                "y {} y-D {} u {} {} {settled}",
+                "y {} e {} {} {} {} {settled}",
                 sig(y),
                 sig(y - d),
+                app.ui.signal.name(),
                 sig(u),
                 if inside { "in" } else { "OUT" }
             )),

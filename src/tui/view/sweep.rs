@@ -3,12 +3,12 @@
 
 use ratatui::{
     buffer::Buffer,
-    layout::Rect,
+    layout::{Constraint, Layout, Rect},
     text::{Line, Span},
-    widgets::Widget,
+    widgets::{Paragraph, Widget},
 };
 
-use super::{Ctx, trim_float};
+use super::{Ctx, ta_text, trim_float};
 use crate::{
     inverse::Arch,
     tui::{
@@ -18,7 +18,13 @@ use crate::{
     },
 };
 
+/// Rows of the td cursor's readout (two borders, one line).
+const READOUT_ROWS: u16 = 3;
+
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let [area, cursor] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(READOUT_ROWS)]).areas(area);
+    readout(ctx, r, cursor, buf);
     let app = ctx.app;
     let th = ctx.theme;
     let unit = r.study.time_unit();
@@ -83,6 +89,38 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         axis_style: th.axis(),
     };
     (&plot).render(inner, buf);
+}
+
+/// The td cursor's readout: `ta` of both architectures at the current sweep value.
+fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let app = ctx.app;
+    let block = ctx.block(format!(
+        "cursor {} PgUp/PgDn, Enter: seek  ta [units (smp)]",
+        ctx.sym("←→", "<>")
+    ));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let (Some(cs), Some(v)) = (
+        r.analysis.sweep.cases.get(app.selection.case),
+        app.sweep_value(),
+    ) else {
+        return;
+    };
+    let unit = r.study.time_unit();
+    let mut spans = vec![Span::styled(
+        format!("{} {}: ", r.analysis.sweep.of.key(), trim_float(v)),
+        ctx.theme.cursor(),
+    )];
+    for a in Arch::ALL {
+        let t = cs.arch[a].ta.get(app.selection.sweep_index).copied();
+        if let Some(t) = t {
+            spans.push(Span::styled(
+                format!(" {} {} ", a.name(), ta_text(t, unit)),
+                ctx.theme.arch(a).1,
+            ));
+        }
+    }
+    Paragraph::new(Line::from(spans)).render(inner, buf);
 }
 
 /// The title: what is plotted and a legend of exactly what is drawn.

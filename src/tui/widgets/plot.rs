@@ -49,7 +49,8 @@ impl Markers {
         }
     }
 
-    fn subcells(self) -> (usize, usize) {
+    /// Dots per cell, across and down.
+    pub fn subcells(self) -> (usize, usize) {
         match self {
             Markers::Braille => (2, 4),
             Markers::HalfBlock => (1, 2),
@@ -120,6 +121,36 @@ impl Axis {
         let labels = (0..n)
             .map(|i| {
                 let v = min + (max - min) * i as f64 / (n - 1) as f64;
+                (v, fmt(v))
+            })
+            .collect();
+        Self { min, max, labels }
+    }
+}
+
+impl Axis {
+    /// An axis over `[min, max]` labelled at round values (steps of 1, 2 or 5 times a
+    /// power of ten), at most `n` of them, always including 0 when it is in range.
+    pub fn nice(min: f64, max: f64, n: usize, fmt: impl Fn(f64) -> String) -> Self {
+        let span = max - min;
+        if !(span.is_finite() && span > 0.0) {
+            return Self::linear(min, max, 2, fmt);
+        }
+        let n = n.max(2) as f64;
+        let raw = span / (n - 1.0);
+        let mag = 10f64.powf(raw.log10().floor());
+        let step = [1.0, 2.0, 5.0, 10.0]
+            .iter()
+            .map(|m| m * mag)
+            .find(|&s| span / s <= n - 1.0 + 1e-9)
+            .unwrap_or(10.0 * mag);
+        let first = (min / step).ceil() as i64;
+        let last = (max / step).floor() as i64;
+        let labels = (first..=last)
+            .map(|i| {
+                // An integer multiple of the step, printed without round-off noise.
+                let v = i as f64 * step;
+                let v = if v.abs() < step * 1e-9 { 0.0 } else { v };
                 (v, fmt(v))
             })
             .collect();
@@ -223,22 +254,36 @@ impl Plot {
         }
     }
 
-    fn col_of(&self, x: f64, inner: Rect) -> Option<u16> {
+    /// The column a point at `x` is drawn in: the cell holding its sub-cell, so a label
+    /// and the line it names share the column in every marker set.
+    pub fn col_of(&self, x: f64, inner: Rect) -> Option<u16> {
         let span = self.x.max - self.x.min;
         if !(x.is_finite() && span > 0.0) || x < self.x.min || x > self.x.max {
             return None;
         }
+        let (sx, _) = self.markers.subcells();
+        let gw = usize::from(inner.width) * sx;
         let f = (x - self.x.min) / span;
-        Some(inner.x + ((f * f64::from(inner.width - 1)).round() as u16))
+        let g = (f * (gw as f64 - 1.0)).round() as usize;
+        Some(inner.x + (g / sx) as u16)
     }
 
-    fn row_of(&self, y: f64, inner: Rect) -> Option<u16> {
+    /// The row a point at `y` is drawn in (see [`Plot::col_of`]).
+    pub fn row_of(&self, y: f64, inner: Rect) -> Option<u16> {
         let span = self.y.max - self.y.min;
         if !(y.is_finite() && span > 0.0) || y < self.y.min || y > self.y.max {
             return None;
         }
+        let (_, sy) = self.markers.subcells();
+        let gh = usize::from(inner.height) * sy;
         let f = (self.y.max - y) / span;
-        Some(inner.y + ((f * f64::from(inner.height - 1)).round() as u16))
+        let g = (f * (gh as f64 - 1.0)).round() as usize;
+        Some(inner.y + (g / sy) as u16)
+    }
+
+    /// The area inside the axes where `area` draws the series.
+    pub fn inner(&self, area: Rect) -> Option<Rect> {
+        self.plot_area(area).map(|(inner, _)| inner)
     }
 
     /// Data → sub-cell grid coordinates (may lie outside the grid).
@@ -463,6 +508,71 @@ mod tests {
         p.series[0].points.push((f64::NAN, f64::INFINITY));
         let mut buf = Buffer::empty(Rect::new(0, 0, 30, 10));
         (&p).render(buf.area, &mut buf);
+    }
+
+    /// Every y label sits on the row where a horizontal line at its value is drawn,
+    /// every x label is centred on the column of a vertical line at its value: in every
+    /// marker set, at many heights and for values anywhere in the range (the rows are
+    /// found in the rendered buffer, not from the plot's own mapping).
+    #[test]
+    fn labels_sit_on_the_rows_of_their_values() {
+        for markers in [Markers::Braille, Markers::HalfBlock, Markers::Ascii] {
+            for height in 5..40u16 {
+                for &v in &[0.0, 0.137, 0.5, 0.949, 0.95, 1.0, 1.05] {
+                    let mut p = plot(markers);
+                    p.y = Axis {
+                        min: -0.05,
+                        max: 1.1,
+                        labels: vec![(v, "L".into())],
+                    };
+                    p.x = Axis {
+                        min: 0.0,
+                        max: 10.0,
+                        labels: vec![(3.3, "C".into())],
+                    };
+                    p.series = vec![
+                        Series::line(vec![(0.0, v), (10.0, v)], Style::default(), '-'),
+                        Series::line(vec![(3.3, -0.05), (3.3, 1.1)], Style::default(), '|'),
+                    ];
+                    let area = Rect::new(0, 0, 30, height);
+                    let mut buf = Buffer::empty(area);
+                    (&p).render(area, &mut buf);
+                    let label_row = (0..height)
+                        .find(|&y| buf[(0, y)].symbol() == "L")
+                        .expect("the label is drawn");
+                    // The line's row: the one whose cells right of the vertical line are
+                    // all drawn.
+                    let line_rows: Vec<u16> = (0..height - 2)
+                        .filter(|&y| (20..30).all(|x| buf[(x, y)].symbol() != " "))
+                        .collect();
+                    assert_eq!(line_rows, vec![label_row], "{markers:?} h {height} v {v}");
+                    let label_col = (0..30)
+                        .find(|&x| buf[(x, height - 1)].symbol() == "C")
+                        .expect("the x label is drawn");
+                    let line_cols: Vec<u16> = (2..30)
+                        .filter(|&x| (0..height - 2).all(|y| buf[(x, y)].symbol() != " "))
+                        .collect();
+                    assert_eq!(line_cols, vec![label_col], "{markers:?} h {height}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn nice_axes_label_round_values() {
+        let values = |a: Axis| a.labels.into_iter().map(|(v, _)| v).collect::<Vec<_>>();
+        assert_eq!(
+            values(Axis::nice(-61.3, 8.2, 5, |v| format!("{v}"))),
+            vec![-60.0, -40.0, -20.0, 0.0]
+        );
+        assert_eq!(
+            values(Axis::nice(-180.0, 180.0, 5, |v| format!("{v}"))),
+            vec![-100.0, 0.0, 100.0]
+        );
+        assert_eq!(
+            values(Axis::nice(0.0, 1.0, 3, |v| format!("{v}"))),
+            vec![0.0, 0.5, 1.0]
+        );
     }
 
     #[test]

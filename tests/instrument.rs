@@ -1,0 +1,546 @@
+//! The bench as an instrument: the settle zoom, the cursors that read values (seek to the
+//! horizon's end, td on the sweep, frequency), the signal selector, the pinned
+//! comparison, opening a file and reloading it, the help's terms — each key on the app
+//! state, each new view as an insta snapshot at 80×24 and 140×45 in ASCII, in UTF-8 with
+//! colour and in UTF-8 without, and the numbers read off the screen checked against the
+//! batch mode and the core.
+#![cfg(feature = "tui")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::{fs, path::PathBuf, process::Command};
+
+use ratatui::{
+    Terminal,
+    backend::TestBackend,
+    crossterm::event::{KeyCode, KeyEvent, KeyModifiers},
+};
+use seekbench::{
+    inverse::Arch,
+    preset::{self, read_file},
+    seek::SettleTime,
+    tui::{
+        app::{App, Overlay, PresetEntry, Screen, Signal, Zoom},
+        effects,
+        keymap::{Message, message_for},
+        update::{Effect, prompt_key, update},
+        view,
+    },
+};
+
+fn app(ascii: bool, color: bool) -> App {
+    let presets = preset::builtin()
+        .into_iter()
+        .map(PresetEntry::load)
+        .collect();
+    App::new(presets, ascii, color)
+}
+
+fn press(a: &mut App, code: KeyCode) {
+    let m = message_for(KeyEvent::new(code, KeyModifiers::NONE)).unwrap();
+    if let Some(e) = update(a, m) {
+        effects::perform(a, e);
+    }
+}
+
+fn char_key(a: &mut App, c: char) {
+    press(a, KeyCode::Char(c));
+}
+
+fn render(a: &App, w: u16, h: u16) -> Terminal<TestBackend> {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| view::render(a, f)).unwrap();
+    t
+}
+
+fn lines(t: &Terminal<TestBackend>) -> Vec<String> {
+    let buf = t.backend().buffer();
+    (0..buf.area.height)
+        .map(|y| (0..buf.area.width).map(|x| buf[(x, y)].symbol()).collect())
+        .collect()
+}
+
+fn text(t: &Terminal<TestBackend>) -> String {
+    lines(t).join("\n")
+}
+
+/// The rows whose axis label (the text just left of the plot's `|` axis) is `label`.
+fn label_rows(lines: &[String], label: &str) -> Vec<usize> {
+    lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| {
+            l.match_indices(['|', '│']).any(|(i, _)| {
+                i >= label.len() && l[..i].ends_with(label) && {
+                    let before = &l[..i - label.len()];
+                    before.ends_with([' ', '|', '│'])
+                }
+            })
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
+#[test]
+fn the_settle_zoom_cycles_and_its_band_edges_sit_on_their_labelled_rows() {
+    let mut a = app(true, false);
+    assert_eq!(a.ui.zoom, Zoom::Off);
+    char_key(&mut a, 'z');
+    assert_eq!(a.ui.zoom, Zoom::Linear);
+    for (w, h) in [(80u16, 24u16), (140, 45), (200, 60)] {
+        let t = render(&a, w, h);
+        let l = lines(&t);
+        let all = text(&t);
+        assert!(all.contains("e = y-D (band +/-0.05)"), "{all}");
+        let (up, down) = (label_rows(&l, "0.05"), label_rows(&l, "-0.05"));
+        assert_eq!((up.len(), down.len()), (1, 1), "{w}x{h}\n{all}");
+        // The band edges at least three rows apart, as the issue asks.
+        assert!(down[0] - up[0] >= 3, "{w}x{h}: rows {up:?} {down:?}\n{all}");
+        // Each labelled row carries its band line ('-' across the plot).
+        for r in [up[0], down[0]] {
+            assert!(l[r].contains("------"), "{w}x{h} row {r}: {}", l[r]);
+        }
+        // Both settle marks are on the zoom.
+        assert!(all.contains('X') && all.contains('#'), "{all}");
+    }
+    char_key(&mut a, 'z');
+    assert_eq!(a.ui.zoom, Zoom::Log);
+    let all = text(&render(&a, 80, 24));
+    assert!(
+        all.contains("log10 |y-D| (band 0.05)") && all.contains("1e-2"),
+        "{all}"
+    );
+    char_key(&mut a, 'z');
+    assert_eq!(a.ui.zoom, Zoom::Off);
+}
+
+#[test]
+fn the_output_plot_labels_sit_on_the_band_lines() {
+    // The issue's defect: at 140×45 the row labelled 1.050 held y = 1.0. Now each band
+    // label names the row its line is drawn on, at every size and in every marker set
+    // (the plot widget's own test checks every row of many heights).
+    let braille = |c: char| ('\u{2801}'..='\u{28ff}').contains(&c);
+    for (ascii, color) in [(true, false), (false, true), (false, false)] {
+        let a = app(ascii, color);
+        for (w, h) in [(80u16, 24u16), (140, 45), (200, 60)] {
+            let l = lines(&render(&a, w, h));
+            let mut seen = 0;
+            for label in ["0.950", "1.050"] {
+                for r in label_rows(&l, label) {
+                    seen += 1;
+                    let row: Vec<char> = l[r].chars().collect();
+                    let run = |ok: &dyn Fn(char) -> bool| {
+                        row.windows(6).any(|w| w.iter().all(|&c| ok(c)))
+                    };
+                    let drawn = if color && !ascii {
+                        run(&|c| braille(c))
+                    } else {
+                        run(&|c| c == '-')
+                    };
+                    assert!(
+                        drawn,
+                        "{w}x{h} ascii {ascii} colour {color}: {label} row {r}: {}",
+                        l[r]
+                    );
+                }
+            }
+            assert!(
+                seen >= 1,
+                "{w}x{h} ascii {ascii} colour {color}: no band label drawn"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_seek_cursor_runs_to_the_horizon_and_the_window_follows() {
+    let mut a = app(true, false);
+    let (window, len) = (a.seek_window(), a.seek_len());
+    assert!(
+        window < len,
+        "the disk drive's window is shorter than its horizon"
+    );
+    press(&mut a, KeyCode::End);
+    assert_eq!(a.cursor.k, len - 1);
+    assert!(a.seek_start() > 0 && a.seek_start() + window <= len);
+    let all = text(&render(&a, 140, 45));
+    assert!(all.contains(&format!("k {} smp", len - 1)), "{all}");
+    // The x axis now starts past 0: its first label is not 0.
+    press(&mut a, KeyCode::PageUp);
+    assert_eq!(a.cursor.k, len - 1 - window / 10);
+    char_key(&mut a, 'r');
+    assert_eq!((a.cursor.k, a.seek_start()), (0, 0));
+    // Playing from inside the window stops at its end.
+    char_key(&mut a, ' ');
+    for _ in 0..5000 {
+        update(&mut a, Message::Tick);
+    }
+    assert_eq!(a.cursor.k, window - 1);
+}
+
+#[test]
+fn the_signal_selector_shows_r_and_u_ff() {
+    let mut a = app(true, false);
+    assert_eq!(a.ui.signal, Signal::U);
+    char_key(&mut a, 's');
+    assert_eq!(a.ui.signal, Signal::Uff);
+    assert!(text(&render(&a, 140, 45)).contains("u_ff [plant input]"));
+    char_key(&mut a, 's');
+    assert_eq!(a.ui.signal, Signal::R);
+    let t = text(&render(&a, 140, 45));
+    assert!(
+        t.contains("r [as y]") && t.contains("* r PI") && t.contains("o r CLI"),
+        "{t}"
+    );
+    // The readout reads the selected signal at the cursor.
+    for _ in 0..6 {
+        press(&mut a, KeyCode::Right);
+    }
+    let r = a.results.as_ref().unwrap();
+    let cli_r = r.seek(Arch::Cli).signals.r[6];
+    let t = text(&render(&a, 140, 45));
+    let want = format!(" r {}", seekbench_sig(cli_r));
+    assert!(t.contains(&want), "{want}\n{t}");
+    char_key(&mut a, 's');
+    assert_eq!(a.ui.signal, Signal::U);
+}
+
+/// The bench's four-significant-digit format (as `view::format::sig`).
+fn seekbench_sig(x: f64) -> String {
+    if x.abs() < 1e-12 {
+        return "0".into();
+    }
+    if x.abs() < 1e-3 {
+        return format!("{x:.2e}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
+    format!("{x:.digits$}")
+}
+
+#[test]
+fn a_pinned_seek_is_drawn_beside_the_current_one_and_named() {
+    let mut a = app(true, false);
+    char_key(&mut a, 'p');
+    let pinned = a.pinned.clone().unwrap();
+    assert_eq!(pinned.label, "nominal, ZPETC, td 1, band 5 %");
+    let y = &a.results.as_ref().unwrap().seek(Arch::Pi).signals.y;
+    assert_eq!(pinned.signals[Arch::Pi].as_ref().unwrap().y, *y);
+    // Another method: the pinned traces stay, the legend names both.
+    char_key(&mut a, 'i');
+    let t = text(&render(&a, 140, 45));
+    assert!(t.contains("NPZ-Ignore"), "{t}");
+    assert!(
+        t.contains("% PI & CLI pinned: nominal, ZPETC, td 1, band 5 % (P drops it)"),
+        "{t}"
+    );
+    assert!(t.contains('%') && t.contains('&'));
+    // Pinned with only PI shown: only PI is pinned.
+    char_key(&mut a, 'a');
+    char_key(&mut a, 'p');
+    let p = a.pinned.as_ref().unwrap();
+    assert!(p.signals[Arch::Pi].is_some() && p.signals[Arch::Cli].is_none());
+    assert!(p.label.contains("NPZ-Ignore"));
+    press(&mut a, KeyCode::Char('P'));
+    assert!(a.pinned.is_none());
+    assert!(!text(&render(&a, 140, 45)).contains("pinned:"));
+}
+
+#[test]
+fn the_sweep_cursor_reads_ta_and_enter_opens_that_seek() {
+    let mut a = app(true, false);
+    char_key(&mut a, '2');
+    let n = a.study().unwrap().sweep_values().len();
+    assert_eq!(a.selection.sweep_index, n - 1);
+    press(&mut a, KeyCode::Right);
+    press(&mut a, KeyCode::Right);
+    assert_eq!(a.sweep_value(), Some(1.5));
+    let r = a.results.as_ref().unwrap();
+    let cs = &r.analysis.sweep.cases[0];
+    let (pi, cli) = (cs.arch[Arch::Pi].ta[n - 3], cs.arch[Arch::Cli].ta[n - 3]);
+    let t = text(&render(&a, 140, 45));
+    let want = |s: SettleTime| match s {
+        SettleTime::Settled(k) => format!("{:.2} ({k})", k as f64 / 4.0),
+        other => panic!("{other:?}"),
+    };
+    assert!(
+        t.contains(&format!("td 1.5:  PI {}  CLI {}", want(pi), want(cli))),
+        "{t}"
+    );
+    press(&mut a, KeyCode::Enter);
+    assert_eq!(a.ui.screen, Screen::Seek);
+    let r = a.results.as_ref().unwrap();
+    assert_eq!(
+        (r.seek(Arch::Pi).settle, r.seek(Arch::Cli).settle),
+        (pi, cli)
+    );
+    // Elsewhere Enter still switches the lists.
+    press(&mut a, KeyCode::Enter);
+    assert_eq!(a.ui.focus, seekbench::tui::app::Focus::Cases);
+    char_key(&mut a, '2');
+    press(&mut a, KeyCode::End);
+    assert_eq!(a.selection.sweep_index, n - 1);
+}
+
+/// The frequency cursor at 1 kHz on the low-frequency case reads what `--batch --freq
+/// 'low-frequency error' --hz 1000` prints, to the two decimals it shows.
+#[test]
+fn the_frequency_cursor_at_1_khz_reads_what_batch_prints() {
+    let out = Command::new(env!("CARGO_BIN_EXE_seekbench"))
+        .args([
+            "--batch",
+            "disk-drive",
+            "--freq",
+            "low-frequency error",
+            "--hz",
+            "1000",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let csv = String::from_utf8(out.stdout).unwrap();
+    let row: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let two = |x: f64| format!("{x:.2}");
+    let mut a = app(true, false);
+    a.selection.case = 1;
+    let sel = a.selection;
+    a.results.as_mut().unwrap().reseek(&sel).unwrap();
+    char_key(&mut a, '3');
+    assert_eq!(a.freq_cursor_hz(), Some(1000.0));
+    let t = text(&render(&a, 140, 45));
+    for want in [
+        format!("f 1.000 kHz  |C P| {} dB  {} deg", two(row[1]), two(row[2])),
+        format!("PI  yd->y {} dB  {} deg", two(row[3]), two(row[4])),
+        format!("CLI yd->y {} dB  {} deg", two(row[5]), two(row[6])),
+    ] {
+        assert!(t.contains(&want), "{want}\n{t}");
+    }
+    // The steps: 1/24 decade, a decade, the grid's end; decades from 1 kHz exactly.
+    press(&mut a, KeyCode::PageUp);
+    press(&mut a, KeyCode::PageUp);
+    assert_eq!(a.freq_cursor_hz(), Some(10.0));
+    press(&mut a, KeyCode::PageDown);
+    assert_eq!(a.freq_cursor_hz(), Some(100.0));
+    press(&mut a, KeyCode::Right);
+    let f = a.freq_cursor_hz().unwrap();
+    assert!((f / 100.0 - 10f64.powf(1.0 / 24.0)).abs() < 1e-12);
+    press(&mut a, KeyCode::End);
+    let grid = &a.results.as_ref().unwrap().freq[0].hz;
+    let top = a.freq_cursor_hz().unwrap();
+    assert!(top <= *grid.last().unwrap() && top * 10f64.powf(1.0 / 24.0) > *grid.last().unwrap());
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("seekbench-instrument-{tag}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn o_opens_a_file_typed_at_the_prompt_and_errors_lose_nothing() {
+    let d = scratch("open");
+    let p = d.join("mine.ron");
+    let text_of = fs::read_to_string("presets/disk-drive.ron").unwrap();
+    fs::write(
+        &p,
+        text_of.replace("settle_band: 0.05", "settle_band: 0.02"),
+    )
+    .unwrap();
+    let mut a = app(true, false);
+    let before = a.presets.len();
+    char_key(&mut a, 'o');
+    assert!(a.prompt.is_some());
+    assert!(text(&render(&a, 80, 24)).contains("open preset file: _"));
+    // Typed into the prompt, not taken as keys ('q' does not quit).
+    let path = p.display().to_string();
+    let mut effect = None;
+    for c in format!("{path}q").chars() {
+        effect = prompt_key(&mut a, KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+    }
+    assert!(!a.quit && effect.is_none());
+    prompt_key(
+        &mut a,
+        KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE),
+    );
+    assert_eq!(a.prompt.as_ref().unwrap().text, path);
+    let e = prompt_key(&mut a, KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    assert_eq!(e, Some(Effect::Open(p.clone())));
+    effects::perform(&mut a, e.unwrap());
+    assert_eq!(a.presets.len(), before + 1);
+    assert_eq!(a.selection.preset, before);
+    assert_eq!(a.band(), Some(0.02));
+    assert!(a.status.as_deref().unwrap().starts_with("opened "));
+    assert!(text(&render(&a, 140, 45)).contains("band +/-2%"));
+
+    // Opening the same file again replaces its entry; a missing file says so.
+    effects::perform(&mut a, Effect::Open(p.clone()));
+    assert_eq!(a.presets.len(), before + 1);
+    let kept = a.results.clone();
+    effects::perform(&mut a, Effect::Open(d.join("nope.ron")));
+    assert!(
+        a.status.as_deref().unwrap().contains("cannot read"),
+        "{:?}",
+        a.status
+    );
+    assert_eq!((a.presets.len(), &a.results), (before + 1, &kept));
+
+    // A broken file is listed with its error (line and column), the bench stays usable.
+    let bad = d.join("bad.ron");
+    fs::write(
+        &bad,
+        text_of.replace("settle_band: 0.05", "settle_band: 0.05,,"),
+    )
+    .unwrap();
+    effects::perform(&mut a, Effect::Open(bad));
+    let s = a.status.clone().unwrap();
+    assert!(s.starts_with("open: ") && s.contains("bad.ron:"), "{s}");
+    assert!(text(&render(&a, 140, 45)).contains("does not load"));
+
+    // Esc closes the prompt without opening anything.
+    char_key(&mut a, 'o');
+    prompt_key(
+        &mut a,
+        KeyEvent::new(KeyCode::Char('x'), KeyModifiers::NONE),
+    );
+    assert_eq!(
+        prompt_key(&mut a, KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE)),
+        None
+    );
+    assert!(a.prompt.is_none());
+}
+
+#[test]
+fn reload_takes_a_changed_settle_band() {
+    let d = scratch("reload-band");
+    let p = d.join("disk-drive.ron");
+    let text_of = fs::read_to_string("presets/disk-drive.ron").unwrap();
+    fs::write(&p, &text_of).unwrap();
+    let mut a = App::new(vec![PresetEntry::load(read_file(&p).unwrap())], true, false);
+    assert_eq!(a.band(), Some(0.05));
+    let before = a.results.as_ref().unwrap().analysis.sweep.clone();
+    fs::write(
+        &p,
+        text_of.replace("settle_band: 0.05", "settle_band: 0.02"),
+    )
+    .unwrap();
+    char_key(&mut a, 'R');
+    assert_eq!(a.status.as_deref(), Some("reloaded"));
+    assert_eq!(a.band(), Some(0.02));
+    assert_ne!(a.results.as_ref().unwrap().analysis.sweep, before);
+    let t = text(&render(&a, 140, 45));
+    assert!(t.contains("band +/-2%"), "{t}");
+    // The numbers on screen are the reloaded study's own.
+    let fresh = seekbench::report::Analysis::of(a.study().unwrap()).unwrap();
+    assert_eq!(a.results.as_ref().unwrap().analysis.sweep, fresh.sweep);
+}
+
+#[test]
+fn help_has_a_page_of_terms() {
+    let mut a = app(true, false);
+    char_key(&mut a, '?');
+    assert_eq!(a.ui.overlay, Overlay::Help);
+    let small = text(&render(&a, 80, 24));
+    assert!(small.contains("? again: terms and glyphs"), "{small}");
+    let tall = text(&render(&a, 140, 45));
+    assert!(tall.contains("Tm: the trajectory's move time") && tall.contains("smp = samples"));
+    char_key(&mut a, '?');
+    assert_eq!(a.ui.overlay, Overlay::Terms);
+    let t = text(&render(&a, 80, 24));
+    assert!(t.contains("X PI settles, # CLI settles"), "{t}");
+    char_key(&mut a, '?');
+    assert_eq!(a.ui.overlay, Overlay::None);
+}
+
+#[test]
+fn the_worst_member_shows_what_it_drew() {
+    let mut a = app(true, false);
+    char_key(&mut a, '5');
+    let worst = a
+        .results
+        .as_ref()
+        .unwrap()
+        .population
+        .as_ref()
+        .unwrap()
+        .result
+        .worst(Arch::Pi)
+        .unwrap()
+        .index;
+    let m = a.study().unwrap().population_member(worst).unwrap();
+    let (name, v) = &m.params[0];
+    assert_eq!(name, "mode0.hz");
+    let t = text(&render(&a, 140, 45));
+    let shown = format!("PI #{worst} (mode0.hz {}", (v * 100.0).round() / 100.0);
+    assert!(t.contains(&shown), "{shown}\n{t}");
+    char_key(&mut a, 'w');
+    assert!(
+        a.status
+            .as_deref()
+            .unwrap()
+            .contains(&format!("mode0.hz = {v}")),
+        "{:?}",
+        a.status
+    );
+}
+
+/// Every new view, at both sizes, in ASCII, in UTF-8 with colour and in UTF-8 without.
+#[test]
+fn snapshots_of_every_new_view() {
+    type Setup = fn(&mut App);
+    let views: [(&str, Setup); 9] = [
+        ("zoom", |a| char_key(a, 'z')),
+        ("zoom_log", |a| {
+            char_key(a, 'z');
+            char_key(a, 'z');
+        }),
+        ("signal_r", |a| {
+            char_key(a, 's');
+            char_key(a, 's');
+        }),
+        ("pinned", |a| {
+            char_key(a, 'p');
+            char_key(a, 'i');
+        }),
+        ("horizon_end", |a| press(a, KeyCode::End)),
+        ("sweep_cursor", |a| {
+            char_key(a, '2');
+            press(a, KeyCode::Right);
+        }),
+        ("frequency_cursor", |a| {
+            char_key(a, '3');
+            press(a, KeyCode::Right);
+        }),
+        ("open_prompt", |a| {
+            char_key(a, 'o');
+            for c in "presets/wafer-stage.ron".chars() {
+                prompt_key(a, KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+            }
+        }),
+        ("terms", |a| {
+            char_key(a, '?');
+            char_key(a, '?');
+        }),
+    ];
+    for (mode, ascii, color) in [
+        ("ascii", true, false),
+        ("utf8", false, true),
+        ("utf8_nocolor", false, false),
+    ] {
+        for (name, setup) in views {
+            let mut a = app(ascii, color);
+            setup(&mut a);
+            for (w, h) in [(80u16, 24u16), (140, 45)] {
+                let t = render(&a, w, h);
+                if ascii {
+                    assert!(text(&t).is_ascii(), "{name} {w}x{h}");
+                }
+                insta::assert_snapshot!(format!("{name}_{mode}_{w}x{h}"), t.backend());
+            }
+        }
+    }
+}
