@@ -1,5 +1,7 @@
 //! One frame of the bench at 200×60: re-simulate both seeks (what a td change costs) and
-//! render the screen into a `TestBackend`; and the same after a band change, which
+//! render the screen into a `TestBackend` (every screen, and the settle zoom's two
+//! views; the frequency screen evaluates its cursor's responses each frame); and the
+//! same after a band change, which
 //! re-sweeps the whole preset first (29 td × 2 architectures × 3 plants).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
@@ -10,7 +12,7 @@ use ratatui::{Terminal, backend::TestBackend};
 use seekbench::{
     preset,
     tui::{
-        app::{App, PresetEntry, Screen},
+        app::{App, PresetEntry, Screen, Zoom},
         view,
     },
 };
@@ -34,6 +36,17 @@ fn frames(c: &mut Criterion) {
         });
     }
     app.ui.screen = Screen::Seek;
+    for zoom in [Zoom::Linear, Zoom::Log] {
+        app.ui.zoom = zoom;
+        c.bench_function(&format!("frame/resimulate+render/Zoom{zoom:?}"), |b| {
+            b.iter(|| {
+                app.results.as_mut().unwrap().reseek(&sel).unwrap();
+                term.draw(|f| view::render(&app, f)).unwrap();
+                black_box(term.backend().buffer().area);
+            });
+        });
+    }
+    app.ui.zoom = Zoom::Off;
     c.bench_function("frame/resweep+render/Seek", |b| {
         b.iter(|| {
             let r = app.results.take().unwrap();

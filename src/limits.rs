@@ -142,6 +142,11 @@ fn model_limits() -> Vec<Limit> {
             ),
         ),
         row(
+            "input delay",
+            "input_delay_s",
+            format!("0 s up to {MAX_ORDER} samples (any fraction of a sample)"),
+        ),
+        row(
             "series / preview length",
             "inversion.method, --method",
             format!("1 to {MAX_SERIES_LENGTH}"),

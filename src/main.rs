@@ -100,6 +100,13 @@ struct Cli {
     #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden"])]
     population: bool,
 
+    /// Print every loop of each preset — its cases and its population's members — with
+    /// its stability and margins, and PI and CLI at the td giving each its shortest
+    /// worst-case settle time over the loops (ta, overshoot, peak |u|; median and worst).
+    /// Example: --batch nss-hdd --loops
+    #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden", "population"])]
+    loops: bool,
+
     /// Members of each population instead of the preset's count. Example: --members 10000
     #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_MEMBERS as u64))]
     members: Option<u64>,
@@ -254,6 +261,7 @@ fn run_batch(cli: &Cli) -> ExitCode {
         freq: cli.freq.clone(),
         hz: cli.hz.clone(),
         population_only: cli.population,
+        loops: cli.loops,
         members: cli.members.map(|m| m as usize),
         budget: budget(cli),
         method: match cli.method {

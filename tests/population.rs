@@ -90,6 +90,8 @@ fn unstable_and_unsettled_members_are_counted_and_listed() {
         count: 300,
         seed: 7,
         draws: vec![Draw::Gain(Distribution::Uniform { lo: 0.5, hi: 6.0 })],
+        variants: None,
+        base: None,
     };
     let r = s.run_population(&pop, 300, 28);
     let unstable = r

@@ -800,6 +800,7 @@ fn names_with_control_characters_are_shown_escaped() {
             id: "ansi".into(),
             origin: preset::Origin::Builtin,
             text: ron,
+            select_move: None,
         },
         study: Ok(study),
     };
@@ -819,6 +820,7 @@ fn an_unstable_case_says_so_with_its_pole() {
             id: "unstable".into(),
             origin: preset::Origin::Builtin,
             text: ron.clone(),
+            select_move: None,
         },
         study: Ok(preset::load_str(&ron).unwrap()),
     };

@@ -12,6 +12,7 @@
 
 mod check;
 pub mod golden;
+pub mod loops;
 pub mod sources;
 pub mod sweeps;
 pub mod table;
@@ -84,6 +85,9 @@ pub struct Options {
     pub members: Option<usize>,
     /// The work budget of the populations ([`crate::limits::WORK_BUDGET`] unless raised).
     pub budget: f64,
+    /// Print every loop (cases and population members) with its margins and PI/CLI at
+    /// the robust td, instead of the sweep.
+    pub loops: bool,
 }
 
 /// How a batch run ended.
@@ -173,6 +177,21 @@ pub fn run(
         let study = sweeps::with_method(id, study, opts.method, "--freq")?;
         return trace::frequency(id, &study, case, &opts.hz, opts.format, out)
             .map(|()| Outcome::Ok);
+    }
+    if opts.loops {
+        if opts.format != Format::Table {
+            return Err(BatchError::Usage(
+                "--loops prints a table; drop --format".into(),
+            ));
+        }
+        for (i, (id, study)) in studies.iter().enumerate() {
+            let study = sweeps::with_method(id, study, opts.method, "--loops")?;
+            if i > 0 {
+                out.write_all(b"\n").map_err(|e| io_error(&e))?;
+            }
+            loops::print(id, &study, out)?;
+        }
+        return Ok(Outcome::Ok);
     }
     if opts.method != MethodChoice::Preset && opts.golden.is_some() {
         return Err(BatchError::Usage(

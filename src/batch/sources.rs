@@ -12,7 +12,7 @@ use crate::{
 /// ids; empty directories and duplicate ids are errors). No paths: every built-in.
 pub fn sources(paths: &[PathBuf]) -> Result<Vec<Source>, BatchError> {
     if paths.is_empty() {
-        return Ok(preset::builtin());
+        return Ok(preset::expand(preset::builtin()));
     }
     preset::resolve(paths, true).map_err(BatchError::Presets)
 }
@@ -24,6 +24,8 @@ pub fn load_all(sources: &[Source]) -> Result<Vec<(String, Study)>, BatchError> 
     for s in sources {
         match s.load() {
             Ok(study) => ok.push((s.id.clone(), study)),
+            // The moves of one bench fail alike: say it once.
+            Err(e) if errors.contains(&e) => {}
             Err(e) => errors.push(e),
         }
     }

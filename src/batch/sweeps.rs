@@ -1,5 +1,6 @@
 //! The sweep and population runs of a batch, and their output in every format.
 
+use rayon::prelude::*;
 use std::io::Write;
 
 use super::{BatchError, Format, MethodChoice, Options, Outcome, io_error, table};
@@ -164,8 +165,10 @@ fn with_progress_bar(
 /// Sweep every study, with its population when it declares one.
 pub fn report_with(studies: &[(String, Study)], run: PopulationRun) -> Result<Report, BatchError> {
     within_budget(studies, run)?;
+    // The presets are independent: swept side by side on every core, reported in order
+    // (and the first failure in that order is the one reported).
     let presets = studies
-        .iter()
+        .par_iter()
         .map(|(id, s)| {
             let analysis = Analysis::of(s).map_err(|e| BatchError::core(id, e))?;
             super::check::minima(id, s, &analysis)?;
@@ -173,6 +176,8 @@ pub fn report_with(studies: &[(String, Study)], run: PopulationRun) -> Result<Re
             p.population = population(id, s, run)?;
             Ok(p)
         })
+        .collect::<Vec<Result<PresetReport, BatchError>>>()
+        .into_iter()
         .collect::<Result<Vec<_>, BatchError>>()?;
     Ok(Report::new(presets))
 }

@@ -2,6 +2,7 @@
 //! functions (polynomial and factored), their realizations, continuous modal models with
 //! ZOH discretization, frequency responses and stability margins.
 
+pub mod continuous;
 pub mod dd;
 pub mod filter;
 pub mod margins;
@@ -14,6 +15,7 @@ pub mod tf;
 pub mod zoh;
 pub mod zpk;
 
+pub use continuous::ContinuousZpk;
 pub use filter::{Filter, RealizedFilter};
 pub use margins::{Crossing, Endpoint, Margins, Modulus, margins};
 pub use modal::{ModalModel, ModalTerm};

@@ -168,6 +168,17 @@ impl ModalModel {
 
     /// [`ModalModel::zoh`], with the multiple zeros its numerator has.
     pub fn discretize(&self, t: f64, extra_delay: usize) -> Result<Discretized> {
+        self.discretize_delayed(t, extra_delay, 0.0)
+    }
+
+    /// [`ModalModel::discretize`] with the input arriving `input_delay` seconds late (any
+    /// value ≥ 0; see [`super::zoh::zoh_delayed`]).
+    pub fn discretize_delayed(
+        &self,
+        t: f64,
+        extra_delay: usize,
+        input_delay: f64,
+    ) -> Result<Discretized> {
         if !(t.is_finite() && t > 0.0) {
             return Err(Error::OutOfRange {
                 what: "the sample period".into(),
@@ -201,21 +212,21 @@ impl ModalModel {
             });
         };
         ss.c *= self.gain;
-        ss.zoh(t, extra_delay)
+        ss.zoh(t, extra_delay, input_delay)
     }
 }
 
 /// Continuous state space with its (analytically known) poles.
 #[derive(Debug, Clone, PartialEq)]
-struct ContinuousSs {
+pub(crate) struct ContinuousSs {
     /// Sizes of the diagonal blocks of `a` (one per term, in order): `a` is block lower
     /// triangular, so its characteristic polynomial is the product of theirs.
-    blocks: Vec<usize>,
-    a: DMatrix<f64>,
-    b: DVector<f64>,
-    c: RowDVector<f64>,
-    d: f64,
-    poles: Vec<Complex64>,
+    pub(crate) blocks: Vec<usize>,
+    pub(crate) a: DMatrix<f64>,
+    pub(crate) b: DVector<f64>,
+    pub(crate) c: RowDVector<f64>,
+    pub(crate) d: f64,
+    pub(crate) poles: Vec<Complex64>,
 }
 
 impl ContinuousSs {
@@ -242,7 +253,7 @@ impl ContinuousSs {
         }
     }
 
-    fn series(&self, next: &ContinuousSs) -> ContinuousSs {
+    pub(crate) fn series(&self, next: &ContinuousSs) -> ContinuousSs {
         let (n1, n2) = (self.order(), next.order());
         let mut a = DMatrix::zeros(n1 + n2, n1 + n2);
         a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
@@ -267,8 +278,8 @@ impl ContinuousSs {
         }
     }
 
-    fn zoh(&self, t: f64, extra_delay: usize) -> Result<Discretized> {
-        super::zoh::zoh(
+    pub(crate) fn zoh(&self, t: f64, extra_delay: usize, input_delay: f64) -> Result<Discretized> {
+        super::zoh::zoh_delayed(
             &super::zoh::Continuous {
                 a: &self.a,
                 b: &self.b,
@@ -279,6 +290,7 @@ impl ContinuousSs {
             },
             t,
             extra_delay,
+            input_delay,
         )
     }
 }

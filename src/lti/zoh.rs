@@ -155,6 +155,53 @@ pub struct Continuous<'a> {
 /// `A(q) = det(I − qΦ)` is formed from `Φ`'s own diagonal blocks, in double-double; the
 /// model's poles are `e^{λT}` of the continuous ones.
 pub fn zoh(sys: &Continuous<'_>, t: f64, extra_delay: usize) -> Result<Discretized> {
+    zoh_delayed(sys, t, extra_delay, 0.0)
+}
+
+/// `e^{[[A, B], [0, 0]]·τ}` in double-double: `(e^{Aτ}, ∫₀^τ e^{Aσ} dσ B)` (Van Loan).
+fn van_loan(a: &DMatrix<f64>, b: &DVector<f64>, tau: f64) -> Result<(DdMatrix, Vec<Dd>)> {
+    let n = a.nrows();
+    let mut m = DMatrix::zeros(n + 1, n + 1);
+    m.view_mut((0, 0), (n, n)).copy_from(&(a * tau));
+    m.view_mut((0, n), (n, 1)).copy_from(&(b * tau));
+    let e = DdMatrix::from_f64(&m).exp();
+    if !e.a.iter().all(|x| x.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "the ZOH matrix exponential".into(),
+            value: f64::NAN,
+        });
+    }
+    let mut phi = DdMatrix::identity(n);
+    for i in 0..n {
+        for j in 0..n {
+            phi.a[i * n + j] = e.at(i, j);
+        }
+    }
+    let gamma = (0..n).map(|i| e.at(i, n)).collect();
+    Ok((phi, gamma))
+}
+
+fn mat_vec(m: &DdMatrix, v: &[Dd]) -> Vec<Dd> {
+    (0..m.n)
+        .map(|i| (0..m.n).fold(Dd::ZERO, |s, j| s + m.at(i, j) * v[j]))
+        .collect()
+}
+
+/// ZOH of a continuous state space whose input arrives `input_delay` seconds late (any
+/// value ≥ 0: whole samples plus a fraction), discretized exactly.
+///
+/// With `τ = (m + f)·T`, `0 < f < 1`, the held input reaches the plant as `u[k−m−1]` for
+/// the first `fT` of each period and `u[k−m]` for the rest, so
+/// `x[k+1] = Φ x[k] + Γ₀ u[k−m] + Γ₁ u[k−m−1]` with `Γ₀ = ∫₀^{(1−f)T} e^{Aσ} dσ B` and
+/// `Γ₁ = e^{A(1−f)T} ∫₀^{fT} e^{Aσ} dσ B` (the modified z-transform). In `q = z⁻¹`:
+/// `G(q) = q^{m+1} [D + C (I − qΦ)⁻¹ (Γ₀ + q Γ₁)]`; the fraction adds a sample of delay and
+/// a zero.
+pub fn zoh_delayed(
+    sys: &Continuous<'_>,
+    t: f64,
+    extra_delay: usize,
+    input_delay: f64,
+) -> Result<Discretized> {
     let Continuous {
         a,
         b,
@@ -163,38 +210,73 @@ pub fn zoh(sys: &Continuous<'_>, t: f64, extra_delay: usize) -> Result<Discretiz
         poles,
         blocks,
     } = *sys;
-    let n = a.nrows();
-    let mut m = DMatrix::zeros(n + 1, n + 1);
-    m.view_mut((0, 0), (n, n)).copy_from(&(a * t));
-    m.view_mut((0, n), (n, 1)).copy_from(&(b * t));
-    let e = DdMatrix::from_f64(&m).exp();
-    if !e.a.iter().all(|x| x.is_finite()) {
-        return Err(Error::NonFinite {
-            what: "the ZOH matrix exponential".into(),
-            value: f64::NAN,
+    if !(input_delay.is_finite() && input_delay >= 0.0) {
+        return Err(Error::OutOfRange {
+            what: "the input delay".into(),
+            expected: "finite and at least 0 s".into(),
+            value: input_delay,
         });
     }
-    // Markov parameters h₀ = D, hₖ = C Φᵏ⁻¹ Γ, all in double-double.
-    let mut v: Vec<Dd> = (0..n).map(|i| e.at(i, n)).collect();
-    let mut h = vec![Dd::from_f64(d)];
-    for _ in 0..n {
-        h.push(
-            (0..n)
-                .map(|i| v[i].mul_f64(c[i]))
-                .fold(Dd::ZERO, |s, x| s + x),
-        );
-        v = (0..n)
-            .map(|i| (0..n).fold(Dd::ZERO, |s, j| s + e.at(i, j) * v[j]))
-            .collect();
+    let n = a.nrows();
+    // Whole samples and the fraction; a fraction within round-off of a whole sample is
+    // that sample (a delay written as 2·T in seconds is two samples, not 2 − 1e-16).
+    let ratio = input_delay / t;
+    let whole = ratio.round();
+    let (m, f) = if (ratio - whole).abs() <= 1e-9 * ratio.max(1.0) {
+        (whole, 0.0)
+    } else {
+        (ratio.floor(), ratio - ratio.floor())
+    };
+    if m > crate::limits::MAX_ORDER as f64 {
+        return Err(Error::OutOfRange {
+            what: "the input delay".into(),
+            expected: format!("at most {} samples", crate::limits::MAX_ORDER),
+            value: input_delay,
+        });
     }
+    let m = m as usize;
+    // Whole samples: one exponential over T. A fraction: one over (1 − f)T and one over
+    // fT, and Φ = e^{A(1−f)T} e^{AfT} from them.
+    let parts = if f == 0.0 {
+        None
+    } else {
+        Some((van_loan(a, b, (1.0 - f) * t)?, van_loan(a, b, f * t)?))
+    };
+    let (phi, gamma) = match &parts {
+        None => van_loan(a, b, t)?,
+        Some(((phi1, _), (phi2, _))) => (phi1.mul(phi2), Vec::new()),
+    };
+    // Markov parameters of the bracket: g₀, g₁, … with the bracket's delay `offset`.
+    let (g, offset) = if let Some(((phi1, gamma0), (_, g2))) = parts {
+        // G = q^{m+1} [D + Σ_{k≥0} qᵏ C Φᵏ (Γ₀ + Φ⁻¹ Γ₁ [k ≥ 1])].
+        let gamma1 = mat_vec(&phi1, &g2);
+        let mut v0 = gamma0;
+        let mut v1 = gamma1;
+        let mut h = vec![Dd::from_f64(d) + dot(c, &v0)];
+        for _ in 0..n {
+            v0 = mat_vec(&phi, &v0);
+            h.push(dot(c, &v0) + dot(c, &v1));
+            v1 = mat_vec(&phi, &v1);
+        }
+        (h, m + 1)
+    } else {
+        // G = q^m [D + Σ_{k≥1} qᵏ C Φᵏ⁻¹ Γ].
+        let mut v = gamma;
+        let mut h = vec![Dd::from_f64(d)];
+        for _ in 0..n {
+            h.push(dot(c, &v));
+            v = mat_vec(&phi, &v);
+        }
+        (h, m)
+    };
     // Discrete poles e^{λT}; A(q) = det(I − qΦ) = Π det(I − qΦᵢᵢ) over the diagonal
     // blocks; B(q) = A(q)·H(q) mod q^{n+1}.
     let zpoles: Vec<Complex64> = poles.iter().map(|l| (l * t).exp()).collect();
-    let den = block_char_poly(&e, blocks);
+    let den = block_char_poly(&phi, blocks);
     let num: Vec<Dd> = (0..=n)
         .map(|j| {
             (0..=j).fold(Dd::ZERO, |s, i| {
-                s + den.c.get(i).copied().unwrap_or(Dd::ZERO) * h[j - i]
+                s + den.c.get(i).copied().unwrap_or(Dd::ZERO) * g[j - i]
             })
         })
         .collect();
@@ -217,9 +299,15 @@ pub fn zoh(sys: &Continuous<'_>, t: f64, extra_delay: usize) -> Result<Discretiz
     rev.reverse();
     let Roots { roots, multiple } = roots_of(&DdPoly { c: rev });
     Ok(Discretized {
-        zpk: Zpk::new(roots, zpoles, gain, lead + extra_delay),
+        zpk: Zpk::new(roots, zpoles, gain, lead + offset + extra_delay),
         multiple_zeros: multiple,
     })
+}
+
+fn dot(c: &RowDVector<f64>, v: &[Dd]) -> Dd {
+    (0..v.len())
+        .map(|i| v[i].mul_f64(c[i]))
+        .fold(Dd::ZERO, |s, x| s + x)
 }
 
 /// `det(I − qΦ)` for `Φ` block lower triangular with diagonal blocks of `blocks` sizes

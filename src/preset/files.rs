@@ -38,6 +38,7 @@ pub fn read_file(path: &Path) -> Result<Source, PresetError> {
         id,
         origin: Origin::File(path.to_path_buf()),
         text,
+        select_move: None,
     })
 }
 
@@ -106,7 +107,7 @@ fn builtin_ids() -> String {
 pub fn resolve(paths: &[PathBuf], builtin_names: bool) -> Result<Vec<Source>, Vec<PresetError>> {
     let mut out: Vec<Source> = Vec::new();
     let mut errors = Vec::new();
-    let mut add = |s: Source, errors: &mut Vec<PresetError>| {
+    let mut add_one = |s: Source, errors: &mut Vec<PresetError>| {
         if let Some(first) = out.iter().find(|o| o.id == s.id) {
             errors.push(PresetError::file(
                 s.display_name(),
@@ -118,6 +119,12 @@ pub fn resolve(paths: &[PathBuf], builtin_names: bool) -> Result<Vec<Source>, Ve
             ));
         } else {
             out.push(s);
+        }
+    };
+    // A bench with several moves stands for one source per move.
+    let mut add = |s: Source, errors: &mut Vec<PresetError>| {
+        for one in s.expand() {
+            add_one(one, errors);
         }
     };
     for p in paths {
@@ -143,7 +150,16 @@ pub fn resolve(paths: &[PathBuf], builtin_names: bool) -> Result<Vec<Source>, Ve
             },
             Err(e) if e.kind() == ErrorKind::NotFound => {
                 let dangling = std::fs::symlink_metadata(p).is_ok();
-                match builtin().into_iter().find(|b| Path::new(&b.id) == p) {
+                // `id` or `id@D` (one move of a built-in bench with several).
+                let named = p.to_str().unwrap_or_default();
+                let found = builtin().into_iter().find_map(|b| {
+                    if Path::new(&b.id) == p {
+                        return Some(b);
+                    }
+                    named.strip_prefix(b.id.as_str())?.strip_prefix('@')?;
+                    b.expand().into_iter().find(|m| m.id == named)
+                });
+                match found {
                     Some(b) if builtin_names && !dangling => add(b, &mut errors),
                     _ if dangling => errors.push(unreachable(p, &e)),
                     _ => errors.push(PresetError::file(
@@ -172,7 +188,7 @@ pub fn resolve(paths: &[PathBuf], builtin_names: bool) -> Result<Vec<Source>, Ve
 /// Built-in presets merged with files: a file replaces the built-in of the same id (in its
 /// place); other files follow in the order given.
 pub fn merge(files: Vec<Source>) -> Vec<Source> {
-    let mut out = builtin();
+    let mut out = super::expand(builtin());
     for f in files {
         if let Some(slot) = out.iter_mut().find(|s| s.id == f.id) {
             *slot = f;

@@ -22,6 +22,7 @@ pub use crate::limits::MAX_FILE_BYTES;
 pub use build::build;
 pub use files::{merge, read_file, resolve, ron_files};
 pub use schema::Bench;
+use schema::TrajectorySpec;
 
 use crate::study::Study;
 
@@ -43,6 +44,9 @@ pub struct Source {
     pub origin: Origin,
     /// The RON text.
     pub text: String,
+    /// Which of the bench's `moves` this source runs (`None`: the trajectory's own
+    /// distance). Set by [`expand`].
+    pub select_move: Option<usize>,
 }
 
 impl Source {
@@ -54,10 +58,67 @@ impl Source {
         }
     }
 
-    /// Parse and validate.
+    /// Parse and validate (the selected move, if any).
     pub fn load(&self) -> Result<Study, PresetError> {
-        load_str(&self.text).map_err(|e| e.in_file(self.display_name()))
+        let bench = parse(&self.text).map_err(|e| e.in_file(self.display_name()))?;
+        let bench = match self.select_move {
+            None => bench,
+            Some(i) => with_move(bench, i).map_err(|e| e.in_file(self.display_name()))?,
+        };
+        build(&bench).map_err(|e| e.in_file(self.display_name()))
     }
+
+    /// The sources this one stands for: one per distance of a bench with `moves`
+    /// (`id@D`), else itself. A text that does not parse stands for itself (its error is
+    /// reported when it loads).
+    #[must_use]
+    pub fn expand(self) -> Vec<Source> {
+        if self.select_move.is_some() {
+            return vec![self];
+        }
+        let moves = parse(&self.text).map(|b| b.moves).unwrap_or_default();
+        if moves.is_empty() {
+            return vec![self];
+        }
+        moves
+            .iter()
+            .enumerate()
+            .map(|(i, d)| Source {
+                id: format!("{}@{}", self.id, crate::error::Short(*d)),
+                origin: self.origin.clone(),
+                text: self.text.clone(),
+                select_move: Some(i),
+            })
+            .collect()
+    }
+}
+
+/// Every source expanded into its moves ([`Source::expand`]).
+pub fn expand(sources: Vec<Source>) -> Vec<Source> {
+    sources.into_iter().flat_map(Source::expand).collect()
+}
+
+/// The bench with move `i` of its `moves` as its trajectory's distance, named by it.
+fn with_move(mut b: Bench, i: usize) -> Result<Bench, PresetError> {
+    let Some(&d) = b.moves.get(i) else {
+        return Err(PresetError::invalid(
+            "moves".into(),
+            format!("has no move {i}"),
+        ));
+    };
+    if !(d.is_finite() && d != 0.0) {
+        return Err(PresetError::invalid(
+            format!("moves[{i}]"),
+            format!("is {d}; a move distance must be finite and nonzero"),
+        ));
+    }
+    match &mut b.trajectory {
+        TrajectorySpec::BangBang { distance } | TrajectorySpec::MinimumJerk { distance } => {
+            *distance = d;
+        }
+    }
+    b.name = format!("{}, move {}", b.name, crate::error::Short(d));
+    Ok(b)
 }
 
 /// What is wrong with a preset, and where.
@@ -146,11 +207,19 @@ fn field_path(path: &serde_path_to_error::Path) -> String {
 /// some editors write, is skipped; positions count from after it.
 pub fn parse(text: &str) -> Result<Bench, PresetError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let spanned = |e: ron::error::SpannedError, path: Option<String>| PresetError {
-        file: None,
-        position: Some((e.span.start.line, e.span.start.col)),
-        path,
-        message: e.code.to_string(),
+    let spanned = |e: ron::error::SpannedError, path: Option<String>| {
+        let mut message = e.code.to_string();
+        if message.contains("untagged enum BandSpec") {
+            message = "expected the band as a fraction of the move (0.05), Relative(0.05) or \
+                       Absolute(0.1) in output units"
+                .into();
+        }
+        PresetError {
+            file: None,
+            position: Some((e.span.start.line, e.span.start.col)),
+            path,
+            message,
+        }
     };
     // Optional fields are written plainly (`dc_gain: 1.0`, not `dc_gain: Some(1.0)`), and
     // a variant holding a struct as `Discrete(num: …, den: …)`, not `Discrete((num: …))`.
@@ -191,6 +260,7 @@ pub const BUILTIN: &[(&str, &str)] = builtin!(
     "flexible-arm",
     "fast-sampling",
     "wafer-stage",
+    "nss-hdd",
     "TEMPLATE",
 );
 
@@ -202,6 +272,7 @@ pub fn builtin() -> Vec<Source> {
             id: (*id).to_string(),
             origin: Origin::Builtin,
             text: (*text).to_string(),
+            select_move: None,
         })
         .collect()
 }

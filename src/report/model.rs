@@ -88,6 +88,9 @@ pub struct PresetReport {
     pub time_unit_ms: f64,
     /// Settle band, fraction of the move.
     pub settle_band: f64,
+    /// The band's half-width in output units, when the bench gave it so.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub settle_band_absolute: Option<f64>,
     /// Trajectory profile name.
     pub trajectory: String,
     /// Move distance.
@@ -355,6 +358,7 @@ impl PresetReport {
             time_unit_samples: unit,
             time_unit_ms: study.unit_ms(),
             settle_band: study.band(),
+            settle_band_absolute: study.band_is_absolute().then(|| study.band_width()),
             trajectory: study.profile().name().to_string(),
             distance: study.distance(),
             sweep_of: analysis.sweep.of.key().to_string(),

@@ -36,6 +36,8 @@ pub struct SeekHeader {
     pub preview: usize,
     /// Settle band, fraction of the move.
     pub band: f64,
+    /// Its half-width in output units, when the bench gave it so.
+    pub band_absolute: Option<f64>,
     /// `td` or `tm`.
     pub sweep_of: &'static str,
     /// The sweep value, normalized units.
@@ -72,6 +74,7 @@ impl SeekHeader {
             method: study.design().method_label(),
             preview: study.design().preview(),
             band: study.band(),
+            band_absolute: study.band_is_absolute().then(|| study.band_width()),
             sweep_of: study.sweep_of().key(),
             value,
             time_unit_samples: study.time_unit(),
@@ -101,11 +104,19 @@ impl SeekHeader {
                 "inversion: {} (preview {} samples)",
                 self.method, self.preview
             ),
-            format!(
-                "band: {} of the move (±{} %)",
-                num(self.band),
-                num(100.0 * self.band)
-            ),
+            match self.band_absolute {
+                None => format!(
+                    "band: {} of the move (±{} %)",
+                    num(self.band),
+                    num(100.0 * self.band)
+                ),
+                Some(w) => format!(
+                    "band: ±{} in output units ({} of the move, ±{} %)",
+                    num(w),
+                    num(self.band),
+                    num(100.0 * self.band)
+                ),
+            },
             format!(
                 "{}: {} units (1 unit = {} samples at {} Hz; trajectory {} samples)",
                 self.sweep_of,

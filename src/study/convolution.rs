@@ -239,6 +239,22 @@ pub fn settle_by_convolution(
     horizon: &Horizon,
     work: &mut u64,
 ) -> Option<SettleTime> {
+    settle_and_edge_by_convolution(step, envelope, rounding, taps, band, horizon, work)
+        .map(|(s, _)| s)
+}
+
+/// [`settle_by_convolution`], and whether the settle time is decided at the band edge
+/// ([`crate::seek::decided_at_band_edge`]: a band `1e-9` narrower settles later), found in
+/// the same scan; `None` where rounding could change either answer.
+pub fn settle_and_edge_by_convolution(
+    step: &[f64],
+    envelope: &[f64],
+    rounding: f64,
+    taps: &Taps,
+    band: f64,
+    horizon: &Horizon,
+    work: &mut u64,
+) -> Option<(SettleTime, bool)> {
     let ops = std::cell::Cell::new(0u64);
     let settle = scan(step, envelope, rounding, taps, band, horizon, &ops);
     *work += ops.get();
@@ -253,11 +269,11 @@ fn scan(
     band: f64,
     horizon: &Horizon,
     ops: &std::cell::Cell<u64>,
-) -> Option<SettleTime> {
+) -> Option<(SettleTime, bool)> {
     let n = step.len().min(horizon.samples).min(envelope.len());
     let target = taps.target;
     if n == 0 {
-        return Some(SettleTime::NotSettled);
+        return Some((SettleTime::NotSettled, false));
     }
     // Rounding carried into y, and the band edge in_band uses.
     let slack = rounding * taps.variation;
@@ -311,10 +327,16 @@ fn scan(
         hi
     };
     // Scan back for the last exit; a sample within the rounding of the edge could fall
-    // either side of it, so the shortcut declines to call it.
+    // either side of it, so the shortcut declines to call it. A sample inside the band
+    // but outside one 1e-9 narrower makes the settle time a knife edge; past `start` the
+    // tail bound keeps every sample inside the narrower band too (BOUND_MARGIN ≥
+    // BAND_EDGE_TOL).
+    let narrow = half_width * (1.0 - BAND_EDGE_TOL);
     let mut ts = 0;
+    let mut knife = false;
     for k in (0..start).rev() {
-        let off = (y_at(k) - target).abs() - edge;
+        let e = (y_at(k) - target).abs();
+        let off = e - edge;
         if off.is_nan() || off.abs() <= 2.0 * slack {
             return None;
         }
@@ -322,11 +344,16 @@ fn scan(
             ts = k + 1;
             break;
         }
+        let off_narrow = e - narrow;
+        if off_narrow.abs() <= 2.0 * slack {
+            return None;
+        }
+        knife |= off_narrow > 0.0;
     }
     Some(if ts >= n {
-        SettleTime::NotSettled
+        (SettleTime::NotSettled, false)
     } else {
-        SettleTime::Settled(ts)
+        (SettleTime::Settled(ts), knife)
     })
 }
 

@@ -40,6 +40,19 @@ pub enum Family {
         gain: f64,
         /// Computation delay on top of the ZOH's one sample.
         delay: usize,
+        /// Input delay in seconds (any value ≥ 0; a fraction of a sample adds a sample
+        /// and a zero).
+        input_delay: f64,
+    },
+    /// A continuous transfer function, ZOH-discretized (its roots are not modes: only
+    /// its gain and delay can change).
+    Continuous {
+        /// `k Π(s − zᵢ)/Π(s − pⱼ)`.
+        model: crate::lti::ContinuousZpk,
+        /// Computation delay in samples on top of the ZOH's one.
+        delay: usize,
+        /// Input delay in seconds.
+        input_delay: f64,
     },
 }
 
@@ -108,6 +121,7 @@ impl Family {
                 times,
                 gain,
                 delay,
+                input_delay,
             } => {
                 let mut factors = vec![terms.clone()];
                 factors.extend(times.iter().map(|m| vec![*m]));
@@ -115,15 +129,20 @@ impl Family {
                     factors,
                     gain: *gain,
                 }
-                .discretize(t, *delay)
+                .discretize_delayed(t, *delay, *input_delay)
             }
+            Family::Continuous {
+                model,
+                delay,
+                input_delay,
+            } => model.discretize(t, *delay, *input_delay),
         }
     }
 
     /// Number of changeable modes (numbered through `modes`/`terms`, then `times`).
     pub fn mode_count(&self) -> usize {
         match self {
-            Family::Discrete(_) => 0,
+            Family::Discrete(_) | Family::Continuous { .. } => 0,
             Family::ZPlane { modes, .. } => modes.len(),
             Family::Modal { terms, times, .. } => terms.len() + times.len(),
         }
@@ -132,7 +151,7 @@ impl Family {
     /// Mode `i`.
     pub fn mode(&self, i: usize) -> Option<ModalTerm> {
         match self {
-            Family::Discrete(_) => None,
+            Family::Discrete(_) | Family::Continuous { .. } => None,
             Family::ZPlane { modes, .. } => modes.get(i).copied(),
             Family::Modal { terms, times, .. } => terms
                 .get(i)
@@ -146,11 +165,11 @@ impl Family {
     /// only and have no gain to change.
     pub fn with_mode(&self, i: usize, c: &ModeChange) -> std::result::Result<Family, ChangeError> {
         let count = self.mode_count();
-        if let Family::Discrete(_) = self {
+        if let Family::Discrete(_) | Family::Continuous { .. } = self {
             return Err(change_err(
                 "mode",
-                "a nominal given as coefficients has no modes to change (use ZerosPoles with \
-                 modes, or Modal)",
+                "a nominal given as coefficients or as a continuous transfer function has no \
+                 modes to change (use ZerosPoles with modes, or Modal)",
             ));
         }
         if i >= count {
@@ -166,7 +185,9 @@ impl Family {
         }
         let mut out = self.clone();
         match &mut out {
-            Family::Discrete(_) => unreachable!("handled above"),
+            Family::Discrete(_) | Family::Continuous { .. } => {
+                unreachable!("handled above")
+            }
             Family::ZPlane { modes, .. } => {
                 if c.gain.is_some() {
                     return Err(change_err(
@@ -196,6 +217,7 @@ impl Family {
         let mut out = self.clone();
         match &mut out {
             Family::Discrete(g) => g.gain *= k,
+            Family::Continuous { model, .. } => model.gain *= k,
             Family::ZPlane { gain, .. } | Family::Modal { gain, .. } => *gain *= k,
         }
         out
@@ -238,6 +260,17 @@ fn changed(t: ModalTerm, c: &ModeChange) -> std::result::Result<ModalTerm, Chang
 /// A mode's parameters checked against the sample rate: frequency positive (and below
 /// Nyquist for a resonance), damping non-negative, everything finite.
 pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeError> {
+    check_mode_with(term, fs, false)
+}
+
+/// [`check_mode`]; with `continuous`, a resonance above Nyquist is allowed (a continuous
+/// plant's mode, which the ZOH aliases as the real sampled plant does — the NSS HDD
+/// benchmark has one at 16.4 kHz sampled at 26.4 kHz).
+pub fn check_mode_with(
+    term: &ModalTerm,
+    fs: f64,
+    continuous: bool,
+) -> std::result::Result<(), ChangeError> {
     let finite = |field: &'static str, v: f64| {
         if v.is_finite() {
             Ok(())
@@ -271,7 +304,7 @@ pub fn check_mode(term: &ModalTerm, fs: f64) -> std::result::Result<(), ChangeEr
                     format!("must be positive, but is {}", crate::error::Short(hz)),
                 ));
             }
-            if hz >= fs / 2.0 {
+            if hz >= fs / 2.0 && !continuous {
                 return Err(change_err(
                     "hz",
                     format!(
@@ -330,6 +363,7 @@ mod tests {
             times: vec![],
             gain: 1.0,
             delay: 0,
+            input_delay: 0.0,
         };
         let g = f
             .with_mode(

@@ -15,7 +15,7 @@ pub mod population;
 pub mod sweep;
 pub(crate) mod validate;
 
-pub use family::{Family, ModeChange};
+pub use family::{ChangeError, Family, ModeChange};
 pub use frequency::FrequencyResponses;
 pub use population::{Population, PopulationResult};
 pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
@@ -85,6 +85,9 @@ pub struct StudyParts {
     pub distance: f64,
     /// Settle band β (fraction of the move).
     pub band: f64,
+    /// True when the bench gave the band in output units (`Absolute(…)`): it is shown in
+    /// those units, `β·|D|`, beside its fraction of the move.
+    pub band_absolute: bool,
     /// Sweep values (normalized units), long to short.
     pub sweep_values: Vec<f64>,
     /// What the sweep values mean.
@@ -194,6 +197,30 @@ impl Study {
         self.parts.band
     }
 
+    /// The band's half-width in output units, `β·|D|`.
+    pub fn band_width(&self) -> f64 {
+        self.parts.band * self.parts.distance.abs()
+    }
+
+    /// True when the bench gave the band in output units.
+    pub fn band_is_absolute(&self) -> bool {
+        self.parts.band_absolute
+    }
+
+    /// The band in words, in the units the bench gave it: `±5 % of the move`, or
+    /// `±0.1 (output units; 1 % of the move)`.
+    pub fn band_label(&self) -> String {
+        let pct = crate::error::Short(100.0 * self.parts.band);
+        if self.parts.band_absolute {
+            format!(
+                "±{} (output units; {pct} % of the move)",
+                crate::error::Short(self.band_width())
+            )
+        } else {
+            format!("±{pct} % of the move")
+        }
+    }
+
     /// Sweep values (normalized units), in the order given (long to short).
     pub fn sweep_values(&self) -> &[f64] {
         &self.parts.sweep_values
@@ -231,6 +258,8 @@ impl Study {
     pub fn with_band(&self, band: f64) -> Result<Study> {
         let mut parts = self.parts.clone();
         parts.band = band;
+        // A band chosen in the bench is a fraction of the move.
+        parts.band_absolute = false;
         Study::new(parts)
     }
 
@@ -315,37 +344,19 @@ impl Study {
             && seek::decided_at_band_edge(&s.signals.y, self.parts.distance, self.parts.band))
     }
 
-    /// For every settled point of `sweep`, whether it is decided at the band edge
-    /// (each simulated directly once); per case, per architecture, per sweep value.
+    /// For every settled point of `sweep`, whether it is decided at the band edge; per
+    /// case, per architecture, per sweep value. The sweep found them in its own scans
+    /// (by convolution where rounding cannot change the answer, else by the direct
+    /// simulation it fell back to); `tests` check them against direct simulation.
     pub fn band_edges(
         &self,
         sweep: &SweepResult,
     ) -> Result<Vec<crate::inverse::PerArch<Vec<bool>>>> {
-        sweep
+        Ok(sweep
             .cases
             .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let cl = self.case_loop(i)?;
-                Ok(crate::inverse::PerArch::from_fn(|arch| {
-                    c.arch[arch]
-                        .ta
-                        .iter()
-                        .zip(&sweep.values)
-                        .map(|(ta, &v)| {
-                            ta.is_settled() && {
-                                let s = self.seek_on(&cl, arch, v);
-                                seek::decided_at_band_edge(
-                                    &s.signals.y,
-                                    self.parts.distance,
-                                    self.parts.band,
-                                )
-                            }
-                        })
-                        .collect()
-                }))
-            })
-            .collect()
+            .map(|c| c.arch.as_ref().map(|a| a.band_edge.clone()))
+            .collect())
     }
 
     /// [`Study::seek`] on an already built case loop.

@@ -8,7 +8,7 @@
 use super::{
     CaseLoop, Study, SweepOf,
     convolution::{
-        StepInputs, StepResponse, Taps, measured_rounding, settle_by_convolution,
+        StepInputs, StepResponse, Taps, measured_rounding, settle_and_edge_by_convolution,
         suffix_envelope_into, usable,
     },
 };
@@ -42,6 +42,9 @@ pub struct Minimum {
 pub struct ArchSweep {
     /// `ta` per sweep value.
     pub ta: Vec<SettleTime>,
+    /// Per sweep value, true when its `ta` is decided at the band edge (a band 1e-9
+    /// narrower settles later): a knife-edge result.
+    pub band_edge: Vec<bool>,
     /// The minimum, if anything settled.
     pub minimum: Option<Minimum>,
 }
@@ -85,17 +88,21 @@ impl Study {
         let mut cases = Vec::with_capacity(self.cases().len());
         for ((case, cl), horizon) in self.cases().iter().zip(&loops).zip(horizons) {
             let ta = if cl.is_stable() {
-                self.sweep_both_with(cl, &taps, &horizon, &inputs, &mut ws)
+                self.sweep_both_edges_with(cl, &taps, &horizon, &inputs, &mut ws)
             } else {
-                PerArch::from_fn(|_| vec![SettleTime::NotSettled; trajectories.len()])
+                PerArch::from_fn(|_| vec![(SettleTime::NotSettled, false); trajectories.len()])
             };
             cases.push(CaseSweep {
                 case: case.name.clone(),
                 horizon,
                 unstable: !cl.is_stable(),
-                arch: ta.map(|ta| ArchSweep {
-                    minimum: minimum(self.sweep_values(), &ta),
-                    ta,
+                arch: ta.map(|v| {
+                    let (ta, band_edge): (Vec<SettleTime>, Vec<bool>) = v.into_iter().unzip();
+                    ArchSweep {
+                        minimum: minimum(self.sweep_values(), &ta),
+                        ta,
+                        band_edge,
+                    }
                 }),
             });
         }
@@ -119,7 +126,7 @@ impl Study {
         envelope: &mut Vec<f64>,
         probe: &mut [Vec<f64>; 4],
         work: &mut u64,
-    ) -> Vec<SettleTime> {
+    ) -> Vec<(SettleTime, bool)> {
         let a = step.arch;
         let states = self.loop_states(cl);
         let n = step.s.len() as u64 * states;
@@ -140,7 +147,8 @@ impl Study {
         let scans = std::cell::Cell::new(0u64);
         let fast = |t: &Taps, r: f64| {
             let mut w = 0;
-            let settle = settle_by_convolution(step.s, envelope, r, t, band, horizon, &mut w);
+            let settle =
+                settle_and_edge_by_convolution(step.s, envelope, r, t, band, horizon, &mut w);
             scans.set(scans.get() + w);
             settle
         };
@@ -150,7 +158,7 @@ impl Study {
         let out = taps
             .iter()
             .map(|t| {
-                let settle = fast(t, rounding)
+                let (settle, edge) = fast(t, rounding)
                     .or_else(|| {
                         if measured {
                             return None;
@@ -163,7 +171,7 @@ impl Study {
                         *work += seek;
                         self.settle_directly(cl, step.arch, t, horizon)
                     });
-                match &bound {
+                let settle = match &bound {
                     Some(b) => super::confirmed(
                         settle,
                         horizon,
@@ -173,7 +181,8 @@ impl Study {
                         half_width,
                     ),
                     None => settle,
-                }
+                };
+                (settle, edge && settle.is_settled())
             })
             .collect();
         *work += scans.get();
@@ -193,16 +202,18 @@ impl Study {
         arch: Arch,
         taps: &Taps,
         horizon: &Horizon,
-    ) -> SettleTime {
-        crate::seek::run(
+    ) -> (SettleTime, bool) {
+        let s = crate::seek::run(
             self.design(),
             &cl.sim,
             arch,
             &taps.trajectory,
             self.band(),
             horizon,
-        )
-        .settle
+        );
+        let edge = s.settle.is_settled()
+            && crate::seek::decided_at_band_edge(&s.signals.y, self.distance(), self.band());
+        (s.settle, edge)
     }
 
     /// Settle times of PI and CLI on a (stable) case loop for each trajectory (its
@@ -217,6 +228,20 @@ impl Study {
         inputs: &StepInputs,
         ws: &mut Workspace,
     ) -> PerArch<Vec<SettleTime>> {
+        self.sweep_both_edges_with(cl, taps, horizon, inputs, ws)
+            .map(|v| v.into_iter().map(|(s, _)| s).collect())
+    }
+
+    /// [`Study::sweep_both_with`], each settle time with its band-edge flag
+    /// ([`crate::seek::decided_at_band_edge`]), found in the same scans.
+    pub fn sweep_both_edges_with(
+        &self,
+        cl: &CaseLoop,
+        taps: &[Taps],
+        horizon: &Horizon,
+        inputs: &StepInputs,
+        ws: &mut Workspace,
+    ) -> PerArch<Vec<(SettleTime, bool)>> {
         let n = horizon.samples.min(inputs.len());
         ws.work += 2 * n as u64 * self.loop_states(cl);
         for v in ws.step.values_mut().chain(ws.u.values_mut()) {

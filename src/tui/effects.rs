@@ -67,20 +67,28 @@ pub fn open(app: &mut App, path: &Path) {
             return;
         }
     };
-    let entry = PresetEntry::load(src);
-    let error = entry.study.as_ref().err().map(ToString::to_string);
-    let same = |e: &PresetEntry| match (&e.source.origin, &entry.source.origin) {
-        (Origin::File(a), Origin::File(b)) => same_file(a, b),
-        _ => false,
-    };
-    let i = if let Some(i) = app.presets.iter().position(same) {
-        app.presets[i] = entry;
-        i
-    } else {
-        app.presets.push(entry);
-        app.presets.len() - 1
-    };
-    app.select_preset(i);
+    // A bench with several moves opens as one entry per move; the first is shown.
+    let mut first = None;
+    let mut error = None;
+    for one in src.expand() {
+        let entry = PresetEntry::load(one);
+        error = error.or_else(|| entry.study.as_ref().err().map(ToString::to_string));
+        let same = |e: &PresetEntry| match (&e.source.origin, &entry.source.origin) {
+            (Origin::File(a), Origin::File(b)) => {
+                same_file(a, b) && e.source.select_move == entry.source.select_move
+            }
+            _ => false,
+        };
+        let i = if let Some(i) = app.presets.iter().position(same) {
+            app.presets[i] = entry;
+            i
+        } else {
+            app.presets.push(entry);
+            app.presets.len() - 1
+        };
+        first.get_or_insert(i);
+    }
+    app.select_preset(first.unwrap_or(0));
     app.cursor.k = 0;
     app.status = Some(match error {
         Some(e) => format!("open: {e}"),
@@ -151,7 +159,10 @@ pub fn reload(app: &mut App) {
         };
         match preset::read_file(path) {
             Err(e) => errors.push(e.to_string()),
-            Ok(src) => {
+            Ok(mut src) => {
+                // The same move of a bench with several.
+                src.id.clone_from(&entry.source.id);
+                src.select_move = entry.source.select_move;
                 if src.text == entry.source.text {
                     continue;
                 }

@@ -7,7 +7,7 @@ use super::{
 use crate::{
     lti::Zpk,
     preset::schema::CasePlant,
-    study::{Family, ModeChange, family::check_mode},
+    study::{Family, ModeChange, family::check_mode_with},
 };
 
 impl Ctx {
@@ -33,6 +33,8 @@ impl Ctx {
             CasePlant::Discrete(c) => self.discrete(path, c)?,
             CasePlant::ZerosPoles(spec) => self.zeros_poles(path, spec)?.0,
             CasePlant::Modal(spec) => self.modal(path, spec)?.0,
+            CasePlant::Continuous(spec) => self.continuous_tf(path, spec)?.0,
+            CasePlant::ContinuousZpk(spec) => self.continuous_zpk(path, spec)?.0,
         };
         order_check(path, &g)?;
         Ok(g)
@@ -56,7 +58,9 @@ impl Ctx {
             .with_mode(mode, change)
             .map_err(|e| invalid(at(e.field), e.message))?;
         if let Some(t) = changed.mode(mode) {
-            check_mode(&t, self.fs).map_err(|e| invalid(at(e.field), e.message))?;
+            let continuous = matches!(family, crate::study::Family::Modal { .. });
+            check_mode_with(&t, self.fs, continuous)
+                .map_err(|e| invalid(at(e.field), e.message))?;
         }
         self.family_zpk(path, &changed)
     }

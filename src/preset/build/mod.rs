@@ -18,7 +18,7 @@ use std::collections::HashSet;
 
 use super::{
     PresetError,
-    schema::{Bench, MethodSpec, SweepKind, TrajectorySpec},
+    schema::{Band, BandSpec, Bench, MethodSpec, SweepKind, TrajectorySpec},
 };
 use crate::{
     error::Error,
@@ -124,12 +124,12 @@ pub fn build(b: &Bench) -> R<Study> {
     let fs = rule("sample_rate_hz", validate::sample_rate(b.sample_rate_hz))?;
     let ctx = Ctx::new(fs);
     let time_unit = time_unit(b, fs)?;
-    let band = rule("settle_band", validate::band(b.settle_band))?;
     let (profile, distance) = match b.trajectory {
         TrajectorySpec::BangBang { distance } => (Profile::BangBang, distance),
         TrajectorySpec::MinimumJerk { distance } => (Profile::MinimumJerk, distance),
     };
     let distance = rule("trajectory.distance", validate::distance(distance))?;
+    let (band, band_absolute) = settle_band(b.settle_band, distance)?;
     let sweep_of = match b.sweep.of {
         SweepKind::DesiredSettle => SweepOf::DesiredSettle,
         SweepKind::Duration => SweepOf::Duration,
@@ -146,7 +146,22 @@ pub fn build(b: &Bench) -> R<Study> {
     let population = b
         .population
         .as_ref()
-        .map(|p| population::build(p, &nominal.1, fs, sweep_values.len()))
+        .map(|p| {
+            let base = p
+                .plant
+                .as_ref()
+                .map(|pl| ctx.nominal("population.plant", pl))
+                .transpose()?
+                .map(|(_, f)| f);
+            let mut pop = population::build(
+                p,
+                base.as_ref().unwrap_or(&nominal.1),
+                fs,
+                sweep_values.len(),
+            )?;
+            pop.base = base;
+            Ok(pop)
+        })
         .transpose()?;
     rule(
         "",
@@ -159,6 +174,7 @@ pub fn build(b: &Bench) -> R<Study> {
             profile,
             distance,
             band,
+            band_absolute,
             sweep_values,
             sweep_of,
             family: nominal.1,
@@ -166,6 +182,39 @@ pub fn build(b: &Bench) -> R<Study> {
             warnings: ctx.warnings.take(),
         }),
     )
+}
+
+/// The band as a fraction of the move, and whether the bench gave it in output units.
+fn settle_band(spec: BandSpec, distance: f64) -> R<(f64, bool)> {
+    match spec {
+        BandSpec::Fraction(beta) | BandSpec::Given(Band::Relative(beta)) => {
+            Ok((rule("settle_band", validate::band(beta))?, false))
+        }
+        BandSpec::Given(Band::Absolute(width)) => {
+            let path = "settle_band.Absolute";
+            finite(path, width)?;
+            if width <= 0.0 {
+                return Err(invalid(
+                    path,
+                    format!("is {width}; a band's half-width in output units must be above 0"),
+                ));
+            }
+            let beta = width / distance.abs();
+            if beta >= 1.0 {
+                return Err(invalid(
+                    path,
+                    format!(
+                        "±{} is {} % of the move of {}: a band at least as wide as the move \
+                         is settled before the move starts",
+                        crate::error::Short(width),
+                        crate::error::Short(100.0 * beta),
+                        crate::error::Short(distance)
+                    ),
+                ));
+            }
+            Ok((rule(path, validate::band(beta))?, true))
+        }
+    }
 }
 
 fn series_length(path: &str, n: usize) -> R<()> {

@@ -5,8 +5,11 @@ use num_complex::Complex64;
 
 use super::{MAX_ORDER, R, coefficients, finite, invalid};
 use crate::{
-    lti::{ModalModel, ModalTerm, Tf, Zpk, roots::Multiple},
-    preset::schema::{Coefficients, Factor, ModalSpec, ModeSpec, Plant, ZPlane, ZerosPolesSpec},
+    lti::{ContinuousZpk, ModalModel, ModalTerm, Tf, Zpk, roots::Multiple},
+    preset::schema::{
+        Coefficients, ContinuousSpec, ContinuousZpkSpec, Factor, ModalSpec, ModeSpec, Plant,
+        ZPlane, ZerosPolesSpec,
+    },
     study::Family,
 };
 
@@ -154,8 +157,31 @@ impl Ctx {
     }
 
     pub(super) fn check_mode(&self, path: &str, m: &ModeSpec) -> R<()> {
+        self.check_mode_with(path, m, false)
+    }
+
+    /// [`Ctx::check_mode`] for a continuous (modal) plant's mode: above Nyquist allowed.
+    pub(super) fn check_modal_mode(&self, path: &str, m: &ModeSpec) -> R<()> {
+        self.check_mode_with(path, m, true)
+    }
+
+    fn check_mode_with(&self, path: &str, m: &ModeSpec, continuous: bool) -> R<()> {
+        if let ModeSpec::Residue { hz, zeta, gain } = *m {
+            finite(&format!("{path}.hz"), hz)?;
+            finite(&format!("{path}.zeta"), zeta)?;
+            finite(&format!("{path}.gain"), gain)?;
+            if hz == 0.0 && zeta != 0.0 {
+                return Err(invalid(
+                    format!("{path}.zeta"),
+                    format!(
+                        "is {zeta}, but hz: 0 is the rigid body g/s², which has no damping; \
+                         write zeta: 0 (or give the mode its frequency)"
+                    ),
+                ));
+            }
+        }
         // The core's rule (the same one mode changes and population draws meet).
-        crate::study::family::check_mode(&term(m), self.fs)
+        crate::study::family::check_mode_with(&term(m), self.fs, continuous)
             .map_err(|e| invalid(format!("{path}.{}", e.field), e.message))
     }
 
@@ -169,11 +195,16 @@ impl Ctx {
                     0.0,
                 )]
             }
-            ModeSpec::Mode { hz, zeta, .. } => ModalTerm::resonance(hz, zeta)
-                .poles()
-                .iter()
-                .map(|p| (p * self.t()).exp())
-                .collect(),
+            ModeSpec::Mode { hz, zeta, .. } | ModeSpec::Residue { hz, zeta, .. } => {
+                if hz == 0.0 {
+                    return vec![Complex64::new(1.0, 0.0); 2];
+                }
+                ModalTerm::resonance(hz, zeta)
+                    .poles()
+                    .iter()
+                    .map(|p| (p * self.t()).exp())
+                    .collect()
+            }
         }
     }
 
@@ -193,9 +224,17 @@ impl Ctx {
         for (i, m) in modes.iter().enumerate() {
             let mp = format!("{path}.modes[{i}]");
             self.check_mode(&mp, m)?;
+            if let ModeSpec::Residue { .. } = m {
+                return Err(invalid(
+                    mp,
+                    "a z-plane model's modes are poles only; Residue modes (which carry a \
+                     gain) belong to Modal plants — write Mode(hz: …, zeta: …) here",
+                ));
+            }
             let (ModeSpec::Rigid { gain: g }
             | ModeSpec::Lag { gain: g, .. }
-            | ModeSpec::Mode { gain: g, .. }) = *m;
+            | ModeSpec::Mode { gain: g, .. }
+            | ModeSpec::Residue { gain: g, .. }) = *m;
             {
                 if g != 1.0 {
                     return Err(invalid(
@@ -255,7 +294,7 @@ impl Ctx {
             .iter()
             .enumerate()
             .map(|(i, m)| {
-                self.check_mode(&format!("{path}.{what}[{i}]"), m)?;
+                self.check_modal_mode(&format!("{path}.{what}[{i}]"), m)?;
                 Ok(term(m))
             })
             .collect()
@@ -278,8 +317,10 @@ impl Ctx {
             ref modes,
             ref times,
             delay,
+            input_delay_s,
             dc_gain,
         } = *spec;
+        let input_delay = self.input_delay(path, input_delay_s)?;
         finite(&format!("{path}.gain"), gain)?;
         if modes.is_empty() {
             return Err(invalid(format!("{path}.modes"), "needs at least one mode"));
@@ -321,13 +362,128 @@ impl Ctx {
             times,
             gain,
             delay,
+            input_delay,
         };
         let g = self.family_zpk(path, &family)?;
         Ok((g, family))
     }
 
+    /// An input delay in seconds, checked: finite, ≥ 0, at most the order limit in samples.
+    pub(super) fn input_delay(&self, path: &str, seconds: f64) -> R<f64> {
+        let p = format!("{path}.input_delay_s");
+        finite(&p, seconds)?;
+        if seconds < 0.0 {
+            return Err(invalid(
+                p,
+                format!("is {seconds} s; a delay cannot be negative (an advance is not causal)"),
+            ));
+        }
+        if seconds * self.fs > MAX_ORDER as f64 {
+            return Err(invalid(
+                p,
+                format!(
+                    "is {} samples at {} Hz, above the limit of {MAX_ORDER}",
+                    crate::error::Short(seconds * self.fs),
+                    crate::error::Short(self.fs)
+                ),
+            ));
+        }
+        Ok(seconds)
+    }
+
+    /// A continuous transfer function (`Continuous` or `ContinuousZpk`) and its family.
+    pub(super) fn continuous(
+        &self,
+        path: &str,
+        model: std::result::Result<ContinuousZpk, crate::error::Error>,
+        delay: usize,
+        input_delay_s: f64,
+    ) -> R<(Zpk, Family)> {
+        let model = model.map_err(|e| invalid(path, e.to_string()))?;
+        if model.poles.len() > MAX_ORDER {
+            return Err(invalid(
+                path,
+                format!(
+                    "order {} is above the limit of {MAX_ORDER}",
+                    model.poles.len()
+                ),
+            ));
+        }
+        if delay > MAX_ORDER {
+            return Err(invalid(
+                format!("{path}.delay"),
+                format!("delay {delay} is above the limit of {MAX_ORDER}"),
+            ));
+        }
+        let input_delay = self.input_delay(path, input_delay_s)?;
+        let family = Family::Continuous {
+            model,
+            delay,
+            input_delay,
+        };
+        let g = self.family_zpk(path, &family)?;
+        Ok((g, family))
+    }
+
+    /// `Continuous(num, den)`.
+    pub(super) fn continuous_tf(&self, path: &str, c: &ContinuousSpec) -> R<(Zpk, Family)> {
+        if c.num.len() > MAX_ORDER + 1 || c.den.len() > MAX_ORDER + 1 {
+            return Err(invalid(
+                path,
+                format!(
+                    "order {} is above the limit of {MAX_ORDER}",
+                    c.num.len().max(c.den.len()) - 1
+                ),
+            ));
+        }
+        coefficients(&format!("{path}.num"), &c.num)?;
+        coefficients(&format!("{path}.den"), &c.den)?;
+        self.continuous(
+            path,
+            ContinuousZpk::from_coefficients(&c.num, &c.den),
+            c.delay,
+            c.input_delay_s,
+        )
+    }
+
+    /// `ContinuousZpk(zeros, poles, gain)`.
+    pub(super) fn continuous_zpk(&self, path: &str, c: &ContinuousZpkSpec) -> R<(Zpk, Family)> {
+        let z = roots(&format!("{path}.zeros"), &c.zeros)?;
+        let p = roots(&format!("{path}.poles"), &c.poles)?;
+        finite(&format!("{path}.gain"), c.gain)?;
+        if c.gain == 0.0 {
+            return Err(invalid(format!("{path}.gain"), "the gain is zero"));
+        }
+        if p.is_empty() {
+            return Err(invalid(
+                format!("{path}.poles"),
+                "needs at least one pole (a pure gain is NominalTimes(Gain(..)) or a Discrete \
+                 model)",
+            ));
+        }
+        if z.len() > p.len() {
+            return Err(invalid(
+                format!("{path}.zeros"),
+                format!(
+                    "{} zeros and {} poles: the model is improper (more zeros than poles); a \
+                     physical plant rolls off",
+                    z.len(),
+                    p.len()
+                ),
+            ));
+        }
+        self.continuous(
+            path,
+            ContinuousZpk::new(z, p, c.gain),
+            c.delay,
+            c.input_delay_s,
+        )
+    }
+
     pub(super) fn nominal(&self, path: &str, p: &Plant) -> R<(Zpk, Family)> {
         match p {
+            Plant::Continuous(c) => self.continuous_tf(path, c),
+            Plant::ContinuousZpk(c) => self.continuous_zpk(path, c),
             Plant::Discrete(c) => {
                 let g = self.discrete(path, c)?;
                 order_check(path, &g)?;
@@ -374,8 +530,19 @@ impl Ctx {
 
 pub(super) fn term(m: &ModeSpec) -> ModalTerm {
     match *m {
-        ModeSpec::Rigid { gain } => ModalTerm::Rigid { gain },
+        // g/(s² + 2ζωs + ω²) = (g/ω²)·ω²/(s² + 2ζωs + ω²); hz = 0 is g/s².
+        ModeSpec::Rigid { gain } | ModeSpec::Residue { hz: 0.0, gain, .. } => {
+            ModalTerm::Rigid { gain }
+        }
         ModeSpec::Lag { hz, gain } => ModalTerm::Lag { hz, gain },
         ModeSpec::Mode { hz, zeta, gain } => ModalTerm::Mode { hz, zeta, gain },
+        ModeSpec::Residue { hz, zeta, gain } => {
+            let w = std::f64::consts::TAU * hz;
+            ModalTerm::Mode {
+                hz,
+                zeta,
+                gain: gain / (w * w),
+            }
+        }
     }
 }

@@ -10,7 +10,7 @@ use crate::{
     preset::schema::{Perturbation, PopulationSpec},
     study::{
         Family,
-        population::{Distribution, Draw, ModeParam, Population},
+        population::{Distribution, Draw, ModeParam, Population, Variants},
     },
 };
 
@@ -173,19 +173,27 @@ pub(super) fn build(
     fs: f64,
     sweep_points: usize,
 ) -> R<Population> {
-    if p.count == 0 || p.count > MAX_MEMBERS {
+    if let Some(v) = &p.variants {
+        return variants(p, v, family);
+    }
+    let Some(count) = p.count else {
         return Err(invalid(
             "population.count",
-            format!("must be between 1 and {MAX_MEMBERS}, but is {}", p.count),
+            "missing: give count (with draws), or variants",
+        ));
+    };
+    if count == 0 || count > MAX_MEMBERS {
+        return Err(invalid(
+            "population.count",
+            format!("must be between 1 and {MAX_MEMBERS}, but is {count}"),
         ));
     }
-    if p.count.saturating_mul(sweep_points) > MAX_MEMBER_SWEEP_POINTS {
+    if count.saturating_mul(sweep_points) > MAX_MEMBER_SWEEP_POINTS {
         return Err(invalid(
             "population.count",
             format!(
-                "{} members × {sweep_points} sweep points is above the limit of \
-                 {MAX_MEMBER_SWEEP_POINTS} member-points; lower the count or coarsen the sweep",
-                p.count
+                "{count} members × {sweep_points} sweep points is above the limit of \
+                 {MAX_MEMBER_SWEEP_POINTS} member-points; lower the count or coarsen the sweep"
             ),
         ));
     }
@@ -256,8 +264,115 @@ pub(super) fn build(
         });
     }
     Ok(Population {
-        count: p.count,
+        count,
         seed: p.seed,
         draws,
+        variants: None,
+        base: None,
+    })
+}
+
+/// A variant table, checked: no draws beside it, every table non-empty, every row one
+/// entry per nominal mode, changes that leave frequencies and damping positive, a rigid
+/// body's frequency and damping unchanged.
+fn variants(p: &PopulationSpec, v: &Variants, family: &Family) -> R<Population> {
+    if !p.draws.is_empty() {
+        return Err(invalid(
+            "population.draws",
+            "give draws (random members) or variants (a table), not both",
+        ));
+    }
+    let modes = family.mode_count();
+    if modes == 0 {
+        return Err(invalid(
+            "population.variants",
+            "the nominal has no modes to vary (give it as Modal or ZerosPoles with modes)",
+        ));
+    }
+    for (name, table, floor) in [
+        ("hz_percent", &v.hz_percent, -100.0),
+        ("zeta_percent", &v.zeta_percent, -100.0),
+        ("gain_percent", &v.gain_percent, f64::NEG_INFINITY),
+    ] {
+        let path = format!("population.variants.{name}");
+        if table.is_empty() {
+            return Err(invalid(
+                path,
+                "is empty: give at least one row ([0, …] for no change)",
+            ));
+        }
+        for (r, row) in table.iter().enumerate() {
+            let rp = format!("{path}[{r}]");
+            if row.len() != modes {
+                return Err(invalid(
+                    rp,
+                    format!(
+                        "has {} entries, but the plant it varies has {modes} mode(s): one change per mode, in its order",
+                        row.len()
+                    ),
+                ));
+            }
+            for (m, &x) in row.iter().enumerate() {
+                let ep = format!("{rp}[{m}]");
+                finite(&ep, x)?;
+                if x <= floor {
+                    return Err(invalid(
+                        ep,
+                        format!(
+                            "is {x} %: a change of -100 % or less leaves no frequency or damping"
+                        ),
+                    ));
+                }
+                let rigid = matches!(family.mode(m), Some(crate::lti::ModalTerm::Rigid { .. }));
+                if rigid && x != 0.0 && name != "gain_percent" {
+                    return Err(invalid(
+                        ep,
+                        format!(
+                            "is {x} %, but mode {m} is a rigid body, which has no frequency or damping to change (write 0)"
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    if v.loop_gain_percent.is_empty() {
+        return Err(invalid(
+            "population.variants.loop_gain_percent",
+            "is empty: give [0] for the nominal loop gain",
+        ));
+    }
+    for (i, &k) in v.loop_gain_percent.iter().enumerate() {
+        let ep = format!("population.variants.loop_gain_percent[{i}]");
+        finite(&ep, k)?;
+        if k <= -100.0 {
+            return Err(invalid(
+                ep,
+                format!("is {k} %: the loop gain would be zero or negative"),
+            ));
+        }
+    }
+    let count = v.count();
+    if count > MAX_MEMBERS {
+        return Err(invalid(
+            "population.variants",
+            format!("combines to {count} members, above the limit of {MAX_MEMBERS}"),
+        ));
+    }
+    if let Some(c) = p.count {
+        if c != count {
+            return Err(invalid(
+                "population.count",
+                format!(
+                    "is {c}, but the variant table combines to {count} members (leave count out)"
+                ),
+            ));
+        }
+    }
+    Ok(Population {
+        count,
+        seed: p.seed,
+        draws: Vec::new(),
+        variants: Some(v.clone()),
+        base: None,
     })
 }

@@ -32,8 +32,14 @@ pub struct Bench {
     pub compensator: Compensator,
     /// The move.
     pub trajectory: TrajectorySpec,
-    /// Settle band β, a fraction of the move (0.05 = ±5%).
-    pub settle_band: f64,
+    /// More move distances: when given, the bench is run once per distance (each listed
+    /// as a bench of its own, `id@D`), the trajectory's own distance replaced; with an
+    /// `Absolute` band the same band in output units for every move.
+    #[serde(default)]
+    pub moves: Vec<f64>,
+    /// Settle band: a fraction of the move (`0.05` or `Relative(0.05)` = ±5 %), or a
+    /// half-width in output units (`Absolute(0.1)`: ±0.1 track whatever the move).
+    pub settle_band: BandSpec,
     /// The sweep, long to short, normalized units.
     pub sweep: SweepSpec,
     /// Inversion options.
@@ -44,6 +50,25 @@ pub struct Bench {
     /// An optional uncertain plant population.
     #[serde(default)]
     pub population: Option<PopulationSpec>,
+}
+
+/// The settle band as a bench file writes it.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum BandSpec {
+    /// A bare number: a fraction of the move.
+    Fraction(f64),
+    /// `Relative(β)` or `Absolute(width)`.
+    Given(Band),
+}
+
+/// A settle band with its units.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+pub enum Band {
+    /// A fraction of the move, `|y − D| ≤ β|D|`.
+    Relative(f64),
+    /// A half-width in output units, `|y − D| ≤ width`.
+    Absolute(f64),
 }
 
 /// Polynomial coefficients in ascending powers of z⁻¹: `num(z⁻¹)/den(z⁻¹)`.
@@ -96,9 +121,50 @@ pub struct ModalSpec {
     /// Computation delay in samples, on top of the ZOH's one.
     #[serde(default)]
     pub delay: usize,
+    /// Input delay in seconds, any value ≥ 0 (e.g. 10e-6 at Ts = 37.879 µs: 0.264 of a
+    /// sample), discretized exactly with the ZOH.
+    #[serde(default)]
+    pub input_delay_s: f64,
     /// Scale the model to this DC gain (not with a rigid-body mode).
     #[serde(default)]
     pub dc_gain: Option<f64>,
+}
+
+/// A continuous transfer function `num(s)/den(s)`, coefficients in descending powers of s
+/// as MATLAB's `tf` and python-control's `TransferFunction` take them.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuousSpec {
+    /// Numerator, descending powers of s.
+    pub num: Vec<f64>,
+    /// Denominator, descending powers of s (degree ≥ the numerator's).
+    pub den: Vec<f64>,
+    /// Computation delay in samples, on top of the ZOH's one.
+    #[serde(default)]
+    pub delay: usize,
+    /// Input delay in seconds, any value ≥ 0.
+    #[serde(default)]
+    pub input_delay_s: f64,
+}
+
+/// A continuous transfer function `k Π(s − zᵢ)/Π(s − pⱼ)`; an entry `(re, im)` with
+/// `im ≠ 0` stands for the conjugate pair.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuousZpkSpec {
+    /// s-plane zeros.
+    #[serde(default)]
+    pub zeros: Vec<ZPlane>,
+    /// s-plane poles.
+    pub poles: Vec<ZPlane>,
+    /// `k`.
+    pub gain: f64,
+    /// Computation delay in samples, on top of the ZOH's one.
+    #[serde(default)]
+    pub delay: usize,
+    /// Input delay in seconds, any value ≥ 0.
+    #[serde(default)]
+    pub input_delay_s: f64,
 }
 
 /// A plant model.
@@ -111,6 +177,10 @@ pub enum Plant {
     ZerosPoles(ZerosPolesSpec),
     /// A continuous modal sum, ZOH-discretized.
     Modal(ModalSpec),
+    /// A continuous transfer function by coefficients, ZOH-discretized.
+    Continuous(ContinuousSpec),
+    /// A continuous transfer function by zeros, poles and gain, ZOH-discretized.
+    ContinuousZpk(ContinuousZpkSpec),
 }
 
 fn one() -> f64 {
@@ -133,6 +203,17 @@ pub enum ModeSpec {
         hz: f64,
         /// DC gain `K` (modal plants only).
         #[serde(default = "one")]
+        gain: f64,
+    },
+    /// Residue form `g/(s² + 2ζωₙ s + ωₙ²)`, as the NSS HDD benchmark and MATLAB's
+    /// `make_plant` write modes (`hz: 0, zeta: 0` is the rigid body `g/s²`); modal plants
+    /// only.
+    Residue {
+        /// Natural frequency, Hz (0 for the rigid body).
+        hz: f64,
+        /// Damping ratio ζ ≥ 0.
+        zeta: f64,
+        /// The residue `g` (signed).
         gain: f64,
     },
     /// `K ωₙ²/(s² + 2ζωₙ s + ωₙ²)` (z-plane: the pole pair `e^{sT}`).
@@ -163,6 +244,29 @@ pub enum Compensator {
         poles: Vec<ZPlane>,
         /// `k`, the direct feedthrough.
         gain: f64,
+    },
+    /// Stages in series (a PID and its notch filters), each any compensator form.
+    Series(Vec<Compensator>),
+    /// A notch `(s² + 2ζ_z ω s + ω²)/(s² + 2ζ_p ω s + ω²)` at `hz`, `depth_db` deep at its
+    /// centre (`ζ_z = ζ_p · 10^{depth/20}`), `width` its pole damping `ζ_p` (wider with
+    /// more); zeros and poles mapped by `z = e^{sT}` (the notch stays at `hz` however near
+    /// Nyquist), unit DC gain.
+    Notch {
+        /// Centre frequency, Hz (below Nyquist).
+        hz: f64,
+        /// Depth at the centre, dB (negative).
+        depth_db: f64,
+        /// Pole damping ratio `ζ_p` (e.g. 0.2).
+        width: f64,
+    },
+    /// A second-order low-pass `ω²/(s² + 2ζωs + ω²)`: poles mapped by `z = e^{sT}`, no
+    /// zeros (the closed-loop inverse needs the compensator's zeros inside the unit
+    /// circle), unit DC gain.
+    LowPass {
+        /// Corner, Hz (below Nyquist).
+        hz: f64,
+        /// Damping ratio.
+        zeta: f64,
     },
     /// Corner frequencies: `K Π(1 − e^{−2πf_zT} q) / ((1 − q)? Π(1 − e^{−2πf_pT} q))`.
     Corners {
@@ -311,6 +415,10 @@ pub enum CasePlant {
     ZerosPoles(ZerosPolesSpec),
     /// A full plant, modal.
     Modal(ModalSpec),
+    /// A full plant, continuous coefficients.
+    Continuous(ContinuousSpec),
+    /// A full plant, continuous zeros, poles and gain.
+    ContinuousZpk(ContinuousZpkSpec),
 }
 
 /// An extra factor multiplied into the nominal.

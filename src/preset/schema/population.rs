@@ -52,10 +52,20 @@ pub enum Perturbation {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PopulationSpec {
-    /// Members.
-    pub count: usize,
+    /// Members (random draws; a variant table has as many as its rows combine to).
+    #[serde(default)]
+    pub count: Option<usize>,
     /// Seed of the `ChaCha8` generator.
+    #[serde(default)]
     pub seed: u64,
     /// What is drawn, applied in order.
+    #[serde(default)]
     pub draws: Vec<Perturbation>,
+    /// Or explicit variants: tables of per-mode changes, every combination a member.
+    #[serde(default)]
+    pub variants: Option<crate::study::population::Variants>,
+    /// The plant the population varies (default: the nominal) — e.g. a benchmark's
+    /// full-order model when the inverses are designed on a reduced one.
+    #[serde(default)]
+    pub plant: Option<super::Plant>,
 }

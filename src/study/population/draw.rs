@@ -167,6 +167,11 @@ pub struct Population {
     pub seed: u64,
     /// Draws, applied in order to each member.
     pub draws: Vec<Draw>,
+    /// Or a table of variants: member `i` is row `i` of it (no draws then).
+    pub variants: Option<super::variants::Variants>,
+    /// The plant the population varies when it is not the nominal (a benchmark's
+    /// full-order model around a reduced nominal).
+    pub base: Option<Family>,
 }
 
 /// One drawn member.
@@ -183,6 +188,14 @@ pub struct Member {
 impl Population {
     /// Member `index`, drawn around `family` at sample rate `fs`.
     pub fn member(&self, index: usize, family: &Family, fs: f64) -> Member {
+        let family = self.base.as_ref().unwrap_or(family);
+        if let Some(v) = &self.variants {
+            return Member {
+                index,
+                params: v.params(index),
+                plant: v.apply(index, family).and_then(|f| f.zpk(fs)),
+            };
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         rng.set_stream(index as u64);
         let mut fam = family.clone();
@@ -253,6 +266,8 @@ mod tests {
             count: 10,
             seed: 42,
             draws: vec![Draw::Gain(Distribution::Uniform { lo: 0.5, hi: 1.5 })],
+            variants: None,
+            base: None,
         };
         let fam = Family::Discrete(Zpk::new(vec![], vec![], 1.0, 1));
         let a = pop.member(7, &fam, 1000.0);

@@ -11,6 +11,7 @@
 
 pub mod draw;
 pub mod stats;
+pub mod variants;
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -18,6 +19,7 @@ use rayon::prelude::*;
 
 pub use draw::{Distribution, Draw, Member, ModeParam, Population};
 pub use stats::{ArchStats, Comparison};
+pub use variants::Variants;
 
 use super::{
     CaseLoop, Study,
@@ -317,8 +319,12 @@ impl Study {
     /// when the draw gives no valid plant).
     pub fn population_case(&self, index: usize) -> Option<super::Case> {
         let m = self.population_member(index)?;
+        let name = match self.population().and_then(|p| p.variants.as_ref()) {
+            Some(v) => format!("variant #{index} ({})", v.name(index)),
+            None => format!("population member #{index}"),
+        };
         Some(super::Case {
-            name: format!("population member #{index}"),
+            name,
             plant: m.plant.ok()?,
         })
     }

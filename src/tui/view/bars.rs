@@ -33,10 +33,17 @@ pub(super) fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             .results
             .as_ref()
             .map_or("td", |r| r.study.sweep_of().key());
+        let pm = ctx.sym("±", "+/-");
+        let pct = trim_float(100.0 * app.band().unwrap_or(0.0));
+        // In the units the bench gave it: output units with the fraction beside.
+        let band = match app.study() {
+            Some(s) if s.band_is_absolute() => {
+                format!("{pm}{} ({pct}%)", super::sig_trim(s.band_width()))
+            }
+            _ => format!("{pm}{pct}%"),
+        };
         spans.push(Span::raw(format!(
-            "  {of} {td:.2}  band {}{}%  {}",
-            ctx.sym("±", "+/-"),
-            trim_float(100.0 * app.band().unwrap_or(0.0)),
+            "  {of} {td:.2}  band {band}  {}",
             app.ui.view.name(),
         )));
         if let Some(r) = &app.results {

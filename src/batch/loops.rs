@@ -1,0 +1,252 @@
+//! `--loops`: every loop of a preset — its cases and its population's members — with its
+//! stability and margins, and PI against CLI where it counts for a product: at the `td`
+//! that gives each architecture its shortest *worst-case* settle time over all the loops
+//! (a robust choice, not the nominal's optimum), the settle time, overshoot and peak
+//! `|u|` of every loop, and their median and worst.
+//!
+//! ```text
+//! loop                     stable  GM [dB] @ Hz     PM [deg] @ Hz    PI ta  CLI ta  …
+//! full order               yes      4.38 @ 2489.4   49.20 @ 1075.9     11      10
+//! variant #0 (hz 1, …)     yes      …
+//! ```
+
+use std::{fmt::Write as _, io::Write};
+
+use super::{BatchError, io_error};
+use crate::{
+    error::Short,
+    inverse::{Arch, PerArch},
+    lti::{Zpk, margins},
+    seek::{Seek, SettleTime},
+    study::{CaseLoop, Study},
+};
+
+/// One loop: a case or a population member.
+struct LoopRow {
+    name: String,
+    cl: Option<CaseLoop>,
+    why_not: Option<String>,
+}
+
+fn loops(study: &Study) -> Vec<LoopRow> {
+    let comp = study.design().compensator();
+    let mut out = Vec::new();
+    let mut push = |name: String, plant: crate::Result<Zpk>| {
+        let (cl, why_not) = match plant.and_then(|p| CaseLoop::new(&p, comp)) {
+            Ok(cl) => (Some(cl), None),
+            Err(e) => (None, Some(e.to_string())),
+        };
+        out.push(LoopRow { name, cl, why_not });
+    };
+    for c in study.cases() {
+        push(
+            crate::report::printable(&c.name).into_owned(),
+            Ok(c.plant.clone()),
+        );
+    }
+    if let Some(pop) = study.population() {
+        for i in 0..pop.count {
+            let Some(m) = study.population_member(i) else {
+                break;
+            };
+            let name = match &pop.variants {
+                Some(v) => format!("variant #{i} ({})", v.name(i)),
+                None => format!("member #{i}"),
+            };
+            push(name, m.plant);
+        }
+    }
+    out
+}
+
+/// Samples of a settle time; never settling is +∞.
+fn samples(t: SettleTime) -> f64 {
+    t.samples().map_or(f64::INFINITY, |k| k as f64)
+}
+
+/// For each architecture, the sweep value whose worst settle time over the stable loops
+/// is shortest (the longest such value on a tie), and the seeks there.
+fn robust(study: &Study, rows: &[LoopRow], arch: Arch) -> (f64, Vec<Option<Seek>>) {
+    let values = study.sweep_values();
+    let mut best: Option<(f64, f64)> = None;
+    for &v in values {
+        let worst = rows
+            .iter()
+            .filter_map(|r| r.cl.as_ref())
+            .filter(|cl| cl.unstable_pole.is_none())
+            .map(|cl| samples(study.seek_on(cl, arch, v).settle))
+            .fold(0.0_f64, f64::max);
+        if best.is_none_or(|(w, _)| worst < w) {
+            best = Some((worst, v));
+        }
+    }
+    let v = best.map_or(values[0], |(_, v)| v);
+    let seeks = rows
+        .iter()
+        .map(|r| {
+            r.cl.as_ref()
+                .filter(|cl| cl.unstable_pole.is_none())
+                .map(|cl| study.seek_on(cl, arch, v))
+        })
+        .collect();
+    (v, seeks)
+}
+
+fn median_worst(mut v: Vec<f64>) -> (f64, f64) {
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[v.len() - 1])
+}
+
+/// Four significant digits (`0.005310`, `66.14`).
+fn sig(x: f64) -> String {
+    if !x.is_finite() {
+        return "never".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    format!("{x:.digits$}")
+}
+
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2}")
+    } else {
+        "never".into()
+    }
+}
+
+type Runs = PerArch<(f64, Vec<Option<Seek>>)>;
+
+/// Median and worst of settle time, overshoot and peak `|u|` over the stable loops.
+fn summary(o: &mut String, runs: &Runs, unit: f64, d: f64) {
+    let _ = writeln!(o, "  over the stable loops (median / worst):");
+    for a in Arch::ALL {
+        let seeks: Vec<&Seek> = runs[a].1.iter().flatten().collect();
+        let (ta_m, ta_w) = median_worst(seeks.iter().map(|s| samples(s.settle) / unit).collect());
+        let (ov_m, ov_w) = median_worst(
+            seeks
+                .iter()
+                .map(|s| s.metrics.overshoot_pct / 100.0 * d)
+                .collect(),
+        );
+        let (u_m, u_w) = median_worst(seeks.iter().map(|s| s.metrics.peak_u).collect());
+        let _ = writeln!(
+            o,
+            "    {:<4} ta {} / {}   overshoot {} / {} (output units)   peak |u| {} / {}",
+            a.name(),
+            num(ta_m),
+            num(ta_w),
+            num(ov_m),
+            num(ov_w),
+            sig(u_m),
+            sig(u_w)
+        );
+    }
+}
+
+/// Print every loop of `study` (preset `id`) and the PI/CLI summary.
+pub fn print(id: &str, study: &Study, out: &mut dyn Write) -> Result<(), BatchError> {
+    let rows = loops(study);
+    let fs = study.fs();
+    let unit = study.time_unit();
+    let d = study.distance().abs();
+    let runs = PerArch::from_fn(|a| robust(study, &rows, a));
+    let mut o = String::new();
+    let _ = writeln!(o, "{id} — {}", study.name());
+    let _ = writeln!(
+        o,
+        "  {} loops; band {}; {}; times in units (1 unit = {} samples)",
+        rows.len(),
+        study.band_label(),
+        study.design().method_label(),
+        Short(unit)
+    );
+    for a in Arch::ALL {
+        let _ = writeln!(
+            o,
+            "  {} at {} {} (the shortest worst-case settle time over the stable loops)",
+            a.name(),
+            study.sweep_of().key(),
+            Short(runs[a].0)
+        );
+    }
+    let w = rows
+        .iter()
+        .map(|r| r.name.chars().count())
+        .max()
+        .unwrap_or(4)
+        .max(4);
+    let _ = writeln!(
+        o,
+        "  {:<w$}  stable  {:>18}  {:>18}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
+        "loop",
+        "GM [dB] @ Hz",
+        "PM [deg] @ Hz",
+        "PI ta",
+        "CLI ta",
+        "PI over",
+        "CLI over",
+        "PI |u|",
+        "CLI |u|"
+    );
+    let crossing = |c: Option<crate::lti::Crossing>| {
+        c.map_or_else(
+            || "none".to_string(),
+            |c| format!("{:.2} @ {:.1}", c.margin, c.hz),
+        )
+    };
+    for (i, r) in rows.iter().enumerate() {
+        let Some(cl) = &r.cl else {
+            let _ = writeln!(
+                o,
+                "  {:<w$}  invalid: {}",
+                r.name,
+                r.why_not.as_deref().unwrap_or("")
+            );
+            continue;
+        };
+        let m = margins(&cl.plant.series(study.design().compensator()), fs);
+        let stable = if cl.unstable_pole.is_none() {
+            "yes"
+        } else {
+            "NO"
+        };
+        let cell = |a: Arch, f: &dyn Fn(&Seek) -> f64| {
+            runs[a].1[i].as_ref().map_or("-".to_string(), |s| num(f(s)))
+        };
+        let ta = |s: &Seek| samples(s.settle) / unit;
+        // Overshoot in output units (the benchmark asks for less than 0.5 track).
+        let over = |s: &Seek| s.metrics.overshoot_pct / 100.0 * d;
+        let peak = |s: &Seek| s.metrics.peak_u;
+        let cell_sig = |a: Arch| {
+            runs[a].1[i]
+                .as_ref()
+                .map_or("-".to_string(), |s| sig(peak(s)))
+        };
+        let _ = writeln!(
+            o,
+            "  {:<w$}  {stable:<6}  {:>18}  {:>18}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
+            r.name,
+            crossing(m.gain_margin()),
+            crossing(m.phase_margin()),
+            cell(Arch::Pi, &ta),
+            cell(Arch::Cli, &ta),
+            cell(Arch::Pi, &over),
+            cell(Arch::Cli, &over),
+            cell_sig(Arch::Pi),
+            cell_sig(Arch::Cli),
+        );
+    }
+    summary(&mut o, &runs, unit, d);
+    let unstable = rows
+        .iter()
+        .filter(|r| r.cl.as_ref().is_none_or(|cl| cl.unstable_pole.is_some()))
+        .count();
+    let _ = writeln!(o, "  {unstable} loop(s) unstable or invalid");
+    out.write_all(o.as_bytes()).map_err(|e| io_error(&e))
+}
