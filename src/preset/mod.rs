@@ -117,7 +117,8 @@ fn with_move(mut b: Bench, i: usize) -> Result<Bench, PresetError> {
             *distance = d;
         }
     }
-    b.name = format!("{}, move {}", b.name, crate::error::Short(d));
+    // The move first: lists cut long names at their end.
+    b.name = format!("Move {}: {}", crate::error::Short(d), b.name);
     Ok(b)
 }
 
