@@ -4,6 +4,7 @@
 
 pub mod continuous;
 pub mod dd;
+pub mod eigen;
 pub mod filter;
 pub mod margins;
 pub mod modal;
