@@ -239,7 +239,7 @@ impl DdPoly {
     /// quadratics, formed in double-double).
     pub fn from_reciprocal_roots(roots: &[Complex64]) -> Self {
         let mut p = Self::one();
-        for z in super::roots::pair_conjugates(roots) {
+        for z in super::eigen::pair_conjugates(roots) {
             if z.im == 0.0 {
                 p = p.mul(&Self {
                     c: vec![Dd::ONE, Dd::from_f64(-z.re)],

@@ -17,6 +17,7 @@ mod polezero;
 mod population;
 mod seek;
 mod sweep;
+mod timeplot;
 mod zoom;
 
 pub(super) use format::{fixed2, hz, sig, sig_trim, sig5, ta_text, trim_float};

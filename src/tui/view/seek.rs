@@ -20,14 +20,17 @@ use ratatui::{
     widgets::{Paragraph, Widget},
 };
 
-use super::{Ctx, sig};
+use super::{
+    Ctx, sig,
+    timeplot::{View, cursor_line, legend, settle_legend, settle_marks, with_pinned},
+};
 use crate::{
     inverse::Arch,
     seek::{SettleTime, in_band},
     tui::{
         app::{Signal, Zoom},
         results::Results,
-        theme::{BAND_GLYPH, CURSOR_GLYPH, UFF_GLYPH, YD_GLYPH, settle_glyph},
+        theme::{BAND_GLYPH, UFF_GLYPH, YD_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -53,62 +56,6 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         super::zoom::render(ctx, r, &view, plots, buf);
     }
     cursor_readout(ctx, r, readout, buf);
-}
-
-/// The samples a plot shows, `[start, end)`, and the time unit.
-pub(super) struct View {
-    /// First sample shown.
-    pub start: usize,
-    /// One past the last sample shown.
-    pub end: usize,
-    /// Samples per normalized time unit.
-    pub unit: f64,
-}
-
-impl View {
-    fn of(ctx: &Ctx<'_>, r: &Results) -> Self {
-        let start = ctx.app.seek_start();
-        let end = (start + ctx.app.seek_window())
-            .min(r.seek_len())
-            .max(start + 1);
-        Self {
-            start,
-            end,
-            unit: r.study.time_unit(),
-        }
-    }
-
-    /// Time of sample `k`, normalized units.
-    pub fn t(&self, k: usize) -> f64 {
-        k as f64 / self.unit
-    }
-
-    /// The shown part of `v` as plot points.
-    pub fn trace(&self, v: &[f64]) -> Vec<(f64, f64)> {
-        self.trace_map(v, |x| x)
-    }
-
-    /// The shown part of `v` through `f`.
-    pub fn trace_map(&self, v: &[f64], f: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
-        v.iter()
-            .enumerate()
-            .take(self.end)
-            .skip(self.start)
-            .map(|(k, &y)| (self.t(k), f(y)))
-            .collect()
-    }
-
-    /// The time axis over the shown samples.
-    pub fn axis(&self) -> Axis {
-        let (t0, t1) = (self.t(self.start), self.t(self.end.saturating_sub(1)));
-        let t1 = if t1 > t0 { t1 } else { t0 + 1.0 / self.unit };
-        Axis::nice(t0, t1, 6, super::trim_float)
-    }
-
-    /// True when sample `k` is shown.
-    pub fn shows(&self, k: usize) -> bool {
-        (self.start..self.end).contains(&k)
-    }
 }
 
 /// An unstable case: what there is to say instead of an empty plot.
@@ -146,20 +93,6 @@ fn unstable(ctx: &Ctx<'_>, r: &Results, p: crate::lti::Complex64, area: Rect, bu
         .style(ctx.theme.error())
         .block(ctx.block("seek"))
         .render(area, buf);
-}
-
-/// A plot title: what is plotted, then a legend of exactly what is drawn.
-pub(super) fn legend(ctx: &Ctx<'_>, what: &str, items: &[(char, String, Style)]) -> Line<'static> {
-    let mut spans = vec![Span::styled(format!("{what} "), ctx.theme.title())];
-    for (g, name, style) in items {
-        let text = if name.is_empty() {
-            format!(" {g}")
-        } else {
-            format!(" {g} {name}")
-        };
-        spans.push(Span::styled(text, *style));
-    }
-    Line::from(spans)
 }
 
 fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Buffer) {
@@ -204,49 +137,6 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
     (&plot).render(inner, buf);
 }
 
-/// A plot block with the pinned seek's legend (its glyphs and what it was) on its
-/// bottom border.
-pub(super) fn with_pinned<'a>(
-    ctx: &Ctx<'_>,
-    block: ratatui::widgets::Block<'a>,
-) -> ratatui::widgets::Block<'a> {
-    let Some(p) = &ctx.app.pinned else {
-        return block;
-    };
-    let mut spans = Vec::new();
-    for a in Arch::ALL.into_iter().filter(|&a| p.signals[a].is_some()) {
-        let (g, s) = ctx.theme.pinned(a);
-        spans.push(Span::styled(format!(" {g} {}", a.name()), s));
-    }
-    spans.push(Span::styled(
-        format!(" pinned: {} (P drops it) ", p.label),
-        ctx.theme.text(),
-    ));
-    block.title_bottom(Line::from(spans))
-}
-
-/// Legend entries of the settle marks of the shown architectures: `X PI settled`, or
-/// in a narrow block `X # settled` (each glyph in its architecture's colour; help says
-/// which is which).
-pub(super) fn settle_legend(ctx: &Ctx<'_>, width: u16) -> Vec<(char, String, Style)> {
-    let shown: Vec<Arch> = ctx.app.ui.view.shown().collect();
-    let compact = width < 90 && shown.len() > 1;
-    shown
-        .iter()
-        .enumerate()
-        .map(|(i, &a)| {
-            let name = if !compact {
-                format!("{} settled", a.name())
-            } else if i + 1 == shown.len() {
-                "settled".to_string()
-            } else {
-                String::new()
-            };
-            (settle_glyph(a), name, ctx.theme.arch(a).1)
-        })
-        .collect()
-}
-
 /// The band, `yd`, the pinned and the shown `y`, the cursor and the settle marks, in
 /// drawing order.
 fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) -> Vec<Series> {
@@ -279,40 +169,6 @@ fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) 
     series.push(cursor_line(ctx, view, lo, hi));
     series.extend(settle_marks(ctx, r, view, |y| y));
     series
-}
-
-/// The cursor's vertical line.
-pub(super) fn cursor_line(ctx: &Ctx<'_>, view: &View, lo: f64, hi: f64) -> Series {
-    let t = view.t(ctx.app.cursor.k);
-    Series::line(vec![(t, lo), (t, hi)], ctx.theme.cursor(), CURSOR_GLYPH)
-}
-
-/// The settle marks of the shown architectures at `(ta, f(y(ta)))`.
-pub(super) fn settle_marks(
-    ctx: &Ctx<'_>,
-    r: &Results,
-    view: &View,
-    f: impl Fn(f64) -> f64,
-) -> Vec<Series> {
-    ctx.app
-        .ui
-        .view
-        .shown()
-        .filter_map(|a| {
-            let seek = r.seek(a);
-            let SettleTime::Settled(k) = seek.settle else {
-                return None;
-            };
-            let y = *seek.signals.y.get(k)?;
-            view.shows(k).then(|| {
-                Series::glyphs(
-                    vec![(view.t(k), f(y))],
-                    ctx.theme.arch(a).1,
-                    settle_glyph(a),
-                )
-            })
-        })
-        .collect()
 }
 
 /// The range of `yd`, the band and every shown `y` (and the pinned ones) over the view.

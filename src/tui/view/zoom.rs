@@ -17,9 +17,8 @@
 use ratatui::{buffer::Buffer, layout::Rect, widgets::Widget};
 
 use super::{
-    Ctx,
-    seek::{View, cursor_line, legend, settle_legend, settle_marks, with_pinned},
-    sig_trim as sig,
+    Ctx, sig_trim as sig,
+    timeplot::{View, cursor_line, legend, settle_legend, settle_marks, with_pinned},
 };
 use crate::{
     inverse::Arch,
