@@ -229,10 +229,12 @@ fn a_pinned_seek_is_drawn_beside_the_current_one_and_named() {
     let t = text(&render(&a, 140, 45));
     assert!(t.contains("NPZ-Ignore"), "{t}");
     assert!(
-        t.contains("% PI & CLI pinned: nominal, ZPETC, td 1, band 5 % (P drops it)"),
+        t.contains("% PI & CLI pinned: nominal, ZPETC, td 1, band 5 % | now: NPZ-Ignore "),
         "{t}"
     );
     assert!(t.contains('%') && t.contains('&'));
+    // The legend names the current seek too.
+    assert!(t.contains("| now: NPZ-Ignore "), "{t}");
     // Pinned with only PI shown: only PI is pinned.
     char_key(&mut a, 'a');
     char_key(&mut a, 'p');

@@ -495,6 +495,25 @@ impl App {
         self.results.as_ref().map_or(0, Results::seek_window)
     }
 
+    /// The seek on screen in words: case, inversion method, td, band (what a pinned seek
+    /// is named by, and the current one beside it).
+    pub fn seek_label(&self) -> Option<String> {
+        let r = self.results.as_ref()?;
+        let td = self.sweep_value()?;
+        let case = r
+            .study
+            .cases()
+            .get(self.selection.case)
+            .map_or("", |c| c.name.as_str());
+        Some(format!(
+            "{}, {}, td {}, band {} %",
+            crate::report::printable(case),
+            r.study.design().method_label(),
+            super::view::trim_float(td),
+            crate::error::Short(100.0 * r.study.band())
+        ))
+    }
+
     /// The first sample the seek plot shows: 0 while the cursor is inside the window,
     /// else the window follows the cursor (which then sits three quarters across it).
     pub fn seek_start(&self) -> usize {

@@ -340,7 +340,7 @@ fn freq_cursor(app: &mut App, msg: Message) {
 
 /// Pin the current seek (the architectures shown) for comparison.
 fn pin(app: &mut App) {
-    let (Some(r), Some(td)) = (app.results.as_ref(), app.sweep_value()) else {
+    let (Some(r), Some(label)) = (app.results.as_ref(), app.seek_label()) else {
         app.status = Some("nothing to pin".into());
         return;
     };
@@ -349,18 +349,6 @@ fn pin(app: &mut App) {
         return;
     }
     let view = app.ui.view;
-    let case = r
-        .study
-        .cases()
-        .get(app.selection.case)
-        .map_or("", |c| c.name.as_str());
-    let label = format!(
-        "{}, {}, td {}, band {} %",
-        crate::report::printable(case),
-        r.study.design().method_label(),
-        super::view::trim_float(td),
-        100.0 * r.study.band()
-    );
     let signals = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).signals.clone()));
     let settle = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).settle.samples()).flatten());
     app.status = Some(format!("pinned: {label}"));

@@ -103,9 +103,21 @@ pub(super) fn with_pinned<'a>(
         spans.push(Span::styled(format!(" {g} {}", a.name()), s));
     }
     spans.push(Span::styled(
-        format!(" pinned: {} (P drops it) ", p.label),
+        format!(" pinned: {} ", p.label),
         ctx.theme.text(),
     ));
+    // And what the other traces are, so the legend names both: what differs from the
+    // pinned seek (case, method, td or band).
+    if let Some(now) = ctx.app.seek_label() {
+        let pinned: Vec<&str> = p.label.split(", ").collect();
+        let differs: Vec<&str> = now.split(", ").filter(|x| !pinned.contains(x)).collect();
+        let now = if differs.is_empty() {
+            "the same seek".to_string()
+        } else {
+            differs.join(", ")
+        };
+        spans.push(Span::styled(format!("| now: {now} "), ctx.theme.dim()));
+    }
     block.title_bottom(Line::from(spans))
 }
 
