@@ -1,8 +1,8 @@
 //! The interactive bench: ratatui + crossterm, the only module that knows the terminal.
 //!
-//! - [`app`]: the state, plain data; [`results`]: what is computed for it through the
-//!   core and the report layer; [`update`]: messages change it; [`keymap`]: keys become
-//!   messages through one table; [`view`]: pure rendering; [`effects`]: export and
+//! - [`app`]: the state, plain data, its modes in [`modes`]; [`results`]: what is
+//!   computed for it through the core and the report layer; [`update`]: messages change
+//!   it; [`keymap`]: keys become messages through one table; [`view`]: pure rendering; [`effects`]: export and
 //!   reload, the only disk access; [`jobs`]: background work, cancellable.
 //! - [`run_app`] is generic over the backend and the event source, so tests drive it with
 //!   a `TestBackend` and a scripted list of events.
@@ -14,6 +14,7 @@ pub mod app;
 pub mod effects;
 pub mod jobs;
 pub mod keymap;
+pub mod modes;
 pub mod results;
 pub mod theme;
 pub mod update;
