@@ -2,8 +2,9 @@
 //!
 //! - [`app`]: the state, plain data, its modes in [`modes`]; [`results`]: what is
 //!   computed for it through the core and the report layer; [`update`]: messages change
-//!   it; [`keymap`]: keys become messages through one table; [`view`]: pure rendering; [`effects`]: export and
-//!   reload, the only disk access; [`jobs`]: background work, cancellable.
+//!   it; [`keymap`]: keys become messages through one table; [`view`]: pure rendering;
+//!   [`effects`]: export and reload, the only disk access; [`jobs`]: background work,
+//!   cancellable.
 //! - [`run_app`] is generic over the backend and the event source, so tests drive it with
 //!   a `TestBackend` and a scripted list of events.
 //! - The terminal is always restored: on quit, on a panic (the hook restores it before
