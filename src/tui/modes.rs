@@ -206,8 +206,6 @@ pub struct Pinned {
     pub signals: crate::inverse::PerArch<Option<crate::seek::Signals>>,
     /// Its target `D` (its error is `y − D`).
     pub distance: f64,
-    /// Its settle samples, per architecture shown.
-    pub settle: crate::inverse::PerArch<Option<usize>>,
 }
 
 /// A line being typed (key `o`: the path of a preset file to open).

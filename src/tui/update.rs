@@ -350,13 +350,11 @@ fn pin(app: &mut App) {
     }
     let view = app.ui.view;
     let signals = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).signals.clone()));
-    let settle = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).settle.samples()).flatten());
     app.status = Some(format!("pinned: {label}"));
     app.pinned = Some(Pinned {
         label,
         signals,
         distance: r.study.distance(),
-        settle,
     });
 }
 
