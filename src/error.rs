@@ -195,4 +195,7 @@ pub enum Error {
         /// Which computation.
         what: String,
     },
+    /// An error an earlier run recorded (a population shard), its words kept.
+    #[error("{0}")]
+    Recorded(String),
 }

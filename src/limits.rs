@@ -12,6 +12,8 @@ pub const DISTANCE_RANGE: (f64, f64) = (1e-12, 1e12);
 
 /// Largest bench or golden file read, in bytes.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
+/// Largest population shard file `--merge` reads, in bytes.
+pub const MAX_SHARD_BYTES: u64 = 1 << 32;
 /// Largest model order (poles, or zeros plus delay).
 pub const MAX_ORDER: usize = 40;
 /// Most sweep points.
@@ -27,6 +29,8 @@ pub const MAX_TRAJECTORY_SAMPLES: f64 = (HORIZON_CAP / 2) as f64;
 pub const MAX_SERIES_LENGTH: usize = 4000;
 /// Most population members (in a file or with `--members`).
 pub const MAX_MEMBERS: usize = 1_000_000;
+/// Most profiles a robust design searches (each at every sweep value).
+pub const MAX_DESIGN_PROFILES: usize = 256;
 /// Most draws in a population.
 pub const MAX_DRAWS: usize = 64;
 /// Most extra delay a population may draw, in samples.
@@ -89,6 +93,11 @@ fn model_limits() -> Vec<Limit> {
             "bench or golden file",
             "any path",
             format!("regular file of at most {MAX_FILE_BYTES} bytes, UTF-8"),
+        ),
+        row(
+            "population shard file",
+            "--merge",
+            format!("regular file of at most {MAX_SHARD_BYTES} bytes"),
         ),
         row(
             "sample rate",
@@ -168,6 +177,11 @@ fn run_limits() -> Vec<Limit> {
             format!("at most {MAX_MEMBER_SWEEP_POINTS}"),
         ),
         row(
+            "robust design profiles",
+            "design.profiles",
+            format!("at most {MAX_DESIGN_PROFILES}, each at every sweep value"),
+        ),
+        row(
             "population draws",
             "population.draws",
             format!("at most {MAX_DRAWS}; a member of order at most {MAX_ORDER}"),
@@ -236,12 +250,14 @@ mod tests {
         let t = super::render();
         for v in [
             super::MAX_FILE_BYTES.to_string(),
+            super::MAX_SHARD_BYTES.to_string(),
             super::MAX_ORDER.to_string(),
             super::MAX_SWEEP_POINTS.to_string(),
             super::MAX_CASES.to_string(),
             super::HORIZON_CAP.to_string(),
             super::MAX_SERIES_LENGTH.to_string(),
             super::MAX_MEMBERS.to_string(),
+            super::MAX_DESIGN_PROFILES.to_string(),
             super::MAX_DRAWS.to_string(),
             super::MAX_MEMBER_SWEEP_POINTS.to_string(),
             super::MAX_PROMPT_CHARS.to_string(),

@@ -107,6 +107,24 @@ struct Cli {
     #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden", "population"])]
     loops: bool,
 
+    /// Find the trajectory profile, its shape parameter and td that minimize the preset's
+    /// objective (p95 of ta by default) over its population, or its cases when it has
+    /// none, per architecture: the optimum, the best of each profile family and the
+    /// Pareto front against peak |u|. Example: --batch disk-drive --design
+    #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden", "population", "loops"])]
+    design: bool,
+
+    /// With --population: run shard i of N of the population (members split in N
+    /// contiguous slices, each member from its own random stream) and print its results
+    /// as a shard file (JSON) for --merge. Example: --shard 2/4 > shard-2.json
+    #[arg(long, value_name = "i/N", requires = "population", value_parser = parse_shard, conflicts_with = "merge")]
+    shard: Option<batch::shard::Shard>,
+
+    /// With --population: print what one run prints, from the shard files of every
+    /// shard of it. Example: --merge shard-*.json
+    #[arg(long, value_name = "FILES", requires = "population", num_args = 1..)]
+    merge: Vec<PathBuf>,
+
     /// Members of each population instead of the preset's count. Example: --members 10000
     #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_MEMBERS as u64))]
     members: Option<u64>,
@@ -143,6 +161,10 @@ fn parse_method(s: &str) -> Result<MethodArg, String> {
         ),
         other => other.to_string(),
     })
+}
+
+fn parse_shard(s: &str) -> Result<batch::shard::Shard, String> {
+    batch::shard::Shard::parse(s)
 }
 
 fn parse_budget(s: &str) -> Result<f64, String> {
@@ -262,6 +284,9 @@ fn run_batch(cli: &Cli) -> ExitCode {
         hz: cli.hz.clone(),
         population_only: cli.population,
         loops: cli.loops,
+        design: cli.design,
+        shard: cli.shard,
+        merge: cli.merge.clone(),
         members: cli.members.map(|m| m as usize),
         budget: budget(cli),
         method: match cli.method {

@@ -41,7 +41,7 @@ fn setup(models: &mut Models, nmp: usize) -> Run {
     let design = Design::new(&bench.nominal, &bench.compensator, DesignOptions::default())
         .expect("random benches are designable");
     let traj = Trajectory {
-        profile: Profile::BangBang,
+        profile: Profile::BANG_BANG,
         distance: models.rng.random_range(0.1..10.0),
         duration: models.rng.random_range(3.0..40.0),
     };

@@ -126,7 +126,7 @@ fn every_method_keeps_eq_17() {
             };
             let d = Design::new(&b.nominal, &b.compensator, o).unwrap();
             let traj = Trajectory {
-                profile: Profile::BangBang,
+                profile: Profile::BANG_BANG,
                 distance: 1.0,
                 duration: 12.5,
             };

@@ -90,7 +90,7 @@ proptest! {
         let truth = po.scaled(gain);
         let cl = Loop::poles(&truth, &c).unwrap();
         prop_assume!(cl.iter().all(|p| p.norm() < 0.995));
-        let t = Trajectory { profile: Profile::BangBang, distance: 1.0, duration: dur };
+        let t = Trajectory { profile: Profile::BANG_BANG, distance: 1.0, duration: dur };
         let l = Loop::new(&truth, &c);
         let h = horizon(800);
         let pi = seek::run(&d, &l, Arch::Pi, &t, 0.05, &h);
@@ -134,7 +134,7 @@ proptest! {
         let d = d.unwrap();
         let l = Loop::new(&po, &c);
         let h = horizon(400);
-        let t1 = Trajectory { profile: Profile::BangBang, distance: 1.0, duration: dur };
+        let t1 = Trajectory { profile: Profile::BANG_BANG, distance: 1.0, duration: dur };
         let t2 = Trajectory { distance: scale, ..t1 };
         for arch in Arch::ALL {
             let a = seek::run(&d, &l, arch, &t1, 0.05, &h);

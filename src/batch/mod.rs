@@ -11,8 +11,10 @@
 //! comes from the [`report`](crate::report) layer the bench renders too.
 
 mod check;
+pub mod design;
 pub mod golden;
 pub mod loops;
+pub mod shard;
 pub mod sources;
 pub mod sweeps;
 pub mod table;
@@ -61,6 +63,8 @@ pub struct TraceRequest {
 }
 
 /// What a batch run does.
+// Command-line switches are booleans by nature.
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Options {
     /// Preset files, directories or built-in ids (empty: every built-in preset).
@@ -88,6 +92,12 @@ pub struct Options {
     /// Print every loop (cases and population members) with its margins and PI/CLI at
     /// the robust td, instead of the sweep.
     pub loops: bool,
+    /// Run the robust design of each preset instead of the sweep.
+    pub design: bool,
+    /// With the population only: run this shard of it and write its file.
+    pub shard: Option<shard::Shard>,
+    /// With the population only: merge these shard files instead of running it.
+    pub merge: Vec<PathBuf>,
 }
 
 /// How a batch run ended.
@@ -191,6 +201,15 @@ pub fn run(
             }
             loops::print(id, &study, out)?;
         }
+        return Ok(Outcome::Ok);
+    }
+    if opts.design {
+        let (runs, undefined) = sweeps::with_methods(studies, opts.method)?;
+        for u in &undefined {
+            // A note that cannot be written changes nothing.
+            let _ = writeln!(err, "{}: {} is undefined: {}", u.preset, u.method, u.why);
+        }
+        design::run(&runs, opts.members, opts.budget, opts.format, out)?;
         return Ok(Outcome::Ok);
     }
     if opts.method != MethodChoice::Preset && opts.golden.is_some() {

@@ -103,13 +103,16 @@ fn population(
     id: &str,
     s: &Study,
     run: PopulationRun,
+    merged: Option<crate::study::PopulationResult>,
 ) -> Result<Option<PopulationReport>, BatchError> {
     let Some(pop) = s.population() else {
         return Ok(None);
     };
     let count = run.members.unwrap_or(pop.count);
     let index = s.sweep_values().len().saturating_sub(1);
-    let r = if show_progress(s, pop, count) {
+    let r = if let Some(r) = merged {
+        r
+    } else if show_progress(s, pop, count) {
         with_progress_bar(s, pop, count, index)?
     } else {
         s.run_population(pop, count, index)
@@ -173,7 +176,7 @@ pub fn report_with(studies: &[(String, Study)], run: PopulationRun) -> Result<Re
             let analysis = Analysis::of(s).map_err(|e| BatchError::core(id, e))?;
             super::check::minima(id, s, &analysis)?;
             let mut p = PresetReport::new(id, s, &analysis);
-            p.population = population(id, s, run)?;
+            p.population = population(id, s, run, None)?;
             Ok(p)
         })
         .collect::<Vec<Result<PresetReport, BatchError>>>()
@@ -206,6 +209,41 @@ fn json(v: &impl serde::Serialize) -> Result<String, BatchError> {
         .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))
 }
 
+/// `--shard` (write one shard's file) or `--merge` (print what one run prints, from
+/// the shards): one preset with a population.
+fn shards(
+    runs: &[(String, Study)],
+    opts: &Options,
+    run: PopulationRun,
+    out: &mut dyn Write,
+) -> Result<Outcome, BatchError> {
+    let [(id, s)] = runs else {
+        return Err(BatchError::Usage(
+            "--shard and --merge take one preset and its inversion method".into(),
+        ));
+    };
+    let Some(pop) = s.population() else {
+        return Err(BatchError::Usage(format!(
+            "--shard and --merge: {id} declares no population"
+        )));
+    };
+    let count = run.members.unwrap_or(pop.count);
+    if let Some(sh) = opts.shard {
+        if opts.format != Format::Table {
+            return Err(BatchError::Usage(
+                "--shard writes its own JSON file; drop --format".into(),
+            ));
+        }
+        return super::shard::write(id, s, count, sh, out).map(|()| Outcome::Ok);
+    }
+    let merged = super::shard::merge(id, s, count, &opts.merge)?;
+    let pops: Vec<_> = population(id, s, run, Some(merged))?
+        .into_iter()
+        .map(|p| (id.as_str(), s, p))
+        .collect();
+    write_populations(&pops, opts, out)
+}
+
 /// `--population`: only the populations, every member listed, each labelled with its
 /// preset and inversion method.
 pub fn population_only(
@@ -219,10 +257,13 @@ pub fn population_only(
         budget: opts.budget,
         with_members: true,
     };
+    if opts.shard.is_some() || !opts.merge.is_empty() {
+        return shards(runs, opts, run, out);
+    }
     within_budget(runs, run)?;
     let mut pops = Vec::new();
     for (id, s) in runs {
-        match population(id, s, run)? {
+        match population(id, s, run, None)? {
             Some(p) => pops.push((id.as_str(), s, p)),
             // A note that cannot be written changes nothing.
             None => {
@@ -235,6 +276,15 @@ pub fn population_only(
             "--population: none of the presets declares a population".into(),
         ));
     }
+    write_populations(&pops, opts, out)
+}
+
+/// Print population reports as a table, CSV or JSON.
+fn write_populations(
+    pops: &[(&str, &Study, PopulationReport)],
+    opts: &Options,
+    out: &mut dyn Write,
+) -> Result<Outcome, BatchError> {
     let method = |s: &Study| s.design().method_label();
     let text = match opts.format {
         Format::Table => pops

@@ -22,7 +22,6 @@ pub use crate::limits::MAX_FILE_BYTES;
 pub use build::build;
 pub use files::{merge, read_file, resolve, ron_files};
 pub use schema::Bench;
-use schema::TrajectorySpec;
 
 use crate::study::Study;
 
@@ -112,11 +111,7 @@ fn with_move(mut b: Bench, i: usize) -> Result<Bench, PresetError> {
             format!("is {d}; a move distance must be finite and nonzero"),
         ));
     }
-    match &mut b.trajectory {
-        TrajectorySpec::BangBang { distance } | TrajectorySpec::MinimumJerk { distance } => {
-            *distance = d;
-        }
-    }
+    *b.trajectory.distance_mut() = d;
     // The move first: lists cut long names at their end.
     b.name = format!("Move {}: {}", crate::error::Short(d), b.name);
     Ok(b)

@@ -153,3 +153,67 @@ pub fn sweeps_string(rep: &Report, with_method: bool) -> String {
     let _ = write_sweeps(&mut v, rep, with_method);
     String::from_utf8_lossy(&v).into_owned()
 }
+
+/// The robust designs' points, one row per (preset, architecture, profile, sweep value);
+/// `optimum` and `pareto` mark the point's roles, an empty objective is "not settled".
+pub fn write_design(
+    out: &mut dyn Write,
+    reports: &[super::design::DesignReport],
+) -> io::Result<()> {
+    let mut w = writer(out);
+    w.write_record([
+        "preset",
+        "method",
+        "arch",
+        "objective",
+        "profile",
+        "family",
+        "sweep_of",
+        "value",
+        "objective_samples",
+        "objective_ms",
+        "settled",
+        "members",
+        "peak_u",
+        "within_limit",
+        "optimum",
+        "pareto",
+    ])
+    .map_err(io_err)?;
+    for r in reports {
+        for a in r.arch.values() {
+            for p in &a.points {
+                let same =
+                    |q: &super::design::PointReport| q.profile == p.profile && q.value == p.value;
+                w.write_record([
+                    r.preset.clone(),
+                    r.method.clone(),
+                    a.arch.clone(),
+                    r.objective.clone(),
+                    p.profile.clone(),
+                    p.family.clone(),
+                    r.sweep_of.clone(),
+                    fixed(p.value, 4),
+                    opt(p.objective_samples, |v| fixed(v, 4)),
+                    opt(p.objective_ms, |v| fixed(v, 6)),
+                    p.settled.to_string(),
+                    r.members.to_string(),
+                    super::num(p.peak_u),
+                    p.within_limit.to_string(),
+                    a.optimum.as_ref().is_some_and(same).to_string(),
+                    a.pareto.iter().any(same).to_string(),
+                ])
+                .map_err(io_err)?;
+            }
+        }
+    }
+    w.flush()
+}
+
+/// [`write_design`] as a string.
+pub fn design_string(reports: &[super::design::DesignReport]) -> String {
+    let mut v = Vec::new();
+    // Writing into memory cannot fail.
+    let _ = write_design(&mut v, reports);
+    String::from_utf8_lossy(&v).into_owned()
+}

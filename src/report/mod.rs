@@ -9,11 +9,13 @@
 //! - [`csv`]: the sweep and population tables as CSV.
 
 pub mod csv;
+pub mod design;
 pub mod json;
 pub mod model;
 pub mod population;
 pub mod seek;
 mod serde_arch;
+pub mod shard;
 
 pub use model::{
     ArchReport, CaseReport, LoopReport, MinimumReport, ModelReport, PresetReport, Report, SCHEMA,

@@ -359,7 +359,7 @@ impl PresetReport {
             time_unit_ms: study.unit_ms(),
             settle_band: study.band(),
             settle_band_absolute: study.band_is_absolute().then(|| study.band_width()),
-            trajectory: study.profile().name().to_string(),
+            trajectory: study.profile().name(),
             distance: study.distance(),
             sweep_of: analysis.sweep.of.key().to_string(),
             sweep: analysis.sweep.values.clone(),

@@ -1,6 +1,6 @@
 //! One seek: trajectory, exogenous inputs, closed-loop simulation, settle time.
 //!
-//! - [`trajectory`]: the desired output `yd`.
+//! - [`trajectory`]: the desired output `yd`, from a [`shape`] and an optional [`shaper`].
 //! - [`closed_loop`]: the loop `u = C(r − y) + u_ff`, `y = P u`.
 //! - [`settle_time`]: when `y` enters the band for good.
 //! - [`horizon`]: how long to simulate so that the settle time is final.
@@ -8,12 +8,16 @@
 pub mod closed_loop;
 pub mod horizon;
 pub mod settle_time;
+pub mod shape;
+pub mod shaper;
 pub mod tail;
 pub mod trajectory;
 
 pub use closed_loop::Loop;
 pub use horizon::{HORIZON_CAP, Horizon};
 pub use settle_time::{SettleTime, decided_at_band_edge, in_band, settle_time};
+pub use shape::Shape;
+pub use shaper::{InputShaper, ShaperKind};
 pub use tail::TailBound;
 pub use trajectory::{Profile, Trajectory};
 

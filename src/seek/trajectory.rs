@@ -2,82 +2,131 @@
 //!
 //! The paper's profile is bang-bang in acceleration: `+a` for `Tm/2`, then `−a` for
 //! `Tm/2`, `a = 4D/Tm²`, sampled at `k·T` from the seek start; `yd = D` after `Tm`.
-//! A minimum-jerk profile (`D(10s³ − 15s⁴ + 6s⁵)`) is offered as an option.
+//! Other shapes ([`super::shape`]) and input shapers ([`super::shaper`]) are options.
+//! Every profile is evaluated in closed form at each sample: exact on the grid.
 
-/// The shape of the move.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum Profile {
-    /// Constant acceleration `+a` then `−a` (the paper's).
-    #[default]
-    BangBang,
-    /// The minimum-jerk polynomial `10s³ − 15s⁴ + 6s⁵` (zero velocity and acceleration at
-    /// both ends).
-    MinimumJerk,
+use super::{
+    shape::{Shape, bisect},
+    shaper::InputShaper,
+};
+
+/// The shape of a move and, optionally, the input shaper it is convolved with.
+///
+/// Unshaped, `yd(t) = D f(t/Tm)`; shaped, `yd(t) = D Σⱼ Aⱼ f((t − tⱼ)/Tm)`, so the move
+/// lasts `Tm` plus the shaper's length, and `td` (where the continuous profile enters the
+/// band for good) counts both.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Profile {
+    /// The normalized shape.
+    pub shape: Shape,
+    /// The shaper it is convolved with, if any.
+    pub shaper: Option<InputShaper>,
 }
 
 impl Profile {
-    /// Display name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Profile::BangBang => "bang-bang",
-            Profile::MinimumJerk => "minimum-jerk",
+    /// The paper's bang-bang profile, unshaped.
+    pub const BANG_BANG: Profile = Profile {
+        shape: Shape::BangBang,
+        shaper: None,
+    };
+
+    /// An unshaped profile.
+    pub fn new(shape: Shape) -> Self {
+        Self {
+            shape,
+            shaper: None,
         }
     }
 
-    /// The normalized shape `f(s)`, `s = t/Tm`: 0 at `s ≤ 0`, 1 at `s ≥ 1`, monotone.
-    pub fn shape(self, s: f64) -> f64 {
-        if s <= 0.0 {
+    /// `shape` convolved with `shaper`.
+    pub fn shaped(shape: Shape, shaper: InputShaper) -> Self {
+        Self {
+            shape,
+            shaper: Some(shaper),
+        }
+    }
+
+    /// Name as printed: `bang-bang`, `s-curve 0.5`, `bang-bang * ZV 5000 Hz ζ 0.1`.
+    pub fn name(&self) -> String {
+        match &self.shaper {
+            Some(s) => format!("{} * {}", self.shape.name(), s.name()),
+            None => self.shape.name(),
+        }
+    }
+
+    /// The family a design varies the parameter of: the shape's family, and the shaper's
+    /// kind (`s-curve`, `bang-bang * ZV`).
+    pub fn family(&self) -> String {
+        match &self.shaper {
+            Some(s) => format!("{} * {}", self.shape.family(), s.kind().name()),
+            None => self.shape.family().to_string(),
+        }
+    }
+
+    /// The normalized profile (0 to 1) at time `t` samples for a shape lasting `tm`
+    /// samples (`tm ≤ 0`: a step at each impulse).
+    pub fn at(&self, t: f64, tm: f64) -> f64 {
+        let base = |t: f64| {
+            if tm > 0.0 {
+                self.shape.at(t / tm)
+            } else if t > 0.0 {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        match &self.shaper {
+            None => base(t),
+            // At rest on the target once the last copy has arrived (the amplitudes sum
+            // to 1 only up to rounding).
+            Some(_) if t >= self.length(tm) => 1.0,
+            Some(s) => s.impulses().iter().map(|&(tj, a)| a * base(t - tj)).sum(),
+        }
+    }
+
+    /// How long the move lasts, samples: `tm` plus the shaper's length.
+    pub fn length(&self, tm: f64) -> f64 {
+        tm.max(0.0) + self.shaper.as_ref().map_or(0.0, InputShaper::length)
+    }
+
+    /// When the continuous profile lasting `tm` enters the band `|f − 1| ≤ β` for good,
+    /// samples (it is non-decreasing: the shapers' impulses are positive).
+    pub fn band_entry_time(&self, tm: f64, beta: f64) -> f64 {
+        match &self.shaper {
+            None => tm.max(0.0) * self.shape.band_entry(beta),
+            Some(_) => bisect(|t| self.at(t, tm) >= 1.0 - beta, 0.0, self.length(tm)),
+        }
+    }
+
+    /// The shortest desired settle time the profile can give, samples: its entry into
+    /// the band as `Tm → 0` (0 unshaped; a shaped step enters at one of its impulses).
+    pub fn shortest_desired_settle(&self, beta: f64) -> f64 {
+        let Some(s) = &self.shaper else {
             return 0.0;
-        }
-        if s >= 1.0 {
-            return 1.0;
-        }
-        match self {
-            Profile::BangBang => {
-                if s <= 0.5 {
-                    2.0 * s * s
-                } else {
-                    let r = 1.0 - s;
-                    1.0 - 2.0 * r * r
-                }
+        };
+        let mut sum = 0.0;
+        for &(t, a) in s.impulses() {
+            sum += a;
+            if sum >= 1.0 - beta {
+                return t;
             }
-            Profile::MinimumJerk => s * s * s * (10.0 + s * (-15.0 + 6.0 * s)),
         }
+        s.length()
     }
 
-    /// The fraction `s*` of the duration at which the continuous profile enters the band
-    /// `|f − 1| ≤ β` for good (it is monotone, so for the first time).
-    ///
-    /// Bang-bang: `1 − √(β/2)` for `β ≤ ½` (≈ 0.842 at ±5%), `√((1 − β)/2)` above.
-    pub fn band_entry(self, beta: f64) -> f64 {
-        match self {
-            Profile::BangBang => {
-                if beta <= 0.5 {
-                    1.0 - (beta / 2.0).sqrt()
-                } else {
-                    ((1.0 - beta) / 2.0).sqrt()
-                }
-            }
-            Profile::MinimumJerk => {
-                // Solve f(s) = 1 − β by bisection (f is monotone on [0, 1]).
-                let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
-                for _ in 0..200 {
-                    let mid = 0.5 * (lo + hi);
-                    if self.shape(mid) < 1.0 - beta {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                hi
-            }
+    /// The duration `Tm` (samples) whose continuous profile enters the band at `td`
+    /// samples (DESIGN §1: `td` is the desired settle time; unshaped `Tm = td / s*`);
+    /// NaN below [`Profile::shortest_desired_settle`].
+    pub fn duration_for_desired_settle(&self, td: f64, beta: f64) -> f64 {
+        let entry = self.shape.band_entry(beta);
+        if self.shaper.is_none() {
+            return td / entry;
         }
-    }
-
-    /// The duration `Tm` whose continuous profile enters the band at `td` (DESIGN §1:
-    /// `td` is the desired settle time; `Tm = td / s*`).
-    pub fn duration_for_desired_settle(self, td: f64, beta: f64) -> f64 {
-        td / self.band_entry(beta)
+        if td.is_nan() || td < self.shortest_desired_settle(beta) {
+            return f64::NAN;
+        }
+        // The entry time grows with Tm, from the shaped step's to at most Tm s* + length.
+        bisect(|tm| self.band_entry_time(tm, beta) >= td, 0.0, td / entry)
     }
 }
 
@@ -95,16 +144,13 @@ pub struct Trajectory {
 impl Trajectory {
     /// `yd(k)` at sample `k`.
     pub fn at(&self, k: usize) -> f64 {
-        if self.duration <= 0.0 {
-            return if k == 0 { 0.0 } else { self.distance };
-        }
-        self.distance * self.profile.shape(k as f64 / self.duration)
+        self.distance * self.profile.at(k as f64, self.duration)
     }
 
-    /// The first sample index at which `yd = D` for good: `⌈Tm⌉`, and 1 for a pure step
-    /// (`yd(0) = 0` always: the seek starts at rest).
+    /// The first sample index at which `yd = D` for good: `⌈Tm + shaper length⌉`, and 1
+    /// for a pure step (`yd(0) = 0` always: the seek starts at rest).
     pub fn length(&self) -> usize {
-        (self.duration.max(0.0).ceil() as usize).max(1)
+        (self.profile.length(self.duration).ceil() as usize).max(1)
     }
 
     /// Fill `yd` with samples `0 .. yd.len()`.
@@ -125,47 +171,15 @@ impl Trajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::seek::shaper::ShaperKind;
     use approx::assert_relative_eq;
-
-    #[test]
-    fn bang_bang_shape() {
-        let p = Profile::BangBang;
-        assert_eq!(p.shape(0.0), 0.0);
-        assert_eq!(p.shape(0.5), 0.5);
-        assert_eq!(p.shape(1.0), 1.0);
-        assert_eq!(p.shape(2.0), 1.0);
-        // Continuity of slope at s = ½: both branches have f'(½) = 2.
-        let h = 1e-7;
-        assert_relative_eq!(
-            (p.shape(0.5) - p.shape(0.5 - h)) / h,
-            2.0,
-            max_relative = 1e-6
-        );
-        assert_relative_eq!(
-            (p.shape(0.5 + h) - p.shape(0.5)) / h,
-            2.0,
-            max_relative = 1e-6
-        );
-    }
-
-    #[test]
-    fn band_entry_at_five_percent() {
-        let s = Profile::BangBang.band_entry(0.05);
-        assert_relative_eq!(s, 1.0 - 0.025_f64.sqrt(), max_relative = 1e-15);
-        assert_relative_eq!(Profile::BangBang.shape(s), 0.95, max_relative = 1e-14);
-        // Above β = ½ the entry is on the accelerating branch.
-        let s = Profile::BangBang.band_entry(0.7);
-        assert_relative_eq!(Profile::BangBang.shape(s), 0.3, max_relative = 1e-14);
-        let s = Profile::MinimumJerk.band_entry(0.05);
-        assert_relative_eq!(Profile::MinimumJerk.shape(s), 0.95, max_relative = 1e-12);
-    }
 
     #[test]
     fn sampled_trajectory() {
         let t = Trajectory {
-            profile: Profile::BangBang,
+            profile: Profile::BANG_BANG,
             distance: 2.0,
-            duration: 4.0 / Profile::BangBang.band_entry(0.05),
+            duration: Profile::BANG_BANG.duration_for_desired_settle(4.0, 0.05),
         };
         assert_eq!(t.length(), 5);
         let yd = t.samples(8);
@@ -174,5 +188,63 @@ mod tests {
         assert!(yd.windows(2).all(|w| w[1] >= w[0]));
         // At k = td·unit = 4 the sampled yd sits on the band edge (up to rounding).
         assert_relative_eq!(yd[4], 1.9, max_relative = 1e-14);
+        // A pure step.
+        let step = Trajectory { duration: 0.0, ..t };
+        assert_eq!(step.samples(3), vec![0.0, 2.0, 2.0]);
+    }
+
+    #[test]
+    fn a_shaped_profile_is_the_sum_of_its_shifted_copies_on_the_grid() {
+        let shaper = InputShaper::new(ShaperKind::Zvd, 3500.0, 0.04, 15_000.0).unwrap();
+        let p = Profile::shaped(Shape::Cycloid, shaper);
+        let tm = 7.3;
+        let t = Trajectory {
+            profile: p,
+            distance: -1.5,
+            duration: tm,
+        };
+        assert_eq!(t.length(), (tm + shaper.length()).ceil() as usize);
+        for k in 0..t.length() {
+            let direct: f64 = shaper
+                .impulses()
+                .iter()
+                .map(|&(tj, a)| a * Shape::Cycloid.at((k as f64 - tj) / tm))
+                .sum();
+            assert_eq!(t.at(k), -1.5 * direct, "k = {k}");
+        }
+        // At rest on the target once the last copy has arrived, exactly.
+        assert_eq!(t.at(t.length()), -1.5);
+        assert_eq!(t.at(t.length() + 7), -1.5);
+    }
+
+    #[test]
+    fn td_counts_the_shaper() {
+        let beta = 0.05;
+        let zv = InputShaper::new(ShaperKind::Zv, 5000.0, 0.1, 15_000.0).unwrap();
+        let p = Profile::shaped(Shape::BangBang, zv);
+        // ZV's second impulse is below 95 %: the shaped step enters at Td/2.
+        assert_relative_eq!(
+            p.shortest_desired_settle(beta),
+            zv.length(),
+            max_relative = 1e-15
+        );
+        assert!(
+            p.duration_for_desired_settle(0.9 * zv.length(), beta)
+                .is_nan()
+        );
+        for td in [zv.length(), 4.0, 12.5, 40.0] {
+            let tm = p.duration_for_desired_settle(td, beta);
+            assert!(tm >= 0.0, "{td}");
+            assert_relative_eq!(p.band_entry_time(tm, beta), td, max_relative = 1e-12);
+            // Entering the band for good: 1e-9 earlier it is still outside.
+            assert!(p.at(td * (1.0 - 1e-9), tm) < 1.0 - beta);
+            // Unshaped, the same td takes a longer Tm: the shaper spends part of it.
+            assert!(Profile::BANG_BANG.duration_for_desired_settle(td, beta) > tm - 1e-12);
+        }
+        // Unshaped, the entry is Tm s*.
+        let sc = Profile::new(Shape::SCurve { jerk_fraction: 0.5 });
+        let tm = sc.duration_for_desired_settle(10.0, beta);
+        assert_relative_eq!(sc.band_entry_time(tm, beta), 10.0, max_relative = 1e-14);
+        assert_relative_eq!(sc.at(10.0, tm), 1.0 - beta, max_relative = 1e-13);
     }
 }

@@ -203,6 +203,51 @@ pub fn suffix_envelope_into(step: &[f64], e: &mut Vec<f64>) {
     }
 }
 
+/// `E(m) = max_{m' ≥ m} |x(m') − x(last)|`: how far a signal still moves from where the
+/// horizon leaves it.
+pub fn suffix_envelope_about_last_into(x: &[f64], e: &mut Vec<f64>) {
+    e.clear();
+    e.resize(x.len(), 0.0);
+    let last = x.last().copied().unwrap_or(0.0);
+    let mut m = 0.0_f64;
+    for (k, v) in x.iter().enumerate().rev() {
+        m = m.max((v - last).abs());
+        e[k] = m;
+    }
+}
+
+/// The peak `|u|` over the horizon of a trajectory (its [`Taps`]) from the plant input
+/// `unit` of a unit-step `yd` and its envelope ([`suffix_envelope_about_last_into`]).
+///
+/// `u(k) = Σᵢ Δyd(i) U(k − i)`; past the move `|u(k)| ≤ |U(last) Σ Δyd| + Σᵢ |Δyd(i)|
+/// E(k − i)`, non-increasing in `k`, so the scan stops where that bound falls to the peak
+/// found so far: the result is the maximum over every sample of the horizon. Infinite
+/// when a sample is not finite.
+pub fn peak_by_convolution(unit: &[f64], envelope: &[f64], taps: &Taps) -> f64 {
+    let n = unit.len().min(envelope.len());
+    if n == 0 {
+        return 0.0;
+    }
+    let full = taps.rev.len() - 1;
+    let len = full.min(n - 1);
+    let rev = &taps.rev[full - len..];
+    let abs_rev = &taps.abs_rev[full - len..];
+    let at_rest = (unit[n - 1] * rev.iter().sum::<f64>()).abs();
+    let mut peak = 0.0_f64;
+    for k in 0..n {
+        if k >= len && at_rest + dot(abs_rev, &envelope[k - len..=k]) <= peak {
+            break;
+        }
+        let m = k.min(len);
+        let v = dot(&rev[len - m..], &unit[k - m..=k]).abs();
+        if !v.is_finite() {
+            return f64::INFINITY;
+        }
+        peak = peak.max(v);
+    }
+    peak
+}
+
 impl Taps {
     /// The increments `Δyd(i) = yd(i) − yd(i − 1)`, `i = 0..=⌈Tm⌉`, of a trajectory.
     pub fn of(t: &Trajectory) -> Self {
@@ -383,7 +428,7 @@ mod tests {
         let env = suffix_envelope(&step);
         for duration in [0.0, 1.0, 3.5, 12.0, 40.0] {
             let t = Trajectory {
-                profile: Profile::BangBang,
+                profile: Profile::BANG_BANG,
                 distance: 2.0,
                 duration,
             };
@@ -408,7 +453,7 @@ mod tests {
         let step = first_order(0.7, n);
         let env = suffix_envelope(&step);
         let step_yd = Trajectory {
-            profile: Profile::BangBang,
+            profile: Profile::BANG_BANG,
             distance: 1.0,
             duration: 0.0,
         };
@@ -430,6 +475,41 @@ mod tests {
             settle_by_convolution(&step, &env, 1e-12, &taps, band * 1.01, &horizon(n), &mut 0),
             Some(SettleTime::Settled(6))
         );
+    }
+
+    #[test]
+    fn the_peak_by_convolution_is_the_peak_of_the_convolved_signal() {
+        // A plant input that overshoots, rings and settles at 0.4.
+        let n = 300;
+        let unit: Vec<f64> = (0..n)
+            .map(|k| {
+                let k = k as f64;
+                0.4 + 2.0 * 0.93_f64.powf(k) * (0.7 * k).cos() - 1.6 * 0.5_f64.powf(k)
+            })
+            .collect();
+        let mut env = Vec::new();
+        suffix_envelope_about_last_into(&unit, &mut env);
+        for duration in [0.0, 2.5, 9.0, 40.0, 400.0] {
+            let t = Trajectory {
+                profile: Profile::BANG_BANG,
+                distance: -3.0,
+                duration,
+            };
+            let yd = t.samples(n);
+            let direct = (0..n)
+                .map(|k| {
+                    (0..=k)
+                        .map(|i| (yd[i] - if i == 0 { 0.0 } else { yd[i - 1] }) * unit[k - i])
+                        .sum::<f64>()
+                        .abs()
+                })
+                .fold(0.0, f64::max);
+            let fast = peak_by_convolution(&unit, &env, &Taps::of(&t));
+            assert!(
+                (fast - direct).abs() <= 1e-13 * direct,
+                "Tm {duration}: {fast} vs {direct}"
+            );
+        }
     }
 
     #[test]

@@ -7,17 +7,20 @@
 //! - [`frequency`]: loop gains, `yd → y` responses, margins.
 //! - [`family`]: the physical description a plant was built from, so a mode can change.
 //! - [`population`]: uncertain plant populations, their runs and summaries.
+//! - [`robust`]: the profile and td that minimize a statistic over the members.
 
 pub mod convolution;
 pub mod family;
 pub mod frequency;
 pub mod population;
+pub mod robust;
 pub mod sweep;
 pub(crate) mod validate;
 
 pub use family::{ChangeError, Family, ModeChange};
 pub use frequency::FrequencyResponses;
 pub use population::{Population, PopulationResult};
+pub use robust::{ArchDesign, DesignPoint, DesignSpace, Objective, RobustDesign};
 pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
 
 use num_complex::Complex64;
@@ -96,6 +99,8 @@ pub struct StudyParts {
     pub family: Family,
     /// An uncertain population around the nominal, if the bench declares one.
     pub population: Option<Population>,
+    /// The robust design's objective, profiles and actuator limit.
+    pub design_space: DesignSpace,
     /// What the bench's user should be told (multiple roots its coefficients define),
     /// each naming the field it concerns.
     pub warnings: Vec<String>,
@@ -267,6 +272,14 @@ impl Study {
     pub fn with_method(&self, method: crate::inverse::Method) -> Result<Study> {
         let mut parts = self.parts.clone();
         parts.design = self.parts.design.with_method(method)?;
+        Study::new(parts)
+    }
+
+    /// The same bench with another trajectory profile (validated again: the sweep's
+    /// durations change).
+    pub fn with_profile(&self, profile: Profile) -> Result<Study> {
+        let mut parts = self.parts.clone();
+        parts.profile = profile;
         Study::new(parts)
     }
 

@@ -310,6 +310,17 @@ impl Workspace {
     pub fn work(&self) -> u64 {
         self.work
     }
+
+    /// The plant input of the last unit-step response of `arch`, and a buffer for its
+    /// envelope.
+    pub(super) fn plant_input(&mut self, arch: Arch) -> (&[f64], &mut Vec<f64>) {
+        (&self.u[arch], &mut self.envelope)
+    }
+
+    /// Count `work` more multiply-adds.
+    pub(super) fn add_work(&mut self, work: u64) {
+        self.work += work;
+    }
 }
 
 /// The minimum settled value and every sweep value that reaches it (sweep order, which

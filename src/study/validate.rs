@@ -119,6 +119,7 @@ pub(crate) fn sweep_values(
         });
     }
     let shortest = v[v.len() - 1];
+    shaped_reach(shortest, unit, of, profile, band)?;
     if !(shortest.is_finite() && shortest * unit >= 1.0) {
         return Err(out_of_range(
             "the shortest sweep value",
@@ -129,7 +130,7 @@ pub(crate) fn sweep_values(
             shortest,
         ));
     }
-    let longest = duration(v[0], unit, of, profile, band);
+    let longest = profile.length(duration(v[0], unit, of, profile, band));
     if !(longest.is_finite() && longest <= MAX_TRAJECTORY_SAMPLES) {
         return Err(out_of_range(
             "the longest trajectory (samples)",
@@ -143,6 +144,24 @@ pub(crate) fn sweep_values(
     Ok(())
 }
 
+/// A desired settle time a shaped profile can give: at least its shaped step's entry
+/// into the band (the shaper's impulses take that long however short the move).
+fn shaped_reach(v: f64, unit: f64, of: SweepOf, profile: Profile, band: f64) -> Result<()> {
+    let shortest = profile.shortest_desired_settle(band) / unit;
+    if of == SweepOf::Duration || profile.shaper.is_none() || v >= shortest {
+        return Ok(());
+    }
+    Err(out_of_range(
+        "the desired settle time",
+        format!(
+            "at least {} units for {} (its shaped step enters the band then)",
+            crate::error::Num(shortest, 4),
+            profile.name()
+        ),
+        v,
+    ))
+}
+
 /// One sweep value asked for on its own (`--trace --td`): a trajectory of at least one
 /// sample and at most the limit, as every value of a sweep.
 pub(crate) fn seek_value(
@@ -152,7 +171,8 @@ pub(crate) fn seek_value(
     profile: Profile,
     band: f64,
 ) -> Result<()> {
-    let samples = duration(v, unit, of, profile, band);
+    shaped_reach(v, unit, of, profile, band)?;
+    let samples = profile.length(duration(v, unit, of, profile, band));
     if v.is_finite() && v * unit >= 1.0 && samples.is_finite() && samples <= MAX_TRAJECTORY_SAMPLES
     {
         return Ok(());
@@ -160,7 +180,10 @@ pub(crate) fn seek_value(
     let longest = match of {
         SweepOf::Duration => MAX_TRAJECTORY_SAMPLES / unit,
         // The desired settle time of the longest trajectory allowed.
-        SweepOf::DesiredSettle => MAX_TRAJECTORY_SAMPLES * profile.band_entry(band) / unit,
+        SweepOf::DesiredSettle => {
+            let tm = MAX_TRAJECTORY_SAMPLES - profile.length(0.0);
+            profile.band_entry_time(tm, band) / unit
+        }
     };
     Err(out_of_range(
         "the sweep value",

@@ -11,19 +11,20 @@
 
 mod case;
 mod compensator;
+mod design;
 mod plant;
 mod population;
+mod trajectory;
 
 use std::collections::HashSet;
 
 use super::{
     PresetError,
-    schema::{Band, BandSpec, Bench, MethodSpec, SweepKind, TrajectorySpec},
+    schema::{Band, BandSpec, Bench, MethodSpec, SweepKind},
 };
 use crate::{
     error::Error,
     inverse::{Design, DesignOptions, Method},
-    seek::Profile,
     study::{Case, Study, StudyParts, SweepOf, validate},
 };
 use plant::Ctx;
@@ -124,11 +125,11 @@ pub fn build(b: &Bench) -> R<Study> {
     let fs = rule("sample_rate_hz", validate::sample_rate(b.sample_rate_hz))?;
     let ctx = Ctx::new(fs);
     let time_unit = time_unit(b, fs)?;
-    let (profile, distance) = match b.trajectory {
-        TrajectorySpec::BangBang { distance } => (Profile::BangBang, distance),
-        TrajectorySpec::MinimumJerk { distance } => (Profile::MinimumJerk, distance),
-    };
-    let distance = rule("trajectory.distance", validate::distance(distance))?;
+    let profile = trajectory::profile(&b.trajectory, fs, "trajectory")?;
+    let distance = rule(
+        "trajectory.distance",
+        validate::distance(b.trajectory.distance()),
+    )?;
     let (band, band_absolute) = settle_band(b.settle_band, distance)?;
     let sweep_of = match b.sweep.of {
         SweepKind::DesiredSettle => SweepOf::DesiredSettle,
@@ -179,6 +180,7 @@ pub fn build(b: &Bench) -> R<Study> {
             sweep_of,
             family: nominal.1,
             population,
+            design_space: design::space(b, fs)?,
             warnings: ctx.warnings.take(),
         }),
     )

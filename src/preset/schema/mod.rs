@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
+mod design;
 mod population;
+pub use design::{DesignSpec, ObjectiveSpec, ProfileGrid};
 pub use population::{Distribution, Perturbation, PopulationSpec};
 
 /// A complex number `(re, im)`; with `im ≠ 0` it stands for the conjugate pair.
@@ -50,6 +52,13 @@ pub struct Bench {
     /// An optional uncertain plant population.
     #[serde(default)]
     pub population: Option<PopulationSpec>,
+    /// The largest peak |u| a design may ask of the actuator (the robust design's
+    /// constraint), in the plant input's units.
+    #[serde(default)]
+    pub actuator_limit: Option<f64>,
+    /// The robust design's objective and search space.
+    #[serde(default)]
+    pub design: Option<DesignSpec>,
 }
 
 /// The settle band as a bench file writes it.
@@ -293,11 +302,88 @@ pub enum TrajectorySpec {
         /// Move distance `D`.
         distance: f64,
     },
+    /// Jerk-limited: each half's acceleration a trapezoid.
+    SCurve {
+        /// Move distance `D`.
+        distance: f64,
+        /// Fraction of each half spent ramping the acceleration, in `(0, 1]`.
+        jerk_fraction: f64,
+    },
     /// The minimum-jerk polynomial.
     MinimumJerk {
         /// Move distance `D`.
         distance: f64,
     },
+    /// The cycloid (sinusoidal acceleration).
+    Cycloid {
+        /// Move distance `D`.
+        distance: f64,
+    },
+    /// A profile convolved with an input shaper tuned to a mode.
+    Shaped {
+        /// Move distance `D`.
+        distance: f64,
+        /// The profile shaped.
+        profile: ShapeSpec,
+        /// The shaper.
+        shaper: ShaperSpec,
+        /// The mode's frequency, Hz.
+        hz: f64,
+        /// The mode's damping ratio.
+        zeta: f64,
+    },
+}
+
+impl TrajectorySpec {
+    /// The move distance.
+    pub fn distance(&self) -> f64 {
+        match *self {
+            TrajectorySpec::BangBang { distance }
+            | TrajectorySpec::SCurve { distance, .. }
+            | TrajectorySpec::MinimumJerk { distance }
+            | TrajectorySpec::Cycloid { distance }
+            | TrajectorySpec::Shaped { distance, .. } => distance,
+        }
+    }
+
+    /// The move distance, to change.
+    pub fn distance_mut(&mut self) -> &mut f64 {
+        match self {
+            TrajectorySpec::BangBang { distance }
+            | TrajectorySpec::SCurve { distance, .. }
+            | TrajectorySpec::MinimumJerk { distance }
+            | TrajectorySpec::Cycloid { distance }
+            | TrajectorySpec::Shaped { distance, .. } => distance,
+        }
+    }
+}
+
+/// A profile's shape, without its distance.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Bang-bang.
+    BangBang,
+    /// Jerk-limited.
+    SCurve {
+        /// Fraction of each half spent ramping the acceleration, in `(0, 1]`.
+        jerk_fraction: f64,
+    },
+    /// Minimum-jerk.
+    MinimumJerk,
+    /// Cycloid.
+    Cycloid,
+}
+
+/// An input shaper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+pub enum ShaperSpec {
+    /// Zero vibration (two impulses).
+    ZV,
+    /// Zero vibration and derivative (three impulses).
+    ZVD,
+    /// Extra-insensitive, 5 % at the mode (three impulses).
+    EI,
 }
 
 /// What the sweep values mean.

@@ -90,6 +90,12 @@ impl PopulationResult {
             .max_by(|x, y| x.min[arch].cmp(&y.min[arch]).then(y.index.cmp(&x.index)))
     }
 
+    /// The summary of `members` (in index order) at sweep value `value`: what a run
+    /// reports, whether its members ran here or were merged from shards.
+    pub fn from_members(value: f64, members: Vec<MemberResult>) -> Self {
+        Self::summarize(value, members)
+    }
+
     fn summarize(value: f64, members: Vec<MemberResult>) -> Self {
         let stats = |f: &dyn Fn(&MemberResult) -> PerArch<SettleTime>| {
             PerArch::from_fn(|a| {
@@ -137,12 +143,12 @@ impl Progress {
     }
 
     /// Before a member: false when the run was cancelled.
-    fn may_start(&self) -> bool {
+    pub(crate) fn may_start(&self) -> bool {
         !self.is_cancelled()
     }
 
     /// After a member: count it; false when the run was cancelled meanwhile.
-    fn tick(&self) -> bool {
+    pub(crate) fn tick(&self) -> bool {
         self.done.fetch_add(1, Ordering::Relaxed);
         !self.is_cancelled()
     }
@@ -195,6 +201,29 @@ impl Study {
             })
             .collect();
         members.map(|m| PopulationResult::summarize(self.value_at(shared.index), m))
+    }
+
+    /// Members `range` of `pop` (each from its own random stream, so a slice gives the
+    /// members a whole run gives), `at_value` at the sweep value of index `index`.
+    pub fn run_population_members(
+        &self,
+        pop: &Population,
+        range: std::ops::Range<usize>,
+        index: usize,
+    ) -> Vec<MemberResult> {
+        let shared = self.run_shared(pop, index);
+        range
+            .into_par_iter()
+            .map_init(Workspace::default, |ws, i| {
+                self.member_result(&shared, i, ws)
+            })
+            .collect()
+    }
+
+    /// The sweep value of index `index` (clamped to the sweep), as population runs
+    /// report it.
+    pub fn population_value(&self, index: usize) -> f64 {
+        self.value_at(index.min(self.sweep_values().len().saturating_sub(1)))
     }
 
     /// The work of running `count` members ([`Workspace::work`]'s unit): the mean

@@ -1,0 +1,161 @@
+//! `--design`: the robust design of each preset (the profile, its shape parameter and td
+//! that minimize the objective over the members), as a table, JSON or CSV.
+//!
+//! ```text
+//! Disk drive, 4th-order NMP — robust design over 1000 population members (ZPETC)
+//! objective p95 of ta; no actuator limit; 13 profiles × 29 td
+//!
+//! PI        profile           td     p95 ta [samples]  [ms]     peak |u|
+//! optimum   s-curve 0.3       2.25   …
+//! ```
+
+use std::{fmt::Write as _, io::Write};
+
+use super::{BatchError, Format, io_error};
+use crate::{
+    error::Short,
+    inverse::Arch,
+    report::{
+        self,
+        design::{DesignReport, PointReport},
+    },
+    study::Study,
+};
+
+/// The design of every study, in `format`; each study's work is held to `budget`
+/// (members: `members` or the population's count).
+pub fn run(
+    studies: &[(String, Study)],
+    members: Option<usize>,
+    budget: f64,
+    format: Format,
+    out: &mut dyn Write,
+) -> Result<(), BatchError> {
+    let mut total = 0.0;
+    let mut jobs = Vec::new();
+    for (id, s) in studies {
+        let count = members.unwrap_or_else(|| s.design_members());
+        let work = s.design_work(count);
+        total += work;
+        if total > budget {
+            return Err(BatchError::core(
+                id,
+                crate::Error::OverBudget {
+                    what: format!("the robust design of {:?}", s.name()),
+                    members: count,
+                    per_member: work / count.max(1) as f64,
+                    work: total,
+                    budget,
+                },
+            ));
+        }
+        jobs.push((id, s, count));
+    }
+    let reports: Vec<DesignReport> = jobs
+        .iter()
+        .map(|(id, s, count)| DesignReport::new(id, s, &s.robust_design(*count)))
+        .collect();
+    let text = match format {
+        Format::Table => reports.iter().map(table).collect::<Vec<_>>().join("\n"),
+        Format::Json => report::json::to_string_pretty(&reports)
+            .map(|s| format!("{s}\n"))
+            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?,
+        Format::Csv => report::csv::design_string(&reports),
+    };
+    out.write_all(text.as_bytes()).map_err(|e| io_error(&e))
+}
+
+/// The objective of a point, in samples and ms.
+fn objective(p: &PointReport) -> (String, String) {
+    match (p.objective_samples, p.objective_ms) {
+        (Some(s), Some(ms)) => (report::fixed(s, 2), report::fixed(ms, 4)),
+        _ => ("not settled".into(), String::new()),
+    }
+}
+
+/// One preset's design as text.
+pub fn table(r: &DesignReport) -> String {
+    let mut s = String::new();
+    let limit = r
+        .actuator_limit
+        .map_or("no actuator limit".to_string(), |l| {
+            format!("actuator limit peak |u| ≤ {}", Short(l))
+        });
+    let _ = writeln!(
+        s,
+        "{} — robust design over {} {} members ({})",
+        report::printable(&r.name),
+        r.members,
+        r.members_of,
+        r.method
+    );
+    let _ = writeln!(
+        s,
+        "objective {} of ta; {limit}; {} profiles × {} values of {}; {} unstable, {} invalid",
+        r.objective,
+        r.profiles.len(),
+        r.arch.pi.points.len() / r.profiles.len().max(1),
+        r.sweep_of,
+        r.unstable,
+        r.invalid
+    );
+    if !r.unreachable.is_empty() {
+        let _ = writeln!(
+            s,
+            "{} profile × {} pairs left out: the profile cannot reach that value",
+            r.unreachable.len(),
+            r.sweep_of
+        );
+    }
+    let head = format!("{} ta", r.objective);
+    for arch in Arch::ALL {
+        let a = &r.arch[arch];
+        let _ = writeln!(
+            s,
+            "\n{:<10} {:<34} {:>6}  {:>12}  {:>10}  {:>12}  {:>8}",
+            arch.name(),
+            "profile",
+            r.sweep_of,
+            format!("{head} [smp]"),
+            "[ms]",
+            "peak |u|",
+            "settled"
+        );
+        let row = |s: &mut String, label: &str, p: &PointReport| {
+            let (o, ms) = objective(p);
+            let over = match (p.within_limit, p.at_sweep_limit) {
+                (false, _) => " over the limit",
+                (true, true) => " (sweep limit)",
+                (true, false) => "",
+            };
+            let _ = writeln!(
+                s,
+                "{label:<10} {:<34} {:>6}  {o:>12}  {ms:>10}  {:>12}  {:>8}{over}",
+                report::printable(&p.profile),
+                report::fixed(p.value, 2),
+                report::fixed(p.peak_u, 3),
+                format!("{}/{}", p.settled, r.members),
+            );
+        };
+        match &a.optimum {
+            Some(p) => row(&mut s, "optimum", p),
+            None => {
+                let _ = writeln!(s, "optimum    none: no point settles within the limit");
+            }
+        }
+        if let Some(p) = &a.bang_bang {
+            row(&mut s, "bang-bang", p);
+        }
+        // The runners-up: the best of every other family.
+        for p in a.families.iter().skip(1) {
+            if Some(p) != a.bang_bang.as_ref() {
+                row(&mut s, "runner-up", p);
+            }
+        }
+        let _ = writeln!(s, "Pareto front ({head} against peak |u|):");
+        for p in &a.pareto {
+            row(&mut s, "", p);
+        }
+    }
+    s
+}

@@ -1,0 +1,156 @@
+//! A robust design's report: the optimum per architecture, the best of each profile
+//! family, the Pareto front of objective against peak `|u|`, and every point.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    inverse::{Arch, PerArch},
+    study::{ArchDesign, DesignPoint, RobustDesign, Study},
+};
+
+/// One preset's robust design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignReport {
+    /// Preset id.
+    pub preset: String,
+    /// Bench name.
+    pub name: String,
+    /// Inversion method.
+    pub method: String,
+    /// `p95`, `mean` or `worst` of the members' settle times.
+    pub objective: String,
+    /// Peak `|u|` allowed of any member, if limited.
+    pub actuator_limit: Option<f64>,
+    /// `population` or `cases`.
+    pub members_of: String,
+    /// Members judged.
+    pub members: usize,
+    /// Of which unstable (never settle).
+    pub unstable: usize,
+    /// Of which invalid draws (never settle).
+    pub invalid: usize,
+    /// What the sweep values mean (`td` or `tm`).
+    pub sweep_of: String,
+    /// Milliseconds per normalized unit.
+    pub unit_ms: f64,
+    /// Profiles searched.
+    pub profiles: Vec<String>,
+    /// Profile and sweep value pairs left out (the profile cannot reach that value).
+    pub unreachable: Vec<Unreachable>,
+    /// PI then CLI.
+    pub arch: PerArch<ArchDesignReport>,
+}
+
+/// A profile that cannot reach a sweep value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Unreachable {
+    /// Profile name.
+    pub profile: String,
+    /// Sweep value.
+    pub value: f64,
+}
+
+/// One architecture's design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArchDesignReport {
+    /// `pi` or `cli`.
+    pub arch: String,
+    /// The best point within the actuator limit (`null`: nothing settles within it).
+    pub optimum: Option<PointReport>,
+    /// The best bang-bang point (the paper's profile), if searched.
+    pub bang_bang: Option<PointReport>,
+    /// The best point of each profile family, best first (the optimum's family first).
+    pub families: Vec<PointReport>,
+    /// Points no other beats in both objective and peak `|u|`, by objective.
+    pub pareto: Vec<PointReport>,
+    /// Every point.
+    pub points: Vec<PointReport>,
+}
+
+/// One design point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointReport {
+    /// Profile name (with its parameter and shaper).
+    pub profile: String,
+    /// Profile family.
+    pub family: String,
+    /// Sweep value, normalized units.
+    pub value: f64,
+    /// The objective in samples (`null`: not settled).
+    pub objective_samples: Option<f64>,
+    /// The objective in milliseconds.
+    pub objective_ms: Option<f64>,
+    /// Members that settle.
+    pub settled: usize,
+    /// Largest peak `|u|` of any stable member.
+    pub peak_u: f64,
+    /// Within the actuator limit (always without one).
+    pub within_limit: bool,
+    /// True at the sweep's shortest value: the grid ends there, and a shorter value might
+    /// do better.
+    pub at_sweep_limit: bool,
+}
+
+impl DesignReport {
+    /// The report of `design`, run on `study` (preset `id`).
+    pub fn new(id: &str, study: &Study, design: &RobustDesign) -> Self {
+        let ms = 1000.0 / study.fs();
+        let shortest = study
+            .sweep_values()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let point = |p: &DesignPoint| PointReport {
+            profile: p.profile.name(),
+            family: p.profile.family(),
+            value: p.value,
+            objective_samples: p.objective,
+            objective_ms: p.objective.map(|o| o * ms),
+            settled: p.settled,
+            peak_u: p.peak_u,
+            within_limit: p.within_limit,
+            at_sweep_limit: p.value == shortest,
+        };
+        let arch = |a: Arch, d: &ArchDesign| ArchDesignReport {
+            arch: a.key().to_string(),
+            optimum: d.best().map(point),
+            bang_bang: d.bang_bang().map(point),
+            families: d.families.iter().map(|&i| point(&d.points[i])).collect(),
+            pareto: d.pareto.iter().map(|&i| point(&d.points[i])).collect(),
+            points: d.points.iter().map(point).collect(),
+        };
+        Self {
+            preset: id.to_string(),
+            name: study.name().to_string(),
+            method: study.design().method_label(),
+            objective: design.objective.name().to_string(),
+            actuator_limit: design.actuator_limit,
+            members_of: if design.over_population {
+                "population"
+            } else {
+                "cases"
+            }
+            .to_string(),
+            members: design.members,
+            unstable: design.unstable,
+            invalid: design.invalid,
+            sweep_of: study.sweep_of().key().to_string(),
+            unit_ms: study.unit_ms(),
+            profiles: study
+                .design_space()
+                .profiles
+                .iter()
+                .map(crate::seek::Profile::name)
+                .collect(),
+            unreachable: design
+                .unreachable
+                .iter()
+                .map(|(p, v)| Unreachable {
+                    profile: p.name(),
+                    value: *v,
+                })
+                .collect(),
+            arch: PerArch::from_fn(|a| arch(a, &design.arch[a])),
+        }
+    }
+}

@@ -1,0 +1,258 @@
+//! Robust design: the reported objective and peak |u| of every point against direct
+//! simulation of every member, a brute-force search over the same space finding the
+//! same optimum, the actuator limit, and the design block of a bench file.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use seekbench::{
+    inverse::Arch,
+    preset::{self, BUILTIN},
+    seek::{self, Horizon, Profile, SettleTime, Trajectory},
+    study::{CaseLoop, DesignPoint, Objective, RobustDesign, Study},
+};
+
+/// The disk drive with `extra` fields (a design block, a limit) and `count` members.
+fn disk_drive(count: usize, extra: &str) -> Study {
+    let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
+    let text = text.replace("count: 1000,", &format!("count: {count},"));
+    let end = text.rfind(')').unwrap();
+    let text = format!("{}{extra}\n{}", &text[..end], &text[end..]);
+    preset::load_str(&text).unwrap()
+}
+
+const SPACE: &str = "
+    design: (
+        objective: P95,
+        profiles: [
+            BangBang,
+            SCurve(jerk_fraction: [0.3, 1.0]),
+            Cycloid,
+            Shaped(profile: BangBang, shaper: ZV, hz: [5000.0], zeta: 0.1),
+            Shaped(profile: MinimumJerk, shaper: EI, hz: [3500.0], zeta: 0.04),
+        ],
+    ),";
+
+/// Every member's loop and its horizon (covering the design's longest trajectory).
+fn loops(s: &Study, count: usize) -> Vec<(CaseLoop, Horizon)> {
+    let longest = longest(s);
+    (0..count)
+        .map(|i| {
+            let p = match s.population() {
+                Some(pop) => pop.member(i, s.family(), s.fs()).plant.unwrap(),
+                None => s.cases()[i].plant.clone(),
+            };
+            let cl = CaseLoop::new(&p, s.design().compensator()).unwrap();
+            let h = s.horizon(&cl, longest);
+            (cl, h)
+        })
+        .collect()
+}
+
+/// The longest trajectory of the design space, samples (the horizon covers it).
+fn longest(s: &Study) -> usize {
+    let mut n = 0;
+    for &p in &s.design_space().profiles {
+        for &v in s.sweep_values() {
+            let t = s.trajectory_with(p, v);
+            if t.duration.is_finite() {
+                n = n.max(t.length());
+            }
+        }
+    }
+    n
+}
+
+/// Direct simulation of one design point on every member: settle times and peak |u|.
+fn direct(
+    s: &Study,
+    loops: &[(CaseLoop, Horizon)],
+    arch: Arch,
+    profile: Profile,
+    v: f64,
+) -> (Vec<SettleTime>, f64) {
+    let traj: Trajectory = s.trajectory_with(profile, v);
+    let mut ta = Vec::new();
+    let mut peak = 0.0_f64;
+    for (cl, horizon) in loops {
+        let seek = seek::run(s.design(), &cl.sim, arch, &traj, s.band(), horizon);
+        ta.push(seek.settle);
+        peak = peak.max(seek.signals.u.iter().fold(0.0_f64, |m, u| m.max(u.abs())));
+    }
+    (ta, peak)
+}
+
+/// The objective of a list of settle times, computed here from its definition.
+fn objective(o: Objective, ta: &[SettleTime]) -> Option<f64> {
+    let mut v: Vec<f64> = ta
+        .iter()
+        .map(|t| t.samples().map_or(f64::INFINITY, |k| k as f64))
+        .collect();
+    v.sort_by(f64::total_cmp);
+    let x = match o {
+        Objective::P95 => v[(0.95 * v.len() as f64).ceil() as usize - 1],
+        Objective::Worst => v[v.len() - 1],
+        Objective::Mean => v.iter().sum::<f64>() / v.len() as f64,
+    };
+    x.is_finite().then_some(x)
+}
+
+fn check_point(
+    s: &Study,
+    loops: &[(CaseLoop, Horizon)],
+    d: &RobustDesign,
+    arch: Arch,
+    p: &DesignPoint,
+) {
+    let (ta, peak) = direct(s, loops, arch, p.profile, p.value);
+    assert_eq!(
+        p.objective,
+        objective(d.objective, &ta),
+        "{arch:?} {} at {}",
+        p.profile.name(),
+        p.value
+    );
+    assert_eq!(p.settled, ta.iter().filter(|t| t.is_settled()).count());
+    assert!(
+        (p.peak_u - peak).abs() <= 1e-9 * peak,
+        "{arch:?} {} at {}: peak |u| {} vs {peak}",
+        p.profile.name(),
+        p.value,
+        p.peak_u
+    );
+}
+
+#[test]
+fn the_objective_at_the_optimum_is_that_of_every_member_simulated() {
+    let count = 120;
+    let s = disk_drive(count, SPACE);
+    let d = s.robust_design(count);
+    assert_eq!(d.members, count);
+    let loops = loops(&s, count);
+    for arch in Arch::ALL {
+        let a = &d.arch[arch];
+        let best = a.best().expect("the disk drive settles");
+        check_point(&s, &loops, &d, arch, best);
+        for &i in a.families.iter().chain(&a.pareto) {
+            check_point(&s, &loops, &d, arch, &a.points[i]);
+        }
+    }
+}
+
+#[test]
+fn a_brute_force_search_finds_the_same_optimum_under_each_objective() {
+    let count = 10;
+    for (objective_name, o) in [
+        ("P95", Objective::P95),
+        ("Mean", Objective::Mean),
+        ("Worst", Objective::Worst),
+    ] {
+        let space = SPACE.replace("objective: P95", &format!("objective: {objective_name}"));
+        let s = disk_drive(count, &space);
+        assert_eq!(s.design_space().objective, o);
+        let d = s.robust_design(count);
+        let loops = loops(&s, count);
+        for arch in Arch::ALL {
+            // Every (profile, td) simulated directly, ranked by the documented order.
+            let mut best: Option<(f64, f64, f64, Profile)> = None;
+            let mut points = 0;
+            for &p in &s.design_space().profiles {
+                for &v in s.sweep_values() {
+                    if !s.trajectory_with(p, v).duration.is_finite() {
+                        continue;
+                    }
+                    points += 1;
+                    let (ta, peak) = direct(&s, &loops, arch, p, v);
+                    let Some(obj) = objective(o, &ta) else {
+                        continue;
+                    };
+                    let better = best.is_none_or(|(bo, bp, bv, _)| {
+                        obj < bo
+                            || (obj == bo && peak < bp * (1.0 - 1e-12))
+                            || (obj == bo && (peak - bp).abs() <= 1e-12 * bp && v > bv)
+                    });
+                    if better {
+                        best = Some((obj, peak, v, p));
+                    }
+                }
+            }
+            assert_eq!(d.arch[arch].points.len(), points);
+            let (obj, _, v, p) = best.unwrap();
+            let found = d.arch[arch].best().unwrap();
+            assert_eq!(
+                (found.objective, found.value, found.profile),
+                (Some(obj), v, p),
+                "{objective_name} {arch:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_actuator_limit_excludes_what_it_must_and_nothing_else() {
+    let count = 40;
+    let free = disk_drive(count, SPACE).robust_design(count);
+    for arch in Arch::ALL {
+        let unlimited = free.arch[arch].best().unwrap();
+        // A limit below the unconstrained optimum's peak.
+        let limit = unlimited.peak_u * 0.5;
+        let s = disk_drive(count, &format!("{SPACE}\n    actuator_limit: {limit:e},"));
+        let d = s.robust_design(count);
+        let a = &d.arch[arch];
+        let best = a.best().unwrap();
+        assert!(best.peak_u <= limit);
+        let obj = |p: &DesignPoint| p.objective.unwrap_or(f64::INFINITY);
+        for p in &a.points {
+            assert_eq!(p.within_limit, p.peak_u <= limit);
+            if p.within_limit {
+                assert!(obj(p) >= obj(best));
+            }
+        }
+        assert!(obj(best) >= obj(unlimited));
+        // The front is the same with or without a limit: it shows the trade-off whole.
+        assert_eq!(a.pareto, free.arch[arch].pareto);
+    }
+}
+
+#[test]
+fn a_bench_without_a_population_designs_over_its_cases() {
+    let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
+    let start = text.find("    population: (").unwrap();
+    let text = format!("{}{}", &text[..start], ")\n");
+    let s = preset::load_str(&text).unwrap();
+    assert!(s.population().is_none());
+    let d = s.robust_design(s.design_members());
+    assert!(!d.over_population);
+    assert_eq!(d.members, 3);
+    // Every point judged over the three cases, simulated directly.
+    let loops = loops(&s, 3);
+    for arch in Arch::ALL {
+        let a = &d.arch[arch];
+        for &i in a.families.iter().chain(&a.pareto) {
+            check_point(&s, &loops, &d, arch, &a.points[i]);
+        }
+    }
+}
+
+#[test]
+fn design_blocks_with_mistakes_are_named() {
+    let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
+    let end = text.rfind(')').unwrap();
+    for (extra, field) in [
+        (
+            "design: (profiles: [SCurve(jerk_fraction: [0.5, 1.5])]),",
+            "design.profiles[0].jerk_fraction[1]",
+        ),
+        (
+            "design: (profiles: [Shaped(profile: BangBang, shaper: ZV, hz: [], zeta: 0.1)]),",
+            "design.profiles[0].hz",
+        ),
+        (
+            "design: (profiles: [Shaped(profile: BangBang, shaper: EI, hz: [100.0], zeta: 0.95)]),",
+            "design.profiles[0].zeta",
+        ),
+        ("actuator_limit: -1.0,", "actuator_limit"),
+    ] {
+        let bad = format!("{}{extra}\n{}", &text[..end], &text[end..]);
+        let e = preset::load_str(&bad).unwrap_err();
+        assert_eq!(e.path.as_deref(), Some(field), "{extra}: {e}");
+    }
+}
