@@ -178,9 +178,9 @@ fn the_readme_key_table_lists_every_key() {
         .iter()
         .map(|b| b.label)
         .filter(|l| {
-            // `1`–`5` names the five screen keys.
+            // `1`–`6` names the six screen keys.
             !(table.contains(&format!("`{l}`"))
-                || ["1", "2", "3", "4", "5"].contains(l) && table.contains("`1`–`5`"))
+                || ["1", "2", "3", "4", "5", "6"].contains(l) && table.contains("`1`–`6`"))
         })
         .collect();
     assert!(

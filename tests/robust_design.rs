@@ -13,10 +13,17 @@ use seekbench::{
 /// The disk drive with `extra` fields (a design block, a limit) and `count` members.
 fn disk_drive(count: usize, extra: &str) -> Study {
     let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
-    let text = text.replace("count: 1000,", &format!("count: {count},"));
-    let end = text.rfind(')').unwrap();
-    let text = format!("{}{extra}\n{}", &text[..end], &text[end..]);
-    preset::load_str(&text).unwrap()
+    let text = without_design(text).replace("count: 1000,", &format!("count: {count},"));
+    preset::load_str(&format!("{text}{extra}\n)\n")).unwrap()
+}
+
+/// The disk drive's text without its own design block (the last thing in the file) and
+/// without its closing parenthesis.
+fn without_design(text: &str) -> String {
+    let start = text
+        .find("    // The robust design (--design")
+        .expect("the disk drive declares a design");
+    text[..start].to_string()
 }
 
 const SPACE: &str = "
@@ -235,7 +242,7 @@ fn a_bench_without_a_population_designs_over_its_cases() {
 #[test]
 fn design_blocks_with_mistakes_are_named() {
     let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
-    let end = text.rfind(')').unwrap();
+    let text = without_design(text);
     for (extra, field) in [
         (
             "design: (profiles: [SCurve(jerk_fraction: [0.5, 1.5])]),",
@@ -251,7 +258,7 @@ fn design_blocks_with_mistakes_are_named() {
         ),
         ("actuator_limit: -1.0,", "actuator_limit"),
     ] {
-        let bad = format!("{}{extra}\n{}", &text[..end], &text[end..]);
+        let bad = format!("{text}{extra}\n)\n");
         let e = preset::load_str(&bad).unwrap_err();
         assert_eq!(e.path.as_deref(), Some(field), "{extra}: {e}");
     }

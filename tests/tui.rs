@@ -133,6 +133,8 @@ fn keys_change_the_state() {
     update(&mut a, Message::NextScreen);
     assert_eq!(a.ui.screen, Screen::Population);
     update(&mut a, Message::NextScreen);
+    assert_eq!(a.ui.screen, Screen::Design);
+    update(&mut a, Message::NextScreen);
     assert_eq!(a.ui.screen, Screen::Seek);
     // ASCII mode stays ASCII: `m` cannot switch to glyphs the terminal cannot draw.
     update(&mut a, key('m'));
@@ -199,6 +201,11 @@ fn every_screen_snapshot_in_ascii() {
     for (w, h) in [(80u16, 24u16), (140, 45)] {
         for s in Screen::ALL {
             update(&mut a, Message::Show(s));
+            // The design runs in the background: snapshot it finished.
+            while a.jobs.busy() {
+                a.poll_jobs();
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
             let t = render(&a, w, h);
             assert_ascii(&t, &format!("{s:?} {w}x{h}"));
             insta::assert_snapshot!(format!("{s:?}_{w}x{h}").to_lowercase(), t.backend());
@@ -556,6 +563,7 @@ mod disk {
                     break;
                 }
                 Some(Finished::Failed(why)) => panic!("{why}"),
+                Some(Finished::Design(_)) => panic!("no design was started"),
                 None => std::thread::sleep(std::time::Duration::from_millis(1)),
             }
         }
@@ -702,6 +710,11 @@ fn the_gallery_is_what_the_bench_draws() {
                 ),
             };
             update(&mut a, Message::Show(screen));
+            // The design runs in the background: show it finished.
+            while a.jobs.busy() {
+                a.poll_jobs();
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
             a.ui.zoom = zoom;
             let drawn: Vec<String> = text(&render(&a, 110, 32))
                 .lines()

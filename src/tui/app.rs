@@ -260,9 +260,7 @@ impl App {
                 self.selection = r.fit(self.selection);
                 self.results = Some(r);
                 self.cursor.k = self.cursor.k.min(self.seek_len().saturating_sub(1));
-                if self.ui.screen == Screen::Population {
-                    self.ensure_population();
-                }
+                self.ensure_screen_work();
             }
             Err(e) => {
                 self.results = None;
@@ -359,6 +357,48 @@ impl App {
         self.status = Some(format!("population: running {count} members on all cores…"));
     }
 
+    /// Start what the screen on view needs: the population, or the design.
+    pub fn ensure_screen_work(&mut self) {
+        match self.ui.screen {
+            Screen::Population => self.ensure_population(),
+            Screen::Design => self.ensure_design(),
+            _ => {}
+        }
+    }
+
+    /// Run the robust design (if it has not run for this study): small ones at once,
+    /// large ones in the background.
+    pub fn ensure_design(&mut self) {
+        let Some(r) = self.results.as_mut() else {
+            return;
+        };
+        if r.design.is_some() || r.design_refused.is_some() || self.jobs.design().is_some() {
+            return;
+        }
+        let count = r.study.design_members();
+        let work = r.study.design_work(count);
+        if work > self.budget {
+            let why = crate::Error::OverBudget {
+                what: "the robust design".into(),
+                members: count,
+                per_member: work / count.max(1) as f64,
+                work,
+                budget: self.budget,
+            }
+            .to_string();
+            self.status = Some(format!("design: {why}"));
+            r.design_refused = Some(why);
+            return;
+        }
+        let points = r.study.design_space().profiles.len() * r.study.sweep_values().len();
+        if count.saturating_mul(points) <= INLINE_MEMBER_POINTS {
+            r.design = Some(r.study.robust_design(count));
+            return;
+        }
+        self.jobs.start_design(r.study.clone(), count);
+        self.status = Some(format!("design: running {count} members on all cores…"));
+    }
+
     /// Keep the status message in the log if it is new since `before`.
     pub fn log_status(&mut self, before: Option<&str>) {
         if let Some(s) = &self.status {
@@ -383,6 +423,13 @@ impl App {
                 ));
                 if let Some(r) = self.results.as_mut() {
                     r.population = Some(*done);
+                }
+                true
+            }
+            Some(super::jobs::Finished::Design(done)) => {
+                self.status = Some(format!("design: {} members done", done.members));
+                if let Some(r) = self.results.as_mut() {
+                    r.design = Some(*done);
                 }
                 true
             }

@@ -12,7 +12,7 @@ use std::sync::{
     mpsc::{self, Receiver, TryRecvError},
 };
 
-use crate::study::{Population, PopulationResult, Study, population::Progress};
+use crate::study::{Population, PopulationResult, RobustDesign, Study, population::Progress};
 
 /// A population result and what it was run for.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,6 +110,8 @@ impl<T> Drop for Job<T> {
 pub enum Finished {
     /// A population run ended.
     Population(Box<PopulationDone>),
+    /// A robust design ended.
+    Design(Box<RobustDesign>),
     /// A job's worker ended without a result (it panicked).
     Failed(String),
 }
@@ -120,6 +122,7 @@ pub struct Jobs {
     population: Option<Job<PopulationDone>>,
     /// The sweep index the running population job is for.
     population_index: usize,
+    design: Option<Job<RobustDesign>>,
 }
 
 impl Jobs {
@@ -135,9 +138,24 @@ impl Jobs {
         }));
     }
 
+    /// Run the robust design of `study` over `count` members in the background; a
+    /// design job already running is cancelled.
+    pub fn start_design(&mut self, study: Study, count: usize) {
+        let label = format!("design over {count} members");
+        self.design = Some(Job::spawn(label, count, move |p| {
+            study.robust_design_with(count, p)
+        }));
+    }
+
+    /// The running design job, if any.
+    pub fn design(&self) -> Option<&Job<RobustDesign>> {
+        self.design.as_ref()
+    }
+
     /// Cancel every job (the preset or the design changed under them).
     pub fn cancel_all(&mut self) {
         self.population = None;
+        self.design = None;
     }
 
     /// The running population job, if any, and the sweep index it is for.
@@ -147,24 +165,40 @@ impl Jobs {
 
     /// True while any job runs.
     pub fn busy(&self) -> bool {
-        self.population.is_some()
+        self.population.is_some() || self.design.is_some()
     }
 
     /// `label done/total` of every running job, for the status line.
     pub fn describe(&self) -> Option<String> {
-        self.population
+        let jobs: Vec<String> = self
+            .population
             .as_ref()
-            .map(|j| format!("{}: {}/{} done", j.label, j.done(), j.total))
+            .map(|j| (&j.label, j.done(), j.total))
+            .into_iter()
+            .chain(self.design.as_ref().map(|j| (&j.label, j.done(), j.total)))
+            .map(|(l, d, t)| format!("{l}: {d}/{t} done"))
+            .collect();
+        (!jobs.is_empty()).then(|| jobs.join(", "))
     }
 
     /// A finished job's result, if one is there.
     pub fn poll(&mut self) -> Option<Finished> {
-        let job = self.population.as_mut()?;
+        if let Some(job) = self.population.as_mut() {
+            if let Some(got) = job.try_take() {
+                let label = job.label.clone();
+                self.population = None;
+                return Some(match got {
+                    Ok(done) => Finished::Population(Box::new(done)),
+                    Err(()) => Finished::Failed(format!("{label} stopped without a result")),
+                });
+            }
+        }
+        let job = self.design.as_mut()?;
         let got = job.try_take()?;
         let label = job.label.clone();
-        self.population = None;
+        self.design = None;
         Some(match got {
-            Ok(done) => Finished::Population(Box::new(done)),
+            Ok(done) => Finished::Design(Box::new(done)),
             Err(()) => Finished::Failed(format!("{label} stopped without a result")),
         })
     }

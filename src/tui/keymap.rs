@@ -128,6 +128,12 @@ pub const KEYMAP: &[Binding] = &[
         help: "population: ta histograms",
     },
     Binding {
+        keys: &[(KeyCode::Char('6'), NONE)],
+        label: "6",
+        message: Message::Show(Screen::Design),
+        help: "design: best profile and td, Pareto",
+    },
+    Binding {
         keys: &[(KeyCode::Tab, NONE)],
         label: "Tab",
         message: Message::NextScreen,

@@ -17,16 +17,19 @@ pub enum Screen {
     PoleZero,
     /// Histograms of the population's settle times.
     Population,
+    /// The robust design: the best profile and td over the members.
+    Design,
 }
 
 impl Screen {
     /// All screens in key order.
-    pub const ALL: [Screen; 5] = [
+    pub const ALL: [Screen; 6] = [
         Screen::Seek,
         Screen::Sweep,
         Screen::Frequency,
         Screen::PoleZero,
         Screen::Population,
+        Screen::Design,
     ];
 
     /// Tab title.
@@ -37,6 +40,7 @@ impl Screen {
             Screen::Frequency => "3 Frequency",
             Screen::PoleZero => "4 Poles & zeros",
             Screen::Population => "5 Population",
+            Screen::Design => "6 Design",
         }
     }
 
@@ -48,6 +52,7 @@ impl Screen {
             Screen::Frequency => "3 Freq",
             Screen::PoleZero => "4 P/Z",
             Screen::Population => "5 Pop",
+            Screen::Design => "6 Des",
         }
     }
 

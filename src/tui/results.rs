@@ -43,6 +43,10 @@ pub struct Results {
     pub population: Option<PopulationDone>,
     /// Why the population was not run (its estimated work is above the budget).
     pub population_refused: Option<String>,
+    /// The robust design, once the design screen asked for it.
+    pub design: Option<crate::study::RobustDesign>,
+    /// Why the design was not run (its estimated work is above the budget).
+    pub design_refused: Option<String>,
 }
 
 impl Results {
@@ -63,6 +67,8 @@ impl Results {
             population_refused: None,
             loop_poles,
             population: None,
+            design: None,
+            design_refused: None,
         })
     }
 
@@ -85,6 +91,7 @@ impl Results {
         self.study = self.study.with_band(band)?;
         self.analysis = self.analysis.with_band(&self.study)?;
         self.population = None;
+        self.design = None;
         self.reseek(sel)?;
         Ok(self)
     }

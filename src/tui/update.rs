@@ -164,9 +164,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         | Message::Restart
         | Message::Tick => cursor(app, msg),
     }
-    if app.ui.screen == Screen::Population {
-        app.ensure_population();
-    }
+    app.ensure_screen_work();
     None
 }
 

@@ -9,6 +9,7 @@
 //! ```
 
 mod bars;
+mod design;
 mod format;
 mod frequency;
 mod help;
@@ -142,6 +143,7 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
             Screen::Frequency => frequency::render(&ctx, r, screen, buf),
             Screen::PoleZero => polezero::render(&ctx, r, screen, buf),
             Screen::Population => population::render(&ctx, r, screen, buf),
+            Screen::Design => design::render(&ctx, r, screen, buf),
         },
         _ => load_error(&ctx, screen, buf),
     }

@@ -1,0 +1,210 @@
+//! Screen 6: the robust design. The Pareto front of the objective (p95, mean or worst
+//! `ta` over the members) against the largest peak `|u|` for PI and CLI, the optimum of
+//! each marked, and beneath it the optimum, the best bang-bang (the paper's profile) and
+//! the best of every other profile family.
+//!
+//! ```text
+//! +- Pareto: p95 ta [units] against peak |u| -- PI * CLI + (optimum O) ------+
+//! | 5 |+                                                                      |
+//! |   | ++**                                                                 |
+//! |   |      ****O                                                           |
+//! +--------------------------------------------------------------------------+
+//! +- p95 ta over 1000 population members, ZPETC, no actuator limit ---------+
+//! | PI  optimum    bang-bang * EI 5000 Hz ζ 0.1  td 1   4.75 (19)  |u| 59.0  |
+//! +--------------------------------------------------------------------------+
+//! ```
+
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    text::{Line, Span},
+    widgets::{Paragraph, Widget, Wrap},
+};
+
+use super::{Ctx, trim_float};
+use crate::{
+    inverse::Arch,
+    study::{ArchDesign, DesignPoint, RobustDesign},
+    tui::{
+        results::Results,
+        widgets::plot::{Axis, Plot, Series},
+    },
+};
+
+/// The glyph of each architecture's optimum.
+const OPTIMUM_GLYPH: char = 'O';
+
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let Some(d) = r.design.as_ref() else {
+        waiting(ctx, r, area, buf);
+        return;
+    };
+    let unit = r.study.time_unit();
+    let lines = table(ctx, r, d, unit);
+    let rows = (lines.len() as u16 + 2).min(area.height / 2);
+    let [plot, list] = Layout::vertical([Constraint::Min(0), Constraint::Length(rows)]).areas(area);
+    pareto(ctx, d, unit, plot, buf);
+    let limit = d
+        .actuator_limit
+        .map_or("no actuator limit".to_string(), |l| {
+            format!("peak |u| at most {}", trim_float(l))
+        });
+    let title = format!(
+        "{} ta over {} {} members, {}, {limit}",
+        d.objective.name(),
+        d.members,
+        if d.over_population {
+            "population"
+        } else {
+            "case"
+        },
+        r.study.design().method_label(),
+    );
+    Paragraph::new(lines)
+        .block(ctx.block(title))
+        .render(list, buf);
+}
+
+/// Why there is no design yet.
+fn waiting(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let msg = if let Some(job) = ctx.app.jobs.design() {
+        format!(
+            "Designing over {} members × {} profiles × {} sweep values on all cores; {} \
+             members done so far. The bench stays live; switching preset, band or method \
+             cancels the run.",
+            job.total,
+            r.study.design_space().profiles.len(),
+            r.study.sweep_values().len(),
+            job.done()
+        )
+    } else if let Some(why) = &r.design_refused {
+        format!("The design was not run: {why}.")
+    } else {
+        "The design has not run (see the status line).".to_string()
+    };
+    Paragraph::new(msg)
+        .wrap(Wrap { trim: false })
+        .block(ctx.block("design"))
+        .render(area, buf);
+}
+
+/// The objective of a point in normalized units.
+fn units(p: &DesignPoint, unit: f64) -> Option<f64> {
+    p.objective.map(|o| o / unit)
+}
+
+/// The Pareto fronts of the architectures on view, each optimum marked.
+fn pareto(ctx: &Ctx<'_>, d: &RobustDesign, unit: f64, area: Rect, buf: &mut Buffer) {
+    let (app, th) = (ctx.app, ctx.theme);
+    let mut title = vec![Span::styled(
+        format!(
+            "Pareto: {} ta [units] against peak |u| ",
+            d.objective.name()
+        ),
+        th.text(),
+    )];
+    let mut series = Vec::new();
+    let mut marks = Vec::new();
+    let (mut x_max, mut y_max) = (0.0_f64, 0.0_f64);
+    for arch in app.ui.view.shown() {
+        let (g, s) = th.arch(arch);
+        let a: &ArchDesign = &d.arch[arch];
+        let pts: Vec<(f64, f64)> = a
+            .pareto
+            .iter()
+            .filter_map(|&i| units(&a.points[i], unit).map(|y| (a.points[i].peak_u, y)))
+            .collect();
+        for &(x, y) in &pts {
+            x_max = x_max.max(x);
+            y_max = y_max.max(y);
+        }
+        title.push(Span::styled(format!("{} {g} ", arch.name()), s));
+        series.push(Series::line(pts, s, g));
+        if let Some(best) = a.best() {
+            if let Some(y) = units(best, unit) {
+                marks.push(Series::glyphs(vec![(best.peak_u, y)], s, OPTIMUM_GLYPH));
+            }
+        }
+    }
+    title.push(Span::styled(format!("(optimum {OPTIMUM_GLYPH})"), th.dim()));
+    let block = ctx.block(Line::from(title));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if !(x_max > 0.0 && y_max > 0.0 && x_max.is_finite()) {
+        return;
+    }
+    series.extend(marks);
+    let plot = Plot {
+        x: Axis::nice(0.0, x_max * 1.05, 5, |v| {
+            trim_float((v * 100.0).round() / 100.0)
+        }),
+        y: Axis::nice(0.0, y_max * 1.1, 4, |v| {
+            trim_float((v * 100.0).round() / 100.0)
+        }),
+        series,
+        markers: app.ui.markers,
+        ascii: app.ui.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+/// The optimum, bang-bang and the best of each other family, per architecture.
+fn table(ctx: &Ctx<'_>, r: &Results, d: &RobustDesign, unit: f64) -> Vec<Line<'static>> {
+    let th = ctx.theme;
+    let of = r.study.sweep_of().key();
+    let mut lines = vec![Line::from(Span::styled(
+        format!(
+            "{:<4}{:<10}{of:<6}{:<11}{:<9}profile",
+            "",
+            "",
+            format!("{} ta", d.objective.name()),
+            "peak |u|"
+        ),
+        th.dim(),
+    ))];
+    for arch in Arch::ALL {
+        let a = &d.arch[arch];
+        let style = th.arch(arch).1;
+        let row = |label: &str, p: &DesignPoint| {
+            let obj = match p.objective {
+                Some(o) => format!(
+                    "{} ({})",
+                    trim_float((o / unit * 100.0).round() / 100.0),
+                    trim_float(o)
+                ),
+                None => "not settled".into(),
+            };
+            let limit = if p.within_limit { "" } else { " over limit" };
+            Line::from(vec![
+                Span::styled(format!("{:<4}", arch.name()), style),
+                Span::styled(
+                    format!(
+                        "{label:<10}{:<6}{obj:<11}{:<9}{}{limit}",
+                        trim_float(p.value),
+                        trim_float((p.peak_u * 10.0).round() / 10.0),
+                        crate::report::printable(&p.profile.name()),
+                    ),
+                    th.text(),
+                ),
+            ])
+        };
+        match a.best() {
+            Some(p) => lines.push(row("optimum", p)),
+            None => lines.push(Line::from(Span::styled(
+                format!("{:<4}no point settles within the limit", arch.name()),
+                style,
+            ))),
+        }
+        if let Some(p) = a.bang_bang() {
+            lines.push(row("bang-bang", p));
+        }
+        for &i in a.families.iter().skip(1) {
+            let p = &a.points[i];
+            if Some(p) != a.bang_bang() {
+                lines.push(row("runner-up", p));
+            }
+        }
+    }
+    lines
+}

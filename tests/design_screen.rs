@@ -1,0 +1,102 @@
+//! Screen 6, the robust design: key 6 shows it, it holds what the core computes, a large
+//! design runs in the background with the bench live, and what it draws (snapshot).
+#![cfg(feature = "tui")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use ratatui::{
+    Terminal,
+    backend::TestBackend,
+    crossterm::event::{KeyCode, KeyEvent, KeyModifiers},
+};
+use seekbench::{
+    inverse::Arch,
+    preset,
+    tui::{
+        app::{App, PresetEntry, Screen},
+        effects,
+        keymap::message_for,
+        update::update,
+        view,
+    },
+};
+
+/// The bench on the disk drive with `count` population members.
+fn app(count: usize) -> App {
+    let ron = std::fs::read_to_string("presets/disk-drive.ron")
+        .unwrap()
+        .replace("count: 1000,", &format!("count: {count},"));
+    let entry = PresetEntry {
+        source: preset::Source {
+            id: "disk-drive".into(),
+            origin: preset::Origin::Builtin,
+            text: ron.clone(),
+            select_move: None,
+        },
+        study: Ok(preset::load_str(&ron).unwrap()),
+    };
+    App::new(vec![entry], true, false)
+}
+
+fn key(a: &mut App, c: char) {
+    let m = message_for(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)).unwrap();
+    if let Some(e) = update(a, m) {
+        effects::perform(a, e);
+    }
+}
+
+fn text(a: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| view::render(a, f)).unwrap();
+    let buf = t.backend().buffer();
+    (0..h)
+        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn key_6_shows_the_design_the_core_computes() {
+    let mut a = app(40);
+    key(&mut a, '6');
+    assert_eq!(a.ui.screen, Screen::Design);
+    let r = a.results.as_ref().unwrap();
+    let shown = r.design.as_ref().expect("a small design runs at once");
+    let direct = r.study.robust_design(40);
+    assert_eq!(shown, &direct);
+    let screen = text(&a, 150, 36);
+    for arch in Arch::ALL {
+        let best = direct.arch[arch].best().unwrap();
+        let name = best.profile.name().replace('ζ', "z");
+        let row = format!("{:<4}optimum", arch.name());
+        assert!(
+            screen
+                .lines()
+                .any(|l| l.contains(&row) && l.contains(&name)),
+            "{screen}"
+        );
+    }
+    insta::assert_snapshot!("design_screen_40_members", screen);
+}
+
+#[test]
+fn a_large_design_runs_in_the_background_and_a_new_band_cancels_it() {
+    let mut a = app(1000);
+    key(&mut a, '6');
+    assert!(a.jobs.design().is_some(), "1000 members run on a thread");
+    assert!(text(&a, 100, 30).contains("Designing over 1000 members"));
+    // A new band drops the running design and starts one for the new band.
+    key(&mut a, '}');
+    let band = a.results.as_ref().unwrap().study.band();
+    let mut polls = 0;
+    while a.results.as_ref().unwrap().design.is_none() {
+        a.poll_jobs();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        polls += 1;
+        assert!(polls < 30_000, "the design never finished");
+    }
+    let r = a.results.as_ref().unwrap();
+    let d = r.design.as_ref().unwrap();
+    assert_eq!(d.members, 1000);
+    assert_eq!(r.study.band(), band);
+    assert_eq!(d, &r.study.robust_design(1000));
+}
