@@ -234,6 +234,9 @@ fn shards(
                 "--shard writes its own JSON file; drop --format".into(),
             ));
         }
+        let slice = crate::report::shard::slice(sh.index, sh.of, count);
+        s.population_within(pop, slice.len(), run.budget)
+            .map_err(|e| BatchError::core(id, e))?;
         return super::shard::write(id, s, count, sh, out).map(|()| Outcome::Ok);
     }
     let merged = super::shard::merge(id, s, count, &opts.merge)?;
