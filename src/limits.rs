@@ -31,6 +31,8 @@ pub const MAX_SERIES_LENGTH: usize = 4000;
 pub const MAX_MEMBERS: usize = 1_000_000;
 /// Most profiles a robust design searches (each at every sweep value).
 pub const MAX_DESIGN_PROFILES: usize = 256;
+/// Most seeks of an adaptation run (`--seeks`).
+pub const MAX_ADAPT_SEEKS: u64 = 1000;
 /// Most draws in a population.
 pub const MAX_DRAWS: usize = 64;
 /// Most extra delay a population may draw, in samples.
@@ -182,6 +184,11 @@ fn run_limits() -> Vec<Limit> {
             format!("at most {MAX_DESIGN_PROFILES}, each at every sweep value"),
         ),
         row(
+            "adaptation seeks",
+            "--seeks",
+            format!("1 to {MAX_ADAPT_SEEKS} per run"),
+        ),
+        row(
             "population draws",
             "population.draws",
             format!("at most {MAX_DRAWS}; a member of order at most {MAX_ORDER}"),
@@ -258,6 +265,7 @@ mod tests {
             super::MAX_SERIES_LENGTH.to_string(),
             super::MAX_MEMBERS.to_string(),
             super::MAX_DESIGN_PROFILES.to_string(),
+            super::MAX_ADAPT_SEEKS.to_string(),
             super::MAX_DRAWS.to_string(),
             super::MAX_MEMBER_SWEEP_POINTS.to_string(),
             super::MAX_PROMPT_CHARS.to_string(),

@@ -9,6 +9,7 @@ use clap::{Parser, ValueEnum};
 use seekbench::{
     batch::{self, BatchError, Format, MethodChoice, Outcome, TraceRequest},
     inverse::{Arch, Method},
+    study::adapt::Learner,
 };
 
 const EXAMPLES: &str = "\
@@ -66,13 +67,8 @@ struct Cli {
     #[arg(long, value_enum, requires = "trace")]
     arch: Option<ArchArg>,
 
-    /// Sweep value of --trace in normalized units (on or off the sweep grid).
-    #[arg(
-        long,
-        value_name = "VALUE",
-        requires = "trace",
-        allow_negative_numbers = true
-    )]
+    /// Sweep value of --trace (or --adapt) in normalized units (on or off the sweep grid).
+    #[arg(long, value_name = "VALUE", allow_negative_numbers = true)]
     td: Option<f64>,
 
     /// Print CASE's loop gain and the PI/CLI yd → y responses (preview delay removed) on a
@@ -124,6 +120,31 @@ struct Cli {
     /// shard of it. Example: --merge shard-*.json
     #[arg(long, value_name = "FILES", requires = "population", num_args = 1..)]
     merge: Vec<PathBuf>,
+
+    /// Repeated seeks that learn, on a true plant: a CASE, a population member (member:I),
+    /// or every member (population). Each seek is designed from the current estimate of
+    /// the population's parameters (the model learner) or learned by norm-optimal ILC,
+    /// with measurement noise. Example: --batch disk-drive --adapt 'low-frequency error'
+    #[arg(long, value_name = "TARGET", requires = "batch", conflicts_with_all = ["trace", "freq", "golden", "population", "loops", "design"])]
+    adapt: Option<String>,
+
+    /// With --adapt: seeks per run.
+    #[arg(long, value_name = "N", requires = "adapt", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_ADAPT_SEEKS))]
+    seeks: u64,
+
+    /// With --adapt: measurement noise σ in output units; several (comma-separated) give
+    /// a table over them. Example: --noise 0,0.001,0.01
+    #[arg(long, value_name = "SIGMA", requires = "adapt", value_delimiter = ',', value_parser = parse_noise, default_value = "0", allow_negative_numbers = true)]
+    noise: Vec<f64>,
+
+    /// With --adapt: the noise seed.
+    #[arg(long, value_name = "S", requires = "adapt", default_value_t = 1)]
+    seed: u64,
+
+    /// With --adapt: who learns (both: the model learner and ILC; shaping: an online
+    /// search over td from measured settle times; all three).
+    #[arg(long, value_enum, requires = "adapt", default_value_t = LearnerArg::Both)]
+    learner: LearnerArg,
 
     /// Members of each population instead of the preset's count. Example: --members 10000
     #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_MEMBERS as u64))]
@@ -181,6 +202,24 @@ enum FormatArg {
     Table,
     Json,
     Csv,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LearnerArg {
+    Model,
+    Ilc,
+    Both,
+    Shaping,
+    All,
+}
+
+fn parse_noise(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!(
+            "must be a noise level σ ≥ 0 in output units, but is {s:?}"
+        )),
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -263,6 +302,10 @@ fn budget(cli: &Cli) -> f64 {
 }
 
 fn run_batch(cli: &Cli) -> ExitCode {
+    if cli.td.is_some() && cli.trace.is_none() && cli.adapt.is_none() {
+        say_error("--td goes with --trace or --adapt");
+        return ExitCode::from(2);
+    }
     let opts = batch::Options {
         paths: cli.paths.clone(),
         format: match cli.format {
@@ -287,6 +330,20 @@ fn run_batch(cli: &Cli) -> ExitCode {
         design: cli.design,
         shard: cli.shard,
         merge: cli.merge.clone(),
+        adapt: cli.adapt.as_ref().map(|t| batch::adapt::AdaptRequest {
+            target: t.clone(),
+            seeks: cli.seeks as usize,
+            noise: cli.noise.clone(),
+            seed: cli.seed,
+            learners: match cli.learner {
+                LearnerArg::Model => vec![Learner::Model],
+                LearnerArg::Ilc => vec![Learner::Ilc],
+                LearnerArg::Both => vec![Learner::Model, Learner::Ilc],
+                LearnerArg::Shaping => vec![Learner::Shaping],
+                LearnerArg::All => vec![Learner::Model, Learner::Ilc, Learner::Shaping],
+            },
+            value: cli.td,
+        }),
         members: cli.members.map(|m| m as usize),
         budget: budget(cli),
         method: match cli.method {

@@ -10,6 +10,7 @@
 //! Nothing here touches the terminal: output goes to the writers given, and every result
 //! comes from the [`report`](crate::report) layer the bench renders too.
 
+pub mod adapt;
 mod check;
 pub mod design;
 pub mod golden;
@@ -98,6 +99,8 @@ pub struct Options {
     pub shard: Option<shard::Shard>,
     /// With the population only: merge these shard files instead of running it.
     pub merge: Vec<PathBuf>,
+    /// Run seeks that learn instead of the sweep.
+    pub adapt: Option<adapt::AdaptRequest>,
 }
 
 /// How a batch run ended.
@@ -201,6 +204,12 @@ pub fn run(
             }
             loops::print(id, &study, out)?;
         }
+        return Ok(Outcome::Ok);
+    }
+    if let Some(req) = &opts.adapt {
+        let (id, study) = sources::single(&studies, "--adapt")?;
+        let study = sweeps::with_method(id, study, opts.method, "--adapt")?;
+        adapt::run(id, &study, req, opts.members, opts.format, out)?;
         return Ok(Outcome::Ok);
     }
     if opts.design {

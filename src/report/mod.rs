@@ -8,6 +8,7 @@
 //!   on: `--trace` and the bench's export write it through the same function.
 //! - [`csv`]: the sweep and population tables as CSV.
 
+pub mod adapt;
 pub mod csv;
 pub mod design;
 pub mod json;

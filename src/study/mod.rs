@@ -8,7 +8,9 @@
 //! - [`family`]: the physical description a plant was built from, so a mode can change.
 //! - [`population`]: uncertain plant populations, their runs and summaries.
 //! - [`robust`]: the profile and td that minimize a statistic over the members.
+//! - [`adapt`]: repeated seeks that learn: an adaptive model inverse against ILC.
 
+pub mod adapt;
 pub mod convolution;
 pub mod family;
 pub mod frequency;

@@ -1,0 +1,410 @@
+//! `--adapt CASE|member:I|population`: repeated seeks that learn (the model learner and
+//! ILC), as a table or JSON.
+//!
+//! ```text
+//! seekbench --batch disk-drive --adapt 'low-frequency error' --seeks 5
+//! seekbench --batch disk-drive --adapt 'low-frequency error' --noise 0,0.001,0.01
+//! seekbench --batch disk-drive --adapt population --seeks 10 --noise 0.001
+//! ```
+
+use std::{fmt::Write as _, io::Write};
+
+use super::{BatchError, Format, io_error};
+use crate::{
+    error::Short,
+    inverse::Arch,
+    report::{
+        self,
+        adapt::{AdaptReport, PopulationAdaptReport},
+    },
+    study::{
+        Study,
+        adapt::{AdaptOptions, Learner},
+    },
+};
+
+/// Noise realizations (seeds `seed`, `seed + 1`, …) per level of a noise table.
+pub const NOISE_SEEDS: u64 = 8;
+
+/// What an adaptation run asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptRequest {
+    /// A case name, `member:I`, or `population`.
+    pub target: String,
+    /// Seeks per run.
+    pub seeks: usize,
+    /// Noise levels σ (output units), one run each.
+    pub noise: Vec<f64>,
+    /// Noise seed.
+    pub seed: u64,
+    /// Learners.
+    pub learners: Vec<Learner>,
+    /// Sweep value (default: the sweep's shortest).
+    pub value: Option<f64>,
+}
+
+/// Run `req` on preset `id` and print it.
+pub fn run(
+    id: &str,
+    s: &Study,
+    req: &AdaptRequest,
+    members: Option<usize>,
+    format: Format,
+    out: &mut dyn Write,
+) -> Result<(), BatchError> {
+    let value = req.value.unwrap_or_else(|| {
+        s.sweep_values()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    });
+    let opts = |noise: f64| AdaptOptions {
+        seeks: req.seeks,
+        noise,
+        seed: req.seed,
+        learners: req.learners.clone(),
+        value,
+    };
+    let ctx = s.adapt_context().map_err(|e| BatchError::core(id, e))?;
+    let learners: Vec<&str> = req.learners.iter().map(|l| l.name()).collect();
+    let head = |noise: &str| {
+        format!(
+            "{} — adaptation on {}: {} seeks at {} {}, noise σ {noise} (seed {}), {}\n",
+            report::printable(s.name()),
+            report::printable(&req.target),
+            req.seeks,
+            s.sweep_of().key(),
+            Short(value),
+            req.seed,
+            s.design().method_label()
+        )
+    };
+    if req.target == "population" {
+        let pop = s.population().ok_or_else(|| {
+            BatchError::Usage(format!("--adapt population: {id} declares no population"))
+        })?;
+        let count = members.unwrap_or(pop.count);
+        let noise = single_noise(req)?;
+        let gaps = s.adapt_population(&ctx, count, &opts(noise));
+        let rep = PopulationAdaptReport::new(&gaps, &learners);
+        let text = match format {
+            Format::Json => json(&serde_json::json!({
+                "schema": "seekbench.adapt-population/1",
+                "preset": id, "value": value, "noise": noise, "seeks": req.seeks,
+                "seed": req.seed, "report": rep,
+            }))?,
+            Format::Table => head(&Short(noise).to_string()) + &population_table(&rep),
+            Format::Csv => {
+                return Err(BatchError::Usage(
+                    "--adapt prints a table or JSON; use --format json".into(),
+                ));
+            }
+        };
+        return write(out, &text);
+    }
+    let (plant, truth) = target(id, s, &ctx, &req.target)?;
+    let mut reports = Vec::new();
+    // One noise level: one run. Several: NOISE_SEEDS realizations of each.
+    let seeds = if req.noise.len() == 1 { 1 } else { NOISE_SEEDS };
+    for &noise in &req.noise {
+        for k in 0..seeds {
+            let o = AdaptOptions {
+                seed: req.seed + k,
+                ..opts(noise)
+            };
+            let r = s
+                .adapt_in(&ctx, &plant, truth.clone(), &o)
+                .map_err(|e| BatchError::core(id, e))?;
+            reports.push(AdaptReport::new(&r, noise));
+        }
+    }
+    let text = match format {
+        Format::Json => json(&serde_json::json!({
+            "schema": "seekbench.adapt/1", "preset": id, "target": req.target,
+            "value": value, "seeks": req.seeks, "seed": req.seed, "runs": reports,
+        }))?,
+        Format::Table if reports.len() == 1 => {
+            head(&Short(req.noise[0]).to_string()) + &seek_table(&reports[0], s)
+        }
+        Format::Table => {
+            let levels: Vec<String> = req.noise.iter().map(|n| Short(*n).to_string()).collect();
+            head(&levels.join(", ")) + &noise_table(&reports, seeds as usize)
+        }
+        Format::Csv => {
+            return Err(BatchError::Usage(
+                "--adapt prints a table or JSON; use --format json".into(),
+            ));
+        }
+    };
+    write(out, &text)
+}
+
+/// Write `text` with no trailing blanks on its lines.
+fn write(out: &mut dyn Write, text: &str) -> Result<(), BatchError> {
+    let mut t: String = text
+        .lines()
+        .map(str::trim_end)
+        .collect::<Vec<_>>()
+        .join("\n");
+    t.push('\n');
+    out.write_all(t.as_bytes()).map_err(|e| io_error(&e))
+}
+
+fn single_noise(req: &AdaptRequest) -> Result<f64, BatchError> {
+    match req.noise[..] {
+        [n] => Ok(n),
+        _ => Err(BatchError::Usage(
+            "--adapt population takes one --noise level".into(),
+        )),
+    }
+}
+
+fn json(v: &serde_json::Value) -> Result<String, BatchError> {
+    report::json::to_string_pretty(v)
+        .map(|s| format!("{s}\n"))
+        .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))
+}
+
+/// The true plant of a target, and its parameters where known.
+fn target(
+    id: &str,
+    s: &Study,
+    ctx: &crate::study::adapt::AdaptContext,
+    name: &str,
+) -> Result<(crate::lti::Zpk, Option<Vec<f64>>), BatchError> {
+    if let Some(i) = name.strip_prefix("member:") {
+        let i: usize = i.trim().parse().map_err(|_| {
+            BatchError::Usage(format!("--adapt {name:?}: member:I takes a member index"))
+        })?;
+        let m = s
+            .population_member(i)
+            .ok_or_else(|| BatchError::Usage(format!("--adapt: {id} declares no population")))?;
+        let truth = ctx.values_of(&m.params);
+        let plant = m.plant.map_err(|e| BatchError::core(id, e))?;
+        return Ok((plant, truth));
+    }
+    let c = s.case_index(name).ok_or_else(|| {
+        let names: Vec<String> = s.cases().iter().map(|c| format!("{:?}", c.name)).collect();
+        BatchError::Usage(format!(
+            "--adapt {name:?}: {id} has no such case; give one of {}, member:I, or population",
+            names.join(", ")
+        ))
+    })?;
+    Ok((s.cases()[c].plant.clone(), None))
+}
+
+fn ta(v: Option<usize>) -> String {
+    v.map_or("n/s".into(), |k| k.to_string())
+}
+
+fn params(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.6}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// One plant: every seek, then the generalization table.
+fn seek_table(r: &AdaptReport, s: &Study) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "estimating {} from {} (nominal){}",
+        r.names.join(", "),
+        params(&r.nominal),
+        r.truth
+            .as_ref()
+            .map_or(String::new(), |t| format!("; truth {}", params(t)))
+    );
+    for run in &r.runs {
+        let arch = if run.arch == "pi" {
+            Arch::Pi
+        } else {
+            Arch::Cli
+        };
+        let _ = writeln!(
+            o,
+            "\n{} {}  seek  ta [smp]  oracle  fixed  ‖e‖        {}",
+            arch.name(),
+            run.learner,
+            if run.learner == "model" {
+                "estimate used"
+            } else {
+                ""
+            }
+        );
+        for k in 0..run.ta_samples.len() {
+            let _ = writeln!(
+                o,
+                "         {:>4}  {:>8}  {:>6}  {:>5}  {:<10.3e} {}",
+                k + 1,
+                ta(run.ta_samples[k]),
+                ta(run.oracle_samples[k]),
+                ta(r.fixed_ta_samples[arch].get(k).copied().flatten()),
+                run.error_norm[k],
+                params(run.params.get(k).map_or(&[][..], Vec::as_slice))
+            );
+        }
+        if run.learner == "model" {
+            let _ = writeln!(o, "         final estimate {}", params(&run.final_params));
+        }
+        for n in &run.notes {
+            let _ = writeln!(o, "         note: {n}");
+        }
+    }
+    let _ = writeln!(
+        o,
+        "\nmodel learner within one sample of the oracle at every {} after: PI {}, CLI {} seeks",
+        s.sweep_of().key(),
+        r.seeks_to_oracle.pi.map_or("no".into(), |k| k.to_string()),
+        r.seeks_to_oracle.cli.map_or("no".into(), |k| k.to_string()),
+    );
+    let _ = writeln!(
+        o,
+        "\ngeneralization (no noise), ta [smp]: oracle / fixed / model / ilc\n{:>6}  {:<24} {:<24}",
+        s.sweep_of().key(),
+        "PI",
+        "CLI"
+    );
+    for g in &r.generalization {
+        let cell = |a: Arch| {
+            format!(
+                "{} / {} / {} / {}",
+                ta(g.oracle[a]),
+                ta(g.fixed[a]),
+                ta(g.model[a]),
+                ta(g.ilc[a])
+            )
+        };
+        let _ = writeln!(
+            o,
+            "{:>6}  {:<24} {:<24}",
+            report::fixed(g.value, 2),
+            cell(Arch::Pi),
+            cell(Arch::Cli)
+        );
+    }
+    o
+}
+
+/// Several noise levels, each over its realizations: convergence (the most seeks any
+/// realization needed), the estimate's bias and spread, the worst last-seek gap.
+fn noise_table(reports: &[AdaptReport], seeds: usize) -> String {
+    let mut o = String::new();
+    let truth = reports.first().and_then(|r| r.truth.clone());
+    let _ = writeln!(
+        o,
+        "{seeds} noise realizations per level; estimate: mean ± sd over them{}",
+        truth.as_ref().map_or(String::new(), |t| format!(
+            ", bias = mean − truth ({})",
+            params(t)
+        ))
+    );
+    let _ = writeln!(
+        o,
+        "{:>8}  {:>8}  {:>8}  {:<30}  {:<30}  worst last seek − oracle [smp]: PI model/ilc, CLI model/ilc",
+        "noise σ", "PI seeks", "CLI seeks", "PI estimate", "CLI estimate"
+    );
+    for level in reports.chunks(seeds.max(1)) {
+        let worst_seeks = |a: Arch| {
+            level
+                .iter()
+                .map(|r| r.seeks_to_oracle[a])
+                .try_fold(0, |m, k| k.map(|k| m.max(k)))
+                .map_or("no".into(), |k| k.to_string())
+        };
+        let est = |arch: &str| {
+            let v: Vec<f64> = level
+                .iter()
+                .filter_map(|r| {
+                    r.runs
+                        .iter()
+                        .find(|x| x.learner == "model" && x.arch == arch)
+                        .and_then(|x| x.final_params.first().copied())
+                })
+                .collect();
+            if v.is_empty() {
+                return "-".to_string();
+            }
+            let n = v.len() as f64;
+            let mean = v.iter().sum::<f64>() / n;
+            let sd = (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt();
+            let bias = truth
+                .as_ref()
+                .and_then(|t| t.first())
+                .map_or(String::new(), |t| format!(" ({:+.1e})", mean - t));
+            format!("{mean:.4} ± {sd:.1e}{bias}")
+        };
+        let worst_gap = |learner: &str, arch: &str| {
+            level
+                .iter()
+                .filter_map(|r| {
+                    let x = r
+                        .runs
+                        .iter()
+                        .find(|x| x.learner == learner && x.arch == arch)?;
+                    let k = x.ta_samples.len().checked_sub(1)?;
+                    Some(match (x.ta_samples[k], x.oracle_samples[k]) {
+                        (Some(a), Some(b)) => a as i64 - b as i64,
+                        _ => i64::MAX,
+                    })
+                })
+                .max()
+                .map_or("-".into(), |g| {
+                    if g == i64::MAX {
+                        "n/s".into()
+                    } else {
+                        format!("{g:+}")
+                    }
+                })
+        };
+        let _ = writeln!(
+            o,
+            "{:>8}  {:>8}  {:>8}  {:<30}  {:<30}  {} / {}, {} / {}",
+            Short(level[0].noise).to_string(),
+            worst_seeks(Arch::Pi),
+            worst_seeks(Arch::Cli),
+            est("pi"),
+            est("cli"),
+            worst_gap("model", "pi"),
+            worst_gap("ilc", "pi"),
+            worst_gap("model", "cli"),
+            worst_gap("ilc", "cli"),
+        );
+    }
+    o
+}
+
+fn population_table(r: &PopulationAdaptReport) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{} members ({} not run); ta − oracle ta [samples], n/s: not settled",
+        r.members,
+        r.skipped.len()
+    );
+    for (title, rows) in [
+        ("last seek, at the run's td", &r.at_value),
+        ("minimum over the sweep (no noise)", &r.at_minimum),
+    ] {
+        let _ = writeln!(
+            o,
+            "\n{title}\n  arch  learner  median    p95  worst  within 1 sample"
+        );
+        for g in rows {
+            let f = |v: Option<i64>| v.map_or("n/s".into(), |x| format!("{x:+}"));
+            let _ = writeln!(
+                o,
+                "  {:<4}  {:<7}  {:>6}  {:>5}  {:>5}  {}/{}",
+                g.arch,
+                g.learner,
+                f(g.median),
+                f(g.p95),
+                f(g.worst),
+                g.within_one,
+                r.members - r.skipped.len()
+            );
+        }
+    }
+    o
+}

@@ -1,0 +1,189 @@
+//! Adaptation reports: one true plant seek by seek with the generalization table, a noise
+//! study, or a population's gaps to the oracle.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    inverse::{Arch, PerArch},
+    seek::SettleTime,
+    study::adapt::{
+        AdaptResult,
+        population::{GapStats, MemberGaps, WHO},
+    },
+};
+
+/// One adaptation run on one true plant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AdaptReport {
+    /// Measurement noise σ, output units.
+    pub noise: f64,
+    /// The estimated parameters.
+    pub names: Vec<String>,
+    /// Their nominal values (the first estimate).
+    pub nominal: Vec<f64>,
+    /// Their true values, where known.
+    pub truth: Option<Vec<f64>>,
+    /// Without adaptation, seek by seek, PI then CLI (samples; `null`: not settled).
+    pub fixed_ta_samples: PerArch<Vec<Option<usize>>>,
+    /// Every learner on every architecture.
+    pub runs: Vec<RunReport>,
+    /// Model learner: seeks until its design is within one sample of the oracle at every
+    /// sweep value (no noise); `null`: not within the run.
+    pub seeks_to_oracle: PerArch<Option<usize>>,
+    /// After learning, every sweep value (no noise).
+    pub generalization: Vec<GeneralizationReport>,
+}
+
+/// One learner on one architecture.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// `model` or `ilc`.
+    pub learner: String,
+    /// `pi` or `cli`.
+    pub arch: String,
+    /// Each seek's settle time, samples.
+    pub ta_samples: Vec<Option<usize>>,
+    /// The oracle's on the same seek and noise.
+    pub oracle_samples: Vec<Option<usize>>,
+    /// The estimate each seek was designed from (model learner).
+    pub params: Vec<Vec<f64>>,
+    /// `‖q^(n+d) yd − y_m‖` per seek.
+    pub error_norm: Vec<f64>,
+    /// The estimate after the last seek (model learner).
+    pub final_params: Vec<f64>,
+    /// Estimates kept out by the safety checks, and why.
+    pub notes: Vec<String>,
+}
+
+/// One sweep value after learning.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeneralizationReport {
+    /// Sweep value.
+    pub value: f64,
+    /// Designed from the true plant, PI then CLI.
+    pub oracle: PerArch<Option<usize>>,
+    /// The nominal design.
+    pub fixed: PerArch<Option<usize>>,
+    /// Designed from the model learner's estimate.
+    pub model: PerArch<Option<usize>>,
+    /// ILC (its signal at the value it learned; the nominal design elsewhere).
+    pub ilc: PerArch<Option<usize>>,
+}
+
+fn samples(v: &[SettleTime]) -> Vec<Option<usize>> {
+    v.iter().map(|t| t.samples()).collect()
+}
+
+fn per(p: &PerArch<SettleTime>) -> PerArch<Option<usize>> {
+    p.map(SettleTime::samples)
+}
+
+impl AdaptReport {
+    /// The report of `r`, run with noise `noise`.
+    pub fn new(r: &AdaptResult, noise: f64) -> Self {
+        Self {
+            noise,
+            names: r.names.clone(),
+            nominal: r.nominal.clone(),
+            truth: r.truth.clone(),
+            fixed_ta_samples: r.fixed.as_ref().map(|v| samples(v)),
+            runs: r
+                .runs
+                .iter()
+                .map(|run| RunReport {
+                    learner: run.learner.name().to_string(),
+                    arch: run.arch.key().to_string(),
+                    ta_samples: run.seeks.iter().map(|s| s.ta.samples()).collect(),
+                    oracle_samples: run.seeks.iter().map(|s| s.oracle.samples()).collect(),
+                    params: run.seeks.iter().map(|s| s.params.clone()).collect(),
+                    error_norm: run.seeks.iter().map(|s| s.error_norm).collect(),
+                    final_params: run.final_params.clone(),
+                    notes: run.seeks.iter().filter_map(|s| s.note.clone()).collect(),
+                })
+                .collect(),
+            seeks_to_oracle: r.seeks_to_oracle,
+            generalization: r
+                .generalization
+                .iter()
+                .map(|g| GeneralizationReport {
+                    value: g.value,
+                    oracle: per(&g.oracle),
+                    fixed: per(&g.fixed),
+                    model: per(&g.model),
+                    ilc: per(&g.ilc),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A population's gaps to the oracle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PopulationAdaptReport {
+    /// Members run.
+    pub members: usize,
+    /// Members that could not be run, and why.
+    pub skipped: Vec<(usize, String)>,
+    /// Per architecture, per learner (`none`, `model`, `ilc`): the last seek at the run's
+    /// value, minus the oracle's, samples.
+    pub at_value: Vec<GapRow>,
+    /// The same at each member's minimum over the sweep (no noise).
+    pub at_minimum: Vec<GapRow>,
+}
+
+/// One line of gap statistics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GapRow {
+    /// `pi` or `cli`.
+    pub arch: String,
+    /// `none`, `model` or `ilc`.
+    pub learner: String,
+    /// Median gap, samples (`null`: not settled).
+    pub median: Option<i64>,
+    /// 95th percentile.
+    pub p95: Option<i64>,
+    /// Worst.
+    pub worst: Option<i64>,
+    /// Members within one sample of the oracle.
+    pub within_one: usize,
+}
+
+impl PopulationAdaptReport {
+    /// The report of members' gaps; `learners` says which columns ran.
+    pub fn new(gaps: &[MemberGaps], learners: &[&str]) -> Self {
+        let rows = |f: &dyn Fn(&MemberGaps) -> &PerArch<[Option<i64>; 3]>| {
+            let mut out = Vec::new();
+            for a in Arch::ALL {
+                for (w, who) in WHO.iter().enumerate() {
+                    if w > 0 && !learners.contains(who) {
+                        continue;
+                    }
+                    let v: Vec<Option<i64>> = gaps
+                        .iter()
+                        .filter(|g| g.skipped.is_none())
+                        .map(|g| f(g)[a][w])
+                        .collect();
+                    let s = GapStats::of(&v);
+                    out.push(GapRow {
+                        arch: a.key().to_string(),
+                        learner: (*who).to_string(),
+                        median: s.median,
+                        p95: s.p95,
+                        worst: s.worst,
+                        within_one: s.within_one,
+                    });
+                }
+            }
+            out
+        };
+        Self {
+            members: gaps.len(),
+            skipped: gaps
+                .iter()
+                .filter_map(|g| g.skipped.clone().map(|s| (g.index, s)))
+                .collect(),
+            at_value: rows(&|g| &g.at_value),
+            at_minimum: rows(&|g| &g.at_minimum),
+        }
+    }
+}

@@ -1,0 +1,149 @@
+//! Adaptation over a population: every member its own true plant, the same seeks and
+//! noise seed, summarized as the distribution of (settle time − oracle's) per learner.
+
+use rayon::prelude::*;
+
+use super::{AdaptContext, AdaptOptions, AdaptResult, Learner};
+use crate::{
+    inverse::{Arch, PerArch},
+    seek::SettleTime,
+    study::Study,
+};
+
+/// Who made the seek: no learning, or a learner.
+pub const WHO: [&str; 3] = ["none", "model", "ilc"];
+// Shaping searches td, so its gap at one td is not comparable: the population summary
+// leaves it out.
+
+/// One member's gaps to the oracle, samples (`None`: one of the two never settles).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemberGaps {
+    /// Index.
+    pub index: usize,
+    /// The member's true parameters.
+    pub truth: Vec<f64>,
+    /// The last seek at the run's value: `[none, model, ilc]` per architecture.
+    pub at_value: PerArch<[Option<i64>; 3]>,
+    /// The minimum over the sweep (no noise): `[none, model, ilc]` per architecture.
+    pub at_minimum: PerArch<[Option<i64>; 3]>,
+    /// Why the member was not run, if it was not.
+    pub skipped: Option<String>,
+}
+
+/// Percentiles of gaps; a gap that is `None` ranks above all.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GapStats {
+    /// Median.
+    pub median: Option<i64>,
+    /// 95th percentile (nearest rank).
+    pub p95: Option<i64>,
+    /// Worst.
+    pub worst: Option<i64>,
+    /// Members within one sample of the oracle.
+    pub within_one: usize,
+}
+
+impl GapStats {
+    /// Statistics of `gaps`.
+    pub fn of(gaps: &[Option<i64>]) -> Self {
+        let mut v: Vec<i64> = gaps.iter().map(|g| g.unwrap_or(i64::MAX)).collect();
+        v.sort_unstable();
+        let n = v.len();
+        let rank = |p: f64| -> Option<i64> {
+            if n == 0 {
+                return None;
+            }
+            let r = ((p * n as f64).ceil() as usize).clamp(1, n);
+            Some(v[r - 1]).filter(|&x| x != i64::MAX)
+        };
+        Self {
+            median: rank(0.5),
+            p95: rank(0.95),
+            worst: rank(1.0),
+            within_one: v.iter().filter(|&&g| g <= 1).count(),
+        }
+    }
+}
+
+fn gap(a: SettleTime, oracle: SettleTime) -> Option<i64> {
+    Some(a.samples()? as i64 - oracle.samples()? as i64)
+}
+
+fn minimum(rows: impl Iterator<Item = SettleTime>) -> SettleTime {
+    rows.min().unwrap_or(SettleTime::NotSettled)
+}
+
+impl Study {
+    /// Adaptation on members `0..count` of the population, each from the nominal.
+    pub fn adapt_population(
+        &self,
+        ctx: &AdaptContext,
+        count: usize,
+        opts: &AdaptOptions,
+    ) -> Vec<MemberGaps> {
+        let Some(pop) = self.population() else {
+            return Vec::new();
+        };
+        (0..count)
+            .into_par_iter()
+            .map(|i| {
+                let m = pop.member(i, self.family(), self.fs());
+                let truth = ctx.set.values_of(&m.params).unwrap_or_default();
+                let run = m
+                    .plant
+                    .and_then(|p| self.adapt_in(ctx, &p, Some(truth.clone()), opts));
+                match run {
+                    Ok(r) => gaps(i, truth, &r),
+                    Err(e) => MemberGaps {
+                        index: i,
+                        truth,
+                        at_value: PerArch::from_fn(|_| [None; 3]),
+                        at_minimum: PerArch::from_fn(|_| [None; 3]),
+                        skipped: Some(e.to_string()),
+                    },
+                }
+            })
+            .collect()
+    }
+}
+
+fn gaps(index: usize, truth: Vec<f64>, r: &AdaptResult) -> MemberGaps {
+    let last = |learner: Learner, a: Arch| {
+        r.runs
+            .iter()
+            .find(|x| x.learner == learner && x.arch == a)
+            .and_then(|x| x.seeks.last())
+            .and_then(|s| gap(s.ta, s.oracle))
+    };
+    let oracle_last = |a: Arch| {
+        r.runs
+            .iter()
+            .find(|x| x.arch == a)
+            .and_then(|x| x.seeks.last())
+            .map(|s| s.oracle)
+    };
+    let at_value = PerArch::from_fn(|a| {
+        let fixed = r.fixed[a].last().copied();
+        [
+            fixed.zip(oracle_last(a)).and_then(|(f, o)| gap(f, o)),
+            last(Learner::Model, a),
+            last(Learner::Ilc, a),
+        ]
+    });
+    let at_minimum = PerArch::from_fn(|a| {
+        let g = &r.generalization;
+        let oracle = minimum(g.iter().map(|row| row.oracle[a]));
+        [
+            gap(minimum(g.iter().map(|row| row.fixed[a])), oracle),
+            gap(minimum(g.iter().map(|row| row.model[a])), oracle),
+            gap(minimum(g.iter().map(|row| row.ilc[a])), oracle),
+        ]
+    });
+    MemberGaps {
+        index,
+        truth,
+        at_value,
+        at_minimum,
+        skipped: None,
+    }
+}

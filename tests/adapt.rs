@@ -1,0 +1,189 @@
+//! Seeks that learn: the model learner recovers the true parameters when the plant is in
+//! its class, does nothing when the plant is the model, ILC's error falls monotonically on
+//! the nominal plant, and a seeded run is reproducible bit for bit.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use seekbench::{
+    inverse::Arch,
+    preset::{self, BUILTIN},
+    study::{
+        Study,
+        adapt::{AdaptOptions, Learner},
+    },
+};
+
+fn disk_drive() -> Study {
+    let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
+    preset::load_str(text).unwrap()
+}
+
+fn opts(seeks: usize, noise: f64, learners: Vec<Learner>) -> AdaptOptions {
+    AdaptOptions {
+        seeks,
+        noise,
+        seed: 7,
+        learners,
+        value: 1.0,
+    }
+}
+
+#[test]
+fn without_noise_the_estimate_converges_to_the_true_parameters() {
+    let s = disk_drive();
+    let case = s.case_index("low-frequency error").unwrap();
+    let plant = s.cases()[case].plant.clone();
+    let r = s
+        .adapt(
+            &plant,
+            Some(vec![40.0]),
+            &opts(3, 0.0, vec![Learner::Model]),
+        )
+        .unwrap();
+    assert_eq!(r.names, vec!["mode0.hz".to_string()]);
+    assert_eq!(r.nominal, vec![90.0]);
+    for run in &r.runs {
+        let hz = run.final_params[0];
+        assert!((hz - 40.0).abs() <= 1e-6 * 40.0, "{:?}: {hz}", run.arch);
+        // From the second seek on, the design is the true plant's: the oracle's time.
+        for s in &run.seeks[1..] {
+            assert_eq!(s.ta, s.oracle, "{:?}", run.arch);
+        }
+    }
+}
+
+#[test]
+fn with_the_true_plant_equal_to_the_model_nothing_moves() {
+    let s = disk_drive();
+    let plant = s.cases()[s.case_index("nominal").unwrap()].plant.clone();
+    let r = s
+        .adapt(&plant, None, &opts(3, 0.0, vec![Learner::Model]))
+        .unwrap();
+    for run in &r.runs {
+        assert!(
+            (run.final_params[0] - 90.0).abs() <= 1e-9 * 90.0,
+            "{:?}: {}",
+            run.arch,
+            run.final_params[0]
+        );
+        let fixed = &r.fixed[run.arch];
+        for (k, seek) in run.seeks.iter().enumerate() {
+            assert_eq!(seek.ta, fixed[k]);
+            assert_eq!(seek.ta, seek.oracle);
+        }
+    }
+}
+
+#[test]
+fn ilc_error_falls_monotonically_on_the_nominal_plant() {
+    let s = disk_drive();
+    let plant = s.cases()[s.case_index("nominal").unwrap()].plant.clone();
+    let r = s
+        .adapt(&plant, None, &opts(8, 0.0, vec![Learner::Ilc]))
+        .unwrap();
+    for run in &r.runs {
+        let norms: Vec<f64> = run.seeks.iter().map(|s| s.error_norm).collect();
+        assert!(norms[0] > 0.0, "{:?}: nothing to learn", run.arch);
+        // Never up (beyond the last digits once it has converged), and far down.
+        for w in norms.windows(2) {
+            assert!(w[1] <= w[0] * (1.0 + 1e-12), "{:?}: {norms:?}", run.arch);
+        }
+        assert!(norms[7] < 0.1 * norms[0], "{:?}: {norms:?}", run.arch);
+    }
+}
+
+#[test]
+fn a_seeded_run_is_reproducible_bit_for_bit() {
+    let s = disk_drive();
+    let plant = s.cases()[s.case_index("low-frequency error").unwrap()]
+        .plant
+        .clone();
+    let o = opts(3, 1e-3, vec![Learner::Model, Learner::Ilc]);
+    let a = s.adapt(&plant, Some(vec![40.0]), &o).unwrap();
+    let b = s.adapt(&plant, Some(vec![40.0]), &o).unwrap();
+    assert_eq!(a, b);
+    let c = s
+        .adapt(&plant, Some(vec![40.0]), &AdaptOptions { seed: 8, ..o })
+        .unwrap();
+    assert_ne!(a, c, "another seed, other noise");
+    assert_eq!(a.runs.len(), 4);
+    assert!(
+        a.runs
+            .iter()
+            .any(|r| r.arch == Arch::Cli && r.learner == Learner::Ilc)
+    );
+}
+
+fn seekbench(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn batch_json_holds_every_seek_and_the_oracle() {
+    let o = seekbench(&[
+        "--batch",
+        "disk-drive",
+        "--adapt",
+        "member:3",
+        "--seeks",
+        "3",
+        "--noise",
+        "0.001",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["schema"], "seekbench.adapt/1");
+    let run = &v["runs"][0];
+    assert_eq!(run["noise"], 0.001);
+    let runs = run["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4, "model and ILC on PI and CLI");
+    for r in runs {
+        assert_eq!(r["ta_samples"].as_array().unwrap().len(), 3);
+        assert_eq!(r["oracle_samples"].as_array().unwrap().len(), 3);
+        if r["learner"] == "model" {
+            // Seek 1 is designed from the nominal's 90 Hz.
+            assert_eq!(r["params"][0][0], 90.0);
+        }
+    }
+    // The truth of a member is its drawn parameter.
+    let s = disk_drive();
+    let m = s.population_member(3).unwrap();
+    assert_eq!(run["truth"][0].as_f64().unwrap(), m.params[0].1);
+}
+
+#[test]
+fn adapt_mistakes_are_named() {
+    let e = |args: &[&str]| {
+        let o = seekbench(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        String::from_utf8(o.stderr).unwrap()
+    };
+    let m = e(&["--batch", "disk-drive", "--adapt", "no such case"]);
+    assert!(m.contains("has no such case"), "{m}");
+    let m = e(&["--batch", "minimum-phase", "--adapt", "nominal"]);
+    assert!(m.contains("declares no population"), "{m}");
+    let m = e(&["--batch", "disk-drive", "--td", "1"]);
+    assert!(m.contains("--td goes with --trace or --adapt"), "{m}");
+    let m = e(&[
+        "--batch",
+        "disk-drive",
+        "--adapt",
+        "nominal",
+        "--noise",
+        "-1",
+    ]);
+    assert!(m.contains("noise level"), "{m}");
+    let m = e(&[
+        "--batch",
+        "disk-drive",
+        "--adapt",
+        "nominal",
+        "--td",
+        "0.01",
+    ]);
+    assert!(m.contains("sweep value"), "{m}");
+}
