@@ -24,6 +24,7 @@ fn opts(seeks: usize, noise: f64, learners: Vec<Learner>) -> AdaptOptions {
         seed: 7,
         learners,
         value: 1.0,
+        keep_signals: false,
     }
 }
 

@@ -100,3 +100,50 @@ fn a_large_design_runs_in_the_background_and_a_new_band_cancels_it() {
     assert_eq!(r.study.band(), band);
     assert_eq!(d, &r.study.robust_design(1000));
 }
+
+#[test]
+fn key_7_shows_seeks_that_learn_on_the_selected_case() {
+    let mut a = app(1000);
+    a.selection.case = 1; // low-frequency error
+    let sel = a.selection;
+    a.results.as_mut().unwrap().reseek(&sel).unwrap();
+    key(&mut a, '7');
+    assert_eq!(a.ui.screen, Screen::Adapt);
+    let r = a.results.as_ref().unwrap();
+    let (case, index, shown) = r.adapt.as_ref().unwrap();
+    assert_eq!((*case, *index), (1, a.selection.sweep_index));
+    let shown = shown.as_ref().unwrap();
+    let study = &r.study;
+    let direct = study
+        .adapt(
+            &study.cases()[1].plant,
+            None,
+            &seekbench::study::adapt::AdaptOptions {
+                seeks: seekbench::tui::app::ADAPT_SEEKS,
+                noise: seekbench::tui::app::ADAPT_NOISE * study.distance().abs(),
+                seed: 1,
+                learners: vec![
+                    seekbench::study::adapt::Learner::Model,
+                    seekbench::study::adapt::Learner::Ilc,
+                ],
+                value: study.sweep_values()[*index],
+                keep_signals: true,
+            },
+        )
+        .unwrap();
+    assert_eq!(shown, &direct);
+    // Left steps back through the seeks, End goes to the last.
+    let last = seekbench::tui::app::ADAPT_SEEKS - 1;
+    assert_eq!(a.adapt_seek, last);
+    for _ in 0..3 {
+        let m = message_for(KeyEvent::new(KeyCode::Left, KeyModifiers::NONE)).unwrap();
+        update(&mut a, m);
+    }
+    assert_eq!(a.adapt_seek, last - 3);
+    let screen = text(&a, 150, 40);
+    assert!(
+        screen.contains(&format!("seek {} of", last - 2)),
+        "{screen}"
+    );
+    insta::assert_snapshot!("adapt_screen_low_frequency_error", screen);
+}

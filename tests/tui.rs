@@ -135,6 +135,8 @@ fn keys_change_the_state() {
     update(&mut a, Message::NextScreen);
     assert_eq!(a.ui.screen, Screen::Design);
     update(&mut a, Message::NextScreen);
+    assert_eq!(a.ui.screen, Screen::Adapt);
+    update(&mut a, Message::NextScreen);
     assert_eq!(a.ui.screen, Screen::Seek);
     // ASCII mode stays ASCII: `m` cannot switch to glyphs the terminal cannot draw.
     update(&mut a, key('m'));

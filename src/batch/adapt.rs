@@ -64,6 +64,7 @@ pub fn run(
         seed: req.seed,
         learners: req.learners.clone(),
         value,
+        keep_signals: false,
     };
     let ctx = s.adapt_context().map_err(|e| BatchError::core(id, e))?;
     let learners: Vec<&str> = req.learners.iter().map(|l| l.name()).collect();

@@ -127,6 +127,8 @@ pub struct App {
     /// The frequency cursor, in 1/[`FREQ_STEPS_PER_DECADE`] decades from 1 kHz (so
     /// 1 kHz and every decade from it are reached exactly).
     pub freq_step: i32,
+    /// The seek the adapt screen shows (from 0).
+    pub adapt_seek: usize,
     /// The seek pinned for comparison.
     pub pinned: Option<Pinned>,
     /// The path prompt of `o`, while it is open.
@@ -194,6 +196,7 @@ impl App {
             budget: crate::limits::WORK_BUDGET,
             log: Vec::new(),
             freq_step: 0,
+            adapt_seek: ADAPT_SEEKS - 1,
             pinned: None,
             prompt: None,
         };
@@ -362,6 +365,7 @@ impl App {
         match self.ui.screen {
             Screen::Population => self.ensure_population(),
             Screen::Design => self.ensure_design(),
+            Screen::Adapt => self.ensure_adapt(),
             _ => {}
         }
     }
@@ -397,6 +401,41 @@ impl App {
         }
         self.jobs.start_design(r.study.clone(), count);
         self.status = Some(format!("design: running {count} members on all cores…"));
+    }
+
+    /// Run the seeks that learn on the selected case at the selected sweep value, if
+    /// they have not run for them ([`ADAPT_SEEKS`] seeks, noise [`ADAPT_NOISE`] of the
+    /// move, both learners).
+    pub fn ensure_adapt(&mut self) {
+        let (case, index) = (self.selection.case, self.selection.sweep_index);
+        let Some(r) = self.results.as_mut() else {
+            return;
+        };
+        if r.adapt
+            .as_ref()
+            .is_some_and(|(c, i, _)| (*c, *i) == (case, index))
+        {
+            return;
+        }
+        let (Some(c), Some(&value)) =
+            (r.study.cases().get(case), r.study.sweep_values().get(index))
+        else {
+            return;
+        };
+        let opts = crate::study::adapt::AdaptOptions {
+            seeks: ADAPT_SEEKS,
+            noise: ADAPT_NOISE * r.study.distance().abs(),
+            seed: 1,
+            learners: vec![
+                crate::study::adapt::Learner::Model,
+                crate::study::adapt::Learner::Ilc,
+            ],
+            value,
+            keep_signals: true,
+        };
+        let plant = c.plant.clone();
+        let result = r.study.adapt(&plant, None, &opts);
+        r.adapt = Some((case, index, result));
     }
 
     /// Keep the status message in the log if it is new since `before`.
@@ -441,6 +480,12 @@ impl App {
         }
     }
 }
+
+/// Seeks of the adapt screen.
+pub const ADAPT_SEEKS: usize = 10;
+
+/// Measurement noise of the adapt screen, as a fraction of the move.
+pub const ADAPT_NOISE: f64 = 1e-3;
 
 /// Populations up to this many members × sweep points run at once (about 20 ms on the
 /// disk drive's 1000 members); larger ones on a background thread, the bench live.

@@ -134,6 +134,12 @@ pub const KEYMAP: &[Binding] = &[
         help: "design: best profile and td, Pareto",
     },
     Binding {
+        keys: &[(KeyCode::Char('7'), NONE)],
+        label: "7",
+        message: Message::Show(Screen::Adapt),
+        help: "adapt: seeks that learn, this case",
+    },
+    Binding {
         keys: &[(KeyCode::Tab, NONE)],
         label: "Tab",
         message: Message::NextScreen,

@@ -19,17 +19,20 @@ pub enum Screen {
     Population,
     /// The robust design: the best profile and td over the members.
     Design,
+    /// Seeks that learn on the selected case.
+    Adapt,
 }
 
 impl Screen {
     /// All screens in key order.
-    pub const ALL: [Screen; 6] = [
+    pub const ALL: [Screen; 7] = [
         Screen::Seek,
         Screen::Sweep,
         Screen::Frequency,
         Screen::PoleZero,
         Screen::Population,
         Screen::Design,
+        Screen::Adapt,
     ];
 
     /// Tab title.
@@ -41,6 +44,7 @@ impl Screen {
             Screen::PoleZero => "4 Poles & zeros",
             Screen::Population => "5 Population",
             Screen::Design => "6 Design",
+            Screen::Adapt => "7 Adapt",
         }
     }
 
@@ -53,6 +57,7 @@ impl Screen {
             Screen::PoleZero => "4 P/Z",
             Screen::Population => "5 Pop",
             Screen::Design => "6 Des",
+            Screen::Adapt => "7 Ada",
         }
     }
 

@@ -47,6 +47,12 @@ pub struct Results {
     pub design: Option<crate::study::RobustDesign>,
     /// Why the design was not run (its estimated work is above the budget).
     pub design_refused: Option<String>,
+    /// Seeks that learn, for (case, sweep index), once the adapt screen asked for them.
+    pub adapt: Option<(
+        usize,
+        usize,
+        crate::Result<crate::study::adapt::AdaptResult>,
+    )>,
 }
 
 impl Results {
@@ -69,6 +75,7 @@ impl Results {
             population: None,
             design: None,
             design_refused: None,
+            adapt: None,
         })
     }
 
@@ -92,6 +99,7 @@ impl Results {
         self.analysis = self.analysis.with_band(&self.study)?;
         self.population = None;
         self.design = None;
+        self.adapt = None;
         self.reseek(sel)?;
         Ok(self)
     }

@@ -153,6 +153,16 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         {
             freq_cursor(app, msg);
         }
+        Message::StepBack | Message::StepForward | Message::End
+            if app.ui.screen == Screen::Adapt =>
+        {
+            let last = super::app::ADAPT_SEEKS - 1;
+            app.adapt_seek = match msg {
+                Message::StepBack => app.adapt_seek.saturating_sub(1),
+                Message::StepForward => (app.adapt_seek + 1).min(last),
+                _ => last,
+            };
+        }
         Message::PlayPause
         | Message::StepBack
         | Message::StepForward

@@ -78,6 +78,8 @@ pub struct AdaptOptions {
     pub learners: Vec<Learner>,
     /// The sweep value (normalized units) the seeks are made at.
     pub value: f64,
+    /// Keep each seek's true position (for plotting; off for populations).
+    pub keep_signals: bool,
 }
 
 /// One seek of a learner.
@@ -93,6 +95,8 @@ pub struct SeekOutcome {
     pub error_norm: f64,
     /// Why the newest estimate was not used, if it was not.
     pub note: Option<String>,
+    /// The true position, when the run keeps signals.
+    pub y: Vec<f64>,
 }
 
 /// One learner on one architecture.
@@ -158,6 +162,7 @@ struct Bench<'a> {
     yd: Vec<f64>,
     n: usize,
     noise: Vec<Vec<f64>>,
+    keep: bool,
 }
 
 impl Bench<'_> {
@@ -319,6 +324,7 @@ impl Study {
             yd: trajectory.samples(n),
             n,
             noise,
+            keep: opts.keep_signals,
         };
         let oracle_design = self.design_for(true_plant)?;
         let nominal = self.design();
@@ -512,6 +518,7 @@ fn model_run(
             params: good.0.clone(),
             error_norm,
             note,
+            y: if bench.keep { y } else { Vec::new() },
         });
         // The fit sees the first samples, where the move excites the loop.
         let w = FIT_WINDOW.min(y_m.len());
@@ -553,6 +560,7 @@ fn ilc_run(
             params: Vec::new(),
             error_norm,
             note: None,
+            y: if bench.keep { y } else { Vec::new() },
         });
         match arch {
             Arch::Pi => learner.update(&mut u_ff, &e),
@@ -620,6 +628,7 @@ fn shaping_run(
             params: vec![values[j]],
             error_norm: 0.0,
             note: None,
+            y: if bench.keep { y } else { Vec::new() },
         });
         j = next_value(&measured, best_measured(&measured).unwrap_or(j));
     }

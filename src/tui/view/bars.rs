@@ -98,7 +98,7 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         let keys: [(&str, &str); 10] = [
             ("q", "quit"),
             ("?", "help"),
-            ("1-6", "screen"),
+            ("1-7", "screen"),
             ("a", "PI/CLI"),
             ("[]", "td"),
             ("{}", "band"),

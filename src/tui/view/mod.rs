@@ -8,6 +8,7 @@
 //! +- hints / status ------------------------+   +- hints / status --------------------+
 //! ```
 
+mod adapt;
 mod bars;
 mod design;
 mod format;
@@ -144,6 +145,7 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
             Screen::PoleZero => polezero::render(&ctx, r, screen, buf),
             Screen::Population => population::render(&ctx, r, screen, buf),
             Screen::Design => design::render(&ctx, r, screen, buf),
+            Screen::Adapt => adapt::render(&ctx, r, screen, buf),
         },
         _ => load_error(&ctx, screen, buf),
     }

@@ -1,0 +1,273 @@
+//! Screen 7: seeks that learn, on the selected case at the selected td. Above, `ta` seek by
+//! seek for the model learner (the architecture's glyph) and ILC (`+` PI, `x` CLI) against
+//! the oracle (`.`); in the middle, the true position of the seek under the cursor for each
+//! run; below, that seek's figures and the model learner's estimate. `←`/`→` step through
+//! the seeks.
+//!
+//! ```text
+//! +- ta [samples] per seek: PI * model + ilc, CLI o model x ilc, . oracle ---+
+//! | 20|*                                                                     |
+//! | 10| ******* . . .                                                        |
+//! +- y at seek 3 ------------------------------------------------------------+
+//! +- seek 3 of 10, noise 0.1 % of the move ---------------------------------+
+//! | PI  model  ta 10 (oracle 10, fixed 20)  estimate mode0.hz 40.000000      |
+//! +--------------------------------------------------------------------------+
+//! ```
+
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    text::{Line, Span},
+    widgets::{Paragraph, Widget, Wrap},
+};
+
+use super::{Ctx, trim_float};
+use crate::{
+    inverse::Arch,
+    study::adapt::{AdaptResult, Learner, LearnerRun},
+    tui::{
+        app::ADAPT_NOISE,
+        results::Results,
+        theme::{BAND_GLYPH, YD_GLYPH},
+        widgets::plot::{Axis, Plot, Series},
+    },
+};
+
+/// The ILC's glyph for an architecture.
+fn ilc_glyph(arch: Arch) -> char {
+    match arch {
+        Arch::Pi => '+',
+        Arch::Cli => 'x',
+    }
+}
+
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+    let result = match r.adapt.as_ref().map(|(_, _, a)| a) {
+        Some(Ok(a)) => a,
+        Some(Err(e)) => {
+            message(
+                ctx,
+                &format!("Seeks that learn cannot run on this bench: {e}."),
+                area,
+                buf,
+            );
+            return;
+        }
+        None => {
+            message(
+                ctx,
+                "The seeks have not run (see the status line).",
+                area,
+                buf,
+            );
+            return;
+        }
+    };
+    let k = ctx.app.adapt_seek.min(
+        result
+            .runs
+            .first()
+            .map_or(0, |x| x.seeks.len())
+            .saturating_sub(1),
+    );
+    let lines = table(ctx, result, k);
+    let rows = (lines.len() as u16 + 2).min(area.height / 3);
+    let [top, mid, bottom] = Layout::vertical([
+        Constraint::Ratio(1, 2),
+        Constraint::Ratio(1, 2),
+        Constraint::Length(rows),
+    ])
+    .areas(area);
+    per_seek(ctx, result, k, top, buf);
+    position(ctx, r, result, k, mid, buf);
+    Paragraph::new(lines)
+        .block(ctx.block(format!(
+            "seek {} of {} ({} {}), noise {} % of the move, {}",
+            k + 1,
+            result.runs.first().map_or(0, |x| x.seeks.len()),
+            ctx.sym("←→", "<>"),
+            "step",
+            trim_float(100.0 * ADAPT_NOISE),
+            r.study.design().method_label()
+        )))
+        .render(bottom, buf);
+}
+
+fn message(ctx: &Ctx<'_>, msg: &str, area: Rect, buf: &mut Buffer) {
+    Paragraph::new(msg.to_string())
+        .wrap(Wrap { trim: false })
+        .block(ctx.block("adapt"))
+        .render(area, buf);
+}
+
+fn runs<'a>(ctx: &Ctx<'_>, a: &'a AdaptResult) -> Vec<&'a LearnerRun> {
+    let shown: Vec<Arch> = ctx.app.ui.view.shown().collect();
+    a.runs.iter().filter(|r| shown.contains(&r.arch)).collect()
+}
+
+/// `ta` seek by seek, every run, and the oracle.
+fn per_seek(ctx: &Ctx<'_>, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buffer) {
+    let th = ctx.theme;
+    let mut title = vec![Span::styled("ta [samples] per seek: ", th.text())];
+    let mut series = Vec::new();
+    let mut y_max = 1.0_f64;
+    let n = a.runs.first().map_or(0, |x| x.seeks.len());
+    for run in runs(ctx, a) {
+        let (g, s) = th.arch(run.arch);
+        let glyph = if run.learner == Learner::Ilc {
+            ilc_glyph(run.arch)
+        } else {
+            g
+        };
+        let pts: Vec<(f64, f64)> = run
+            .seeks
+            .iter()
+            .enumerate()
+            .filter_map(|(i, x)| x.ta.samples().map(|t| ((i + 1) as f64, t as f64)))
+            .collect();
+        y_max = pts.iter().map(|p| p.1).fold(y_max, f64::max);
+        title.push(Span::styled(
+            format!("{} {} {glyph}  ", run.arch.name(), run.learner.name()),
+            s,
+        ));
+        series.push(Series::line(pts, s, glyph));
+        if run.learner == Learner::Model {
+            let oracle: Vec<(f64, f64)> = run
+                .seeks
+                .iter()
+                .enumerate()
+                .filter_map(|(i, x)| x.oracle.samples().map(|t| ((i + 1) as f64, t as f64)))
+                .collect();
+            series.insert(0, Series::glyphs(oracle, th.reference(), YD_GLYPH));
+        }
+    }
+    title.push(Span::styled(format!("{YD_GLYPH} oracle"), th.dim()));
+    series.push(Series::line(
+        vec![((k + 1) as f64, 0.0), ((k + 1) as f64, y_max * 1.1)],
+        th.cursor(),
+        '|',
+    ));
+    let block = ctx.block(Line::from(title));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let plot = Plot {
+        x: Axis::linear(1.0, n.max(2) as f64, n.clamp(2, 6), |v| {
+            trim_float(v.round())
+        }),
+        y: Axis::nice(0.0, y_max * 1.1, 3, |v| trim_float(v.round())),
+        series,
+        markers: ctx.app.ui.markers,
+        ascii: ctx.app.ui.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+/// The true position of seek `k` of every run, with the band.
+fn position(ctx: &Ctx<'_>, r: &Results, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buffer) {
+    let th = ctx.theme;
+    let d = r.study.distance();
+    let unit = r.study.time_unit();
+    let window = (a.trajectory.length() as f64 * 4.0 + 4.0 * unit) as usize;
+    let block = ctx.block(format!("y at seek {} [units of time]", k + 1));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let mut series = Vec::new();
+    let (mut lo, mut hi) = (0.0_f64.min(d), 0.0_f64.max(d));
+    let band = r.study.band_width();
+    for edge in [d - band, d + band] {
+        series.push(Series::line(
+            vec![(0.0, edge), (window as f64 / unit, edge)],
+            th.band(),
+            BAND_GLYPH,
+        ));
+    }
+    for run in runs(ctx, a) {
+        let Some(seek) = run.seeks.get(k) else {
+            continue;
+        };
+        let (g, s) = th.arch(run.arch);
+        let glyph = if run.learner == Learner::Ilc {
+            ilc_glyph(run.arch)
+        } else {
+            g
+        };
+        let pts: Vec<(f64, f64)> = seek
+            .y
+            .iter()
+            .take(window)
+            .enumerate()
+            .map(|(i, &y)| (i as f64 / unit, y))
+            .collect();
+        for p in &pts {
+            lo = lo.min(p.1);
+            hi = hi.max(p.1);
+        }
+        series.push(Series::line(pts, s, glyph));
+    }
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+        return;
+    }
+    let plot = Plot {
+        x: Axis::linear(0.0, window as f64 / unit, 5, |v| {
+            trim_float((v * 10.0).round() / 10.0)
+        }),
+        y: Axis::linear(lo, hi, 3, |v| trim_float((v * 100.0).round() / 100.0)),
+        series,
+        markers: ctx.app.ui.markers,
+        ascii: ctx.app.ui.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+/// Seek `k`'s figures, run by run.
+fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
+    let th = ctx.theme;
+    let ta = |t: crate::seek::SettleTime| t.samples().map_or("n/s".into(), |k| k.to_string());
+    let mut lines = Vec::new();
+    for run in runs(ctx, a) {
+        let Some(s) = run.seeks.get(k) else { continue };
+        let fixed = a.fixed[run.arch].get(k).copied().map_or("-".into(), ta);
+        let estimate = if run.learner == Learner::Model {
+            let v: Vec<String> = a
+                .names
+                .iter()
+                .zip(&s.params)
+                .map(|(n, v)| format!("{n} {}", trim_float(*v)))
+                .collect();
+            format!("  designed from {}", v.join(", "))
+        } else {
+            String::new()
+        };
+        lines.push(Line::from(vec![
+            Span::styled(
+                format!("{:<4}{:<6}", run.arch.name(), run.learner.name()),
+                th.arch(run.arch).1,
+            ),
+            Span::styled(
+                format!(
+                    "ta {:>4}  oracle {:>4}  fixed {:>4}{estimate}",
+                    ta(s.ta),
+                    ta(s.oracle),
+                    fixed
+                ),
+                th.text(),
+            ),
+        ]));
+    }
+    let nominal: Vec<String> = a
+        .names
+        .iter()
+        .zip(&a.nominal)
+        .map(|(n, v)| format!("{n} {}", trim_float(*v)))
+        .collect();
+    lines.push(Line::from(Span::styled(
+        format!(
+            "nominal {}; oracle: designed from the true plant",
+            nominal.join(", ")
+        ),
+        th.dim(),
+    )));
+    lines
+}
