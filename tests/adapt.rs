@@ -188,3 +188,66 @@ fn adapt_mistakes_are_named() {
     ]);
     assert!(m.contains("sweep value"), "{m}");
 }
+
+#[test]
+fn an_adapt_block_names_what_a_bench_without_a_population_estimates() {
+    let text = std::fs::read_to_string("presets/minimum-phase.ron").unwrap();
+    let end = text.rfind(')').unwrap();
+    let with = format!(
+        "{}    adapt: (params: [ModeHz(mode: 0, hz: Uniform(lo: 80.0, hi: 250.0))]),\n{}",
+        &text[..end],
+        &text[end..]
+    );
+    let s = preset::load_str(&with).unwrap();
+    assert!(s.population().is_none());
+    let plant = s.cases()[s.case_index("150 Hz mode at 100 Hz").unwrap()]
+        .plant
+        .clone();
+    let r = s
+        .adapt(
+            &plant,
+            Some(vec![100.0]),
+            &opts(2, 0.0, vec![Learner::Model]),
+        )
+        .unwrap();
+    for run in &r.runs {
+        assert!((run.final_params[0] - 100.0).abs() <= 1e-6 * 100.0);
+    }
+    // Without the block the same bench is refused, saying what to add.
+    let e = preset::load_str(&text)
+        .unwrap()
+        .adapt(&plant, None, &opts(1, 0.0, vec![Learner::Model]))
+        .unwrap_err();
+    assert!(e.to_string().contains("add adapt:"), "{e}");
+    // A mistake in the block is named by its field.
+    let bad = with.replace("lo: 80.0, hi: 250.0", "lo: 250.0, hi: 80.0");
+    let e = preset::load_str(&bad).unwrap_err();
+    assert!(
+        e.path
+            .as_deref()
+            .is_some_and(|p| p.starts_with("adapt.params[0]")),
+        "{e}"
+    );
+}
+
+#[test]
+fn batch_csv_has_a_row_per_seek() {
+    let o = seekbench(&[
+        "--batch",
+        "disk-drive",
+        "--adapt",
+        "low-frequency error",
+        "--seeks",
+        "4",
+        "--noise",
+        "0,0.001",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("preset,target,noise,seed,learner,arch,seek"));
+    // 2 levels × 8 realizations × 2 learners × 2 architectures × 4 seeks.
+    assert_eq!(lines.len() - 1, 2 * 8 * 2 * 2 * 4);
+}

@@ -97,7 +97,9 @@ pub fn run(
             Format::Table => head(&Short(noise).to_string()) + &population_table(&rep),
             Format::Csv => {
                 return Err(BatchError::Usage(
-                    "--adapt prints a table or JSON; use --format json".into(),
+                    "--adapt population prints a table or JSON (its summary has no rows); use \
+                     --format json"
+                        .into(),
                 ));
             }
         };
@@ -105,6 +107,7 @@ pub fn run(
     }
     let (plant, truth) = target(id, s, &ctx, &req.target)?;
     let mut reports = Vec::new();
+    let mut seeds_used = Vec::new();
     // One noise level: one run. Several: NOISE_SEEDS realizations of each.
     let seeds = if req.noise.len() == 1 { 1 } else { NOISE_SEEDS };
     for &noise in &req.noise {
@@ -117,6 +120,7 @@ pub fn run(
                 .adapt_in(&ctx, &plant, truth.clone(), &o)
                 .map_err(|e| BatchError::core(id, e))?;
             reports.push(AdaptReport::new(&r, noise));
+            seeds_used.push(o.seed);
         }
     }
     let text = match format {
@@ -132,9 +136,8 @@ pub fn run(
             head(&levels.join(", ")) + &noise_table(&reports, seeds as usize)
         }
         Format::Csv => {
-            return Err(BatchError::Usage(
-                "--adapt prints a table or JSON; use --format json".into(),
-            ));
+            let rows: Vec<(u64, AdaptReport)> = seeds_used.into_iter().zip(reports).collect();
+            report::csv::adapt_string(id, &req.target, &rows)
         }
     };
     write(out, &text)

@@ -217,3 +217,64 @@ pub fn design_string(reports: &[super::design::DesignReport]) -> String {
     let _ = write_design(&mut v, reports);
     String::from_utf8_lossy(&v).into_owned()
 }
+
+/// Adaptation runs, one row per (noise level, realization, learner, architecture, seek):
+/// the settle times of the seek, the oracle's and the fixed design's (empty: not
+/// settled), and the estimate the seek was designed from (`name=value;…`).
+pub fn adapt_string(
+    id: &str,
+    target: &str,
+    reports: &[(u64, super::adapt::AdaptReport)],
+) -> String {
+    let mut v = Vec::new();
+    let mut w = writer(&mut v);
+    let samples = |x: Option<usize>| opt(x, |k| k.to_string());
+    let _ = w.write_record([
+        "preset",
+        "target",
+        "noise",
+        "seed",
+        "learner",
+        "arch",
+        "seek",
+        "ta_samples",
+        "oracle_samples",
+        "fixed_samples",
+        "params",
+    ]);
+    for (seed, r) in reports {
+        for run in &r.runs {
+            let fixed = if run.arch == "pi" {
+                &r.fixed_ta_samples.pi
+            } else {
+                &r.fixed_ta_samples.cli
+            };
+            for k in 0..run.ta_samples.len() {
+                let params = run.params.get(k).map_or(String::new(), |p| {
+                    r.names
+                        .iter()
+                        .zip(p)
+                        .map(|(n, v)| format!("{n}={}", super::num(*v)))
+                        .collect::<Vec<_>>()
+                        .join(";")
+                });
+                let _ = w.write_record([
+                    id.to_string(),
+                    target.to_string(),
+                    super::num(r.noise),
+                    seed.to_string(),
+                    run.learner.clone(),
+                    run.arch.clone(),
+                    (k + 1).to_string(),
+                    samples(run.ta_samples[k]),
+                    samples(run.oracle_samples[k]),
+                    samples(fixed.get(k).copied().flatten()),
+                    params,
+                ]);
+            }
+        }
+    }
+    let _ = w.flush();
+    drop(w);
+    String::from_utf8_lossy(&v).into_owned()
+}

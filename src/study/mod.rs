@@ -103,6 +103,9 @@ pub struct StudyParts {
     pub population: Option<Population>,
     /// The robust design's objective, profiles and actuator limit.
     pub design_space: DesignSpace,
+    /// What seeks that learn estimate when the bench names it (`adapt:`), as draws; else
+    /// the population's.
+    pub adapt_draws: Option<Vec<population::Draw>>,
     /// What the bench's user should be told (multiple roots its coefficients define),
     /// each naming the field it concerns.
     pub warnings: Vec<String>,

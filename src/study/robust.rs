@@ -295,15 +295,14 @@ impl Study {
         shared
     }
 
-    /// The loop of design member `i`: population member `i`, or case `i`.
-    fn design_loop(&self, i: usize) -> crate::Result<CaseLoop> {
-        match self.population() {
-            Some(pop) => pop
-                .member(i, self.family(), self.fs())
-                .plant
-                .and_then(|p| CaseLoop::new(&p, self.design().compensator())),
-            None => self.case_loop(i),
-        }
+    /// The stable loop of design member `i` (population member `i`, or case `i`), or
+    /// how it came out without one.
+    fn design_loop(&self, i: usize) -> Result<CaseLoop, MemberStatus> {
+        let plant = match self.population() {
+            Some(pop) => pop.member(i, self.family(), self.fs()).plant,
+            None => self.case_loop(i).map(|cl| cl.plant),
+        };
+        super::population::stable_loop(plant, self.design().compensator())
     }
 
     fn design_member(&self, sh: &DesignShared, i: usize, ws: &mut Workspace) -> MemberDesign {
@@ -315,15 +314,11 @@ impl Study {
         };
         let cl = match self.design_loop(i) {
             Ok(cl) => cl,
-            Err(e) => {
-                out.status = MemberStatus::Invalid(e);
+            Err(status) => {
+                out.status = status;
                 return out;
             }
         };
-        if !cl.is_stable() {
-            out.status = MemberStatus::Unstable;
-            return out;
-        }
         let horizon = self.horizon(&cl, sh.longest);
         let ta = self.sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
         for arch in Arch::ALL {

@@ -164,6 +164,11 @@ pub fn build(b: &Bench) -> R<Study> {
             Ok(pop)
         })
         .transpose()?;
+    let adapt_draws = b
+        .adapt
+        .as_ref()
+        .map(|a| population::draws(&a.params, &nominal.1, fs, "adapt.params"))
+        .transpose()?;
     rule(
         "",
         Study::new(StudyParts {
@@ -181,6 +186,7 @@ pub fn build(b: &Bench) -> R<Study> {
             family: nominal.1,
             population,
             design_space: design::space(b, fs)?,
+            adapt_draws,
             warnings: ctx.warnings.take(),
         }),
     )

@@ -207,62 +207,7 @@ pub(super) fn build(
         ));
     }
     member_order(p, family, fs)?;
-    let nyquist = fs / 2.0 * (1.0 - 1e-9);
-    let mut draws = Vec::with_capacity(p.draws.len());
-    for (i, d) in p.draws.iter().enumerate() {
-        let path = format!("population.draws[{i}]");
-        draws.push(match d {
-            Perturbation::ModeHz { mode, hz } => mode_draw(
-                &path,
-                family,
-                *mode,
-                ModeParam::Hz,
-                hz,
-                (f64::MIN_POSITIVE, nyquist),
-            )?,
-            Perturbation::ModeZeta { mode, zeta } => {
-                mode_draw(&path, family, *mode, ModeParam::Zeta, zeta, (0.0, MAX_ZETA))?
-            }
-            Perturbation::ModeGain { mode, gain } => mode_draw(
-                &path,
-                family,
-                *mode,
-                ModeParam::Gain,
-                gain,
-                (-MODAL_GAIN_MAX, MODAL_GAIN_MAX),
-            )?,
-            Perturbation::Gain(g) => Draw::Gain(dist(
-                &format!("{path}.Gain"),
-                g,
-                GAIN_FACTOR_RANGE.0,
-                GAIN_FACTOR_RANGE.1,
-            )?),
-            Perturbation::Resonance { hz, zeta } => Draw::Resonance {
-                hz: dist(&format!("{path}.hz"), hz, f64::MIN_POSITIVE, nyquist)?,
-                zeta: dist(&format!("{path}.zeta"), zeta, 0.0, MAX_ZETA)?,
-            },
-            Perturbation::Delay { min, max } => {
-                if min >= max || *max > MAX_DRAWN_DELAY {
-                    return Err(invalid(
-                        path,
-                        format!(
-                            "delay must satisfy min < max ≤ {MAX_DRAWN_DELAY}, but is \
-                             {min}..{max}{}",
-                            if min == max {
-                                " (no spread: make it a case, NominalTimes(Delay(n)))"
-                            } else {
-                                ""
-                            }
-                        ),
-                    ));
-                }
-                Draw::Delay {
-                    min: *min,
-                    max: *max,
-                }
-            }
-        });
-    }
+    let draws = draws(&p.draws, family, fs, "population.draws")?;
     Ok(Population {
         count,
         seed: p.seed,
@@ -375,4 +320,65 @@ fn variants(p: &PopulationSpec, v: &Variants, family: &Family) -> R<Population> 
         variants: Some(v.clone()),
         base: None,
     })
+}
+
+/// Draws from their RON form; errors name `at[i]`.
+pub(super) fn draws(list: &[Perturbation], family: &Family, fs: f64, at: &str) -> R<Vec<Draw>> {
+    let nyquist = fs / 2.0 * (1.0 - 1e-9);
+    let mut draws = Vec::with_capacity(list.len());
+    for (i, d) in list.iter().enumerate() {
+        let path = format!("{at}[{i}]");
+        draws.push(match d {
+            Perturbation::ModeHz { mode, hz } => mode_draw(
+                &path,
+                family,
+                *mode,
+                ModeParam::Hz,
+                hz,
+                (f64::MIN_POSITIVE, nyquist),
+            )?,
+            Perturbation::ModeZeta { mode, zeta } => {
+                mode_draw(&path, family, *mode, ModeParam::Zeta, zeta, (0.0, MAX_ZETA))?
+            }
+            Perturbation::ModeGain { mode, gain } => mode_draw(
+                &path,
+                family,
+                *mode,
+                ModeParam::Gain,
+                gain,
+                (-MODAL_GAIN_MAX, MODAL_GAIN_MAX),
+            )?,
+            Perturbation::Gain(g) => Draw::Gain(dist(
+                &format!("{path}.Gain"),
+                g,
+                GAIN_FACTOR_RANGE.0,
+                GAIN_FACTOR_RANGE.1,
+            )?),
+            Perturbation::Resonance { hz, zeta } => Draw::Resonance {
+                hz: dist(&format!("{path}.hz"), hz, f64::MIN_POSITIVE, nyquist)?,
+                zeta: dist(&format!("{path}.zeta"), zeta, 0.0, MAX_ZETA)?,
+            },
+            Perturbation::Delay { min, max } => {
+                if min >= max || *max > MAX_DRAWN_DELAY {
+                    return Err(invalid(
+                        path,
+                        format!(
+                            "delay must satisfy min < max ≤ {MAX_DRAWN_DELAY}, but is \
+                             {min}..{max}{}",
+                            if min == max {
+                                " (no spread: make it a case, NominalTimes(Delay(n)))"
+                            } else {
+                                ""
+                            }
+                        ),
+                    ));
+                }
+                Draw::Delay {
+                    min: *min,
+                    max: *max,
+                }
+            }
+        });
+    }
+    Ok(draws)
 }

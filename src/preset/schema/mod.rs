@@ -59,6 +59,10 @@ pub struct Bench {
     /// The robust design's objective and search space.
     #[serde(default)]
     pub design: Option<DesignSpec>,
+    /// What seeks that learn estimate, for a bench without a population (or instead of
+    /// its draws).
+    #[serde(default)]
+    pub adapt: Option<AdaptSpec>,
 }
 
 /// The settle band as a bench file writes it.
@@ -356,6 +360,15 @@ impl TrajectorySpec {
             | TrajectorySpec::Shaped { distance, .. } => distance,
         }
     }
+}
+
+/// The parameters an adaptation estimates.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptSpec {
+    /// Written as a population's draws (`ModeHz(mode: 0, hz: Uniform(lo: 40.0, hi: 140.0))`,
+    /// `Gain(Uniform(…))`): the distribution's bounds bound the estimate.
+    pub params: Vec<Perturbation>,
 }
 
 /// A profile's shape, without its distance.

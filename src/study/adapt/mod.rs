@@ -229,15 +229,22 @@ impl AdaptContext {
 impl Study {
     /// The shared part of adaptation runs on this study.
     ///
-    /// Errors: a bench without a population (nothing names the uncertain parameters).
+    /// Errors: a bench with neither an `adapt:` block nor a population (nothing names the
+    /// uncertain parameters).
     pub fn adapt_context(&self) -> Result<AdaptContext> {
-        let pop = self.population().ok_or_else(|| Error::Invalid {
-            what: "adaptation".into(),
-            why: "the bench declares no population, so nothing names the parameters to \
-                  estimate"
-                .into(),
-        })?;
-        let set = ParamSet::of(pop, self.family(), self.fs())?;
+        let set = match (&self.parts().adapt_draws, self.population()) {
+            (Some(draws), _) => ParamSet::from_draws(draws, self.family().clone(), self.fs())?,
+            (None, Some(pop)) => ParamSet::of(pop, self.family(), self.fs())?,
+            (None, None) => {
+                return Err(Error::Invalid {
+                    what: "adaptation".into(),
+                    why: "the bench declares no population and no adapt block, so nothing \
+                          names the parameters to estimate (add adapt: (params: [ModeHz(mode: \
+                          0, hz: Uniform(lo: …, hi: …))]))"
+                        .into(),
+                });
+            }
+        };
         let design = self.design();
         let nominal = crate::seek::Loop::new(design.nominal(), design.compensator());
         let nominal_loop = CaseLoop::new(design.nominal(), design.compensator())?;

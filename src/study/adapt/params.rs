@@ -45,8 +45,13 @@ impl ParamSet {
     /// The parameters `pop` draws around `family` at sample rate `fs`.
     pub fn of(pop: &Population, family: &Family, fs: f64) -> Result<Self> {
         let family = pop.base.clone().unwrap_or_else(|| family.clone());
+        Self::from_draws(&pop.draws, family, fs)
+    }
+
+    /// The parameters of `draws` (a bench's `adapt:` block) around `family`.
+    pub fn from_draws(draws: &[Draw], family: Family, fs: f64) -> Result<Self> {
         let mut params = Vec::new();
-        for d in &pop.draws {
+        for d in draws {
             match d {
                 Draw::Mode { mode, param, dist } => {
                     let Some(ModalTerm::Mode { hz, zeta, gain }) = family.mode(*mode) else {
@@ -87,8 +92,10 @@ impl ParamSet {
         }
         if params.is_empty() {
             return Err(Error::Invalid {
-                what: "the population".into(),
-                why: "draws no mode or gain parameter to estimate".into(),
+                what: "adaptation".into(),
+                why: "no mode or gain parameter to estimate (resonance and delay draws are \
+                      outside the model class)"
+                    .into(),
             });
         }
         Ok(Self { params, family, fs })

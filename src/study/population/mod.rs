@@ -154,6 +154,22 @@ impl Progress {
     }
 }
 
+/// The loop of a member's plant with `comp` when it is stable, else how the member came
+/// out: invalid (no plant, or no loop) or unstable.
+pub(crate) fn stable_loop(
+    plant: crate::Result<crate::lti::Zpk>,
+    comp: &crate::lti::Zpk,
+) -> Result<CaseLoop, MemberStatus> {
+    let cl = plant
+        .and_then(|p| CaseLoop::new(&p, comp))
+        .map_err(MemberStatus::Invalid)?;
+    if cl.is_stable() {
+        Ok(cl)
+    } else {
+        Err(MemberStatus::Unstable)
+    }
+}
+
 /// Members swept to estimate a population's work.
 pub const PILOT_MEMBERS: usize = 8;
 
@@ -290,20 +306,13 @@ impl Study {
             min: never,
             at_value: never,
         };
-        let cl = match member
-            .plant
-            .and_then(|p| CaseLoop::new(&p, self.design().compensator()))
-        {
+        let cl = match stable_loop(member.plant, self.design().compensator()) {
             Ok(cl) => cl,
-            Err(e) => {
-                out.status = MemberStatus::Invalid(e);
+            Err(status) => {
+                out.status = status;
                 return out;
             }
         };
-        if !cl.is_stable() {
-            out.status = MemberStatus::Unstable;
-            return out;
-        }
         let horizon = self.horizon(&cl, sh.longest);
         let ta = self.sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
         // NotSettled sorts above every settle time, so the minimum is the best settled one.
