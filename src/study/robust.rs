@@ -250,17 +250,9 @@ impl Study {
     /// from the first members as [`Study::population_work`] does.
     pub fn design_work(&self, count: usize) -> f64 {
         let shared = self.design_shared();
-        let count = self.design_count(count);
-        let pilots = count.clamp(1, super::population::PILOT_MEMBERS);
-        let total: u64 = (0..pilots.min(count))
-            .into_par_iter()
-            .map(|i| {
-                let mut ws = Workspace::default();
-                self.design_member(&shared, i, &mut ws);
-                ws.work()
-            })
-            .sum();
-        total as f64 / pilots as f64 * count as f64
+        super::population::pilot_work(self.design_count(count), |i, ws| {
+            self.design_member(&shared, i, ws);
+        })
     }
 
     fn design_count(&self, count: usize) -> usize {

@@ -173,6 +173,21 @@ pub(crate) fn stable_loop(
 /// Members swept to estimate a population's work.
 pub const PILOT_MEMBERS: usize = 8;
 
+/// The work of `count` members, estimated from the first ones (up to [`PILOT_MEMBERS`],
+/// each run once by `run`): their mean work times `count`.
+pub(crate) fn pilot_work(count: usize, run: impl Fn(usize, &mut Workspace) + Sync) -> f64 {
+    let pilots = count.clamp(1, PILOT_MEMBERS);
+    let total: u64 = (0..pilots)
+        .into_par_iter()
+        .map(|i| {
+            let mut ws = Workspace::default();
+            run(i, &mut ws);
+            ws.work()
+        })
+        .sum();
+    total as f64 / pilots as f64 * count as f64
+}
+
 /// What every member of a run shares.
 struct RunShared<'a> {
     pop: &'a Population,
@@ -247,16 +262,9 @@ impl Study {
     /// `count`. Deterministic: members are drawn from the preset's seed.
     pub fn population_work(&self, pop: &Population, count: usize) -> f64 {
         let shared = self.run_shared(pop, self.sweep_values().len().saturating_sub(1));
-        let pilots = count.clamp(1, PILOT_MEMBERS);
-        let total: u64 = (0..pilots)
-            .into_par_iter()
-            .map(|i| {
-                let mut ws = Workspace::default();
-                self.member_result(&shared, i, &mut ws);
-                ws.work()
-            })
-            .sum();
-        total as f64 / pilots as f64 * count as f64
+        pilot_work(count, |i, ws| {
+            self.member_result(&shared, i, ws);
+        })
     }
 
     /// [`Study::population_work`] held to `budget`: the estimate, or why it is refused.
