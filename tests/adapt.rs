@@ -251,3 +251,28 @@ fn batch_csv_has_a_row_per_seek() {
     // 2 levels × 8 realizations × 2 learners × 2 architectures × 4 seeks.
     assert_eq!(lines.len() - 1, 2 * 8 * 2 * 2 * 4);
 }
+
+#[test]
+fn shaping_searches_profiles_and_td_from_measured_settle_times() {
+    let s = disk_drive();
+    let plant = s.cases()[s.case_index("unmodeled 3.5 kHz mode").unwrap()]
+        .plant
+        .clone();
+    let r = s
+        .adapt(&plant, None, &opts(8, 1e-3, vec![Learner::Shaping]))
+        .unwrap();
+    for run in &r.runs {
+        let tried: Vec<(f64, f64)> = run
+            .seeks
+            .iter()
+            .map(|k| (k.params[0], k.params[1]))
+            .collect();
+        // It starts at the run's td with the bench's own profile, and leaves both.
+        assert_eq!(tried[0], (1.0, 0.0));
+        assert!(tried.iter().any(|t| t.0 != 1.0), "{tried:?}");
+        assert!(tried.iter().any(|t| t.1 != 0.0), "{tried:?}");
+        // It ends on the candidate it settled at.
+        let last = *tried.last().unwrap();
+        assert_eq!((run.final_params[0], run.final_params[1]), last);
+    }
+}

@@ -147,3 +147,28 @@ fn key_7_shows_seeks_that_learn_on_the_selected_case() {
     );
     insta::assert_snapshot!("adapt_screen_low_frequency_error", screen);
 }
+
+#[test]
+fn a_population_member_opened_as_a_case_shows_its_truth_on_the_adapt_screen() {
+    let mut a = app(40);
+    key(&mut a, 'w');
+    let case = a.selection.case;
+    key(&mut a, '7');
+    let r = a.results.as_ref().unwrap();
+    let (c, _, shown) = r.adapt.as_ref().unwrap();
+    assert_eq!(*c, case);
+    let truth = shown
+        .as_ref()
+        .unwrap()
+        .truth
+        .clone()
+        .expect("a member's truth is known");
+    let name = &r.study.cases()[case].name;
+    let index: usize = name
+        .trim_start_matches("population member #")
+        .parse()
+        .unwrap();
+    let drawn = r.study.population_member(index).unwrap().params;
+    assert_eq!(truth, vec![drawn[0].1]);
+    assert!(text(&a, 150, 40).contains("truth mode0.hz"));
+}

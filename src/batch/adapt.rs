@@ -231,10 +231,10 @@ fn seek_table(r: &AdaptReport, s: &Study) -> String {
             "\n{} {}  seek  ta [smp]  oracle  fixed  ‖e‖        {}",
             arch.name(),
             run.learner,
-            if run.learner == "model" {
-                "estimate used"
-            } else {
-                ""
+            match run.learner.as_str() {
+                "model" => "estimate used",
+                "shaping" => "tried",
+                _ => "",
             }
         );
         for k in 0..run.ta_samples.len() {
@@ -246,7 +246,11 @@ fn seek_table(r: &AdaptReport, s: &Study) -> String {
                 ta(run.oracle_samples[k]),
                 ta(r.fixed_ta_samples[arch].get(k).copied().flatten()),
                 run.error_norm[k],
-                params(run.params.get(k).map_or(&[][..], Vec::as_slice))
+                match run.profiles.get(k) {
+                    // The shaping search: the td and profile it tried.
+                    Some(p) => format!("td {} {p}", run.params[k][0]),
+                    None => params(run.params.get(k).map_or(&[][..], Vec::as_slice)),
+                }
             );
         }
         if run.learner == "model" {

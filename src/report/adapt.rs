@@ -7,7 +7,7 @@ use crate::{
     inverse::{Arch, PerArch},
     seek::SettleTime,
     study::adapt::{
-        AdaptResult,
+        AdaptResult, Learner,
         population::{GapStats, MemberGaps, WHO},
     },
 };
@@ -53,6 +53,9 @@ pub struct RunReport {
     pub final_params: Vec<f64>,
     /// Estimates kept out by the safety checks, and why.
     pub notes: Vec<String>,
+    /// The shaping search: each seek's profile.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub profiles: Vec<String>,
 }
 
 /// One sweep value after learning.
@@ -98,7 +101,19 @@ impl AdaptReport {
                     params: run.seeks.iter().map(|s| s.params.clone()).collect(),
                     error_norm: run.seeks.iter().map(|s| s.error_norm).collect(),
                     final_params: run.final_params.clone(),
-                    notes: run.seeks.iter().filter_map(|s| s.note.clone()).collect(),
+                    notes: if run.learner == Learner::Shaping {
+                        Vec::new()
+                    } else {
+                        run.seeks.iter().filter_map(|s| s.note.clone()).collect()
+                    },
+                    profiles: if run.learner == Learner::Shaping {
+                        run.seeks
+                            .iter()
+                            .map(|s| s.note.clone().unwrap_or_default())
+                            .collect()
+                    } else {
+                        Vec::new()
+                    },
                 })
                 .collect(),
             seeks_to_oracle: r.seeks_to_oracle,

@@ -434,7 +434,14 @@ impl App {
             keep_signals: true,
         };
         let plant = c.plant.clone();
-        let result = r.study.adapt(&plant, None, &opts);
+        // A population member opened as a case: its drawn parameters are the truth.
+        let member = r.member_cases.iter().find(|(c, _)| *c == case).map(|m| m.1);
+        let result = r.study.adapt_context().and_then(|ctx| {
+            let truth = member
+                .and_then(|m| r.study.population_member(m))
+                .and_then(|m| ctx.values_of(&m.params));
+            r.study.adapt_in(&ctx, &plant, truth, &opts)
+        });
         r.adapt = Some((case, index, result));
     }
 

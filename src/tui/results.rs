@@ -47,6 +47,8 @@ pub struct Results {
     pub design: Option<crate::study::RobustDesign>,
     /// Why the design was not run (its estimated work is above the budget).
     pub design_refused: Option<String>,
+    /// Cases that are population members opened in the bench: (case index, member index).
+    pub member_cases: Vec<(usize, usize)>,
     /// Seeks that learn, for (case, sweep index), once the adapt screen asked for them.
     pub adapt: Option<(
         usize,
@@ -76,6 +78,7 @@ impl Results {
             design: None,
             design_refused: None,
             adapt: None,
+            member_cases: Vec::new(),
         })
     }
 

@@ -470,8 +470,9 @@ pub fn open_member(app: &mut App, index: usize) {
         app.selection.case = i;
     } else {
         match r.clone().with_case(case) {
-            Ok(r) => {
+            Ok(mut r) => {
                 app.selection.case = r.study.cases().len() - 1;
+                r.member_cases.push((app.selection.case, index));
                 app.results = Some(r);
             }
             Err(e) => {

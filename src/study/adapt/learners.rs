@@ -122,26 +122,49 @@ pub(super) fn ilc_run(
     }
 }
 
-/// The sweep value to try next: the untried neighbours of the best measured so far, the
-/// shorter first; the best itself once both are known (`measured[j]`: the best settle time
-/// measured at value `j`, `None` untried).
-fn next_value(measured: &[Option<SettleTime>], best: usize) -> usize {
-    for j in [best + 1, best.wrapping_sub(1)] {
-        if j < measured.len() && measured[j].is_none() {
-            return j;
+/// The candidate to try next on the grid of (profile, sweep value): an untried
+/// neighbour of the best measured so far — shorter `td`, longer `td`, the next profile,
+/// the previous one — else the best itself (`measured[p][j]`: the best settle time
+/// measured, `None` untried).
+fn next_candidate(measured: &[Vec<Option<SettleTime>>], best: (usize, usize)) -> (usize, usize) {
+    let (p, j) = best;
+    let candidates = [
+        (p, j + 1),
+        (p, j.wrapping_sub(1)),
+        (p + 1, j),
+        (p.wrapping_sub(1), j),
+    ];
+    candidates
+        .into_iter()
+        .find(|&(q, i)| {
+            measured
+                .get(q)
+                .and_then(|row| row.get(i))
+                .is_some_and(Option::is_none)
+        })
+        .unwrap_or(best)
+}
+
+/// The best measured candidate: the shortest settle time, then the longer `td`, then the
+/// earlier profile.
+fn best_measured(measured: &[Vec<Option<SettleTime>>]) -> Option<(usize, usize)> {
+    let mut best: Option<(SettleTime, usize, usize)> = None;
+    for (p, row) in measured.iter().enumerate() {
+        for (j, t) in row.iter().enumerate() {
+            if let Some(t) = *t {
+                if best.is_none_or(|(b, bp, bj)| (t, j, p) < (b, bj, bp)) {
+                    best = Some((t, p, j));
+                }
+            }
         }
     }
-    best
+    best.map(|(_, p, j)| (p, j))
 }
 
-/// The best measured value: the shortest settle time, the longer value on a tie.
-fn best_measured(measured: &[Option<SettleTime>]) -> Option<usize> {
-    (0..measured.len())
-        .filter_map(|j| measured[j].map(|t| (t, j)))
-        .min()
-        .map(|(_, j)| j)
-}
-
+/// Shaping `yd` from repetition: an online search over the design space's profiles (the
+/// bench's own first when it is among them) and the sweep's values, driven by the settle
+/// times of the measured position, with the nominal design throughout. A seek's `params`
+/// are `[td, profile index]`.
 pub(super) fn shaping_run(
     bench: &Bench<'_>,
     arch: Arch,
@@ -151,37 +174,58 @@ pub(super) fn shaping_run(
 ) -> LearnerRun {
     let study = bench.study;
     let values = study.sweep_values();
-    let mut j = values
+    let mut profiles = vec![study.profile()];
+    profiles.extend(
+        study
+            .design_space()
+            .profiles
+            .iter()
+            .filter(|&&p| p != study.profile()),
+    );
+    let j0 = values
         .iter()
         .position(|&v| v == value)
         .unwrap_or(values.len().saturating_sub(1));
-    let mut measured: Vec<Option<SettleTime>> = vec![None; values.len()];
+    let mut at = (0, j0);
+    let mut measured: Vec<Vec<Option<SettleTime>>> = vec![vec![None; values.len()]; profiles.len()];
     let mut out = Vec::with_capacity(seeks);
-    for (k, &oracle_k) in oracle.iter().enumerate().take(seeks) {
-        let yd = study
-            .trajectory(values[j], study.sweep_of())
-            .samples(bench.n);
+    let mut k = 0;
+    while k < seeks {
+        let (p, j) = at;
+        let t = study.trajectory_with(profiles[p], values[j]);
+        if !(t.duration.is_finite() && t.length() <= bench.n) {
+            // This profile cannot reach this td: known without a seek.
+            measured[p][j] = Some(SettleTime::NotSettled);
+            let next = next_candidate(&measured, best_measured(&measured).unwrap_or(at));
+            if next == at {
+                break;
+            }
+            at = next;
+            continue;
+        }
+        let yd = t.samples(bench.n);
         let (r, u_ff) = bench.inputs_for(study.design(), arch, &yd);
         let (y, y_m) = bench.run(k, &r, &u_ff);
         // The drive sees its measured position; the better of repeated measurements of
-        // one value is kept.
+        // one candidate is kept.
         let seen = bench.settle(&y_m);
-        measured[j] = Some(measured[j].map_or(seen, |prev| prev.min(seen)));
+        measured[p][j] = Some(measured[p][j].map_or(seen, |prev| prev.min(seen)));
         out.push(SeekOutcome {
             ta: bench.settle(&y),
-            oracle: oracle_k,
-            params: vec![values[j]],
+            oracle: oracle[k],
+            params: vec![values[j], p as f64],
             error_norm: 0.0,
-            note: None,
+            note: Some(profiles[p].name()),
             y: if bench.keep { y } else { Vec::new() },
         });
-        j = next_value(&measured, best_measured(&measured).unwrap_or(j));
+        k += 1;
+        at = next_candidate(&measured, best_measured(&measured).unwrap_or(at));
     }
     LearnerRun {
         learner: Learner::Shaping,
         arch,
         seeks: out,
-        final_params: vec![values[j]],
+        final_params: vec![values[at.1], at.0 as f64],
         after: Vec::new(),
         learned: None,
     }

@@ -49,8 +49,9 @@ pub enum Learner {
     Model,
     /// Norm-optimal ILC on the feedforward signal.
     Ilc,
-    /// Shaping `yd` from repetition: an online search over the sweep's `td` driven by
-    /// the measured settle times (the nominal design throughout).
+    /// Shaping `yd` from repetition: an online search over the design space's profiles
+    /// and the sweep's `td`, driven by the measured settle times (the nominal design
+    /// throughout).
     Shaping,
 }
 

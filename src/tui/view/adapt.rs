@@ -262,9 +262,21 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
         .zip(&a.nominal)
         .map(|(n, v)| format!("{n} {}", trim_float(*v)))
         .collect();
+    let truth = a.truth.as_ref().map_or(
+        "truth unknown (a case; w opens a population member)".to_string(),
+        |t| {
+            let v: Vec<String> = a
+                .names
+                .iter()
+                .zip(t)
+                .map(|(n, v)| format!("{n} {}", trim_float(*v)))
+                .collect();
+            format!("truth {}", v.join(", "))
+        },
+    );
     lines.push(Line::from(Span::styled(
         format!(
-            "nominal {}; oracle: designed from the true plant",
+            "nominal {}; {truth}; oracle: designed from the true plant",
             nominal.join(", ")
         ),
         th.dim(),
