@@ -298,15 +298,10 @@ impl Study {
     /// The trajectory for a sweep value `v` (normalized units) of kind `of`.
     pub fn trajectory(&self, v: f64, of: SweepOf) -> Trajectory {
         let p = &self.parts;
-        let samples = v * p.time_unit;
-        let duration = match of {
-            SweepOf::DesiredSettle => p.profile.duration_for_desired_settle(samples, p.band),
-            SweepOf::Duration => samples,
-        };
         Trajectory {
             profile: p.profile,
             distance: p.distance,
-            duration,
+            duration: validate::duration(v, p.time_unit, of, p.profile, p.band),
         }
     }
 

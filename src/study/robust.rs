@@ -201,17 +201,16 @@ impl Study {
 
     /// The trajectory of `profile` at sweep value `v` (of the study's kind).
     pub fn trajectory_with(&self, profile: Profile, v: f64) -> Trajectory {
-        let samples = v * self.time_unit();
-        let duration = match self.sweep_of() {
-            super::SweepOf::DesiredSettle => {
-                profile.duration_for_desired_settle(samples, self.band())
-            }
-            super::SweepOf::Duration => samples,
-        };
         Trajectory {
             profile,
             distance: self.distance(),
-            duration,
+            duration: super::validate::duration(
+                v,
+                self.time_unit(),
+                self.sweep_of(),
+                profile,
+                self.band(),
+            ),
         }
     }
 
