@@ -10,8 +10,12 @@ pub const SAMPLE_RATE_RANGE: (f64, f64) = (1e-3, 1e10);
 /// Smallest and largest `|D|`: beyond these the inverses' impulses over- or underflow.
 pub const DISTANCE_RANGE: (f64, f64) = (1e-12, 1e12);
 
-/// Largest bench or golden file read, in bytes.
+/// Largest bench file read, in bytes.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
+/// Largest golden file, in bytes: `--bless` refuses to write one larger and `--golden`
+/// reads up to it, so every golden that is written can be read back. A bench at every
+/// limit at once (2000 sweep points × 64 cases) writes about 25 MB.
+pub const MAX_GOLDEN_BYTES: u64 = 64 << 20;
 /// Largest population shard file `--merge` reads, in bytes.
 pub const MAX_SHARD_BYTES: u64 = 1 << 32;
 /// Largest model order (poles, or zeros plus delay).
@@ -92,9 +96,14 @@ fn row(what: &'static str, set_by: &'static str, bound: String) -> Limit {
 fn model_limits() -> Vec<Limit> {
     vec![
         row(
-            "bench or golden file",
+            "bench file",
             "any path",
             format!("regular file of at most {MAX_FILE_BYTES} bytes, UTF-8"),
+        ),
+        row(
+            "golden file",
+            "--golden, --bless",
+            format!("at most {MAX_GOLDEN_BYTES} bytes, written and read"),
         ),
         row(
             "population shard file",

@@ -142,22 +142,27 @@ fn goldens_match_and_drift_is_named() {
     let was = g["cases"][0]["arch"][1]["ta_samples"][28].as_u64().unwrap();
     g["cases"][0]["arch"][1]["ta_samples"][28] = serde_json::json!(was + 1);
     g["cases"][1]["loop"]["phase_margin_deg"][0] = serde_json::json!(40.0);
+    // Fields the old hand-written comparison never looked at: every field is compared.
+    g["trajectory"] = serde_json::json!("s-curve");
+    g["cases"][2]["horizon_capped"] = serde_json::json!(true);
+    g["warnings"] = serde_json::json!(["a doctored warning"]);
     std::fs::write(&gp, serde_json::to_string_pretty(&g).unwrap()).unwrap();
     let bad = run(&["--batch", "presets", "--golden", d.to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(1));
     let e = stderr(&bad);
-    assert!(e.contains("golden: 2 difference(s)"), "{e}");
-    assert!(
-        e.contains(&format!(
-            "disk-drive / nominal / CLI / td 1.00: ta {} samples → {was} samples",
+    assert!(e.contains("golden: 5 difference(s)"), "{e}");
+    for line in [
+        format!(
+            r#"disk-drive: cases["nominal"].arch["cli"].ta_samples[28] (td 1): {} → {was}"#,
             was + 1
-        )),
-        "{e}"
-    );
-    assert!(
-        e.contains("disk-drive / low-frequency error / loop: phase_margin_deg [40.0]"),
-        "{e}"
-    );
+        ),
+        r#"disk-drive: cases["low-frequency error"].loop.phase_margin_deg[0]: 40.0 → "#.into(),
+        r#"disk-drive: trajectory: "s-curve" → "bang-bang""#.into(),
+        r#"disk-drive: cases["unmodeled 3.5 kHz mode"].horizon_capped: true → false"#.into(),
+        "disk-drive: warnings: removed (was [1 item(s)])".into(),
+    ] {
+        assert!(e.contains(&line), "{line:?} not in {e}");
+    }
 
     // --bless records, after which the comparison passes again.
     let bless = run(&[

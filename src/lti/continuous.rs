@@ -180,11 +180,11 @@ impl ContinuousZpk {
         };
         let mut used = vec![0usize; sections.len()];
         for (i, s) in sections.iter().enumerate() {
-            if room(s) == 2 {
-                if let Some(z) = cz.pop() {
-                    numerators[i] = vec![1.0, -2.0 * z.re, z.norm_sqr()];
-                    used[i] = 2;
-                }
+            if room(s) == 2
+                && let Some(z) = cz.pop()
+            {
+                numerators[i] = vec![1.0, -2.0 * z.re, z.norm_sqr()];
+                used[i] = 2;
             }
         }
         rz.sort_by(f64::total_cmp);

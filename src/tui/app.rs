@@ -447,13 +447,13 @@ impl App {
 
     /// Keep the status message in the log if it is new since `before`.
     pub fn log_status(&mut self, before: Option<&str>) {
-        if let Some(s) = &self.status {
-            if before != Some(s.as_str()) {
-                if self.log.len() == LOG_LINES {
-                    self.log.remove(0);
-                }
-                self.log.push(s.clone());
+        if let Some(s) = &self.status
+            && before != Some(s.as_str())
+        {
+            if self.log.len() == LOG_LINES {
+                self.log.remove(0);
             }
+            self.log.push(s.clone());
         }
     }
 

@@ -183,15 +183,15 @@ impl Jobs {
 
     /// A finished job's result, if one is there.
     pub fn poll(&mut self) -> Option<Finished> {
-        if let Some(job) = self.population.as_mut() {
-            if let Some(got) = job.try_take() {
-                let label = job.label.clone();
-                self.population = None;
-                return Some(match got {
-                    Ok(done) => Finished::Population(Box::new(done)),
-                    Err(()) => Finished::Failed(format!("{label} stopped without a result")),
-                });
-            }
+        if let Some(job) = self.population.as_mut()
+            && let Some(got) = job.try_take()
+        {
+            let label = job.label.clone();
+            self.population = None;
+            return Some(match got {
+                Ok(done) => Finished::Population(Box::new(done)),
+                Err(()) => Finished::Failed(format!("{label} stopped without a result")),
+            });
         }
         let job = self.design.as_mut()?;
         let got = job.try_take()?;

@@ -369,10 +369,10 @@ fn pin(app: &mut App) {
 /// Re-simulate the seeks after a selection change, reporting a failure.
 fn reseek(app: &mut App) {
     let sel = app.selection;
-    if let Some(r) = app.results.as_mut() {
-        if let Err(e) = r.reseek(&sel) {
-            app.status = Some(format!("simulation failed: {e}"));
-        }
+    if let Some(r) = app.results.as_mut()
+        && let Err(e) = r.reseek(&sel)
+    {
+        app.status = Some(format!("simulation failed: {e}"));
     }
     app.cursor.k = app.cursor.k.min(app.seek_len().saturating_sub(1));
 }

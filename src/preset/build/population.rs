@@ -174,7 +174,7 @@ pub(super) fn build(
     sweep_points: usize,
 ) -> R<Population> {
     if let Some(v) = &p.variants {
-        return variants(p, v, family);
+        return variants(p, v, family, sweep_points);
     }
     let Some(count) = p.count else {
         return Err(invalid(
@@ -220,7 +220,12 @@ pub(super) fn build(
 /// A variant table, checked: no draws beside it, every table non-empty, every row one
 /// entry per nominal mode, changes that leave frequencies and damping positive, a rigid
 /// body's frequency and damping unchanged.
-fn variants(p: &PopulationSpec, v: &Variants, family: &Family) -> R<Population> {
+fn variants(
+    p: &PopulationSpec,
+    v: &Variants,
+    family: &Family,
+    sweep_points: usize,
+) -> R<Population> {
     if !p.draws.is_empty() {
         return Err(invalid(
             "population.draws",
@@ -234,6 +239,74 @@ fn variants(p: &PopulationSpec, v: &Variants, family: &Family) -> R<Population> 
             "the nominal has no modes to vary (give it as Modal or ZerosPoles with modes)",
         ));
     }
+    variant_rows(v, family, modes)?;
+    if v.loop_gain_percent.is_empty() {
+        return Err(invalid(
+            "population.variants.loop_gain_percent",
+            "is empty: give [0] for the nominal loop gain",
+        ));
+    }
+    for (i, &k) in v.loop_gain_percent.iter().enumerate() {
+        let ep = format!("population.variants.loop_gain_percent[{i}]");
+        finite(&ep, k)?;
+        if k <= -100.0 {
+            return Err(invalid(
+                ep,
+                format!("is {k} %: the loop gain would be zero or negative"),
+            ));
+        }
+    }
+    let [h, z, g, k] = v.table_lengths();
+    let product = format!(
+        "{h} hz_percent × {z} zeta_percent × {g} gain_percent × {k} loop_gain_percent rows"
+    );
+    let count = match v.checked_count() {
+        Some(c) if c <= MAX_MEMBERS => c,
+        Some(c) => {
+            return Err(invalid(
+                "population.variants",
+                format!("{product} combine to {c} members, above the limit of {MAX_MEMBERS}"),
+            ));
+        }
+        None => {
+            return Err(invalid(
+                "population.variants",
+                format!(
+                    "{product} combine to more than {} members, above the limit of {MAX_MEMBERS}",
+                    usize::MAX
+                ),
+            ));
+        }
+    };
+    if count.saturating_mul(sweep_points) > MAX_MEMBER_SWEEP_POINTS {
+        return Err(invalid(
+            "population.variants",
+            format!(
+                "{count} members × {sweep_points} sweep points is above the limit of \
+                 {MAX_MEMBER_SWEEP_POINTS} member-points; shorten the tables or coarsen the sweep"
+            ),
+        ));
+    }
+    if let Some(c) = p.count
+        && c != count
+    {
+        return Err(invalid(
+            "population.count",
+            format!("is {c}, but the variant table combines to {count} members (leave count out)"),
+        ));
+    }
+    Ok(Population {
+        count,
+        seed: p.seed,
+        draws: Vec::new(),
+        variants: Some(v.clone()),
+        base: None,
+    })
+}
+
+/// Every row of the three per-mode tables: one entry per mode, finite, above its floor, a
+/// rigid body's frequency and damping unchanged.
+fn variant_rows(v: &Variants, family: &Family, modes: usize) -> R<()> {
     for (name, table, floor) in [
         ("hz_percent", &v.hz_percent, -100.0),
         ("zeta_percent", &v.zeta_percent, -100.0),
@@ -280,46 +353,7 @@ fn variants(p: &PopulationSpec, v: &Variants, family: &Family) -> R<Population> 
             }
         }
     }
-    if v.loop_gain_percent.is_empty() {
-        return Err(invalid(
-            "population.variants.loop_gain_percent",
-            "is empty: give [0] for the nominal loop gain",
-        ));
-    }
-    for (i, &k) in v.loop_gain_percent.iter().enumerate() {
-        let ep = format!("population.variants.loop_gain_percent[{i}]");
-        finite(&ep, k)?;
-        if k <= -100.0 {
-            return Err(invalid(
-                ep,
-                format!("is {k} %: the loop gain would be zero or negative"),
-            ));
-        }
-    }
-    let count = v.count();
-    if count > MAX_MEMBERS {
-        return Err(invalid(
-            "population.variants",
-            format!("combines to {count} members, above the limit of {MAX_MEMBERS}"),
-        ));
-    }
-    if let Some(c) = p.count {
-        if c != count {
-            return Err(invalid(
-                "population.count",
-                format!(
-                    "is {c}, but the variant table combines to {count} members (leave count out)"
-                ),
-            ));
-        }
-    }
-    Ok(Population {
-        count,
-        seed: p.seed,
-        draws: Vec::new(),
-        variants: Some(v.clone()),
-        base: None,
-    })
+    Ok(())
 }
 
 /// Draws from their RON form; errors name `at[i]`.

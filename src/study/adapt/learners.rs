@@ -151,10 +151,10 @@ fn best_measured(measured: &[Vec<Option<SettleTime>>]) -> Option<(usize, usize)>
     let mut best: Option<(SettleTime, usize, usize)> = None;
     for (p, row) in measured.iter().enumerate() {
         for (j, t) in row.iter().enumerate() {
-            if let Some(t) = *t {
-                if best.is_none_or(|(b, bp, bj)| (t, j, p) < (b, bj, bp)) {
-                    best = Some((t, p, j));
-                }
+            if let Some(t) = *t
+                && best.is_none_or(|(b, bp, bj)| (t, j, p) < (b, bj, bp))
+            {
+                best = Some((t, p, j));
             }
         }
     }

@@ -385,14 +385,14 @@ impl Study {
             .iter()
             .map(|&v| {
                 PerArch::from_fn(|a| {
-                    if let Some((at, inputs)) = learned {
-                        if v == at {
-                            let (r, u_ff) = &inputs[a];
-                            let n = r.len();
-                            let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
-                            truth.sim.simulate(r, u_ff, &mut u, &mut y);
-                            return settle_time(&y, self.distance(), self.band());
-                        }
+                    if let Some((at, inputs)) = learned
+                        && v == at
+                    {
+                        let (r, u_ff) = &inputs[a];
+                        let n = r.len();
+                        let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
+                        truth.sim.simulate(r, u_ff, &mut u, &mut y);
+                        return settle_time(&y, self.distance(), self.band());
                     }
                     let t = self.trajectory(v, self.sweep_of());
                     crate::seek::run(design, &truth.sim, a, &t, self.band(), &horizon).settle
@@ -456,12 +456,11 @@ impl Study {
             .iter()
             .filter(|r| r.learner == Learner::Ilc)
             .collect();
-        if let [pi, cli] = ilc_runs[..] {
-            if let (Some(p), Some(c)) = (&pi.learned, &cli.learned) {
-                let inputs = PerArch::new(p.clone(), c.clone());
-                ilc_sweep =
-                    self.sweep_on_truth(&bench.truth, self.design(), Some((value, &inputs)));
-            }
+        if let [pi, cli] = ilc_runs[..]
+            && let (Some(p), Some(c)) = (&pi.learned, &cli.learned)
+        {
+            let inputs = PerArch::new(p.clone(), c.clone());
+            ilc_sweep = self.sweep_on_truth(&bench.truth, self.design(), Some((value, &inputs)));
         }
         result.generalization = self
             .sweep_values()

@@ -47,12 +47,28 @@ pub struct Rows {
 }
 
 impl Variants {
-    /// Members: every combination.
+    /// Members: every combination (`usize::MAX` where the product overflows, which the
+    /// bench file's check refuses; see [`Variants::checked_count`]).
     pub fn count(&self) -> usize {
-        self.hz_percent.len()
-            * self.zeta_percent.len()
-            * self.gain_percent.len()
-            * self.loop_gain_percent.len()
+        self.checked_count().unwrap_or(usize::MAX)
+    }
+
+    /// Members: every combination, or `None` where the product of the four table
+    /// lengths does not fit a `usize`.
+    pub fn checked_count(&self) -> Option<usize> {
+        self.table_lengths()
+            .iter()
+            .try_fold(1usize, |acc, &n| acc.checked_mul(n))
+    }
+
+    /// The lengths of the four tables, in member order (frequency rows slowest).
+    pub fn table_lengths(&self) -> [usize; 4] {
+        [
+            self.hz_percent.len(),
+            self.zeta_percent.len(),
+            self.gain_percent.len(),
+            self.loop_gain_percent.len(),
+        ]
     }
 
     /// The rows of member `i` (frequency slowest, loop gain fastest).

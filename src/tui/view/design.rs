@@ -120,10 +120,10 @@ fn pareto(ctx: &Ctx<'_>, d: &RobustDesign, unit: f64, area: Rect, buf: &mut Buff
         }
         title.push(Span::styled(format!("{} {g} ", arch.name()), s));
         series.push(Series::line(pts, s, g));
-        if let Some(best) = a.best() {
-            if let Some(y) = units(best, unit) {
-                marks.push(Series::glyphs(vec![(best.peak_u, y)], s, OPTIMUM_GLYPH));
-            }
+        if let Some(best) = a.best()
+            && let Some(y) = units(best, unit)
+        {
+            marks.push(Series::glyphs(vec![(best.peak_u, y)], s, OPTIMUM_GLYPH));
         }
     }
     title.push(Span::styled(format!("(optimum {OPTIMUM_GLYPH})"), th.dim()));

@@ -2,8 +2,8 @@
 //! without a bound.
 //!
 //! Everything is first written to a temporary file in the destination directory, flushed
-//! and synced, then moved into place: `write_atomic` replaces one file, `write_set`
-//! replaces a set only once every member is staged (goldens), `write_new` refuses to
+//! and synced, then moved into place: `write_atomic` replaces one file, [`set::replace`]
+//! replaces a set as one, through a journal (goldens), `write_new` refuses to
 //! replace (exports: a hard link is created atomically and fails if the name exists, so a
 //! race can never clobber a file). `read_regular` reads only regular files, and never
 //! more than its limit, so `/dev/zero` or a FIFO cannot fill memory or hang a run.
@@ -14,6 +14,8 @@ use std::{
     path::{Path, PathBuf},
     sync::atomic::{AtomicU64, Ordering},
 };
+
+pub mod set;
 
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
@@ -63,47 +65,9 @@ pub fn write_atomic(dest: &Path, bytes: &[u8]) -> io::Result<()> {
     })
 }
 
-/// Replace every `(dest, bytes)` of a set, or none: each file is staged next to its
-/// destination first; a destination that is in the way (not a regular file) or a stage
-/// that fails leaves every old file as it was.
-pub fn write_set(items: &[(PathBuf, Vec<u8>)]) -> io::Result<()> {
-    for (dest, _) in items {
-        if let Ok(meta) = fs::symlink_metadata(dest) {
-            if !meta.is_file() {
-                return Err(io::Error::other(format!(
-                    "{} is in the way: it exists and is not a regular file",
-                    dest.display()
-                )));
-            }
-        }
-    }
-    let mut staged: Vec<(PathBuf, &Path)> = Vec::with_capacity(items.len());
-    for (dest, bytes) in items {
-        match write_temp(dest, plain, &mut |w| w.write_all(bytes)) {
-            Ok(tmp) => staged.push((tmp, dest)),
-            Err(e) => {
-                for (tmp, _) in &staged {
-                    let _ = fs::remove_file(tmp);
-                }
-                return Err(io::Error::new(
-                    e.kind(),
-                    format!("cannot write {}: {e}", dest.display()),
-                ));
-            }
-        }
-    }
-    for (i, (tmp, dest)) in staged.iter().enumerate() {
-        if let Err(e) = fs::rename(tmp, dest) {
-            for (t, _) in &staged[i..] {
-                let _ = fs::remove_file(t);
-            }
-            return Err(io::Error::new(
-                e.kind(),
-                format!("cannot replace {}: {e}", dest.display()),
-            ));
-        }
-    }
-    Ok(())
+/// Stage `bytes` next to `dest` under a fresh hidden name, synced; the caller moves it.
+pub fn stage(dest: &Path, bytes: &[u8]) -> io::Result<PathBuf> {
+    write_temp(dest, plain, &mut |w| w.write_all(bytes))
 }
 
 /// Why a file could not be read.
@@ -262,20 +226,6 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.to_string(), "disk full");
         assert_eq!(fs::read_dir(&d).unwrap().count(), 0);
-    }
-
-    #[test]
-    fn a_set_is_replaced_whole_or_not_at_all() {
-        let d = scratch_dir("set");
-        let (a, b) = (d.join("a.json"), d.join("b.json"));
-        write_set(&[(a.clone(), b"1".to_vec()), (b.clone(), b"1".to_vec())]).unwrap();
-        // A directory in the way of the second file: the first keeps its old content.
-        fs::remove_file(&b).unwrap();
-        fs::create_dir(&b).unwrap();
-        let e = write_set(&[(a.clone(), b"2".to_vec()), (b.clone(), b"2".to_vec())]).unwrap_err();
-        assert!(e.to_string().contains("in the way"), "{e}");
-        assert_eq!(fs::read_to_string(&a).unwrap(), "1");
-        assert_eq!(fs::read_dir(&d).unwrap().count(), 2, "no stage left behind");
     }
 
     #[test]
