@@ -67,11 +67,12 @@ proptest! {
     /// checked against direct simulation, traces, population members).
     #[test]
     fn mutations_of_shipped_presets_never_panic(
-        which in 0usize..6,
+        which in 0usize..9,
         ops in prop::collection::vec(any::<u8>(), 0..48),
         knobs in prop::collection::vec(any::<u8>(), 8),
     ) {
-        let (_, base) = preset::BUILTIN[which % preset::BUILTIN.len()];
+        let bases: Vec<&str> = hostile::bases().collect();
+        let base = bases[which % bases.len()];
         let text = hostile::mutate(base, &ops);
         if let Err(e) = hostile::exercise_with(&text, &knobs) {
             prop_assert!(names_a_location(&e), "no location in: {e}");
@@ -90,10 +91,24 @@ fn the_fuzz_seeds_are_valid_benches() {
         let data = std::fs::read(&path).unwrap();
         let (text, knobs) = hostile::decode_with_knobs(&data).unwrap();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if name.starts_with("raw-") {
-            assert!(hostile::exercise_with(&text, &knobs).is_ok(), "{name}");
+        if name.starts_with("raw-") || name.starts_with("base-") {
+            let r = hostile::exercise_with(&text, &knobs);
+            assert!(r.is_ok(), "{name}: {r:?}");
             raw += 1;
         }
     }
     assert!(raw >= 4);
+}
+
+/// Every fuzz base (the forms no shipped preset writes out) is a working bench, and the
+/// seeds reach each of them unmutated.
+#[test]
+fn every_fuzz_base_is_a_valid_bench_with_a_seed() {
+    for (name, text) in hostile::FUZZ_BASES {
+        let r = hostile::exercise(text);
+        assert!(r.is_ok(), "{name}: {r:?}");
+        let seed = std::path::Path::new("fuzz/seeds/preset").join(format!("base-{name}"));
+        let (decoded, _) = hostile::decode_with_knobs(&std::fs::read(&seed).unwrap()).unwrap();
+        assert_eq!(&decoded, text, "{}", seed.display());
+    }
 }

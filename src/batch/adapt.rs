@@ -105,7 +105,7 @@ pub fn run(
         };
         return write(out, &text);
     }
-    let (plant, truth) = target(id, s, &ctx, &req.target)?;
+    let (plant, truth) = target(id, s, &ctx, &req.target, members)?;
     let mut reports = Vec::new();
     let mut seeds_used = Vec::new();
     // One noise level: one run. Several: NOISE_SEEDS realizations of each.
@@ -175,14 +175,26 @@ fn target(
     s: &Study,
     ctx: &crate::study::adapt::AdaptContext,
     name: &str,
+    members: Option<usize>,
 ) -> Result<(crate::lti::Zpk, Option<Vec<f64>>), BatchError> {
     if let Some(i) = name.strip_prefix("member:") {
         let i: usize = i.trim().parse().map_err(|_| {
             BatchError::Usage(format!("--adapt {name:?}: member:I takes a member index"))
         })?;
+        let count = s
+            .population()
+            .map(|p| members.unwrap_or(p.count))
+            .ok_or_else(|| BatchError::Usage(format!("--adapt: {id} declares no population")))?;
         let m = s
             .population_member(i)
-            .ok_or_else(|| BatchError::Usage(format!("--adapt: {id} declares no population")))?;
+            .filter(|_| i < count)
+            .ok_or_else(|| {
+                BatchError::Usage(format!(
+                    "--adapt {name:?}: the population of {id} has members 0 to {} (--members \
+                     changes the count); member {i} is not one of them",
+                    count.saturating_sub(1)
+                ))
+            })?;
         let truth = ctx.values_of(&m.params);
         let plant = m.plant.map_err(|e| BatchError::core(id, e))?;
         return Ok((plant, truth));

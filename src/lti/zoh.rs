@@ -98,6 +98,12 @@ impl DdMatrix {
     /// precision, and squaring.
     fn exp(&self) -> DdMatrix {
         let norm = self.norm_inf();
+        if !norm.is_finite() {
+            // An infinite or NaN entry: the result is not finite either, and its scaling
+            // would ask for 2^31 squarings. The caller refuses the non-finite result.
+            return self.scale(f64::NAN);
+        }
+        // A finite norm is below 2^1024, so at most 1025 squarings.
         let squarings = if norm > 0.5 {
             (norm / 0.5).log2().ceil() as i32
         } else {
@@ -164,6 +170,14 @@ fn van_loan(a: &DMatrix<f64>, b: &DVector<f64>, tau: f64) -> Result<(DdMatrix, V
     let mut m = DMatrix::zeros(n + 1, n + 1);
     m.view_mut((0, 0), (n, n)).copy_from(&(a * tau));
     m.view_mut((0, n), (n, 1)).copy_from(&(b * tau));
+    if let Some(&x) = m.iter().find(|x| !x.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "an entry of the continuous model's state-space matrices (a gain or \
+                   frequency beyond the range of double precision)"
+                .into(),
+            value: x,
+        });
+    }
     let e = DdMatrix::from_f64(&m).exp();
     if !e.a.iter().all(|x| x.is_finite()) {
         return Err(Error::NonFinite {
@@ -355,5 +369,19 @@ mod tests {
         let m = DMatrix::from_row_slice(1, 1, &[-20.0]);
         let e = DdMatrix::from_f64(&m).exp();
         assert!((e.at(0, 0).to_f64() / (-20.0_f64).exp() - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn an_infinite_entry_gives_a_non_finite_result_at_once() {
+        // Was ~2^31 squarings of an infinite norm: a hang.
+        let m = DMatrix::from_row_slice(2, 2, &[f64::INFINITY, 1.0, 0.0, -1.0]);
+        let e = DdMatrix::from_f64(&m).exp();
+        assert!(e.a.iter().any(|x| !x.is_finite()));
+        let a = DMatrix::from_row_slice(1, 1, &[-1.0]);
+        let b = DVector::from_row_slice(&[f64::INFINITY]);
+        assert!(matches!(
+            van_loan(&a, &b, 1e-3),
+            Err(Error::NonFinite { .. })
+        ));
     }
 }

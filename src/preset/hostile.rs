@@ -61,7 +61,7 @@ pub fn mutate(base: &str, ops: &[u8]) -> String {
             }
             3 => s[pos] = c,
             _ => {
-                const TOKENS: [&str; 8] = [
+                const TOKENS: [&str; 20] = [
                     "(",
                     ")",
                     "[",
@@ -70,6 +70,18 @@ pub fn mutate(base: &str, ops: &[u8]) -> String {
                     ":",
                     "Nominal",
                     "Mode(hz: 1.0, zeta: 0.1)",
+                    "Residue(hz: 0.0, zeta: 0.0, gain: 1e308)",
+                    "Residue(hz: 100.0, zeta: 0.1, gain: -1e308)",
+                    "Lag(hz: 318.3)",
+                    "Absolute(0.1)",
+                    "Relative(0.05)",
+                    "moves: [1e-13, 1e12],",
+                    "input_delay_s: 1e-5,",
+                    "Notch(hz: 4100.0, depth_db: -20.0, width: 0.15)",
+                    "SCurve(distance: 1.0, jerk_fraction: 1e-9)",
+                    "Shaped(profile: BangBang, shaper: EI, hz: [1e4], zeta: 0.99)",
+                    "ContinuousZpk(zeros: [], poles: [(-1e300, 0.0)], gain: 1.0)",
+                    "Continuous(num: [1e300], den: [1, 1e300, 0])",
                 ];
                 let t = TOKENS[usize::from(c) % TOKENS.len()].as_bytes();
                 s.splice(pos..pos, t.iter().copied());
@@ -79,14 +91,38 @@ pub fn mutate(base: &str, ops: &[u8]) -> String {
     String::from_utf8_lossy(&s).into_owned()
 }
 
-/// Decode a fuzz input: the first byte chooses raw text (even) or a mutation of a shipped
-/// preset (odd, the preset chosen by the byte); the rest is the text or the edits.
+/// Benches that exist only to be mutated: between them every form a bench file knows
+/// that no shipped preset writes out (`Continuous`, `ContinuousZpk`, `Residue` modes with an
+/// input delay, Lag factors, compensator stages, relative and absolute bands, moves,
+/// S-curve and shaped moves, a variant table, design and adapt blocks).
+pub const FUZZ_BASES: &[(&str, &str)] = &[
+    (
+        "continuous",
+        include_str!("../../fuzz/bases/continuous.ron"),
+    ),
+    ("design", include_str!("../../fuzz/bases/design.ron")),
+];
+
+/// Every text a mutation starts from: the shipped presets, then [`FUZZ_BASES`].
+pub fn bases() -> impl Iterator<Item = &'static str> {
+    super::BUILTIN
+        .iter()
+        .chain(FUZZ_BASES)
+        .map(|(_, text)| *text)
+}
+
+/// Decode a fuzz input: the first byte chooses raw text (even) or a mutation of a base
+/// (odd, the base — a shipped preset or one of [`FUZZ_BASES`] — chosen by the byte); the
+/// rest is the text or the edits.
 pub fn decode(data: &[u8]) -> Option<String> {
     let (&mode, rest) = data.split_first()?;
     Some(if mode % 2 == 0 {
         String::from_utf8_lossy(rest).into_owned()
     } else {
-        let (_, base) = super::BUILTIN[usize::from(mode / 2) % super::BUILTIN.len()];
+        let count = super::BUILTIN.len() + FUZZ_BASES.len();
+        let base = bases()
+            .nth(usize::from(mode / 2) % count)
+            .unwrap_or_default();
         mutate(base, rest)
     })
 }
@@ -98,7 +134,8 @@ pub fn exercise(text: &str) -> Result<(), super::PresetError> {
 }
 
 /// Split a fuzz input into the preset text (as [`decode`]) and the knobs: the last 8
-/// bytes choose the inversion method, the sweep values checked and a trace value.
+/// bytes choose the inversion method, the sweep values checked, a trace value, and
+/// whether (and with what noise) a design and learning seeks are run.
 pub fn decode_with_knobs(data: &[u8]) -> Option<(String, Vec<u8>)> {
     let cut = data.len().saturating_sub(8);
     let (body, knobs) = data.split_at(cut);
@@ -169,7 +206,45 @@ pub fn exercise_with(text: &str, knobs: &[u8]) -> Result<(), super::PresetError>
     let v = shortest * 0.1 * 100f64.powf(f64::from(knob(knobs, 3)) / 255.0);
     let _ = study.seek(usize::from(knob(knobs, 4)) % cases.max(1), Arch::Pi, v);
     population_members_match(&study);
+    design_and_learning(&study, knobs);
     Ok(())
+}
+
+/// A robust design over a few members, and a few learning seeks, when the bench is small
+/// enough for a fuzz input: neither may panic, hang or print a non-finite figure.
+fn design_and_learning(study: &crate::study::Study, knobs: &[u8]) {
+    // One input in four (knob 7), so that the other checks keep their rate.
+    if !knob(knobs, 7).is_multiple_of(4)
+        || study.sweep_values().len() > 16
+        || study.cases().len() > 4
+    {
+        return;
+    }
+    let d = study.robust_design(4);
+    for p in Arch::ALL.iter().flat_map(|&a| &d.arch[a].points) {
+        assert!(
+            p.objective.is_none_or(f64::is_finite),
+            "design objective {p:?}"
+        );
+    }
+    let Ok(ctx) = study.adapt_context() else {
+        return;
+    };
+    let opts = crate::study::adapt::AdaptOptions {
+        seeks: 2,
+        noise: [0.0, 1e-3, 1e300][usize::from(knob(knobs, 5)) % 3],
+        seed: u64::from(knob(knobs, 6)),
+        learners: vec![
+            crate::study::adapt::Learner::Model,
+            crate::study::adapt::Learner::Ilc,
+            crate::study::adapt::Learner::Shaping,
+        ],
+        value: study.sweep_values().last().copied().unwrap_or(1.0),
+        keep_signals: false,
+    };
+    if let Some(case) = study.cases().first() {
+        let _ = study.adapt_in(&ctx, &case.plant, None, &opts);
+    }
 }
 
 fn sweep_matches_direct_simulation(
