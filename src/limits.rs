@@ -16,12 +16,16 @@ pub const MAX_FILE_BYTES: u64 = 1 << 20;
 /// reads up to it, so every golden that is written can be read back. A bench at every
 /// limit at once (2000 sweep points × 64 cases) writes about 25 MB.
 pub const MAX_GOLDEN_BYTES: u64 = 64 << 20;
-/// Largest population shard file `--merge` reads, in bytes.
-pub const MAX_SHARD_BYTES: u64 = 1 << 32;
+/// Largest population shard file `--merge` reads, in bytes: a shard of a million
+/// members (150–250 bytes each) fits; more members take more shards. Shards are read one
+/// at a time, so this bounds a merge's memory beside the members' results.
+pub const MAX_SHARD_BYTES: u64 = 256 << 20;
 /// Largest model order (poles, or zeros plus delay).
 pub const MAX_ORDER: usize = 40;
 /// Most sweep points.
 pub const MAX_SWEEP_POINTS: usize = 2000;
+/// Most moves in a bench's `moves` (each runs the whole bench once).
+pub const MAX_MOVES: usize = 64;
 /// Most true plants (cases) in a bench.
 pub const MAX_CASES: usize = 64;
 /// The cap on the simulation horizon, in samples (DESIGN §1).
@@ -37,6 +41,11 @@ pub const MAX_MEMBERS: usize = 1_000_000;
 pub const MAX_DESIGN_PROFILES: usize = 256;
 /// Most seeks of an adaptation run (`--seeks`).
 pub const MAX_ADAPT_SEEKS: u64 = 1000;
+/// Largest |s| of a continuous model's pole or zero, in multiples of 2π × the sample rate:
+/// beyond it the hold sees only the root's static gain.
+pub const MAX_ROOT_SAMPLE_RATIO: f64 = 1e6;
+/// Largest measurement noise σ of `--adapt`, in moves (`|D|`).
+pub const MAX_NOISE_MOVES: f64 = 10.0;
 /// Most draws in a population.
 pub const MAX_DRAWS: usize = 64;
 /// Most extra delay a population may draw, in samples.
@@ -145,6 +154,17 @@ fn model_limits() -> Vec<Limit> {
             format!("0 to {}", e(MAX_ZETA)),
         ),
         row("cases", "cases", format!("1 to {MAX_CASES}")),
+        row("moves", "moves", format!("at most {MAX_MOVES}")),
+        row(
+            "continuous pole or zero |s|",
+            "Continuous, ContinuousZpk",
+            format!("at most {} × 2π·fs", e(MAX_ROOT_SAMPLE_RATIO)),
+        ),
+        row(
+            "measurement noise σ",
+            "--noise",
+            format!("0 to {} × |D|", e(MAX_NOISE_MOVES)),
+        ),
         row("sweep points", "sweep", format!("1 to {MAX_SWEEP_POINTS}")),
         row(
             "trajectory",
@@ -266,6 +286,8 @@ mod tests {
         let t = super::render();
         for v in [
             super::MAX_FILE_BYTES.to_string(),
+            super::MAX_GOLDEN_BYTES.to_string(),
+            super::MAX_MOVES.to_string(),
             super::MAX_SHARD_BYTES.to_string(),
             super::MAX_ORDER.to_string(),
             super::MAX_SWEEP_POINTS.to_string(),

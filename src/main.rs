@@ -236,9 +236,13 @@ fn main() -> ExitCode {
     if cli.limits {
         use std::io::Write;
         let text = seekbench::limits::render();
-        return match std::io::stdout().lock().write_all(text.as_bytes()) {
+        let mut out = std::io::stdout().lock();
+        return match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
             Ok(()) => ExitCode::SUCCESS,
-            Err(_) => ExitCode::from(2),
+            Err(e) => {
+                say_error(&format!("cannot write the table of limits: {e}"));
+                ExitCode::from(2)
+            }
         };
     }
     if cli.batch {
@@ -251,10 +255,19 @@ fn main() -> ExitCode {
 /// for an error; 2 as well when the text cannot be written (a full or closed output
 /// must not pass for success).
 fn arguments(e: &clap::Error) -> ExitCode {
-    let shown = e.print().is_ok();
-    match e.kind() {
-        clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion if shown => {
+    use std::io::Write;
+    let shown = e.print().and_then(|()| std::io::stdout().flush());
+    match (e.kind(), shown) {
+        (clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion, Ok(())) => {
             ExitCode::SUCCESS
+        }
+        (clap::error::ErrorKind::DisplayHelp, Err(w)) => {
+            say_error(&format!("cannot write the help: {w}"));
+            ExitCode::from(2)
+        }
+        (clap::error::ErrorKind::DisplayVersion, Err(w)) => {
+            say_error(&format!("cannot write the version: {w}"));
+            ExitCode::from(2)
         }
         _ => ExitCode::from(2),
     }

@@ -249,3 +249,241 @@ fn a_golden_too_large_to_read_back_is_not_written() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", err(&o));
 }
+
+#[test]
+fn member_indices_and_member_counts_are_held_to_the_population() {
+    refused(
+        &run(&[
+            "--batch",
+            "disk-drive",
+            "--adapt",
+            "member:1000",
+            "--seeks",
+            "1",
+        ]),
+        &["has members 0 to 999", "member 1000 is not one of them"],
+    );
+    // --members sets the count --loops lists.
+    let o = run(&["--batch", "disk-drive", "--loops", "--members", "3"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let text = out(&o);
+    assert!(
+        text.contains("6 loops") && text.contains("member #2"),
+        "{text}"
+    );
+    assert!(!text.contains("member #3"), "{text}");
+}
+
+#[test]
+fn loops_and_adaptation_are_held_to_the_work_budget() {
+    for args in [
+        &["--batch", "disk-drive", "--loops", "--budget", "1"][..],
+        &[
+            "--batch",
+            "disk-drive",
+            "--adapt",
+            "population",
+            "--budget",
+            "1",
+        ],
+        &[
+            "--batch",
+            "disk-drive",
+            "--adapt",
+            "nominal",
+            "--seeks",
+            "1000",
+            "--budget",
+            "1",
+        ],
+    ] {
+        let o = run(args);
+        refused(&o, &["multiply-adds", "above the budget", "--budget"]);
+    }
+}
+
+#[test]
+fn merged_shards_must_agree_with_the_seed_and_with_themselves() {
+    let d = scratch("merge-integrity");
+    let shard = |args: &[&str]| {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let base = ["--batch", "disk-drive", "--population", "--members", "20"];
+    let s = shard(&[&base[..], &["--shard", "1/1"]].concat());
+    let merge = |v: &serde_json::Value, name: &str| {
+        let p = d.join(name);
+        fs::write(&p, serde_json::to_string(v).unwrap()).unwrap();
+        run(&[&base[..], &["--merge", p.to_str().unwrap()]].concat())
+    };
+    assert_eq!(merge(&s, "clean.json").status.code(), Some(0));
+    // A drawn parameter edited although the seed fixes it.
+    let mut edited = s.clone();
+    let hz = edited["members"][5]["params"][0][1].as_f64().unwrap();
+    edited["members"][5]["params"][0][1] = serde_json::json!(hz + 1.0);
+    refused(
+        &merge(&edited, "params.json"),
+        &["member 5", "not what the seed draws"],
+    );
+    // A minimum over the sweep longer than the settle time at a sweep value.
+    let mut edited = s.clone();
+    let at = edited["members"][7]["at_value"][0]["Settled"]
+        .as_u64()
+        .unwrap();
+    edited["members"][7]["min"][0] = serde_json::json!({ "Settled": at + 1 });
+    refused(
+        &merge(&edited, "minimum.json"),
+        &["member 7", "minimum over the sweep", "is longer than"],
+    );
+}
+
+#[test]
+fn moves_are_bounded_and_named() {
+    let d = scratch("moves");
+    let many: Vec<String> = (1..=65).map(|i| format!("{i}.0")).collect();
+    let p = variant(
+        &d,
+        "many.ron",
+        &[(
+            "trajectory: BangBang(distance: 1.0),",
+            &format!(
+                "trajectory: BangBang(distance: 1.0), moves: [{}],",
+                many.join(", ")
+            ),
+        )],
+    );
+    refused(
+        &run(&["--batch", p.to_str().unwrap()]),
+        &["moves", "65 moves, above the limit of 64"],
+    );
+    let p = variant(
+        &d,
+        "tiny.ron",
+        &[(
+            "trajectory: BangBang(distance: 1.0),",
+            "trajectory: BangBang(distance: 1.0), moves: [1e-13, 1.0],",
+        )],
+    );
+    let o = run(&["--batch", p.to_str().unwrap()]);
+    refused(&o, &["moves[0]"]);
+    assert!(!err(&o).contains("trajectory.distance"), "{}", err(&o));
+    // One move of a bench file by FILE@D, as of a built-in by id@D.
+    let o = run(&[
+        "--batch",
+        "presets/nss-hdd.ron@10",
+        "--trace",
+        "full order",
+        "--arch",
+        "pi",
+        "--td",
+        "19",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(out(&o).contains("# preset: nss-hdd@10"), "{}", out(&o));
+    refused(
+        &run(&["--batch", "nss-hdd", "--freq", "full order"]),
+        &["nss-hdd has 2 moves; name one: nss-hdd@1, nss-hdd@10"],
+    );
+    refused(
+        &run(&["--batch", "presets/nss-hdd.ron@7", "--loops"]),
+        &["has no such move; its moves are nss-hdd@1, nss-hdd@10"],
+    );
+}
+
+/// A disk-drive copy whose nominal is `plant`.
+fn with_nominal(dir: &Path, name: &str, plant: &str) -> std::path::PathBuf {
+    let text = fs::read_to_string("presets/disk-drive.ron").unwrap();
+    let start = text.find("nominal: ZerosModes(").unwrap();
+    let end = start + text[start..].find("\n    ),").unwrap() + "\n    ),".len();
+    let text = format!("{}nominal: {plant},{}", &text[..start], &text[end..]);
+    let text = text.replace("count: 1000,", "count: 1,");
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn models_beyond_double_precision_are_refused_quickly_with_their_field() {
+    let d = scratch("huge-models");
+    // Was a hang: an infinite matrix norm turned into ~2^31 squarings.
+    let p = with_nominal(
+        &d,
+        "residues.ron",
+        "Modal(modes: [Residue(hz: 0, zeta: 0, gain: 1e308), Residue(hz: 100, zeta: 0.1, gain: -1e308)], times: [Lag(hz: 318.3)])",
+    );
+    let child = Command::new(BIN)
+        .args(["--batch", p.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = finishes_within(child, std::time::Duration::from_secs(20));
+    refused(&o, &["nominal", "not a finite number"]);
+    for (name, plant) in [
+        ("tf.ron", "Continuous(num: [1e300], den: [1, 1e300, 0])"),
+        (
+            "zpk.ron",
+            "ContinuousZpk(zeros: [], poles: [(0.0, 0.0), (-1e300, 0.0)], gain: 1e300)",
+        ),
+    ] {
+        let p = with_nominal(&d, name, plant);
+        let o = run(&["--batch", p.to_str().unwrap()]);
+        refused(
+            &o,
+            &["nominal", "a pole at s = -1e300 rad/s", "static gain"],
+        );
+        assert!(!err(&o).contains("all zeros"), "{}", err(&o));
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn help_version_and_limits_say_why_they_cannot_be_written() {
+    for (flag, what) in [
+        ("--help", "cannot write the help"),
+        ("--version", "cannot write the version"),
+        ("--limits", "cannot write the table of limits"),
+    ] {
+        let o = Command::new(BIN)
+            .arg(flag)
+            .stdout(
+                fs::OpenOptions::new()
+                    .write(true)
+                    .open("/dev/full")
+                    .unwrap(),
+            )
+            .output()
+            .unwrap();
+        refused(&o, &[what]);
+    }
+}
+
+#[test]
+fn noise_beyond_the_move_is_refused_instead_of_printing_inf() {
+    let o = run(&[
+        "--batch",
+        "disk-drive",
+        "--adapt",
+        "nominal",
+        "--noise",
+        "1e300",
+    ]);
+    refused(&o, &["--noise 1e300", "at most 10 × the move"]);
+    let o = run(&[
+        "--batch",
+        "disk-drive",
+        "--adapt",
+        "nominal",
+        "--seeks",
+        "2",
+        "--noise",
+        "10",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(
+        !out(&o).contains("inf") && !out(&o).contains("NaN"),
+        "{}",
+        out(&o)
+    );
+}

@@ -3,8 +3,8 @@
 //! terminal must be out of the alternate screen and back in cooked mode — after `q`, and
 //! after SIGTERM, SIGHUP (a dropped SSH session) and SIGINT.
 //!
-//! tmux is required (`.ci/run` installs it); without it this test fails, it does not
-//! skip.
+//! tmux is required under CI (`.ci/run` installs it, and a missing tmux fails the test
+//! there); elsewhere a missing tmux is said on stderr and the test passes without running.
 #![cfg(feature = "tui")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -16,6 +16,23 @@ use std::{
 
 struct Tmux {
     socket: String,
+}
+
+/// Whether tmux can run here. Without it the end-to-end tests say so and pass locally;
+/// under CI (`CI` set, as `.ci/run` runs) a missing tmux fails them.
+fn tmux_here() -> bool {
+    let found = Command::new("tmux")
+        .arg("-V")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !found {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "tmux is required for the end-to-end test under CI (.ci/run installs it)"
+        );
+        eprintln!("SKIPPED: tmux is not installed, so the end-to-end terminal test did not run");
+    }
+    found
 }
 
 impl Tmux {
@@ -79,6 +96,14 @@ impl Tmux {
         self.wait_until(needle, |p| p.contains(needle))
     }
 
+    /// Wait until the pane holds every one of `needles` at once: a title can be drawn
+    /// before the rows below it, so a frame is judged only when it is whole.
+    fn wait_all(&self, needles: &[&str]) -> String {
+        self.wait_until(&format!("{needles:?}"), |p| {
+            needles.iter().all(|n| p.contains(n))
+        })
+    }
+
     fn wait_until(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
         let t0 = Instant::now();
         loop {
@@ -116,8 +141,7 @@ impl Tmux {
 
     /// After the bench ended: out of the alternate screen, cooked mode, this exit code.
     fn assert_restored(&self, exit: &str) {
-        self.wait_for("EXIT=");
-        let p = self.wait_for("icanon");
+        let p = self.wait_all(&["EXIT=", "icanon", "extproc"]);
         assert!(p.contains(&format!("EXIT={exit}")), "exit code; pane:\n{p}");
         assert!(!self.alternate_on(), "still in the alternate screen:\n{p}");
         let stty = p
@@ -144,13 +168,12 @@ impl Drop for Tmux {
 
 #[test]
 fn the_bench_runs_in_a_real_terminal_and_restores_it() {
+    if !tmux_here() {
+        return;
+    }
     let t = Tmux::new("keys");
     t.start("--ascii");
-    let p = t.wait_for("Metrics");
-    assert!(
-        p.contains("1 Seek") && p.contains("* PI") && p.contains("o CLI"),
-        "{p}"
-    );
+    t.wait_all(&["Metrics", "1 Seek", "* PI", "o CLI"]);
     assert!(t.alternate_on());
     // Switch screen.
     t.keys(&["2"]);
@@ -179,14 +202,12 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
     t.keys(&["i"]);
     t.wait_for("inversion: NPZ-Ignore");
     t.keys(&["l"]);
-    let log = t.wait_for("Messages (l or Esc closes)");
-    assert!(log.contains("> inversion: NPZ-Ignore"), "{log}");
+    t.wait_all(&["Messages (l or Esc closes)", "> inversion: NPZ-Ignore"]);
     t.keys(&["l"]);
     t.wait_until("the log closed", |p| !p.contains("Messages (l or Esc"));
     // The settle zoom, linear then log, then off.
     t.keys(&["z"]);
-    let z = t.wait_for("e = y-D (band +/-0.05)");
-    assert!(z.contains("0.05|") && z.contains("-0.05|"), "{z}");
+    t.wait_all(&["e = y-D (band +/-0.05)", "0.05|", "-0.05|"]);
     t.keys(&["z"]);
     t.wait_for("log10 |y-D| (band 0.05)");
     t.keys(&["z"]);
@@ -195,11 +216,7 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
     t.keys(&["p"]);
     t.wait_for("pinned: nominal, NPZ-Ignore, td 1, band 5 %");
     t.keys(&["i", "i", "i", "i"]);
-    let both = t.wait_for("inversion: ZPETC");
-    assert!(
-        both.contains("% PI & CLI pinned: nominal, NPZ-Ignore"),
-        "{both}"
-    );
+    t.wait_all(&["inversion: ZPETC", "% PI & CLI pinned: nominal, NPZ-Ignore"]);
     // The frequency cursor reads at 1 kHz, then a 1/24 decade higher.
     t.keys(&["3"]);
     t.wait_for("f 1.000 kHz  |C P| -4.25 dB  -130.08 deg");
@@ -211,14 +228,16 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
     t.keys(&["-l", "presets/wafer-stage.ron"]);
     t.wait_for("open preset file: presets/wafer-stage.ron_");
     t.keys(&["Enter"]);
-    let opened = t.wait_for("opened presets/wafer-stage.ron");
-    assert!(opened.contains("(file)"), "{opened}");
+    t.wait_all(&["opened presets/wafer-stage.ron", "(file)"]);
     t.keys(&["q"]);
     t.assert_restored("0");
 }
 
 #[test]
 fn a_panic_restores_the_terminal_before_the_report() {
+    if !tmux_here() {
+        return;
+    }
     let t = Tmux::new("panic");
     t.start_with_env(
         "SEEKBENCH_FAULT=panic RUST_BACKTRACE=0 RUST_LIB_BACKTRACE=0",
@@ -234,6 +253,9 @@ fn a_panic_restores_the_terminal_before_the_report() {
 
 #[test]
 fn signals_restore_the_terminal() {
+    if !tmux_here() {
+        return;
+    }
     for (tag, sig) in [("term", "TERM"), ("hup", "HUP"), ("int", "INT")] {
         let t = Tmux::new(tag);
         t.start("--ascii");
@@ -250,6 +272,9 @@ fn signals_restore_the_terminal() {
 
 #[test]
 fn a_vanished_terminal_ends_the_bench_instead_of_spinning() {
+    if !tmux_here() {
+        return;
+    }
     // tmux killed with the bench in it: the pty is gone and reads hit end-of-file forever.
     let t = Tmux::new("vanish");
     t.start("--ascii");
@@ -276,6 +301,9 @@ fn a_vanished_terminal_ends_the_bench_instead_of_spinning() {
 /// outside 7-bit ASCII.
 #[test]
 fn a_vt100_gets_the_ascii_bench_without_colour() {
+    if !tmux_here() {
+        return;
+    }
     for term in ["vt100", "dumb"] {
         let t = Tmux::new(&format!("plain-{term}"));
         t.start_with_env(&format!("TERM={term}"), "");

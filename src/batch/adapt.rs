@@ -49,6 +49,7 @@ pub fn run(
     s: &Study,
     req: &AdaptRequest,
     members: Option<usize>,
+    budget: f64,
     format: Format,
     out: &mut dyn Write,
 ) -> Result<(), BatchError> {
@@ -58,6 +59,7 @@ pub fn run(
             .copied()
             .fold(f64::INFINITY, f64::min)
     });
+    noise_in_range(id, s, req)?;
     let opts = |noise: f64| AdaptOptions {
         seeks: req.seeks,
         noise,
@@ -86,6 +88,8 @@ pub fn run(
         })?;
         let count = members.unwrap_or(pop.count);
         let noise = single_noise(req)?;
+        s.adapt_population_within(&ctx, count, &opts(noise), budget)
+            .map_err(|e| BatchError::core(id, e))?;
         let gaps = s.adapt_population(&ctx, count, &opts(noise));
         let rep = PopulationAdaptReport::new(&gaps, &learners);
         let text = match format {
@@ -110,6 +114,10 @@ pub fn run(
     let mut seeds_used = Vec::new();
     // One noise level: one run. Several: NOISE_SEEDS realizations of each.
     let seeds = if req.noise.len() == 1 { 1 } else { NOISE_SEEDS };
+    let runs = req.noise.len() * seeds as usize;
+    within_budget(id, s, req, budget, runs, &|noise| {
+        s.adapt_work(&ctx, &plant, truth.as_deref(), &opts(noise))
+    })?;
     for &noise in &req.noise {
         for k in 0..seeds {
             let o = AdaptOptions {
@@ -167,6 +175,49 @@ fn json(v: &serde_json::Value) -> Result<String, BatchError> {
     report::json::to_string_pretty(v)
         .map(|s| format!("{s}\n"))
         .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))
+}
+
+/// The work of `runs` runs (the most expensive noise level's, each) within `budget`.
+fn within_budget(
+    id: &str,
+    s: &Study,
+    req: &AdaptRequest,
+    budget: f64,
+    runs: usize,
+    work_of: &dyn Fn(f64) -> f64,
+) -> Result<(), BatchError> {
+    let per_run = req.noise.iter().fold(0.0_f64, |w, &n| w.max(work_of(n)));
+    let work = per_run * runs as f64;
+    if work <= budget {
+        return Ok(());
+    }
+    Err(BatchError::core(
+        id,
+        crate::Error::OverBudget {
+            what: format!("--adapt {} on {:?}", req.target, s.name()),
+            members: runs,
+            per_member: per_run,
+            work,
+            budget,
+        },
+    ))
+}
+
+/// Every noise level at most [`MAX_NOISE_MOVES`](crate::limits::MAX_NOISE_MOVES) moves.
+fn noise_in_range(id: &str, s: &Study, req: &AdaptRequest) -> Result<(), BatchError> {
+    let d = s.distance().abs();
+    let max_noise = crate::limits::MAX_NOISE_MOVES * d;
+    if let Some(&n) = req.noise.iter().find(|&&n| n > max_noise) {
+        Err(BatchError::Usage(format!(
+            "--noise {}: must be at most {} × the move ({} output units of {id}); noise \
+             larger than that buries every seek",
+            Short(n),
+            Short(crate::limits::MAX_NOISE_MOVES),
+            Short(max_noise)
+        )))
+    } else {
+        Ok(())
+    }
 }
 
 /// The true plant of a target, and its parameters where known.

@@ -28,7 +28,8 @@ struct LoopRow {
     why_not: Option<String>,
 }
 
-fn loops(study: &Study) -> Vec<LoopRow> {
+/// The cases' loops and those of members `0..members` of the population.
+fn loops(study: &Study, members: usize) -> Vec<LoopRow> {
     let comp = study.design().compensator();
     let mut out = Vec::new();
     let mut push = |name: String, plant: crate::Result<Zpk>| {
@@ -45,7 +46,7 @@ fn loops(study: &Study) -> Vec<LoopRow> {
         );
     }
     if let Some(pop) = study.population() {
-        for i in 0..pop.count {
+        for i in 0..members {
             let Some(m) = study.population_member(i) else {
                 break;
             };
@@ -149,9 +150,67 @@ fn summary(o: &mut String, runs: &Runs, unit: f64, d: f64) {
     }
 }
 
-/// Print every loop of `study` (preset `id`) and the PI/CLI summary.
-pub fn print(id: &str, study: &Study, out: &mut dyn Write) -> Result<(), BatchError> {
-    let rows = loops(study);
+/// The work of the run over `rows`: every sweep value and the chosen one, both
+/// architectures, each seek simulated directly.
+fn work(study: &Study, rows: &[LoopRow]) -> f64 {
+    let seeks = (study.sweep_values().len() + 1) as f64;
+    rows.iter()
+        .filter_map(|r| r.cl.as_ref())
+        .map(|cl| {
+            Arch::ALL
+                .iter()
+                .map(|&a| study.seek_work(cl, a))
+                .sum::<f64>()
+                * seeks
+        })
+        .sum()
+}
+
+/// The loops of `study`, `members` of its population's (its own count unless given),
+/// refused before the run when their work is above `budget` (estimated from the cases
+/// and the first members).
+fn within_budget(
+    id: &str,
+    study: &Study,
+    members: Option<usize>,
+    budget: f64,
+) -> Result<Vec<LoopRow>, BatchError> {
+    let count = study.population().map_or(0, |p| members.unwrap_or(p.count));
+    let pilot = loops(study, count.min(crate::study::PILOT_MEMBERS));
+    let total = study.cases().len() + count;
+    let estimate = work(study, &pilot) / pilot.len().max(1) as f64 * total as f64;
+    if estimate > budget {
+        return Err(BatchError::core(
+            id,
+            crate::Error::OverBudget {
+                what: format!(
+                    "--loops over the {total} loops (cases and members) of {:?}",
+                    study.name()
+                ),
+                members: total,
+                per_member: estimate / total.max(1) as f64,
+                work: estimate,
+                budget,
+            },
+        ));
+    }
+    Ok(if count > crate::study::PILOT_MEMBERS {
+        loops(study, count)
+    } else {
+        pilot
+    })
+}
+
+/// Print every loop of `study` (preset `id`) and the PI/CLI summary: its cases and
+/// `members` of its population (its own count unless given), within `budget`.
+pub fn print(
+    id: &str,
+    study: &Study,
+    members: Option<usize>,
+    budget: f64,
+    out: &mut dyn Write,
+) -> Result<(), BatchError> {
+    let rows = within_budget(id, study, members, budget)?;
     let fs = study.fs();
     let unit = study.time_unit();
     let d = study.distance().abs();

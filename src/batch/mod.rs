@@ -202,14 +202,14 @@ pub fn run(
             if i > 0 {
                 out.write_all(b"\n").map_err(|e| io_error(&e))?;
             }
-            loops::print(id, &study, out)?;
+            loops::print(id, &study, opts.members, opts.budget, out)?;
         }
         return Ok(Outcome::Ok);
     }
     if let Some(req) = &opts.adapt {
         let (id, study) = sources::single(&studies, "--adapt")?;
         let study = sweeps::with_method(id, study, opts.method, "--adapt")?;
-        adapt::run(id, &study, req, opts.members, opts.format, out)?;
+        adapt::run(id, &study, req, opts.members, opts.budget, opts.format, out)?;
         return Ok(Outcome::Ok);
     }
     if opts.design {

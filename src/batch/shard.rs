@@ -79,7 +79,7 @@ pub fn merge(
     count: usize,
     files: &[PathBuf],
 ) -> Result<PopulationResult, BatchError> {
-    let mut shards = Vec::new();
+    let mut merged = shard::Merger::new(id, study, count);
     for f in files {
         let name = f.display().to_string();
         let text = crate::io::read_regular(f, crate::limits::MAX_SHARD_BYTES)
@@ -89,7 +89,12 @@ pub fn merge(
                 "--merge: {name}: not a seekbench shard ({e}); write shards with --shard i/N"
             ))
         })?;
-        shards.push((name, file));
+        drop(text);
+        merged
+            .add(&name, &file)
+            .map_err(|e| BatchError::Usage(format!("--merge: {e}")))?;
     }
-    shard::merge(id, study, count, &shards).map_err(|e| BatchError::Usage(format!("--merge: {e}")))
+    merged
+        .finish()
+        .map_err(|e| BatchError::Usage(format!("--merge: {e}")))
 }

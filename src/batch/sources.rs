@@ -43,6 +43,20 @@ pub fn single<'a>(
 ) -> Result<(&'a str, &'a Study), BatchError> {
     match studies {
         [(id, study)] => Ok((id, study)),
+        [(first, _), rest @ ..]
+            if first.contains('@')
+                && rest
+                    .iter()
+                    .all(|(id, _)| id.split('@').next() == first.split('@').next()) =>
+        {
+            let ids: Vec<&str> = studies.iter().map(|(id, _)| id.as_str()).collect();
+            Err(BatchError::Usage(format!(
+                "{option} needs exactly one preset, but {} has {} moves; name one: {}",
+                first.split('@').next().unwrap_or_default(),
+                ids.len(),
+                ids.join(", ")
+            )))
+        }
         _ => Err(BatchError::Usage(format!(
             "{option} needs exactly one preset, but {} were given",
             studies.len()

@@ -148,6 +148,12 @@ pub fn resolve(paths: &[PathBuf], builtin_names: bool) -> Result<Vec<Source>, Ve
                 Ok(s) => add(s, &mut errors),
                 Err(e) => errors.push(e),
             },
+            Err(e) if e.kind() == ErrorKind::NotFound && file_move(p).is_some() => {
+                match file_move(p).unwrap_or_else(|| Err(Vec::new())) {
+                    Ok(one) => add(one, &mut errors),
+                    Err(e) => errors.extend(e),
+                }
+            }
             Err(e) if e.kind() == ErrorKind::NotFound => {
                 let dangling = std::fs::symlink_metadata(p).is_ok();
                 // `id` or `id@D` (one move of a built-in bench with several).
@@ -183,6 +189,33 @@ pub fn resolve(paths: &[PathBuf], builtin_names: bool) -> Result<Vec<Source>, Ve
     } else {
         Err(errors)
     }
+}
+
+/// `FILE@D`: move `D` of the bench file `FILE` (a path that does not exist as given, but
+/// whose part before its last `@` is a file). `None` when the path is not of that form.
+fn file_move(p: &Path) -> Option<Result<Source, Vec<PresetError>>> {
+    let named = p.to_str()?;
+    let (file, _) = named.rsplit_once('@')?;
+    let file = Path::new(file);
+    if !std::fs::metadata(file).is_ok_and(|m| m.is_file()) {
+        return None;
+    }
+    Some(read_file(file).map_err(|e| vec![e]).and_then(|s| {
+        let stem = s.id.clone();
+        let moves = s.expand();
+        let wanted = format!("{stem}{}", &named[file.as_os_str().len()..]);
+        let ids: Vec<String> = moves.iter().map(|m| m.id.clone()).collect();
+        moves.into_iter().find(|m| m.id == wanted).ok_or_else(|| {
+            vec![PresetError::file(
+                named.to_string(),
+                format!(
+                    "{} has no such move; its moves are {}",
+                    file.display(),
+                    ids.join(", ")
+                ),
+            )]
+        })
+    }))
 }
 
 /// Built-in presets merged with files: a file replaces the built-in of the same id (in its

@@ -76,7 +76,8 @@ impl Source {
             return vec![self];
         }
         let moves = parse(&self.text).map(|b| b.moves).unwrap_or_default();
-        if moves.is_empty() {
+        // Over the limit, the bench stands for itself and its load names the field.
+        if moves.is_empty() || moves.len() > crate::limits::MAX_MOVES {
             return vec![self];
         }
         moves
@@ -105,12 +106,7 @@ fn with_move(mut b: Bench, i: usize) -> Result<Bench, PresetError> {
             format!("has no move {i}"),
         ));
     };
-    if !(d.is_finite() && d != 0.0) {
-        return Err(PresetError::invalid(
-            format!("moves[{i}]"),
-            format!("is {d}; a move distance must be finite and nonzero"),
-        ));
-    }
+    build::rule(&format!("moves[{i}]"), crate::study::validate::distance(d))?;
     *b.trajectory.distance_mut() = d;
     // The move first: lists cut long names at their end.
     b.name = format!("Move {}: {}", crate::error::Short(d), b.name);

@@ -154,24 +154,84 @@ impl ShardMember {
     }
 }
 
+/// What a shard's member can be checked for without running it: its drawn parameters
+/// against the seed (redrawn), and its minimum settle time over the sweep against its
+/// settle time at one of the sweep's values (never longer), an unstable member never
+/// settling.
+fn consistent(study: &Study, m: &ShardMember) -> Result<(), String> {
+    if let Some(pop) = study.population() {
+        let drawn = pop.params(m.index);
+        if drawn != m.params {
+            return Err(format!(
+                "its parameters {:?} are not what the seed draws for it ({drawn:?}): the shard \
+                 was edited or written for another population",
+                m.params
+            ));
+        }
+    }
+    for a in crate::inverse::Arch::ALL {
+        let (min, at) = (m.min[a], m.at_value[a]);
+        if let (SettleRecord::Settled(lo), SettleRecord::Settled(v)) = (min, at)
+            && lo > v
+        {
+            return Err(format!(
+                "its {} minimum over the sweep ({lo} samples) is longer than its settle time at \
+                 a sweep value ({v} samples)",
+                a.name()
+            ));
+        }
+        if matches!(min, SettleRecord::NotSettled) && matches!(at, SettleRecord::Settled(_)) {
+            return Err(format!(
+                "its {} minimum over the sweep is 'not settled' but it settles at a sweep value",
+                a.name()
+            ));
+        }
+        if m.status == ShardStatus::Unstable
+            && !(matches!(min, SettleRecord::NotSettled) && matches!(at, SettleRecord::NotSettled))
+        {
+            return Err(format!(
+                "it is unstable but records a {} settle time",
+                a.name()
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Why shards cannot be merged.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{0}")]
 pub struct MergeError(pub String);
 
-/// The population result of `shards` (file name, contents) for `study` (preset `id`) with
-/// `count` members: every member exactly once, every shard of this bench and build.
-pub fn merge(
-    id: &str,
-    study: &Study,
+/// Shards merged one at a time (each file's members kept, the file dropped), into the
+/// population result of `study` (preset `id`) with `count` members: every member exactly
+/// once, every shard of this bench and build, every member consistent ([`consistent`]).
+pub struct Merger<'a> {
+    id: &'a str,
+    study: &'a Study,
     count: usize,
-    shards: &[(String, ShardFile)],
-) -> Result<PopulationResult, MergeError> {
-    let expected = fingerprint(study, count);
-    let version = env!("CARGO_PKG_VERSION");
-    let mut members: Vec<Option<MemberResult>> = vec![None; count];
-    let mut index = None;
-    for (file, s) in shards {
+    expected: String,
+    members: Vec<Option<MemberResult>>,
+    index: Option<usize>,
+}
+
+impl<'a> Merger<'a> {
+    /// An empty merge.
+    pub fn new(id: &'a str, study: &'a Study, count: usize) -> Self {
+        Self {
+            id,
+            study,
+            count,
+            expected: fingerprint(study, count),
+            members: vec![None; count],
+            index: None,
+        }
+    }
+
+    /// Add shard `s` read from `file`.
+    pub fn add(&mut self, file: &str, s: &ShardFile) -> Result<(), MergeError> {
+        let (id, count, expected) = (self.id, self.count, &self.expected);
+        let version = env!("CARGO_PKG_VERSION");
         let refuse = |why: String| Err(MergeError(format!("{file}: {why}")));
         if s.schema != SCHEMA {
             return refuse(format!(
@@ -185,7 +245,7 @@ pub fn merge(
                 s.version
             ));
         }
-        if s.preset != id || s.fingerprint != expected || s.count != count {
+        if s.preset != id || &s.fingerprint != expected || s.count != count {
             return refuse(format!(
                 "is a shard of {:?} with {} members (fingerprint {}), not of {id:?} with {count} \
                  (fingerprint {expected}): merge shards of the bench and --members they were \
@@ -193,14 +253,17 @@ pub fn merge(
                 s.preset, s.count, s.fingerprint
             ));
         }
-        if index.is_some_and(|i| i != s.index) {
+        if self.index.is_some_and(|i| i != s.index) {
             return refuse("reports a different sweep value from the other shards".into());
         }
-        index = Some(s.index);
+        self.index = Some(s.index);
         for m in &s.members {
-            let Some(slot) = members.get_mut(m.index) else {
+            let Some(slot) = self.members.get_mut(m.index) else {
                 return refuse(format!("has member {} of a population of {count}", m.index));
             };
+            if let Err(why) = consistent(self.study, m) {
+                return refuse(format!("member {}: {why}", m.index));
+            }
             if slot.is_some() {
                 return refuse(format!(
                     "repeats member {}, already in another shard",
@@ -209,18 +272,24 @@ pub fn merge(
             }
             *slot = Some(m.result());
         }
+        Ok(())
     }
-    let missing: Vec<usize> = (0..count).filter(|&i| members[i].is_none()).collect();
-    if let (Some(first), Some(last)) = (missing.first(), missing.last()) {
-        return Err(MergeError(format!(
-            "the shards leave {} of {count} members out (from member {first} to {last}): give \
-             every shard of the run",
-            missing.len()
-        )));
+
+    /// The merged result, once every member is there.
+    pub fn finish(self) -> Result<PopulationResult, MergeError> {
+        let count = self.count;
+        let missing: Vec<usize> = (0..count).filter(|&i| self.members[i].is_none()).collect();
+        if let (Some(first), Some(last)) = (missing.first(), missing.last()) {
+            return Err(MergeError(format!(
+                "the shards leave {} of {count} members out (from member {first} to {last}): \
+                 give every shard of the run",
+                missing.len()
+            )));
+        }
+        let members: Vec<MemberResult> = self.members.into_iter().flatten().collect();
+        Ok(PopulationResult::from_members(
+            self.study.population_value(self.index.unwrap_or(0)),
+            members,
+        ))
     }
-    let members: Vec<MemberResult> = members.into_iter().flatten().collect();
-    Ok(PopulationResult::from_members(
-        study.population_value(index.unwrap_or(0)),
-        members,
-    ))
 }

@@ -17,6 +17,20 @@ use crate::{
     lti::{Sections, Zpk, ss::feedback_poles},
 };
 
+thread_local! {
+    /// Work of the loop simulations run on this thread (see [`metered`]).
+    static WORK: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// Run `f` and count the work of every loop simulation it runs on this thread: samples ×
+/// (sections + 1) × 2 states × [`STATE_UPDATE_WORK`](crate::study::STATE_UPDATE_WORK),
+/// the unit of the work budget. For estimating a run from a pilot (`--adapt population`).
+pub fn metered<T>(f: impl FnOnce() -> T) -> (T, u64) {
+    let before = WORK.with(std::cell::Cell::get);
+    let out = f();
+    (out, WORK.with(std::cell::Cell::get) - before)
+}
+
 /// The loop of a true plant `P` and the compensator `C`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loop {
@@ -41,6 +55,7 @@ impl Loop {
     /// Simulate from rest: given `r` and `u_ff`, write `u` and `y` (all the same length).
     pub fn simulate(&self, r: &[f64], u_ff: &[f64], u: &mut [f64], y: &mut [f64]) {
         let n = r.len().min(u_ff.len()).min(u.len()).min(y.len());
+        self.meter(n);
         let d = self.plant.delay;
         if d == 0 {
             self.simulate_algebraic(r, u_ff, u, y, n);
@@ -58,6 +73,12 @@ impl Loop {
             y[k] = yk;
             u[k] = uk;
         }
+    }
+
+    fn meter(&self, samples: usize) {
+        let states = (self.plant.sections.len() + self.comp.sections.len() + 1) as u64 * 2;
+        let w = samples as u64 * states * crate::study::STATE_UPDATE_WORK;
+        WORK.with(|c| c.set(c.get().saturating_add(w)));
     }
 
     /// Two simulations of the same loop at once, `(r_a, u_ff_a) → y_a` and
@@ -86,6 +107,7 @@ impl Loop {
         .into_iter()
         .min()
         .unwrap_or(0);
+        self.meter(2 * n);
         let d = self.plant.delay;
         if d == 0 {
             self.simulate(r_a, u_ff_a, u_a, y_a);

@@ -21,7 +21,7 @@ pub(crate) mod validate;
 
 pub use family::{ChangeError, Family, ModeChange};
 pub use frequency::FrequencyResponses;
-pub use population::{Population, PopulationResult};
+pub use population::{PILOT_MEMBERS, Population, PopulationResult};
 pub use robust::{ArchDesign, DesignPoint, DesignSpace, Objective, RobustDesign};
 pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
 

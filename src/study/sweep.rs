@@ -189,6 +189,15 @@ impl Study {
         out
     }
 
+    /// The work of one seek of `arch` on `cl` simulated directly over the study's horizon
+    /// (the unit of `--loops`' budget): horizon samples × the loop's and the
+    /// feedforward filter's states × [`STATE_UPDATE_WORK`].
+    pub fn seek_work(&self, cl: &CaseLoop, arch: Arch) -> f64 {
+        let horizon = self.horizon(cl, self.longest_trajectory());
+        let filters = self.design().feedforward_poles(arch).len() as u64 * STATE_UPDATE_WORK;
+        (horizon.samples as u64 * (self.loop_states(cl) + filters)) as f64
+    }
+
     /// The work of one simulated sample of a case loop: its states (plant and
     /// compensator, plus one for the output) × [`STATE_UPDATE_WORK`].
     fn loop_states(&self, cl: &CaseLoop) -> u64 {

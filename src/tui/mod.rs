@@ -63,6 +63,12 @@ pub trait EventSource {
     fn is_terminal(&self) -> bool {
         true
     }
+
+    /// True when another event is already waiting: the loop takes it before it draws, so
+    /// that pasted text or key repeat costs one frame, not one per key.
+    fn pending(&mut self) -> bool {
+        false
+    }
 }
 
 /// Events from the real terminal.
@@ -116,6 +122,10 @@ impl EventSource for TerminalEvents {
     fn exhausted(&self) -> bool {
         self.closed
     }
+
+    fn pending(&mut self) -> bool {
+        self.alive() && event::poll(Duration::ZERO).unwrap_or(false)
+    }
 }
 
 /// A scripted event list (tests, benchmarks): returns its events in order, then asks to
@@ -160,6 +170,9 @@ pub fn message_of(ev: &Event) -> Option<Message> {
     }
 }
 
+/// Most events taken between two frames while more are waiting.
+const MAX_EVENTS_PER_FRAME: usize = 256;
+
 /// Run the bench until quit, a stop signal, or the end of a scripted source.
 /// `on_frame` sees every drawn frame (tests snapshot them; the real loop ignores it).
 pub fn run_app<B, E>(
@@ -175,14 +188,19 @@ where
     E: EventSource,
 {
     let mut dirty = true;
+    // Events taken since the last frame: waiting ones are taken first (one frame for a
+    // paste), but never more than this many between two frames.
+    let mut undrawn = 0;
     while !app.quit && !stop.load(Ordering::Relaxed) {
-        if dirty {
+        if dirty && (undrawn >= MAX_EVENTS_PER_FRAME || !events.pending()) {
             terminal
                 .draw(|f| view::render(app, f))
                 .wrap_err("drawing the bench")?;
             on_frame(terminal);
             dirty = false;
+            undrawn = 0;
         }
+        undrawn += 1;
         let timeout = if app.cursor.playing || app.is_busy() {
             TICK
         } else {

@@ -54,10 +54,15 @@ pub fn prompt_key(app: &mut App, key: KeyEvent) -> Option<Effect> {
             }
             return Some(Effect::Open(expand_home(&text)));
         }
-        KeyCode::Char(c)
-            if !c.is_control() && prompt.text.chars().count() < crate::limits::MAX_PROMPT_CHARS =>
-        {
-            prompt.text.push(c);
+        KeyCode::Char(c) if !c.is_control() => {
+            if prompt.text.chars().count() < crate::limits::MAX_PROMPT_CHARS {
+                prompt.text.push(c);
+            } else {
+                app.status = Some(format!(
+                    "open: a path is at most {} characters; the rest of the input is dropped",
+                    crate::limits::MAX_PROMPT_CHARS
+                ));
+            }
         }
         _ => {}
     }

@@ -117,6 +117,22 @@ pub(super) fn rule<T>(path: &str, r: crate::Result<T>) -> R<T> {
     })
 }
 
+/// A bench's `moves`: at most [`MAX_MOVES`](crate::limits::MAX_MOVES), each a distance
+/// within range.
+fn moves(list: &[f64]) -> R<()> {
+    let max = crate::limits::MAX_MOVES;
+    if list.len() > max {
+        return Err(invalid(
+            "moves",
+            format!("has {} moves, above the limit of {max}", list.len()),
+        ));
+    }
+    for (i, &d) in list.iter().enumerate() {
+        rule(&format!("moves[{i}]"), validate::distance(d))?;
+    }
+    Ok(())
+}
+
 /// Validate a bench and build its study.
 pub fn build(b: &Bench) -> R<Study> {
     if b.name.trim().is_empty() {
@@ -126,6 +142,7 @@ pub fn build(b: &Bench) -> R<Study> {
     let ctx = Ctx::new(fs);
     let time_unit = time_unit(b, fs)?;
     let profile = trajectory::profile(&b.trajectory, fs, "trajectory")?;
+    moves(&b.moves)?;
     let distance = rule(
         "trajectory.distance",
         validate::distance(b.trajectory.distance()),

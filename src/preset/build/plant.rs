@@ -415,6 +415,30 @@ impl Ctx {
                 format!("delay {delay} is above the limit of {MAX_ORDER}"),
             ));
         }
+        // A root far beyond the sample rate is only a static gain to the ZOH, and its
+        // product with the others leaves the range of double precision (a pole at
+        // −1e300 underflowed the sampled numerator to zeros).
+        let limit = crate::limits::MAX_ROOT_SAMPLE_RATIO * 2.0 * std::f64::consts::PI * self.fs;
+        for (what, roots) in [("zero", &model.zeros), ("pole", &model.poles)] {
+            if let Some(r) = roots.iter().find(|r| r.norm() > limit) {
+                return Err(invalid(
+                    path,
+                    format!(
+                        "has a {what} at s = {} rad/s, more than {} times the sample rate's \
+                         2π·fs = {} rad/s; the hold sees only its static gain, so write that \
+                         gain instead of the {what}",
+                        crate::error::Short(r.re).to_string()
+                            + &if r.im == 0.0 {
+                                String::new()
+                            } else {
+                                format!(" ± {}j", crate::error::Short(r.im.abs()))
+                            },
+                        crate::error::Short(crate::limits::MAX_ROOT_SAMPLE_RATIO),
+                        format_args!("{:.1}", 2.0 * std::f64::consts::PI * self.fs)
+                    ),
+                ));
+            }
+        }
         let input_delay = self.input_delay(path, input_delay_s)?;
         let family = Family::Continuous {
             model,

@@ -74,6 +74,72 @@ fn minimum(rows: impl Iterator<Item = SettleTime>) -> SettleTime {
 }
 
 impl Study {
+    /// The work of [`Study::adapt_population`] on `count` members, estimated before it
+    /// runs from the first members (up to two, run here), refused above `budget`.
+    pub fn adapt_population_within(
+        &self,
+        ctx: &AdaptContext,
+        count: usize,
+        opts: &AdaptOptions,
+        budget: f64,
+    ) -> crate::Result<f64> {
+        let Some(pop) = self.population() else {
+            return Ok(0.0);
+        };
+        let pilots = count.clamp(1, 2);
+        let work: f64 = (0..pilots)
+            .map(|i| {
+                let m = pop.member(i, self.family(), self.fs());
+                let truth = ctx.set.values_of(&m.params).unwrap_or_default();
+                m.plant
+                    .map_or(0.0, |p| self.adapt_work(ctx, &p, Some(&truth), opts))
+            })
+            .sum();
+        let estimate = work / pilots as f64 * count as f64;
+        if estimate <= budget {
+            Ok(estimate)
+        } else {
+            Err(crate::Error::OverBudget {
+                what: format!("the adaptation over the population of {:?}", self.name()),
+                members: count,
+                per_member: estimate / count.max(1) as f64,
+                work: estimate,
+                budget,
+            })
+        }
+    }
+
+    /// The work of one adaptation run ([`Study::adapt_in`]), measured on a run of at most
+    /// four seeks: with more, the work at two and four seeks is extrapolated as
+    /// `a·s + b·s²` (the estimator refits every seek recorded so far, so the work per seek
+    /// grows with the seek).
+    pub fn adapt_work(
+        &self,
+        ctx: &AdaptContext,
+        plant: &crate::lti::Zpk,
+        truth: Option<&[f64]>,
+        opts: &AdaptOptions,
+    ) -> f64 {
+        let measure = |seeks: usize| {
+            let o = AdaptOptions {
+                seeks,
+                ..opts.clone()
+            };
+            crate::seek::closed_loop::metered(|| {
+                let _ = self.adapt_in(ctx, plant, truth.map(<[f64]>::to_vec), &o);
+            })
+            .1 as f64
+        };
+        if opts.seeks <= 4 {
+            return measure(opts.seeks);
+        }
+        let (w2, w4) = (measure(2), measure(4));
+        let b = ((w4 - 2.0 * w2) / 8.0).max(0.0);
+        let a = ((w2 - 4.0 * b) / 2.0).max(0.0);
+        let s = opts.seeks as f64;
+        a * s + b * s * s
+    }
+
     /// Adaptation on members `0..count` of the population, each from the nominal.
     pub fn adapt_population(
         &self,

@@ -186,6 +186,21 @@ pub struct Member {
 }
 
 impl Population {
+    /// What member `index` draws, without building its plant (as [`Population::member`]
+    /// names them): for checking a recorded member against the seed.
+    pub fn params(&self, index: usize) -> Vec<(String, f64)> {
+        if let Some(v) = &self.variants {
+            return v.params(index);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        rng.set_stream(index as u64);
+        let mut params = Vec::with_capacity(self.draws.len());
+        for d in &self.draws {
+            sample(d, &mut rng, &mut params);
+        }
+        params
+    }
+
     /// Member `index`, drawn around `family` at sample rate `fs`.
     pub fn member(&self, index: usize, family: &Family, fs: f64) -> Member {
         let family = self.base.as_ref().unwrap_or(family);
@@ -220,6 +235,59 @@ impl Population {
     }
 }
 
+/// The values one draw takes for a member: the generator's part of a draw, apart from
+/// what it changes, so that a member's parameters can be redrawn without its plant.
+enum Sampled {
+    Value(f64),
+    Pair(f64, f64),
+    Delay(usize),
+}
+
+/// Draw `d`'s values from `rng` and name them into `params`.
+fn sample(d: &Draw, rng: &mut ChaCha8Rng, params: &mut Vec<(String, f64)>) -> Sampled {
+    match d {
+        Draw::Mode { mode, param, dist } => {
+            let v = dist.sample(rng);
+            params.push((format!("mode{mode}.{}", param.key()), v));
+            Sampled::Value(v)
+        }
+        Draw::Gain(dist) => {
+            let v = dist.sample(rng);
+            params.push(("gain".into(), v));
+            Sampled::Value(v)
+        }
+        Draw::Resonance { hz, zeta } => {
+            let (h, z) = (hz.sample(rng), zeta.sample(rng));
+            params.push(("resonance.hz".into(), h));
+            params.push(("resonance.zeta".into(), z));
+            Sampled::Pair(h, z)
+        }
+        Draw::Delay { min, max } => {
+            let k = rng.random_range(*min as u64..=*max as u64) as usize;
+            params.push(("delay".into(), k as f64));
+            Sampled::Delay(k)
+        }
+    }
+}
+
+/// Apply one draw's values to the member's family (mode changes, gain) or its extra
+/// factors.
+fn apply(d: &Draw, s: &Sampled, fam: &mut Family, extra: &mut Zpk, fs: f64) -> Result<()> {
+    match (d, s) {
+        (Draw::Mode { mode, param, .. }, &Sampled::Value(v)) => {
+            *fam = fam.with_mode(*mode, &param.change(v))?;
+        }
+        (Draw::Gain(_), &Sampled::Value(v)) => *fam = fam.scaled(v),
+        (Draw::Resonance { .. }, &Sampled::Pair(h, z)) => {
+            let r = ModalModel::sum(vec![ModalTerm::resonance(h, z)]).zoh(1.0 / fs, 0)?;
+            *extra = extra.series(&r);
+        }
+        (Draw::Delay { .. }, &Sampled::Delay(k)) => extra.delay += k,
+        _ => {}
+    }
+    Ok(())
+}
+
 /// Apply one draw to the member's family (mode changes, gain) or its extra factors.
 fn draw_one(
     d: &Draw,
@@ -229,31 +297,8 @@ fn draw_one(
     params: &mut Vec<(String, f64)>,
     fs: f64,
 ) -> Result<()> {
-    match d {
-        Draw::Mode { mode, param, dist } => {
-            let v = dist.sample(rng);
-            params.push((format!("mode{mode}.{}", param.key()), v));
-            *fam = fam.with_mode(*mode, &param.change(v))?;
-        }
-        Draw::Gain(dist) => {
-            let v = dist.sample(rng);
-            params.push(("gain".into(), v));
-            *fam = fam.scaled(v);
-        }
-        Draw::Resonance { hz, zeta } => {
-            let (h, z) = (hz.sample(rng), zeta.sample(rng));
-            params.push(("resonance.hz".into(), h));
-            params.push(("resonance.zeta".into(), z));
-            let r = ModalModel::sum(vec![ModalTerm::resonance(h, z)]).zoh(1.0 / fs, 0)?;
-            *extra = extra.series(&r);
-        }
-        Draw::Delay { min, max } => {
-            let k = rng.random_range(*min as u64..=*max as u64) as usize;
-            params.push(("delay".into(), k as f64));
-            extra.delay += k;
-        }
-    }
-    Ok(())
+    let s = sample(d, rng, params);
+    apply(d, &s, fam, extra, fs)
 }
 
 #[cfg(test)]
@@ -274,6 +319,7 @@ mod tests {
         let b = pop.member(7, &fam, 1000.0);
         assert_eq!(a, b);
         assert_ne!(pop.member(3, &fam, 1000.0).params, a.params);
+        assert_eq!(pop.params(7), a.params, "redrawn without the plant");
         let g = a.params[0].1;
         assert!((0.5..=1.5).contains(&g));
     }

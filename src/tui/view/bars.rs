@@ -80,7 +80,18 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             Span::styled(" open preset file: ", ctx.theme.key()),
             Span::raw(shown),
             Span::styled("_", ctx.theme.cursor()),
-            Span::styled("   Enter opens, Esc cancels", ctx.theme.dim()),
+            Span::styled(
+                if n >= crate::limits::MAX_PROMPT_CHARS {
+                    // Keys past the limit are dropped: say so where the user looks.
+                    format!(
+                        "   full: at most {} characters; Enter opens, Esc cancels",
+                        crate::limits::MAX_PROMPT_CHARS
+                    )
+                } else {
+                    "   Enter opens, Esc cancels".to_string()
+                },
+                ctx.theme.dim(),
+            ),
         ])
     } else if let Some(s) = &ctx.app.status {
         Line::from(vec![
