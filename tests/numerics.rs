@@ -708,3 +708,67 @@ fn sections_simulate_a_fast_sampled_modal_plant_to_1e_12() {
         assert!(worst < 1.5e-12, "at {fs} Hz: {worst:e}");
     }
 }
+
+/// A type-3 loop given by coefficients (a triple pole at z = 1, multiplied out): rounding
+/// splits the triple pole by about 1e-5, which made |L(1)| ≈ 3e11 and a spurious DC phase
+/// crossing of −229 dB. The pole sits at 1 to within what rounding can tell, so DC has
+/// no finite crossing.
+#[test]
+fn a_pole_at_one_given_by_coefficients_has_no_finite_dc_crossing() {
+    let num = [0.0, 0.01, -0.017, 0.0072];
+    // (1 − q)³ (1 − 0.7q)
+    let den = [1.0, -3.7, 5.1, -3.1, 0.7];
+    let m = checked_margins(&num, &den, 1000.0);
+    assert!(
+        m.phase_crossovers
+            .iter()
+            .chain(&m.gain_crossovers)
+            .all(|c| c.endpoint != Some(seekbench::lti::Endpoint::Dc)),
+        "{m:?}"
+    );
+    // An integrator that is really there and one that is a hair away stay told apart:
+    // a real pole at 1 − 1e-3 keeps its (finite, large) DC value.
+    let den = [1.0, -(1.0 - 1e-3)];
+    let zpk = Tf::new(&[0.0, -1e-4], &den, "L").unwrap().to_zpk();
+    let m = seekbench::lti::margins(&zpk, 1000.0);
+    let dc: Vec<_> = m
+        .phase_crossovers
+        .iter()
+        .filter(|c| c.endpoint == Some(seekbench::lti::Endpoint::Dc))
+        .collect();
+    assert_eq!(dc.len(), 1, "{m:?}");
+    assert!((dc[0].margin - 20.0).abs() < 1e-9, "{dc:?}");
+}
+
+/// Coefficients that barely define their roots (five real poles 5e-4 apart near z = 1,
+/// multiplied out: condition × ε ≈ 3e-2) carry a warning naming the field and the
+/// digits left.
+#[test]
+fn an_ill_conditioned_coefficient_model_is_warned_about() {
+    let text = std::fs::read_to_string("presets/disk-drive.ron")
+        .unwrap()
+        .replace(
+            "(name: \"nominal\", plant: Nominal),",
+            "(name: \"nominal\", plant: Nominal), (name: \"ill\", plant: Discrete(num: [0.0, 1e-9], \
+             den: [1.0, -4.98, 9.920158749999999, -9.880475624999999, 4.92047500122025, \
+             -0.9801581262193051])),",
+        )
+        .replace("count: 1000,", "count: 1,");
+    let study = seekbench::preset::load_str(&text).unwrap();
+    let w = study.warnings().join("\n");
+    assert!(
+        w.contains("cases[1].plant") && w.contains("significant digit"),
+        "{w}"
+    );
+    // The shipped presets carry no such warning.
+    for (id, text) in seekbench::preset::BUILTIN {
+        let s = seekbench::preset::load_str(text).unwrap();
+        assert!(
+            s.warnings()
+                .iter()
+                .all(|w| !w.contains("significant digit")),
+            "{id}: {:?}",
+            s.warnings()
+        );
+    }
+}

@@ -185,7 +185,36 @@ pub fn margins(l: &Zpk, fs: f64) -> Margins {
     out
 }
 
+/// Whether `l` has a pole at `z` to within what rounding can tell: the `k` poles nearest
+/// `z` (within 1e-3) all lie inside the radius by which rounding the coefficients of a
+/// `k`-fold root moves it, `(ε·Π(1 + |pᵢ|) / Π_others |z − pⱼ|)^(1/k)` (times 4): a
+/// type-3 loop given by coefficients has its triple pole at 1 split by about 1e-5.
+fn pole_at(l: &Zpk, z: f64) -> bool {
+    let z = Complex64::new(z, 0.0);
+    let near: Vec<f64> = l
+        .poles
+        .iter()
+        .map(|p| (p - z).norm())
+        .filter(|&d| d < 1e-3)
+        .collect();
+    let k = near.len();
+    if k == 0 {
+        return false;
+    }
+    let scale: f64 = l.poles.iter().map(|p| 1.0 + p.norm()).product();
+    let others: f64 = l
+        .poles
+        .iter()
+        .map(|p| (p - z).norm())
+        .filter(|&d| d >= 1e-3)
+        .product();
+    let radius = 4.0 * (f64::EPSILON * scale / others).powf(1.0 / k as f64);
+    near.iter().all(|&d| d <= radius)
+}
+
 /// Crossings at the ends of the axis, where `L` is real and `Im L` has no sign change.
+/// An end where `L` has a pole (to within rounding, [`pole_at`]) or `|L|` beyond `1/ε`
+/// has no crossing: `L` is infinite there.
 fn endpoints(l: &Zpk, fs: f64, out: &mut Margins) {
     let at_end = |z: f64| l.eval_z(Complex64::new(z, 0.0));
     for (z, hz, end) in [
@@ -193,7 +222,7 @@ fn endpoints(l: &Zpk, fs: f64, out: &mut Margins) {
         (1.0, 0.0, Endpoint::Dc),
     ] {
         let v = at_end(z);
-        if !(v.re.is_finite() && v.norm() > 0.0) {
+        if !(v.re.is_finite() && v.norm() > 0.0 && v.norm() < 1.0 / f64::EPSILON) || pole_at(l, z) {
             continue;
         }
         // A crossing the grid found a hair inside the end is this one.

@@ -30,6 +30,29 @@ const ABERTH_MAX_ITERATIONS: usize = 800;
 /// the eigenvalue estimates; linear only on unresolvable clusters, which the cap stops).
 const REFINE_MAX_ITERATIONS: usize = 200;
 
+/// The condition of root `z` (z-plane) of the polynomial with coefficients `c` in
+/// ascending powers of `q = z⁻¹` (leading zeros, pure delays, dropped): the relative
+/// change of the root per relative change of the coefficients,
+/// `Σ|cᵢ||q|ⁱ / (|q|·|c'(q)|)` at `q = 1/z` (Wilkinson). `log10` of it is the number of
+/// digits the root loses to the coefficients' rounding; a multiple root's is infinite.
+pub fn root_condition(c: &[f64], z: Complex64) -> f64 {
+    let lead = c.iter().take_while(|x| **x == 0.0).count();
+    let c = &c[lead..];
+    if z.norm() == 0.0 || c.len() < 2 {
+        return 1.0;
+    }
+    let q = z.inv();
+    let (mut value, mut slope, mut scale) =
+        (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0), 0.0);
+    for &a in c.iter().rev() {
+        slope = slope * q + value;
+        value = value * q + a;
+        scale = scale * q.norm() + a.abs();
+    }
+    let d = q.norm() * slope.norm();
+    if d == 0.0 { f64::INFINITY } else { scale / d }
+}
+
 /// A root of multiplicity above one, as the coefficients define it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Multiple {
