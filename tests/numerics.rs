@@ -772,3 +772,57 @@ fn an_ill_conditioned_coefficient_model_is_warned_about() {
         );
     }
 }
+
+/// A near-marginal loop (the disk drive's compensator gain raised to 0.001 dB of gain
+/// margin, a closed-loop pole at |z| ≈ 0.9999914): the capped horizon cannot decide its
+/// seeks with `Σ|Δyd|` times the tail bound (51 of 58 were unconfirmed). Through the
+/// move's own modal sums, and the horizon extended where even that cannot decide, every
+/// seek is decided, and each equals the double-double reference loop run over three times
+/// the cap.
+#[test]
+fn a_near_marginal_loop_has_its_settle_times_confirmed() {
+    use seekbench::{inverse::Arch, seek::settle_time};
+    let text = std::fs::read_to_string("presets/disk-drive.ron").unwrap();
+    let gain = 277.7 * 10f64.powf((7.999144353864125 - 0.001) / 20.0);
+    let text = text
+        .replace("        gain: 277.7,", &format!("        gain: {gain},"))
+        .replace("count: 1000,", "count: 1,");
+    let s = seekbench::preset::load_str(&text).unwrap();
+    let m = seekbench::lti::margins(&s.cases()[0].plant.series(s.design().compensator()), s.fs());
+    let gm = m.gain_margin().unwrap().margin;
+    assert!((gm - 0.001).abs() < 1e-6, "gain margin {gm} dB");
+    let sweep = s.sweep().unwrap();
+    let long = 3 * seekbench::limits::HORIZON_CAP;
+    for arch in Arch::ALL {
+        let ta = &sweep.cases[0].arch[arch].ta;
+        assert!(
+            ta.iter().all(|t| t.unconfirmed().is_none()),
+            "{arch:?}: {ta:?}"
+        );
+        for (j, &v) in s.sweep_values().iter().enumerate() {
+            if arch == Arch::Cli && j % 4 != 0 {
+                continue;
+            }
+            let seek = s.seek(0, arch, v).unwrap();
+            assert_eq!(
+                seek.settle, ta[j],
+                "{arch:?} at {v}: the sweep and the seek"
+            );
+            // The exogenous inputs held at their last values (the feedforward filters'
+            // transients are long gone at the cap) and run through the reference loop.
+            let hold = |x: &[f64]| {
+                let mut x = x.to_vec();
+                x.resize(long, *x.last().unwrap());
+                x
+            };
+            let (y, _) = common::dd_loop(
+                &s.cases()[0].plant,
+                s.design().compensator(),
+                &hold(&seek.signals.r),
+                &hold(&seek.signals.u_ff),
+            );
+            let reference = settle_time(&y, s.distance(), s.band());
+            assert_eq!(ta[j], reference, "{arch:?} at td {v}");
+        }
+    }
+}

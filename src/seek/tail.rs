@@ -24,6 +24,21 @@ const CIRCLE_POINTS: usize = 64;
 /// Poles closer than this (relative) are one cluster.
 const CLUSTER_TOL: f64 = 1e-6;
 
+/// One cluster's circle of the contour integral.
+#[derive(Debug, Clone, PartialEq)]
+struct Circle {
+    center: Complex64,
+    radius: f64,
+    rho: f64,
+    /// `G(z)/(z − 1)` at [`CIRCLE_POINTS`] points of the circle.
+    values: Vec<Complex64>,
+}
+
+/// Most points on a circle for the modal-sum bound: a move of `L` samples makes its
+/// polynomial vary by about `L·r/|z|` around a circle of radius `r`, which the points
+/// must resolve.
+const MAX_INPUT_POINTS: usize = 4096;
+
 /// `|S(m) − 1| ≤ offset + Σ aᵢ ρᵢᵐ` for every `m` past the delays.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TailBound {
@@ -31,6 +46,9 @@ pub struct TailBound {
     offset: f64,
     /// `(aᵢ, ρᵢ)`, `ρᵢ < 1`.
     terms: Vec<(f64, f64)>,
+    /// Each cluster's circle: its centre, radius and rate `ρ = |p| + r`, and
+    /// `G(z)/(z − 1)` at points on it, for the bound through the input's own modal sums.
+    circles: Vec<Circle>,
     /// True when some pole is on or outside the unit circle: nothing can be confirmed.
     unbounded: bool,
 }
@@ -71,16 +89,17 @@ impl TailBound {
                 out.unbounded = true;
                 continue;
             }
-            let peak = (0..CIRCLE_POINTS)
+            let values: Vec<Complex64> = (0..CIRCLE_POINTS)
                 .map(|k| {
                     let z = center
                         + Complex64::from_polar(
                             r,
                             std::f64::consts::TAU * k as f64 / CIRCLE_POINTS as f64,
                         );
-                    (g(z) / (z - 1.0)).norm()
+                    g(z) / (z - 1.0)
                 })
-                .fold(0.0_f64, f64::max);
+                .collect();
+            let peak = values.iter().map(|v| v.norm()).fold(0.0_f64, f64::max);
             if !peak.is_finite() {
                 out.unbounded = true;
                 continue;
@@ -88,6 +107,12 @@ impl TailBound {
             // The trapezoid rule on a circle samples the maximum to within a few per cent
             // for circles this far from every pole; a factor 2 covers the rest.
             out.terms.push((2.0 * r * peak, center.norm() + r));
+            out.circles.push(Circle {
+                center,
+                radius: r,
+                rho: center.norm() + r,
+                values,
+            });
         }
         out
     }
@@ -111,6 +136,56 @@ impl TailBound {
     /// `half_width` of the target after it.
     pub fn confirms(&self, variation: f64, since_end: usize, half_width: f64) -> bool {
         variation * self.at(since_end) <= half_width
+    }
+
+    /// The bound on `|e(k)|`, `k ≥ L + since_end`, of a seek whose increments are
+    /// `steps = Δyd(0..=L)`, through the input's own modal sums: with
+    /// `P(z) = Σᵢ Δyd(i) z^(L−i)`,
+    ///
+    /// ```text
+    /// e(k) = (G(1) − 1)·Σ Δyd + Σ_c (1/2πi) ∮_c G(z) P(z) z^(k−L) / (z − 1) dz
+    /// |e(k)| ≤ |G(1) − 1|·|Σ Δyd| + Σ_c r_c · max |G P / (z − 1)| · ρ_c^(k−L)
+    /// ```
+    ///
+    /// A move whose steps cancel at a ringing mode (`P(p) ≈ 0`) is bounded by what it
+    /// leaves there, not by `Σ|Δyd|` times the mode's residue ([`TailBound::at`]); a
+    /// near-marginal loop needs that. `None` when the circles are too large for the
+    /// move's polynomial to be resolved by [`MAX_INPUT_POINTS`] points.
+    pub fn error_bound(&self, steps: &[f64], since_end: usize) -> Option<f64> {
+        if self.unbounded {
+            return Some(f64::INFINITY);
+        }
+        let len = steps.len().saturating_sub(1) as f64;
+        let m = i32::try_from(since_end).unwrap_or(i32::MAX);
+        let mut total = self.offset * steps.iter().sum::<f64>().abs();
+        for c in &self.circles {
+            // Points enough that P varies by a few per cent between two of them.
+            let need =
+                (64.0 * (1.0 + len * c.radius / (c.center.norm() - c.radius).max(1e-300))).ceil();
+            if need > MAX_INPUT_POINTS as f64 {
+                return None;
+            }
+            let n = (need as usize).max(CIRCLE_POINTS);
+            // max |G P/(z − 1)| ≤ max |G/(z − 1)| · max |P|, each sampled on the circle.
+            let p_max = (0..n)
+                .map(|k| {
+                    let z = c.center
+                        + Complex64::from_polar(
+                            c.radius,
+                            std::f64::consts::TAU * k as f64 / n as f64,
+                        );
+                    steps
+                        .iter()
+                        .fold(Complex64::new(0.0, 0.0), |acc, &d| acc * z + d)
+                        .norm()
+                })
+                .fold(0.0_f64, f64::max);
+            let g_max = c.values.iter().map(|v| v.norm()).fold(0.0_f64, f64::max);
+            // What the points miss of each maximum: a factor 2 on G's (as in
+            // `TailBound::new`), 1.25 on P's (resolved to a few per cent by `n`).
+            total += c.radius * (2.0 * g_max) * (1.25 * p_max) * c.rho.powi(m);
+        }
+        Some(total)
     }
 }
 
@@ -160,6 +235,34 @@ mod tests {
             );
         }
         assert!(b.at(300) < 1e-10);
+    }
+
+    #[test]
+    fn the_modal_sum_bound_holds_and_sees_cancelling_steps() {
+        // y = G yd with G = (1 − a) q/(1 − a q) on a slow pole; yd steps by 1 then, one
+        // sample later, by −0.5 and +0.5 (a move whose steps partly cancel at the mode).
+        let a = 0.999;
+        let g = |z: Complex64| (1.0 - a) / (z - a);
+        let b = TailBound::new(g, &[Complex64::new(a, 0.0)]);
+        let steps = [1.0, -0.5, 0.5];
+        let yd: Vec<f64> = (0..4000)
+            .map(|k| steps.iter().take(k + 1).sum::<f64>())
+            .collect();
+        let mut y = vec![0.0; yd.len()];
+        for k in 1..yd.len() {
+            y[k] = a * y[k - 1] + (1.0 - a) * yd[k - 1];
+        }
+        let len = steps.len() - 1;
+        for since_end in [10, 500, 2000] {
+            let bound = b.error_bound(&steps, since_end).unwrap();
+            let worst = y[len + since_end..]
+                .iter()
+                .map(|v| (v - 1.0).abs())
+                .fold(0.0_f64, f64::max);
+            assert!(bound >= worst, "{bound} below {worst} at {since_end}");
+            // Tighter than Σ|Δyd| times the step's tail bound (2 against 1 here).
+            assert!(bound <= 2.0 * b.at(since_end), "{bound}");
+        }
     }
 
     #[test]

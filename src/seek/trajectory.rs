@@ -153,6 +153,20 @@ impl Trajectory {
         (self.profile.length(self.duration).ceil() as usize).max(1)
     }
 
+    /// `Δyd(i) = yd(i) − yd(i − 1)` for `i = 0 ..= length` (`yd(−1) = 0`): every step of
+    /// the move, after which `yd` stays at `D`.
+    pub fn increments(&self) -> Vec<f64> {
+        let yd = self.samples(self.length() + 1);
+        let mut prev = 0.0;
+        yd.iter()
+            .map(|&y| {
+                let d = y - prev;
+                prev = y;
+                d
+            })
+            .collect()
+    }
+
     /// Fill `yd` with samples `0 .. yd.len()`.
     pub fn sample_into(&self, yd: &mut [f64]) {
         for (k, v) in yd.iter_mut().enumerate() {

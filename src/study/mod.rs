@@ -387,23 +387,52 @@ impl Study {
         if !cl.is_stable() {
             s.settle = seek::SettleTime::NotSettled;
         } else if horizon.capped {
-            let variation = s
-                .signals
-                .yd
-                .windows(2)
-                .map(|w| (w[1] - w[0]).abs())
-                .sum::<f64>()
-                + s.signals.yd.first().map_or(0.0, |v| v.abs());
+            let bound = self.tail_bound(cl, arch);
             s.settle = confirmed(
                 s.settle,
                 &horizon,
-                &self.tail_bound(cl, arch),
-                variation,
-                traj.length(),
+                &bound,
+                &traj,
                 self.parts.band * self.parts.distance.abs(),
             );
+            if s.settle.unconfirmed().is_some() {
+                s.settle = self.settle_extended(cl, arch, &traj, &horizon, &bound);
+            }
         }
         s
+    }
+
+    /// A seek the bound could not confirm on the capped horizon, simulated again over
+    /// [`HORIZON_EXTENSION`] times the cap and judged there (its settle index there, then
+    /// the bound from the longer horizon's end): a near-marginal loop's seeks are decided
+    /// rather than left unconfirmed. Its work is one seek over the longer horizon.
+    pub(crate) fn settle_extended(
+        &self,
+        cl: &CaseLoop,
+        arch: Arch,
+        traj: &Trajectory,
+        horizon: &Horizon,
+        bound: &TailBound,
+    ) -> seek::SettleTime {
+        let long = Horizon {
+            samples: crate::limits::HORIZON_CAP * HORIZON_EXTENSION,
+            ..*horizon
+        };
+        let s = seek::run(
+            &self.parts.design,
+            &cl.sim,
+            arch,
+            traj,
+            self.parts.band,
+            &long,
+        );
+        confirmed(
+            s.settle,
+            &long,
+            bound,
+            traj,
+            self.parts.band * self.parts.distance.abs(),
+        )
     }
 
     /// The bound on the step response's tail of `arch` on a case loop (for seeks whose
@@ -426,28 +455,39 @@ impl Study {
     }
 }
 
+/// How many times the horizon cap a seek the tail bound cannot confirm is simulated
+/// again ([`Study::settle_extended`]).
+pub const HORIZON_EXTENSION: usize = 3;
+
 /// A settle index on a capped horizon, confirmed by the tail bound or marked unconfirmed
-/// (`variation` = `Σ|Δyd|`, the move lasting `length` samples, the band `half_width`).
+/// (the move `trajectory`, the band `half_width`): first by `Σ|Δyd|` times the bound on
+/// the step response's tail, then, where that cannot decide, through the move's own
+/// modal sums ([`TailBound::error_bound`]), which a near-marginal loop needs.
 pub fn confirmed(
     settle: seek::SettleTime,
     horizon: &Horizon,
     bound: &TailBound,
-    variation: f64,
-    length: usize,
+    trajectory: &Trajectory,
     half_width: f64,
 ) -> seek::SettleTime {
-    match settle {
-        seek::SettleTime::Settled(k)
-            if horizon.capped
-                && !bound.confirms(
-                    variation,
-                    horizon.samples.saturating_sub(length),
-                    half_width,
-                ) =>
-        {
-            seek::SettleTime::Unconfirmed(k)
-        }
-        other => other,
+    let seek::SettleTime::Settled(k) = settle else {
+        return settle;
+    };
+    if !horizon.capped {
+        return settle;
+    }
+    let length = trajectory.length();
+    let since_end = horizon.samples.saturating_sub(length);
+    let steps = trajectory.increments();
+    let variation: f64 = steps.iter().map(|d| d.abs()).sum();
+    if bound.confirms(variation, since_end, half_width)
+        || bound
+            .error_bound(&steps, since_end)
+            .is_some_and(|e| e <= half_width)
+    {
+        settle
+    } else {
+        seek::SettleTime::Unconfirmed(k)
     }
 }
 

@@ -172,14 +172,15 @@ impl Study {
                         self.settle_directly(cl, step.arch, t, horizon)
                     });
                 let settle = match &bound {
-                    Some(b) => super::confirmed(
-                        settle,
-                        horizon,
-                        b,
-                        t.variation,
-                        t.trajectory.length(),
-                        half_width,
-                    ),
+                    Some(b) => {
+                        match super::confirmed(settle, horizon, b, &t.trajectory, half_width) {
+                            s if s.unconfirmed().is_some() => {
+                                *work += seek * super::HORIZON_EXTENSION as u64;
+                                self.settle_extended(cl, a, &t.trajectory, horizon, b)
+                            }
+                            s => s,
+                        }
+                    }
                     None => settle,
                 };
                 (settle, edge && settle.is_settled())
