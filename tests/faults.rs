@@ -108,18 +108,21 @@ fn doctored_goldens(tag: &str) -> std::path::PathBuf {
     g
 }
 
+/// `--batch presets --golden G --bless`.
+fn bless(g: &Path) -> Command {
+    let mut c = Command::new(BIN);
+    c.args([
+        "--batch",
+        "presets",
+        "--golden",
+        g.to_str().unwrap(),
+        "--bless",
+    ]);
+    c
+}
+
 fn bless_with_fault(g: &Path, fault: &str) -> std::process::Output {
-    Command::new(BIN)
-        .args([
-            "--batch",
-            "presets",
-            "--golden",
-            g.to_str().unwrap(),
-            "--bless",
-        ])
-        .env("SEEKBENCH_FAULT", fault)
-        .output()
-        .unwrap()
+    bless(g).env("SEEKBENCH_FAULT", fault).output().unwrap()
 }
 
 #[test]
@@ -175,14 +178,7 @@ fn concurrent_blesses_never_mix_the_set() {
     let fresh = snapshot(Path::new("tests/golden"));
     let g = doctored_goldens("bless-concurrent");
     let spawn = || {
-        Command::new(BIN)
-            .args([
-                "--batch",
-                "presets",
-                "--golden",
-                g.to_str().unwrap(),
-                "--bless",
-            ])
+        bless(&g)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::piped())
             .spawn()

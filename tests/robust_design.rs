@@ -117,6 +117,18 @@ fn check_point(
         p.profile.name(),
         p.value
     );
+    let ties: Vec<Option<f64>> = d
+        .objective
+        .tie_breaks()
+        .map(|o| objective(o, &ta))
+        .collect();
+    assert_eq!(
+        p.tie_breaks.to_vec(),
+        ties,
+        "{arch:?} {} at {}",
+        p.profile.name(),
+        p.value
+    );
     assert_eq!(p.settled, ta.iter().filter(|t| t.is_settled()).count());
     assert!(
         (p.peak_u - peak).abs() <= 1e-9 * peak,
@@ -158,11 +170,13 @@ fn a_brute_force_search_finds_the_same_optimum_under_each_objective() {
         let d = s.robust_design(count);
         let loops = loops(&s, count);
         for arch in Arch::ALL {
-            // Every (profile, td) simulated directly, ranked by the documented order.
-            let mut best: Option<(f64, f64, f64, Profile)> = None;
+            // Every (profile, td) simulated directly, ranked by the documented order: the
+            // objective, the other statistics (p95 → mean → worst), peak |u|, longer td.
+            let mut best: Option<(f64, [f64; 2], f64, f64, Profile)> = None;
             let mut points = 0;
             for &p in &s.design_space().profiles {
-                for &v in s.sweep_values() {
+                // The sweep, and the values the search extended it by.
+                for &v in s.sweep_values().iter().chain(&d.extended) {
                     if !s.trajectory_with(p, v).duration.is_finite() {
                         continue;
                     }
@@ -171,18 +185,26 @@ fn a_brute_force_search_finds_the_same_optimum_under_each_objective() {
                     let Some(obj) = objective(o, &ta) else {
                         continue;
                     };
-                    let better = best.is_none_or(|(bo, bp, bv, _)| {
-                        obj < bo
-                            || (obj == bo && peak < bp * (1.0 - 1e-12))
-                            || (obj == bo && (peak - bp).abs() <= 1e-12 * bp && v > bv)
+                    let mut ties = o
+                        .tie_breaks()
+                        .map(|t| objective(t, &ta).unwrap_or(f64::INFINITY));
+                    let tie = [
+                        ties.next().unwrap_or(f64::INFINITY),
+                        ties.next().unwrap_or(f64::INFINITY),
+                    ];
+                    let better = best.is_none_or(|(bo, bt, bp, bv, _)| {
+                        (obj, tie[0], tie[1]) < (bo, bt[0], bt[1])
+                            || ((obj, tie[0], tie[1]) == (bo, bt[0], bt[1])
+                                && (peak < bp * (1.0 - 1e-12)
+                                    || ((peak - bp).abs() <= 1e-12 * bp && v > bv)))
                     });
                     if better {
-                        best = Some((obj, peak, v, p));
+                        best = Some((obj, tie, peak, v, p));
                     }
                 }
             }
             assert_eq!(d.arch[arch].points.len(), points);
-            let (obj, _, v, p) = best.unwrap();
+            let (obj, _, _, v, p) = best.unwrap();
             let found = d.arch[arch].best().unwrap();
             assert_eq!(
                 (found.objective, found.value, found.profile),

@@ -107,6 +107,17 @@ pub fn table(r: &DesignReport) -> String {
             r.sweep_of
         );
     }
+    if let (Some(first), Some(last)) = (r.extended.first(), r.extended.last()) {
+        let _ = writeln!(
+            s,
+            "an optimum sat at the sweep's end with the objective still improving: the search \
+             went on past it, {} {} to {} ({} values added)",
+            r.sweep_of,
+            Short(*first),
+            Short(*last),
+            r.extended.len()
+        );
+    }
     let head = format!("{} ta", r.objective);
     for arch in Arch::ALL {
         let a = &r.arch[arch];

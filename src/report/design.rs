@@ -39,6 +39,9 @@ pub struct DesignReport {
     pub unreachable: Vec<Unreachable>,
     /// PI then CLI.
     pub arch: PerArch<ArchDesignReport>,
+    /// Sweep values the search added past the sweep's end, where an optimum sat with
+    /// the objective still improving (empty: the sweep decided it).
+    pub extended: Vec<f64>,
 }
 
 /// A profile that cannot reach a sweep value.
@@ -95,9 +98,11 @@ impl DesignReport {
     /// The report of `design`, run on `study` (preset `id`).
     pub fn new(id: &str, study: &Study, design: &RobustDesign) -> Self {
         let ms = 1000.0 / study.fs();
+        // The end of the search: the sweep's, or the last value it was extended to.
         let shortest = study
             .sweep_values()
             .iter()
+            .chain(&design.extended)
             .copied()
             .fold(f64::INFINITY, f64::min);
         let point = |p: &DesignPoint| PointReport {
@@ -151,6 +156,7 @@ impl DesignReport {
                 })
                 .collect(),
             arch: PerArch::from_fn(|a| arch(a, &design.arch[a])),
+            extended: design.extended.clone(),
         }
     }
 }

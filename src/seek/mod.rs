@@ -6,6 +6,7 @@
 //! - [`horizon`]: how long to simulate so that the settle time is final.
 
 pub mod closed_loop;
+pub mod ei;
 pub mod horizon;
 pub mod settle_time;
 pub mod shape;

@@ -8,13 +8,16 @@
 //! |---|---|---|---|
 //! | ZV  | `[1, K] / (1 + K)` | `0, Td/2` | 0 |
 //! | ZVD | `[1, 2K, K²] / (1 + K)²` | `0, Td/2, Td` | 0, and its slope in `ω` |
-//! | EI  | `[a, 1 − a(1 + K²), aK²]`, `a = (V + K) / (K(1 + K)²)` | `0, Td/2, Td` | `V` = 5 % |
+//! | EI  | solved from its definition ([`super::ei`]) | `0, ≈ Td/2, ≈ Td` | `V` = 5 %, the hump's peak |
 //!
 //! EI is Singhose's extra-insensitive shaper: the vibration at the mode is held at the
-//! tolerance `V` instead of zero, which puts two zeros either side of it and widens the
-//! band it suppresses. Undamped (`K = 1`) it is Singhose's closed form
-//! `[(1 + V)/4, (1 − V)/2, (1 + V)/4]`; damped, the first and last impulses are weighted
-//! as ZVD's (`A₃ = K²A₁`), which keeps the vibration at the mode exactly `V`.
+//! tolerance `V` instead of zero, at the peak of a hump between two zeros either side of
+//! it, which widens the band it suppresses. Undamped it is Singhose's closed form
+//! `[(1 + V)/4, (1 − V)/2, (1 + V)/4]` at `0, Td/2, Td`; damped, amplitudes and times are
+//! solved from the definition by Newton's method (at ζ = 0.1: `0.354713, 0.453421,
+//! 0.191866` at `t/Td = 0, 0.5026, 0.9959`). An earlier closed form that weighted the
+//! outer impulses as ZVD's (`A₃ = K²A₁`) kept `V` at the mode but moved the hump's peak
+//! off it and left minima of 1 % instead of zeros.
 //!
 //! The residual vibration of a shaper is the mode's free vibration after the last impulse,
 //! as a fraction of an unshaped step's: `V(ω, ζ) = e^{−ζω t_N} |Σ Aⱼ e^{(ζω + iω√(1−ζ²)) tⱼ}|`.
@@ -103,20 +106,10 @@ impl InputShaper {
                 )
             }
             ShaperKind::Ei => {
-                let a = (EI_TOLERANCE + k) / (k * (1.0 + k) * (1.0 + k));
-                let mid = 1.0 - a * (1.0 + k * k);
-                if mid.is_nan() || mid <= 0.0 {
-                    return Err(Error::Invalid {
-                        what: format!("an EI shaper at ζ = {}", crate::error::Short(zeta)),
-                        why: "its middle impulse would be negative (too much damping for EI; \
-                              use ZVD)"
-                            .into(),
-                    });
-                }
-                (
-                    [(0.0, a), (half_period, mid), (2.0 * half_period, a * k * k)],
-                    3,
-                )
+                // Solved from EI's definition (`super::ei`), times in radians of the mode.
+                let (imp, _) = super::ei::solve(zeta, EI_TOLERANCE)?;
+                let samples = |tau: f64| tau / (2.0 * PI * hz) * fs;
+                (imp.map(|(tau, a)| (samples(tau), a)), 3)
             }
         };
         Ok(Self {
@@ -197,7 +190,13 @@ mod tests {
                 assert!(s.impulses().iter().all(|i| i.1 > 0.0));
                 let half = FS / (2.0 * 500.0 * (1.0 - zeta * zeta).sqrt());
                 for (j, &(t, _)) in s.impulses().iter().enumerate() {
-                    assert_relative_eq!(t, j as f64 * half, max_relative = 1e-15);
+                    if kind == ShaperKind::Ei && zeta > 0.0 {
+                        // Damped EI's times are solved for (its definition is tested in
+                        // `seek::ei`): within 10 % of the half periods.
+                        assert!((t - j as f64 * half).abs() <= 0.1 * half, "{kind:?} {zeta}");
+                    } else {
+                        assert_relative_eq!(t, j as f64 * half, max_relative = 1e-15);
+                    }
                 }
             }
         }
@@ -251,6 +250,12 @@ mod tests {
                 let zvd_max = worst_within(&zvd, zeta, 0.2);
                 assert!(zvd_max > 1.5 * EI_TOLERANCE, "ζ {zeta}: ZVD {zvd_max}");
             }
+        }
+        // What ZVD lets through over ±20 % (docs/design.md quotes these).
+        for (zeta, want) in [(0.0, 0.0955), (0.05, 0.0839), (0.1, 0.0731)] {
+            let zvd = InputShaper::new(ShaperKind::Zvd, 100.0, zeta, FS).unwrap();
+            let got = worst_within(&zvd, zeta, 0.2);
+            assert!((got - want).abs() < 5e-4, "ζ {zeta}: ZVD {got}");
         }
         // A vibration minimum near zero on each side of the mode.
         let s = InputShaper::new(ShaperKind::Ei, 100.0, 0.0, FS).unwrap();

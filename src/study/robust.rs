@@ -41,6 +41,15 @@ pub enum Objective {
 }
 
 impl Objective {
+    /// Every statistic, in the order ties are broken: p95, then mean, then worst.
+    pub const ALL: [Objective; 3] = [Objective::P95, Objective::Mean, Objective::Worst];
+
+    /// The statistics that break a tie in `self`: the others, in [`Objective::ALL`]'s
+    /// order.
+    pub fn tie_breaks(self) -> impl Iterator<Item = Objective> {
+        Self::ALL.into_iter().filter(move |&o| o != self)
+    }
+
     /// Name as printed.
     pub fn name(self) -> &'static str {
         match self {
@@ -118,6 +127,9 @@ pub struct DesignPoint {
     pub value: f64,
     /// The objective, samples (`None`: not settled).
     pub objective: Option<f64>,
+    /// The other statistics in their tie-break order ([`Objective::tie_breaks`]),
+    /// samples (`None`: not settled): equal objectives are told apart by these.
+    pub tie_breaks: [Option<f64>; 2],
     /// Members that settle.
     pub settled: usize,
     /// The largest peak `|u|` of any stable member.
@@ -175,6 +187,9 @@ pub struct RobustDesign {
     pub unreachable: Vec<(Profile, f64)>,
     /// Per architecture.
     pub arch: PerArch<ArchDesign>,
+    /// Sweep values the search added past the end of the sweep, because an optimum sat
+    /// there with the objective still improving (empty when it did not need to).
+    pub extended: Vec<f64>,
 }
 
 /// One member's settle times and peaks at every design point.
@@ -182,6 +197,57 @@ struct MemberDesign {
     status: MemberStatus,
     ta: PerArch<Vec<u32>>,
     peak: PerArch<Vec<f64>>,
+}
+
+impl MemberDesign {
+    /// The member's results at more points, after its own.
+    fn append(&mut self, more: &MemberDesign) {
+        for a in Arch::ALL {
+            self.ta[a].extend(&more.ta[a]);
+            self.peak[a].extend(&more.peak[a]);
+        }
+    }
+}
+
+impl DesignShared {
+    /// More points, after these.
+    fn append(&mut self, more: DesignShared) {
+        self.points.extend(more.points);
+        self.taps.extend(more.taps);
+        self.unreachable.extend(more.unreachable);
+        self.longest = self.longest.max(more.longest);
+    }
+}
+
+/// Most sweep values a design adds past the end of its sweep ([`Study::robust_design_with`]).
+pub const MAX_EXTENSION: usize = 64;
+/// Sweep values added at a time.
+pub const EXTENSION_BLOCK: usize = 4;
+
+/// True when some architecture's optimum lies at the most aggressive of `values` with
+/// the objective still improving there (it beats the best at every other value) and
+/// within the actuator limit: the search would be decided by its own edge.
+fn at_the_edge(d: &RobustDesign, values: &[f64]) -> bool {
+    let Some(&last) = values.last() else {
+        return false;
+    };
+    Arch::ALL.iter().any(|&a| {
+        let arch = &d.arch[a];
+        let Some(best) = arch.optimum.map(|i| &arch.points[i]) else {
+            return false;
+        };
+        if best.value != last {
+            return false;
+        }
+        // Strictly better than anything at a longer value: still improving.
+        let elsewhere = arch
+            .points
+            .iter()
+            .filter(|p| p.value != last && p.within_limit)
+            .filter_map(|p| p.objective)
+            .fold(f64::INFINITY, f64::min);
+        best.objective.is_some_and(|o| o < elsewhere)
+    })
 }
 
 /// What every member of a design run shares.
@@ -229,20 +295,57 @@ impl Study {
     }
 
     /// [`Study::robust_design`] watched by `progress`: `None` when it was cancelled.
+    ///
+    /// The search is never decided by the edge of its own sweep: while an
+    /// architecture's optimum sits at the sweep's most aggressive value, the sweep is
+    /// continued by its own step in blocks of [`EXTENSION_BLOCK`] values (at most
+    /// [`MAX_EXTENSION`] in all, and never to a value of zero or less) until the
+    /// optimum moves inside, the actuator limit binds or nothing more can be reached;
+    /// [`RobustDesign::extended`] lists the values added.
     pub fn robust_design_with(&self, count: usize, progress: &Progress) -> Option<RobustDesign> {
-        let shared = self.design_shared();
         let count = self.design_count(count);
-        let members: Option<Vec<MemberDesign>> = (0..count)
-            .into_par_iter()
-            .map_init(Workspace::default, |ws, i| {
-                if progress.is_cancelled() {
-                    return None;
-                }
-                let m = self.design_member(&shared, i, ws);
-                progress.tick().then_some(m)
-            })
-            .collect();
-        members.map(|m| self.summarize_design(&shared, &m))
+        let run = |shared: &DesignShared| -> Option<Vec<MemberDesign>> {
+            (0..count)
+                .into_par_iter()
+                .map_init(Workspace::default, |ws, i| {
+                    if progress.is_cancelled() {
+                        return None;
+                    }
+                    let m = self.design_member(shared, i, ws);
+                    progress.tick().then_some(m)
+                })
+                .collect()
+        };
+        let mut values = self.sweep_values().to_vec();
+        let mut shared = self.design_shared_for(&values);
+        let mut members = run(&shared)?;
+        let mut design = self.summarize_design(&shared, &members);
+        let step = match values[..] {
+            [.., a, b] => a - b,
+            _ => 0.0,
+        };
+        let mut extended = Vec::new();
+        while step > 0.0 && extended.len() < MAX_EXTENSION && at_the_edge(&design, &values) {
+            let last = values[values.len() - 1];
+            let block: Vec<f64> = (1..=EXTENSION_BLOCK)
+                .map(|k| last - step * k as f64)
+                .filter(|&v| v > 0.5 * step)
+                .collect();
+            let more = self.design_shared_for(&block);
+            if more.points.is_empty() {
+                break;
+            }
+            let more_members = run(&more)?;
+            shared.append(more);
+            for (m, extra) in members.iter_mut().zip(&more_members) {
+                m.append(extra);
+            }
+            values.extend(&block);
+            extended.extend(&block);
+            design = self.summarize_design(&shared, &members);
+        }
+        design.extended = extended;
+        Some(design)
     }
 
     /// The work of a design over `count` members ([`Workspace::work`]'s unit), estimated
@@ -263,6 +366,11 @@ impl Study {
     }
 
     fn design_shared(&self) -> DesignShared {
+        self.design_shared_for(self.sweep_values())
+    }
+
+    /// The design points of every profile at `values`.
+    fn design_shared_for(&self, values: &[f64]) -> DesignShared {
         let mut shared = DesignShared {
             points: Vec::new(),
             taps: Vec::new(),
@@ -271,7 +379,7 @@ impl Study {
             inputs: self.step_inputs(crate::limits::HORIZON_CAP),
         };
         for &profile in &self.design_space().profiles {
-            for &v in self.sweep_values() {
+            for &v in values {
                 let t = self.trajectory_with(profile, v);
                 let length = profile.length(t.duration);
                 if t.duration.is_finite() && length <= crate::limits::MAX_TRAJECTORY_SAMPLES {
@@ -357,10 +465,13 @@ impl Study {
                         .map(|m| m.peak[a][p])
                         .filter(|v| !v.is_nan())
                         .fold(0.0, f64::max);
+                    let mut ties = space.objective.tie_breaks().map(|o| o.of(&mut column));
+                    let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
                     DesignPoint {
                         profile: sh.points[p].0,
                         value: sh.points[p].1,
                         objective: space.objective.of(&mut column),
+                        tie_breaks,
                         settled,
                         peak_u,
                         within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l),
@@ -378,18 +489,23 @@ impl Study {
             invalid,
             unreachable: sh.unreachable.clone(),
             arch,
+            extended: Vec::new(),
         }
     }
 }
 
 /// The order of design points: within the limit first, then by objective (not settled
-/// last), peak `|u|`, the longer sweep value (the least aggressive), the space's order.
+/// last), the other statistics in their tie-break order (p95 → mean → worst), peak `|u|`,
+/// the longer sweep value (the least aggressive), the space's order.
 fn rank(points: &[DesignPoint], i: usize, j: usize) -> std::cmp::Ordering {
     let (a, b) = (&points[i], &points[j]);
     let obj = |p: &DesignPoint| p.objective.unwrap_or(f64::INFINITY);
+    let tie = |p: &DesignPoint, k: usize| p.tie_breaks[k].unwrap_or(f64::INFINITY);
     b.within_limit
         .cmp(&a.within_limit)
         .then(obj(a).total_cmp(&obj(b)))
+        .then(tie(a, 0).total_cmp(&tie(b, 0)))
+        .then(tie(a, 1).total_cmp(&tie(b, 1)))
         .then(a.peak_u.total_cmp(&b.peak_u))
         .then(b.value.total_cmp(&a.value))
         .then(i.cmp(&j))
@@ -450,6 +566,7 @@ mod tests {
             profile: Profile::BANG_BANG,
             value,
             objective,
+            tie_breaks: [None, None],
             settled: 1,
             peak_u,
             within_limit: peak_u <= 10.0,
@@ -469,6 +586,24 @@ mod tests {
         assert_eq!(Objective::Worst.of(&mut ta), None);
         let mut ta: Vec<u32> = (1..=94).chain([NOT_SETTLED; 6]).collect();
         assert_eq!(Objective::P95.of(&mut ta), None);
+    }
+
+    #[test]
+    fn ties_in_the_objective_are_broken_by_the_next_statistics() {
+        // Equal p95: the lower mean wins, whatever the peak |u| or td; equal mean too:
+        // the lower worst.
+        let with = |mean: f64, worst: f64, peak: f64, value: f64| DesignPoint {
+            tie_breaks: [Some(mean), Some(worst)],
+            ..point(Some(19.0), peak, value)
+        };
+        let d = arch_design(vec![with(12.5, 21.0, 1.0, 4.0), with(11.7, 22.0, 9.0, 1.0)]);
+        assert_eq!(d.optimum, Some(1));
+        let d = arch_design(vec![with(11.7, 22.0, 1.0, 4.0), with(11.7, 21.0, 9.0, 1.0)]);
+        assert_eq!(d.optimum, Some(1));
+        assert_eq!(
+            Objective::Mean.tie_breaks().collect::<Vec<_>>(),
+            [Objective::P95, Objective::Worst]
+        );
     }
 
     #[test]

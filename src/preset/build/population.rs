@@ -166,6 +166,21 @@ fn member_order(p: &PopulationSpec, family: &Family, fs: f64) -> R<()> {
     Ok(())
 }
 
+/// Members × sweep points within [`MAX_MEMBER_SWEEP_POINTS`]; `fewer` says how to get
+/// fewer members.
+fn member_points(path: &str, count: usize, sweep_points: usize, fewer: &str) -> R<()> {
+    if count.saturating_mul(sweep_points) > MAX_MEMBER_SWEEP_POINTS {
+        return Err(invalid(
+            path,
+            format!(
+                "{count} members × {sweep_points} sweep points is above the limit of \
+                 {MAX_MEMBER_SWEEP_POINTS} member-points; {fewer} or coarsen the sweep"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Check and convert a population spec.
 pub(super) fn build(
     p: &PopulationSpec,
@@ -188,15 +203,7 @@ pub(super) fn build(
             format!("must be between 1 and {MAX_MEMBERS}, but is {count}"),
         ));
     }
-    if count.saturating_mul(sweep_points) > MAX_MEMBER_SWEEP_POINTS {
-        return Err(invalid(
-            "population.count",
-            format!(
-                "{count} members × {sweep_points} sweep points is above the limit of \
-                 {MAX_MEMBER_SWEEP_POINTS} member-points; lower the count or coarsen the sweep"
-            ),
-        ));
-    }
+    member_points("population.count", count, sweep_points, "lower the count")?;
     if p.draws.len() > MAX_DRAWS {
         return Err(invalid(
             "population.draws",
@@ -278,15 +285,12 @@ fn variants(
             ));
         }
     };
-    if count.saturating_mul(sweep_points) > MAX_MEMBER_SWEEP_POINTS {
-        return Err(invalid(
-            "population.variants",
-            format!(
-                "{count} members × {sweep_points} sweep points is above the limit of \
-                 {MAX_MEMBER_SWEEP_POINTS} member-points; shorten the tables or coarsen the sweep"
-            ),
-        ));
-    }
+    member_points(
+        "population.variants",
+        count,
+        sweep_points,
+        "shorten the tables",
+    )?;
     if let Some(c) = p.count
         && c != count
     {

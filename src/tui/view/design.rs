@@ -49,8 +49,16 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         .map_or("no actuator limit".to_string(), |l| {
             format!("peak |u| at most {}", trim_float(l))
         });
+    // A search that went past the sweep's end says how far.
+    let extended = d.extended.last().map_or(String::new(), |v| {
+        format!(
+            ", swept on to {} {}",
+            r.study.sweep_of().key(),
+            trim_float(*v)
+        )
+    });
     let title = format!(
-        "{} ta over {} {} members, {}, {limit}",
+        "{} ta over {} {} members, {}, {limit}{extended}",
         d.objective.name(),
         d.members,
         if d.over_population {
