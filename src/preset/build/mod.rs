@@ -11,6 +11,7 @@
 
 mod case;
 mod compensator;
+mod conditioning;
 mod design;
 mod plant;
 mod population;

@@ -60,10 +60,6 @@ pub(super) fn roots(path: &str, list: &[ZPlane]) -> R<Vec<Complex64>> {
     Ok(out)
 }
 
-/// Condition × ε above which a root given by coefficients is warned about: fewer than
-/// six significant digits left.
-const ILL_CONDITIONED: f64 = 1e-6;
-
 impl Ctx {
     /// A bench context at sample rate `fs`.
     pub(super) fn new(fs: f64) -> Self {
@@ -89,46 +85,10 @@ impl Ctx {
     pub(super) fn discrete(&self, path: &str, c: &Coefficients) -> R<Zpk> {
         let (zpk, zeros, poles) = discrete(path, c)?;
         self.warn_multiple(path, &zeros, &poles);
-        self.warn_conditioning(path, c, &zpk, &zeros, &poles);
+        self.warnings
+            .borrow_mut()
+            .extend(super::conditioning::warnings(path, c, &zpk, &zeros, &poles));
         Ok(zpk)
-    }
-
-    /// Note coefficients that barely define their roots: a simple root whose condition
-    /// times ε is above [`ILL_CONDITIONED`] keeps fewer than six of its digits, and every
-    /// figure that depends on it (the loop gain near it, a DC gain margin) as few.
-    fn warn_conditioning(
-        &self,
-        path: &str,
-        c: &Coefficients,
-        g: &Zpk,
-        zeros: &[Multiple],
-        poles: &[Multiple],
-    ) {
-        let in_cluster =
-            |r: &Complex64, m: &[Multiple]| m.iter().any(|m| (m.at - r).norm() < 1e-12);
-        for (what, coeffs, roots, multiple) in [
-            ("pole", &c.den, &g.poles, poles),
-            ("zero", &c.num, &g.zeros, zeros),
-        ] {
-            let worst = roots
-                .iter()
-                .filter(|r| !in_cluster(r, multiple))
-                .map(|&r| (crate::lti::roots::root_condition(coeffs, r), r))
-                .filter(|(k, _)| k.is_finite())
-                .max_by(|a, b| a.0.total_cmp(&b.0));
-            if let Some((k, r)) = worst.filter(|(k, _)| k * f64::EPSILON > ILL_CONDITIONED) {
-                let digits = (-(k * f64::EPSILON).log10()).max(0.0);
-                self.warnings.borrow_mut().push(format!(
-                    "{path}: the coefficients define the {what} at z = {} only to about {:.0} \
-                     significant digit(s) (condition {:.1e}); figures that depend on it, such as \
-                     the loop gain near it and a DC gain margin, are as uncertain: give the \
-                     model by its zeros and poles (ZerosPoles) or as a product of factors",
-                    crate::error::ZFmt(r),
-                    digits,
-                    k
-                ));
-            }
-        }
     }
 }
 
