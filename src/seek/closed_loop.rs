@@ -17,13 +17,20 @@ use crate::{
     lti::{Sections, Zpk, ss::feedback_poles},
 };
 
+/// The work of one state update in a simulation, in multiply-adds of the convolution's
+/// dot products (the unit of [`crate::limits::WORK_BUDGET`]): a recursion cannot be
+/// vectorized, a dot product can. Measured: 3.7e8 state updates and 2.2e9 multiply-adds
+/// per second on one core of the machine in docs/benchmarks.md (populations of the disk
+/// drive and of a flexible arm, solved for both rates).
+pub const STATE_UPDATE_WORK: u64 = 6;
+
 thread_local! {
     /// Work of the loop simulations run on this thread (see [`metered`]).
     static WORK: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
 /// Run `f` and count the work of every loop simulation it runs on this thread: samples ×
-/// (sections + 1) × 2 states × [`STATE_UPDATE_WORK`](crate::study::STATE_UPDATE_WORK),
+/// (sections + 1) × 2 states × [`STATE_UPDATE_WORK`],
 /// the unit of the work budget. For estimating a run from a pilot (`--adapt population`).
 pub fn metered<T>(f: impl FnOnce() -> T) -> (T, u64) {
     let before = WORK.with(std::cell::Cell::get);
@@ -77,7 +84,7 @@ impl Loop {
 
     fn meter(&self, samples: usize) {
         let states = (self.plant.sections.len() + self.comp.sections.len() + 1) as u64 * 2;
-        let w = samples as u64 * states * crate::study::STATE_UPDATE_WORK;
+        let w = samples as u64 * states * STATE_UPDATE_WORK;
         WORK.with(|c| c.set(c.get().saturating_add(w)));
     }
 

@@ -18,12 +18,7 @@ use crate::{
     seek::{Horizon, SettleTime},
 };
 
-/// The work of one state update in a simulation, in multiply-adds of the convolution's
-/// dot products (the unit of [`crate::limits::WORK_BUDGET`]): a recursion cannot be
-/// vectorized, a dot product can. Measured: 3.7e8 state updates and 2.2e9 multiply-adds
-/// per second on one core of the machine in docs/benchmarks.md (populations of the disk
-/// drive and of a flexible arm, solved for both rates).
-pub const STATE_UPDATE_WORK: u64 = 6;
+pub use crate::seek::closed_loop::STATE_UPDATE_WORK;
 
 /// The minimum achievable settle time of a sweep.
 #[derive(Debug, Clone, PartialEq)]
