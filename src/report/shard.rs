@@ -205,7 +205,7 @@ pub struct MergeError(pub String);
 
 /// Shards merged one at a time (each file's members kept, the file dropped), into the
 /// population result of `study` (preset `id`) with `count` members: every member exactly
-/// once, every shard of this bench and build, every member consistent ([`consistent`]).
+/// once, every shard of this bench and build, every member consistent (`consistent`: its draws and minima).
 pub struct Merger<'a> {
     id: &'a str,
     study: &'a Study,

@@ -150,7 +150,7 @@ impl TailBound {
     /// A move whose steps cancel at a ringing mode (`P(p) ≈ 0`) is bounded by what it
     /// leaves there, not by `Σ|Δyd|` times the mode's residue ([`TailBound::at`]); a
     /// near-marginal loop needs that. `None` when the circles are too large for the
-    /// move's polynomial to be resolved by [`MAX_INPUT_POINTS`] points.
+    /// move's polynomial to be resolved by `MAX_INPUT_POINTS` (4096) points.
     pub fn error_bound(&self, steps: &[f64], since_end: usize) -> Option<f64> {
         if self.unbounded {
             return Some(f64::INFINITY);

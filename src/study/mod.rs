@@ -456,7 +456,7 @@ impl Study {
 }
 
 /// How many times the horizon cap a seek the tail bound cannot confirm is simulated
-/// again ([`Study::settle_extended`]).
+/// again (`Study::settle_extended`).
 pub const HORIZON_EXTENSION: usize = 3;
 
 /// A settle index on a capped horizon, confirmed by the tail bound or marked unconfirmed

@@ -1,6 +1,6 @@
 //! Golden comparison: recorded reports (one JSON file per preset) against a fresh run.
 //!
-//! The comparison walks both JSON trees ([`tree`]): every field a report records is
+//! The comparison walks both JSON trees (`tree.rs`): every field a report records is
 //! compared, integers (settle times in samples) exactly, other numbers to
 //! [`RELATIVE_TOLERANCE`]. The set of goldens is written as one ([`crate::io::set`]): a
 //! bless killed at any instant leaves the old set or the new one whole, and the next run
