@@ -199,7 +199,7 @@ fn concurrent_blesses_never_mix_the_set() {
 }
 
 #[test]
-fn a_golden_too_large_to_read_back_is_not_written() {
+fn a_golden_above_the_bench_file_limit_is_written_and_read_back() {
     let d = scratch("golden-size");
     // Every field of a golden is read back through the same limit it is written under.
     let o = run(&["--limits"]);

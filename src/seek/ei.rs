@@ -102,11 +102,12 @@ pub type Ei = ([(f64, f64); 3], (f64, f64));
 /// EI impulses `(τ, A)` for damping `zeta` and tolerance `tolerance`, `τ` in radians of
 /// the undamped mode (`t = τ/ω_m`), and the two zero frequencies `r_lo, r_hi`.
 pub fn solve(zeta: f64, tolerance: f64) -> Result<Ei> {
-    let fail = || Error::NoConvergence {
-        what: format!(
-            "the EI shaper at ζ = {} (its defining equations have no solution there; use ZVD)",
-            crate::error::Short(zeta)
-        ),
+    let fail = || Error::Invalid {
+        what: format!("an EI shaper at ζ = {}", crate::error::Short(zeta)),
+        why: "its defining equations could not be solved with positive impulses at this \
+              damping (the middle impulse shrinks toward zero as ζ grows; at ζ = 0.5 it is \
+              0.14): too much damping for EI; use ZVD"
+            .into(),
     };
     // Continue from ζ = 0 in steps, each Newton solve started from the last.
     let steps = (zeta / 0.02).ceil().max(1.0) as usize;
@@ -129,6 +130,14 @@ pub fn solve(zeta: f64, tolerance: f64) -> Result<Ei> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn heavy_damping_is_refused_and_zeta_one_half_still_solves() {
+        let (imp, _) = solve(0.5, 0.05).unwrap();
+        assert!((imp[1].1 - 0.1424).abs() < 1e-3, "{imp:?}");
+        let e = solve(0.9, 0.05).unwrap_err();
+        assert!(e.to_string().contains("use ZVD"), "{e}");
+    }
 
     #[test]
     fn undamped_ei_is_singhoses_closed_form() {

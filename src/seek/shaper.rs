@@ -66,7 +66,8 @@ impl InputShaper {
     /// A shaper of `kind` for the mode `hz`, `zeta`, at sample rate `fs`.
     ///
     /// Errors: a frequency that is not positive and finite, a damping outside `[0, 1)`,
-    /// and an EI whose middle impulse would be negative (heavy damping: use ZVD).
+    /// and an EI whose defining equations have no solution with positive impulses (heavy
+    /// damping: use ZVD).
     pub fn new(kind: ShaperKind, hz: f64, zeta: f64, fs: f64) -> Result<Self> {
         if !(hz.is_finite() && hz > 0.0) {
             return Err(Error::OutOfRange {
