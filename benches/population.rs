@@ -8,7 +8,11 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use seekbench::preset::{self, BUILTIN};
+use seekbench::{
+    population::PopulationRun,
+    preset::{self, BUILTIN},
+    robust::RobustSearch,
+};
 
 /// Four families of ten: S-curves, and bang-bang shaped by ZV, ZVD and EI tuned from 4 to
 /// 6.25 kHz.
@@ -30,14 +34,14 @@ fn population(c: &mut Criterion) {
     let mut g = c.benchmark_group("population");
     g.sample_size(20);
     g.bench_function("disk-drive/10000-members", |b| {
-        b.iter(|| black_box(study.run_population(&pop, 10_000, 28)));
+        b.iter(|| black_box(PopulationRun::new(&study, &pop).run(10_000, 28)));
     });
     let start = text.find("    // The robust design (--design").unwrap();
     let design = preset::load_str(&format!("{}{SPACE}\n", &text[..start])).unwrap();
     assert_eq!(design.design_space().profiles.len(), 40);
     g.sample_size(10);
     g.bench_function("disk-drive/design-1000x40x29", |b| {
-        b.iter(|| black_box(design.robust_design(1000)));
+        b.iter(|| black_box(RobustSearch::new(&design).run(1000)));
     });
     g.finish();
 }

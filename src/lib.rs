@@ -1,26 +1,74 @@
 //! seekbench: a lab bench for feedforward seek design on discrete-time SISO servo loops.
 //!
-//! The core (everything but [`tui`]) is pure computation and knows nothing of terminals:
-//!
-//! ```text
-//! lti  ←  inverse  ←  seek  ←  study  ←  {preset, report}  ←  batch, tui  ←  main
-//! ```
-//!
 //! It reproduces and extends Rigney, Pao & Lawrence, *Model Inversion Architectures for
 //! Settle Time Applications with Uncertainty*: plant inverse (PI) versus closed-loop
 //! inverse (CLI) with ZPETC stable inversion, judged by settle time.
+//!
+//! # Example
+//!
+//! The paper's study on the built-in disk drive: sweep the desired settle time `td` on
+//! every true plant, with both architectures, and read off the shortest settle time.
+//!
+//! ```
+//! use seekbench::{Arch, preset};
+//!
+//! let study = preset::load_builtin("disk-drive")?;
+//! let sweep = study.sweep()?;
+//! let nominal = &sweep.cases[0];
+//! assert_eq!(nominal.case, "nominal");
+//! // On the nominal plant CLI settles in 9 samples, PI in 10 (`--batch disk-drive`).
+//! let best = |arch| nominal.arch[arch].minimum.as_ref().map(|m| m.samples);
+//! assert_eq!(best(Arch::Cli), Some(9));
+//! assert_eq!(best(Arch::Pi), Some(10));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! More in `examples/` (`cargo run --example sweep`, `cargo run --example population`).
+//!
+//! # The front door
+//!
+//! The types re-exported here are the ones a study needs: load a bench
+//! ([`preset::load_builtin`], [`preset::load_str`]) into a [`Study`], then
+//!
+//! - [`Study::sweep`]: `ta(td)` per case and architecture ([`SweepResult`]);
+//! - [`Study::seek`]: one seek's signals;
+//! - [`PopulationRun`]: the design against an uncertain population's members;
+//! - [`RobustSearch`]: the profile and `td` that minimize a statistic over them;
+//! - [`Adaptation`]: repeated seeks that learn.
+//!
+//! # The module chain
+//!
+//! The core (everything but `tui`) is pure computation and knows nothing of terminals;
+//! each module imports only from the ones to its left (ARCHITECTURE.md has the recipes):
+//!
+//! ```text
+//! lti ← family ← inverse ← seek ← study ← {population, adapt} ← robust
+//!     ← {preset, report} ← batch, tui ← main
+//! ```
 
 pub mod error;
 pub mod lti;
 
 pub use error::{Error, Result};
+pub mod adapt;
 pub mod batch;
+pub mod family;
 pub mod inverse;
 pub mod io;
 pub mod limits;
+pub mod population;
 pub mod preset;
 pub mod report;
+pub mod robust;
 pub mod seek;
 pub mod study;
 #[cfg(feature = "tui")]
 pub mod tui;
+
+pub use adapt::{AdaptOptions, AdaptResult, Adaptation, Learner};
+pub use family::Population;
+pub use inverse::{Arch, Design, Method, PerArch};
+pub use population::{PopulationResult, PopulationRun};
+pub use robust::{RobustDesign, RobustSearch};
+pub use seek::{Profile, SettleTime, Shape, Signals, Trajectory};
+pub use study::{Study, SweepResult};

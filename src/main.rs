@@ -7,9 +7,9 @@ use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, ValueEnum};
 use seekbench::{
+    adapt::Learner,
     batch::{self, BatchError, Format, MethodChoice, Outcome, TraceRequest},
     inverse::{Arch, Method},
-    study::adapt::Learner,
 };
 
 const EXAMPLES: &str = "\

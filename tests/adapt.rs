@@ -4,12 +4,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use seekbench::{
+    adapt::{self, AdaptOptions, Learner},
     inverse::Arch,
     preset::{self, BUILTIN},
-    study::{
-        Study,
-        adapt::{AdaptOptions, Learner},
-    },
+    study::Study,
 };
 
 fn disk_drive() -> Study {
@@ -33,13 +31,13 @@ fn without_noise_the_estimate_converges_to_the_true_parameters() {
     let s = disk_drive();
     let case = s.case_index("low-frequency error").unwrap();
     let plant = s.cases()[case].plant.clone();
-    let r = s
-        .adapt(
-            &plant,
-            Some(vec![40.0]),
-            &opts(3, 0.0, vec![Learner::Model]),
-        )
-        .unwrap();
+    let r = adapt::run(
+        &s,
+        &plant,
+        Some(vec![40.0]),
+        &opts(3, 0.0, vec![Learner::Model]),
+    )
+    .unwrap();
     assert_eq!(r.names, vec!["mode0.hz".to_string()]);
     assert_eq!(r.nominal, vec![90.0]);
     for run in &r.runs {
@@ -56,9 +54,7 @@ fn without_noise_the_estimate_converges_to_the_true_parameters() {
 fn with_the_true_plant_equal_to_the_model_nothing_moves() {
     let s = disk_drive();
     let plant = s.cases()[s.case_index("nominal").unwrap()].plant.clone();
-    let r = s
-        .adapt(&plant, None, &opts(3, 0.0, vec![Learner::Model]))
-        .unwrap();
+    let r = adapt::run(&s, &plant, None, &opts(3, 0.0, vec![Learner::Model])).unwrap();
     for run in &r.runs {
         assert!(
             (run.final_params[0] - 90.0).abs() <= 1e-9 * 90.0,
@@ -78,9 +74,7 @@ fn with_the_true_plant_equal_to_the_model_nothing_moves() {
 fn ilc_error_falls_monotonically_on_the_nominal_plant() {
     let s = disk_drive();
     let plant = s.cases()[s.case_index("nominal").unwrap()].plant.clone();
-    let r = s
-        .adapt(&plant, None, &opts(8, 0.0, vec![Learner::Ilc]))
-        .unwrap();
+    let r = adapt::run(&s, &plant, None, &opts(8, 0.0, vec![Learner::Ilc])).unwrap();
     for run in &r.runs {
         let norms: Vec<f64> = run.seeks.iter().map(|s| s.error_norm).collect();
         assert!(norms[0] > 0.0, "{:?}: nothing to learn", run.arch);
@@ -99,12 +93,10 @@ fn a_seeded_run_is_reproducible_bit_for_bit() {
         .plant
         .clone();
     let o = opts(3, 1e-3, vec![Learner::Model, Learner::Ilc]);
-    let a = s.adapt(&plant, Some(vec![40.0]), &o).unwrap();
-    let b = s.adapt(&plant, Some(vec![40.0]), &o).unwrap();
+    let a = adapt::run(&s, &plant, Some(vec![40.0]), &o).unwrap();
+    let b = adapt::run(&s, &plant, Some(vec![40.0]), &o).unwrap();
     assert_eq!(a, b);
-    let c = s
-        .adapt(&plant, Some(vec![40.0]), &AdaptOptions { seed: 8, ..o })
-        .unwrap();
+    let c = adapt::run(&s, &plant, Some(vec![40.0]), &AdaptOptions { seed: 8, ..o }).unwrap();
     assert_ne!(a, c, "another seed, other noise");
     assert_eq!(a.runs.len(), 4);
     assert!(
@@ -203,21 +195,24 @@ fn an_adapt_block_names_what_a_bench_without_a_population_estimates() {
     let plant = s.cases()[s.case_index("150 Hz mode at 100 Hz").unwrap()]
         .plant
         .clone();
-    let r = s
-        .adapt(
-            &plant,
-            Some(vec![100.0]),
-            &opts(2, 0.0, vec![Learner::Model]),
-        )
-        .unwrap();
+    let r = adapt::run(
+        &s,
+        &plant,
+        Some(vec![100.0]),
+        &opts(2, 0.0, vec![Learner::Model]),
+    )
+    .unwrap();
     for run in &r.runs {
         assert!((run.final_params[0] - 100.0).abs() <= 1e-6 * 100.0);
     }
     // Without the block the same bench is refused, saying what to add.
-    let e = preset::load_str(&text)
-        .unwrap()
-        .adapt(&plant, None, &opts(1, 0.0, vec![Learner::Model]))
-        .unwrap_err();
+    let e = adapt::run(
+        &preset::load_str(&text).unwrap(),
+        &plant,
+        None,
+        &opts(1, 0.0, vec![Learner::Model]),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("add adapt:"), "{e}");
     // A mistake in the block is named by its field.
     let bad = with.replace("lo: 80.0, hi: 250.0", "lo: 250.0, hi: 80.0");
@@ -258,9 +253,7 @@ fn shaping_searches_profiles_and_td_from_measured_settle_times() {
     let plant = s.cases()[s.case_index("unmodeled 3.5 kHz mode").unwrap()]
         .plant
         .clone();
-    let r = s
-        .adapt(&plant, None, &opts(8, 1e-3, vec![Learner::Shaping]))
-        .unwrap();
+    let r = adapt::run(&s, &plant, None, &opts(8, 1e-3, vec![Learner::Shaping])).unwrap();
     for run in &r.runs {
         let tried: Vec<(f64, f64)> = run
             .seeks

@@ -96,14 +96,15 @@ fn the_flexible_arm_has_a_real_nmp_zero_near_1_10() {
     );
 }
 
-/// The disk drive's population (docs/methods-and-populations.md): CLI's minimum beats
+/// The disk drive's population (docs/populations.md): CLI's minimum beats
 /// PI's for most drives and its median is lower, but its 95th percentile and worst member
 /// are higher; every member stable and settling with both.
 #[test]
 fn the_disk_drive_population_favours_cli_at_the_median_and_pi_at_the_tail() {
     let s = load("disk-drive");
     let pop = s.population().cloned().unwrap();
-    let r = s.run_population(&pop, pop.count, s.sweep_values().len() - 1);
+    let r = seekbench::population::PopulationRun::new(&s, &pop)
+        .run(pop.count, s.sweep_values().len() - 1);
     let (pi, cli) = (r.min_stats.pi, r.min_stats.cli);
     assert!(r.cli_vs_pi.better * 2 > pop.count, "{:?}", r.cli_vs_pi);
     assert!(cli.median < pi.median);

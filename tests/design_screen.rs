@@ -61,7 +61,7 @@ fn key_6_shows_the_design_the_core_computes() {
     assert_eq!(a.ui.screen, Screen::Design);
     let r = a.results.as_ref().unwrap();
     let shown = r.design.as_ref().expect("a small design runs at once");
-    let direct = r.study.robust_design(40);
+    let direct = seekbench::robust::RobustSearch::new(&r.study).run(40);
     assert_eq!(shown, &direct);
     let screen = text(&a, 150, 36);
     for arch in Arch::ALL {
@@ -98,7 +98,7 @@ fn a_large_design_runs_in_the_background_and_a_new_band_cancels_it() {
     let d = r.design.as_ref().unwrap();
     assert_eq!(d.members, 1000);
     assert_eq!(r.study.band(), band);
-    assert_eq!(d, &r.study.robust_design(1000));
+    assert_eq!(d, &seekbench::robust::RobustSearch::new(&r.study).run(1000));
 }
 
 #[test]
@@ -114,23 +114,23 @@ fn key_7_shows_seeks_that_learn_on_the_selected_case() {
     assert_eq!((*case, *index), (1, a.selection.sweep_index));
     let shown = shown.as_ref().unwrap();
     let study = &r.study;
-    let direct = study
-        .adapt(
-            &study.cases()[1].plant,
-            None,
-            &seekbench::study::adapt::AdaptOptions {
-                seeks: seekbench::tui::app::ADAPT_SEEKS,
-                noise: seekbench::tui::app::ADAPT_NOISE * study.distance().abs(),
-                seed: 1,
-                learners: vec![
-                    seekbench::study::adapt::Learner::Model,
-                    seekbench::study::adapt::Learner::Ilc,
-                ],
-                value: study.sweep_values()[*index],
-                keep_signals: true,
-            },
-        )
-        .unwrap();
+    let direct = seekbench::adapt::run(
+        study,
+        &study.cases()[1].plant,
+        None,
+        &seekbench::adapt::AdaptOptions {
+            seeks: seekbench::tui::app::ADAPT_SEEKS,
+            noise: seekbench::tui::app::ADAPT_NOISE * study.distance().abs(),
+            seed: 1,
+            learners: vec![
+                seekbench::adapt::Learner::Model,
+                seekbench::adapt::Learner::Ilc,
+            ],
+            value: study.sweep_values()[*index],
+            keep_signals: true,
+        },
+    )
+    .unwrap();
     assert_eq!(shown, &direct);
     // Left steps back through the seeks, End goes to the last.
     let last = seekbench::tui::app::ADAPT_SEEKS - 1;

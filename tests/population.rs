@@ -4,13 +4,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use seekbench::{
+    family::{Distribution, Draw, Population},
     inverse::{Arch, PerArch},
+    population::{MemberStatus, PopulationRun},
     preset::{self, BUILTIN},
     seek::SettleTime,
-    study::{
-        CaseLoop, Study,
-        population::{Distribution, Draw, MemberStatus, Population},
-    },
+    study::{CaseLoop, Study},
 };
 
 fn disk_drive() -> Study {
@@ -25,11 +24,11 @@ fn every_member_and_td_matches_direct_simulation() {
         .population()
         .cloned()
         .expect("disk-drive declares a population");
-    let result = s.run_population(&pop, 200, 28);
+    let result = PopulationRun::new(&s, &pop).run(200, 28);
     assert_eq!(result.members.len(), 200);
     let mut checked = 0;
     for m in &result.members {
-        let sweeps = s.member_sweep(&pop, m.index).unwrap();
+        let sweeps = PopulationRun::new(&s, &pop).member_sweep(m.index).unwrap();
         let plant = pop.member(m.index, s.family(), s.fs()).plant.unwrap();
         let cl = CaseLoop::new(&plant, s.design().compensator()).unwrap();
         for arch in Arch::ALL {
@@ -66,8 +65,8 @@ fn draws_are_reproducible_from_the_seed() {
         "the first draw of seed 2006 moved"
     );
     // Members do not depend on how many are drawn, nor on their order.
-    let r1 = s.run_population(&pop, 50, 28);
-    let r2 = s.run_population(&pop, 80, 28);
+    let r1 = PopulationRun::new(&s, &pop).run(50, 28);
+    let r2 = PopulationRun::new(&s, &pop).run(80, 28);
     assert_eq!(r1.members[..], r2.members[..50]);
     // The whole uniform range is used.
     let hz: Vec<f64> = (0..2000)
@@ -93,7 +92,7 @@ fn unstable_and_unsettled_members_are_counted_and_listed() {
         variants: None,
         base: None,
     };
-    let r = s.run_population(&pop, 300, 28);
+    let r = PopulationRun::new(&s, &pop).run(300, 28);
     let unstable = r
         .members
         .iter()

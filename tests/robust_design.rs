@@ -6,8 +6,9 @@
 use seekbench::{
     inverse::Arch,
     preset::{self, BUILTIN},
+    robust::{DesignPoint, RobustDesign, RobustSearch},
     seek::{self, Horizon, Profile, SettleTime, Trajectory},
-    study::{CaseLoop, DesignPoint, Objective, RobustDesign, Study},
+    study::{CaseLoop, Objective, Study},
 };
 
 /// The disk drive with `extra` fields (a design block, a limit) and `count` members.
@@ -143,7 +144,7 @@ fn check_point(
 fn the_objective_at_the_optimum_is_that_of_every_member_simulated() {
     let count = 120;
     let s = disk_drive(count, SPACE);
-    let d = s.robust_design(count);
+    let d = RobustSearch::new(&s).run(count);
     assert_eq!(d.members, count);
     let loops = loops(&s, count);
     for arch in Arch::ALL {
@@ -167,7 +168,7 @@ fn a_brute_force_search_finds_the_same_optimum_under_each_objective() {
         let space = SPACE.replace("objective: P95", &format!("objective: {objective_name}"));
         let s = disk_drive(count, &space);
         assert_eq!(s.design_space().objective, o);
-        let d = s.robust_design(count);
+        let d = RobustSearch::new(&s).run(count);
         let loops = loops(&s, count);
         for arch in Arch::ALL {
             // Every (profile, td) simulated directly, ranked by the documented order: the
@@ -218,13 +219,13 @@ fn a_brute_force_search_finds_the_same_optimum_under_each_objective() {
 #[test]
 fn the_actuator_limit_excludes_what_it_must_and_nothing_else() {
     let count = 40;
-    let free = disk_drive(count, SPACE).robust_design(count);
+    let free = RobustSearch::new(&disk_drive(count, SPACE)).run(count);
     for arch in Arch::ALL {
         let unlimited = free.arch[arch].best().unwrap();
         // A limit below the unconstrained optimum's peak.
         let limit = unlimited.peak_u * 0.5;
         let s = disk_drive(count, &format!("{SPACE}\n    actuator_limit: {limit:e},"));
-        let d = s.robust_design(count);
+        let d = RobustSearch::new(&s).run(count);
         let a = &d.arch[arch];
         let best = a.best().unwrap();
         assert!(best.peak_u <= limit);
@@ -248,7 +249,7 @@ fn a_bench_without_a_population_designs_over_its_cases() {
     let text = format!("{}{}", &text[..start], ")\n");
     let s = preset::load_str(&text).unwrap();
     assert!(s.population().is_none());
-    let d = s.robust_design(s.design_members());
+    let d = RobustSearch::new(&s).run(s.design_members());
     assert!(!d.over_population);
     assert_eq!(d.members, 3);
     // Every point judged over the three cases, simulated directly.

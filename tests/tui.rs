@@ -505,9 +505,8 @@ mod disk {
         let r = a.results.as_ref().unwrap();
         let got = r.population.clone().expect("the population landed").result;
         let pop = r.study.population().cloned().unwrap();
-        let inline = r
-            .study
-            .run_population(&pop, pop.count, a.selection.sweep_index);
+        let inline = seekbench::population::PopulationRun::new(&r.study, &pop)
+            .run(pop.count, a.selection.sweep_index);
         assert_eq!(got, inline, "the same result as an inline run");
         assert_eq!(a.status.as_deref(), Some("population: 3500 members done"));
         // A band change (here from the seek screen) drops the result.

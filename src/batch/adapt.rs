@@ -11,16 +11,14 @@ use std::{fmt::Write as _, io::Write};
 
 use super::{BatchError, Format, io_error};
 use crate::{
+    adapt::{AdaptOptions, Adaptation, Learner},
     error::Short,
     inverse::Arch,
     report::{
         self,
         adapt::{AdaptReport, PopulationAdaptReport},
     },
-    study::{
-        Study,
-        adapt::{AdaptOptions, Learner},
-    },
+    study::Study,
 };
 
 /// Noise realizations (seeds `seed`, `seed + 1`, …) per level of a noise table.
@@ -68,7 +66,7 @@ pub fn run(
         value,
         keep_signals: false,
     };
-    let ctx = s.adapt_context().map_err(|e| BatchError::core(id, e))?;
+    let ctx = Adaptation::new(s).map_err(|e| BatchError::core(id, e))?;
     let learners: Vec<&str> = req.learners.iter().map(|l| l.name()).collect();
     let head = |noise: &str| {
         format!(
@@ -88,9 +86,9 @@ pub fn run(
         })?;
         let count = members.unwrap_or(pop.count);
         let noise = single_noise(req)?;
-        s.adapt_population_within(&ctx, count, &opts(noise), budget)
+        ctx.population_within(count, &opts(noise), budget)
             .map_err(|e| BatchError::core(id, e))?;
-        let gaps = s.adapt_population(&ctx, count, &opts(noise));
+        let gaps = ctx.population(count, &opts(noise));
         let rep = PopulationAdaptReport::new(&gaps, &learners);
         let text = match format {
             Format::Json => json(&serde_json::json!({
@@ -116,7 +114,7 @@ pub fn run(
     let seeds = if req.noise.len() == 1 { 1 } else { NOISE_SEEDS };
     let runs = req.noise.len() * seeds as usize;
     within_budget(id, s, req, budget, runs, &|noise| {
-        s.adapt_work(&ctx, &plant, truth.as_deref(), &opts(noise))
+        ctx.work(&plant, truth.as_deref(), &opts(noise))
     })?;
     for &noise in &req.noise {
         for k in 0..seeds {
@@ -124,8 +122,8 @@ pub fn run(
                 seed: req.seed + k,
                 ..opts(noise)
             };
-            let r = s
-                .adapt_in(&ctx, &plant, truth.clone(), &o)
+            let r = ctx
+                .run(&plant, truth.clone(), &o)
                 .map_err(|e| BatchError::core(id, e))?;
             reports.push(AdaptReport::new(&r, noise));
             seeds_used.push(o.seed);
@@ -224,7 +222,7 @@ fn noise_in_range(id: &str, s: &Study, req: &AdaptRequest) -> Result<(), BatchEr
 fn target(
     id: &str,
     s: &Study,
-    ctx: &crate::study::adapt::AdaptContext,
+    ctx: &Adaptation<'_>,
     name: &str,
     members: Option<usize>,
 ) -> Result<(crate::lti::Zpk, Option<Vec<f64>>), BatchError> {

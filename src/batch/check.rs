@@ -40,7 +40,7 @@ pub fn minima(id: &str, s: &Study, analysis: &Analysis) -> Result<usize, BatchEr
 pub fn worst_members(
     id: &str,
     s: &Study,
-    r: &crate::study::population::PopulationResult,
+    r: &crate::population::PopulationResult,
 ) -> Result<(), BatchError> {
     for arch in Arch::ALL {
         let Some(worst) = r.worst(arch) else {
@@ -109,7 +109,7 @@ mod tests {
     fn the_worst_members_of_a_population_are_reproduced() {
         let s = disk_drive();
         let pop = s.population().cloned().unwrap();
-        let r = s.run_population(&pop, 50, s.sweep_values().len() - 1);
+        let r = crate::population::PopulationRun::new(&s, &pop).run(50, s.sweep_values().len() - 1);
         worst_members("disk-drive", &s, &r).unwrap();
         // The worst PI member said one sample worse than it is: still the worst, and the
         // direct sweep disagrees.

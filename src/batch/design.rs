@@ -12,6 +12,7 @@
 use std::{fmt::Write as _, io::Write};
 
 use super::{BatchError, Format, io_error};
+use crate::robust::RobustSearch;
 use crate::{
     error::Short,
     inverse::Arch,
@@ -35,7 +36,7 @@ pub fn run(
     let mut jobs = Vec::new();
     for (id, s) in studies {
         let count = members.unwrap_or_else(|| s.design_members());
-        let work = s.design_work(count);
+        let work = RobustSearch::new(s).work(count);
         total += work;
         if total > budget {
             return Err(BatchError::core(
@@ -53,7 +54,7 @@ pub fn run(
     }
     let reports: Vec<DesignReport> = jobs
         .iter()
-        .map(|(id, s, count)| DesignReport::new(id, s, &s.robust_design(*count)))
+        .map(|(id, s, count)| DesignReport::new(id, s, &RobustSearch::new(s).run(*count)))
         .collect();
     let text = match format {
         Format::Table => reports.iter().map(table).collect::<Vec<_>>().join("\n"),

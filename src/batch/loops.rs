@@ -176,7 +176,7 @@ fn within_budget(
     budget: f64,
 ) -> Result<Vec<LoopRow>, BatchError> {
     let count = study.population().map_or(0, |p| members.unwrap_or(p.count));
-    let pilot = loops(study, count.min(crate::study::PILOT_MEMBERS));
+    let pilot = loops(study, count.min(crate::population::PILOT_MEMBERS));
     let total = study.cases().len() + count;
     let estimate = work(study, &pilot) / pilot.len().max(1) as f64 * total as f64;
     if estimate > budget {
@@ -194,7 +194,7 @@ fn within_budget(
             },
         ));
     }
-    Ok(if count > crate::study::PILOT_MEMBERS {
+    Ok(if count > crate::population::PILOT_MEMBERS {
         loops(study, count)
     } else {
         pilot

@@ -230,7 +230,7 @@ pub fn run(
     if opts.population_only {
         return sweeps::population_only(&runs, opts, out, err);
     }
-    let run = sweeps::PopulationRun {
+    let run = sweeps::PopulationOptions {
         members: opts.members,
         budget: opts.budget,
         with_members: false,

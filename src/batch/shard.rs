@@ -5,8 +5,9 @@ use std::{io::Write, path::PathBuf};
 
 use super::{BatchError, io_error};
 use crate::{
+    population::PopulationResult,
     report::shard::{self, SCHEMA, ShardFile, ShardMember},
-    study::{PopulationResult, Study},
+    study::Study,
 };
 
 /// Shard `i` of `n` (from 1) of a population run.
@@ -53,7 +54,7 @@ pub fn write(
         )));
     };
     let range = shard::slice(sh.index, sh.of, count);
-    let members = study.run_population_members(pop, range, index(study));
+    let members = crate::population::PopulationRun::new(study, pop).members(range, index(study));
     let file = ShardFile {
         schema: SCHEMA.to_string(),
         version: env!("CARGO_PKG_VERSION").to_string(),

@@ -4,6 +4,7 @@ use rayon::prelude::*;
 use std::io::Write;
 
 use super::{BatchError, Format, MethodChoice, Options, Outcome, io_error, table};
+use crate::population::PopulationRun;
 use crate::{
     inverse::Method,
     report::{self, Analysis, PopulationReport, PresetReport, Report, UndefinedMethod},
@@ -63,7 +64,7 @@ pub fn with_methods(
 
 /// How the populations of a run are run.
 #[derive(Debug, Clone, Copy)]
-pub struct PopulationRun {
+pub struct PopulationOptions {
     /// Members instead of each preset's count.
     pub members: Option<usize>,
     /// The work budget ([`crate::limits::WORK_BUDGET`] unless raised).
@@ -75,7 +76,7 @@ pub struct PopulationRun {
 /// Every study's population estimated against the budget before any runs, so that a
 /// run over it is refused before work starts. The check holds for the whole run: the
 /// estimates add up.
-fn within_budget(studies: &[(String, Study)], run: PopulationRun) -> Result<(), BatchError> {
+fn within_budget(studies: &[(String, Study)], run: PopulationOptions) -> Result<(), BatchError> {
     let mut total = 0.0;
     for (id, s) in studies {
         let Some(pop) = s.population() else {
@@ -90,8 +91,8 @@ fn within_budget(studies: &[(String, Study)], run: PopulationRun) -> Result<(), 
                  member-points; ask for fewer members"
             )));
         }
-        total += s
-            .population_within(pop, count, run.budget - total)
+        total += PopulationRun::new(s, pop)
+            .within(count, run.budget - total)
             .map_err(|e| BatchError::core(id, e))?;
     }
     Ok(())
@@ -102,20 +103,17 @@ fn within_budget(studies: &[(String, Study)], run: PopulationRun) -> Result<(), 
 fn population(
     id: &str,
     s: &Study,
-    run: PopulationRun,
-    merged: Option<crate::study::PopulationResult>,
+    run: PopulationOptions,
+    merged: Option<crate::population::PopulationResult>,
 ) -> Result<Option<PopulationReport>, BatchError> {
     let Some(pop) = s.population() else {
         return Ok(None);
     };
     let count = run.members.unwrap_or(pop.count);
     let index = s.sweep_values().len().saturating_sub(1);
-    let r = if let Some(r) = merged {
-        r
-    } else if show_progress(s, pop, count) {
-        with_progress_bar(s, pop, count, index)?
-    } else {
-        s.run_population(pop, count, index)
+    let r = match merged {
+        Some(r) => r,
+        None => run_population(s, pop, count, index)?,
     };
     super::check::worst_members(id, s, &r)?;
     Ok(Some(PopulationReport::new(
@@ -126,22 +124,24 @@ fn population(
     )))
 }
 
-/// Work above which a run shows its progress (about a second on two cores).
-const PROGRESS_WORK: f64 = 4e9;
-
-fn show_progress(s: &Study, pop: &crate::study::population::Population, count: usize) -> bool {
-    use std::io::IsTerminal;
-    std::io::stderr().is_terminal() && s.population_work(pop, count) > PROGRESS_WORK
-}
-
-fn with_progress_bar(
+/// Run the population with a progress bar on stderr when it is a terminal and the run
+/// long enough to want one (only the command line draws bars).
+#[cfg(feature = "cli")]
+fn run_population(
     s: &Study,
-    pop: &crate::study::population::Population,
+    pop: &crate::family::Population,
     count: usize,
     index: usize,
-) -> Result<crate::study::population::PopulationResult, BatchError> {
+) -> Result<crate::population::PopulationResult, BatchError> {
+    use std::io::IsTerminal;
     use std::sync::atomic::{AtomicBool, Ordering};
-    let progress = crate::study::population::Progress::default();
+    /// Work above which a run shows its progress (about a second on two cores).
+    const PROGRESS_WORK: f64 = 4e9;
+    let run = PopulationRun::new(s, pop);
+    if !std::io::stderr().is_terminal() || run.work(count) <= PROGRESS_WORK {
+        return Ok(run.run(count, index));
+    }
+    let progress = crate::population::Progress::default();
     let finished = AtomicBool::new(false);
     let bar = indicatif::ProgressBar::new(count as u64);
     if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -157,7 +157,7 @@ fn with_progress_bar(
                 std::thread::sleep(std::time::Duration::from_millis(100));
             }
         });
-        let r = s.run_population_with(pop, count, index, &progress);
+        let r = run.run_with(count, index, &progress);
         finished.store(true, Ordering::Relaxed);
         r
     });
@@ -165,8 +165,26 @@ fn with_progress_bar(
     result.ok_or_else(|| BatchError::Usage("the population run was cancelled".into()))
 }
 
+/// Run the population (without the command line there is no progress bar to draw).
+#[cfg(not(feature = "cli"))]
+#[expect(
+    clippy::unnecessary_wraps,
+    reason = "the signature of the command line's version, which can be cancelled"
+)]
+fn run_population(
+    s: &Study,
+    pop: &crate::family::Population,
+    count: usize,
+    index: usize,
+) -> Result<crate::population::PopulationResult, BatchError> {
+    Ok(PopulationRun::new(s, pop).run(count, index))
+}
+
 /// Sweep every study, with its population when it declares one.
-pub fn report_with(studies: &[(String, Study)], run: PopulationRun) -> Result<Report, BatchError> {
+pub fn report_with(
+    studies: &[(String, Study)],
+    run: PopulationOptions,
+) -> Result<Report, BatchError> {
     within_budget(studies, run)?;
     // The presets are independent: swept side by side on every core, reported in order
     // (and the first failure in that order is the one reported).
@@ -214,7 +232,7 @@ fn json(v: &impl serde::Serialize) -> Result<String, BatchError> {
 fn shards(
     runs: &[(String, Study)],
     opts: &Options,
-    run: PopulationRun,
+    run: PopulationOptions,
     out: &mut dyn Write,
 ) -> Result<Outcome, BatchError> {
     let [(id, s)] = runs else {
@@ -235,7 +253,8 @@ fn shards(
             ));
         }
         let slice = crate::report::shard::slice(sh.index, sh.of, count);
-        s.population_within(pop, slice.len(), run.budget)
+        PopulationRun::new(s, pop)
+            .within(slice.len(), run.budget)
             .map_err(|e| BatchError::core(id, e))?;
         return super::shard::write(id, s, count, sh, out).map(|()| Outcome::Ok);
     }
@@ -255,7 +274,7 @@ pub fn population_only(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> Result<Outcome, BatchError> {
-    let run = PopulationRun {
+    let run = PopulationOptions {
         members: opts.members,
         budget: opts.budget,
         with_members: true,

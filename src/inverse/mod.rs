@@ -1,7 +1,7 @@
 //! Stable approximate inversion and the two feedforward architectures.
 //!
 //! - [`partition`]: the zero partition `B = Bc·Bu` (eq. 3–4).
-//! - [`zpetc`]: Tomizuka's zero phase error tracking controller (eq. 5).
+//! - [`mod@zpetc`]: Tomizuka's zero phase error tracking controller (eq. 5).
 //! - [`methods`]: NPZ-Ignore, ZMETC, truncated series and preview inversion.
 //! - [`arch`]: the two architectures and [`PerArch`], one value per architecture.
 //! - [`architecture`]: plant inverse (PI, eq. 1) and closed-loop inverse (CLI, eq. 2).

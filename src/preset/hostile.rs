@@ -220,30 +220,30 @@ fn design_and_learning(study: &crate::study::Study, knobs: &[u8]) {
     {
         return;
     }
-    let d = study.robust_design(4);
+    let d = crate::robust::RobustSearch::new(study).run(4);
     for p in Arch::ALL.iter().flat_map(|&a| &d.arch[a].points) {
         assert!(
             p.objective.is_none_or(f64::is_finite),
             "design objective {p:?}"
         );
     }
-    let Ok(ctx) = study.adapt_context() else {
+    let Ok(ctx) = crate::adapt::Adaptation::new(study) else {
         return;
     };
-    let opts = crate::study::adapt::AdaptOptions {
+    let opts = crate::adapt::AdaptOptions {
         seeks: 2,
         noise: [0.0, 1e-3, 1e300][usize::from(knob(knobs, 5)) % 3],
         seed: u64::from(knob(knobs, 6)),
         learners: vec![
-            crate::study::adapt::Learner::Model,
-            crate::study::adapt::Learner::Ilc,
-            crate::study::adapt::Learner::Shaping,
+            crate::adapt::Learner::Model,
+            crate::adapt::Learner::Ilc,
+            crate::adapt::Learner::Shaping,
         ],
         value: study.sweep_values().last().copied().unwrap_or(1.0),
         keep_signals: false,
     };
     if let Some(case) = study.cases().first() {
-        let _ = study.adapt_in(&ctx, &case.plant, None, &opts);
+        let _ = ctx.run(&case.plant, None, &opts);
     }
 }
 
@@ -285,7 +285,8 @@ fn population_members_match(study: &crate::study::Study) {
         return;
     }
     for index in 0..pop.count.min(2) {
-        let Ok(fast) = study.member_sweep(&pop, index) else {
+        let Ok(fast) = crate::population::PopulationRun::new(study, &pop).member_sweep(index)
+        else {
             continue;
         };
         let Some(case) = study.population_case(index) else {

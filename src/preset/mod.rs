@@ -256,6 +256,23 @@ pub const BUILTIN: &[(&str, &str)] = builtin!(
     "TEMPLATE",
 );
 
+/// The built-in preset `id` (one of [`BUILTIN`]'s ids, e.g. `"disk-drive"`), validated.
+///
+/// Errors: an id that names no built-in (the message lists them).
+pub fn load_builtin(id: &str) -> Result<Study, PresetError> {
+    let (_, text) = BUILTIN.iter().find(|(i, _)| *i == id).ok_or_else(|| {
+        let ids: Vec<&str> = BUILTIN.iter().map(|(i, _)| *i).collect();
+        PresetError::file(
+            id.to_string(),
+            format!(
+                "no built-in preset has this name; they are {}",
+                ids.join(", ")
+            ),
+        )
+    })?;
+    load_str(text).map_err(|e| e.in_file(id.to_string()))
+}
+
 /// The built-in presets as sources.
 pub fn builtin() -> Vec<Source> {
     BUILTIN

@@ -4,12 +4,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    inverse::{Arch, PerArch},
-    seek::SettleTime,
-    study::adapt::{
+    adapt::{
         AdaptResult, Learner,
         population::{GapStats, MemberGaps, WHO},
     },
+    inverse::{Arch, PerArch},
+    seek::SettleTime,
 };
 
 /// One adaptation run on one true plant.

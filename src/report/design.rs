@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     inverse::{Arch, PerArch},
-    study::{ArchDesign, DesignPoint, RobustDesign, Study},
+    robust::{ArchDesign, DesignPoint, RobustDesign},
+    study::Study,
 };
 
 /// One preset's robust design.

@@ -3,12 +3,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::{
+    family::Population,
     inverse::{Arch, PerArch},
+    population::{ArchStats, MemberStatus, PopulationResult},
     seek::SettleTime,
-    study::{
-        Population, PopulationResult,
-        population::{ArchStats, MemberStatus},
-    },
 };
 
 /// A population run.

@@ -11,11 +11,9 @@ use serde::{Deserialize, Serialize};
 use crate::{
     error::Error,
     inverse::PerArch,
+    population::{MemberResult, MemberStatus, PopulationResult},
     seek::SettleTime,
-    study::{
-        PopulationResult, Study,
-        population::{MemberResult, MemberStatus},
-    },
+    study::Study,
 };
 
 /// The schema name of a shard file.

@@ -2,7 +2,7 @@
 //!
 //! - [`trajectory`]: the desired output `yd`, from a [`shape`] and an optional [`shaper`].
 //! - [`closed_loop`]: the loop `u = C(r − y) + u_ff`, `y = P u`.
-//! - [`settle_time`]: when `y` enters the band for good.
+//! - [`mod@settle_time`]: when `y` enters the band for good.
 //! - [`horizon`]: how long to simulate so that the settle time is final.
 
 pub mod closed_loop;
@@ -20,7 +20,7 @@ pub use settle_time::{SettleTime, decided_at_band_edge, in_band, settle_time};
 pub use shape::Shape;
 pub use shaper::{InputShaper, ShaperKind};
 pub use tail::TailBound;
-pub use trajectory::{Profile, Trajectory};
+pub use trajectory::{Profile, SweepOf, Trajectory};
 
 use crate::inverse::{Arch, Design};
 

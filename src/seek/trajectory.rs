@@ -182,6 +182,44 @@ impl Trajectory {
     }
 }
 
+/// What the sweep values mean.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SweepOf {
+    /// The desired settle time `td`: when the continuous `yd` enters the band for good.
+    #[default]
+    DesiredSettle,
+    /// The trajectory's duration `Tm` directly.
+    Duration,
+}
+
+impl SweepOf {
+    /// Name as printed in every output.
+    pub fn name(self) -> &'static str {
+        match self {
+            SweepOf::DesiredSettle => "desired settle time td",
+            SweepOf::Duration => "trajectory duration Tm",
+        }
+    }
+
+    /// Column key.
+    pub fn key(self) -> &'static str {
+        match self {
+            SweepOf::DesiredSettle => "td",
+            SweepOf::Duration => "tm",
+        }
+    }
+
+    /// The trajectory duration in samples of a sweep value `v` of this kind (`unit`
+    /// samples per normalized time unit; a desired settle time is solved for `profile`
+    /// and band `band`).
+    pub fn duration(self, v: f64, unit: f64, profile: Profile, band: f64) -> f64 {
+        match self {
+            SweepOf::DesiredSettle => profile.duration_for_desired_settle(v * unit, band),
+            SweepOf::Duration => v * unit,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

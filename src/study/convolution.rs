@@ -143,7 +143,7 @@ pub struct Taps {
     /// of `S` to the tail of `y`.
     pub(super) variation: f64,
     target: f64,
-    pub(super) trajectory: Trajectory,
+    pub(crate) trajectory: Trajectory,
 }
 
 /// `max |x|`, in four lanes (vectorizable); infinity when any sample is NaN or infinite

@@ -5,24 +5,21 @@
 //! - [`sweep`]: `ta(td)` per case and architecture, and the minimum achievable `ta`.
 //! - [`convolution`]: the sweep's shortcut (one step response per case) and its checks.
 //! - [`frequency`]: loop gains, `yd → y` responses, margins.
-//! - [`family`]: the physical description a plant was built from, so a mode can change.
-//! - [`population`]: uncertain plant populations, their runs and summaries.
-//! - [`robust`]: the profile and td that minimize a statistic over the members.
-//! - [`adapt`]: repeated seeks that learn: an adaptive model inverse against ILC.
+//! - [`design_space`]: what a robust design searches, as the bench states it.
+//!
+//! What runs *on* a study lives one floor up, each with its own entry type taking
+//! `&Study`: [`crate::population`], [`crate::robust`], [`crate::adapt`].
 
-pub mod adapt;
 pub mod convolution;
-pub mod family;
+pub mod design_space;
 pub mod frequency;
-pub mod population;
-pub mod robust;
 pub mod sweep;
 pub(crate) mod validate;
 
-pub use family::{ChangeError, Family, ModeChange};
+pub use crate::family::{Family, Population};
+pub use crate::seek::SweepOf;
+pub use design_space::{DesignSpace, Objective, default_profiles};
 pub use frequency::FrequencyResponses;
-pub use population::{PILOT_MEMBERS, Population, PopulationResult};
-pub use robust::{ArchDesign, DesignPoint, DesignSpace, Objective, RobustDesign};
 pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
 
 use num_complex::Complex64;
@@ -33,34 +30,6 @@ use crate::{
     lti::Zpk,
     seek::{self, Horizon, Loop, Profile, Seek, TailBound, Trajectory},
 };
-
-/// What the sweep values mean.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum SweepOf {
-    /// The desired settle time `td`: when the continuous `yd` enters the band for good.
-    #[default]
-    DesiredSettle,
-    /// The trajectory's duration `Tm` directly.
-    Duration,
-}
-
-impl SweepOf {
-    /// Name as printed in every output.
-    pub fn name(self) -> &'static str {
-        match self {
-            SweepOf::DesiredSettle => "desired settle time td",
-            SweepOf::Duration => "trajectory duration Tm",
-        }
-    }
-
-    /// Column key.
-    pub fn key(self) -> &'static str {
-        match self {
-            SweepOf::DesiredSettle => "td",
-            SweepOf::Duration => "tm",
-        }
-    }
-}
 
 /// One true plant to run the design against.
 #[derive(Debug, Clone, PartialEq)]
@@ -105,7 +74,7 @@ pub struct StudyParts {
     pub design_space: DesignSpace,
     /// What seeks that learn estimate when the bench names it (`adapt:`), as draws; else
     /// the population's.
-    pub adapt_draws: Option<Vec<population::Draw>>,
+    pub adapt_draws: Option<Vec<crate::family::Draw>>,
     /// What the bench's user should be told (multiple roots its coefficients define),
     /// each naming the field it concerns.
     pub warnings: Vec<String>,
@@ -301,8 +270,64 @@ impl Study {
         Trajectory {
             profile: p.profile,
             distance: p.distance,
-            duration: validate::duration(v, p.time_unit, of, p.profile, p.band),
+            duration: of.duration(v, p.time_unit, p.profile, p.band),
         }
+    }
+
+    /// The design space of the bench.
+    pub fn design_space(&self) -> &DesignSpace {
+        &self.parts().design_space
+    }
+
+    /// The trajectory of `profile` at sweep value `v` (of the study's kind).
+    pub fn trajectory_with(&self, profile: Profile, v: f64) -> Trajectory {
+        Trajectory {
+            profile,
+            distance: self.distance(),
+            duration: self
+                .sweep_of()
+                .duration(v, self.time_unit(), profile, self.band()),
+        }
+    }
+
+    /// How many members a design judges by default: the population's count, else the
+    /// cases.
+    pub fn design_members(&self) -> usize {
+        self.population().map_or(self.cases().len(), |p| p.count)
+    }
+
+    /// The sweep value of index `index` (clamped to the sweep), as population runs
+    /// report it.
+    pub fn population_value(&self, index: usize) -> f64 {
+        let v = &self.parts.sweep_values;
+        v.get(index.min(v.len().saturating_sub(1)))
+            .copied()
+            .unwrap_or(0.0)
+    }
+
+    /// Member `index` of the study's population as drawn: its parameters and its plant
+    /// (`None` without a population).
+    pub fn population_member(&self, index: usize) -> Option<crate::family::Member> {
+        Some(self.population()?.member(index, self.family(), self.fs()))
+    }
+
+    /// Population member `index` as a case of its own (`None` without a population, or
+    /// when the draw gives no valid plant).
+    pub fn population_case(&self, index: usize) -> Option<Case> {
+        let m = self.population_member(index)?;
+        let name = match self.population().and_then(|p| p.variants.as_ref()) {
+            Some(v) => format!("variant #{index} ({})", v.name(index)),
+            None => format!("population member #{index}"),
+        };
+        Some(Case {
+            name,
+            plant: m.plant.ok()?,
+        })
+    }
+
+    /// The design of the study's method and compensator on another nominal plant.
+    pub fn design_for(&self, plant: &Zpk) -> Result<Design> {
+        Design::new(plant, self.design().compensator(), self.design().options())
     }
 
     /// The sweep's trajectories, in sweep order.
@@ -492,7 +517,7 @@ pub fn confirmed(
 }
 
 /// The longest of `trajectories`, in samples (0 for none).
-fn longest(trajectories: &[Trajectory]) -> usize {
+pub(crate) fn longest(trajectories: &[Trajectory]) -> usize {
     trajectories
         .iter()
         .map(Trajectory::length)

@@ -318,12 +318,12 @@ impl Workspace {
 
     /// The plant input of the last unit-step response of `arch`, and a buffer for its
     /// envelope.
-    pub(super) fn plant_input(&mut self, arch: Arch) -> (&[f64], &mut Vec<f64>) {
+    pub(crate) fn plant_input(&mut self, arch: Arch) -> (&[f64], &mut Vec<f64>) {
         (&self.u[arch], &mut self.envelope)
     }
 
     /// Count `work` more multiply-adds.
-    pub(super) fn add_work(&mut self, work: u64) {
+    pub(crate) fn add_work(&mut self, work: u64) {
         self.work += work;
     }
 }

@@ -72,14 +72,6 @@ pub(crate) fn distance(d: f64) -> Result<f64> {
     within("|distance|", d.abs(), DISTANCE_RANGE, "").map(|_| d)
 }
 
-/// The duration in samples of a sweep value of kind `of`.
-pub(crate) fn duration(v: f64, unit: f64, of: SweepOf, profile: Profile, band: f64) -> f64 {
-    match of {
-        SweepOf::DesiredSettle => profile.duration_for_desired_settle(v * unit, band),
-        SweepOf::Duration => v * unit,
-    }
-}
-
 /// The sweep values of a study: see [`sweep_values`].
 fn sweep(p: &StudyParts) -> Result<()> {
     sweep_values(&p.sweep_values, p.time_unit, p.sweep_of, p.profile, p.band)
@@ -130,7 +122,7 @@ pub(crate) fn sweep_values(
             shortest,
         ));
     }
-    let longest = profile.length(duration(v[0], unit, of, profile, band));
+    let longest = profile.length(of.duration(v[0], unit, profile, band));
     if !(longest.is_finite() && longest <= MAX_TRAJECTORY_SAMPLES) {
         return Err(out_of_range(
             "the longest trajectory (samples)",
@@ -172,7 +164,7 @@ pub(crate) fn seek_value(
     band: f64,
 ) -> Result<()> {
     shaped_reach(v, unit, of, profile, band)?;
-    let samples = profile.length(duration(v, unit, of, profile, band));
+    let samples = profile.length(of.duration(v, unit, profile, band));
     if v.is_finite() && v * unit >= 1.0 && samples.is_finite() && samples <= MAX_TRAJECTORY_SAMPLES
     {
         return Ok(());

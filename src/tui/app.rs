@@ -7,6 +7,7 @@ use std::path::PathBuf;
 pub use super::modes::{ArchView, Focus, Overlay, Pinned, Prompt, Screen, Signal, Zoom};
 pub use super::results::Selection;
 use super::{jobs::Jobs, results::Results, widgets::plot::Markers};
+use crate::{adapt::Adaptation, population::PopulationRun, robust::RobustSearch};
 use crate::{
     preset::{Origin, PresetError, Source},
     study::Study,
@@ -297,7 +298,7 @@ impl App {
             "{}, {}, td {}, band {} %",
             crate::report::printable(case),
             r.study.design().method_label(),
-            super::view::trim_float(td),
+            super::format::trim_float(td),
             crate::error::Short(100.0 * r.study.band())
         ))
     }
@@ -342,7 +343,7 @@ impl App {
             return;
         }
         let count = pop.count;
-        if let Err(e) = r.study.population_within(&pop, count, self.budget) {
+        if let Err(e) = PopulationRun::new(&r.study, &pop).within(count, self.budget) {
             let why = e.to_string();
             self.status = Some(format!("population: {why}"));
             r.population_refused = Some(why);
@@ -351,7 +352,7 @@ impl App {
         if count.saturating_mul(r.study.sweep_values().len()) <= INLINE_MEMBER_POINTS {
             r.population = Some(super::jobs::PopulationDone {
                 index,
-                result: r.study.run_population(&pop, count, index),
+                result: PopulationRun::new(&r.study, &pop).run(count, index),
             });
             return;
         }
@@ -380,7 +381,7 @@ impl App {
             return;
         }
         let count = r.study.design_members();
-        let work = r.study.design_work(count);
+        let work = RobustSearch::new(&r.study).work(count);
         if work > self.budget {
             let why = crate::Error::OverBudget {
                 what: "the robust design".into(),
@@ -396,7 +397,7 @@ impl App {
         }
         let points = r.study.design_space().profiles.len() * r.study.sweep_values().len();
         if count.saturating_mul(points) <= INLINE_MEMBER_POINTS {
-            r.design = Some(r.study.robust_design(count));
+            r.design = Some(RobustSearch::new(&r.study).run(count));
             return;
         }
         self.jobs.start_design(r.study.clone(), count);
@@ -422,25 +423,22 @@ impl App {
         else {
             return;
         };
-        let opts = crate::study::adapt::AdaptOptions {
+        let opts = crate::adapt::AdaptOptions {
             seeks: ADAPT_SEEKS,
             noise: ADAPT_NOISE * r.study.distance().abs(),
             seed: 1,
-            learners: vec![
-                crate::study::adapt::Learner::Model,
-                crate::study::adapt::Learner::Ilc,
-            ],
+            learners: vec![crate::adapt::Learner::Model, crate::adapt::Learner::Ilc],
             value,
             keep_signals: true,
         };
         let plant = c.plant.clone();
         // A population member opened as a case: its drawn parameters are the truth.
         let member = r.member_cases.iter().find(|(c, _)| *c == case).map(|m| m.1);
-        let result = r.study.adapt_context().and_then(|ctx| {
+        let result = Adaptation::new(&r.study).and_then(|ctx| {
             let truth = member
                 .and_then(|m| r.study.population_member(m))
                 .and_then(|m| ctx.values_of(&m.params));
-            r.study.adapt_in(&ctx, &plant, truth, &opts)
+            ctx.run(&plant, truth, &opts)
         });
         r.adapt = Some((case, index, result));
     }

@@ -12,7 +12,12 @@ use std::sync::{
     mpsc::{self, Receiver, TryRecvError},
 };
 
-use crate::study::{Population, PopulationResult, RobustDesign, Study, population::Progress};
+use crate::{
+    family::Population,
+    population::{PopulationResult, PopulationRun, Progress},
+    robust::{RobustDesign, RobustSearch},
+    study::Study,
+};
 
 /// A population result and what it was run for.
 #[derive(Debug, Clone, PartialEq)]
@@ -132,8 +137,8 @@ impl Jobs {
         let label = format!("population of {count} members");
         self.population_index = index;
         self.population = Some(Job::spawn(label, count, move |p| {
-            study
-                .run_population_with(&pop, count, index, p)
+            PopulationRun::new(&study, &pop)
+                .run_with(count, index, p)
                 .map(|result| PopulationDone { index, result })
         }));
     }
@@ -143,7 +148,7 @@ impl Jobs {
     pub fn start_design(&mut self, study: Study, count: usize) {
         let label = format!("design over {count} members");
         self.design = Some(Job::spawn(label, count, move |p| {
-            study.robust_design_with(count, p)
+            RobustSearch::new(&study).run_with(count, p)
         }));
     }
 

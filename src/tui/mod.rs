@@ -13,6 +13,7 @@
 
 pub mod app;
 pub mod effects;
+pub(crate) mod format;
 pub mod jobs;
 pub mod keymap;
 pub mod modes;

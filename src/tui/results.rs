@@ -44,17 +44,13 @@ pub struct Results {
     /// Why the population was not run (its estimated work is above the budget).
     pub population_refused: Option<String>,
     /// The robust design, once the design screen asked for it.
-    pub design: Option<crate::study::RobustDesign>,
+    pub design: Option<crate::robust::RobustDesign>,
     /// Why the design was not run (its estimated work is above the budget).
     pub design_refused: Option<String>,
     /// Cases that are population members opened in the bench: (case index, member index).
     pub member_cases: Vec<(usize, usize)>,
     /// Seeks that learn, for (case, sweep index), once the adapt screen asked for them.
-    pub adapt: Option<(
-        usize,
-        usize,
-        crate::Result<crate::study::adapt::AdaptResult>,
-    )>,
+    pub adapt: Option<(usize, usize, crate::Result<crate::adapt::AdaptResult>)>,
 }
 
 impl Results {

@@ -107,7 +107,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             app.ui.screen = Screen::Seek;
             app.cursor.k = 0;
             if let Some(v) = app.sweep_value() {
-                app.status = Some(format!("seek at td {}", super::view::trim_float(v)));
+                app.status = Some(format!("seek at td {}", super::format::trim_float(v)));
             }
         }
         Message::ToggleFocus => {

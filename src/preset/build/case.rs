@@ -5,9 +5,9 @@ use super::{
     plant::{Ctx, order_check},
 };
 use crate::{
+    family::{Family, ModeChange, check_mode_with},
     lti::Zpk,
     preset::schema::CasePlant,
-    study::{Family, ModeChange, family::check_mode_with},
 };
 
 impl Ctx {

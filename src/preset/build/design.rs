@@ -5,7 +5,7 @@ use crate::{
     limits::MAX_DESIGN_PROFILES,
     preset::schema::{Bench, ObjectiveSpec, ProfileGrid},
     seek::{Profile, Shape},
-    study::{DesignSpace, Objective, robust::default_profiles},
+    study::{DesignSpace, Objective, default_profiles},
 };
 
 /// The design space of a bench at sample rate `fs`.

@@ -184,7 +184,7 @@ impl Ctx {
             }
         }
         // The core's rule (the same one mode changes and population draws meet).
-        crate::study::family::check_mode_with(&term(m), self.fs, continuous)
+        crate::family::check_mode_with(&term(m), self.fs, continuous)
             .map_err(|e| invalid(format!("{path}.{}", e.field), e.message))
     }
 

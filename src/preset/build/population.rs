@@ -7,11 +7,8 @@ use crate::limits::{
     MAX_ZETA, MODAL_GAIN_MAX,
 };
 use crate::{
+    family::{Distribution, Draw, Family, ModeParam, Population, Variants},
     preset::schema::{Perturbation, PopulationSpec},
-    study::{
-        Family,
-        population::{Distribution, Draw, ModeParam, Population, Variants},
-    },
 };
 
 /// A distribution's rule, in words: finite numbers inside `[lowest, highest]`, a

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A distribution of a physical parameter: the core's own type, read as it is.
-pub use crate::study::population::Distribution;
+pub use crate::family::Distribution;
 
 /// What a population draws.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -63,7 +63,7 @@ pub struct PopulationSpec {
     pub draws: Vec<Perturbation>,
     /// Or explicit variants: tables of per-mode changes, every combination a member.
     #[serde(default)]
-    pub variants: Option<crate::study::population::Variants>,
+    pub variants: Option<crate::family::Variants>,
     /// The plant the population varies (default: the nominal) — e.g. a benchmark's
     /// full-order model when the inverses are designed on a reduced one.
     #[serde(default)]

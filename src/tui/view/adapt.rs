@@ -23,8 +23,8 @@ use ratatui::{
 
 use super::{Ctx, trim_float};
 use crate::{
+    adapt::{AdaptResult, Learner, LearnerRun},
     inverse::Arch,
-    study::adapt::{AdaptResult, Learner, LearnerRun},
     tui::{
         app::ADAPT_NOISE,
         results::Results,

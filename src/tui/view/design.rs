@@ -24,7 +24,7 @@ use ratatui::{
 use super::{Ctx, trim_float};
 use crate::{
     inverse::Arch,
-    study::{ArchDesign, DesignPoint, RobustDesign},
+    robust::{ArchDesign, DesignPoint, RobustDesign},
     tui::{
         results::Results,
         widgets::plot::{Axis, Plot, Series},

@@ -11,7 +11,7 @@
 mod adapt;
 mod bars;
 mod design;
-mod format;
+
 mod frequency;
 mod help;
 mod metrics;
@@ -22,7 +22,7 @@ mod sweep;
 mod timeplot;
 mod zoom;
 
-pub(super) use format::{fixed2, hz, sig, sig_trim, sig5, ta_text, trim_float};
+pub(super) use super::format::{fixed2, hz, sig, sig_trim, sig5, ta_text, trim_float};
 
 use ratatui::{
     Frame,

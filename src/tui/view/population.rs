@@ -21,8 +21,8 @@ use ratatui::{
 use super::{Ctx, ta_text};
 use crate::{
     inverse::Arch,
+    population::{ArchStats, PopulationResult},
     seek::SettleTime,
-    study::population::{ArchStats, PopulationResult},
     tui::results::Results,
 };
 

@@ -1,4 +1,5 @@
-//! Numbers as the screens print them.
+//! Numbers as the bench prints them: the one place the TUI formats a number (screens,
+//! status lines and exports alike).
 
 /// A float without trailing zeros (`5`, `0.5`, `2.25`).
 pub(crate) fn trim_float(x: f64) -> String {

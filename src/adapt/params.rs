@@ -2,11 +2,8 @@
 
 use crate::{
     error::{Error, Result},
+    family::{Draw, Family, ModeParam, Population},
     lti::{ModalTerm, Zpk},
-    study::{
-        Family,
-        population::{Draw, ModeParam, Population},
-    },
 };
 
 /// One estimated parameter.

@@ -4,7 +4,7 @@
 //!
 //! Every system between `yd` and `y` (and `u`) is linear and starts at rest, so each
 //! member's two unit-step responses serve every design point: settle times come from the
-//! sweep's convolution ([`super::convolution`]) with its checks and its fallback to direct
+//! sweep's convolution ([`crate::study::convolution`]) with its checks and its fallback to direct
 //! simulation, peak `|u|` from [`peak_by_convolution`]. The objective is then a statistic
 //! over the members of exact settle times; nothing is sampled or fitted.
 //!
@@ -18,108 +18,23 @@ mod rank;
 
 use rank::arch_design;
 
-use super::{
-    CaseLoop, Study,
-    convolution::{StepInputs, Taps, peak_by_convolution, suffix_envelope_about_last_into},
-    population::{MemberStatus, Progress},
-    sweep::Workspace,
-};
 use crate::{
     inverse::{Arch, PerArch},
-    seek::{Profile, Shape, Trajectory},
+    population::{MemberStatus, Progress},
+    seek::Profile,
+    study::{
+        CaseLoop, Objective, Study,
+        convolution::{StepInputs, Taps, peak_by_convolution, suffix_envelope_about_last_into},
+        design_space::NOT_SETTLED,
+        sweep::Workspace,
+    },
 };
 
-/// A settle time that never comes, in the members' table.
-const NOT_SETTLED: u32 = u32::MAX;
-
-/// The statistic of the members' settle times a design minimizes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Objective {
-    /// 95th percentile, nearest rank (a member that never settles ranks above all).
-    #[default]
-    P95,
-    /// Mean (not settled when any member is not).
-    Mean,
-    /// The worst member.
-    Worst,
-}
-
-impl Objective {
-    /// Every statistic, in the order ties are broken: p95, then mean, then worst.
-    pub const ALL: [Objective; 3] = [Objective::P95, Objective::Mean, Objective::Worst];
-
-    /// The statistics that break a tie in `self`: the others, in [`Objective::ALL`]'s
-    /// order.
-    pub fn tie_breaks(self) -> impl Iterator<Item = Objective> {
-        Self::ALL.into_iter().filter(move |&o| o != self)
-    }
-
-    /// Name as printed.
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::P95 => "p95",
-            Objective::Mean => "mean",
-            Objective::Worst => "worst",
-        }
-    }
-
-    /// The statistic of `ta` (samples, [`NOT_SETTLED`] for never), reordering it; `None`
-    /// when it is "not settled".
-    fn of(self, ta: &mut [u32]) -> Option<f64> {
-        let n = ta.len();
-        if n == 0 {
-            return None;
-        }
-        let v = match self {
-            Objective::P95 => {
-                let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
-                *ta.select_nth_unstable(rank - 1).1
-            }
-            Objective::Worst => ta.iter().copied().max().unwrap_or(NOT_SETTLED),
-            Objective::Mean => {
-                if ta.contains(&NOT_SETTLED) {
-                    return None;
-                }
-                return Some(ta.iter().map(|&t| f64::from(t)).sum::<f64>() / n as f64);
-            }
-        };
-        (v != NOT_SETTLED).then(|| f64::from(v))
-    }
-}
-
-/// What a robust design searches and what it minimizes.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DesignSpace {
-    /// The statistic minimized.
-    pub objective: Objective,
-    /// The profiles tried, each at every sweep value.
-    pub profiles: Vec<Profile>,
-    /// The largest peak `|u|` allowed of any member, if limited.
-    pub actuator_limit: Option<f64>,
-}
-
-impl Default for DesignSpace {
-    fn default() -> Self {
-        Self {
-            objective: Objective::P95,
-            profiles: default_profiles(),
-            actuator_limit: None,
-        }
-    }
-}
-
-/// The profiles a bench without a `design` block searches: bang-bang, S-curves of jerk
-/// fraction 0.1 to 1 in steps of 0.1, minimum-jerk and cycloid.
-pub fn default_profiles() -> Vec<Profile> {
-    let mut p = vec![Profile::BANG_BANG];
-    p.extend((1..=10).map(|i| {
-        Profile::new(Shape::SCurve {
-            jerk_fraction: f64::from(i) / 10.0,
-        })
-    }));
-    p.push(Profile::new(Shape::MinimumJerk));
-    p.push(Profile::new(Shape::Cycloid));
-    p
+/// The robust design search on a study: every profile of its design space at every
+/// sweep value, judged over its members (the population's, or its cases without one).
+#[derive(Debug, Clone, Copy)]
+pub struct RobustSearch<'a> {
+    study: &'a Study,
 }
 
 /// One design point: a profile at a sweep value, judged over the members.
@@ -223,7 +138,7 @@ impl DesignShared {
     }
 }
 
-/// Most sweep values a design adds past the end of its sweep ([`Study::robust_design_with`]).
+/// Most sweep values a design adds past the end of its sweep ([`RobustSearch::run_with`]).
 pub const MAX_EXTENSION: usize = 64;
 /// Sweep values added at a time.
 pub const EXTENSION_BLOCK: usize = 4;
@@ -263,42 +178,21 @@ struct DesignShared {
     inputs: StepInputs,
 }
 
-impl Study {
-    /// The design space of the bench.
-    pub fn design_space(&self) -> &DesignSpace {
-        &self.parts().design_space
-    }
-
-    /// The trajectory of `profile` at sweep value `v` (of the study's kind).
-    pub fn trajectory_with(&self, profile: Profile, v: f64) -> Trajectory {
-        Trajectory {
-            profile,
-            distance: self.distance(),
-            duration: super::validate::duration(
-                v,
-                self.time_unit(),
-                self.sweep_of(),
-                profile,
-                self.band(),
-            ),
-        }
-    }
-
-    /// How many members a design judges by default: the population's count, else the
-    /// cases.
-    pub fn design_members(&self) -> usize {
-        self.population().map_or(self.cases().len(), |p| p.count)
+impl<'a> RobustSearch<'a> {
+    /// The search on `study`'s design space over its members.
+    pub fn new(study: &'a Study) -> Self {
+        Self { study }
     }
 
     /// The robust design over `count` members (of the population, or the bench's cases
     /// when it has none: then `count` is at most their number).
-    pub fn robust_design(&self, count: usize) -> RobustDesign {
+    pub fn run(&self, count: usize) -> RobustDesign {
         let progress = Progress::default();
-        self.robust_design_with(count, &progress)
+        self.run_with(count, &progress)
             .unwrap_or_else(|| self.summarize_design(&self.design_shared(), &[]))
     }
 
-    /// [`Study::robust_design`] watched by `progress`: `None` when it was cancelled.
+    /// [`RobustSearch::run`] watched by `progress`: `None` when it was cancelled.
     ///
     /// The search is never decided by the edge of its own sweep: while an
     /// architecture's optimum sits at the sweep's most aggressive value, the sweep is
@@ -306,7 +200,7 @@ impl Study {
     /// [`MAX_EXTENSION`] in all, and never to a value of zero or less) until the
     /// optimum moves inside, the actuator limit binds or nothing more can be reached;
     /// [`RobustDesign::extended`] lists the values added.
-    pub fn robust_design_with(&self, count: usize, progress: &Progress) -> Option<RobustDesign> {
+    pub fn run_with(&self, count: usize, progress: &Progress) -> Option<RobustDesign> {
         let count = self.design_count(count);
         let run = |shared: &DesignShared| -> Option<Vec<MemberDesign>> {
             (0..count)
@@ -320,7 +214,7 @@ impl Study {
                 })
                 .collect()
         };
-        let mut values = self.sweep_values().to_vec();
+        let mut values = self.study.sweep_values().to_vec();
         let mut shared = self.design_shared_for(&values);
         let mut members = run(&shared)?;
         let mut design = self.summarize_design(&shared, &members);
@@ -353,38 +247,38 @@ impl Study {
     }
 
     /// The work of a design over `count` members ([`Workspace::work`]'s unit), estimated
-    /// from the first members as [`Study::population_work`] does.
-    pub fn design_work(&self, count: usize) -> f64 {
+    /// from the first members as [`crate::population::PopulationRun::work`] does.
+    pub fn work(&self, count: usize) -> f64 {
         let shared = self.design_shared();
-        super::population::pilot_work(self.design_count(count), |i, ws| {
+        crate::population::pilot_work(self.design_count(count), |i, ws| {
             self.design_member(&shared, i, ws);
         })
     }
 
-    fn design_count(&self, count: usize) -> usize {
-        if self.population().is_some() {
+    fn design_count(self, count: usize) -> usize {
+        if self.study.population().is_some() {
             count
         } else {
-            count.min(self.cases().len())
+            count.min(self.study.cases().len())
         }
     }
 
-    fn design_shared(&self) -> DesignShared {
-        self.design_shared_for(self.sweep_values())
+    fn design_shared(self) -> DesignShared {
+        self.design_shared_for(self.study.sweep_values())
     }
 
     /// The design points of every profile at `values`.
-    fn design_shared_for(&self, values: &[f64]) -> DesignShared {
+    fn design_shared_for(self, values: &[f64]) -> DesignShared {
         let mut shared = DesignShared {
             points: Vec::new(),
             taps: Vec::new(),
             unreachable: Vec::new(),
             longest: 0,
-            inputs: self.step_inputs(crate::limits::HORIZON_CAP),
+            inputs: self.study.step_inputs(crate::limits::HORIZON_CAP),
         };
-        for &profile in &self.design_space().profiles {
+        for &profile in &self.study.design_space().profiles {
             for &v in values {
-                let t = self.trajectory_with(profile, v);
+                let t = self.study.trajectory_with(profile, v);
                 let length = profile.length(t.duration);
                 if t.duration.is_finite() && length <= crate::limits::MAX_TRAJECTORY_SAMPLES {
                     shared.points.push((profile, v));
@@ -400,15 +294,15 @@ impl Study {
 
     /// The stable loop of design member `i` (population member `i`, or case `i`), or
     /// how it came out without one.
-    fn design_loop(&self, i: usize) -> Result<CaseLoop, MemberStatus> {
-        let plant = match self.population() {
-            Some(pop) => pop.member(i, self.family(), self.fs()).plant,
-            None => self.case_loop(i).map(|cl| cl.plant),
+    fn design_loop(self, i: usize) -> Result<CaseLoop, MemberStatus> {
+        let plant = match self.study.population() {
+            Some(pop) => pop.member(i, self.study.family(), self.study.fs()).plant,
+            None => self.study.case_loop(i).map(|cl| cl.plant),
         };
-        super::population::stable_loop(plant, self.design().compensator())
+        crate::population::stable_loop(plant, self.study.design().compensator())
     }
 
-    fn design_member(&self, sh: &DesignShared, i: usize, ws: &mut Workspace) -> MemberDesign {
+    fn design_member(self, sh: &DesignShared, i: usize, ws: &mut Workspace) -> MemberDesign {
         let n = sh.points.len();
         let mut out = MemberDesign {
             status: MemberStatus::Swept,
@@ -422,8 +316,10 @@ impl Study {
                 return out;
             }
         };
-        let horizon = self.horizon(&cl, sh.longest);
-        let ta = self.sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
+        let horizon = self.study.horizon(&cl, sh.longest);
+        let ta = self
+            .study
+            .sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
         for arch in Arch::ALL {
             for (slot, t) in out.ta[arch].iter_mut().zip(&ta[arch]) {
                 *slot = t
@@ -446,8 +342,8 @@ impl Study {
         out
     }
 
-    fn summarize_design(&self, sh: &DesignShared, members: &[MemberDesign]) -> RobustDesign {
-        let space = self.design_space();
+    fn summarize_design(self, sh: &DesignShared, members: &[MemberDesign]) -> RobustDesign {
+        let space = self.study.design_space();
         let unstable = members
             .iter()
             .filter(|m| m.status == MemberStatus::Unstable)
@@ -487,7 +383,7 @@ impl Study {
         RobustDesign {
             objective: space.objective,
             actuator_limit: space.actuator_limit,
-            over_population: self.population().is_some(),
+            over_population: self.study.population().is_some(),
             members: members.len(),
             unstable,
             invalid,
@@ -495,25 +391,5 @@ impl Study {
             arch,
             extended: Vec::new(),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn objectives_read_like_their_names() {
-        let mut ta: Vec<u32> = (1..=100).collect();
-        assert_eq!(Objective::P95.of(&mut ta), Some(95.0));
-        assert_eq!(Objective::Worst.of(&mut ta), Some(100.0));
-        assert_eq!(Objective::Mean.of(&mut ta), Some(50.5));
-        // Five members that never settle: p95 still settles, the mean and worst do not.
-        let mut ta: Vec<u32> = (1..=95).chain([NOT_SETTLED; 5]).collect();
-        assert_eq!(Objective::P95.of(&mut ta), Some(95.0));
-        assert_eq!(Objective::Mean.of(&mut ta), None);
-        assert_eq!(Objective::Worst.of(&mut ta), None);
-        let mut ta: Vec<u32> = (1..=94).chain([NOT_SETTLED; 6]).collect();
-        assert_eq!(Objective::P95.of(&mut ta), None);
     }
 }

@@ -1,35 +1,35 @@
 //! Uncertain plant populations: members drawn around the nominal, each swept with PI and
 //! CLI, summarized the way a design review reads them.
 //!
-//! - [`draw`]: distributions, draws and reproducible members.
+//! - [`PopulationRun`]: the entry point: a study's design against a population's members.
 //! - [`stats`]: percentiles and the CLI-against-PI comparison.
 //!
+//! What a population draws (distributions, variant tables, reproducible members) is the
+//! plant family's ([`crate::family`]).
+//!
 //! The inverse filters are the nominal's, built once; a member costs its closed-loop poles,
-//! two step responses and the sweep's convolutions ([`super::sweep`]), so its settle times
+//! two step responses and the sweep's convolutions ([`crate::study::sweep`]), so its settle times
 //! are those of DESIGN's horizon rule, sample for sample. A run reports its progress and
 //! stops at the next member when asked to ([`Progress`]).
 
-pub mod draw;
 pub mod stats;
-pub mod variants;
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-pub use draw::{Distribution, Draw, Member, ModeParam, Population};
 pub use stats::{ArchStats, Comparison};
-pub use variants::Variants;
 
-use super::{
-    CaseLoop, Study,
-    convolution::{StepInputs, Taps},
-    sweep::Workspace,
-};
 use crate::{
     error::Error,
+    family::Population,
     inverse::{Arch, PerArch},
     seek::SettleTime,
+    study::{
+        CaseLoop, Study,
+        convolution::{StepInputs, Taps},
+        sweep::Workspace,
+    },
 };
 
 /// How a member came out.
@@ -189,38 +189,54 @@ pub(crate) fn pilot_work(count: usize, run: impl Fn(usize, &mut Workspace) + Syn
 }
 
 /// What every member of a run shares.
-struct RunShared<'a> {
-    pop: &'a Population,
+struct RunShared {
     taps: Vec<Taps>,
     longest: usize,
     index: usize,
     inputs: StepInputs,
 }
 
-impl Study {
-    /// Sweep `count` members of `pop` with both architectures; `at_value` is reported at
-    /// the sweep value of index `index`.
-    pub fn run_population(&self, pop: &Population, count: usize, index: usize) -> PopulationResult {
-        let shared = self.run_shared(pop, index);
+/// A population run: the study's design (its nominal inverse filters, built once) against
+/// the members of `pop`, each with both architectures over the study's sweep.
+#[derive(Debug, Clone, Copy)]
+pub struct PopulationRun<'a> {
+    study: &'a Study,
+    pop: &'a Population,
+}
+
+impl<'a> PopulationRun<'a> {
+    /// The run of `study`'s design on the members of `pop`.
+    pub fn new(study: &'a Study, pop: &'a Population) -> Self {
+        Self { study, pop }
+    }
+
+    /// The run of `study`'s design on its own population (`None` when it declares none).
+    pub fn of(study: &'a Study) -> Option<Self> {
+        Some(Self::new(study, study.population()?))
+    }
+
+    /// Sweep members `0..count` with both architectures; `at_value` is reported at the
+    /// sweep value of index `index`.
+    pub fn run(&self, count: usize, index: usize) -> PopulationResult {
+        let shared = self.shared(index);
         let members = (0..count)
             .into_par_iter()
             .map_init(Workspace::default, |ws, i| {
                 self.member_result(&shared, i, ws)
             })
             .collect();
-        PopulationResult::summarize(self.value_at(shared.index), members)
+        PopulationResult::summarize(self.study.population_value(shared.index), members)
     }
 
-    /// [`Study::run_population`] watched by `progress`: `None` when it was cancelled
-    /// before every member ran.
-    pub fn run_population_with(
+    /// [`PopulationRun::run`] watched by `progress`: `None` when it was cancelled before
+    /// every member ran.
+    pub fn run_with(
         &self,
-        pop: &Population,
         count: usize,
         index: usize,
         progress: &Progress,
     ) -> Option<PopulationResult> {
-        let shared = self.run_shared(pop, index);
+        let shared = self.shared(index);
         let members: Option<Vec<MemberResult>> = (0..count)
             .into_par_iter()
             .map_init(Workspace::default, |ws, i| {
@@ -231,18 +247,13 @@ impl Study {
                 progress.tick().then_some(m)
             })
             .collect();
-        members.map(|m| PopulationResult::summarize(self.value_at(shared.index), m))
+        members.map(|m| PopulationResult::summarize(self.study.population_value(shared.index), m))
     }
 
-    /// Members `range` of `pop` (each from its own random stream, so a slice gives the
-    /// members a whole run gives), `at_value` at the sweep value of index `index`.
-    pub fn run_population_members(
-        &self,
-        pop: &Population,
-        range: std::ops::Range<usize>,
-        index: usize,
-    ) -> Vec<MemberResult> {
-        let shared = self.run_shared(pop, index);
+    /// Members `range` (each from its own random stream, so a slice gives the members a
+    /// whole run gives), `at_value` at the sweep value of index `index`.
+    pub fn members(&self, range: std::ops::Range<usize>, index: usize) -> Vec<MemberResult> {
+        let shared = self.shared(index);
         range
             .into_par_iter()
             .map_init(Workspace::default, |ws, i| {
@@ -251,35 +262,24 @@ impl Study {
             .collect()
     }
 
-    /// The sweep value of index `index` (clamped to the sweep), as population runs
-    /// report it.
-    pub fn population_value(&self, index: usize) -> f64 {
-        self.value_at(index.min(self.sweep_values().len().saturating_sub(1)))
-    }
-
-    /// The work of running `count` members ([`Workspace::work`]'s unit): the mean
-    /// of the first members' (up to [`PILOT_MEMBERS`], each swept once here) times
-    /// `count`. Deterministic: members are drawn from the preset's seed.
-    pub fn population_work(&self, pop: &Population, count: usize) -> f64 {
-        let shared = self.run_shared(pop, self.sweep_values().len().saturating_sub(1));
+    /// The work of running `count` members ([`Workspace::work`]'s unit): the mean of the
+    /// first members' (up to [`PILOT_MEMBERS`], each swept once here) times `count`.
+    /// Deterministic: members are drawn from the preset's seed.
+    pub fn work(&self, count: usize) -> f64 {
+        let shared = self.shared(self.study.sweep_values().len().saturating_sub(1));
         pilot_work(count, |i, ws| {
             self.member_result(&shared, i, ws);
         })
     }
 
-    /// [`Study::population_work`] held to `budget`: the estimate, or why it is refused.
-    pub fn population_within(
-        &self,
-        pop: &Population,
-        count: usize,
-        budget: f64,
-    ) -> crate::Result<f64> {
-        let work = self.population_work(pop, count);
+    /// [`PopulationRun::work`] held to `budget`: the estimate, or why it is refused.
+    pub fn within(&self, count: usize, budget: f64) -> crate::Result<f64> {
+        let work = self.work(count);
         if work <= budget {
             Ok(work)
         } else {
             Err(Error::OverBudget {
-                what: format!("the population of {:?}", self.name()),
+                what: format!("the population of {:?}", self.study.name()),
                 members: count,
                 per_member: work / count.max(1) as f64,
                 work,
@@ -288,24 +288,43 @@ impl Study {
         }
     }
 
-    fn value_at(&self, index: usize) -> f64 {
-        self.sweep_values().get(index).copied().unwrap_or(0.0)
+    /// Every settle time of member `index` (per architecture and sweep value), or why
+    /// there are none: the same computation as [`PopulationRun::run`], one member at a
+    /// time.
+    pub fn member_sweep(&self, index: usize) -> Result<PerArch<Vec<SettleTime>>, MemberStatus> {
+        let s = self.study;
+        let trajectories = s.trajectories();
+        let longest = crate::study::longest(&trajectories);
+        let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
+        let cl = self
+            .pop
+            .member(index, s.family(), s.fs())
+            .plant
+            .and_then(|p| CaseLoop::new(&p, s.design().compensator()))
+            .map_err(MemberStatus::Invalid)?;
+        if !cl.is_stable() {
+            return Err(MemberStatus::Unstable);
+        }
+        let horizon = s.horizon(&cl, longest);
+        let inputs = s.step_inputs(horizon.samples);
+        Ok(s.sweep_both_with(&cl, &taps, &horizon, &inputs, &mut Workspace::default()))
     }
 
-    fn run_shared<'a>(&self, pop: &'a Population, index: usize) -> RunShared<'a> {
-        let trajectories = self.trajectories();
+    fn shared(&self, index: usize) -> RunShared {
+        let s = self.study;
+        let trajectories = s.trajectories();
         RunShared {
-            pop,
-            longest: super::longest(&trajectories),
+            longest: crate::study::longest(&trajectories),
             taps: trajectories.iter().map(Taps::of).collect(),
-            index: index.min(self.sweep_values().len().saturating_sub(1)),
+            index: index.min(s.sweep_values().len().saturating_sub(1)),
             // The feedforward inputs are the nominal's: computed once, to the horizon cap.
-            inputs: self.step_inputs(crate::limits::HORIZON_CAP),
+            inputs: s.step_inputs(crate::limits::HORIZON_CAP),
         }
     }
 
-    fn member_result(&self, sh: &RunShared<'_>, index: usize, ws: &mut Workspace) -> MemberResult {
-        let member = sh.pop.member(index, self.family(), self.fs());
+    fn member_result(&self, sh: &RunShared, index: usize, ws: &mut Workspace) -> MemberResult {
+        let s = self.study;
+        let member = self.pop.member(index, s.family(), s.fs());
         let never = PerArch::new(SettleTime::NotSettled, SettleTime::NotSettled);
         let mut out = MemberResult {
             index,
@@ -314,65 +333,21 @@ impl Study {
             min: never,
             at_value: never,
         };
-        let cl = match stable_loop(member.plant, self.design().compensator()) {
+        let cl = match stable_loop(member.plant, s.design().compensator()) {
             Ok(cl) => cl,
             Err(status) => {
                 out.status = status;
                 return out;
             }
         };
-        let horizon = self.horizon(&cl, sh.longest);
-        let ta = self.sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
+        let horizon = s.horizon(&cl, sh.longest);
+        let ta = s.sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
         // NotSettled sorts above every settle time, so the minimum is the best settled one.
         out.min = ta
             .as_ref()
             .map(|t| t.iter().copied().min().unwrap_or(SettleTime::NotSettled));
         out.at_value = ta.map(|t| t.get(sh.index).copied().unwrap_or(SettleTime::NotSettled));
         out
-    }
-
-    /// Every settle time of member `index` (per architecture and sweep value), or why
-    /// there are none: the same computation as [`Study::run_population`], one member at a
-    /// time.
-    pub fn member_sweep(
-        &self,
-        pop: &Population,
-        index: usize,
-    ) -> Result<PerArch<Vec<SettleTime>>, MemberStatus> {
-        let trajectories = self.trajectories();
-        let longest = super::longest(&trajectories);
-        let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
-        let cl = pop
-            .member(index, self.family(), self.fs())
-            .plant
-            .and_then(|p| CaseLoop::new(&p, self.design().compensator()))
-            .map_err(MemberStatus::Invalid)?;
-        if !cl.is_stable() {
-            return Err(MemberStatus::Unstable);
-        }
-        let horizon = self.horizon(&cl, longest);
-        let inputs = self.step_inputs(horizon.samples);
-        Ok(self.sweep_both_with(&cl, &taps, &horizon, &inputs, &mut Workspace::default()))
-    }
-
-    /// Member `index` of the study's population as drawn: its parameters and its plant
-    /// (`None` without a population).
-    pub fn population_member(&self, index: usize) -> Option<draw::Member> {
-        Some(self.population()?.member(index, self.family(), self.fs()))
-    }
-
-    /// Population member `index` as a case of its own (`None` without a population, or
-    /// when the draw gives no valid plant).
-    pub fn population_case(&self, index: usize) -> Option<super::Case> {
-        let m = self.population_member(index)?;
-        let name = match self.population().and_then(|p| p.variants.as_ref()) {
-            Some(v) => format!("variant #{index} ({})", v.name(index)),
-            None => format!("population member #{index}"),
-        };
-        Some(super::Case {
-            name,
-            plant: m.plant.ok()?,
-        })
     }
 }
 

@@ -11,8 +11,8 @@ use rand_distr::{Distribution as _, StandardNormal};
 
 use crate::{
     error::Result,
+    family::{Family, ModeChange},
     lti::{ModalModel, ModalTerm, Zpk},
-    study::{Family, ModeChange},
 };
 
 /// Attempts at a bounded normal draw before falling back to the mean. Files must give

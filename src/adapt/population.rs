@@ -3,11 +3,10 @@
 
 use rayon::prelude::*;
 
-use super::{AdaptContext, AdaptOptions, AdaptResult, Learner};
+use super::{AdaptOptions, AdaptResult, Adaptation, Learner};
 use crate::{
     inverse::{Arch, PerArch},
     seek::SettleTime,
-    study::Study,
 };
 
 /// Who made the seek: no learning, or a learner.
@@ -73,26 +72,24 @@ fn minimum(rows: impl Iterator<Item = SettleTime>) -> SettleTime {
     rows.min().unwrap_or(SettleTime::NotSettled)
 }
 
-impl Study {
-    /// The work of [`Study::adapt_population`] on `count` members, estimated before it
+impl Adaptation<'_> {
+    /// The work of [`Adaptation::population`] on `count` members, estimated before it
     /// runs from the first members (up to two, run here), refused above `budget`.
-    pub fn adapt_population_within(
+    pub fn population_within(
         &self,
-        ctx: &AdaptContext,
         count: usize,
         opts: &AdaptOptions,
         budget: f64,
     ) -> crate::Result<f64> {
-        let Some(pop) = self.population() else {
+        let Some(pop) = self.study.population() else {
             return Ok(0.0);
         };
         let pilots = count.clamp(1, 2);
         let work: f64 = (0..pilots)
             .map(|i| {
-                let m = pop.member(i, self.family(), self.fs());
-                let truth = ctx.set.values_of(&m.params).unwrap_or_default();
-                m.plant
-                    .map_or(0.0, |p| self.adapt_work(ctx, &p, Some(&truth), opts))
+                let m = pop.member(i, self.study.family(), self.study.fs());
+                let truth = self.set.values_of(&m.params).unwrap_or_default();
+                m.plant.map_or(0.0, |p| self.work(&p, Some(&truth), opts))
             })
             .sum();
         let estimate = work / pilots as f64 * count as f64;
@@ -100,7 +97,10 @@ impl Study {
             Ok(estimate)
         } else {
             Err(crate::Error::OverBudget {
-                what: format!("the adaptation over the population of {:?}", self.name()),
+                what: format!(
+                    "the adaptation over the population of {:?}",
+                    self.study.name()
+                ),
                 members: count,
                 per_member: estimate / count.max(1) as f64,
                 work: estimate,
@@ -109,24 +109,18 @@ impl Study {
         }
     }
 
-    /// The work of one adaptation run ([`Study::adapt_in`]), measured on a run of at most
+    /// The work of one adaptation run ([`Adaptation::run`]), measured on a run of at most
     /// four seeks: with more, the work at two and four seeks is extrapolated as
     /// `a·s + b·s²` (the estimator refits every seek recorded so far, so the work per seek
     /// grows with the seek).
-    pub fn adapt_work(
-        &self,
-        ctx: &AdaptContext,
-        plant: &crate::lti::Zpk,
-        truth: Option<&[f64]>,
-        opts: &AdaptOptions,
-    ) -> f64 {
+    pub fn work(&self, plant: &crate::lti::Zpk, truth: Option<&[f64]>, opts: &AdaptOptions) -> f64 {
         let measure = |seeks: usize| {
             let o = AdaptOptions {
                 seeks,
                 ..opts.clone()
             };
             crate::seek::closed_loop::metered(|| {
-                let _ = self.adapt_in(ctx, plant, truth.map(<[f64]>::to_vec), &o);
+                let _ = self.run(plant, truth.map(<[f64]>::to_vec), &o);
             })
             .1 as f64
         };
@@ -141,23 +135,18 @@ impl Study {
     }
 
     /// Adaptation on members `0..count` of the population, each from the nominal.
-    pub fn adapt_population(
-        &self,
-        ctx: &AdaptContext,
-        count: usize,
-        opts: &AdaptOptions,
-    ) -> Vec<MemberGaps> {
-        let Some(pop) = self.population() else {
+    pub fn population(&self, count: usize, opts: &AdaptOptions) -> Vec<MemberGaps> {
+        let Some(pop) = self.study.population() else {
             return Vec::new();
         };
         (0..count)
             .into_par_iter()
             .map(|i| {
-                let m = pop.member(i, self.family(), self.fs());
-                let truth = ctx.set.values_of(&m.params).unwrap_or_default();
+                let m = pop.member(i, self.study.family(), self.study.fs());
+                let truth = self.set.values_of(&m.params).unwrap_or_default();
                 let run = m
                     .plant
-                    .and_then(|p| self.adapt_in(ctx, &p, Some(truth.clone()), opts));
+                    .and_then(|p| self.run(&p, Some(truth.clone()), opts));
                 match run {
                     Ok(r) => gaps(i, truth, &r),
                     Err(e) => MemberGaps {

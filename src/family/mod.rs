@@ -1,8 +1,19 @@
-//! The physical description a plant was built from, kept so that its parameters can
-//! change: a case that shifts a mode, a population member that draws one.
+//! The plant family: the physical description a plant was built from, kept so that its
+//! parameters can change (a case that shifts a mode, a population member that draws one),
+//! and the uncertain population drawn around it.
+//!
+//! - [`Family`]: the nominal's description and its changes ([`ModeChange`]).
+//! - [`population`]: distributions, draws and reproducible members.
+//! - [`variants`]: a population given as a table of variants (the NSS benchmark's form).
 //!
 //! Gain normalization belongs to the nominal and is already folded into `gain`: a changed
 //! member is the physical plant, never renormalized (DESIGN §3).
+
+pub mod population;
+pub mod variants;
+
+pub use population::{Distribution, Draw, Member, ModeParam, Population};
+pub use variants::Variants;
 
 use num_complex::Complex64;
 

@@ -23,7 +23,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution as _, Normal};
 
-use super::{CaseLoop, Study};
+use crate::study::{CaseLoop, Study};
 use crate::{
     error::{Error, Result},
     inverse::{Arch, Design, PerArch},
@@ -212,30 +212,45 @@ impl Bench<'_> {
     }
 }
 
-/// What every adaptation run on a study shares: the parameters and the ILC's lifted
-/// systems (the nominal's, built once).
+/// Adaptation on a study: what every run shares (the parameters estimated and the ILC's
+/// lifted systems, the nominal's, built once), and the runs.
 #[derive(Debug, Clone)]
-pub struct AdaptContext {
+pub struct Adaptation<'a> {
+    study: &'a Study,
     set: ParamSet,
     ilc: PerArch<ilc::Ilc>,
 }
 
-impl AdaptContext {
+/// Repeated seeks on `true_plant` for a one-off run: [`Adaptation::new`], then
+/// [`Adaptation::run`] (build the [`Adaptation`] once for many runs).
+pub fn run(
+    study: &Study,
+    true_plant: &Zpk,
+    truth: Option<Vec<f64>>,
+    opts: &AdaptOptions,
+) -> Result<AdaptResult> {
+    Adaptation::new(study)?.run(true_plant, truth, opts)
+}
+
+impl<'a> Adaptation<'a> {
     /// A population member's drawn parameters in the estimated order.
     pub fn values_of(&self, drawn: &[(String, f64)]) -> Option<Vec<f64>> {
         self.set.values_of(drawn)
     }
-}
 
-impl Study {
-    /// The shared part of adaptation runs on this study.
+    /// The study this adaptation runs on.
+    pub fn study(&self) -> &'a Study {
+        self.study
+    }
+
+    /// Adaptation on `study`.
     ///
     /// Errors: a bench with neither an `adapt:` block nor a population (nothing names the
     /// uncertain parameters).
-    pub fn adapt_context(&self) -> Result<AdaptContext> {
-        let set = match (&self.parts().adapt_draws, self.population()) {
-            (Some(draws), _) => ParamSet::from_draws(draws, self.family().clone(), self.fs())?,
-            (None, Some(pop)) => ParamSet::of(pop, self.family(), self.fs())?,
+    pub fn new(study: &'a Study) -> Result<Self> {
+        let set = match (&study.parts().adapt_draws, study.population()) {
+            (Some(draws), _) => ParamSet::from_draws(draws, study.family().clone(), study.fs())?,
+            (None, Some(pop)) => ParamSet::of(pop, study.family(), study.fs())?,
             (None, None) => {
                 return Err(Error::Invalid {
                     what: "adaptation".into(),
@@ -246,11 +261,12 @@ impl Study {
                 });
             }
         };
-        let design = self.design();
+        let design = study.design();
         let nominal = crate::seek::Loop::new(design.nominal(), design.compensator());
         let nominal_loop = CaseLoop::new(design.nominal(), design.compensator())?;
         let window = ilc::MAX_WINDOW.min(
-            self.horizon(&nominal_loop, self.longest_trajectory())
+            study
+                .horizon(&nominal_loop, study.longest_trajectory())
                 .samples,
         );
         let build = |a: Arch| {
@@ -258,15 +274,11 @@ impl Study {
                 what: "the ILC's lifted system (GᵀG + λI is not positive definite)".into(),
             })
         };
-        Ok(AdaptContext {
+        Ok(Adaptation {
+            study,
             set,
             ilc: PerArch::new(build(Arch::Pi)?, build(Arch::Cli)?),
         })
-    }
-
-    /// The design of the study's method and compensator on another nominal plant.
-    fn design_for(&self, plant: &Zpk) -> Result<Design> {
-        Design::new(plant, self.design().compensator(), self.design().options())
     }
 
     /// Repeated seeks on `true_plant` (with known true parameters `truth`, if any), each
@@ -274,32 +286,21 @@ impl Study {
     ///
     /// Errors: a bench without a population (nothing names the uncertain parameters), an
     /// unstable true loop, a sweep value no trajectory can have.
-    pub fn adapt(
+    pub fn run(
         &self,
         true_plant: &Zpk,
         truth: Option<Vec<f64>>,
         opts: &AdaptOptions,
     ) -> Result<AdaptResult> {
-        self.adapt_in(&self.adapt_context()?, true_plant, truth, opts)
-    }
-
-    /// [`Study::adapt`] with a context built once ([`Study::adapt_context`]).
-    pub fn adapt_in(
-        &self,
-        ctx: &AdaptContext,
-        true_plant: &Zpk,
-        truth: Option<Vec<f64>>,
-        opts: &AdaptOptions,
-    ) -> Result<AdaptResult> {
-        let set = &ctx.set;
-        super::validate::seek_value(
+        let set = &self.set;
+        crate::study::validate::seek_value(
             opts.value,
-            self.time_unit(),
-            self.sweep_of(),
-            self.profile(),
-            self.band(),
+            self.study.time_unit(),
+            self.study.sweep_of(),
+            self.study.profile(),
+            self.study.band(),
         )?;
-        let truth_loop = CaseLoop::new(true_plant, self.design().compensator())?;
+        let truth_loop = CaseLoop::new(true_plant, self.study.design().compensator())?;
         if let Some(p) = truth_loop.unstable_pole {
             return Err(Error::Invalid {
                 what: "the true plant".into(),
@@ -309,11 +310,12 @@ impl Study {
                 ),
             });
         }
-        let trajectory = self.trajectory(opts.value, self.sweep_of());
+        let trajectory = self.study.trajectory(opts.value, self.study.sweep_of());
         let n = self
+            .study
             .horizon(
                 &truth_loop,
-                self.longest_trajectory().max(trajectory.length()),
+                self.study.longest_trajectory().max(trajectory.length()),
             )
             .samples;
         let noise = (0..opts.seeks)
@@ -327,15 +329,15 @@ impl Study {
             })
             .collect();
         let bench = Bench {
-            study: self,
+            study: self.study,
             truth: truth_loop,
             yd: trajectory.samples(n),
             n,
             noise,
             keep: opts.keep_signals,
         };
-        let oracle_design = self.design_for(true_plant)?;
-        let nominal = self.design();
+        let oracle_design = self.study.design_for(true_plant)?;
+        let nominal = self.study.design();
         let mut result = AdaptResult {
             names: set.params.iter().map(|p| p.name.clone()).collect(),
             nominal: set.nominal(),
@@ -359,7 +361,7 @@ impl Study {
                 let run = match learner {
                     Learner::Model => learners::model_run(&bench, set, arch, opts.seeks, &oracle),
                     Learner::Ilc => {
-                        learners::ilc_run(&bench, &ctx.ilc[arch], arch, opts.seeks, &oracle)
+                        learners::ilc_run(&bench, &self.ilc[arch], arch, opts.seeks, &oracle)
                     }
                     Learner::Shaping => {
                         learners::shaping_run(&bench, arch, opts.seeks, opts.value, &oracle)
@@ -380,8 +382,9 @@ impl Study {
         design: &Design,
         learned: Option<(f64, &PerArch<Inputs>)>,
     ) -> Vec<PerArch<SettleTime>> {
-        let horizon = self.horizon(truth, self.longest_trajectory());
-        self.sweep_values()
+        let horizon = self.study.horizon(truth, self.study.longest_trajectory());
+        self.study
+            .sweep_values()
             .iter()
             .map(|&v| {
                 PerArch::from_fn(|a| {
@@ -392,10 +395,10 @@ impl Study {
                         let n = r.len();
                         let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
                         truth.sim.simulate(r, u_ff, &mut u, &mut y);
-                        return settle_time(&y, self.distance(), self.band());
+                        return settle_time(&y, self.study.distance(), self.study.band());
                     }
-                    let t = self.trajectory(v, self.sweep_of());
-                    crate::seek::run(design, &truth.sim, a, &t, self.band(), &horizon).settle
+                    let t = self.study.trajectory(v, self.study.sweep_of());
+                    crate::seek::run(design, &truth.sim, a, &t, self.study.band(), &horizon).settle
                 })
             })
             .collect()
@@ -420,8 +423,12 @@ impl Study {
                 })
         };
         let oracle_sweep = self.sweep_on_truth(&bench.truth, oracle, None);
-        let fixed_sweep = self.sweep_on_truth(&bench.truth, self.design(), None);
-        let design_of = |theta: &[f64]| set.plant(theta).and_then(|p| self.design_for(&p)).ok();
+        let fixed_sweep = self.sweep_on_truth(&bench.truth, self.study.design(), None);
+        let design_of = |theta: &[f64]| {
+            set.plant(theta)
+                .and_then(|p| self.study.design_for(&p))
+                .ok()
+        };
         let mut model_sweep = fixed_sweep.clone();
         for run in result.runs.iter().filter(|r| r.learner == Learner::Model) {
             let a = run.arch;
@@ -460,9 +467,11 @@ impl Study {
             && let (Some(p), Some(c)) = (&pi.learned, &cli.learned)
         {
             let inputs = PerArch::new(p.clone(), c.clone());
-            ilc_sweep = self.sweep_on_truth(&bench.truth, self.design(), Some((value, &inputs)));
+            ilc_sweep =
+                self.sweep_on_truth(&bench.truth, self.study.design(), Some((value, &inputs)));
         }
         result.generalization = self
+            .study
             .sweep_values()
             .iter()
             .enumerate()

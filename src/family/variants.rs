@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     error::{Error, Result},
-    study::{Family, ModeChange},
+    family::{Family, ModeChange},
 };
 
 /// The tables, in percent (`-2` is 2 % lower; `-200` flips a modal gain's sign).
@@ -128,7 +128,7 @@ impl Variants {
             why: format!("member {i} is beyond the table's {} rows", self.count()),
         })?;
         let mut fam = family.clone();
-        let change = |what: &str, e: crate::study::ChangeError| Error::Invalid {
+        let change = |what: &str, e: crate::family::ChangeError| Error::Invalid {
             what: format!("variant {}", self.name(i)),
             why: format!("{what}: {}", e.message),
         };
