@@ -8,7 +8,7 @@ use std::{path::PathBuf, process::ExitCode};
 use clap::{Parser, ValueEnum};
 use seekbench::{
     adapt::Learner,
-    batch::{self, BatchError, Format, MethodChoice, Outcome, TraceRequest},
+    batch::{self, BatchError, Format, Golden, Job, MethodChoice, Outcome, TraceRequest},
     inverse::{Arch, Method},
 };
 
@@ -34,6 +34,8 @@ Exit codes: 0 ok, 1 regression against the goldens, 2 bad input.";
 #[allow(clippy::struct_excessive_bools)]
 #[derive(Debug, Parser)]
 #[command(name = "seekbench", version, about, after_help = EXAMPLES)]
+// One job per batch run: the sweep (the default), or exactly one of these.
+#[command(group(clap::ArgGroup::new("job").args(["trace", "freq", "population", "loops", "design", "adapt"])))]
 struct Cli {
     /// Preset files (.ron), directories of them, or (with --batch) built-in preset names.
     /// The bench opens exactly these (default: the built-in presets and ./presets/*.ron);
@@ -51,7 +53,7 @@ struct Cli {
 
     /// Compare the results with the goldens in DIR (one JSON file per preset); exit 1 on
     /// drift. Example: --golden tests/golden
-    #[arg(long, value_name = "DIR", requires = "batch")]
+    #[arg(long, value_name = "DIR", requires = "batch", conflicts_with = "job")]
     golden: Option<PathBuf>,
 
     /// With --golden: record the goldens instead of comparing.
@@ -73,12 +75,7 @@ struct Cli {
 
     /// Print CASE's loop gain and the PI/CLI yd → y responses (preview delay removed) on a
     /// log frequency grid. Example: --freq nominal
-    #[arg(
-        long,
-        value_name = "CASE",
-        requires = "batch",
-        conflicts_with = "trace"
-    )]
+    #[arg(long, value_name = "CASE", requires = "batch")]
     freq: Option<String>,
 
     /// Frequencies in Hz for --freq instead of the log grid (repeat or comma-separate).
@@ -93,21 +90,21 @@ struct Cli {
     method: Option<MethodArg>,
 
     /// Run only the populations of the presets that declare one, every member listed.
-    #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden"])]
+    #[arg(long, requires = "batch")]
     population: bool,
 
     /// Print every loop of each preset — its cases and its population's members — with
     /// its stability and margins, and PI and CLI at the td giving each its shortest
     /// worst-case settle time over the loops (ta, overshoot, peak |u|; median and worst).
     /// Example: --batch nss-hdd --loops
-    #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden", "population"])]
+    #[arg(long, requires = "batch")]
     loops: bool,
 
     /// Find the trajectory profile, its shape parameter and td that minimize the preset's
     /// objective (p95 of ta by default) over its population, or its cases when it has
     /// none, per architecture: the optimum, the best of each profile family and the
     /// Pareto front against peak |u|. Example: --batch disk-drive --design
-    #[arg(long, requires = "batch", conflicts_with_all = ["trace", "freq", "golden", "population", "loops"])]
+    #[arg(long, requires = "batch")]
     design: bool,
 
     /// With --population: run shard i of N of the population (members split in N
@@ -125,7 +122,7 @@ struct Cli {
     /// or every member (population). Each seek is designed from the current estimate of
     /// the population's parameters (the model learner) or learned by norm-optimal ILC,
     /// with measurement noise. Example: --batch disk-drive --adapt 'low-frequency error'
-    #[arg(long, value_name = "TARGET", requires = "batch", conflicts_with_all = ["trace", "freq", "golden", "population", "loops", "design"])]
+    #[arg(long, value_name = "TARGET", requires = "batch")]
     adapt: Option<String>,
 
     /// With --adapt: seeks per run.
@@ -321,42 +318,12 @@ fn run_batch(cli: &Cli) -> ExitCode {
     }
     let opts = batch::Options {
         paths: cli.paths.clone(),
+        job: job(cli),
         format: match cli.format {
             FormatArg::Table => Format::Table,
             FormatArg::Json => Format::Json,
             FormatArg::Csv => Format::Csv,
         },
-        golden: cli.golden.clone(),
-        bless: cli.bless,
-        trace: cli.trace.as_ref().map(|case| TraceRequest {
-            case: case.clone(),
-            arch: match cli.arch {
-                Some(ArchArg::Cli) => Arch::Cli,
-                _ => Arch::Pi,
-            },
-            value: cli.td.unwrap_or(f64::NAN),
-        }),
-        freq: cli.freq.clone(),
-        hz: cli.hz.clone(),
-        population_only: cli.population,
-        loops: cli.loops,
-        design: cli.design,
-        shard: cli.shard,
-        merge: cli.merge.clone(),
-        adapt: cli.adapt.as_ref().map(|t| batch::adapt::AdaptRequest {
-            target: t.clone(),
-            seeks: cli.seeks as usize,
-            noise: cli.noise.clone(),
-            seed: cli.seed,
-            learners: match cli.learner {
-                LearnerArg::Model => vec![Learner::Model],
-                LearnerArg::Ilc => vec![Learner::Ilc],
-                LearnerArg::Both => vec![Learner::Model, Learner::Ilc],
-                LearnerArg::Shaping => vec![Learner::Shaping],
-                LearnerArg::All => vec![Learner::Model, Learner::Ilc, Learner::Shaping],
-            },
-            value: cli.td,
-        }),
         members: cli.members.map(|m| m as usize),
         budget: budget(cli),
         method: match cli.method {
@@ -376,5 +343,59 @@ fn run_batch(cli: &Cli) -> ExitCode {
             say_error(&e.to_string());
             ExitCode::from(2)
         }
+    }
+}
+
+/// The batch job the arguments ask for (clap's `job` group admits at most one).
+fn job(cli: &Cli) -> Job {
+    if let Some(case) = &cli.trace {
+        return Job::Trace(TraceRequest {
+            case: case.clone(),
+            arch: match cli.arch {
+                Some(ArchArg::Cli) => Arch::Cli,
+                _ => Arch::Pi,
+            },
+            value: cli.td.unwrap_or(f64::NAN),
+        });
+    }
+    if let Some(case) = &cli.freq {
+        return Job::Freq {
+            case: case.clone(),
+            hz: cli.hz.clone(),
+        };
+    }
+    if let Some(t) = &cli.adapt {
+        return Job::Adapt(batch::adapt::AdaptRequest {
+            target: t.clone(),
+            seeks: cli.seeks as usize,
+            noise: cli.noise.clone(),
+            seed: cli.seed,
+            learners: match cli.learner {
+                LearnerArg::Model => vec![Learner::Model],
+                LearnerArg::Ilc => vec![Learner::Ilc],
+                LearnerArg::Both => vec![Learner::Model, Learner::Ilc],
+                LearnerArg::Shaping => vec![Learner::Shaping],
+                LearnerArg::All => vec![Learner::Model, Learner::Ilc, Learner::Shaping],
+            },
+            value: cli.td,
+        });
+    }
+    if cli.population {
+        return Job::Population {
+            shard: cli.shard,
+            merge: cli.merge.clone(),
+        };
+    }
+    if cli.loops {
+        return Job::Loops;
+    }
+    if cli.design {
+        return Job::Design;
+    }
+    Job::Sweep {
+        golden: cli.golden.clone().map(|dir| Golden {
+            dir,
+            bless: cli.bless,
+        }),
     }
 }

@@ -38,7 +38,10 @@ fn without_noise_the_estimate_converges_to_the_true_parameters() {
         &opts(3, 0.0, vec![Learner::Model]),
     )
     .unwrap();
-    assert_eq!(r.names, vec!["mode0.hz".to_string()]);
+    assert_eq!(
+        r.names.iter().map(|p| p.key()).collect::<Vec<_>>(),
+        ["mode0.hz"]
+    );
     assert_eq!(r.nominal, vec![90.0]);
     for run in &r.runs {
         let hz = run.final_params[0];

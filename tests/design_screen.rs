@@ -170,5 +170,5 @@ fn a_population_member_opened_as_a_case_shows_its_truth_on_the_adapt_screen() {
         .unwrap();
     let drawn = r.study.population_member(index).unwrap().params;
     assert_eq!(truth, vec![drawn[0].1]);
-    assert!(text(&a, 150, 40).contains("truth mode0.hz"));
+    assert!(text(&a, 150, 40).contains("truth mode 0 Hz"));
 }

@@ -475,18 +475,23 @@ fn the_worst_member_shows_what_it_drew() {
         .index;
     let m = a.study().unwrap().population_member(worst).unwrap();
     let (name, v) = &m.params[0];
-    assert_eq!(name, "mode0.hz");
+    assert_eq!(name.key(), "mode0.hz");
     let t = text(&render(&a, 140, 45));
-    let shown = format!("PI #{worst} (mode0.hz {}", (v * 100.0).round() / 100.0);
+    let shown = format!("PI #{worst} (mode 0 Hz {}", (v * 100.0).round() / 100.0);
     assert!(t.contains(&shown), "{shown}\n{t}");
     char_key(&mut a, 'w');
+    // The status line names the parameter as the screens do, with five significant
+    // digits (not the key and seventeen).
+    let status = a.status.as_deref().unwrap();
+    let value: f64 = status
+        .split("mode 0 Hz = ")
+        .nth(1)
+        .and_then(|t| t.split([',', ')', ' ']).next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{status:?}"));
     assert!(
-        a.status
-            .as_deref()
-            .unwrap()
-            .contains(&format!("mode0.hz = {v}")),
-        "{:?}",
-        a.status
+        (value - v).abs() <= 5e-5 * v.abs(),
+        "{status:?} against {v}"
     );
 }
 

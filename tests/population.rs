@@ -57,7 +57,7 @@ fn draws_are_reproducible_from_the_seed() {
     assert_eq!(a, b);
     // ChaCha8, seed 2006, stream 0: pinned so that a change of generator shows.
     let (name, hz) = &a.params[0];
-    assert_eq!(name, "mode0.hz");
+    assert_eq!(name.key(), "mode0.hz");
     assert!((40.0..=140.0).contains(hz));
     assert_eq!(
         format!("{hz:.9}"),

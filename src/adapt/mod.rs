@@ -136,8 +136,8 @@ pub struct GeneralizationRow {
 /// An adaptation run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AdaptResult {
-    /// The estimated parameters' names.
-    pub names: Vec<String>,
+    /// The estimated parameters.
+    pub names: Vec<crate::family::ParamId>,
     /// Their nominal values (the first estimate).
     pub nominal: Vec<f64>,
     /// Their true values, where the true plant is a population member or given.
@@ -234,7 +234,7 @@ pub fn run(
 
 impl<'a> Adaptation<'a> {
     /// A population member's drawn parameters in the estimated order.
-    pub fn values_of(&self, drawn: &[(String, f64)]) -> Option<Vec<f64>> {
+    pub fn values_of(&self, drawn: &[(crate::family::ParamId, f64)]) -> Option<Vec<f64>> {
         self.set.values_of(drawn)
     }
 
@@ -339,7 +339,7 @@ impl<'a> Adaptation<'a> {
         let oracle_design = self.study.design_for(true_plant)?;
         let nominal = self.study.design();
         let mut result = AdaptResult {
-            names: set.params.iter().map(|p| p.name.clone()).collect(),
+            names: set.params.iter().map(|p| p.id).collect(),
             nominal: set.nominal(),
             truth,
             trajectory,

@@ -2,7 +2,7 @@
 
 use crate::{
     error::{Error, Result},
-    family::{Draw, Family, ModeParam, Population},
+    family::{Draw, Family, ModeParam, ParamId, Population},
     lti::{ModalTerm, Zpk},
 };
 
@@ -10,7 +10,7 @@ use crate::{
 #[derive(Debug, Clone, PartialEq)]
 pub struct Param {
     /// Name, as the population reports it (`mode0.hz`, `gain`).
-    pub name: String,
+    pub id: ParamId,
     /// Which draw it is.
     kind: Kind,
     /// The nominal's value: the estimate before any seek.
@@ -64,7 +64,10 @@ impl ParamSet {
                     };
                     let (lo, hi) = dist.bounds();
                     params.push(Param {
-                        name: format!("mode{mode}.{}", param.key()),
+                        id: ParamId::Mode {
+                            mode: *mode,
+                            param: *param,
+                        },
                         kind: Kind::Mode {
                             mode: *mode,
                             param: *param,
@@ -77,7 +80,7 @@ impl ParamSet {
                 Draw::Gain(dist) => {
                     let (lo, hi) = dist.bounds();
                     params.push(Param {
-                        name: "gain".into(),
+                        id: ParamId::Gain,
                         kind: Kind::Gain,
                         nominal: 1.0,
                         lo,
@@ -122,12 +125,12 @@ impl ParamSet {
         fam.zpk(self.fs)
     }
 
-    /// The values of a population member's parameters (`(name, value)` as drawn), in this
+    /// The values of a population member's parameters (as drawn), in this
     /// set's order; `None` when one is missing.
-    pub fn values_of(&self, drawn: &[(String, f64)]) -> Option<Vec<f64>> {
+    pub fn values_of(&self, drawn: &[(ParamId, f64)]) -> Option<Vec<f64>> {
         self.params
             .iter()
-            .map(|p| drawn.iter().find(|(n, _)| *n == p.name).map(|(_, v)| *v))
+            .map(|p| drawn.iter().find(|(n, _)| *n == p.id).map(|(_, v)| *v))
             .collect()
     }
 }

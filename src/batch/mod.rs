@@ -63,44 +63,71 @@ pub struct TraceRequest {
     pub value: f64,
 }
 
-/// What a batch run does.
-// Command-line switches are booleans by nature.
-#[allow(clippy::struct_excessive_bools)]
+/// Goldens to compare a sweep with, or to record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Golden {
+    /// The directory of golden files.
+    pub dir: PathBuf,
+    /// Record the goldens instead of comparing.
+    pub bless: bool,
+}
+
+/// What a batch run does: one job per run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Job {
+    /// Sweep every preset (with its population, if it declares one), optionally against
+    /// recorded goldens.
+    Sweep {
+        /// Compare with (or record) these goldens.
+        golden: Option<Golden>,
+    },
+    /// One seek, sample by sample.
+    Trace(TraceRequest),
+    /// A case's frequency responses.
+    Freq {
+        /// Case name.
+        case: String,
+        /// Frequencies (Hz); empty: a log grid.
+        hz: Vec<f64>,
+    },
+    /// Only the populations, every member listed; or one shard of them, or the merge of
+    /// shard files.
+    Population {
+        /// Run this shard and write its file.
+        shard: Option<shard::Shard>,
+        /// Merge these shard files instead of running.
+        merge: Vec<PathBuf>,
+    },
+    /// Every loop (cases and population members) with its margins, and PI/CLI at the
+    /// robust td.
+    Loops,
+    /// The robust design of each preset.
+    Design,
+    /// Seeks that learn.
+    Adapt(adapt::AdaptRequest),
+}
+
+impl Default for Job {
+    fn default() -> Self {
+        Job::Sweep { golden: None }
+    }
+}
+
+/// A batch run: what it runs on, what it does, and how it reports.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Options {
     /// Preset files, directories or built-in ids (empty: every built-in preset).
     pub paths: Vec<PathBuf>,
+    /// The job.
+    pub job: Job,
     /// Output format.
     pub format: Format,
-    /// Compare with the goldens in this directory.
-    pub golden: Option<PathBuf>,
-    /// Record the goldens instead of comparing.
-    pub bless: bool,
-    /// Print one seek instead of the sweep.
-    pub trace: Option<TraceRequest>,
-    /// Print the frequency responses of this case instead of the sweep.
-    pub freq: Option<String>,
-    /// Frequencies (Hz) for `freq`; empty: a log grid.
-    pub hz: Vec<f64>,
     /// Inversion method(s).
     pub method: MethodChoice,
-    /// Run only the populations (with every member listed).
-    pub population_only: bool,
     /// Override each population's member count.
     pub members: Option<usize>,
     /// The work budget of the populations ([`crate::limits::WORK_BUDGET`] unless raised).
     pub budget: f64,
-    /// Print every loop (cases and population members) with its margins and PI/CLI at
-    /// the robust td, instead of the sweep.
-    pub loops: bool,
-    /// Run the robust design of each preset instead of the sweep.
-    pub design: bool,
-    /// With the population only: run this shard of it and write its file.
-    pub shard: Option<shard::Shard>,
-    /// With the population only: merge these shard files instead of running it.
-    pub merge: Vec<PathBuf>,
-    /// Run seeks that learn instead of the sweep.
-    pub adapt: Option<adapt::AdaptRequest>,
 }
 
 /// How a batch run ended.
@@ -180,56 +207,69 @@ pub fn run(
 ) -> Result<Outcome, BatchError> {
     let srcs = sources::sources(&opts.paths)?;
     let studies = sources::load_all(&srcs)?;
-    if let Some(t) = &opts.trace {
-        let (id, study) = sources::single(&studies, "--trace")?;
-        let study = sweeps::with_method(id, study, opts.method, "--trace")?;
-        return trace::trace(id, &study, t, opts.format, out).map(|()| Outcome::Ok);
-    }
-    if let Some(case) = &opts.freq {
-        let (id, study) = sources::single(&studies, "--freq")?;
-        let study = sweeps::with_method(id, study, opts.method, "--freq")?;
-        return trace::frequency(id, &study, case, &opts.hz, opts.format, out)
-            .map(|()| Outcome::Ok);
-    }
-    if opts.loops {
-        if opts.format != Format::Table {
-            return Err(BatchError::Usage(
-                "--loops prints a table; drop --format".into(),
-            ));
+    match &opts.job {
+        Job::Trace(t) => {
+            let (id, study) = sources::single(&studies, "--trace")?;
+            let study = sweeps::with_method(id, study, opts.method, "--trace")?;
+            trace::trace(id, &study, t, opts.format, out).map(|()| Outcome::Ok)
         }
-        for (i, (id, study)) in studies.iter().enumerate() {
-            let study = sweeps::with_method(id, study, opts.method, "--loops")?;
-            if i > 0 {
-                out.write_all(b"\n").map_err(|e| io_error(&e))?;
+        Job::Freq { case, hz } => {
+            let (id, study) = sources::single(&studies, "--freq")?;
+            let study = sweeps::with_method(id, study, opts.method, "--freq")?;
+            trace::frequency(id, &study, case, hz, opts.format, out).map(|()| Outcome::Ok)
+        }
+        Job::Loops => {
+            if opts.format != Format::Table {
+                return Err(BatchError::Usage(
+                    "--loops prints a table; drop --format".into(),
+                ));
             }
-            loops::print(id, &study, opts.members, opts.budget, out)?;
+            for (i, (id, study)) in studies.iter().enumerate() {
+                let study = sweeps::with_method(id, study, opts.method, "--loops")?;
+                if i > 0 {
+                    out.write_all(b"\n").map_err(|e| io_error(&e))?;
+                }
+                loops::print(id, &study, opts.members, opts.budget, out)?;
+            }
+            Ok(Outcome::Ok)
         }
-        return Ok(Outcome::Ok);
-    }
-    if let Some(req) = &opts.adapt {
-        let (id, study) = sources::single(&studies, "--adapt")?;
-        let study = sweeps::with_method(id, study, opts.method, "--adapt")?;
-        adapt::run(id, &study, req, opts.members, opts.budget, opts.format, out)?;
-        return Ok(Outcome::Ok);
-    }
-    if opts.design {
-        let (runs, undefined) = sweeps::with_methods(studies, opts.method)?;
-        for u in &undefined {
-            // A note that cannot be written changes nothing.
-            let _ = writeln!(err, "{}: {} is undefined: {}", u.preset, u.method, u.why);
+        Job::Adapt(req) => {
+            let (id, study) = sources::single(&studies, "--adapt")?;
+            let study = sweeps::with_method(id, study, opts.method, "--adapt")?;
+            adapt::run(id, &study, req, opts.members, opts.budget, opts.format, out)?;
+            Ok(Outcome::Ok)
         }
-        design::run(&runs, opts.members, opts.budget, opts.format, out)?;
-        return Ok(Outcome::Ok);
+        Job::Design => {
+            let (runs, undefined) = sweeps::with_methods(studies, opts.method)?;
+            for u in &undefined {
+                // A note that cannot be written changes nothing.
+                let _ = writeln!(err, "{}: {} is undefined: {}", u.preset, u.method, u.why);
+            }
+            design::run(&runs, opts.members, opts.budget, opts.format, out)?;
+            Ok(Outcome::Ok)
+        }
+        Job::Population { shard, merge } => {
+            let (runs, _) = sweeps::with_methods(studies, opts.method)?;
+            sweeps::population_only(&runs, opts, *shard, merge, out, err)
+        }
+        Job::Sweep { golden } => sweep(studies, opts, golden.as_ref(), out, err),
     }
-    if opts.method != MethodChoice::Preset && opts.golden.is_some() {
+}
+
+/// The sweep of every preset, against the goldens when asked.
+fn sweep(
+    studies: Vec<(String, crate::study::Study)>,
+    opts: &Options,
+    golden: Option<&Golden>,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<Outcome, BatchError> {
+    if opts.method != MethodChoice::Preset && golden.is_some() {
         return Err(BatchError::Usage(
             "--golden compares each preset with its own inversion method; drop --method".into(),
         ));
     }
     let (runs, undefined) = sweeps::with_methods(studies, opts.method)?;
-    if opts.population_only {
-        return sweeps::population_only(&runs, opts, out, err);
-    }
     let run = sweeps::PopulationOptions {
         members: opts.members,
         budget: opts.budget,
@@ -239,13 +279,13 @@ pub fn run(
     rep.undefined = undefined;
     // The verdict (or the recorded set) comes first: a closed output afterwards cannot
     // turn drift into success, nor leave a bless half done.
-    let outcome = match &opts.golden {
+    let outcome = match golden {
         None => Outcome::Ok,
-        Some(dir) if opts.bless => golden::bless(dir, &rep, err)?,
-        Some(dir) => golden::compare(dir, &rep, err)?,
+        Some(g) if g.bless => golden::bless(&g.dir, &rep, err)?,
+        Some(g) => golden::compare(&g.dir, &rep, err)?,
     };
     match sweeps::write(&rep, opts, out) {
-        Err(BatchError::BrokenPipe) if opts.golden.is_some() => Ok(outcome),
+        Err(BatchError::BrokenPipe) if golden.is_some() => Ok(outcome),
         Err(e) => Err(e),
         Ok(()) => Ok(outcome),
     }

@@ -233,6 +233,8 @@ fn shards(
     runs: &[(String, Study)],
     opts: &Options,
     run: PopulationOptions,
+    shard: Option<super::shard::Shard>,
+    merge: &[std::path::PathBuf],
     out: &mut dyn Write,
 ) -> Result<Outcome, BatchError> {
     let [(id, s)] = runs else {
@@ -246,7 +248,7 @@ fn shards(
         )));
     };
     let count = run.members.unwrap_or(pop.count);
-    if let Some(sh) = opts.shard {
+    if let Some(sh) = shard {
         if opts.format != Format::Table {
             return Err(BatchError::Usage(
                 "--shard writes its own JSON file; drop --format".into(),
@@ -258,7 +260,7 @@ fn shards(
             .map_err(|e| BatchError::core(id, e))?;
         return super::shard::write(id, s, count, sh, out).map(|()| Outcome::Ok);
     }
-    let merged = super::shard::merge(id, s, count, &opts.merge)?;
+    let merged = super::shard::merge(id, s, count, merge)?;
     let pops: Vec<_> = population(id, s, run, Some(merged))?
         .into_iter()
         .map(|p| (id.as_str(), s, p))
@@ -271,6 +273,8 @@ fn shards(
 pub fn population_only(
     runs: &[(String, Study)],
     opts: &Options,
+    shard: Option<super::shard::Shard>,
+    merge: &[std::path::PathBuf],
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> Result<Outcome, BatchError> {
@@ -279,8 +283,8 @@ pub fn population_only(
         budget: opts.budget,
         with_members: true,
     };
-    if opts.shard.is_some() || !opts.merge.is_empty() {
-        return shards(runs, opts, run, out);
+    if shard.is_some() || !merge.is_empty() {
+        return shards(runs, opts, run, shard, merge, out);
     }
     within_budget(runs, run)?;
     let mut pops = Vec::new();

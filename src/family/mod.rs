@@ -9,9 +9,11 @@
 //! Gain normalization belongs to the nominal and is already folded into `gain`: a changed
 //! member is the physical plant, never renormalized (DESIGN §3).
 
+pub mod param;
 pub mod population;
 pub mod variants;
 
+pub use param::ParamId;
 pub use population::{Distribution, Draw, Member, ModeParam, Population};
 pub use variants::Variants;
 

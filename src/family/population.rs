@@ -11,7 +11,7 @@ use rand_distr::{Distribution as _, StandardNormal};
 
 use crate::{
     error::Result,
-    family::{Family, ModeChange},
+    family::{Family, ModeChange, ParamId},
     lti::{ModalModel, ModalTerm, Zpk},
 };
 
@@ -179,8 +179,8 @@ pub struct Population {
 pub struct Member {
     /// Index (also its generator stream).
     pub index: usize,
-    /// What was drawn: `(name, value)`.
-    pub params: Vec<(String, f64)>,
+    /// What was drawn.
+    pub params: Vec<(ParamId, f64)>,
     /// The plant, or why the draw gives none.
     pub plant: Result<Zpk>,
 }
@@ -188,7 +188,7 @@ pub struct Member {
 impl Population {
     /// What member `index` draws, without building its plant (as [`Population::member`]
     /// names them): for checking a recorded member against the seed.
-    pub fn params(&self, index: usize) -> Vec<(String, f64)> {
+    pub fn params(&self, index: usize) -> Vec<(ParamId, f64)> {
         if let Some(v) = &self.variants {
             return v.params(index);
         }
@@ -244,27 +244,33 @@ enum Sampled {
 }
 
 /// Draw `d`'s values from `rng` and name them into `params`.
-fn sample(d: &Draw, rng: &mut ChaCha8Rng, params: &mut Vec<(String, f64)>) -> Sampled {
+fn sample(d: &Draw, rng: &mut ChaCha8Rng, params: &mut Vec<(ParamId, f64)>) -> Sampled {
     match d {
         Draw::Mode { mode, param, dist } => {
             let v = dist.sample(rng);
-            params.push((format!("mode{mode}.{}", param.key()), v));
+            params.push((
+                ParamId::Mode {
+                    mode: *mode,
+                    param: *param,
+                },
+                v,
+            ));
             Sampled::Value(v)
         }
         Draw::Gain(dist) => {
             let v = dist.sample(rng);
-            params.push(("gain".into(), v));
+            params.push((ParamId::Gain, v));
             Sampled::Value(v)
         }
         Draw::Resonance { hz, zeta } => {
             let (h, z) = (hz.sample(rng), zeta.sample(rng));
-            params.push(("resonance.hz".into(), h));
-            params.push(("resonance.zeta".into(), z));
+            params.push((ParamId::ResonanceHz, h));
+            params.push((ParamId::ResonanceZeta, z));
             Sampled::Pair(h, z)
         }
         Draw::Delay { min, max } => {
             let k = rng.random_range(*min as u64..=*max as u64) as usize;
-            params.push(("delay".into(), k as f64));
+            params.push((ParamId::Delay, k as f64));
             Sampled::Delay(k)
         }
     }
@@ -294,7 +300,7 @@ fn draw_one(
     rng: &mut ChaCha8Rng,
     fam: &mut Family,
     extra: &mut Zpk,
-    params: &mut Vec<(String, f64)>,
+    params: &mut Vec<(ParamId, f64)>,
     fs: f64,
 ) -> Result<()> {
     let s = sample(d, rng, params);

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     error::{Error, Result},
-    family::{Family, ModeChange},
+    family::{Family, ModeChange, ParamId},
 };
 
 /// The tables, in percent (`-2` is 2 % lower; `-200` flips a modal gain's sign).
@@ -107,14 +107,14 @@ impl Variants {
     }
 
     /// What member `i` is, as `(name, value)` pairs: its rows and its loop-gain change.
-    pub fn params(&self, i: usize) -> Vec<(String, f64)> {
+    pub fn params(&self, i: usize) -> Vec<(ParamId, f64)> {
         self.rows(i).map_or_else(Vec::new, |r| {
             vec![
-                ("hz_row".into(), (r.hz + 1) as f64),
-                ("zeta_row".into(), (r.zeta + 1) as f64),
-                ("gain_row".into(), (r.gain + 1) as f64),
+                (ParamId::HzRow, (r.hz + 1) as f64),
+                (ParamId::ZetaRow, (r.zeta + 1) as f64),
+                (ParamId::GainRow, (r.gain + 1) as f64),
                 (
-                    "loop_gain_percent".into(),
+                    ParamId::LoopGainPercent,
                     self.loop_gain_percent[r.loop_gain],
                 ),
             ]

@@ -49,7 +49,7 @@ pub struct MemberResult {
     /// Index.
     pub index: usize,
     /// What was drawn.
-    pub params: Vec<(String, f64)>,
+    pub params: Vec<(crate::family::ParamId, f64)>,
     /// Swept, unstable, or invalid.
     pub status: MemberStatus,
     /// Minimum `ta` over the sweep per architecture (`NotSettled`: never settles).

@@ -86,7 +86,7 @@ impl AdaptReport {
     pub fn new(r: &AdaptResult, noise: f64) -> Self {
         Self {
             noise,
-            names: r.names.clone(),
+            names: r.names.iter().map(|p| p.key()).collect(),
             nominal: r.nominal.clone(),
             truth: r.truth.clone(),
             fixed_ta_samples: r.fixed.as_ref().map(|v| samples(v)),

@@ -121,7 +121,7 @@ impl PopulationReport {
                         MemberStatus::Swept => "not settled".to_string(),
                         ref s => status(s),
                     },
-                    params: m.params.clone(),
+                    params: crate::family::param::keyed(&m.params),
                 }
             })
             .collect();
@@ -141,7 +141,7 @@ impl PopulationReport {
                     .iter()
                     .map(|m| MemberReport {
                         index: m.index,
-                        params: m.params.clone(),
+                        params: crate::family::param::keyed(&m.params),
                         status: status(&m.status),
                         min_samples: m.min.map(SettleTime::samples),
                         at_td_samples: m.at_value.map(SettleTime::samples),

@@ -125,7 +125,7 @@ impl ShardMember {
     pub fn new(m: &MemberResult) -> Self {
         Self {
             index: m.index,
-            params: m.params.clone(),
+            params: crate::family::param::keyed(&m.params),
             status: match &m.status {
                 MemberStatus::Swept => ShardStatus::Swept,
                 MemberStatus::Unstable => ShardStatus::Unstable,
@@ -136,11 +136,12 @@ impl ShardMember {
         }
     }
 
-    /// Back to a member's results.
-    pub fn result(&self) -> MemberResult {
+    /// Back to a member's results, with its parameters as the population draws them
+    /// (the shard's, once [`Merger`] checked them against the seed).
+    pub fn result(&self, params: Vec<(crate::family::ParamId, f64)>) -> MemberResult {
         MemberResult {
             index: self.index,
-            params: self.params.clone(),
+            params,
             status: match &self.status {
                 ShardStatus::Swept => MemberStatus::Swept,
                 ShardStatus::Unstable => MemberStatus::Unstable,
@@ -158,7 +159,7 @@ impl ShardMember {
 /// settling.
 fn consistent(study: &Study, m: &ShardMember) -> Result<(), String> {
     if let Some(pop) = study.population() {
-        let drawn = pop.params(m.index);
+        let drawn = crate::family::param::keyed(&pop.params(m.index));
         if drawn != m.params {
             return Err(format!(
                 "its parameters {:?} are not what the seed draws for it ({drawn:?}): the shard \
@@ -268,7 +269,12 @@ impl<'a> Merger<'a> {
                     m.index
                 ));
             }
-            *slot = Some(m.result());
+            let params = self
+                .study
+                .population()
+                .map(|p| p.params(m.index))
+                .unwrap_or_default();
+            *slot = Some(m.result(params));
         }
         Ok(())
     }

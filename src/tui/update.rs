@@ -495,7 +495,7 @@ pub fn open_member(app: &mut App, index: usize) {
         .map(|m| {
             m.params
                 .iter()
-                .map(|(p, v)| format!("{p} = {v}"))
+                .map(|(p, v)| format!("{p} = {}", super::format::sig5(*v)))
                 .collect::<Vec<_>>()
                 .join(", ")
         })

@@ -227,14 +227,14 @@ fn counts(
     counts
 }
 
-/// What member `index` drew, as `mode0.hz 139.05, gain 1.02`.
+/// What member `index` drew, as `mode 0 Hz 139.05, gain × 1.02`.
 pub(crate) fn drawn(study: &crate::study::Study, index: usize) -> String {
     study
         .population_member(index)
         .map_or_else(String::new, |m| {
             m.params
                 .iter()
-                .map(|(name, v)| format!("{} {}", crate::report::printable(name), super::sig5(*v)))
+                .map(|(name, v)| format!("{name} {}", super::sig5(*v)))
                 .collect::<Vec<_>>()
                 .join(", ")
         })
