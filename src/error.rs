@@ -62,6 +62,17 @@ fn round_up(x: f64) -> f64 {
     (x / scale).ceil() * scale
 }
 
+impl Error {
+    /// The budget a refused run needs (its estimate rounded up to two significant
+    /// digits), for front ends that can offer to raise it.
+    pub fn budget_needed(&self) -> Option<f64> {
+        match self {
+            Error::OverBudget { work, .. } => Some(round_up(*work)),
+            _ => None,
+        }
+    }
+}
+
 /// Result alias of the core.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -173,8 +184,8 @@ pub enum Error {
     #[error(
         "{what} would take about {work:.2e} multiply-adds ({members} members × \
          {per_member:.2e} each, estimated from the first ones), above the budget of \
-         {budget:.2e} (about a minute on two cores); ask for fewer members, or raise the \
-         budget with --budget {}",
+         {budget:.2e}{}; ask for fewer members, or raise the budget to {}",
+        if *budget == crate::limits::WORK_BUDGET { " (about a minute on two cores)" } else { "" },
         Short(round_up(*work))
     )]
     OverBudget {

@@ -213,7 +213,12 @@ fn a_run_over_the_work_budget_is_refused_before_it_starts() {
     let o = run(&["--batch", "disk-drive", "--budget", "1e6"]);
     refused(&o, &["above the budget of 1.00e6"]);
     let e = err(&o);
-    let raise = e.rsplit("--budget ").next().unwrap().trim();
+    let raise = e
+        .rsplit("--budget ")
+        .next()
+        .unwrap()
+        .trim()
+        .trim_end_matches(')');
     let o = run(&["--batch", "disk-drive", "--budget", raise]);
     assert_eq!(o.status.code(), Some(0), "{}", err(&o));
     refused(

@@ -157,7 +157,7 @@ fn write(out: &mut dyn Write, text: &str) -> Result<(), BatchError> {
         .collect::<Vec<_>>()
         .join("\n");
     t.push('\n');
-    out.write_all(t.as_bytes()).map_err(|e| io_error(&e))
+    out.write_all(t.as_bytes()).map_err(io_error)
 }
 
 fn single_noise(req: &AdaptRequest) -> Result<f64, BatchError> {
@@ -172,7 +172,7 @@ fn single_noise(req: &AdaptRequest) -> Result<f64, BatchError> {
 fn json(v: &serde_json::Value) -> Result<String, BatchError> {
     report::json::to_string_pretty(v)
         .map(|s| format!("{s}\n"))
-        .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))
+        .map_err(BatchError::json)
 }
 
 /// The work of `runs` runs (the most expensive noise level's, each) within `budget`.

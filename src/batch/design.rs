@@ -60,10 +60,10 @@ pub fn run(
         Format::Table => reports.iter().map(table).collect::<Vec<_>>().join("\n"),
         Format::Json => report::json::to_string_pretty(&reports)
             .map(|s| format!("{s}\n"))
-            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?,
+            .map_err(BatchError::json)?,
         Format::Csv => report::csv::design_string(&reports),
     };
-    out.write_all(text.as_bytes()).map_err(|e| io_error(&e))
+    out.write_all(text.as_bytes()).map_err(io_error)
 }
 
 /// The objective of a point, in samples and ms.

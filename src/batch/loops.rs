@@ -307,5 +307,5 @@ pub fn print(
         .filter(|r| r.cl.as_ref().is_none_or(|cl| cl.unstable_pole.is_some()))
         .count();
     let _ = writeln!(o, "  {unstable} loop(s) unstable or invalid");
-    out.write_all(o.as_bytes()).map_err(|e| io_error(&e))
+    out.write_all(o.as_bytes()).map_err(io_error)
 }

@@ -149,20 +149,53 @@ pub enum BatchError {
     #[error("{}", join_lines(.0))]
     Presets(Vec<PresetError>),
     /// A computation the core refused, and on what.
-    #[error("{context}: {source}")]
+    #[error("{context}: {source}{hint}")]
     Core {
         /// Preset id (and what was being computed).
         context: String,
         /// The core's reason.
         #[source]
         source: crate::Error,
+        /// What to type instead, when the command line can do something about it (the
+        /// core knows nothing of flags).
+        hint: String,
     },
     /// A golden file that cannot be read or is not a golden.
     #[error("{0}")]
     Golden(String),
-    /// Output or golden files could not be written.
-    #[error("{0}")]
-    Io(String),
+    /// A golden file that cannot be read (its path, and the system's or the reader's
+    /// reason).
+    #[error("{}: the golden of preset {id} {source}; record it with --bless", .path.display())]
+    GoldenUnreadable {
+        /// The golden's path.
+        path: PathBuf,
+        /// Preset id.
+        id: String,
+        /// Why it could not be read.
+        #[source]
+        source: crate::io::ReadError,
+    },
+    /// The set of goldens could not be written or recovered.
+    #[error("{source}; the goldens in {} are unchanged", .dir.display())]
+    GoldenSet {
+        /// The goldens' directory.
+        dir: PathBuf,
+        /// What the set writer reports.
+        #[source]
+        source: crate::io::set::SetError,
+    },
+    /// Output could not be written.
+    #[error("cannot write the output: {0}")]
+    Io(#[source] std::io::Error),
+    /// A result could not be encoded.
+    #[error("cannot encode {what}: {source}")]
+    Encode {
+        /// What was being encoded.
+        what: &'static str,
+        /// The encoder's reason.
+        #[source]
+        source: serde_json::Error,
+    },
     /// seekbench disagreed with itself (a sweep's minimum that direct simulation does
     /// not reproduce): a bug to report, never a result.
     #[error("internal check failed: {0}; please report this with the preset")]
@@ -181,21 +214,35 @@ fn join_lines(errors: &[PresetError]) -> String {
 }
 
 impl BatchError {
-    /// A core failure on preset `context`.
+    /// A core failure on preset `context`, with the command line's way out where it has
+    /// one.
     pub fn core(context: impl Into<String>, source: crate::Error) -> Self {
+        let hint = source
+            .budget_needed()
+            .map(|b| format!(" (--budget {})", crate::error::Short(b)))
+            .unwrap_or_default();
         BatchError::Core {
             context: context.into(),
+            source,
+            hint,
+        }
+    }
+
+    /// JSON that could not be encoded.
+    pub fn json(source: serde_json::Error) -> Self {
+        BatchError::Encode {
+            what: "JSON",
             source,
         }
     }
 }
 
-/// A write error as a [`BatchError`].
-pub(crate) fn io_error(e: &std::io::Error) -> BatchError {
+/// A write error as a [`BatchError`] (a closed reader is its own case).
+pub(crate) fn io_error(e: std::io::Error) -> BatchError {
     if e.kind() == std::io::ErrorKind::BrokenPipe {
         BatchError::BrokenPipe
     } else {
-        BatchError::Io(format!("cannot write the output: {e}"))
+        BatchError::Io(e)
     }
 }
 
@@ -227,7 +274,7 @@ pub fn run(
             for (i, (id, study)) in studies.iter().enumerate() {
                 let study = sweeps::with_method(id, study, opts.method, "--loops")?;
                 if i > 0 {
-                    out.write_all(b"\n").map_err(|e| io_error(&e))?;
+                    out.write_all(b"\n").map_err(io_error)?;
                 }
                 loops::print(id, &study, opts.members, opts.budget, out)?;
             }

@@ -66,11 +66,13 @@ pub fn write(
         index: index(study),
         members: members.iter().map(ShardMember::new).collect(),
     };
-    let text = serde_json::to_string(&file)
-        .map_err(|e| BatchError::Io(format!("cannot encode the shard: {e}")))?;
+    let text = serde_json::to_string(&file).map_err(|source| BatchError::Encode {
+        what: "the shard",
+        source,
+    })?;
     out.write_all(text.as_bytes())
         .and_then(|()| out.write_all(b"\n"))
-        .map_err(|e| io_error(&e))
+        .map_err(io_error)
 }
 
 /// Read shard files and merge them for preset `id` with `count` members.

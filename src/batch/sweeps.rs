@@ -218,13 +218,13 @@ pub fn write(rep: &Report, opts: &Options, out: &mut dyn Write) -> Result<(), Ba
         Format::Json => json(rep)?,
         Format::Csv => report::csv::sweeps_string(rep, all),
     };
-    out.write_all(text.as_bytes()).map_err(|e| io_error(&e))
+    out.write_all(text.as_bytes()).map_err(io_error)
 }
 
 fn json(v: &impl serde::Serialize) -> Result<String, BatchError> {
     report::json::to_string_pretty(v)
         .map(|s| format!("{s}\n"))
-        .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))
+        .map_err(BatchError::json)
 }
 
 /// `--shard` (write one shard's file) or `--merge` (print what one run prints, from
@@ -339,7 +339,7 @@ fn write_populations(
                 })
                 .collect();
             let mut v = Vec::new();
-            report::csv::write_population(&mut v, &rows).map_err(|e| io_error(&e))?;
+            report::csv::write_population(&mut v, &rows).map_err(io_error)?;
             String::from_utf8_lossy(&v).into_owned()
         }
         Format::Json => {
@@ -357,6 +357,6 @@ fn write_populations(
             }))?
         }
     };
-    out.write_all(text.as_bytes()).map_err(|e| io_error(&e))?;
+    out.write_all(text.as_bytes()).map_err(io_error)?;
     Ok(Outcome::Ok)
 }

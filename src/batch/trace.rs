@@ -54,7 +54,7 @@ pub fn trace(
     } else {
         seek_report::write_csv(out, &header, &seek)
     };
-    written.map_err(|e| io_error(&e))
+    written.map_err(io_error)
 }
 
 #[derive(Serialize)]
@@ -128,9 +128,8 @@ pub fn frequency(
         cli_phase_deg: deg(&fr.tracking.cli),
     };
     if format == Format::Json {
-        let text = crate::report::json::to_string(&doc)
-            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
-        return writeln!(out, "{text}").map_err(|e| io_error(&e));
+        let text = crate::report::json::to_string(&doc).map_err(BatchError::json)?;
+        return writeln!(out, "{text}").map_err(io_error);
     }
     let mut w = std::io::BufWriter::new(out);
     let rows = (|| -> std::io::Result<()> {
@@ -161,5 +160,5 @@ pub fn frequency(
         }
         w.flush()
     })();
-    rows.map_err(|e| io_error(&e))
+    rows.map_err(io_error)
 }

@@ -40,6 +40,26 @@ pub struct Case {
     pub plant: Zpk,
 }
 
+/// The settle band, in the units the bench gave it: settle times are judged on its
+/// fraction of the move, β, and it is shown in its own units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SettleBand {
+    /// A fraction β of the move: `|y − D| ≤ β·|D|`.
+    Relative(f64),
+    /// A half-width in output units: `|y − D| ≤ width` (β = width/|D|).
+    Absolute(f64),
+}
+
+impl SettleBand {
+    /// β, the band as a fraction of a move of `distance`.
+    pub fn fraction(self, distance: f64) -> f64 {
+        match self {
+            SettleBand::Relative(beta) => beta,
+            SettleBand::Absolute(width) => width / distance.abs(),
+        }
+    }
+}
+
 /// The parts of a study, before validation (what a bench file describes).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyParts {
@@ -57,11 +77,8 @@ pub struct StudyParts {
     pub profile: Profile,
     /// Move distance `D`.
     pub distance: f64,
-    /// Settle band β (fraction of the move).
-    pub band: f64,
-    /// True when the bench gave the band in output units (`Absolute(…)`): it is shown in
-    /// those units, `β·|D|`, beside its fraction of the move.
-    pub band_absolute: bool,
+    /// The settle band, in the units the bench gave it.
+    pub band: SettleBand,
     /// Sweep values (normalized units), long to short.
     pub sweep_values: Vec<f64>,
     /// What the sweep values mean.
@@ -173,24 +190,24 @@ impl Study {
 
     /// Settle band β (fraction of the move).
     pub fn band(&self) -> f64 {
-        self.parts.band
+        self.parts.band.fraction(self.parts.distance)
     }
 
     /// The band's half-width in output units, `β·|D|`.
     pub fn band_width(&self) -> f64 {
-        self.parts.band * self.parts.distance.abs()
+        self.band() * self.parts.distance.abs()
     }
 
     /// True when the bench gave the band in output units.
     pub fn band_is_absolute(&self) -> bool {
-        self.parts.band_absolute
+        matches!(self.parts.band, SettleBand::Absolute(_))
     }
 
     /// The band in words, in the units the bench gave it: `±5 % of the move`, or
     /// `±0.1 (output units; 1 % of the move)`.
     pub fn band_label(&self) -> String {
-        let pct = crate::error::Short(100.0 * self.parts.band);
-        if self.parts.band_absolute {
+        let pct = crate::error::Short(100.0 * self.band());
+        if self.band_is_absolute() {
             format!(
                 "±{} (output units; {pct} % of the move)",
                 crate::error::Short(self.band_width())
@@ -236,9 +253,8 @@ impl Study {
     /// trajectory's duration).
     pub fn with_band(&self, band: f64) -> Result<Study> {
         let mut parts = self.parts.clone();
-        parts.band = band;
         // A band chosen in the bench is a fraction of the move.
-        parts.band_absolute = false;
+        parts.band = SettleBand::Relative(band);
         Study::new(parts)
     }
 
@@ -270,7 +286,7 @@ impl Study {
         Trajectory {
             profile: p.profile,
             distance: p.distance,
-            duration: of.duration(v, p.time_unit, p.profile, p.band),
+            duration: of.duration(v, p.time_unit, p.profile, self.band()),
         }
     }
 
@@ -369,7 +385,7 @@ impl Study {
     /// trajectory, so the settle time equals the sweep's at grid points.
     pub fn seek(&self, case: usize, arch: Arch, v: f64) -> Result<Seek> {
         let p = &self.parts;
-        validate::seek_value(v, p.time_unit, p.sweep_of, p.profile, p.band)?;
+        validate::seek_value(v, p.time_unit, p.sweep_of, p.profile, self.band())?;
         let cl = self.case_loop(case)?;
         Ok(self.seek_on(&cl, arch, v))
     }
@@ -379,7 +395,7 @@ impl Study {
     pub fn at_band_edge(&self, case: usize, arch: Arch, v: f64) -> Result<bool> {
         let s = self.seek(case, arch, v)?;
         Ok(s.settle.is_settled()
-            && seek::decided_at_band_edge(&s.signals.y, self.parts.distance, self.parts.band))
+            && seek::decided_at_band_edge(&s.signals.y, self.parts.distance, self.band()))
     }
 
     /// For every settled point of `sweep`, whether it is decided at the band edge; per
@@ -406,7 +422,7 @@ impl Study {
             &cl.sim,
             arch,
             &traj,
-            self.parts.band,
+            self.band(),
             &horizon,
         );
         if !cl.is_stable() {
@@ -418,7 +434,7 @@ impl Study {
                 &horizon,
                 &bound,
                 &traj,
-                self.parts.band * self.parts.distance.abs(),
+                self.band() * self.parts.distance.abs(),
             );
             if s.settle.unconfirmed().is_some() {
                 s.settle = self.settle_extended(cl, arch, &traj, &horizon, &bound);
@@ -443,20 +459,13 @@ impl Study {
             samples: crate::limits::HORIZON_CAP * HORIZON_EXTENSION,
             ..*horizon
         };
-        let s = seek::run(
-            &self.parts.design,
-            &cl.sim,
-            arch,
-            traj,
-            self.parts.band,
-            &long,
-        );
+        let s = seek::run(&self.parts.design, &cl.sim, arch, traj, self.band(), &long);
         confirmed(
             s.settle,
             &long,
             bound,
             traj,
-            self.parts.band * self.parts.distance.abs(),
+            self.band() * self.parts.distance.abs(),
         )
     }
 

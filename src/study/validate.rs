@@ -74,7 +74,13 @@ pub(crate) fn distance(d: f64) -> Result<f64> {
 
 /// The sweep values of a study: see [`sweep_values`].
 fn sweep(p: &StudyParts) -> Result<()> {
-    sweep_values(&p.sweep_values, p.time_unit, p.sweep_of, p.profile, p.band)
+    sweep_values(
+        &p.sweep_values,
+        p.time_unit,
+        p.sweep_of,
+        p.profile,
+        p.band.fraction(p.distance),
+    )
 }
 
 /// Sweep values: nonempty, within the point limit, long to short, the shortest at least
@@ -242,7 +248,7 @@ pub(crate) fn study(p: &StudyParts) -> Result<()> {
     }
     sample_rate(p.fs)?;
     time_unit(p.time_unit)?;
-    band(p.band)?;
+    band(p.band.fraction(p.distance))?;
     distance(p.distance)?;
     sweep(p)?;
     cases(p)?;

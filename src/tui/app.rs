@@ -344,7 +344,7 @@ impl App {
         }
         let count = pop.count;
         if let Err(e) = PopulationRun::new(&r.study, &pop).within(count, self.budget) {
-            let why = e.to_string();
+            let why = refusal(&e);
             self.status = Some(format!("population: {why}"));
             r.population_refused = Some(why);
             return;
@@ -383,14 +383,13 @@ impl App {
         let count = r.study.design_members();
         let work = RobustSearch::new(&r.study).work(count);
         if work > self.budget {
-            let why = crate::Error::OverBudget {
+            let why = refusal(&crate::Error::OverBudget {
                 what: "the robust design".into(),
                 members: count,
                 per_member: work / count.max(1) as f64,
                 work,
                 budget: self.budget,
-            }
-            .to_string();
+            });
             self.status = Some(format!("design: {why}"));
             r.design_refused = Some(why);
             return;
@@ -495,3 +494,14 @@ pub const ADAPT_NOISE: f64 = 1e-3;
 /// Populations up to this many members × sweep points run at once (about 20 ms on the
 /// disk drive's 1000 members); larger ones on a background thread, the bench live.
 pub const INLINE_MEMBER_POINTS: usize = 100_000;
+
+/// A refused run in words, with how to start the bench so that it runs.
+fn refusal(e: &crate::Error) -> String {
+    match e.budget_needed() {
+        Some(b) => format!(
+            "{e} (start the bench with --budget {})",
+            crate::error::Short(b)
+        ),
+        None => e.to_string(),
+    }
+}

@@ -60,13 +60,13 @@ fn golden_dir(dir: &Path) -> Result<(), BatchError> {
     }
 }
 
-fn set_error(dir: &Path, e: &SetError) -> BatchError {
+fn set_error(dir: &Path, e: SetError) -> BatchError {
     match e {
         SetError::Busy(_) => BatchError::Golden(e.to_string()),
-        _ => BatchError::Io(format!(
-            "{e}; the goldens in {} are unchanged",
-            dir.display()
-        )),
+        _ => BatchError::GoldenSet {
+            dir: dir.to_path_buf(),
+            source: e,
+        },
     }
 }
 
@@ -82,8 +82,7 @@ pub fn bless(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, B
     golden_dir(dir)?;
     let mut items = Vec::with_capacity(rep.presets.len());
     for p in &rep.presets {
-        let text = crate::report::json::to_string_pretty(p)
-            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
+        let text = crate::report::json::to_string_pretty(p).map_err(BatchError::json)?;
         let bytes = format!("{text}\n").into_bytes();
         if bytes.len() as u64 > MAX_GOLDEN_BYTES {
             return Err(BatchError::Golden(format!(
@@ -97,7 +96,7 @@ pub fn bless(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, B
         }
         items.push((file_name(&p.id), bytes));
     }
-    let recovered = set::replace(dir, &items).map_err(|e| set_error(dir, &e))?;
+    let recovered = set::replace(dir, &items).map_err(|e| set_error(dir, e))?;
     say_recovery(dir, recovered.as_ref(), err);
     writeln!(
         err,
@@ -105,18 +104,19 @@ pub fn bless(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, B
         rep.presets.len(),
         dir.display()
     )
-    .map_err(|e| io_error(&e))?;
+    .map_err(io_error)?;
     Ok(Outcome::Ok)
 }
 
 /// Read the golden of preset `id` in `dir` as a JSON tree.
 fn read_golden(dir: &Path, id: &str) -> Result<serde_json::Value, BatchError> {
     let path = path_for(dir, id);
-    let text = crate::io::read_regular(&path, MAX_GOLDEN_BYTES).map_err(|e| {
-        BatchError::Golden(format!(
-            "{}: the golden of preset {id} {e}; record it with --bless",
-            path.display()
-        ))
+    let text = crate::io::read_regular(&path, MAX_GOLDEN_BYTES).map_err(|source| {
+        BatchError::GoldenUnreadable {
+            path: path.clone(),
+            id: id.to_string(),
+            source,
+        }
     })?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
         BatchError::Golden(format!("{}: not a seekbench golden: {e}", path.display()))
@@ -137,12 +137,11 @@ fn read_golden(dir: &Path, id: &str) -> Result<serde_json::Value, BatchError> {
 /// bless left is finished or discarded first, and said.
 pub fn compare(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome, BatchError> {
     golden_dir(dir)?;
-    let recovered = set::recover(dir).map_err(|e| set_error(dir, &e))?;
+    let recovered = set::recover(dir).map_err(|e| set_error(dir, e))?;
     say_recovery(dir, recovered.as_ref(), err);
     let mut drift = Vec::new();
     for p in &rep.presets {
-        let new = crate::report::json::value(p)
-            .map_err(|e| BatchError::Io(format!("cannot encode JSON: {e}")))?;
+        let new = crate::report::json::value(p).map_err(BatchError::json)?;
         drift.extend(tree::diff(&p.id, &read_golden(dir, &p.id)?, &new));
     }
     let outcome = if drift.is_empty() {

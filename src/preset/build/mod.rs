@@ -26,7 +26,7 @@ use super::{
 use crate::{
     error::Error,
     inverse::{Design, DesignOptions, Method},
-    study::{Case, Study, StudyParts, SweepOf, validate},
+    study::{Case, SettleBand, Study, StudyParts, SweepOf, validate},
 };
 use plant::Ctx;
 
@@ -148,7 +148,7 @@ pub fn build(b: &Bench) -> R<Study> {
         "trajectory.distance",
         validate::distance(b.trajectory.distance()),
     )?;
-    let (band, band_absolute) = settle_band(b.settle_band, distance)?;
+    let band = settle_band(b.settle_band, distance)?;
     let sweep_of = match b.sweep.of {
         SweepKind::DesiredSettle => SweepOf::DesiredSettle,
         SweepKind::Duration => SweepOf::Duration,
@@ -156,7 +156,13 @@ pub fn build(b: &Bench) -> R<Study> {
     let sweep_values = sweep_values(&b.sweep)?;
     rule(
         "sweep",
-        validate::sweep_values(&sweep_values, time_unit, sweep_of, profile, band),
+        validate::sweep_values(
+            &sweep_values,
+            time_unit,
+            sweep_of,
+            profile,
+            band.fraction(distance),
+        ),
     )?;
     let nominal = ctx.nominal("nominal", &b.nominal)?;
     let comp = ctx.compensator(&b.compensator)?;
@@ -198,7 +204,6 @@ pub fn build(b: &Bench) -> R<Study> {
             profile,
             distance,
             band,
-            band_absolute,
             sweep_values,
             sweep_of,
             family: nominal.1,
@@ -210,12 +215,12 @@ pub fn build(b: &Bench) -> R<Study> {
     )
 }
 
-/// The band as a fraction of the move, and whether the bench gave it in output units.
-fn settle_band(spec: BandSpec, distance: f64) -> R<(f64, bool)> {
+/// The band in the units the bench gave it, validated as a fraction of the move.
+fn settle_band(spec: BandSpec, distance: f64) -> R<SettleBand> {
     match spec {
-        BandSpec::Fraction(beta) | BandSpec::Given(Band::Relative(beta)) => {
-            Ok((rule("settle_band", validate::band(beta))?, false))
-        }
+        BandSpec::Fraction(beta) | BandSpec::Given(Band::Relative(beta)) => Ok(
+            SettleBand::Relative(rule("settle_band", validate::band(beta))?),
+        ),
         BandSpec::Given(Band::Absolute(width)) => {
             let path = "settle_band.Absolute";
             finite(path, width)?;
@@ -238,7 +243,8 @@ fn settle_band(spec: BandSpec, distance: f64) -> R<(f64, bool)> {
                     ),
                 ));
             }
-            Ok((rule(path, validate::band(beta))?, true))
+            rule(path, validate::band(beta))?;
+            Ok(SettleBand::Absolute(width))
         }
     }
 }
