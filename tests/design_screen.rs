@@ -15,7 +15,6 @@ use seekbench::{
         app::{App, PresetEntry, Screen},
         effects,
         keymap::message_for,
-        update::update,
         view,
     },
 };
@@ -60,7 +59,7 @@ fn key_6_shows_the_design_the_core_computes() {
     key(&mut a, '6');
     assert_eq!(a.ui.screen, Screen::Design);
     let r = a.results.as_ref().unwrap();
-    let shown = r.design.as_ref().expect("a small design runs at once");
+    let shown = r.design.done().expect("a small design runs at once");
     let direct = seekbench::robust::RobustSearch::new(&r.study).run(40);
     assert_eq!(shown, &direct);
     let screen = text(&a, 150, 36);
@@ -88,14 +87,14 @@ fn a_large_design_runs_in_the_background_and_a_new_band_cancels_it() {
     key(&mut a, '}');
     let band = a.results.as_ref().unwrap().study.band();
     let mut polls = 0;
-    while a.results.as_ref().unwrap().design.is_none() {
+    while a.results.as_ref().unwrap().design.done().is_none() {
         a.poll_jobs();
         std::thread::sleep(std::time::Duration::from_millis(20));
         polls += 1;
         assert!(polls < 30_000, "the design never finished");
     }
     let r = a.results.as_ref().unwrap();
-    let d = r.design.as_ref().unwrap();
+    let d = r.design.done().unwrap();
     assert_eq!(d.members, 1000);
     assert_eq!(r.study.band(), band);
     assert_eq!(d, &seekbench::robust::RobustSearch::new(&r.study).run(1000));
@@ -171,4 +170,19 @@ fn a_population_member_opened_as_a_case_shows_its_truth_on_the_adapt_screen() {
     let drawn = r.study.population_member(index).unwrap().params;
     assert_eq!(truth, vec![drawn[0].1]);
     assert!(text(&a, 150, 40).contains("truth mode 0 Hz"));
+}
+
+/// A message as the run loop handles it: `update`, then the screen's work it asks for
+/// (other effects are returned to the test, which performs them or not).
+fn update(
+    a: &mut App,
+    m: seekbench::tui::keymap::Message,
+) -> Option<seekbench::tui::update::Effect> {
+    match seekbench::tui::update::update(a, m) {
+        Some(seekbench::tui::update::Effect::ScreenWork) => {
+            seekbench::tui::effects::perform(a, seekbench::tui::update::Effect::ScreenWork);
+            None
+        }
+        other => other,
+    }
 }

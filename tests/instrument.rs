@@ -22,7 +22,7 @@ use seekbench::{
         app::{App, Overlay, PresetEntry, Screen, Signal, Zoom},
         effects,
         keymap::{Message, message_for},
-        update::{Effect, prompt_key, update},
+        update::{Effect, prompt_key},
         view,
     },
 };
@@ -467,7 +467,7 @@ fn the_worst_member_shows_what_it_drew() {
         .as_ref()
         .unwrap()
         .population
-        .as_ref()
+        .done()
         .unwrap()
         .result
         .worst(Arch::Pi)
@@ -549,5 +549,17 @@ fn snapshots_of_every_new_view() {
                 insta::assert_snapshot!(format!("{name}_{mode}_{w}x{h}"), t.backend());
             }
         }
+    }
+}
+
+/// A message as the run loop handles it: `update`, then the screen's work it asks for
+/// (other effects are returned to the test, which performs them or not).
+fn update(a: &mut App, m: Message) -> Option<seekbench::tui::update::Effect> {
+    match seekbench::tui::update::update(a, m) {
+        Some(seekbench::tui::update::Effect::ScreenWork) => {
+            seekbench::tui::effects::perform(a, seekbench::tui::update::Effect::ScreenWork);
+            None
+        }
+        other => other,
     }
 }

@@ -22,9 +22,7 @@ use seekbench::{
         ScriptedEvents,
         app::{App, ArchView, Focus, Overlay, PresetEntry, Screen, Zoom},
         keymap::{Message, message_for},
-        run_app,
-        update::update,
-        view,
+        run_app, view,
         widgets::plot::Markers,
     },
 };
@@ -503,7 +501,12 @@ mod disk {
         }
         assert!(!a.is_busy());
         let r = a.results.as_ref().unwrap();
-        let got = r.population.clone().expect("the population landed").result;
+        let got = r
+            .population
+            .done()
+            .cloned()
+            .expect("the population landed")
+            .result;
         let pop = r.study.population().cloned().unwrap();
         let inline = seekbench::population::PopulationRun::new(&r.study, &pop)
             .run(pop.count, a.selection.sweep_index);
@@ -512,7 +515,7 @@ mod disk {
         // A band change (here from the seek screen) drops the result.
         update(&mut a, key('1'));
         update(&mut a, key('}'));
-        assert!(a.results.as_ref().unwrap().population.is_none() && !a.is_busy());
+        assert!(a.results.as_ref().unwrap().population.done().is_none() && !a.is_busy());
     }
 
     /// A superseded population job stops at its next member: after the cancel, no more
@@ -642,7 +645,8 @@ fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
         .as_ref()
         .unwrap()
         .population
-        .clone()
+        .done()
+        .cloned()
         .expect("the population ran")
         .result;
     assert_eq!(pop.members.len(), 1000);
@@ -751,17 +755,17 @@ fn a_population_over_the_work_budget_is_not_started_and_says_why() {
     a.budget = 1e6;
     update(&mut a, Message::Show(Screen::Population));
     let r = a.results.as_ref().unwrap();
-    assert!(r.population.is_none() && !a.is_busy());
-    let why = r.population_refused.clone().unwrap();
+    assert!(r.population.done().is_none() && !a.is_busy());
+    let why = r.population.refused().unwrap().to_string();
     assert!(why.contains("above the budget of 1.00e6"), "{why}");
     assert!(a.status.as_deref().unwrap().contains("budget"));
     let screen = text(&render(&a, 140, 45));
     assert!(screen.contains("The population was not run"), "{screen}");
     // Raised, it runs.
     a.budget = seekbench::limits::WORK_BUDGET;
-    a.results.as_mut().unwrap().population_refused = None;
+    a.results.as_mut().unwrap().population = seekbench::tui::results::Work::NotRun;
     update(&mut a, Message::Show(Screen::Population));
-    assert!(a.results.as_ref().unwrap().population.is_some());
+    assert!(a.results.as_ref().unwrap().population.done().is_some());
 }
 
 #[test]
@@ -911,14 +915,7 @@ fn markers_cycle_only_where_they_stay_distinct() {
 fn the_population_summary_follows_td() {
     let mut a = app(true, false);
     update(&mut a, Message::Show(Screen::Population));
-    let first = a
-        .results
-        .as_ref()
-        .unwrap()
-        .population
-        .as_ref()
-        .unwrap()
-        .index;
+    let first = a.results.as_ref().unwrap().population.done().unwrap().index;
     assert_eq!(first, a.selection.sweep_index);
     update(&mut a, Message::LongerSweepValue);
     // Inline (1000 members) or in the background: wait for the job if there is one.
@@ -927,7 +924,7 @@ fn the_population_summary_follows_td() {
         a.poll_jobs();
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let p = a.results.as_ref().unwrap().population.as_ref().unwrap();
+    let p = a.results.as_ref().unwrap().population.done().unwrap();
     assert_eq!(p.index, a.selection.sweep_index);
     assert_ne!(p.index, first);
     let screen = text(&render(&a, 140, 45));
@@ -988,4 +985,16 @@ fn ascii_mode_spells_symbols_in_ascii() {
     a.status = Some("uninvertible zeros (|z| ≥ 0.99) × 2".into());
     let screen = text(&render(&a, 140, 45));
     assert!(screen.contains("(|z| >= 0.99) x 2"), "{screen}");
+}
+
+/// A message as the run loop handles it: `update`, then the screen's work it asks for
+/// (other effects are returned to the test, which performs them or not).
+fn update(a: &mut App, m: Message) -> Option<seekbench::tui::update::Effect> {
+    match seekbench::tui::update::update(a, m) {
+        Some(seekbench::tui::update::Effect::ScreenWork) => {
+            seekbench::tui::effects::perform(a, seekbench::tui::update::Effect::ScreenWork);
+            None
+        }
+        other => other,
+    }
 }

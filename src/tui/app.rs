@@ -6,7 +6,11 @@ use std::path::PathBuf;
 
 pub use super::modes::{ArchView, Focus, Overlay, Pinned, Prompt, Screen, Signal, Zoom};
 pub use super::results::Selection;
-use super::{jobs::Jobs, results::Results, widgets::plot::Markers};
+use super::{
+    jobs::Jobs,
+    results::{Results, Work},
+    widgets::plot::Markers,
+};
 use crate::{adapt::Adaptation, population::PopulationRun, robust::RobustSearch};
 use crate::{
     preset::{Origin, PresetError, Source},
@@ -264,7 +268,6 @@ impl App {
                 self.selection = r.fit(self.selection);
                 self.results = Some(r);
                 self.cursor.k = self.cursor.k.min(self.seek_len().saturating_sub(1));
-                self.ensure_screen_work();
             }
             Err(e) => {
                 self.results = None;
@@ -330,27 +333,24 @@ impl App {
         let Some(r) = self.results.as_mut() else {
             return;
         };
-        if r.population.as_ref().is_some_and(|p| p.index == index) {
-            return;
-        }
-        if self.jobs.population().is_some_and(|(_, i)| i == index) {
-            return;
+        match &r.population {
+            Work::Done(p) if p.index == index => return,
+            Work::Refused(_) => return,
+            Work::Running if self.jobs.population().is_some_and(|(_, i)| i == index) => return,
+            _ => {}
         }
         let Some(pop) = r.study.population().cloned() else {
             return;
         };
-        if r.population_refused.is_some() {
-            return;
-        }
         let count = pop.count;
         if let Err(e) = PopulationRun::new(&r.study, &pop).within(count, self.budget) {
             let why = refusal(&e);
             self.status = Some(format!("population: {why}"));
-            r.population_refused = Some(why);
+            r.population = Work::Refused(why);
             return;
         }
         if count.saturating_mul(r.study.sweep_values().len()) <= INLINE_MEMBER_POINTS {
-            r.population = Some(super::jobs::PopulationDone {
+            r.population = Work::Done(super::jobs::PopulationDone {
                 index,
                 result: PopulationRun::new(&r.study, &pop).run(count, index),
             });
@@ -358,6 +358,7 @@ impl App {
         }
         let study = r.study.clone();
         self.jobs.start_population(study, pop, count, index);
+        r.population = Work::Running;
         self.status = Some(format!("population: running {count} members on all cores…"));
     }
 
@@ -377,7 +378,7 @@ impl App {
         let Some(r) = self.results.as_mut() else {
             return;
         };
-        if r.design.is_some() || r.design_refused.is_some() || self.jobs.design().is_some() {
+        if !matches!(r.design, Work::NotRun) || self.jobs.design().is_some() {
             return;
         }
         let count = r.study.design_members();
@@ -391,15 +392,16 @@ impl App {
                 budget: self.budget,
             });
             self.status = Some(format!("design: {why}"));
-            r.design_refused = Some(why);
+            r.design = Work::Refused(why);
             return;
         }
         let points = r.study.design_space().profiles.len() * r.study.sweep_values().len();
         if count.saturating_mul(points) <= INLINE_MEMBER_POINTS {
-            r.design = Some(RobustSearch::new(&r.study).run(count));
+            r.design = Work::Done(RobustSearch::new(&r.study).run(count));
             return;
         }
         self.jobs.start_design(r.study.clone(), count);
+        r.design = Work::Running;
         self.status = Some(format!("design: running {count} members on all cores…"));
     }
 
@@ -465,18 +467,27 @@ impl App {
                     done.result.members.len()
                 ));
                 if let Some(r) = self.results.as_mut() {
-                    r.population = Some(*done);
+                    r.population = Work::Done(*done);
                 }
                 true
             }
             Some(super::jobs::Finished::Design(done)) => {
                 self.status = Some(format!("design: {} members done", done.members));
                 if let Some(r) = self.results.as_mut() {
-                    r.design = Some(*done);
+                    r.design = Work::Done(*done);
                 }
                 true
             }
             Some(super::jobs::Finished::Failed(why)) => {
+                // The job that stopped is the running one no longer in the jobs.
+                if let Some(r) = self.results.as_mut() {
+                    if matches!(r.population, Work::Running) && self.jobs.population().is_none() {
+                        r.population = Work::Refused(why.clone());
+                    }
+                    if matches!(r.design, Work::Running) && self.jobs.design().is_none() {
+                        r.design = Work::Refused(why.clone());
+                    }
+                }
                 self.status = Some(why);
                 true
             }

@@ -51,8 +51,15 @@ pub fn perform_with(app: &mut App, effect: Effect, writer: WriterFactory) {
                 Err(e) => format!("export failed, nothing written: {e}"),
             });
         }
-        Effect::Reload => reload(app),
-        Effect::Open(path) => open(app, &path),
+        Effect::Reload => {
+            reload(app);
+            app.ensure_screen_work();
+        }
+        Effect::Open(path) => {
+            open(app, &path);
+            app.ensure_screen_work();
+        }
+        Effect::ScreenWork => app.ensure_screen_work(),
     }
 }
 

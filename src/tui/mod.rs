@@ -229,7 +229,9 @@ where
                 }
             }
             None if app.cursor.playing => {
-                update::update(app, Message::Tick);
+                if let Some(effect) = update::update(app, Message::Tick) {
+                    effects::perform(app, effect);
+                }
                 dirty = true;
             }
             None => {}

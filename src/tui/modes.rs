@@ -24,6 +24,12 @@ pub enum Screen {
 }
 
 impl Screen {
+    /// True for the screens whose results are computed on demand (a population, a
+    /// design, seeks that learn), not with the sweep.
+    pub fn has_work(self) -> bool {
+        matches!(self, Screen::Population | Screen::Design | Screen::Adapt)
+    }
+
     /// All screens in key order.
     pub const ALL: [Screen; 7] = [
         Screen::Seek,

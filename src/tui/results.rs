@@ -22,6 +22,38 @@ pub struct Selection {
     pub sweep_index: usize,
 }
 
+/// Work a screen asks for, computed on demand.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Work<T> {
+    /// Not asked for yet (or invalidated by a change of band or method).
+    #[default]
+    NotRun,
+    /// Refused before it started, or failed: why, in words.
+    Refused(String),
+    /// Running in the background (its progress is the job's, in [`super::jobs::Jobs`]).
+    Running,
+    /// Finished.
+    Done(T),
+}
+
+impl<T> Work<T> {
+    /// The result, once finished.
+    pub fn done(&self) -> Option<&T> {
+        match self {
+            Work::Done(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// Why it was refused, if it was.
+    pub fn refused(&self) -> Option<&str> {
+        match self {
+            Work::Refused(why) => Some(why),
+            _ => None,
+        }
+    }
+}
+
 /// Points of the frequency-plot grid.
 pub const FREQ_POINTS: usize = 300;
 
@@ -40,13 +72,9 @@ pub struct Results {
     /// Closed-loop poles of the selected case.
     pub loop_poles: Vec<Complex64>,
     /// The population's results, once the population screen asked for them.
-    pub population: Option<PopulationDone>,
-    /// Why the population was not run (its estimated work is above the budget).
-    pub population_refused: Option<String>,
+    pub population: Work<PopulationDone>,
     /// The robust design, once the design screen asked for it.
-    pub design: Option<crate::robust::RobustDesign>,
-    /// Why the design was not run (its estimated work is above the budget).
-    pub design_refused: Option<String>,
+    pub design: Work<crate::robust::RobustDesign>,
     /// Cases that are population members opened in the bench: (case index, member index).
     pub member_cases: Vec<(usize, usize)>,
     /// Seeks that learn, for (case, sweep index), once the adapt screen asked for them.
@@ -68,11 +96,9 @@ impl Results {
             analysis,
             freq,
             seeks,
-            population_refused: None,
             loop_poles,
-            population: None,
-            design: None,
-            design_refused: None,
+            population: Work::NotRun,
+            design: Work::NotRun,
             adapt: None,
             member_cases: Vec::new(),
         })
@@ -96,8 +122,8 @@ impl Results {
     pub fn with_band(mut self, band: f64, sel: &Selection) -> crate::Result<Results> {
         self.study = self.study.with_band(band)?;
         self.analysis = self.analysis.with_band(&self.study)?;
-        self.population = None;
-        self.design = None;
+        self.population = Work::NotRun;
+        self.design = Work::NotRun;
         self.adapt = None;
         self.reseek(sel)?;
         Ok(self)

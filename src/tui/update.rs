@@ -12,9 +12,14 @@ use super::{
 };
 use crate::inverse::{Arch, Method, PerArch};
 
-/// Work that leaves the process: done by the run loop after `update`.
+/// What `update` asks the run loop to do: work that leaves the process (files) or takes
+/// longer than a key press should (populations, designs, learning seeks). `update` itself
+/// only changes the state in memory.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Effect {
+    /// Start (or run, when small) what the screen on view needs: the population, the
+    /// design, or the seeks that learn.
+    ScreenWork,
     /// Write the current seeks and the sweep to CSV.
     Export,
     /// Re-read the preset files.
@@ -179,8 +184,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         | Message::Restart
         | Message::Tick => cursor(app, msg),
     }
-    app.ensure_screen_work();
-    None
+    app.ui.screen.has_work().then_some(Effect::ScreenWork)
 }
 
 /// The next marker set, where it stays distinct.
@@ -513,7 +517,7 @@ fn open_worst(app: &mut App) {
     let worst = app
         .results
         .as_ref()
-        .and_then(|r| r.population.as_ref())
+        .and_then(|r| r.population.done())
         .and_then(|p| p.result.worst(Arch::Pi))
         .map(|m| m.index);
     match worst {

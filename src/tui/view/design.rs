@@ -35,7 +35,7 @@ use crate::{
 const OPTIMUM_GLYPH: char = 'O';
 
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
-    let Some(d) = r.design.as_ref() else {
+    let Some(d) = r.design.done() else {
         waiting(ctx, r, area, buf);
         return;
     };
@@ -85,7 +85,7 @@ fn waiting(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             r.study.sweep_values().len(),
             job.done()
         )
-    } else if let Some(why) = &r.design_refused {
+    } else if let Some(why) = r.design.refused() {
         format!("The design was not run: {why}.")
     } else {
         "The design has not run (see the status line).".to_string()

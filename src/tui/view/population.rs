@@ -27,7 +27,7 @@ use crate::{
 };
 
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
-    let Some(pop) = r.population.as_ref().map(|p| &p.result) else {
+    let Some(pop) = r.population.done().map(|p| &p.result) else {
         let msg = if let Some((job, _)) = ctx.app.jobs.population() {
             format!(
                 "Running {} members × {} sweep values on all cores; {} done so far. The \
@@ -36,7 +36,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
                 r.study.sweep_values().len(),
                 job.done()
             )
-        } else if let Some(why) = &r.population_refused {
+        } else if let Some(why) = r.population.refused() {
             format!("The population was not run: {why}.")
         } else if r.study.population().is_some() {
             "The population has not run (see the status line).".to_string()
