@@ -246,6 +246,6 @@ fn a_sweep_where_nothing_settles() {
         }
     }
     let rep = PresetReport::new("edge", &s, &Analysis::of(&s).unwrap());
-    let table = seekbench::batch::table::render(&rep);
+    let table = seekbench::report::text::render(&rep);
     assert!(table.contains("not settled anywhere in the sweep"));
 }

@@ -379,7 +379,7 @@ fn a_39_fold_zero_is_one_multiple_root_and_is_named() {
         "{:?}",
         s.warnings()
     );
-    let table = seekbench::batch::table::render(&seekbench::report::PresetReport::new(
+    let table = seekbench::report::text::render(&seekbench::report::PresetReport::new(
         "rigid",
         &s,
         &seekbench::report::Analysis::of(&s).unwrap(),

@@ -4,7 +4,6 @@
 //! - [`sources`]: which presets a run loads.
 //! - [`sweeps`]: the sweep and population runs and their output.
 //! - [`golden`]: recorded reports against a fresh run, and recording them.
-//! - [`table`]: the human-readable table.
 //! - [`trace`]: `--trace` and `--freq`.
 //!
 //! Nothing here touches the terminal: output goes to the writers given, and every result
@@ -18,7 +17,6 @@ pub mod loops;
 pub mod shard;
 pub mod sources;
 pub mod sweeps;
-pub mod table;
 pub mod trace;
 
 use std::{io::Write, path::PathBuf};

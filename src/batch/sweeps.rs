@@ -3,8 +3,9 @@
 use rayon::prelude::*;
 use std::io::Write;
 
-use super::{BatchError, Format, MethodChoice, Options, Outcome, io_error, table};
+use super::{BatchError, Format, MethodChoice, Options, Outcome, io_error};
 use crate::population::PopulationRun;
+use crate::report::text as table;
 use crate::{
     inverse::Method,
     report::{self, Analysis, PopulationReport, PresetReport, Report, UndefinedMethod},

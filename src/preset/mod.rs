@@ -1,10 +1,10 @@
 //! Bench files in RON: schema, strict parsing, validation, and the shipped presets.
 //!
-//! Parsing is strict (`deny_unknown_fields`), then [`build::build`] validates every number.
+//! Parsing is strict (`deny_unknown_fields`), then [`assemble::build`] validates every number.
 //! Every failure names the file, the line and column where RON gives one, the field path
 //! (`cases[1].plant.modes[0].zeta`) and what is wrong in plain words.
 
-pub mod build;
+pub mod assemble;
 pub mod files;
 #[cfg(feature = "fuzzing")]
 #[doc(hidden)]
@@ -19,7 +19,7 @@ use std::{
 use serde_path_to_error::Segment;
 
 pub use crate::limits::MAX_FILE_BYTES;
-pub use build::build;
+pub use assemble::build;
 pub use files::{merge, read_file, resolve, ron_files};
 pub use schema::Bench;
 
@@ -106,7 +106,7 @@ fn with_move(mut b: Bench, i: usize) -> Result<Bench, PresetError> {
             format!("has no move {i}"),
         ));
     };
-    build::rule(&format!("moves[{i}]"), crate::study::validate::distance(d))?;
+    assemble::rule(&format!("moves[{i}]"), crate::study::validate::distance(d))?;
     *b.trajectory.distance_mut() = d;
     // The move first: lists cut long names at their end.
     b.name = format!("Move {}: {}", crate::error::Short(d), b.name);

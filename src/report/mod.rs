@@ -17,6 +17,7 @@ pub mod population;
 pub mod seek;
 mod serde_arch;
 pub mod shard;
+pub mod text;
 
 pub use model::{
     ArchReport, CaseReport, LoopReport, MinimumReport, ModelReport, PresetReport, Report, SCHEMA,

@@ -1,5 +1,12 @@
-//! The human-readable batch table: aligned columns, units in the headers, fixed
-//! precision, "not settled" spelled out.
+//! The human-readable tables of `--batch` (its `table` format): aligned columns, units in
+//! the headers, fixed precision, "not settled" spelled out. Beside the JSON and CSV
+//! writers, from the same report types.
+//!
+//! - this module: the sweep, every method, the population;
+//! - [`design`]: the robust design; [`adapt`]: seeks that learn.
+
+pub mod adapt;
+pub mod design;
 
 use std::fmt::Write;
 

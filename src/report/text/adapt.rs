@@ -1,0 +1,234 @@
+//! Seeks that learn as text (`--batch --adapt`).
+
+use std::fmt::Write as _;
+
+use crate::{
+    error::Short,
+    inverse::Arch,
+    report::{
+        self,
+        adapt::{AdaptReport, PopulationAdaptReport},
+    },
+    study::Study,
+};
+
+fn ta(v: Option<usize>) -> String {
+    v.map_or("n/s".into(), |k| k.to_string())
+}
+
+fn params(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.6}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// One plant: every seek, then the generalization table.
+pub fn seek_table(r: &AdaptReport, s: &Study) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "estimating {} from {} (nominal){}",
+        r.names.join(", "),
+        params(&r.nominal),
+        r.truth
+            .as_ref()
+            .map_or(String::new(), |t| format!("; truth {}", params(t)))
+    );
+    for run in &r.runs {
+        let arch = if run.arch == "pi" {
+            Arch::Pi
+        } else {
+            Arch::Cli
+        };
+        let _ = writeln!(
+            o,
+            "\n{} {}  seek  ta [smp]  oracle  fixed  ‖e‖        {}",
+            arch.name(),
+            run.learner,
+            match run.learner.as_str() {
+                "model" => "estimate used",
+                "shaping" => "tried",
+                _ => "",
+            }
+        );
+        for k in 0..run.ta_samples.len() {
+            let _ = writeln!(
+                o,
+                "         {:>4}  {:>8}  {:>6}  {:>5}  {:<10.3e} {}",
+                k + 1,
+                ta(run.ta_samples[k]),
+                ta(run.oracle_samples[k]),
+                ta(r.fixed_ta_samples[arch].get(k).copied().flatten()),
+                run.error_norm[k],
+                match run.profiles.get(k) {
+                    // The shaping search: the td and profile it tried.
+                    Some(p) => format!("td {} {p}", run.params[k][0]),
+                    None => params(run.params.get(k).map_or(&[][..], Vec::as_slice)),
+                }
+            );
+        }
+        if run.learner == "model" {
+            let _ = writeln!(o, "         final estimate {}", params(&run.final_params));
+        }
+        for n in &run.notes {
+            let _ = writeln!(o, "         note: {n}");
+        }
+    }
+    let _ = writeln!(
+        o,
+        "\nmodel learner within one sample of the oracle at every {} after: PI {}, CLI {} seeks",
+        s.sweep_of().key(),
+        r.seeks_to_oracle.pi.map_or("no".into(), |k| k.to_string()),
+        r.seeks_to_oracle.cli.map_or("no".into(), |k| k.to_string()),
+    );
+    let _ = writeln!(
+        o,
+        "\ngeneralization (no noise), ta [smp]: oracle / fixed / model / ilc\n{:>6}  {:<24} {:<24}",
+        s.sweep_of().key(),
+        "PI",
+        "CLI"
+    );
+    for g in &r.generalization {
+        let cell = |a: Arch| {
+            format!(
+                "{} / {} / {} / {}",
+                ta(g.oracle[a]),
+                ta(g.fixed[a]),
+                ta(g.model[a]),
+                ta(g.ilc[a])
+            )
+        };
+        let _ = writeln!(
+            o,
+            "{:>6}  {:<24} {:<24}",
+            report::fixed(g.value, 2),
+            cell(Arch::Pi),
+            cell(Arch::Cli)
+        );
+    }
+    o
+}
+
+/// Several noise levels, each over its realizations: convergence (the most seeks any
+/// realization needed), the estimate's bias and spread, the worst last-seek gap.
+pub fn noise_table(reports: &[AdaptReport], seeds: usize) -> String {
+    let mut o = String::new();
+    let truth = reports.first().and_then(|r| r.truth.clone());
+    let _ = writeln!(
+        o,
+        "{seeds} noise realizations per level; estimate: mean ± sd over them{}",
+        truth.as_ref().map_or(String::new(), |t| format!(
+            ", bias = mean − truth ({})",
+            params(t)
+        ))
+    );
+    let _ = writeln!(
+        o,
+        "{:>8}  {:>8}  {:>8}  {:<30}  {:<30}  worst last seek − oracle [smp]: PI model/ilc, CLI model/ilc",
+        "noise σ", "PI seeks", "CLI seeks", "PI estimate", "CLI estimate"
+    );
+    for level in reports.chunks(seeds.max(1)) {
+        let worst_seeks = |a: Arch| {
+            level
+                .iter()
+                .map(|r| r.seeks_to_oracle[a])
+                .try_fold(0, |m, k| k.map(|k| m.max(k)))
+                .map_or("no".into(), |k| k.to_string())
+        };
+        let est = |arch: &str| {
+            let v: Vec<f64> = level
+                .iter()
+                .filter_map(|r| {
+                    r.runs
+                        .iter()
+                        .find(|x| x.learner == "model" && x.arch == arch)
+                        .and_then(|x| x.final_params.first().copied())
+                })
+                .collect();
+            if v.is_empty() {
+                return "-".to_string();
+            }
+            let n = v.len() as f64;
+            let mean = v.iter().sum::<f64>() / n;
+            let sd = (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt();
+            let bias = truth
+                .as_ref()
+                .and_then(|t| t.first())
+                .map_or(String::new(), |t| format!(" ({:+.1e})", mean - t));
+            format!("{mean:.4} ± {sd:.1e}{bias}")
+        };
+        let worst_gap = |learner: &str, arch: &str| {
+            level
+                .iter()
+                .filter_map(|r| {
+                    let x = r
+                        .runs
+                        .iter()
+                        .find(|x| x.learner == learner && x.arch == arch)?;
+                    let k = x.ta_samples.len().checked_sub(1)?;
+                    Some(match (x.ta_samples[k], x.oracle_samples[k]) {
+                        (Some(a), Some(b)) => a as i64 - b as i64,
+                        _ => i64::MAX,
+                    })
+                })
+                .max()
+                .map_or("-".into(), |g| {
+                    if g == i64::MAX {
+                        "n/s".into()
+                    } else {
+                        format!("{g:+}")
+                    }
+                })
+        };
+        let _ = writeln!(
+            o,
+            "{:>8}  {:>8}  {:>8}  {:<30}  {:<30}  {} / {}, {} / {}",
+            Short(level[0].noise).to_string(),
+            worst_seeks(Arch::Pi),
+            worst_seeks(Arch::Cli),
+            est("pi"),
+            est("cli"),
+            worst_gap("model", "pi"),
+            worst_gap("ilc", "pi"),
+            worst_gap("model", "cli"),
+            worst_gap("ilc", "cli"),
+        );
+    }
+    o
+}
+
+/// The population's gaps to the oracle, per learner and architecture.
+pub fn population_table(r: &PopulationAdaptReport) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{} members ({} not run); ta − oracle ta [samples], n/s: not settled",
+        r.members,
+        r.skipped.len()
+    );
+    for (title, rows) in [
+        ("last seek, at the run's td", &r.at_value),
+        ("minimum over the sweep (no noise)", &r.at_minimum),
+    ] {
+        let _ = writeln!(
+            o,
+            "\n{title}\n  arch  learner  median    p95  worst  within 1 sample"
+        );
+        for g in rows {
+            let f = |v: Option<i64>| v.map_or("n/s".into(), |x| format!("{x:+}"));
+            let _ = writeln!(
+                o,
+                "  {:<4}  {:<7}  {:>6}  {:>5}  {:>5}  {}/{}",
+                g.arch,
+                g.learner,
+                f(g.median),
+                f(g.p95),
+                f(g.worst),
+                g.within_one,
+                r.members - r.skipped.len()
+            );
+        }
+    }
+    o
+}
