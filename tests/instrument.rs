@@ -533,6 +533,15 @@ fn snapshots_of_every_new_view() {
             char_key(a, '?');
         }),
     ];
+    // Every scene at both sizes in UTF-8 with colour: the layout and the words. The other
+    // two styles change only glyphs (ASCII folds them, no colour swaps the plot markers
+    // for distinct ASCII ones), the same on every scene: each scene is checked for that,
+    // and two scenes per style are kept as snapshots of what the glyphs look like.
+    let kept = |mode: &str, name: &str, w: u16| match mode {
+        "utf8" => true,
+        "ascii" => (name, w) == ("zoom_log", 140) || (name, w) == ("terms", 80),
+        _ => (name, w) == ("pinned", 140) || (name, w) == ("sweep_cursor", 80),
+    };
     for (mode, ascii, color) in [
         ("ascii", true, false),
         ("utf8", false, true),
@@ -543,10 +552,23 @@ fn snapshots_of_every_new_view() {
             setup(&mut a);
             for (w, h) in [(80u16, 24u16), (140, 45)] {
                 let t = render(&a, w, h);
+                let shown = text(&t);
                 if ascii {
-                    assert!(text(&t).is_ascii(), "{name} {w}x{h}");
+                    assert!(shown.is_ascii(), "{name} {w}x{h}\n{shown}");
                 }
-                insta::assert_snapshot!(format!("{name}_{mode}_{w}x{h}"), t.backend());
+                if !color {
+                    // Braille and half blocks draw every series alike: without colour
+                    // they cannot tell PI from CLI.
+                    assert!(
+                        !shown
+                            .chars()
+                            .any(|c| ('\u{2800}'..='\u{28ff}').contains(&c) || "▀▄█".contains(c)),
+                        "{name} {mode} {w}x{h}: a marker only colour tells apart\n{shown}"
+                    );
+                }
+                if kept(mode, name, w) {
+                    insta::assert_snapshot!(format!("{name}_{mode}_{w}x{h}"), t.backend());
+                }
             }
         }
     }

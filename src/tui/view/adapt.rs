@@ -80,7 +80,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     .areas(area);
     per_seek(ctx, result, k, top, buf);
     position(ctx, r, result, k, mid, buf);
-    Paragraph::new(lines)
+    Paragraph::new(ctx.clip(lines, area.width.saturating_sub(2)))
         .block(ctx.block(format!(
             "seek {} of {} ({} {}), noise {} % of the move, {}",
             k + 1,

@@ -68,7 +68,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         },
         r.study.design().method_label(),
     );
-    Paragraph::new(lines)
+    Paragraph::new(ctx.clip(lines, list.width.saturating_sub(2)))
         .block(ctx.block(title))
         .render(list, buf);
 }

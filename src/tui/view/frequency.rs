@@ -143,7 +143,7 @@ fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             ));
         }
     }
-    Paragraph::new(lines).render(inner, buf);
+    Paragraph::new(ctx.clip(lines, inner.width)).render(inner, buf);
 }
 
 /// The loop gains of every case; the current one drawn last, in full colour.

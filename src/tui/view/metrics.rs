@@ -86,7 +86,7 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         sig(r.seek(Arch::Pi).metrics.peak_u_ff)
     )));
     sweep_and_margins(ctx, r, &mut lines);
-    Paragraph::new(lines).render(inner, buf);
+    Paragraph::new(ctx.clip(lines, inner.width)).render(inner, buf);
 }
 
 /// The minimum of the sweep and the loop margins, for the metrics panel.

@@ -93,6 +93,50 @@ impl Ctx<'_> {
     pub fn sym(&self, unicode: &'static str, ascii: &'static str) -> &'static str {
         if self.app.ui.ascii { ascii } else { unicode }
     }
+
+    /// `lines` fitted to `width` columns: a line that does not fit is cut one column
+    /// short and ends with an ellipsis (`…`, `~` in ASCII), so a cut never passes for the
+    /// end of a sentence.
+    pub fn clip<'b>(&self, lines: Vec<Line<'b>>, width: u16) -> Vec<Line<'b>> {
+        let mark = self.sym("…", "~");
+        lines
+            .into_iter()
+            .map(|line| clip_line(line, usize::from(width), mark))
+            .collect()
+    }
+}
+
+/// One line cut to `width` columns with `mark` at the cut (see [`Ctx::clip`]).
+fn clip_line<'b>(line: Line<'b>, width: usize, mark: &'static str) -> Line<'b> {
+    if line.width() <= width {
+        return line;
+    }
+    let room = width.saturating_sub(1);
+    let mut used = 0;
+    let mut spans = Vec::new();
+    let mut last_style = line.style;
+    for span in line.spans {
+        if used >= room {
+            break;
+        }
+        last_style = span.style;
+        let mut text = String::new();
+        for c in span.content.chars() {
+            let w = ratatui::text::Span::raw(c.to_string()).width();
+            if used + w > room {
+                break;
+            }
+            used += w;
+            text.push(c);
+        }
+        spans.push(ratatui::text::Span::styled(text, span.style));
+    }
+    if width > 0 {
+        spans.push(ratatui::text::Span::styled(mark, last_style));
+    }
+    let mut out = Line::from(spans).style(line.style);
+    out.alignment = line.alignment;
+    out
 }
 
 /// Draw the whole bench.

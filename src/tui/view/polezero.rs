@@ -100,7 +100,7 @@ fn framed(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) -> Rect {
             Line::from(items[2].clone()),
             Line::from(items[3].clone()),
         ];
-        Paragraph::new(rows).render(legend, buf);
+        Paragraph::new(ctx.clip(rows, legend.width)).render(legend, buf);
         plot
     } else {
         inner

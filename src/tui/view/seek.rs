@@ -338,5 +338,5 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             )),
         ]));
     }
-    Paragraph::new(lines).render(inner, buf);
+    Paragraph::new(ctx.clip(lines, inner.width)).render(inner, buf);
 }

@@ -120,7 +120,7 @@ fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             ));
         }
     }
-    Paragraph::new(Line::from(spans)).render(inner, buf);
+    Paragraph::new(ctx.clip(vec![Line::from(spans)], inner.width)).render(inner, buf);
 }
 
 /// The title: what is plotted and a legend of exactly what is drawn.
