@@ -4,6 +4,11 @@
 //! - `M`, `C`: real and complex numbers with the arithmetic operators.
 //! - Polynomials in q evaluated on the unit circle, their roots by Newton–Aberth steps at
 //!   full precision, the closed loop simulated as two direct-form difference equations.
+//! - ZPETC's inputs, CLI's from ZPETC applied to the closed loop as a whole (not the
+//!   core's `C⁻¹·G† + G·G†` shortcut).
+//! - Proven on known answers first (`tests/reference.rs`): closed-form ZOH of `1/s²`,
+//!   `1/(s + a)` and a damped oscillator, roots of a polynomial built from its roots, a
+//!   one-zero ZPETC whose output is known in closed form.
 //! - ZOH: `Φ`, `Γ` of `[[A, B], [0, 0]]·T` by a Taylor series with scaling and squaring,
 //!   and the frequency response `C (zI − Φ)⁻¹ Γ` by Gaussian elimination.
 #![allow(
@@ -342,7 +347,8 @@ impl Mat {
         let mut sum = Mat::identity(self.n);
         let mut term = Mat::identity(self.n);
         for k in 1..60 {
-            term = term.mul(&m).scale(&M::f(1.0 / k as f64));
+            // 1/k at full precision (as a double it would round the series to 1e-17).
+            term = term.mul(&m).scale(&(&M::one() / &M::f(k as f64)));
             sum = sum.add(&term);
         }
         for _ in 0..sq {
@@ -466,6 +472,17 @@ pub fn poly_mul(a: &[M], b: &[M]) -> Vec<M> {
     c
 }
 
+/// Sum of real polynomials at full precision, ascending powers.
+pub fn poly_add(a: &[M], b: &[M]) -> Vec<M> {
+    (0..a.len().max(b.len()))
+        .map(|i| match (a.get(i), b.get(i)) {
+            (Some(x), Some(y)) => x + y,
+            (Some(x), None) | (None, Some(x)) => x.clone(),
+            (None, None) => M::zero(),
+        })
+        .collect()
+}
+
 /// `Π (1 − rᵢ q)` for z-plane roots `rᵢ` given with their conjugates (real parts kept).
 pub fn from_reciprocal_roots(roots: &[C]) -> Vec<M> {
     let mut p = vec![C::one()];
@@ -537,15 +554,21 @@ pub fn zpetc_inputs(
     let shifted: Vec<f64> = (0..yd.len())
         .map(|k| if k >= delay { yd[k - delay] } else { 0.0 })
         .collect();
-    // CLI: r = C⁻¹ G† yd + q^d Bu Bu*/Bu(1)² yd.
-    let cinv = filter(&to_m(cd), &to_m(cn), &uff);
-    let mut res_num = vec![M::zero(); d];
-    res_num.extend(poly_mul(&bu, &bu_star));
-    let res = filter(&res_num, std::slice::from_ref(&bu1sq), &ydm);
-    let r_cli: Vec<f64> = cinv
+    // CLI from the general form: ZPETC applied to the closed loop itself,
+    // HCLo = q^d·B·Cn / (A·Cd + q^d·B·Cn) with the same uninvertible zeros Bu (the
+    // compensator's are invertible), so HCLo† = (A·Cd + q^d·B·Cn)·Bu* / (Bc·Cn·Bu(1)²),
+    // not the core's shortcut C⁻¹·G† + G·G† (equal to it in exact arithmetic).
+    let mut qd_b = vec![M::zero(); d];
+    qd_b.extend(to_m(b));
+    let d_cl = poly_add(&poly_mul(&a, &to_m(cd)), &poly_mul(&qd_b, &to_m(cn)));
+    let hcl_num = poly_mul(&d_cl, &bu_star);
+    let hcl_den: Vec<M> = poly_mul(&bc, &to_m(cn))
         .iter()
-        .zip(&res)
-        .map(|(a, b)| (a + b).to_f64())
+        .map(|c| c * &bu1sq)
+        .collect();
+    let r_cli: Vec<f64> = filter(&hcl_num, &hcl_den, &ydm)
+        .iter()
+        .map(M::to_f64)
         .collect();
     let uff: Vec<f64> = uff.iter().map(M::to_f64).collect();
     ([(shifted, uff), (r_cli, vec![0.0; yd.len()])], delay)
