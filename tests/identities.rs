@@ -280,9 +280,13 @@ fn multiplied_out_cli_filter_in_f64_agrees_where_well_conditioned() {
 #[test]
 fn double_double_arithmetic_is_exact_where_f64_is_not() {
     let a = Dd::from(1.0).add(Dd::from(1e-20));
-    assert_eq!(a.hi, 1.0);
-    assert_eq!(a.lo, 1e-20);
+    assert_eq!(a.hi(), 1.0);
+    assert_eq!(a.lo(), 1e-20);
     let third = Dd::from(1.0).div(Dd::from(3.0));
     let back = third.mul(Dd::from(3.0)).sub(Dd::from(1.0));
-    assert!(back.to_f64().abs() < 1e-30);
+    assert!(
+        back.to_f64().abs() < 1e-30,
+        "{back:?} = {:e}",
+        back.to_f64()
+    );
 }

@@ -1,6 +1,7 @@
 //! Test oracles shared by the integration tests.
 //!
-//! - `Dd`: double-double arithmetic (≈ 32 significant digits), so that the reference
+//! - `Dd`: double-double arithmetic (≈ 32 significant digits, the `twofloat` crate's:
+//!   not the core's `lti::dd`), so that the reference
 //!   simulation is a slow, obviously-correct direct-form difference equation whose rounding
 //!   is far below the f64 simulator's: polynomials are multiplied out from the model's
 //!   roots in `Dd`, and filtered in `Dd`.
@@ -14,77 +15,62 @@ pub mod mp;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use seekbench::lti::{Complex64, Zpk};
+use twofloat::TwoFloat;
 
 /// A double-double number `hi + lo`, `|lo| ≤ ulp(hi)/2`.
+/// A double-double number from the `twofloat` crate (Joldes, Muller & Popescu's
+/// double-word algorithms), an implementation independent of the core's `lti::dd`, with
+/// the few operations the oracles use.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Dd {
-    pub hi: f64,
-    pub lo: f64,
-}
+pub struct Dd(pub TwoFloat);
 
 impl Dd {
-    pub const ZERO: Dd = Dd { hi: 0.0, lo: 0.0 };
+    pub const ZERO: Dd = Dd(TwoFloat::from_f64(0.0));
 
     pub fn from(x: f64) -> Dd {
-        Dd { hi: x, lo: 0.0 }
+        Dd(TwoFloat::from_f64(x))
     }
 
     pub fn to_f64(self) -> f64 {
-        self.hi + self.lo
+        self.0.hi() + self.0.lo()
     }
 
-    fn two_sum(a: f64, b: f64) -> Dd {
-        let s = a + b;
-        let bb = s - a;
-        let e = (a - (s - bb)) + (b - bb);
-        Dd { hi: s, lo: e }
+    pub fn hi(self) -> f64 {
+        self.0.hi()
     }
 
-    fn quick_two_sum(a: f64, b: f64) -> Dd {
-        let s = a + b;
-        Dd {
-            hi: s,
-            lo: b - (s - a),
-        }
+    pub fn lo(self) -> f64 {
+        self.0.lo()
     }
 
     pub fn add(self, o: Dd) -> Dd {
-        let s = Self::two_sum(self.hi, o.hi);
-        let t = Self::two_sum(self.lo, o.lo);
-        let s2 = Self::quick_two_sum(s.hi, s.lo + t.hi);
-        Self::quick_two_sum(s2.hi, s2.lo + t.lo)
+        Dd(self.0 + o.0)
     }
 
     pub fn neg(self) -> Dd {
-        Dd {
-            hi: -self.hi,
-            lo: -self.lo,
-        }
+        Dd(-self.0)
     }
 
     pub fn sub(self, o: Dd) -> Dd {
-        self.add(o.neg())
+        Dd(self.0 - o.0)
     }
 
     pub fn mul(self, o: Dd) -> Dd {
-        let p = self.hi * o.hi;
-        let e = self.hi.mul_add(o.hi, -p);
-        let e = e + (self.hi * o.lo + self.lo * o.hi);
-        Self::quick_two_sum(p, e)
+        Dd(self.0 * o.0)
     }
 
-    /// `self / o` by one Newton correction of the f64 quotient.
     pub fn div(self, o: Dd) -> Dd {
-        let q1 = self.hi / o.hi;
-        let r = self.sub(o.mul(Dd::from(q1)));
-        let q2 = r.hi / o.hi;
-        let r = r.sub(o.mul(Dd::from(q2)));
-        let q3 = r.hi / o.hi;
-        Dd::from(q1).add(Dd::from(q2)).add(Dd::from(q3))
+        // twofloat 0.8.4's `TwoFloat / TwoFloat` forms 1 − b·(1/b) without a fused
+        // multiply-add; when b·(1/b) rounds to 1 that residual is 0 and the quotient is
+        // only a double (1/3 comes out as 0.333…33 + 0). Its `TwoFloat / f64` is sound,
+        // so: q₁ = a/b in doubles, then q = q₁ + (a − b·q₁)/b_hi, the residual in
+        // twofloat's exact products (the error is O(u²·|q|)).
+        let q1 = self.0.hi() / o.0.hi();
+        let r = self.0 - o.0 * q1;
+        Dd(r / o.0.hi() + q1)
     }
 }
 
-/// A polynomial in `q` with `Dd` coefficients (ascending).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DdPoly(pub Vec<Dd>);
 
