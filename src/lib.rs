@@ -46,24 +46,30 @@
 //!     ← {preset, report} ← batch, tui ← main
 //! ```
 
-pub mod error;
-pub mod lti;
-
-pub use error::{Error, Result};
 pub mod adapt;
-pub mod batch;
+pub mod error;
 pub mod family;
 pub mod inverse;
-pub mod io;
 pub mod limits;
+pub mod lti;
 pub mod population;
 pub mod preset;
 pub mod report;
 pub mod robust;
 pub mod seek;
 pub mod study;
+
+// The binary's halves: `--batch`, the terminal bench and the file writes they share.
+// Public for the binary and the integration tests, not a library interface.
+#[doc(hidden)]
+pub mod batch;
+#[doc(hidden)]
+pub mod io;
 #[cfg(feature = "tui")]
+#[doc(hidden)]
 pub mod tui;
+
+pub use error::{Error, Result};
 
 pub use adapt::{AdaptOptions, AdaptResult, Adaptation, Learner};
 pub use family::Population;

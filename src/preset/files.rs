@@ -23,13 +23,14 @@ pub fn read_file(path: &Path) -> Result<Source, PresetError> {
     let text = io::read_regular(path, MAX_FILE_BYTES).map_err(|e| {
         PresetError::file(
             name.clone(),
-            match e {
+            match &e {
                 io::ReadError::TooLarge(limit) => {
                     format!("is larger than the limit of {limit} bytes for a preset")
                 }
                 other => other.to_string(),
             },
         )
+        .caused_by(e)
     })?;
     let id = path
         .file_stem()
@@ -91,6 +92,8 @@ fn unreachable(path: &Path, e: &std::io::Error) -> PresetError {
             format!("cannot read: {e}")
         },
     )
+    // The kind and words of the system's error (an io::Error is not Clone).
+    .caused_by(std::io::Error::new(e.kind(), e.to_string()))
 }
 
 fn builtin_ids() -> String {

@@ -114,7 +114,7 @@ fn with_move(mut b: Bench, i: usize) -> Result<Bench, PresetError> {
 }
 
 /// What is wrong with a preset, and where.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct PresetError {
     /// File (or built-in name).
     pub file: Option<String>,
@@ -124,7 +124,21 @@ pub struct PresetError {
     pub path: Option<String>,
     /// What is wrong.
     pub message: String,
+    /// The system's error behind it, when a file could not be read (its words are in
+    /// `message` too; this keeps the error itself for callers that inspect it).
+    pub cause: Option<std::sync::Arc<dyn std::error::Error + Send + Sync>>,
 }
+
+/// Two errors are equal when they say the same thing at the same place (the cause's
+/// words are in the message).
+impl PartialEq for PresetError {
+    fn eq(&self, o: &Self) -> bool {
+        (&self.file, self.position, &self.path, &self.message)
+            == (&o.file, o.position, &o.path, &o.message)
+    }
+}
+
+impl Eq for PresetError {}
 
 impl PresetError {
     /// A validation error at a field path.
@@ -134,6 +148,7 @@ impl PresetError {
             position: None,
             path: (!path.is_empty()).then_some(path),
             message,
+            cause: None,
         }
     }
 
@@ -144,7 +159,15 @@ impl PresetError {
             position: None,
             path: None,
             message,
+            cause: None,
         }
+    }
+
+    /// Keep the error behind this one.
+    #[must_use]
+    pub fn caused_by(mut self, e: impl std::error::Error + Send + Sync + 'static) -> Self {
+        self.cause = Some(std::sync::Arc::new(e));
+        self
     }
 
     /// Attach the file name.
@@ -173,7 +196,13 @@ impl fmt::Display for PresetError {
     }
 }
 
-impl std::error::Error for PresetError {}
+impl std::error::Error for PresetError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.cause
+            .as_deref()
+            .map(|e| e as &(dyn std::error::Error + 'static))
+    }
+}
 
 /// Field path in the bench's own words: `cases[1].plant.modes[0].zeta`.
 fn field_path(path: &serde_path_to_error::Path) -> String {
@@ -211,6 +240,7 @@ pub fn parse(text: &str) -> Result<Bench, PresetError> {
             position: Some((e.span.start.line, e.span.start.col)),
             path,
             message,
+            cause: None,
         }
     };
     // Optional fields are written plainly (`dc_gain: 1.0`, not `dc_gain: Some(1.0)`), and
