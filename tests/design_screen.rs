@@ -13,7 +13,6 @@ use seekbench::{
     preset,
     tui::{
         app::{App, PresetEntry, Screen},
-        effects,
         keymap::message_for,
         view,
     },
@@ -39,7 +38,7 @@ fn app(count: usize) -> App {
 fn key(a: &mut App, c: char) {
     let m = message_for(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)).unwrap();
     if let Some(e) = update(a, m) {
-        effects::perform(a, e);
+        perform(a, e);
     }
 }
 
@@ -81,14 +80,17 @@ fn key_6_shows_the_design_the_core_computes() {
 fn a_large_design_runs_in_the_background_and_a_new_band_cancels_it() {
     let mut a = app(1000);
     key(&mut a, '6');
-    assert!(a.jobs.design().is_some(), "1000 members run on a thread");
+    assert!(
+        a.is_busy() && JOBS.with(|j| j.borrow().design().is_some()),
+        "1000 members run on a thread"
+    );
     assert!(text(&a, 100, 30).contains("Designing over 1000 members"));
     // A new band drops the running design and starts one for the new band.
     key(&mut a, '}');
     let band = a.results.as_ref().unwrap().study.band();
     let mut polls = 0;
     while a.results.as_ref().unwrap().design.done().is_none() {
-        a.poll_jobs();
+        poll_jobs(&mut a);
         std::thread::sleep(std::time::Duration::from_millis(20));
         polls += 1;
         assert!(polls < 30_000, "the design never finished");
@@ -180,9 +182,26 @@ fn update(
 ) -> Option<seekbench::tui::update::Effect> {
     match seekbench::tui::update::update(a, m) {
         Some(seekbench::tui::update::Effect::ScreenWork) => {
-            seekbench::tui::effects::perform(a, seekbench::tui::update::Effect::ScreenWork);
+            perform(a, seekbench::tui::update::Effect::ScreenWork);
             None
         }
         other => other,
     }
+}
+
+thread_local! {
+    /// The test's background jobs, as the run loop owns them (each test runs on a thread
+    /// of its own).
+    static JOBS: std::cell::RefCell<seekbench::tui::jobs::Jobs> =
+        std::cell::RefCell::new(seekbench::tui::jobs::Jobs::default());
+}
+
+/// Carry out `e` as the run loop does, with the test's jobs.
+fn perform(a: &mut App, e: seekbench::tui::update::Effect) {
+    JOBS.with(|j| seekbench::tui::effects::perform(a, &mut j.borrow_mut(), e));
+}
+
+/// Take finished background work, as the run loop does between frames.
+fn poll_jobs(a: &mut App) -> bool {
+    JOBS.with(|j| a.poll_jobs(&mut j.borrow_mut()))
 }

@@ -20,7 +20,6 @@ use seekbench::{
     seek::SettleTime,
     tui::{
         app::{App, Overlay, PresetEntry, Screen, Signal, Zoom},
-        effects,
         keymap::{Message, message_for},
         update::{Effect, prompt_key},
         view,
@@ -38,7 +37,7 @@ fn app(ascii: bool, color: bool) -> App {
 fn press(a: &mut App, code: KeyCode) {
     let m = message_for(KeyEvent::new(code, KeyModifiers::NONE)).unwrap();
     if let Some(e) = update(a, m) {
-        effects::perform(a, e);
+        perform(a, e);
     }
 }
 
@@ -372,7 +371,7 @@ fn o_opens_a_file_typed_at_the_prompt_and_errors_lose_nothing() {
     assert_eq!(a.prompt.as_ref().unwrap().text, path);
     let e = prompt_key(&mut a, KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
     assert_eq!(e, Some(Effect::Open(p.clone())));
-    effects::perform(&mut a, e.unwrap());
+    perform(&mut a, e.unwrap());
     assert_eq!(a.presets.len(), before + 1);
     assert_eq!(a.selection.preset, before);
     assert_eq!(a.band(), Some(0.02));
@@ -380,10 +379,10 @@ fn o_opens_a_file_typed_at_the_prompt_and_errors_lose_nothing() {
     assert!(text(&render(&a, 140, 45)).contains("band +/-2%"));
 
     // Opening the same file again replaces its entry; a missing file says so.
-    effects::perform(&mut a, Effect::Open(p.clone()));
+    perform(&mut a, Effect::Open(p.clone()));
     assert_eq!(a.presets.len(), before + 1);
     let kept = a.results.clone();
-    effects::perform(&mut a, Effect::Open(d.join("nope.ron")));
+    perform(&mut a, Effect::Open(d.join("nope.ron")));
     assert!(
         a.status.as_deref().unwrap().contains("cannot read"),
         "{:?}",
@@ -398,7 +397,7 @@ fn o_opens_a_file_typed_at_the_prompt_and_errors_lose_nothing() {
         text_of.replace("settle_band: 0.05", "settle_band: 0.05,,"),
     )
     .unwrap();
-    effects::perform(&mut a, Effect::Open(bad));
+    perform(&mut a, Effect::Open(bad));
     let s = a.status.clone().unwrap();
     assert!(s.starts_with("open: ") && s.contains("bad.ron:"), "{s}");
     assert!(text(&render(&a, 140, 45)).contains("does not load"));
@@ -579,9 +578,21 @@ fn snapshots_of_every_new_view() {
 fn update(a: &mut App, m: Message) -> Option<seekbench::tui::update::Effect> {
     match seekbench::tui::update::update(a, m) {
         Some(seekbench::tui::update::Effect::ScreenWork) => {
-            seekbench::tui::effects::perform(a, seekbench::tui::update::Effect::ScreenWork);
+            perform(a, seekbench::tui::update::Effect::ScreenWork);
             None
         }
         other => other,
     }
+}
+
+thread_local! {
+    /// The test's background jobs, as the run loop owns them (each test runs on a thread
+    /// of its own).
+    static JOBS: std::cell::RefCell<seekbench::tui::jobs::Jobs> =
+        std::cell::RefCell::new(seekbench::tui::jobs::Jobs::default());
+}
+
+/// Carry out `e` as the run loop does, with the test's jobs.
+fn perform(a: &mut App, e: seekbench::tui::update::Effect) {
+    JOBS.with(|j| seekbench::tui::effects::perform(a, &mut j.borrow_mut(), e));
 }

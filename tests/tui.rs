@@ -202,8 +202,8 @@ fn every_screen_snapshot_in_ascii() {
         for s in Screen::ALL {
             update(&mut a, Message::Show(s));
             // The design runs in the background: snapshot it finished.
-            while a.jobs.busy() {
-                a.poll_jobs();
+            while a.is_busy() {
+                poll_jobs(&mut a);
                 std::thread::sleep(std::time::Duration::from_millis(5));
             }
             let t = render(&a, w, h);
@@ -325,7 +325,7 @@ mod disk {
     /// A message, and its effect carried out.
     fn press(a: &mut App, m: Message) {
         if let Some(e) = update(a, m) {
-            effects::perform(a, e);
+            perform(a, e);
         }
     }
 
@@ -460,7 +460,12 @@ mod disk {
         fs::write(d.join("keep.txt"), "untouched").unwrap();
         let mut a = app(true, false);
         a.export_dir = d.clone();
-        effects::perform_with(&mut a, Effect::Export, failing);
+        effects::perform_with(
+            &mut a,
+            &mut seekbench::tui::jobs::Jobs::default(),
+            Effect::Export,
+            failing,
+        );
         let s = a.status.clone().unwrap();
         assert!(
             s.contains("export failed") && s.contains("device full (injected)"),
@@ -492,7 +497,7 @@ mod disk {
         assert!(a.status.as_deref().unwrap().contains("still running"));
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
         while a.is_busy() {
-            a.poll_jobs();
+            poll_jobs(&mut a);
             assert!(
                 std::time::Instant::now() < deadline,
                 "the population never finished"
@@ -566,7 +571,7 @@ mod disk {
                     assert_eq!(done.result.members.len(), 10);
                     break;
                 }
-                Some(Finished::Failed(why)) => panic!("{why}"),
+                Some(Finished::Failed(_, why)) => panic!("{why}"),
                 Some(Finished::Design(_)) => panic!("no design was started"),
                 None => std::thread::sleep(std::time::Duration::from_millis(1)),
             }
@@ -716,8 +721,8 @@ fn the_gallery_is_what_the_bench_draws() {
             };
             update(&mut a, Message::Show(screen));
             // The design runs in the background: show it finished.
-            while a.jobs.busy() {
-                a.poll_jobs();
+            while a.is_busy() {
+                poll_jobs(&mut a);
                 std::thread::sleep(std::time::Duration::from_millis(5));
             }
             a.ui.zoom = zoom;
@@ -921,7 +926,7 @@ fn the_population_summary_follows_td() {
     // Inline (1000 members) or in the background: wait for the job if there is one.
     let t0 = std::time::Instant::now();
     while a.is_busy() && t0.elapsed() < std::time::Duration::from_secs(60) {
-        a.poll_jobs();
+        poll_jobs(&mut a);
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let p = a.results.as_ref().unwrap().population.done().unwrap();
@@ -992,9 +997,26 @@ fn ascii_mode_spells_symbols_in_ascii() {
 fn update(a: &mut App, m: Message) -> Option<seekbench::tui::update::Effect> {
     match seekbench::tui::update::update(a, m) {
         Some(seekbench::tui::update::Effect::ScreenWork) => {
-            seekbench::tui::effects::perform(a, seekbench::tui::update::Effect::ScreenWork);
+            perform(a, seekbench::tui::update::Effect::ScreenWork);
             None
         }
         other => other,
     }
+}
+
+thread_local! {
+    /// The test's background jobs, as the run loop owns them (each test runs on a thread
+    /// of its own).
+    static JOBS: std::cell::RefCell<seekbench::tui::jobs::Jobs> =
+        std::cell::RefCell::new(seekbench::tui::jobs::Jobs::default());
+}
+
+/// Carry out `e` as the run loop does, with the test's jobs.
+fn perform(a: &mut App, e: seekbench::tui::update::Effect) {
+    JOBS.with(|j| seekbench::tui::effects::perform(a, &mut j.borrow_mut(), e));
+}
+
+/// Take finished background work, as the run loop does between frames.
+fn poll_jobs(a: &mut App) -> bool {
+    JOBS.with(|j| a.poll_jobs(&mut j.borrow_mut()))
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 pub use super::modes::{ArchView, Focus, Overlay, Pinned, Prompt, Screen, Signal, Zoom};
 pub use super::results::Selection;
 use super::{
-    jobs::Jobs,
+    jobs::{Finished, JobView, Jobs, Kind, Start},
     results::{Results, Work},
     widgets::plot::Markers,
 };
@@ -115,8 +115,6 @@ pub struct App {
     pub cursor: Cursor,
     /// Computed results (None when the preset failed to load).
     pub results: Option<Results>,
-    /// Background work.
-    pub jobs: Jobs,
     /// One-line message (export done, reload failed, …).
     pub status: Option<String>,
     /// Where exports go.
@@ -194,7 +192,6 @@ impl App {
                 ticks: 0,
             },
             results: None,
-            jobs: Jobs::default(),
             status: None,
             export_dir: PathBuf::from("."),
             quit: false,
@@ -232,15 +229,50 @@ impl App {
         self.study().map(Study::band)
     }
 
-    /// True while background work runs.
+    /// True while background work runs for what is on screen.
     pub fn is_busy(&self) -> bool {
-        self.jobs.busy()
+        !self.running().is_empty()
+    }
+
+    /// The jobs the app shows as running (the run loop cancels any other).
+    pub fn running(&self) -> Vec<&JobView> {
+        let Some(r) = self.results.as_ref() else {
+            return Vec::new();
+        };
+        let mut v = Vec::new();
+        if let Work::Running(j) = &r.population {
+            v.push(j);
+        }
+        if let Work::Running(j) = &r.design {
+            v.push(j);
+        }
+        v
+    }
+
+    /// `label done/total` of every running job, for the status line.
+    pub fn describe_jobs(&self) -> Option<String> {
+        let jobs: Vec<String> = self
+            .running()
+            .iter()
+            .map(|j| format!("{}: {}/{} done", j.label, j.done(), j.total))
+            .collect();
+        (!jobs.is_empty()).then(|| jobs.join(", "))
+    }
+
+    /// A job the run loop started for what [`App::ensure_screen_work`] asked.
+    pub fn job_started(&mut self, kind: Kind, view: JobView) {
+        let Some(r) = self.results.as_mut() else {
+            return;
+        };
+        match kind {
+            Kind::Population => r.population = Work::Running(view),
+            Kind::Design => r.design = Work::Running(view),
+        }
     }
 
     /// Select preset `i`: its own band and method, its most aggressive sweep value,
     /// case 0. Background work for the previous preset is cancelled.
     pub fn select_preset(&mut self, i: usize) {
-        self.jobs.cancel_all();
         self.selection.preset = i.min(self.presets.len().saturating_sub(1));
         self.selection.case = 0;
         self.results = None;
@@ -262,7 +294,6 @@ impl App {
 
     /// Compute everything for `study` and show it (the selection kept where it fits).
     pub fn install(&mut self, study: Study) {
-        self.jobs.cancel_all();
         match Results::compute(study, &self.selection) {
             Ok(r) => {
                 self.selection = r.fit(self.selection);
@@ -327,59 +358,61 @@ impl App {
     }
 
     /// Run the population (if the preset declares one and it has not run for the
-    /// current sweep value): small ones at once, large ones in the background.
-    pub fn ensure_population(&mut self) {
+    /// current sweep value): small ones at once; for large ones, the job to start in the
+    /// background.
+    pub fn ensure_population(&mut self) -> Option<Start> {
         let index = self.selection.sweep_index;
-        let Some(r) = self.results.as_mut() else {
-            return;
-        };
+        let r = self.results.as_mut()?;
         match &r.population {
-            Work::Done(p) if p.index == index => return,
-            Work::Refused(_) => return,
-            Work::Running if self.jobs.population().is_some_and(|(_, i)| i == index) => return,
+            Work::Done(p) if p.index == index => return None,
+            Work::Refused(_) => return None,
+            Work::Running(j) if j.index == Some(index) => return None,
             _ => {}
         }
-        let Some(pop) = r.study.population().cloned() else {
-            return;
-        };
+        let pop = r.study.population().cloned()?;
         let count = pop.count;
         if let Err(e) = PopulationRun::new(&r.study, &pop).within(count, self.budget) {
             let why = refusal(&e);
             self.status = Some(format!("population: {why}"));
             r.population = Work::Refused(why);
-            return;
+            return None;
         }
         if count.saturating_mul(r.study.sweep_values().len()) <= INLINE_MEMBER_POINTS {
             r.population = Work::Done(super::jobs::PopulationDone {
                 index,
                 result: PopulationRun::new(&r.study, &pop).run(count, index),
             });
-            return;
+            return None;
         }
-        let study = r.study.clone();
-        self.jobs.start_population(study, pop, count, index);
-        r.population = Work::Running;
         self.status = Some(format!("population: running {count} members on all cores…"));
+        Some(Start::Population {
+            study: r.study.clone(),
+            pop: Box::new(pop),
+            count,
+            index,
+        })
     }
 
-    /// Start what the screen on view needs: the population, or the design.
-    pub fn ensure_screen_work(&mut self) {
+    /// Compute what the screen on view needs (the population, the design, the seeks
+    /// that learn), or say which job the run loop should start for it.
+    pub fn ensure_screen_work(&mut self) -> Option<Start> {
         match self.ui.screen {
             Screen::Population => self.ensure_population(),
             Screen::Design => self.ensure_design(),
-            Screen::Adapt => self.ensure_adapt(),
-            _ => {}
+            Screen::Adapt => {
+                self.ensure_adapt();
+                None
+            }
+            _ => None,
         }
     }
 
-    /// Run the robust design (if it has not run for this study): small ones at once,
-    /// large ones in the background.
-    pub fn ensure_design(&mut self) {
-        let Some(r) = self.results.as_mut() else {
-            return;
-        };
-        if !matches!(r.design, Work::NotRun) || self.jobs.design().is_some() {
-            return;
+    /// Run the robust design (if it has not run for this study): small ones at once; for
+    /// large ones, the job to start in the background.
+    pub fn ensure_design(&mut self) -> Option<Start> {
+        let r = self.results.as_mut()?;
+        if !matches!(r.design, Work::NotRun) {
+            return None;
         }
         let count = r.study.design_members();
         let work = RobustSearch::new(&r.study).work(count);
@@ -393,16 +426,18 @@ impl App {
             });
             self.status = Some(format!("design: {why}"));
             r.design = Work::Refused(why);
-            return;
+            return None;
         }
         let points = r.study.design_space().profiles.len() * r.study.sweep_values().len();
         if count.saturating_mul(points) <= INLINE_MEMBER_POINTS {
             r.design = Work::Done(RobustSearch::new(&r.study).run(count));
-            return;
+            return None;
         }
-        self.jobs.start_design(r.study.clone(), count);
-        r.design = Work::Running;
         self.status = Some(format!("design: running {count} members on all cores…"));
+        Some(Start::Design {
+            study: r.study.clone(),
+            count,
+        })
     }
 
     /// Run the seeks that learn on the selected case at the selected sweep value, if
@@ -456,43 +491,43 @@ impl App {
         }
     }
 
-    /// Take finished background work; true when something changed on screen (a
-    /// running job's progress counts, so the bench redraws it).
-    pub fn poll_jobs(&mut self) -> bool {
-        let busy = self.jobs.busy();
-        match self.jobs.poll() {
-            Some(super::jobs::Finished::Population(done)) => {
+    /// Take finished background work from `jobs` (cancelling first what is no longer on
+    /// screen); true when something changed on screen (a running job's progress counts,
+    /// so the bench redraws it).
+    pub fn poll_jobs(&mut self, jobs: &mut Jobs) -> bool {
+        jobs.retain(&self.running());
+        let busy = self.is_busy();
+        let Some(finished) = jobs.poll() else {
+            return busy;
+        };
+        let r = self.results.as_mut();
+        match finished {
+            Finished::Population(done) => {
                 self.status = Some(format!(
                     "population: {} members done",
                     done.result.members.len()
                 ));
-                if let Some(r) = self.results.as_mut() {
+                if let Some(r) = r {
                     r.population = Work::Done(*done);
                 }
-                true
             }
-            Some(super::jobs::Finished::Design(done)) => {
+            Finished::Design(done) => {
                 self.status = Some(format!("design: {} members done", done.members));
-                if let Some(r) = self.results.as_mut() {
+                if let Some(r) = r {
                     r.design = Work::Done(*done);
                 }
-                true
             }
-            Some(super::jobs::Finished::Failed(why)) => {
-                // The job that stopped is the running one no longer in the jobs.
-                if let Some(r) = self.results.as_mut() {
-                    if matches!(r.population, Work::Running) && self.jobs.population().is_none() {
-                        r.population = Work::Refused(why.clone());
-                    }
-                    if matches!(r.design, Work::Running) && self.jobs.design().is_none() {
-                        r.design = Work::Refused(why.clone());
+            Finished::Failed(kind, why) => {
+                if let Some(r) = r {
+                    match kind {
+                        Kind::Population => r.population = Work::Refused(why.clone()),
+                        Kind::Design => r.design = Work::Refused(why.clone()),
                     }
                 }
                 self.status = Some(why);
-                true
             }
-            None => busy,
         }
+        true
     }
 }
 

@@ -14,6 +14,7 @@ use std::{
 
 use super::{
     app::{App, PresetEntry},
+    jobs::Jobs,
     update::Effect,
 };
 use crate::{
@@ -30,13 +31,13 @@ pub fn buffered(f: File) -> Box<dyn Write> {
     Box::new(BufWriter::new(f))
 }
 
-/// Carry out an effect with the ordinary writer.
-pub fn perform(app: &mut App, effect: Effect) {
-    perform_with(app, effect, buffered);
+/// Carry out an effect with the ordinary writer, starting background work in `jobs`.
+pub fn perform(app: &mut App, jobs: &mut Jobs, effect: Effect) {
+    perform_with(app, jobs, effect, buffered);
 }
 
 /// Carry out an effect, writing exports through `writer`.
-pub fn perform_with(app: &mut App, effect: Effect, writer: WriterFactory) {
+pub fn perform_with(app: &mut App, jobs: &mut Jobs, effect: Effect, writer: WriterFactory) {
     match effect {
         Effect::Export => {
             app.status = Some(match export(app, writer) {
@@ -53,13 +54,23 @@ pub fn perform_with(app: &mut App, effect: Effect, writer: WriterFactory) {
         }
         Effect::Reload => {
             reload(app);
-            app.ensure_screen_work();
+            screen_work(app, jobs);
         }
         Effect::Open(path) => {
             open(app, &path);
-            app.ensure_screen_work();
+            screen_work(app, jobs);
         }
-        Effect::ScreenWork => app.ensure_screen_work(),
+        Effect::ScreenWork => screen_work(app, jobs),
+    }
+    // Whatever the app no longer shows stops.
+    jobs.retain(&app.running());
+}
+
+/// What the screen on view needs: computed at once, or started in `jobs`.
+fn screen_work(app: &mut App, jobs: &mut Jobs) {
+    if let Some(start) = app.ensure_screen_work() {
+        let (kind, view) = jobs.start(start);
+        app.job_started(kind, view);
     }
 }
 
@@ -185,7 +196,6 @@ pub fn reload(app: &mut App) {
     }
     if changed {
         app.results = None;
-        app.jobs.cancel_all();
         if let Some(s) = app.preset_study().cloned() {
             app.install(s);
         }

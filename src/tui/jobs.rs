@@ -1,10 +1,13 @@
 //! Background work of the bench: one job per kind, on a thread of its own, so the bench
 //! stays live while a large population runs.
 //!
-//! A new job of a kind supersedes the running one, and a job whose handle is dropped is
-//! cancelled: its [`Progress`] flag stops the core's run before the next member, so
-//! twelve presses of a key never stack twelve runs. The bench polls for results between
-//! frames and shows how far a running job is.
+//! The jobs live with the run loop, not in the app state: the app asks for one
+//! ([`Start`], from [`super::app::App::ensure_screen_work`]) and holds a [`JobView`] of it
+//! (how far it is) in its results. A new job of a kind supersedes the running one, a job
+//! the app no longer shows is cancelled ([`Jobs::retain`]), and a job whose handle is
+//! dropped is cancelled: its [`Progress`] flag stops the core's run before the next
+//! member, so twelve presses of a key never stack twelve runs. The bench polls for
+//! results between frames.
 
 use std::sync::{
     Arc,
@@ -26,6 +29,64 @@ pub struct PopulationDone {
     pub index: usize,
     /// The result.
     pub result: PopulationResult,
+}
+
+/// What the app shows of a running job: what it is, how far it is. Two views are equal
+/// when they watch the same job.
+#[derive(Debug, Clone)]
+pub struct JobView {
+    /// What it is, for the status line.
+    pub label: String,
+    /// Units of work in all (members).
+    pub total: usize,
+    /// The sweep index a population job is for.
+    pub index: Option<usize>,
+    progress: Arc<Progress>,
+}
+
+impl JobView {
+    /// Units done so far.
+    pub fn done(&self) -> usize {
+        self.progress.done()
+    }
+}
+
+impl PartialEq for JobView {
+    fn eq(&self, o: &Self) -> bool {
+        Arc::ptr_eq(&self.progress, &o.progress)
+    }
+}
+
+/// The kinds of job.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A population run.
+    Population,
+    /// A robust design.
+    Design,
+}
+
+/// A job the app asks the run loop to start.
+#[derive(Debug, Clone)]
+pub enum Start {
+    /// `count` members of `pop` on `study`, at sweep index `index`.
+    Population {
+        /// The study.
+        study: Study,
+        /// The population.
+        pop: Box<Population>,
+        /// Members.
+        count: usize,
+        /// Sweep index.
+        index: usize,
+    },
+    /// The robust design of `study` over `count` members.
+    Design {
+        /// The study.
+        study: Study,
+        /// Members.
+        count: usize,
+    },
 }
 
 /// One job on a thread: its progress, its total, and where its result arrives.
@@ -87,6 +148,16 @@ impl<T> Job<T> {
     }
 
     /// A watch on the job that outlives it (tests observe a cancelled job with it).
+    /// What the app shows of it.
+    pub fn view(&self, index: Option<usize>) -> JobView {
+        JobView {
+            label: self.label.clone(),
+            total: self.total,
+            index,
+            progress: Arc::clone(&self.progress),
+        }
+    }
+
     pub fn watch(&self) -> Watch {
         Watch {
             progress: Arc::clone(&self.progress),
@@ -117,8 +188,8 @@ pub enum Finished {
     Population(Box<PopulationDone>),
     /// A robust design ended.
     Design(Box<RobustDesign>),
-    /// A job's worker ended without a result (it panicked).
-    Failed(String),
+    /// A job's worker ended without a result (it panicked): which kind, and why.
+    Failed(Kind, String),
 }
 
 /// The bench's jobs, one slot per kind.
@@ -133,34 +204,72 @@ pub struct Jobs {
 impl Jobs {
     /// Run `count` members of `pop` on `study` in the background, at sweep index
     /// `index`; a population job already running is cancelled.
-    pub fn start_population(&mut self, study: Study, pop: Population, count: usize, index: usize) {
+    pub fn start_population(
+        &mut self,
+        study: Study,
+        pop: Population,
+        count: usize,
+        index: usize,
+    ) -> JobView {
         let label = format!("population of {count} members");
         self.population_index = index;
-        self.population = Some(Job::spawn(label, count, move |p| {
+        let job = Job::spawn(label, count, move |p| {
             PopulationRun::new(&study, &pop)
                 .run_with(count, index, p)
                 .map(|result| PopulationDone { index, result })
-        }));
+        });
+        let view = job.view(Some(index));
+        self.population = Some(job);
+        view
     }
 
     /// Run the robust design of `study` over `count` members in the background; a
     /// design job already running is cancelled.
-    pub fn start_design(&mut self, study: Study, count: usize) {
+    pub fn start_design(&mut self, study: Study, count: usize) -> JobView {
         let label = format!("design over {count} members");
-        self.design = Some(Job::spawn(label, count, move |p| {
+        let job = Job::spawn(label, count, move |p| {
             RobustSearch::new(&study).run_with(count, p)
-        }));
+        });
+        let view = job.view(None);
+        self.design = Some(job);
+        view
+    }
+
+    /// Start what the app asked for, superseding a job of its kind; what to show of it.
+    pub fn start(&mut self, s: Start) -> (Kind, JobView) {
+        match s {
+            Start::Population {
+                study,
+                pop,
+                count,
+                index,
+            } => (
+                Kind::Population,
+                self.start_population(study, *pop, count, index),
+            ),
+            Start::Design { study, count } => (Kind::Design, self.start_design(study, count)),
+        }
+    }
+
+    /// Cancel every job the app no longer shows (`shown`: the views it holds): its
+    /// preset, band or method changed under it.
+    pub fn retain(&mut self, shown: &[&JobView]) {
+        let wanted = |v: JobView| shown.iter().any(|s| **s == v);
+        if self
+            .population
+            .as_ref()
+            .is_some_and(|j| !wanted(j.view(None)))
+        {
+            self.population = None;
+        }
+        if self.design.as_ref().is_some_and(|j| !wanted(j.view(None))) {
+            self.design = None;
+        }
     }
 
     /// The running design job, if any.
     pub fn design(&self) -> Option<&Job<RobustDesign>> {
         self.design.as_ref()
-    }
-
-    /// Cancel every job (the preset or the design changed under them).
-    pub fn cancel_all(&mut self) {
-        self.population = None;
-        self.design = None;
     }
 
     /// The running population job, if any, and the sweep index it is for.
@@ -173,19 +282,6 @@ impl Jobs {
         self.population.is_some() || self.design.is_some()
     }
 
-    /// `label done/total` of every running job, for the status line.
-    pub fn describe(&self) -> Option<String> {
-        let jobs: Vec<String> = self
-            .population
-            .as_ref()
-            .map(|j| (&j.label, j.done(), j.total))
-            .into_iter()
-            .chain(self.design.as_ref().map(|j| (&j.label, j.done(), j.total)))
-            .map(|(l, d, t)| format!("{l}: {d}/{t} done"))
-            .collect();
-        (!jobs.is_empty()).then(|| jobs.join(", "))
-    }
-
     /// A finished job's result, if one is there.
     pub fn poll(&mut self) -> Option<Finished> {
         if let Some(job) = self.population.as_mut()
@@ -195,7 +291,10 @@ impl Jobs {
             self.population = None;
             return Some(match got {
                 Ok(done) => Finished::Population(Box::new(done)),
-                Err(()) => Finished::Failed(format!("{label} stopped without a result")),
+                Err(()) => Finished::Failed(
+                    Kind::Population,
+                    format!("{label} stopped without a result"),
+                ),
             });
         }
         let job = self.design.as_mut()?;
@@ -204,7 +303,7 @@ impl Jobs {
         self.design = None;
         Some(match got {
             Ok(done) => Finished::Design(Box::new(done)),
-            Err(()) => Finished::Failed(format!("{label} stopped without a result")),
+            Err(()) => Finished::Failed(Kind::Design, format!("{label} stopped without a result")),
         })
     }
 }

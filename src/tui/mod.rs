@@ -188,6 +188,8 @@ where
     B::Error: std::error::Error + Send + Sync + 'static,
     E: EventSource,
 {
+    // The background work the app asks for, owned here, not by the app state.
+    let mut jobs = jobs::Jobs::default();
     let mut dirty = true;
     // Events taken since the last frame: waiting ones are taken first (one frame for a
     // paste), but never more than this many between two frames.
@@ -213,7 +215,7 @@ where
                 // The path prompt takes every key until Enter or Esc.
                 app.status = None;
                 if let Some(effect) = update::prompt_key(app, key) {
-                    effects::perform(app, effect);
+                    effects::perform(app, &mut jobs, effect);
                 }
                 app.log_status(None);
                 dirty = true;
@@ -222,7 +224,7 @@ where
                 if let Some(msg) = message_of(&ev) {
                     app.status = None;
                     if let Some(effect) = update::update(app, msg) {
-                        effects::perform(app, effect);
+                        effects::perform(app, &mut jobs, effect);
                     }
                     app.log_status(None);
                     dirty = true;
@@ -230,14 +232,14 @@ where
             }
             None if app.cursor.playing => {
                 if let Some(effect) = update::update(app, Message::Tick) {
-                    effects::perform(app, effect);
+                    effects::perform(app, &mut jobs, effect);
                 }
                 dirty = true;
             }
             None => {}
         }
         let before = app.status.clone();
-        if app.poll_jobs() {
+        if app.poll_jobs(&mut jobs) {
             app.log_status(before.as_deref());
             dirty = true;
         }

@@ -30,8 +30,9 @@ pub enum Work<T> {
     NotRun,
     /// Refused before it started, or failed: why, in words.
     Refused(String),
-    /// Running in the background (its progress is the job's, in [`super::jobs::Jobs`]).
-    Running,
+    /// Running in the background: what to show of it (the job itself is the run loop's,
+    /// in [`super::jobs::Jobs`]).
+    Running(super::jobs::JobView),
     /// Finished.
     Done(T),
 }

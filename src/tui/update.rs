@@ -415,7 +415,6 @@ fn step_band(app: &mut App, tighter: bool) {
     let (Some(&b), Some(r)) = (next, app.results.take()) else {
         return;
     };
-    app.jobs.cancel_all();
     let keep = r.clone();
     match r.with_band(b, &app.selection) {
         Ok(r) => {

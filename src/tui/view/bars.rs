@@ -59,7 +59,7 @@ pub(super) fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             ));
         }
     }
-    if let Some(j) = app.jobs.describe() {
+    if let Some(j) = app.describe_jobs() {
         spans.push(Span::styled(format!("  [{j}]"), ctx.theme.key()));
     }
     Line::from(spans).render(area, buf);

@@ -26,7 +26,7 @@ use crate::{
     inverse::Arch,
     robust::{ArchDesign, DesignPoint, RobustDesign},
     tui::{
-        results::Results,
+        results::{Results, Work},
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -75,7 +75,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 
 /// Why there is no design yet.
 fn waiting(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
-    let msg = if let Some(job) = ctx.app.jobs.design() {
+    let msg = if let Work::Running(job) = &r.design {
         format!(
             "Designing over {} members × {} profiles × {} sweep values on all cores; {} \
              members done so far. The bench stays live; switching preset, band or method \

@@ -23,12 +23,12 @@ use crate::{
     inverse::Arch,
     population::{ArchStats, PopulationResult},
     seek::SettleTime,
-    tui::results::Results,
+    tui::results::{Results, Work},
 };
 
 pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let Some(pop) = r.population.done().map(|p| &p.result) else {
-        let msg = if let Some((job, _)) = ctx.app.jobs.population() {
+        let msg = if let Work::Running(job) = &r.population {
             format!(
                 "Running {} members × {} sweep values on all cores; {} done so far. The \
                  bench stays live; switching preset, band or method cancels the run.",
