@@ -184,8 +184,7 @@ pub enum Error {
     #[error(
         "{what} would take about {work:.2e} multiply-adds ({members} members × \
          {per_member:.2e} each, estimated from the first ones), above the budget of \
-         {budget:.2e}{}; ask for fewer members, or raise the budget to {}",
-        if *budget == crate::limits::WORK_BUDGET { " (about a minute on two cores)" } else { "" },
+         {budget:.2e}; ask for fewer members, or raise the budget to {}",
         Short(round_up(*work))
     )]
     OverBudget {

@@ -80,7 +80,7 @@ impl Adaptation<'_> {
         count: usize,
         opts: &AdaptOptions,
         budget: f64,
-    ) -> crate::Result<f64> {
+    ) -> crate::error::Result<f64> {
         let Some(pop) = self.study.population() else {
             return Ok(0.0);
         };
@@ -96,7 +96,7 @@ impl Adaptation<'_> {
         if estimate <= budget {
             Ok(estimate)
         } else {
-            Err(crate::Error::OverBudget {
+            Err(crate::error::Error::OverBudget {
                 what: format!(
                     "the adaptation over the population of {:?}",
                     self.study.name()

@@ -191,7 +191,7 @@ fn within_budget(
     }
     Err(BatchError::core(
         id,
-        crate::Error::OverBudget {
+        crate::error::Error::OverBudget {
             what: format!("--adapt {} on {:?}", req.target, s.name()),
             members: runs,
             per_member: per_run,

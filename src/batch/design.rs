@@ -36,7 +36,7 @@ pub fn run(
         if total > budget {
             return Err(BatchError::core(
                 id,
-                crate::Error::OverBudget {
+                crate::error::Error::OverBudget {
                     what: format!("the robust design of {:?}", s.name()),
                     members: count,
                     per_member: work / count.max(1) as f64,

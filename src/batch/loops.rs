@@ -32,7 +32,7 @@ struct LoopRow {
 fn loops(study: &Study, members: usize) -> Vec<LoopRow> {
     let comp = study.design().compensator();
     let mut out = Vec::new();
-    let mut push = |name: String, plant: crate::Result<Zpk>| {
+    let mut push = |name: String, plant: crate::error::Result<Zpk>| {
         let (cl, why_not) = match plant.and_then(|p| CaseLoop::new(&p, comp)) {
             Ok(cl) => (Some(cl), None),
             Err(e) => (None, Some(e.to_string())),
@@ -182,7 +182,7 @@ fn within_budget(
     if estimate > budget {
         return Err(BatchError::core(
             id,
-            crate::Error::OverBudget {
+            crate::error::Error::OverBudget {
                 what: format!(
                     "--loops over the {total} loops (cases and members) of {:?}",
                     study.name()

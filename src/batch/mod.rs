@@ -153,7 +153,7 @@ pub enum BatchError {
         context: String,
         /// The core's reason.
         #[source]
-        source: crate::Error,
+        source: crate::error::Error,
         /// What to type instead, when the command line can do something about it (the
         /// core knows nothing of flags).
         hint: String,
@@ -214,7 +214,7 @@ fn join_lines(errors: &[PresetError]) -> String {
 impl BatchError {
     /// A core failure on preset `context`, with the command line's way out where it has
     /// one.
-    pub fn core(context: impl Into<String>, source: crate::Error) -> Self {
+    pub fn core(context: impl Into<String>, source: crate::error::Error) -> Self {
         let hint = source
             .budget_needed()
             .map(|b| format!(" (--budget {})", crate::error::Short(b)))

@@ -134,7 +134,7 @@ impl Method {
 
     /// Its length is within [`MAX_SERIES_LENGTH`](crate::limits::MAX_SERIES_LENGTH)
     /// (a method built in code is held to the bound files and the command line are).
-    pub fn check(self) -> crate::Result<()> {
+    pub fn check(self) -> crate::error::Result<()> {
         let max = crate::limits::MAX_SERIES_LENGTH;
         let (what, n) = match self {
             Method::TruncatedSeries { terms: Some(n) } => ("the series length", n),
@@ -144,7 +144,7 @@ impl Method {
         if (1..=max).contains(&n) {
             Ok(())
         } else {
-            Err(crate::Error::OutOfRange {
+            Err(crate::error::Error::OutOfRange {
                 what: what.into(),
                 expected: format!("from 1 to {max}"),
                 value: n as f64,
@@ -153,7 +153,12 @@ impl Method {
     }
 
     /// The stable inverse of `g` by this method.
-    pub fn invert(self, g: &crate::lti::Zpk, p: &Partition, what: &str) -> crate::Result<Inverse> {
+    pub fn invert(
+        self,
+        g: &crate::lti::Zpk,
+        p: &Partition,
+        what: &str,
+    ) -> crate::error::Result<Inverse> {
         self.check()?;
         match self {
             Method::Zpetc => zpetc(g, p, what),

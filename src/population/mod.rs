@@ -157,7 +157,7 @@ impl Progress {
 /// The loop of a member's plant with `comp` when it is stable, else how the member came
 /// out: invalid (no plant, or no loop) or unstable.
 pub(crate) fn stable_loop(
-    plant: crate::Result<crate::lti::Zpk>,
+    plant: crate::error::Result<crate::lti::Zpk>,
     comp: &crate::lti::Zpk,
 ) -> Result<CaseLoop, MemberStatus> {
     let cl = plant
@@ -273,7 +273,7 @@ impl<'a> PopulationRun<'a> {
     }
 
     /// [`PopulationRun::work`] held to `budget`: the estimate, or why it is refused.
-    pub fn within(&self, count: usize, budget: f64) -> crate::Result<f64> {
+    pub fn within(&self, count: usize, budget: f64) -> crate::error::Result<f64> {
         let work = self.work(count);
         if work <= budget {
             Ok(work)

@@ -417,7 +417,7 @@ impl App {
         let count = r.study.design_members();
         let work = RobustSearch::new(&r.study).work(count);
         if work > self.budget {
-            let why = refusal(&crate::Error::OverBudget {
+            let why = refusal(&crate::error::Error::OverBudget {
                 what: "the robust design".into(),
                 members: count,
                 per_member: work / count.max(1) as f64,
@@ -542,7 +542,7 @@ pub const ADAPT_NOISE: f64 = 1e-3;
 pub const INLINE_MEMBER_POINTS: usize = 100_000;
 
 /// A refused run in words, with how to start the bench so that it runs.
-fn refusal(e: &crate::Error) -> String {
+fn refusal(e: &crate::error::Error) -> String {
     match e.budget_needed() {
         Some(b) => format!(
             "{e} (start the bench with --budget {})",

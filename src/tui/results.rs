@@ -79,12 +79,16 @@ pub struct Results {
     /// Cases that are population members opened in the bench: (case index, member index).
     pub member_cases: Vec<(usize, usize)>,
     /// Seeks that learn, for (case, sweep index), once the adapt screen asked for them.
-    pub adapt: Option<(usize, usize, crate::Result<crate::adapt::AdaptResult>)>,
+    pub adapt: Option<(
+        usize,
+        usize,
+        crate::error::Result<crate::adapt::AdaptResult>,
+    )>,
 }
 
 impl Results {
     /// Compute everything for `study` at `sel` (clamped to what the study has).
-    pub fn compute(study: Study, sel: &Selection) -> crate::Result<Results> {
+    pub fn compute(study: Study, sel: &Selection) -> crate::error::Result<Results> {
         let analysis = Analysis::of(&study)?;
         let hz = study.frequency_grid(FREQ_POINTS);
         let freq = (0..study.cases().len())
@@ -111,7 +115,7 @@ impl Results {
     }
 
     /// Re-simulate the two seeks at `sel`.
-    pub fn reseek(&mut self, sel: &Selection) -> crate::Result<()> {
+    pub fn reseek(&mut self, sel: &Selection) -> crate::error::Result<()> {
         let (seeks, poles) = seeks(&self.study, sel)?;
         self.seeks = seeks;
         self.loop_poles = poles;
@@ -120,7 +124,7 @@ impl Results {
 
     /// The same results with another settle band: the sweep and the seeks again
     /// (margins and frequency responses do not depend on the band).
-    pub fn with_band(mut self, band: f64, sel: &Selection) -> crate::Result<Results> {
+    pub fn with_band(mut self, band: f64, sel: &Selection) -> crate::error::Result<Results> {
         self.study = self.study.with_band(band)?;
         self.analysis = self.analysis.with_band(&self.study)?;
         self.population = Work::NotRun;
@@ -131,7 +135,7 @@ impl Results {
     }
 
     /// The same results with one more case (a population member opened as a case).
-    pub fn with_case(mut self, case: crate::study::Case) -> crate::Result<Results> {
+    pub fn with_case(mut self, case: crate::study::Case) -> crate::error::Result<Results> {
         self.study = self.study.with_case(case)?;
         self.analysis = self.analysis.with_new_case(&self.study)?;
         let hz = self.study.frequency_grid(FREQ_POINTS);
@@ -185,7 +189,7 @@ fn fit(study: &Study, sel: Selection) -> Selection {
     }
 }
 
-fn seeks(study: &Study, sel: &Selection) -> crate::Result<(PerArch<Seek>, Vec<Complex64>)> {
+fn seeks(study: &Study, sel: &Selection) -> crate::error::Result<(PerArch<Seek>, Vec<Complex64>)> {
     let sel = fit(study, *sel);
     let value = study.sweep_values()[sel.sweep_index];
     let cl = study.case_loop(sel.case)?;

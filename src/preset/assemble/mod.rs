@@ -105,7 +105,7 @@ fn sweep_values(s: &super::schema::SweepSpec) -> R<Vec<f64>> {
 }
 
 /// A core rule's verdict at a field path.
-pub(super) fn rule<T>(path: &str, r: crate::Result<T>) -> R<T> {
+pub(super) fn rule<T>(path: &str, r: crate::error::Result<T>) -> R<T> {
     r.map_err(|e| match e {
         Error::OutOfRange {
             expected, value, ..
