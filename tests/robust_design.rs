@@ -286,3 +286,45 @@ fn design_blocks_with_mistakes_are_named() {
         assert_eq!(e.path.as_deref(), Some(field), "{extra}: {e}");
     }
 }
+
+#[test]
+fn the_shipped_disk_drive_design_is_interior_under_its_actuator_limit() {
+    // The preset's limit (the paper's own seek at td = 1) makes the search decide: for
+    // both architectures the optimum has shorter values tried on both sides of it, and
+    // no point within the limit at a shorter td does better.
+    let s = preset::load_builtin("disk-drive").unwrap();
+    let d = RobustSearch::new(&s).run(s.design_members());
+    assert_eq!(d.actuator_limit, Some(64.0));
+    let values: Vec<f64> = s
+        .sweep_values()
+        .iter()
+        .chain(&d.extended)
+        .copied()
+        .collect();
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    for arch in Arch::ALL {
+        let a = &d.arch[arch];
+        let best = a.best().expect("an optimum within the limit");
+        assert!(
+            best.value > lo && best.value < hi,
+            "{arch:?}: optimum at td {} is the edge of {lo}..{hi}",
+            best.value
+        );
+        assert!(best.within_limit && best.peak_u <= 64.0);
+        let o = best.objective.unwrap();
+        for p in a
+            .points
+            .iter()
+            .filter(|p| p.within_limit && p.value < best.value)
+        {
+            assert!(
+                p.objective.is_none_or(|x| x >= o),
+                "{arch:?}: {} at td {} beats the optimum within the limit",
+                p.profile.name(),
+                p.value
+            );
+        }
+    }
+}
