@@ -3,6 +3,10 @@
 #![cfg(feature = "tui")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "support/bench.rs"]
+mod bench;
+use bench::{JOBS, perform, poll_jobs, update};
+
 use ratatui::{
     Terminal,
     backend::TestBackend,
@@ -172,36 +176,4 @@ fn a_population_member_opened_as_a_case_shows_its_truth_on_the_adapt_screen() {
     let drawn = r.study.population_member(index).unwrap().params;
     assert_eq!(truth, vec![drawn[0].1]);
     assert!(text(&a, 150, 40).contains("truth mode 0 Hz"));
-}
-
-/// A message as the run loop handles it: `update`, then the screen's work it asks for
-/// (other effects are returned to the test, which performs them or not).
-fn update(
-    a: &mut App,
-    m: seekbench::tui::keymap::Message,
-) -> Option<seekbench::tui::update::Effect> {
-    match seekbench::tui::update::update(a, m) {
-        Some(seekbench::tui::update::Effect::ScreenWork) => {
-            perform(a, seekbench::tui::update::Effect::ScreenWork);
-            None
-        }
-        other => other,
-    }
-}
-
-thread_local! {
-    /// The test's background jobs, as the run loop owns them (each test runs on a thread
-    /// of its own).
-    static JOBS: std::cell::RefCell<seekbench::tui::jobs::Jobs> =
-        std::cell::RefCell::new(seekbench::tui::jobs::Jobs::default());
-}
-
-/// Carry out `e` as the run loop does, with the test's jobs.
-fn perform(a: &mut App, e: seekbench::tui::update::Effect) {
-    JOBS.with(|j| seekbench::tui::effects::perform(a, &mut j.borrow_mut(), e));
-}
-
-/// Take finished background work, as the run loop does between frames.
-fn poll_jobs(a: &mut App) -> bool {
-    JOBS.with(|j| a.poll_jobs(&mut j.borrow_mut()))
 }

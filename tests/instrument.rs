@@ -7,6 +7,10 @@
 #![cfg(feature = "tui")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+#[path = "support/bench.rs"]
+mod bench;
+use bench::{perform, update};
+
 use std::{fs, path::PathBuf, process::Command};
 
 use ratatui::{
@@ -571,28 +575,4 @@ fn snapshots_of_every_new_view() {
             }
         }
     }
-}
-
-/// A message as the run loop handles it: `update`, then the screen's work it asks for
-/// (other effects are returned to the test, which performs them or not).
-fn update(a: &mut App, m: Message) -> Option<seekbench::tui::update::Effect> {
-    match seekbench::tui::update::update(a, m) {
-        Some(seekbench::tui::update::Effect::ScreenWork) => {
-            perform(a, seekbench::tui::update::Effect::ScreenWork);
-            None
-        }
-        other => other,
-    }
-}
-
-thread_local! {
-    /// The test's background jobs, as the run loop owns them (each test runs on a thread
-    /// of its own).
-    static JOBS: std::cell::RefCell<seekbench::tui::jobs::Jobs> =
-        std::cell::RefCell::new(seekbench::tui::jobs::Jobs::default());
-}
-
-/// Carry out `e` as the run loop does, with the test's jobs.
-fn perform(a: &mut App, e: seekbench::tui::update::Effect) {
-    JOBS.with(|j| seekbench::tui::effects::perform(a, &mut j.borrow_mut(), e));
 }

@@ -50,6 +50,18 @@ fn parts(l: &Value) -> (Zpk, Zpk) {
     (zpk(&l["plant"]), zpk(&l["compensator"]))
 }
 
+/// Every fixture loop with what python-control and scipy made of it.
+fn pairs() -> Vec<(Value, Value)> {
+    let loops = fixture("loops.json");
+    let expected = fixture("expected.json");
+    let (loops, expected) = (
+        loops.as_array().unwrap().clone(),
+        expected["loops"].as_array().unwrap().clone(),
+    );
+    assert_eq!(loops.len(), expected.len());
+    loops.into_iter().zip(expected).collect()
+}
+
 /// Relative distance of two frequencies.
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
@@ -84,16 +96,10 @@ fn the_fixtures_cover_every_shipped_loop() {
 
 #[test]
 fn margins_agree_with_python_control_where_its_crossings_hold() {
-    let loops = fixture("loops.json");
-    let expected = fixture("expected.json");
     let mut compared = 0;
     let mut not_verified = 0;
-    for (l, e) in loops
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip(expected["loops"].as_array().unwrap())
-    {
+    for (l, e) in pairs() {
+        let (l, e) = (&l, &e);
         let what = format!("{} / {}", l["preset"], l["case"]);
         let (p, c) = parts(l);
         let m = margins(&p.series(&c), l["fs"].as_f64().unwrap());
@@ -151,14 +157,8 @@ fn margins_agree_with_python_control_where_its_crossings_hold() {
 
 #[test]
 fn the_closed_loop_step_and_its_settle_time_match_60_digit_arithmetic() {
-    let loops = fixture("loops.json");
-    let expected = fixture("expected.json");
-    for (l, e) in loops
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip(expected["loops"].as_array().unwrap())
-    {
+    for (l, e) in pairs() {
+        let (l, e) = (&l, &e);
         let what = format!("{} / {}", l["preset"], l["case"]);
         let (p, c) = parts(l);
         let exact = coeffs(&e["step"]);

@@ -1,0 +1,42 @@
+//! Driving the bench's app state as its run loop does, without a terminal: messages go
+//! through `update`, the work they ask for is performed with the test's own background
+//! jobs (each test runs on a thread of its own, so each has its own), and finished jobs
+//! are taken as the loop takes them between frames.
+#![allow(dead_code)]
+
+use std::cell::RefCell;
+
+use seekbench::tui::{
+    app::App,
+    effects,
+    jobs::Jobs,
+    keymap::Message,
+    update::{self, Effect},
+};
+
+thread_local! {
+    /// The test's background jobs, owned here as the run loop owns them.
+    pub static JOBS: RefCell<Jobs> = RefCell::new(Jobs::default());
+}
+
+/// A message as the run loop handles it: `update`, then the screen's work it asks for
+/// (other effects are returned to the test, which performs them or not).
+pub fn update(a: &mut App, m: Message) -> Option<Effect> {
+    match update::update(a, m) {
+        Some(Effect::ScreenWork) => {
+            perform(a, Effect::ScreenWork);
+            None
+        }
+        other => other,
+    }
+}
+
+/// Carry out `e` as the run loop does, with the test's jobs.
+pub fn perform(a: &mut App, e: Effect) {
+    JOBS.with(|j| effects::perform(a, &mut j.borrow_mut(), e));
+}
+
+/// Take finished background work, as the run loop does between frames.
+pub fn poll_jobs(a: &mut App) -> bool {
+    JOBS.with(|j| a.poll_jobs(&mut j.borrow_mut()))
+}
