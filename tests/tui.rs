@@ -98,6 +98,22 @@ fn keys_change_the_state() {
         Some(1.0),
         "no shorter td than the sweep's last"
     );
+    // … and the bench says so instead of doing nothing.
+    assert!(
+        a.status
+            .as_deref()
+            .is_some_and(|s| s.contains("td 1 is the sweep's shortest value")),
+        "{:?}",
+        a.status
+    );
+    // … and the bench says so instead of doing nothing.
+    assert!(
+        a.status
+            .as_deref()
+            .is_some_and(|s| s.contains("td 1 is the sweep's shortest value")),
+        "{:?}",
+        a.status
+    );
 
     // Cursor stepping and play.
     update(&mut a, Message::StepForward);

@@ -219,11 +219,11 @@ pub fn print(
     let _ = writeln!(o, "{id} — {}", study.name());
     let _ = writeln!(
         o,
-        "  {} loops; band {}; {}; times in units (1 unit = {} samples)",
+        "  {} loops; band {}; {}; times in units (1 unit = {})",
         rows.len(),
         study.band_label(),
         study.design().method_label(),
-        Short(unit)
+        crate::report::samples(unit)
     );
     for a in Arch::ALL {
         let _ = writeln!(

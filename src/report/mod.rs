@@ -146,6 +146,22 @@ pub fn num(x: f64) -> String {
     crate::error::Short(x).to_string()
 }
 
+/// A count of samples in words, singular for one: `1 sample`, `4 samples`, `2.5 samples`.
+pub fn samples(n: f64) -> String {
+    format!("{} sample{}", num(n), if n == 1.0 { "" } else { "s" })
+}
+
+/// A magnitude as a table prints it: `digits` decimals from 1 up (`71.833`), four
+/// significant digits below (`0.006130`, not `0.000`), never a negative zero.
+pub fn magnitude(x: f64, digits: usize) -> String {
+    if x != 0.0 && x.abs() < 1.0 && x.is_finite() {
+        let decimals = (3 - x.abs().log10().floor() as i32).clamp(0, 15) as usize;
+        fixed(x, decimals)
+    } else {
+        fixed(x, digits)
+    }
+}
+
 /// `x` to `digits` decimals, never printing a negative zero (`-0.000`).
 pub fn fixed(x: f64, digits: usize) -> String {
     let s = format!("{x:.digits$}");

@@ -118,10 +118,10 @@ impl SeekHeader {
                 ),
             },
             format!(
-                "{}: {} units (1 unit = {} samples at {} Hz; trajectory {} samples)",
+                "{}: {} units (1 unit = {} at {} Hz; trajectory {} samples)",
                 self.sweep_of,
                 num(self.value),
-                num(self.time_unit_samples),
+                super::samples(self.time_unit_samples),
                 num(self.sample_rate_hz),
                 num(self.duration_samples)
             ),

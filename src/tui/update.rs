@@ -399,6 +399,16 @@ fn step_sweep(app: &mut App, shorter: bool) {
     if i != cur {
         app.selection.sweep_index = i;
         reseek(app);
+    } else if n > 0 {
+        // At the end of the grid: say so rather than do nothing.
+        let (v, which) = (
+            app.sweep_value().unwrap_or(0.0),
+            if shorter { "shortest" } else { "longest" },
+        );
+        app.status = Some(format!(
+            "td {} is the sweep's {which} value; the bench file's sweep sets the grid",
+            super::format::trim_float(v)
+        ));
     }
 }
 

@@ -90,7 +90,7 @@ pub fn table(r: &DesignReport) -> String {
                 "{label:<10} {:<34} {:>6}  {o:>12}  {ms:>10}  {:>12}  {:>8}{over}",
                 report::printable(&p.profile),
                 report::fixed(p.value, 2),
-                report::fixed(p.peak_u, 3),
+                report::magnitude(p.peak_u, 3),
                 format!("{}/{}", p.settled, r.members),
             );
         };

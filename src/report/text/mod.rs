@@ -173,9 +173,9 @@ fn design_section(o: &mut String, p: &PresetReport) {
     let _ = writeln!(o, "{} — {}", p.id, p.name);
     let _ = writeln!(
         o,
-        "  {} Hz; 1 unit = {} samples ({:.4} ms); band {}; {} move of {}",
+        "  {} Hz; 1 unit = {} ({:.4} ms); band {}; {} move of {}",
         p.sample_rate_hz,
-        p.time_unit_samples,
+        crate::report::samples(p.time_unit_samples),
         p.time_unit_ms,
         match p.settle_band_absolute {
             None => format!("±{:.2} % of the move", 100.0 * p.settle_band),

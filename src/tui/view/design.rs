@@ -190,7 +190,7 @@ fn table(ctx: &Ctx<'_>, r: &Results, d: &RobustDesign, unit: f64) -> Vec<Line<'s
                     format!(
                         "{label:<10}{:<6}{obj:<11}{:<9}{}{limit}",
                         trim_float(p.value),
-                        trim_float((p.peak_u * 10.0).round() / 10.0),
+                        super::sig_trim(p.peak_u),
                         crate::report::printable(&p.profile.name()),
                     ),
                     th.text(),

@@ -288,14 +288,14 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let unit = r.study.time_unit();
     let d = r.study.distance();
     let block = ctx.block(format!(
-        "cursor  {} {}  (1 unit = {} samples)",
+        "cursor  {} {}  (1 unit = {})",
         if app.cursor.playing {
             "playing"
         } else {
             "paused"
         },
         app.cursor.rate(),
-        super::trim_float(unit)
+        crate::report::samples(unit)
     ));
     let inner = block.inner(area);
     block.render(area, buf);
