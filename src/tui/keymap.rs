@@ -206,14 +206,16 @@ pub const KEYMAP: &[Binding] = &[
         help: "play / pause",
     },
     Binding {
-        keys: &[(KeyCode::Left, NONE)],
-        label: "Left",
+        // `<` and `>` too: the ASCII footer draws the arrows as `<>`, and a terminal
+        // without arrow keys still steps.
+        keys: &[(KeyCode::Left, NONE), (KeyCode::Char('<'), NONE)],
+        label: "Left <",
         message: Message::StepBack,
         help: "cursor back: sample, td, 1/24 dec",
     },
     Binding {
-        keys: &[(KeyCode::Right, NONE)],
-        label: "Right",
+        keys: &[(KeyCode::Right, NONE), (KeyCode::Char('>'), NONE)],
+        label: "Right >",
         message: Message::StepForward,
         help: "cursor forward (as Left)",
     },
@@ -370,6 +372,21 @@ pub fn message_for(key: KeyEvent) -> Option<Message> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ascii_arrows_step_as_the_arrow_keys_do() {
+        let key = |c| KeyEvent::new(c, NONE);
+        assert_eq!(
+            message_for(key(KeyCode::Char('<'))),
+            Some(Message::StepBack)
+        );
+        assert_eq!(
+            message_for(key(KeyCode::Char('>'))),
+            Some(Message::StepForward)
+        );
+        let shifted = KeyEvent::new(KeyCode::Char('>'), SHIFT);
+        assert_eq!(message_for(shifted), Some(Message::StepForward));
+    }
 
     fn key(code: KeyCode, m: KeyModifiers) -> KeyEvent {
         KeyEvent::new(code, m)

@@ -148,16 +148,16 @@ fn histogram(
     if narrow {
         let (a, b) = (
             format!("med {} p95 {}", short(st.median, unit), short(st.p95, unit)),
-            format!("worst {}  peak {peak}", short(st.worst, unit)),
+            format!("worst {}  top bar {peak}", short(st.worst, unit)),
         );
         buf.set_stringn(inner.x, inner.y, a, w, ctx.theme.text());
         buf.set_stringn(inner.x, inner.y + 1, b, w, ctx.theme.dim());
     } else {
         buf.set_stringn(
-            inner.x + inner.width.saturating_sub(12),
+            inner.x + inner.width.saturating_sub(13),
             inner.y,
-            format!("peak {peak:>6}"),
-            12,
+            format!("top bar {peak:>5}"),
+            13,
             ctx.theme.dim(),
         );
     }
