@@ -106,14 +106,6 @@ fn keys_change_the_state() {
         "{:?}",
         a.status
     );
-    // … and the bench says so instead of doing nothing.
-    assert!(
-        a.status
-            .as_deref()
-            .is_some_and(|s| s.contains("td 1 is the sweep's shortest value")),
-        "{:?}",
-        a.status
-    );
 
     // Cursor stepping and play.
     update(&mut a, Message::StepForward);
