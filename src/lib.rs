@@ -34,7 +34,9 @@
 //! - [`Study::seek`]: one seek's signals;
 //! - [`PopulationRun`]: the design against an uncertain population's members;
 //! - [`RobustSearch`]: the profile and `td` that minimize a statistic over them;
-//! - [`Adaptation`]: repeated seeks that learn.
+//! - [`Adaptation`]: repeated seeks that learn;
+//! - [`FeedforwardRun`]: final-state-control seeks, alone or through the loop, judged on
+//!   the continuous output between the samples (the NSS benchmark's question).
 //!
 //! # The module chain
 //!
@@ -42,13 +44,14 @@
 //! each module imports only from the ones to its left (ARCHITECTURE.md has the recipes):
 //!
 //! ```text
-//! lti ← family ← inverse ← seek ← study ← {population, adapt} ← robust
+//! lti ← family ← inverse ← seek ← study ← {population, adapt, feedforward} ← robust
 //!     ← {preset, report} ← batch, tui ← main
 //! ```
 
 pub mod adapt;
 pub mod error;
 pub mod family;
+pub mod feedforward;
 pub mod inverse;
 pub mod limits;
 pub mod lti;
@@ -73,6 +76,7 @@ pub use error::{Error, Result};
 
 pub use adapt::{AdaptOptions, AdaptResult, Adaptation, Learner};
 pub use family::Population;
+pub use feedforward::{FeedforwardResult, FeedforwardRun, FscMethod};
 pub use inverse::{Arch, Design, Method, PerArch};
 pub use population::{PopulationResult, PopulationRun};
 pub use robust::{RobustDesign, RobustSearch};

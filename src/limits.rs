@@ -46,6 +46,10 @@ pub const MAX_ADAPT_SEEKS: u64 = 1000;
 pub const MAX_ROOT_SAMPLE_RATIO: f64 = 1e6;
 /// Largest measurement noise σ of `--adapt`, in moves (`|D|`).
 pub const MAX_NOISE_MOVES: f64 = 10.0;
+/// Most points per sample of the between-sample judge (`intersample`, `--intersample`).
+pub const MAX_INTERSAMPLE: usize = 100;
+/// Most input steps of a final-state-control input (its sweep value N), in samples.
+pub const MAX_FSC_STEPS: usize = 2000;
 /// Most draws in a population.
 pub const MAX_DRAWS: usize = 64;
 /// Most extra delay a population may draw, in samples.
@@ -201,6 +205,18 @@ fn run_limits() -> Vec<Limit> {
             "population members",
             "population.count, --members",
             format!("1 to {MAX_MEMBERS}"),
+        ),
+        row(
+            "between-sample judge",
+            "--intersample",
+            format!("1 to {MAX_INTERSAMPLE} points per sample"),
+        ),
+        row(
+            "final-state steps N",
+            "sweep (with --final-state)",
+            format!(
+                "the model's order plus its delayed inputs, up to {MAX_FSC_STEPS} samples"
+            ),
         ),
         row(
             "members x sweep points",

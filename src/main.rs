@@ -35,7 +35,7 @@ Exit codes: 0 ok, 1 regression against the goldens, 2 bad input.";
 #[derive(Debug, Parser)]
 #[command(name = "seekbench", version, about, after_help = EXAMPLES)]
 // One job per batch run: the sweep (the default), or exactly one of these.
-#[command(group(clap::ArgGroup::new("job").args(["trace", "freq", "population", "loops", "design", "adapt"])))]
+#[command(group(clap::ArgGroup::new("job").args(["trace", "freq", "population", "loops", "design", "adapt", "final_state"])))]
 struct Cli {
     /// Preset files (.ron), directories of them, or (with --batch) built-in preset names.
     /// The bench opens exactly these (default: the built-in presets and ./presets/*.ron);
@@ -106,6 +106,23 @@ struct Cli {
     /// Pareto front against peak |u|. Example: --batch disk-drive --design
     #[arg(long, requires = "batch")]
     design: bool,
+
+    /// Final-state control, the NSS benchmark's design method: the inputs fsc (minimum
+    /// norm), fsc-shaped (input energy near the resonances weighted) and fsc-robust (the
+    /// members' residual vibration minimized, the nominal brought exactly to rest) at
+    /// every N of the sweep (in samples), judged on the continuous output between the
+    /// samples, each method's best first. Example: --batch nss-hdd@10 --final-state
+    #[arg(long, requires = "batch")]
+    final_state: bool,
+
+    /// With --final-state: grid points per sample of the judge (1: at the samples only).
+    #[arg(long, value_name = "M", requires = "final_state", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_INTERSAMPLE as u64))]
+    intersample: u64,
+
+    /// With --final-state: feedforward alone, the plant input is the feedforward input, no compensator (judged on the
+    /// members at loop gain 0 %); without it the inputs run through the loop.
+    #[arg(long, requires = "final_state")]
+    open_loop: bool,
 
     /// With --population: run shard i of N of the population (members split in N
     /// contiguous slices, each member from its own random stream) and print its results
@@ -391,6 +408,12 @@ fn job(cli: &Cli) -> Job {
     }
     if cli.design {
         return Job::Design;
+    }
+    if cli.final_state {
+        return Job::FinalState(seekbench::feedforward::Options {
+            intersample: cli.intersample as usize,
+            open_loop: cli.open_loop,
+        });
     }
     Job::Sweep {
         golden: cli.golden.clone().map(|dir| Golden {

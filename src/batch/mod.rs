@@ -12,6 +12,7 @@
 pub mod adapt;
 mod check;
 pub mod design;
+pub mod feedforward;
 pub mod golden;
 pub mod loops;
 pub mod shard;
@@ -101,6 +102,8 @@ pub enum Job {
     Loops,
     /// The robust design of each preset.
     Design,
+    /// Final-state-control seeks judged between the samples.
+    FinalState(crate::feedforward::Options),
     /// Seeks that learn.
     Adapt(adapt::AdaptRequest),
 }
@@ -291,6 +294,10 @@ pub fn run(
                 let _ = writeln!(err, "{}: {} is undefined: {}", u.preset, u.method, u.why);
             }
             design::run(&runs, opts.members, opts.budget, opts.format, out)?;
+            Ok(Outcome::Ok)
+        }
+        Job::FinalState(options) => {
+            feedforward::run(&studies, *options, opts.format, out)?;
             Ok(Outcome::Ok)
         }
         Job::Population { shard, merge } => {

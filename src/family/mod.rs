@@ -22,7 +22,7 @@ use num_complex::Complex64;
 use crate::{
     error::{Error, Result},
     limits::MAX_ZETA,
-    lti::{ModalModel, ModalTerm, Zpk, zoh::Discretized},
+    lti::{ModalModel, ModalTerm, SampledSs, Zpk, zoh::Discretized},
 };
 
 /// How a plant was described.
@@ -150,6 +150,46 @@ impl Family {
                 input_delay,
             } => model.discretize(t, *delay, *input_delay),
         }
+    }
+
+    /// The continuous model sampled at `fs` behind its delays, as a state space: what
+    /// the between-sample judge and final-state control work on. Only a plant with a
+    /// continuous model has one (`Modal`, `Continuous`); the computation delay in whole
+    /// samples joins the input delay.
+    pub fn sampled(&self, fs: f64) -> Result<SampledSs> {
+        let t = 1.0 / fs;
+        let (ss, delay, input_delay) = match self {
+            Family::Modal {
+                terms,
+                times,
+                gain,
+                delay,
+                input_delay,
+            } => {
+                let mut factors = vec![terms.clone()];
+                factors.extend(times.iter().map(|m| vec![*m]));
+                let model = ModalModel {
+                    factors,
+                    gain: *gain,
+                };
+                (model.state_space()?, *delay, *input_delay)
+            }
+            Family::Continuous {
+                model,
+                delay,
+                input_delay,
+            } => (model.state_space(), *delay, *input_delay),
+            Family::Discrete(_) | Family::ZPlane { .. } => {
+                return Err(Error::Invalid {
+                    what: "the plant".into(),
+                    why: "it is given in discrete time (coefficients or z-plane roots), so it \
+                          has no continuous output between the samples and no state space \
+                          to steer: give it as Modal, Continuous or ContinuousZpk"
+                        .into(),
+                });
+            }
+        };
+        SampledSs::new(&ss, t, input_delay + delay as f64 * t)
     }
 
     /// Number of changeable modes (numbered through `modes`/`terms`, then `times`).

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution as _, StandardNormal};
 
 use crate::{
-    error::Result,
+    error::{Error, Result},
     family::{Family, ModeChange, ParamId},
     lti::{ModalModel, ModalTerm, Zpk},
 };
@@ -199,6 +199,34 @@ impl Population {
             sample(d, &mut rng, &mut params);
         }
         params
+    }
+
+    /// Member `index`'s physical description, drawn around `family` at sample rate `fs`:
+    /// what a member needs for a continuous model (the between-sample judge, final-state
+    /// control). A member whose draws add a discrete factor (an unmodeled resonance or a
+    /// delay) has none, and says so.
+    pub fn member_family(&self, index: usize, family: &Family, fs: f64) -> Result<Family> {
+        let family = self.base.as_ref().unwrap_or(family);
+        if let Some(v) = &self.variants {
+            return v.apply(index, family);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        rng.set_stream(index as u64);
+        let mut fam = family.clone();
+        let mut extra = Zpk::gain_only(1.0);
+        let mut params = Vec::with_capacity(self.draws.len());
+        for d in &self.draws {
+            draw_one(d, &mut rng, &mut fam, &mut extra, &mut params, fs)?;
+        }
+        if !(extra.zeros.is_empty() && extra.poles.is_empty() && extra.delay == 0) {
+            return Err(Error::Invalid {
+                what: format!("population member #{index}"),
+                why: "its draws add a discrete factor (an unmodeled resonance or a delay), \
+                      which has no continuous model"
+                    .into(),
+            });
+        }
+        Ok(fam.scaled(extra.gain))
     }
 
     /// Member `index`, drawn around `family` at sample rate `fs`.

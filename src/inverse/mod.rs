@@ -5,9 +5,12 @@
 //! - [`methods`]: NPZ-Ignore, ZMETC, truncated series and preview inversion.
 //! - [`arch`]: the two architectures and [`PerArch`], one value per architecture.
 //! - [`architecture`]: plant inverse (PI, eq. 1) and closed-loop inverse (CLI, eq. 2).
+//! - [`final_state`]: final-state control (FSC), inputs that steer a sampled model from
+//!   rest to rest in `N` steps (the NSS benchmark's method).
 
 pub mod arch;
 pub mod architecture;
+pub mod final_state;
 pub mod methods;
 pub mod partition;
 pub mod zpetc;

@@ -186,6 +186,11 @@ impl ModalModel {
                 value: t,
             });
         }
+        self.state_space()?.zoh(t, extra_delay, input_delay)
+    }
+
+    /// The model as one continuous state space (block lower triangular, its poles known).
+    pub(crate) fn state_space(&self) -> Result<ContinuousSs> {
         let mut ss: Option<ContinuousSs> = None;
         for f in &self.factors {
             let mut sum: Option<ContinuousSs> = None;
@@ -212,7 +217,7 @@ impl ModalModel {
             });
         };
         ss.c *= self.gain;
-        ss.zoh(t, extra_delay, input_delay)
+        Ok(ss)
     }
 }
 

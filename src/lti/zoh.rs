@@ -23,7 +23,7 @@ use crate::error::{Error, Result};
 
 /// A square matrix of double-doubles, row-major.
 #[derive(Debug, Clone, PartialEq)]
-struct DdMatrix {
+pub(super) struct DdMatrix {
     n: usize,
     a: Vec<Dd>,
 }
@@ -50,6 +50,11 @@ impl DdMatrix {
 
     fn at(&self, i: usize, j: usize) -> Dd {
         self.a[i * self.n + j]
+    }
+
+    /// The matrix rounded to doubles.
+    pub(super) fn to_f64(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(self.n, self.n, |i, j| self.at(i, j).to_f64())
     }
 
     fn mul(&self, o: &DdMatrix) -> DdMatrix {
@@ -83,6 +88,14 @@ impl DdMatrix {
         }
     }
 
+    fn div_f64(&self, k: f64) -> DdMatrix {
+        let k = Dd::from_f64(k);
+        DdMatrix {
+            n: self.n,
+            a: self.a.iter().map(|&x| x / k).collect(),
+        }
+    }
+
     /// The largest absolute row sum.
     fn norm_inf(&self) -> f64 {
         (0..self.n)
@@ -113,7 +126,9 @@ impl DdMatrix {
         let mut sum = DdMatrix::identity(self.n);
         let mut term = DdMatrix::identity(self.n);
         for k in 1..60_u32 {
-            term = term.mul(&m).scale(1.0 / f64::from(k));
+            // Divided by k in double-double: a double 1/k would round every term by
+            // 1e-17 and cap the exponential at double accuracy.
+            term = term.mul(&m).div_f64(f64::from(k));
             sum = sum.add(&term);
             if term.norm_inf() <= 1e-36 * sum.norm_inf() {
                 break;
@@ -165,7 +180,11 @@ pub fn zoh(sys: &Continuous<'_>, t: f64, extra_delay: usize) -> Result<Discretiz
 }
 
 /// `e^{[[A, B], [0, 0]]·τ}` in double-double: `(e^{Aτ}, ∫₀^τ e^{Aσ} dσ B)` (Van Loan).
-fn van_loan(a: &DMatrix<f64>, b: &DVector<f64>, tau: f64) -> Result<(DdMatrix, Vec<Dd>)> {
+pub(super) fn van_loan(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    tau: f64,
+) -> Result<(DdMatrix, Vec<Dd>)> {
     let n = a.nrows();
     let mut m = DMatrix::zeros(n + 1, n + 1);
     m.view_mut((0, 0), (n, n)).copy_from(&(a * tau));

@@ -286,12 +286,17 @@ pub const BUILTIN: &[(&str, &str)] = builtin!(
     "TEMPLATE",
 );
 
-/// The built-in preset `id` (one of [`BUILTIN`]'s ids, e.g. `"disk-drive"`), validated.
+/// The built-in preset `id` (one of [`BUILTIN`]'s ids, e.g. `"disk-drive"`, or one of
+/// its moves, `"nss-hdd@10"`), validated.
 ///
-/// Errors: an id that names no built-in (the message lists them).
+/// Errors: an id that names no built-in or no move of one (the message lists them).
 pub fn load_builtin(id: &str) -> Result<Study, PresetError> {
+    let sources = expand(builtin());
+    if let Some(s) = sources.iter().find(|s| s.id == id) {
+        return s.load();
+    }
     let (_, text) = BUILTIN.iter().find(|(i, _)| *i == id).ok_or_else(|| {
-        let ids: Vec<&str> = BUILTIN.iter().map(|(i, _)| *i).collect();
+        let ids: Vec<&str> = sources.iter().map(|s| s.id.as_str()).collect();
         PresetError::file(
             id.to_string(),
             format!(

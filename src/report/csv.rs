@@ -278,3 +278,53 @@ pub fn adapt_string(
     drop(w);
     String::from_utf8_lossy(&v).into_owned()
 }
+
+/// Final-state-control seeks, one row per (preset, method, N): seek times in samples
+/// (empty: not settled), overshoot, peak |u| and |Δu|, the floor, and whether the row is
+/// its method's best.
+pub fn feedforward_string(reports: &[super::feedforward::FeedforwardReport]) -> String {
+    let mut v = Vec::new();
+    let mut w = writer(&mut v);
+    let _ = w.write_record([
+        "preset",
+        "open_loop",
+        "intersample",
+        "method",
+        "steps",
+        "worst_samples",
+        "median_samples",
+        "worst_at_samples",
+        "sampled_differs",
+        "overshoot",
+        "peak_u",
+        "peak_du",
+        "floor_samples",
+        "best",
+    ]);
+    for r in reports {
+        for row in &r.rows {
+            let best = r
+                .best
+                .iter()
+                .any(|b| b.method == row.method && b.steps == row.steps);
+            let _ = w.write_record([
+                r.preset.clone(),
+                r.open_loop.to_string(),
+                r.intersample.to_string(),
+                row.method.clone(),
+                row.steps.to_string(),
+                opt(row.worst, super::num),
+                opt(row.median, super::num),
+                opt(row.worst_sampled, |k| k.to_string()),
+                row.sampled_differs.to_string(),
+                super::num(row.overshoot),
+                super::num(row.peak_u),
+                super::num(row.peak_du),
+                opt(row.floor, super::num),
+                best.to_string(),
+            ]);
+        }
+    }
+    drop(w);
+    String::from_utf8_lossy(&v).into_owned()
+}

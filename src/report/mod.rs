@@ -11,6 +11,7 @@
 pub mod adapt;
 pub mod csv;
 pub mod design;
+pub mod feedforward;
 pub mod json;
 pub mod model;
 pub mod population;

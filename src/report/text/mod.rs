@@ -7,6 +7,7 @@
 
 pub mod adapt;
 pub mod design;
+pub mod feedforward;
 
 use std::fmt::Write;
 

@@ -1,0 +1,464 @@
+//! Feedforward seeks as the NSS benchmark poses them: final-state-control inputs of `N`
+//! steps ([`crate::inverse::final_state`]), run on the bench's members alone
+//! (`u = u_ff`, no compensator) or through its loop, and judged on the continuous head
+//! position between the samples ([`crate::lti::Intersample`]).
+//!
+//! - The input is designed on the bench's full-order model (the population's plant when
+//!   it varies one around a reduced nominal, else the nominal); `fsc-robust` brings the
+//!   bench's nominal exactly to rest and weighs the members' residual vibration.
+//! - Feedforward alone is judged on the members at loop gain 0 % (a gain error leaves the
+//!   head off target for good without a loop: the benchmark judges such a design there
+//!   alone). Through the loop, every member is judged, with `r` the nominal's response to
+//!   the input (the loop sees no error on the nominal plant).
+//! - Each seek runs until every mode has decayed to 1e-10 of its size after the input
+//!   ends (the horizon rule of DESIGN §6, on the member's own poles, or the closed loop's),
+//!   so its settle time is final.
+//!
+//! Entry type: [`FeedforwardRun`].
+
+use crate::{
+    error::{Error, Result},
+    family::{Family, ParamId},
+    inverse::final_state::{self, Member as RobustMember, RestToRest, RobustWeights, Shaping},
+    limits::{HORIZON_CAP, MAX_FSC_STEPS, MAX_INTERSAMPLE},
+    lti::{Intersample, ModalTerm, SampledSs, Zpk},
+    seek::{Loop, horizon::decay_samples},
+    study::Study,
+};
+
+/// The benchmark's limit on overshoot, in settle-band half-widths: 0.5 track over its
+/// ±0.1-track band ("an overshoot of 0.5 track or more is undesirable").
+pub const OVERSHOOT_LIMIT_BANDS: f64 = 5.0;
+
+/// A final-state-control method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FscMethod {
+    /// `fsc`: minimum input norm.
+    Fsc,
+    /// `fsc-shaped`: input energy near the resonances weighted.
+    Shaped,
+    /// `fsc-robust`: the members' residual vibration minimized.
+    Robust,
+}
+
+impl FscMethod {
+    /// All three, in table order.
+    pub const ALL: [FscMethod; 3] = [FscMethod::Fsc, FscMethod::Shaped, FscMethod::Robust];
+
+    /// Command-line and table spelling.
+    pub fn key(self) -> &'static str {
+        match self {
+            FscMethod::Fsc => "fsc",
+            FscMethod::Shaped => "fsc-shaped",
+            FscMethod::Robust => "fsc-robust",
+        }
+    }
+}
+
+/// How the seeks are run and judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// Grid points per sample of the judge (1: at the samples only).
+    pub intersample: usize,
+    /// Feedforward alone (`u = u_ff`), without the compensator.
+    pub open_loop: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            intersample: 10,
+            open_loop: true,
+        }
+    }
+}
+
+/// One member's seek.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict {
+    /// Seek time on the judge's grid, in samples (`None`: not settled).
+    pub seek: Option<f64>,
+    /// Seek time judged at the samples only.
+    pub sampled: Option<usize>,
+    /// Largest excursion past the target, output units (0 for none).
+    pub overshoot: f64,
+    /// Peak `|u|` of the plant input.
+    pub peak_u: f64,
+    /// Peak `|Δu|` from sample to sample (smoothness).
+    pub peak_du: f64,
+}
+
+/// One method at one `N`, over the judged members.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepsResult {
+    /// The method.
+    pub method: FscMethod,
+    /// Input steps `N`.
+    pub steps: usize,
+    /// The designed input `u(0..N−1)`.
+    pub input: Vec<f64>,
+    /// Each judged member's seek, in [`FeedforwardResult::members`] order.
+    pub verdicts: Vec<Verdict>,
+}
+
+impl StepsResult {
+    /// Worst seek time over the members (`None` when one does not settle).
+    pub fn worst(&self) -> Option<f64> {
+        self.verdicts
+            .iter()
+            .map(|v| v.seek)
+            .try_fold(0.0_f64, |a, s| s.map(|s| a.max(s)))
+    }
+
+    /// Median seek time (a member that does not settle counts as the longest).
+    pub fn median(&self) -> Option<f64> {
+        let mut t: Vec<f64> = self
+            .verdicts
+            .iter()
+            .map(|v| v.seek.unwrap_or(f64::INFINITY))
+            .collect();
+        t.sort_by(f64::total_cmp);
+        let m = *t.get(t.len() / 2)?;
+        m.is_finite().then_some(m)
+    }
+
+    /// Worst seek time judged at the samples only.
+    pub fn worst_sampled(&self) -> Option<usize> {
+        self.verdicts
+            .iter()
+            .map(|v| v.sampled)
+            .try_fold(0, |a, s| s.map(|s| a.max(s)))
+    }
+
+    /// Largest overshoot over the members.
+    pub fn overshoot(&self) -> f64 {
+        self.verdicts
+            .iter()
+            .map(|v| v.overshoot)
+            .fold(0.0, f64::max)
+    }
+
+    /// Peak `|u|` over the members.
+    pub fn peak_u(&self) -> f64 {
+        self.verdicts.iter().map(|v| v.peak_u).fold(0.0, f64::max)
+    }
+
+    /// Peak `|Δu|` over the members.
+    pub fn peak_du(&self) -> f64 {
+        self.verdicts.iter().map(|v| v.peak_du).fold(0.0, f64::max)
+    }
+
+    /// Members the samples call settled before the continuous output is: an excursion
+    /// outside the band between two samples that the samples miss (the sampled verdict
+    /// `k` is earlier than the first sample at or after the continuous one, `⌈t⌉`).
+    pub fn sampled_differs(&self) -> usize {
+        self.verdicts
+            .iter()
+            .filter(|v| match (v.seek, v.sampled) {
+                (Some(t), Some(k)) => (k as f64) < (t - 1e-9).ceil(),
+                (None, Some(_)) => true,
+                _ => false,
+            })
+            .count()
+    }
+}
+
+/// Every method at every `N` of the sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeedforwardResult {
+    /// How the seeks were run.
+    pub options: Options,
+    /// Names of the judged members.
+    pub members: Vec<String>,
+    /// The move distance and the settle band's half-width, output units.
+    pub distance: f64,
+    /// The settle band's half-width, output units.
+    pub band: f64,
+    /// Every method's rows, `N` ascending.
+    pub rows: Vec<StepsResult>,
+    /// Time-optimal bang-bang on the rigid body at the peak |u| of each method's best row:
+    /// the physical floor at that current, samples (`None` without a rigid body).
+    pub rigid_gain: Option<f64>,
+    /// Sample rate, Hz.
+    pub fs: f64,
+}
+
+impl FeedforwardResult {
+    /// The admissible row with the shortest worst seek time of `method`: overshoot below
+    /// [`OVERSHOOT_LIMIT_BANDS`] band half-widths, peak |u| within `limit` when given.
+    pub fn best(&self, method: FscMethod, limit: Option<f64>) -> Option<&StepsResult> {
+        self.rows
+            .iter()
+            .filter(|r| r.method == method)
+            .filter(|r| r.overshoot() < OVERSHOOT_LIMIT_BANDS * self.band)
+            .filter(|r| limit.is_none_or(|l| r.peak_u() <= l))
+            .filter_map(|r| r.worst().map(|w| (w, r)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, r)| r)
+    }
+
+    /// Time-optimal bang-bang on the rigid body alone at current `peak`: `2√(D/(K·peak))`,
+    /// in samples (the input delay not counted).
+    pub fn floor(&self, peak: f64) -> Option<f64> {
+        let k = self.rigid_gain?;
+        (peak > 0.0).then(|| 2.0 * (self.distance.abs() / (k.abs() * peak)).sqrt() * self.fs)
+    }
+}
+
+/// A member, ready to judge.
+struct Judged {
+    name: String,
+    sampled: SampledSs,
+    grid: Intersample,
+    plant: Zpk,
+    /// Samples for its slowest mode to decay to 1e-10 (integrators left out).
+    decay: usize,
+}
+
+/// Feedforward seeks of a study's bench, by final-state control.
+pub struct FeedforwardRun<'a> {
+    study: &'a Study,
+    options: Options,
+}
+
+impl<'a> FeedforwardRun<'a> {
+    /// The run of `study` with `options`.
+    ///
+    /// Errors: an intersample count out of range.
+    pub fn new(study: &'a Study, options: Options) -> Result<Self> {
+        if options.intersample == 0 || options.intersample > MAX_INTERSAMPLE {
+            return Err(Error::OutOfRange {
+                what: "the points per sample between samples (intersample)".into(),
+                expected: format!("1 to {MAX_INTERSAMPLE}"),
+                value: options.intersample as f64,
+            });
+        }
+        Ok(Self { study, options })
+    }
+
+    /// The full-order model the inputs are designed on.
+    fn design_family(&self) -> &Family {
+        self.study
+            .population()
+            .and_then(|p| p.base.as_ref())
+            .unwrap_or_else(|| self.study.family())
+    }
+
+    /// The members judged: the population's (at loop gain 0 % for feedforward alone), or
+    /// the full-order model alone.
+    fn judged(&self) -> Result<Vec<Judged>> {
+        let (study, fs) = (self.study, self.study.fs());
+        let mut out = Vec::new();
+        let mut add = |name: String, fam: &Family| -> Result<()> {
+            let sampled = fam.sampled(fs).map_err(|e| in_member(&name, &e))?;
+            let grid = sampled
+                .intersample(self.options.intersample)
+                .map_err(|e| in_member(&name, &e))?;
+            let plant = fam.zpk(fs).map_err(|e| in_member(&name, &e))?;
+            let rho = plant
+                .poles
+                .iter()
+                .map(|p| p.norm())
+                .filter(|r| *r < 1.0 - 1e-9)
+                .fold(0.0, f64::max);
+            out.push(Judged {
+                name,
+                sampled,
+                grid,
+                plant,
+                decay: decay_samples(rho),
+            });
+            Ok(())
+        };
+        match study.population() {
+            Some(pop) => {
+                for i in 0..pop.count {
+                    let loop_gain = pop
+                        .params(i)
+                        .iter()
+                        .find(|(p, _)| *p == ParamId::LoopGainPercent)
+                        .map_or(0.0, |(_, v)| *v);
+                    if self.options.open_loop && loop_gain != 0.0 {
+                        continue;
+                    }
+                    let fam = pop.member_family(i, study.family(), fs)?;
+                    let name = match &pop.variants {
+                        Some(v) => format!("#{i} {}", v.name(i)),
+                        None => format!("member #{i}"),
+                    };
+                    add(name, &fam)?;
+                }
+            }
+            None => add("full-order model".into(), self.design_family())?,
+        }
+        Ok(out)
+    }
+
+    /// Every FSC method at every `N` of the study's sweep (its values in samples, from the
+    /// model's shortest `N` up).
+    pub fn run(&self) -> Result<FeedforwardResult> {
+        let study = self.study;
+        let fs = study.fs();
+        let distance = study.distance();
+        let design = self.design_family().sampled(fs)?;
+        let full = RestToRest::new(&design, distance)?;
+        let nominal = RestToRest::new(&study.family().sampled(fs)?, distance)?;
+        let members = self.judged()?;
+        let shaping = Shaping::around(resonances(self.design_family()));
+        let window = (0.01 * fs).round().max(1.0) as usize;
+        let mut steps: Vec<usize> = study
+            .sweep_values()
+            .iter()
+            .map(|v| (v * study.time_unit()).round() as usize)
+            .filter(|&n| n >= full.shortest().max(nominal.shortest()) && n <= MAX_FSC_STEPS)
+            .collect();
+        steps.sort_unstable();
+        steps.dedup();
+        if steps.is_empty() {
+            return Err(Error::Invalid {
+                what: "the sweep as final-state steps N".into(),
+                why: format!(
+                    "no sweep value reaches the model's shortest N = {} samples",
+                    full.shortest()
+                ),
+            });
+        }
+        let mut rows = Vec::new();
+        for &n in &steps {
+            let robust_members: Vec<RobustMember> = members
+                .iter()
+                .map(|m| {
+                    let mut unit = vec![0.0; n + window + 1];
+                    unit[0] = 1.0;
+                    RobustMember {
+                        impulse: m.grid.output(&unit),
+                        target: distance,
+                    }
+                })
+                .collect();
+            let weights = RobustWeights {
+                per_sample: self.options.intersample,
+                window,
+                ..RobustWeights::default()
+            };
+            for method in FscMethod::ALL {
+                let input = match method {
+                    FscMethod::Fsc => final_state::minimum_norm(&full, n)?,
+                    FscMethod::Shaped => final_state::shaped(&full, n, &shaping, fs)?,
+                    FscMethod::Robust => {
+                        final_state::robust(&nominal, &robust_members, n, &weights)?
+                    }
+                };
+                let verdicts = members
+                    .iter()
+                    .map(|m| self.judge(m, &full, &input))
+                    .collect();
+                rows.push(StepsResult {
+                    method,
+                    steps: n,
+                    input,
+                    verdicts,
+                });
+            }
+        }
+        Ok(FeedforwardResult {
+            options: self.options,
+            members: members.iter().map(|m| m.name.clone()).collect(),
+            distance,
+            band: study.band_width(),
+            rows,
+            rigid_gain: rigid_gain(self.design_family()),
+            fs,
+        })
+    }
+
+    /// One member's seek with the input `u` (held at the rest input after it).
+    fn judge(&self, m: &Judged, model: &RestToRest, u: &[f64]) -> Verdict {
+        let study = self.study;
+        let n = u.len() + m.sampled.lag();
+        let plant_input = if self.options.open_loop {
+            let len = n.saturating_add(m.decay).min(HORIZON_CAP);
+            model.held(u, len)
+        } else {
+            let c = study.design().compensator();
+            let decay = Loop::poles(&m.plant, c).map_or(HORIZON_CAP, |p| {
+                decay_samples(p.iter().map(|z| z.norm()).fold(0.0, f64::max))
+            });
+            let len = n.saturating_add(decay).min(HORIZON_CAP);
+            let u_ff = model.held(u, len);
+            let r = crate::lti::Sections::from_zpk(study.design().nominal()).filter(&u_ff);
+            let mut u_out = vec![0.0; len];
+            let mut y = vec![0.0; len];
+            Loop::new(&m.plant, c).simulate(&r, &u_ff, &mut u_out, &mut y);
+            u_out
+        };
+        let y = m.grid.output(&plant_input);
+        verdict(
+            &y,
+            &plant_input,
+            self.options.intersample,
+            study.distance(),
+            study.band_width(),
+        )
+    }
+}
+
+fn in_member(name: &str, e: &Error) -> Error {
+    Error::Invalid {
+        what: format!("member {name}"),
+        why: e.to_string(),
+    }
+}
+
+/// The verdict of the grid output `y` (`m` points per sample) for plant input `u`.
+fn verdict(y: &[f64], u: &[f64], m: usize, target: f64, half_width: f64) -> Verdict {
+    let edge = half_width * (1.0 + crate::seek::settle_time::BAND_EDGE_TOL);
+    // NaN counts as outside: the comparison is false for it.
+    let inside = |v: f64| (v - target).abs() <= edge;
+    let outside = |v: &f64| !inside(*v);
+    let last_out = y.iter().rposition(outside);
+    let seek = match last_out {
+        None => Some(0.0),
+        Some(i) if i + 1 < y.len() => Some((i + 1) as f64 / m as f64),
+        Some(_) => None,
+    };
+    let samples: Vec<f64> = y.iter().step_by(m).copied().collect();
+    let sampled = match samples.iter().rposition(outside) {
+        None => Some(0),
+        Some(i) if i + 1 < samples.len() => Some(i + 1),
+        Some(_) => None,
+    };
+    let sign = target.signum();
+    Verdict {
+        seek,
+        sampled,
+        overshoot: y.iter().map(|v| sign * (v - target)).fold(0.0, f64::max),
+        peak_u: u.iter().map(|v| v.abs()).fold(0.0, f64::max),
+        peak_du: u
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(u.first().map_or(0.0, |v| v.abs()), f64::max),
+    }
+}
+
+/// The resonances `fsc-shaped` keeps the input away from: the family's modes.
+fn resonances(f: &Family) -> Vec<f64> {
+    (0..f.mode_count())
+        .filter_map(|i| match f.mode(i)? {
+            ModalTerm::Mode { hz, .. } if hz > 0.0 => Some(hz),
+            _ => None,
+        })
+        .collect()
+}
+
+/// `K` of the rigid body `K/s²` of a modal family (its gain times the rigid term's).
+fn rigid_gain(f: &Family) -> Option<f64> {
+    match f {
+        Family::Modal { terms, gain, .. } => terms.iter().find_map(|t| match t {
+            ModalTerm::Rigid { gain: k } => Some(k * gain),
+            ModalTerm::Mode { hz, gain: k, .. } if *hz == 0.0 => Some(k * gain),
+            _ => None,
+        }),
+        _ => None,
+    }
+}

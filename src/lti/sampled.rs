@@ -1,0 +1,351 @@
+//! A continuous model behind a zero-order hold, kept as a state space: the update from
+//! sample to sample (what final-state control steers) and the output *between* the
+//! samples (what a head-position judge on the continuous output sees).
+//!
+//! With the input arriving `τ = (m + f)·T` late (`m` whole samples, `0 ≤ f < 1`), the held
+//! input reaches the plant as `u[k−m−1]` for the first `fT` of period `k` and as `u[k−m]`
+//! for the rest (the modified z-transform of [`super::zoh::zoh_delayed`]):
+//!
+//! ```text
+//! x[k+1] = Φ x[k] + Γ₀ u[k−m] + Γ₁ u[k−m−1]
+//! Γ₀ = ∫₀^{(1−f)T} e^{Aσ} dσ B,   Γ₁ = e^{A(1−f)T} ∫₀^{fT} e^{Aσ} dσ B
+//! ```
+//!
+//! and at `t = kT + δ`, `0 ≤ δ < T`, the output follows from the state at the sample by
+//! the partial-interval exponentials (never by stepping a finer grid, so nothing
+//! accumulates between samples):
+//!
+//! ```text
+//! δ ≤ fT:  y = C e^{Aδ} x[k] + (C Γ(δ) + D) u[k−m−1]
+//! δ > fT:  y = C e^{Aδ} x[k] + C e^{A(δ−fT)} Γ(fT) u[k−m−1] + (C Γ(δ−fT) + D) u[k−m]
+//! ```
+//!
+//! with `Γ(τ) = ∫₀^τ e^{Aσ} dσ B`. Every exponential is the double-double Van Loan one
+//! the ZOH discretization uses, rounded to doubles once.
+
+use nalgebra::{DMatrix, DVector, RowDVector};
+
+use super::{modal::ContinuousSs, zoh::van_loan};
+use crate::error::{Error, Result};
+
+/// A continuous model sampled at period `T` behind an input delay.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledSs {
+    /// `Φ = e^{AT}`.
+    pub phi: DMatrix<f64>,
+    /// `Γ₀`, the input `u[k−m]`'s column.
+    pub gamma0: DVector<f64>,
+    /// `Γ₁`, the input `u[k−m−1]`'s column (zero without a fraction of a sample).
+    pub gamma1: DVector<f64>,
+    /// `C`.
+    pub c: RowDVector<f64>,
+    /// `D`.
+    pub d: f64,
+    /// Whole samples of input delay, `m`.
+    pub whole: usize,
+    /// The fraction of a sample, `f` (0 when the delay is whole samples).
+    pub fraction: f64,
+    /// The sample period `T`, seconds.
+    pub t: f64,
+    /// The continuous model (for the partial-interval exponentials).
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+}
+
+/// Whole samples and the fraction of an input delay of `ratio` samples; a fraction within
+/// round-off of a whole sample is that sample.
+fn split_delay(ratio: f64) -> (usize, f64) {
+    let whole = ratio.round();
+    if (ratio - whole).abs() <= 1e-9 * ratio.max(1.0) {
+        (whole as usize, 0.0)
+    } else {
+        (ratio.floor() as usize, ratio - ratio.floor())
+    }
+}
+
+impl SampledSs {
+    /// Sample `ss` at period `t` seconds behind an input delay of `input_delay` seconds.
+    pub(crate) fn new(ss: &ContinuousSs, t: f64, input_delay: f64) -> Result<Self> {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Error::OutOfRange {
+                what: "the sample period".into(),
+                expected: "positive and finite".into(),
+                value: t,
+            });
+        }
+        if !(input_delay.is_finite() && input_delay >= 0.0) {
+            return Err(Error::OutOfRange {
+                what: "the input delay".into(),
+                expected: "finite and at least 0 s".into(),
+                value: input_delay,
+            });
+        }
+        let (whole, fraction) = split_delay(input_delay / t);
+        if whole > crate::limits::MAX_ORDER {
+            return Err(Error::OutOfRange {
+                what: "the input delay".into(),
+                expected: format!("at most {} samples", crate::limits::MAX_ORDER),
+                value: input_delay,
+            });
+        }
+        let (a, b) = (&ss.a, &ss.b);
+        let (phi, gamma0, gamma1) = if fraction == 0.0 {
+            let (phi, g) = van_loan(a, b, t)?;
+            (phi.to_f64(), dd_vec(&g), DVector::zeros(a.nrows()))
+        } else {
+            let (phi_late, g0) = van_loan(a, b, (1.0 - fraction) * t)?;
+            let (phi_early, g_early) = van_loan(a, b, fraction * t)?;
+            let phi_late = phi_late.to_f64();
+            let g1 = &phi_late * dd_vec(&g_early);
+            (phi_late * phi_early.to_f64(), dd_vec(&g0), g1)
+        };
+        Ok(Self {
+            phi,
+            gamma0,
+            gamma1,
+            c: ss.c.clone(),
+            d: ss.d,
+            whole,
+            fraction,
+            t,
+            a: a.clone(),
+            b: b.clone(),
+        })
+    }
+
+    /// Order of the continuous model.
+    pub fn order(&self) -> usize {
+        self.phi.nrows()
+    }
+
+    /// Inputs the model holds in its delay line: `m`, plus one for a fraction.
+    pub fn lag(&self) -> usize {
+        self.whole + usize::from(self.fraction > 0.0)
+    }
+
+    /// The model as one discrete state space in the input `u[k]`, the delayed inputs
+    /// appended to the state: `ξ = [x; u[k−1]; …; u[k−lag]]`,
+    /// `ξ[k+1] = F ξ[k] + G u[k]`, `y[k] = H ξ[k] + J u[k]`.
+    pub fn augmented(&self) -> Augmented {
+        let (n, lag) = (self.order(), self.lag());
+        let dim = n + lag;
+        let mut f = DMatrix::zeros(dim, dim);
+        let mut g = DVector::zeros(dim);
+        f.view_mut((0, 0), (n, n)).copy_from(&self.phi);
+        // Where u[k−j] lives: the input itself (j = 0) or slot n + j − 1.
+        let mut add_input = |j: usize, col: &DVector<f64>, f: &mut DMatrix<f64>| {
+            if j == 0 {
+                g.rows_mut(0, n).copy_from(col);
+            } else {
+                f.view_mut((0, n + j - 1), (n, 1)).copy_from(col);
+            }
+        };
+        add_input(self.whole, &self.gamma0, &mut f);
+        if self.fraction > 0.0 {
+            add_input(self.whole + 1, &self.gamma1, &mut f);
+        }
+        if lag > 0 {
+            g[n] = 1.0;
+            for j in 1..lag {
+                f[(n + j, n + j - 1)] = 1.0;
+            }
+        }
+        let mut h = RowDVector::zeros(dim);
+        h.columns_mut(0, n).copy_from(&self.c);
+        // D acts on the input the plant sees at the sample instant.
+        let mut j = 0.0;
+        if self.d != 0.0 {
+            let at = self.lag();
+            if at == 0 {
+                j = self.d;
+            } else {
+                h[n + at - 1] += self.d;
+            }
+        }
+        Augmented { f, g, h, j }
+    }
+
+    /// The output between the samples, `per_sample` points per period (`δ = iT/M`).
+    pub fn intersample(&self, per_sample: usize) -> Result<Intersample> {
+        if per_sample == 0 || per_sample > crate::limits::MAX_INTERSAMPLE {
+            return Err(Error::OutOfRange {
+                what: "the points per sample between samples (intersample)".into(),
+                expected: format!("1 to {}", crate::limits::MAX_INTERSAMPLE),
+                value: per_sample as f64,
+            });
+        }
+        let n = self.order();
+        let ft = self.fraction * self.t;
+        let (_, g_f) = van_loan(&self.a, &self.b, ft)?;
+        let g_f = dd_vec(&g_f);
+        let mut offsets = Vec::with_capacity(per_sample);
+        for i in 0..per_sample {
+            let delta = self.t * i as f64 / per_sample as f64;
+            let (e, g) = van_loan(&self.a, &self.b, delta)?;
+            let row = &self.c * e.to_f64();
+            let g = dd_vec(&g);
+            let (early, late) = if self.fraction == 0.0 {
+                (0.0, (&self.c * g)[0] + self.d)
+            } else if delta <= ft {
+                ((&self.c * g)[0] + self.d, 0.0)
+            } else {
+                let (e2, g2) = van_loan(&self.a, &self.b, delta - ft)?;
+                let early = (&self.c * (e2.to_f64() * &g_f))[0];
+                (early, (&self.c * dd_vec(&g2))[0] + self.d)
+            };
+            offsets.push(Offset {
+                row: RowDVector::from_iterator(n, row.iter().copied()),
+                early,
+                late,
+            });
+        }
+        Ok(Intersample {
+            sampled: self.clone(),
+            offsets,
+        })
+    }
+}
+
+fn dd_vec(v: &[super::dd::Dd]) -> DVector<f64> {
+    DVector::from_iterator(v.len(), v.iter().map(|x| x.to_f64()))
+}
+
+/// `ξ[k+1] = F ξ[k] + G u[k]`, `y[k] = H ξ[k] + J u[k]`: a sampled model with its delay
+/// line in the state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Augmented {
+    /// `F`.
+    pub f: DMatrix<f64>,
+    /// `G`.
+    pub g: DVector<f64>,
+    /// `H`.
+    pub h: RowDVector<f64>,
+    /// `J`.
+    pub j: f64,
+}
+
+/// One point between the samples: `y(kT + δ) = row·x[k] + early·u[k−m−1] + late·u[k−m]`.
+#[derive(Debug, Clone, PartialEq)]
+struct Offset {
+    row: RowDVector<f64>,
+    early: f64,
+    late: f64,
+}
+
+/// The continuous output on a grid of `M` points per sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Intersample {
+    sampled: SampledSs,
+    offsets: Vec<Offset>,
+}
+
+impl Intersample {
+    /// Points per sample, `M`.
+    pub fn per_sample(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// The output at `t = (k + i/M)·T` for `k < u.len()`, from rest, for the held input
+    /// sequence `u` (the controller's output, before the input delay): `y[k·M + i]`.
+    pub fn output(&self, u: &[f64]) -> Vec<f64> {
+        let s = &self.sampled;
+        let (m, n) = (self.per_sample(), s.order());
+        let at = |k: usize, j: usize| k.checked_sub(j).map_or(0.0, |i| u[i]);
+        // Plain slices (row-major Φ): this runs once per grid point of every judged seek.
+        let phi: Vec<f64> = (0..n * n).map(|i| s.phi[(i / n, i % n)]).collect();
+        let (g0, g1) = (s.gamma0.as_slice(), s.gamma1.as_slice());
+        let rows: Vec<&[f64]> = self.offsets.iter().map(|o| o.row.as_slice()).collect();
+        let mut x = vec![0.0; n];
+        let mut next = vec![0.0; n];
+        let mut y = Vec::with_capacity(u.len() * m);
+        for k in 0..u.len() {
+            let (late, early) = (at(k, s.whole), at(k, s.whole + 1));
+            for (o, row) in self.offsets.iter().zip(&rows) {
+                let free: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
+                y.push(free + o.early * early + o.late * late);
+            }
+            for (i, out) in next.iter_mut().enumerate() {
+                let r = &phi[i * n..(i + 1) * n];
+                *out = r.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>()
+                    + g0[i] * late
+                    + g1[i] * early;
+            }
+            std::mem::swap(&mut x, &mut next);
+        }
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::{ModalModel, ModalTerm};
+
+    fn rigid() -> ContinuousSs {
+        ModalModel::sum(vec![ModalTerm::Rigid { gain: 2.0 }])
+            .state_space()
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn a_double_integrator_between_the_samples_is_the_parabola() {
+        // y'' = 2u: a unit step input from t = 0 gives y = t², at every point of the grid.
+        let t = 1e-3;
+        let s = SampledSs::new(&rigid(), t, 0.0).unwrap_or_else(|e| panic!("{e}"));
+        let y = s
+            .intersample(8)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .output(&[1.0; 5]);
+        for (i, v) in y.iter().enumerate() {
+            let tt = t * i as f64 / 8.0;
+            assert!((v - tt * tt).abs() <= 1e-18, "{i}: {v}");
+        }
+    }
+
+    #[test]
+    fn the_input_delay_shifts_the_parabola_by_its_fraction() {
+        // τ = 1.25 T: the step reaches the plant at 1.25 T.
+        let t = 1e-3;
+        let s = SampledSs::new(&rigid(), t, 1.25 * t).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((s.whole, s.lag()), (1, 2));
+        let y = s
+            .intersample(4)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .output(&[1.0; 6]);
+        for (i, v) in y.iter().enumerate() {
+            let tt = (t * i as f64 / 4.0 - 1.25 * t).max(0.0);
+            assert!((v - tt * tt).abs() <= 1e-20, "{i}: {v} against {}", tt * tt);
+        }
+    }
+
+    #[test]
+    fn the_augmented_model_at_the_samples_equals_the_grid_at_offset_zero() {
+        let ss = ModalModel::sum(vec![
+            ModalTerm::Rigid { gain: 1.0 },
+            ModalTerm::resonance(300.0, 0.02),
+        ])
+        .state_space()
+        .unwrap_or_else(|e| panic!("{e}"));
+        let t = 1e-4;
+        let s = SampledSs::new(&ss, t, 0.4 * t).unwrap_or_else(|e| panic!("{e}"));
+        let u: Vec<f64> = (0..40).map(|k| f64::from((k * 7) % 5) - 2.0).collect();
+        let grid = s
+            .intersample(3)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .output(&u);
+        let aug = s.augmented();
+        let mut xi = DVector::zeros(aug.f.nrows());
+        for (k, &uk) in u.iter().enumerate() {
+            let y = (&aug.h * &xi)[0] + aug.j * uk;
+            assert!((y - grid[3 * k]).abs() <= 1e-12 * (1.0 + y.abs()), "{k}");
+            xi = &aug.f * &xi + &aug.g * uk;
+        }
+    }
+
+    #[test]
+    fn intersample_points_out_of_range_are_refused() {
+        let s = SampledSs::new(&rigid(), 1e-3, 0.0).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.intersample(0).is_err());
+        assert!(s.intersample(crate::limits::MAX_INTERSAMPLE + 1).is_err());
+    }
+}

@@ -1,0 +1,110 @@
+//! Final-state-control seeks' report (`--batch --final-state`): every method at every
+//! `N`, and each method's best, judged between the samples.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    feedforward::{FeedforwardResult, FscMethod, OVERSHOOT_LIMIT_BANDS, StepsResult},
+    study::Study,
+};
+
+/// One preset's feedforward seeks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeedforwardReport {
+    /// Preset id.
+    pub preset: String,
+    /// Bench name.
+    pub name: String,
+    /// Points per sample of the judge (1: at the samples).
+    pub intersample: usize,
+    /// Feedforward alone (no compensator).
+    pub open_loop: bool,
+    /// Move distance, output units.
+    pub distance: f64,
+    /// Settle band half-width, output units.
+    pub band: f64,
+    /// Overshoot a best row must stay below, output units.
+    pub overshoot_limit: f64,
+    /// Peak |u| a best row must stay within (the bench's actuator limit), if any.
+    pub actuator_limit: Option<f64>,
+    /// Sample rate, Hz.
+    pub fs: f64,
+    /// The judged members.
+    pub members: Vec<String>,
+    /// Each method's best row: shortest worst seek time, overshoot and |u| within limits.
+    pub best: Vec<RowReport>,
+    /// Every row, method by method, `N` ascending.
+    pub rows: Vec<RowReport>,
+}
+
+/// One method at one `N`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RowReport {
+    /// `fsc`, `fsc-shaped` or `fsc-robust`.
+    pub method: String,
+    /// Input steps.
+    pub steps: usize,
+    /// Worst seek time over the members, samples, judged on the grid (`None`: one does
+    /// not settle).
+    pub worst: Option<f64>,
+    /// Median seek time, samples.
+    pub median: Option<f64>,
+    /// Worst seek time judged at the samples only.
+    pub worst_sampled: Option<usize>,
+    /// Members the samples call settled before the continuous output is (an excursion
+    /// between two samples that they miss).
+    pub sampled_differs: usize,
+    /// Largest overshoot, output units.
+    pub overshoot: f64,
+    /// Peak |u|.
+    pub peak_u: f64,
+    /// Peak |Δu|.
+    pub peak_du: f64,
+    /// Time-optimal bang-bang on the rigid body at this row's peak |u|, samples.
+    pub floor: Option<f64>,
+    /// The input, `u(0..N−1)`.
+    pub input: Vec<f64>,
+}
+
+impl RowReport {
+    fn new(r: &StepsResult, res: &FeedforwardResult) -> Self {
+        Self {
+            method: r.method.key().into(),
+            steps: r.steps,
+            worst: r.worst(),
+            median: r.median(),
+            worst_sampled: r.worst_sampled(),
+            sampled_differs: r.sampled_differs(),
+            overshoot: r.overshoot(),
+            peak_u: r.peak_u(),
+            peak_du: r.peak_du(),
+            floor: res.floor(r.peak_u()),
+            input: r.input.clone(),
+        }
+    }
+}
+
+impl FeedforwardReport {
+    /// The report of `res`, run on preset `id`'s `study`.
+    pub fn new(id: &str, study: &Study, res: &FeedforwardResult) -> Self {
+        let limit = study.design_space().actuator_limit;
+        Self {
+            preset: id.into(),
+            name: study.name().into(),
+            intersample: res.options.intersample,
+            open_loop: res.options.open_loop,
+            distance: res.distance,
+            band: res.band,
+            overshoot_limit: OVERSHOOT_LIMIT_BANDS * res.band,
+            actuator_limit: limit,
+            fs: res.fs,
+            members: res.members.clone(),
+            best: FscMethod::ALL
+                .iter()
+                .filter_map(|&m| res.best(m, limit))
+                .map(|r| RowReport::new(r, res))
+                .collect(),
+            rows: res.rows.iter().map(|r| RowReport::new(r, res)).collect(),
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! Final-state-control seeks as text (`--batch --final-state`).
+
+use std::fmt::Write as _;
+
+use super::TextTable;
+use crate::{
+    error::Short,
+    report::{
+        self,
+        feedforward::{FeedforwardReport, RowReport},
+    },
+};
+
+fn cells(r: &RowReport) -> Vec<String> {
+    let t = |x: Option<f64>| x.map_or("not settled".into(), |v| report::fixed(v, 1));
+    vec![
+        r.method.clone(),
+        r.steps.to_string(),
+        t(r.worst),
+        t(r.median),
+        r.worst_sampled
+            .map_or("not settled".into(), |k| k.to_string()),
+        r.sampled_differs.to_string(),
+        report::magnitude(r.overshoot, 3),
+        report::magnitude(r.peak_u, 3),
+        report::magnitude(r.peak_du, 3),
+        r.floor.map_or(String::new(), |f| report::fixed(f, 1)),
+    ]
+}
+
+fn header() -> Vec<String> {
+    [
+        "method",
+        "N",
+        "worst",
+        "median",
+        "at samples",
+        "differ",
+        "overshoot",
+        "peak |u|",
+        "peak |Δu|",
+        "floor",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+/// One preset's feedforward seeks as text: each method's best, then every row.
+pub fn table(r: &FeedforwardReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{} — final-state control, {} {}, judged {}",
+        report::printable(&r.name),
+        if r.open_loop {
+            "feedforward alone on"
+        } else {
+            "through the loop on"
+        },
+        if r.members.len() == 1 {
+            "1 plant".to_string()
+        } else {
+            format!("{} plants", r.members.len())
+        },
+        if r.intersample == 1 {
+            "at the samples".to_string()
+        } else {
+            format!("at {} points per sample", r.intersample)
+        },
+    );
+    let _ = writeln!(
+        s,
+        "move {}, band ±{}; times in samples (1 sample = {} ms); best: overshoot < {}{}",
+        Short(r.distance),
+        Short(r.band),
+        report::magnitude(1000.0 / r.fs, 4),
+        Short(r.overshoot_limit),
+        r.actuator_limit
+            .map_or(String::new(), |l| format!(", peak |u| ≤ {}", Short(l)))
+    );
+    let _ = writeln!(
+        s,
+        "worst/median over the plants; 'at samples': the worst judged at the samples only, \
+         'differ': plants the samples call settled before the head is (an excursion between samples); floor: time-optimal bang-bang on the \
+         rigid body at the row's peak |u|"
+    );
+    let mut best = TextTable::new(header());
+    for b in &r.best {
+        best.row(cells(b));
+    }
+    let _ = writeln!(s, "\nbest");
+    s.push_str(&best.render(2));
+    let mut all = TextTable::new(header());
+    for row in &r.rows {
+        all.row(cells(row));
+    }
+    let _ = writeln!(s, "\nevery N");
+    s.push_str(&all.render(2));
+    s
+}
