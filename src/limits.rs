@@ -214,9 +214,7 @@ fn run_limits() -> Vec<Limit> {
         row(
             "final-state steps N",
             "sweep (with --final-state)",
-            format!(
-                "the model's order plus its delayed inputs, up to {MAX_FSC_STEPS} samples"
-            ),
+            format!("the model's order plus its delayed inputs, up to {MAX_FSC_STEPS} samples"),
         ),
         row(
             "members x sweep points",

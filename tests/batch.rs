@@ -423,3 +423,70 @@ fn every_inversion_method_in_one_table() {
     let o = run(&["--batch", "disk-drive", "--method", "zmetc"]);
     assert!(stdout(&o).contains("ZMETC: n = 2, d = 2, preview 2 samples"));
 }
+
+#[test]
+fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
+    let table = run(&["--batch", "nss-hdd@10", "--final-state", "--open-loop"]);
+    assert!(table.status.success(), "{}", stderr(&table));
+    let text = stdout(&table);
+    assert!(text.contains("feedforward alone on 18 plants, judged at 10 points per sample"));
+    for m in ["fsc ", "fsc-shaped", "fsc-robust"] {
+        assert!(text.contains(m), "{m} in\n{text}");
+    }
+    let json = run(&[
+        "--batch",
+        "nss-hdd@10",
+        "--final-state",
+        "--open-loop",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&json)).unwrap_or_else(|e| panic!("{e}"));
+    let best = &v[0]["best"];
+    assert_eq!(best.as_array().map(Vec::len), Some(3));
+    let csv = run(&[
+        "--batch",
+        "nss-hdd@10",
+        "--final-state",
+        "--open-loop",
+        "--format",
+        "csv",
+    ]);
+    let csv = stdout(&csv);
+    // Header, then 3 methods × the sweep's N from the model's shortest (15) to 46.
+    assert_eq!(csv.lines().count(), 1 + 3 * 32, "{csv}");
+    // The best rows of the table are the rows the JSON names.
+    for b in best.as_array().into_iter().flatten() {
+        let line = format!("{},{}", b["method"].as_str().unwrap_or(""), b["steps"]);
+        assert!(
+            csv.lines()
+                .any(|l| l.contains(&line) && l.ends_with("true")),
+            "{line}"
+        );
+    }
+
+    let zero = run(&[
+        "--batch",
+        "nss-hdd@10",
+        "--final-state",
+        "--intersample",
+        "0",
+    ]);
+    assert_eq!(zero.status.code(), Some(2));
+    assert!(stderr(&zero).contains("--intersample"), "{}", stderr(&zero));
+    let alone = run(&["--batch", "nss-hdd@10", "--open-loop"]);
+    assert_eq!(alone.status.code(), Some(2));
+    assert!(
+        stderr(&alone).contains("--final-state"),
+        "{}",
+        stderr(&alone)
+    );
+    let discrete = run(&["--batch", "disk-drive", "--final-state"]);
+    assert!(!discrete.status.success());
+    assert!(
+        stderr(&discrete).contains("given in discrete time"),
+        "{}",
+        stderr(&discrete)
+    );
+}

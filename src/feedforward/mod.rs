@@ -432,7 +432,10 @@ fn verdict(y: &[f64], u: &[f64], m: usize, target: f64, half_width: f64) -> Verd
     Verdict {
         seek,
         sampled,
-        overshoot: y.iter().map(|v| sign * (v - target)).fold(0.0, f64::max),
+        // An excursion below 1e-12 of the move is the rounding of an exact arrival.
+        overshoot: Some(y.iter().map(|v| sign * (v - target)).fold(0.0, f64::max))
+            .filter(|o| *o > 1e-12 * target.abs())
+            .unwrap_or(0.0),
         peak_u: u.iter().map(|v| v.abs()).fold(0.0, f64::max),
         peak_du: u
             .windows(2)

@@ -1,0 +1,182 @@
+//! Final-state control and the between-sample judge, end to end: every input reaches
+//! rest on the model it was designed on, the judge at the samples agrees with the
+//! plant's independent ZOH discretization, the output between the samples agrees with a
+//! closed form, and the command line refuses what it cannot do in plain words.
+
+use seekbench::{
+    FeedforwardRun, FscMethod,
+    family::ParamId,
+    feedforward::Options,
+    inverse::final_state::{self, RestToRest, Shaping},
+    lti::{ModalModel, ModalTerm, Sections},
+    preset,
+    seek::settle_time::settle_time,
+};
+
+fn nss(distance: &str) -> seekbench::Study {
+    preset::load_builtin(&format!("nss-hdd@{distance}")).unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+#[test]
+fn every_fsc_input_brings_the_full_order_nss_model_to_rest() {
+    let study = nss("10");
+    let fs = study.fs();
+    let full = study
+        .population()
+        .and_then(|p| p.base.as_ref())
+        .unwrap_or_else(|| panic!("the NSS preset varies a full-order base"))
+        .sampled(fs)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let model = RestToRest::new(&full, 10.0).unwrap_or_else(|e| panic!("{e}"));
+    // Seven modes (14 states) and the 10 µs input delay's fraction of a sample.
+    assert_eq!(model.shortest(), 15);
+    let shaping = Shaping::around(vec![3000.0, 4100.0, 5000.0, 7000.0, 12300.0, 16400.0]);
+    for n in [15, 20, 30, 46] {
+        let u = final_state::minimum_norm(&model, n).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            model.residual(&u) < 1e-9,
+            "fsc N = {n}: {}",
+            model.residual(&u)
+        );
+        let q = final_state::shaped(&model, n, &shaping, fs).unwrap_or_else(|e| panic!("{e}"));
+        assert!(model.residual(&q) < 1e-9, "fsc-shaped N = {n}");
+        // The delayed input is part of the state: the last step's input is zero.
+        assert!(u[n - 1].abs() <= 1e-9 * u.iter().fold(0.0_f64, |a, x| a.max(x.abs())));
+    }
+    let err = final_state::minimum_norm(&model, 14)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("the shortest N is 15"), "{err}");
+}
+
+#[test]
+fn the_judge_at_the_samples_agrees_with_each_plants_own_discretization() {
+    // The grid's points at the samples come from the state-space model; the settle time
+    // of the same input through the member's ZOH transfer function (the path every sweep
+    // uses, checked against the 192-bit reference) must be the same sample.
+    let study = nss("10");
+    let pop = study.population().unwrap_or_else(|| panic!("a population"));
+    let res = FeedforwardRun::new(
+        &study,
+        Options {
+            intersample: 10,
+            open_loop: true,
+        },
+    )
+    .and_then(|r| r.run())
+    .unwrap_or_else(|e| panic!("{e}"));
+    let at_zero: Vec<usize> = (0..pop.count)
+        .filter(|&i| {
+            pop.params(i)
+                .iter()
+                .any(|(p, v)| *p == ParamId::LoopGainPercent && *v == 0.0)
+        })
+        .collect();
+    assert_eq!(at_zero.len(), 18);
+    assert_eq!(res.members.len(), 18);
+    let beta = study.band();
+    let mut checked = 0;
+    for row in res.rows.iter().filter(|r| r.steps % 5 == 0) {
+        for (k, &i) in at_zero.iter().enumerate() {
+            let plant = study
+                .population_member(i)
+                .and_then(|m| m.plant.ok())
+                .unwrap_or_else(|| panic!("member {i}"));
+            let mut u = row.input.clone();
+            u.resize(8000, 0.0);
+            let y = Sections::from_zpk(&plant).filter(&u);
+            let direct = settle_time(&y, 10.0, beta).samples();
+            assert_eq!(
+                row.verdicts[k].sampled,
+                direct,
+                "{} N {} member {i}",
+                row.method.key(),
+                row.steps
+            );
+            // Between the samples the head can only be out longer.
+            if let (Some(t), Some(s)) = (row.verdicts[k].seek, direct) {
+                assert!(t.ceil() >= s as f64 - 1e-9, "{t} against {s}");
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 100);
+}
+
+#[test]
+fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alone() {
+    let study = nss("10");
+    let open = FeedforwardRun::new(&study, Options::default())
+        .and_then(|r| r.run())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let limit = study.design_space().actuator_limit;
+    assert_eq!(limit, Some(0.03));
+    let worst = |m| open.best(m, limit).and_then(|r| r.worst());
+    let (fsc, robust) = (worst(FscMethod::Fsc), worst(FscMethod::Robust));
+    assert!(robust < fsc, "{robust:?} against {fsc:?}");
+    for m in FscMethod::ALL {
+        let b = open
+            .best(m, limit)
+            .unwrap_or_else(|| panic!("{m:?} has a best row"));
+        assert!(b.peak_u() <= 0.03 && b.overshoot() < 0.5, "{m:?}");
+    }
+    let looped = FeedforwardRun::new(
+        &study,
+        Options {
+            intersample: 10,
+            open_loop: false,
+        },
+    )
+    .and_then(|r| r.run())
+    .unwrap_or_else(|e| panic!("{e}"));
+    // Every loop (18 plants × loop gain 0, +5, −5 %) is judged.
+    assert_eq!(looped.members.len(), 54);
+    assert!(looped.best(FscMethod::Robust, limit).is_some());
+}
+
+#[test]
+fn a_resonance_between_the_samples_is_its_closed_form_step_response() {
+    // ω²/(s² + 2ζωs + ω²) behind a 0.37-sample delay, a unit step held from k = 0:
+    // y(t) = 1 − e^{−ζωt'}(cos ω_d t' + ζ/√(1−ζ²) sin ω_d t'), t' = t − τ.
+    let (hz, zeta, fs) = (700.0, 0.05, 8000.0);
+    let t = 1.0 / fs;
+    let tau = 0.37 * t;
+    let fam = seekbench::family::Family::Modal {
+        terms: vec![ModalTerm::resonance(hz, zeta)],
+        times: vec![],
+        gain: 1.0,
+        delay: 0,
+        input_delay: tau,
+    };
+    let s = fam.sampled(fs).unwrap_or_else(|e| panic!("{e}"));
+    let m = 16;
+    let y = s
+        .intersample(m)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .output(&[1.0; 60]);
+    let w = std::f64::consts::TAU * hz;
+    let wd = w * (1.0 - zeta * zeta).sqrt();
+    for (i, v) in y.iter().enumerate() {
+        let tp = t * i as f64 / m as f64 - tau;
+        let exact = if tp <= 0.0 {
+            0.0
+        } else {
+            1.0 - (-zeta * w * tp).exp()
+                * ((wd * tp).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * tp).sin())
+        };
+        assert!(
+            (v - exact).abs() < 1e-12,
+            "grid point {i}: {v} against {exact}"
+        );
+    }
+    // And the model sampled is the same model the sweep discretizes.
+    let zpk = ModalModel::sum(vec![ModalTerm::resonance(hz, zeta)])
+        .discretize_delayed(t, 0, tau)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .zpk;
+    let ys = Sections::from_zpk(&zpk).filter(&[1.0; 60]);
+    for k in 0..60 {
+        assert!((ys[k] - y[k * m]).abs() < 1e-12, "sample {k}");
+    }
+}
