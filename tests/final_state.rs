@@ -112,7 +112,10 @@ fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alo
         .unwrap_or_else(|e| panic!("{e}"));
     let limit = study.design_space().actuator_limit;
     assert_eq!(limit, Some(0.03));
-    let worst = |m| open.best(m, limit).and_then(|r| r.worst());
+    let worst = |m| {
+        open.best(m, limit)
+            .and_then(seekbench::feedforward::StepsResult::worst)
+    };
     let (fsc, robust) = (worst(FscMethod::Fsc), worst(FscMethod::Robust));
     assert!(robust < fsc, "{robust:?} against {fsc:?}");
     for m in FscMethod::ALL {

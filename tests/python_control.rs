@@ -67,8 +67,46 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
 }
 
+fn zpk_json(g: &Zpk) -> Value {
+    let c = |v: &[Complex64]| Value::from(v.iter().map(|z| vec![z.re, z.im]).collect::<Vec<_>>());
+    serde_json::json!({
+        "zeros": c(&g.zeros),
+        "poles": c(&g.poles),
+        "gain": g.gain,
+        "delay": g.delay,
+    })
+}
+
+/// `SEEKBENCH_FIXTURES=write cargo test --test python_control the_fixtures` rewrites
+/// loops.json from the shipped presets (then rerun make.py for expected.json).
+fn write_loops() {
+    let mut out = Vec::new();
+    for (id, text) in seekbench::preset::BUILTIN {
+        if *id == "TEMPLATE" {
+            continue;
+        }
+        let s = seekbench::preset::load_str(text).unwrap();
+        for case in s.cases() {
+            out.push(serde_json::json!({
+                "preset": id,
+                "case": case.name,
+                "fs": s.fs(),
+                "band": s.band(),
+                "plant": zpk_json(&case.plant),
+                "compensator": zpk_json(s.design().compensator()),
+            }));
+        }
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/python-control/loops.json");
+    std::fs::write(path, serde_json::to_string_pretty(&out).unwrap() + "\n").unwrap();
+}
+
 #[test]
 fn the_fixtures_cover_every_shipped_loop() {
+    if std::env::var("SEEKBENCH_FIXTURES").is_ok_and(|v| v == "write") {
+        write_loops();
+    }
     let loops = fixture("loops.json");
     let expected = fixture("expected.json");
     let (loops, expected) = (loops.as_array().unwrap(), &expected["loops"]);

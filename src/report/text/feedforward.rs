@@ -81,8 +81,9 @@ pub fn table(r: &FeedforwardReport) -> String {
     let _ = writeln!(
         s,
         "worst/median over the plants; 'at samples': the worst judged at the samples only, \
-         'differ': plants the samples call settled before the head is (an excursion between samples); floor: time-optimal bang-bang on the \
-         rigid body at the row's peak |u|"
+         'differ': plants the samples call settled before the head is (an excursion between samples); floor: time-optimal bang-bang rest to \
+         rest over the whole move on the rigid body at the row's peak |u| (a band is entered \
+         sooner)"
     );
     let mut best = TextTable::new(header());
     for b in &r.best {
