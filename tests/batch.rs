@@ -454,8 +454,12 @@ fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
         "csv",
     ]);
     let csv = stdout(&csv);
-    // Header, then 3 methods × the sweep's N from the model's shortest (15) to 46.
-    assert_eq!(csv.lines().count(), 1 + 3 * 32, "{csv}");
+    // Header, then 3 methods × the sweep's N from the model's shortest (15) to 46, less
+    // those a method cannot design (fsc-robust below 17 steps at 0.03 A), listed as such.
+    let skipped = v[0]["skipped"].as_array().map_or(0, Vec::len);
+    assert_eq!(skipped, 2, "{}", v[0]["skipped"]);
+    assert_eq!(csv.lines().count(), 1 + 3 * 32 - skipped, "{csv}");
+    assert!(text.contains("fsc-robust N 15: not designed"), "{text}");
     // The best rows of the table are the rows the JSON names.
     for b in best.as_array().into_iter().flatten() {
         let line = format!("{},{}", b["method"].as_str().unwrap_or(""), b["steps"]);

@@ -118,6 +118,9 @@ fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alo
     };
     let (fsc, robust) = (worst(FscMethod::Fsc), worst(FscMethod::Robust));
     assert!(robust < fsc, "{robust:?} against {fsc:?}");
+    // The benchmark's goal: every one of the 18 plants within ±0.1 track by 16.5 samples,
+    // judged between the samples, at no more than 0.03 A (its example takes 19.8).
+    assert!(robust.is_some_and(|w| w <= 16.5), "{robust:?}");
     for m in FscMethod::ALL {
         let b = open
             .best(m, limit)

@@ -163,6 +163,17 @@ impl StepsResult {
     }
 }
 
+/// A method at an `N` it cannot design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skipped {
+    /// The method.
+    pub method: FscMethod,
+    /// Input steps.
+    pub steps: usize,
+    /// Why.
+    pub why: String,
+}
+
 /// Every method at every `N` of the sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FeedforwardResult {
@@ -176,6 +187,8 @@ pub struct FeedforwardResult {
     pub band: f64,
     /// Every method's rows, `N` ascending.
     pub rows: Vec<StepsResult>,
+    /// The method and `N` pairs that could not be designed, and why.
+    pub skipped: Vec<Skipped>,
     /// Time-optimal bang-bang on the rigid body at the peak |u| of each method's best row:
     /// the physical floor at that current, samples (`None` without a rigid body).
     pub rigid_gain: Option<f64>,
@@ -324,6 +337,7 @@ impl<'a> FeedforwardRun<'a> {
             });
         }
         let mut rows = Vec::new();
+        let mut skipped = Vec::new();
         for &n in &steps {
             let robust_members: Vec<RobustMember> = members
                 .iter()
@@ -339,14 +353,28 @@ impl<'a> FeedforwardRun<'a> {
             let weights = RobustWeights {
                 per_sample: self.options.intersample,
                 window,
+                limit: study.design_space().actuator_limit,
                 ..RobustWeights::default()
             };
             for method in FscMethod::ALL {
-                let input = match method {
-                    FscMethod::Fsc => final_state::minimum_norm(&full, n)?,
-                    FscMethod::Shaped => final_state::shaped(&full, n, &shaping, fs)?,
+                let designed = match method {
+                    FscMethod::Fsc => final_state::minimum_norm(&full, n),
+                    FscMethod::Shaped => final_state::shaped(&full, n, &shaping, fs),
                     FscMethod::Robust => {
-                        final_state::robust(&nominal, &robust_members, n, &weights)?
+                        final_state::robust(&nominal, &robust_members, n, &weights)
+                    }
+                };
+                // An N the method cannot design (too few steps for the actuator limit)
+                // is a row of its own kind, not the end of the run.
+                let input = match designed {
+                    Ok(u) => u,
+                    Err(e) => {
+                        skipped.push(Skipped {
+                            method,
+                            steps: n,
+                            why: e.to_string(),
+                        });
+                        continue;
                     }
                 };
                 let verdicts = members
@@ -367,6 +395,7 @@ impl<'a> FeedforwardRun<'a> {
             distance,
             band: study.band_width(),
             rows,
+            skipped,
             rigid_gain: rigid_gain(self.design_family()),
             fs,
         })

@@ -35,6 +35,19 @@ pub struct FeedforwardReport {
     pub best: Vec<RowReport>,
     /// Every row, method by method, `N` ascending.
     pub rows: Vec<RowReport>,
+    /// Method and `N` pairs that could not be designed, and why.
+    pub skipped: Vec<SkippedReport>,
+}
+
+/// A method at an `N` it cannot design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkippedReport {
+    /// The method.
+    pub method: String,
+    /// Input steps.
+    pub steps: usize,
+    /// Why.
+    pub why: String,
 }
 
 /// One method at one `N`.
@@ -105,6 +118,15 @@ impl FeedforwardReport {
                 .map(|r| RowReport::new(r, res))
                 .collect(),
             rows: res.rows.iter().map(|r| RowReport::new(r, res)).collect(),
+            skipped: res
+                .skipped
+                .iter()
+                .map(|k| SkippedReport {
+                    method: k.method.key().into(),
+                    steps: k.steps,
+                    why: k.why.clone(),
+                })
+                .collect(),
         }
     }
 }

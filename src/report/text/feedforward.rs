@@ -97,5 +97,14 @@ pub fn table(r: &FeedforwardReport) -> String {
     }
     let _ = writeln!(s, "\nevery N");
     s.push_str(&all.render(2));
+    for k in &r.skipped {
+        let _ = writeln!(
+            s,
+            "  {} N {}: not designed: {}",
+            k.method,
+            k.steps,
+            report::printable(&k.why)
+        );
+    }
     s
 }
