@@ -20,7 +20,7 @@ use crate::{
     error::{Error, Result},
     family::{Family, ParamId},
     inverse::final_state::{self, Member as RobustMember, RestToRest, RobustWeights, Shaping},
-    limits::{HORIZON_CAP, MAX_FSC_STEPS, MAX_INTERSAMPLE},
+    limits::{HORIZON_CAP, MAX_FSC_STEPS},
     lti::{Intersample, ModalTerm, SampledSs, Zpk},
     seek::{Loop, horizon::decay_samples},
     study::Study,
@@ -239,13 +239,7 @@ impl<'a> FeedforwardRun<'a> {
     ///
     /// Errors: an intersample count out of range.
     pub fn new(study: &'a Study, options: Options) -> Result<Self> {
-        if options.intersample == 0 || options.intersample > MAX_INTERSAMPLE {
-            return Err(Error::OutOfRange {
-                what: "the points per sample between samples (intersample)".into(),
-                expected: format!("1 to {MAX_INTERSAMPLE}"),
-                value: options.intersample as f64,
-            });
-        }
+        crate::lti::sampled::check_points(options.intersample)?;
         Ok(Self { study, options })
     }
 

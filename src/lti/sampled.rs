@@ -25,7 +25,10 @@
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 
-use super::{modal::ContinuousSs, zoh::van_loan};
+use super::{
+    modal::ContinuousSs,
+    zoh::{split_delay, van_loan},
+};
 use crate::error::{Error, Result};
 
 /// A continuous model sampled at period `T` behind an input delay.
@@ -52,15 +55,16 @@ pub struct SampledSs {
     b: DVector<f64>,
 }
 
-/// Whole samples and the fraction of an input delay of `ratio` samples; a fraction within
-/// round-off of a whole sample is that sample.
-fn split_delay(ratio: f64) -> (usize, f64) {
-    let whole = ratio.round();
-    if (ratio - whole).abs() <= 1e-9 * ratio.max(1.0) {
-        (whole as usize, 0.0)
-    } else {
-        (ratio.floor() as usize, ratio - ratio.floor())
+/// Refuse a between-sample grid of `per_sample` points outside the limits table.
+pub fn check_points(per_sample: usize) -> Result<()> {
+    if per_sample == 0 || per_sample > crate::limits::MAX_INTERSAMPLE {
+        return Err(Error::OutOfRange {
+            what: "the points per sample between samples (intersample)".into(),
+            expected: format!("1 to {}", crate::limits::MAX_INTERSAMPLE),
+            value: per_sample as f64,
+        });
     }
+    Ok(())
 }
 
 impl SampledSs {
@@ -81,13 +85,14 @@ impl SampledSs {
             });
         }
         let (whole, fraction) = split_delay(input_delay / t);
-        if whole > crate::limits::MAX_ORDER {
+        if whole > crate::limits::MAX_ORDER as f64 {
             return Err(Error::OutOfRange {
                 what: "the input delay".into(),
                 expected: format!("at most {} samples", crate::limits::MAX_ORDER),
                 value: input_delay,
             });
         }
+        let whole = whole as usize;
         let (a, b) = (&ss.a, &ss.b);
         let (phi, gamma0, gamma1) = if fraction == 0.0 {
             let (phi, g) = van_loan(a, b, t)?;
@@ -167,13 +172,7 @@ impl SampledSs {
 
     /// The output between the samples, `per_sample` points per period (`δ = iT/M`).
     pub fn intersample(&self, per_sample: usize) -> Result<Intersample> {
-        if per_sample == 0 || per_sample > crate::limits::MAX_INTERSAMPLE {
-            return Err(Error::OutOfRange {
-                what: "the points per sample between samples (intersample)".into(),
-                expected: format!("1 to {}", crate::limits::MAX_INTERSAMPLE),
-                value: per_sample as f64,
-            });
-        }
+        check_points(per_sample)?;
         let n = self.order();
         let ft = self.fraction * self.t;
         let (_, g_f) = van_loan(&self.a, &self.b, ft)?;

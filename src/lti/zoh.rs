@@ -220,6 +220,18 @@ fn mat_vec(m: &DdMatrix, v: &[Dd]) -> Vec<Dd> {
         .collect()
 }
 
+/// A delay of `ratio` samples as whole samples and the fraction; a fraction within
+/// round-off of a whole sample is that sample (a delay written as 2·T in seconds is two
+/// samples, not 2 − 1e-16).
+pub(super) fn split_delay(ratio: f64) -> (f64, f64) {
+    let whole = ratio.round();
+    if (ratio - whole).abs() <= 1e-9 * ratio.max(1.0) {
+        (whole, 0.0)
+    } else {
+        (ratio.floor(), ratio - ratio.floor())
+    }
+}
+
 /// ZOH of a continuous state space whose input arrives `input_delay` seconds late (any
 /// value ≥ 0: whole samples plus a fraction), discretized exactly.
 ///
@@ -251,15 +263,7 @@ pub fn zoh_delayed(
         });
     }
     let n = a.nrows();
-    // Whole samples and the fraction; a fraction within round-off of a whole sample is
-    // that sample (a delay written as 2·T in seconds is two samples, not 2 − 1e-16).
-    let ratio = input_delay / t;
-    let whole = ratio.round();
-    let (m, f) = if (ratio - whole).abs() <= 1e-9 * ratio.max(1.0) {
-        (whole, 0.0)
-    } else {
-        (ratio.floor(), ratio - ratio.floor())
-    };
+    let (m, f) = split_delay(input_delay / t);
     if m > crate::limits::MAX_ORDER as f64 {
         return Err(Error::OutOfRange {
             what: "the input delay".into(),
