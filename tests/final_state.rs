@@ -127,6 +127,19 @@ fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alo
             .unwrap_or_else(|| panic!("{m:?} has a best row"));
         assert!(b.peak_u() <= 0.03 && b.overshoot() < 0.5, "{m:?}");
     }
+    // The residual vibration of each best row's worst plant: 10 ms at 264 kHz, 100 Hz
+    // bins, its largest peak on one of the plant's modes (moved at most −5 … +2.5 %).
+    assert_eq!(open.residuals.len(), 3);
+    let modes = [3000.0, 4100.0, 5000.0, 7000.0, 12300.0, 16400.0];
+    for (m, _, r) in &open.residuals {
+        assert_eq!(r.hz.len(), 1321, "{m:?}");
+        assert!((r.hz[1] - 100.0).abs() < 1e-9);
+        let (f, _) = r.peaks(1)[0];
+        assert!(
+            modes.iter().any(|h| (f - h).abs() <= 0.06 * h + 100.0),
+            "{m:?}: largest residual peak at {f} Hz"
+        );
+    }
     let looped = FeedforwardRun::new(
         &study,
         Options {

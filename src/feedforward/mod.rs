@@ -14,7 +14,11 @@
 //!   ends (the horizon rule of DESIGN §6, on the member's own poles, or the closed loop's),
 //!   so its settle time is final.
 //!
-//! Entry type: [`FeedforwardRun`].
+//! Entry type: [`FeedforwardRun`]; the residual vibration's spectrum in [`spectrum`].
+
+pub mod spectrum;
+
+pub use spectrum::Residual;
 
 use crate::{
     error::{Error, Result},
@@ -189,6 +193,9 @@ pub struct FeedforwardResult {
     pub rows: Vec<StepsResult>,
     /// The method and `N` pairs that could not be designed, and why.
     pub skipped: Vec<Skipped>,
+    /// The residual vibration of each method's best row (within the bench's actuator
+    /// limit), its worst member's: method, `N`, spectrum.
+    pub residuals: Vec<(FscMethod, usize, Residual)>,
     /// Time-optimal bang-bang on the rigid body at the peak |u| of each method's best row:
     /// the physical floor at that current, samples (`None` without a rigid body).
     pub rigid_gain: Option<f64>,
@@ -383,20 +390,31 @@ impl<'a> FeedforwardRun<'a> {
                 });
             }
         }
-        Ok(FeedforwardResult {
+        let mut res = FeedforwardResult {
             options: self.options,
             members: members.iter().map(|m| m.name.clone()).collect(),
             distance,
             band: study.band_width(),
             rows,
             skipped,
+            residuals: Vec::new(),
             rigid_gain: rigid_gain(self.design_family()),
             fs,
-        })
+        };
+        let limit = study.design_space().actuator_limit;
+        res.residuals = FscMethod::ALL
+            .iter()
+            .filter_map(|&m| {
+                let row = res.best(m, limit)?;
+                Some((m, row.steps, self.residual(&members, &full, row)?))
+            })
+            .collect();
+        Ok(res)
     }
 
-    /// One member's seek with the input `u` (held at the rest input after it).
-    fn judge(&self, m: &Judged, model: &RestToRest, u: &[f64]) -> Verdict {
+    /// The head on the judge's grid and the plant input, for member `m` and input `u`
+    /// (held at the rest input after it).
+    fn head(&self, m: &Judged, model: &RestToRest, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let study = self.study;
         let n = u.len() + m.sampled.lag();
         let plant_input = if self.options.open_loop {
@@ -415,7 +433,13 @@ impl<'a> FeedforwardRun<'a> {
             Loop::new(&m.plant, c).simulate(&r, &u_ff, &mut u_out, &mut y);
             u_out
         };
-        let y = m.grid.output(&plant_input);
+        (m.grid.output(&plant_input), plant_input)
+    }
+
+    /// One member's seek with the input `u`.
+    fn judge(&self, m: &Judged, model: &RestToRest, u: &[f64]) -> Verdict {
+        let (y, plant_input) = self.head(m, model, u);
+        let study = self.study;
         verdict(
             &y,
             &plant_input,
@@ -423,6 +447,36 @@ impl<'a> FeedforwardRun<'a> {
             study.distance(),
             study.band_width(),
         )
+    }
+
+    /// The residual vibration of the row's worst member: from its seek time (or the end
+    /// of the input, unsettled) to 10 ms later.
+    fn residual(
+        &self,
+        members: &[Judged],
+        model: &RestToRest,
+        row: &StepsResult,
+    ) -> Option<Residual> {
+        let (k, v) = row.verdicts.iter().enumerate().max_by(|a, b| {
+            let t = |v: &Verdict| v.seek.unwrap_or(f64::INFINITY);
+            t(a.1).total_cmp(&t(b.1))
+        })?;
+        let m = members.get(k)?;
+        let (y, _) = self.head(m, model, &row.input);
+        let per = self.options.intersample;
+        let from = v.seek.unwrap_or(row.steps as f64);
+        let start = (from * per as f64).round() as usize;
+        let len = (0.01 * self.study.fs() * per as f64).round() as usize;
+        let d = self.study.distance();
+        let e: Vec<f64> = y.iter().skip(start).take(len).map(|v| v - d).collect();
+        let (hz, amplitude) =
+            spectrum::amplitude_spectrum(&e, 1.0 / (self.study.fs() * per as f64));
+        Some(Residual {
+            member: m.name.clone(),
+            from,
+            hz,
+            amplitude,
+        })
     }
 }
 

@@ -37,6 +37,28 @@ pub struct FeedforwardReport {
     pub rows: Vec<RowReport>,
     /// Method and `N` pairs that could not be designed, and why.
     pub skipped: Vec<SkippedReport>,
+    /// The residual vibration of each best row's worst plant, from its seek time to
+    /// 10 ms later: a one-sided amplitude spectrum.
+    pub residual: Vec<ResidualReport>,
+}
+
+/// The residual vibration of one seek.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResidualReport {
+    /// The method.
+    pub method: String,
+    /// Input steps.
+    pub steps: usize,
+    /// The plant (the row's worst).
+    pub member: String,
+    /// Window start, samples after the seek start.
+    pub from_samples: f64,
+    /// Its three largest peaks, `[Hz, amplitude]`, largest first.
+    pub peaks: Vec<[f64; 2]>,
+    /// Bin frequencies, Hz.
+    pub hz: Vec<f64>,
+    /// Amplitudes, output units.
+    pub amplitude: Vec<f64>,
 }
 
 /// A method at an `N` it cannot design.
@@ -125,6 +147,19 @@ impl FeedforwardReport {
                     method: k.method.key().into(),
                     steps: k.steps,
                     why: k.why.clone(),
+                })
+                .collect(),
+            residual: res
+                .residuals
+                .iter()
+                .map(|(m, n, r)| ResidualReport {
+                    method: m.key().into(),
+                    steps: *n,
+                    member: r.member.clone(),
+                    from_samples: r.from,
+                    peaks: r.peaks(3).into_iter().map(|(f, a)| [f, a]).collect(),
+                    hz: r.hz.clone(),
+                    amplitude: r.amplitude.clone(),
                 })
                 .collect(),
         }

@@ -95,6 +95,29 @@ pub fn table(r: &FeedforwardReport) -> String {
     for row in &r.rows {
         all.row(cells(row));
     }
+    if !r.residual.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nresidual vibration of each best row's worst plant, from its seek time to 10 ms \
+             later (largest spectral peaks; every bin in --format json)"
+        );
+        for v in &r.residual {
+            let peaks: Vec<String> = v
+                .peaks
+                .iter()
+                .map(|[f, a]| format!("{} Hz {}", report::fixed(*f, 0), report::magnitude(*a, 4)))
+                .collect();
+            let _ = writeln!(
+                s,
+                "  {} N {} ({}, from {}): {}",
+                v.method,
+                v.steps,
+                report::printable(&v.member),
+                report::fixed(v.from_samples, 1),
+                peaks.join(", ")
+            );
+        }
+    }
     let _ = writeln!(s, "\nevery N");
     s.push_str(&all.render(2));
     for k in &r.skipped {
