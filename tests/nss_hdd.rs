@@ -169,20 +169,45 @@ fn every_one_of_the_54_loops_is_stable_with_the_stated_margins() {
     let pop = s.population().unwrap();
     let mut worst_gm = f64::INFINITY;
     let mut worst_pm = f64::INFINITY;
+    let mut crossing_again = Vec::new();
+    let mut weakest = (f64::INFINITY, 0.0, 0);
     for i in 0..pop.count {
         let plant = s.population_member(i).unwrap().plant.unwrap();
         let cl = CaseLoop::new(&plant, comp).unwrap();
         assert!(cl.unstable_pole.is_none(), "variant #{i} is unstable");
         let m = margins(&plant.series(comp), s.fs());
         // The gain margin nearest instability, and the phase margin at the bandwidth (the
-        // first gain crossover). Variants with the 3 kHz mode flipped and 2 % lower cross
-        // 0 dB again near 3.2 kHz with the phase past −180°: phase-stabilized crossings of
-        // a stable loop (its poles say so above), listed by --loops.
+        // first gain crossover). Twelve loops cross 0 dB again, at 3.63–3.91 kHz (the
+        // 4.1 kHz mode 5 % low on its notch's skirt), two of them also at 6.84–6.86 kHz:
+        // phase-stabilized crossings of a stable loop (its poles say so above).
         worst_gm = worst_gm.min(m.gain_margin().unwrap().margin.abs());
         worst_pm = worst_pm.min(m.gain_crossovers[0].margin);
+        let again: Vec<f64> = m.gain_crossovers[1..].iter().map(|c| c.hz).collect();
+        if !again.is_empty() {
+            crossing_again.push(i);
+            let near_4k = again
+                .iter()
+                .filter(|f| (3600.0..3950.0).contains(*f))
+                .count();
+            let near_7k = again
+                .iter()
+                .filter(|f| (6800.0..6900.0).contains(*f))
+                .count();
+            assert_eq!(near_4k + near_7k, again.len(), "variant #{i}: {again:?}");
+            assert_eq!(near_4k, 2, "variant #{i}: {again:?}");
+        }
+        let mm = m.modulus.unwrap();
+        if mm.value < weakest.0 {
+            weakest = (mm.value, mm.hz, i);
+        }
     }
     assert!(worst_gm >= 5.1, "worst gain margin {worst_gm} dB");
     assert!(worst_pm >= 56.0, "worst phase margin {worst_pm}°");
+    assert_eq!(crossing_again.len(), 12, "{crossing_again:?}");
+    // The loop's weak point: its smallest modulus margin, near the flipped 3 kHz mode.
+    assert!((0.39..0.41).contains(&weakest.0), "{weakest:?}");
+    assert!((2900.0..3000.0).contains(&weakest.1), "{weakest:?}");
+    assert_eq!(weakest.2, 46);
     // The full-order case as well.
     let cl = s.case_loop(1).unwrap();
     assert!(cl.unstable_pole.is_none());

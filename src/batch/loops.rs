@@ -5,7 +5,7 @@
 //! `|u|` of every loop, and their median and worst.
 //!
 //! ```text
-//! loop                     stable  GM [dB] @ Hz     PM [deg] @ Hz    PI ta  CLI ta  …
+//! loop                     stable  GM [dB] @ Hz     PM [deg] @ Hz    MM @ Hz  PI ta  …
 //! full order               yes      4.38 @ 2489.4   49.20 @ 1075.9     11      10
 //! variant #0 (hz 1, …)     yes      …
 //! ```
@@ -242,10 +242,11 @@ pub fn print(
         .max(4);
     let _ = writeln!(
         o,
-        "  {:<w$}  stable  {:>18}  {:>18}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
+        "  {:<w$}  stable  {:>18}  {:>18}  {:>13}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
         "loop",
         "GM [dB] @ Hz",
         "PM [deg] @ Hz",
+        "MM @ Hz",
         "PI ta",
         "CLI ta",
         "PI over",
@@ -259,6 +260,9 @@ pub fn print(
             |c| format!("{:.2} @ {:.1}", c.margin, c.hz),
         )
     };
+    // The smallest modulus margin min |1 + L| of the stable loops: the nearest the
+    // Nyquist curve comes to −1, the loop's real weak point when it is not at a crossover.
+    let mut weakest: Option<(f64, f64, &str)> = None;
     for (i, r) in rows.iter().enumerate() {
         let Some(cl) = &r.cl else {
             let _ = writeln!(
@@ -287,12 +291,19 @@ pub fn print(
                 .as_ref()
                 .map_or("-".to_string(), |s| sig(peak(s)))
         };
+        let modulus = m.modulus.map_or("none".to_string(), |mm| {
+            if cl.unstable_pole.is_none() && weakest.is_none_or(|w| mm.value < w.0) {
+                weakest = Some((mm.value, mm.hz, r.name.as_str()));
+            }
+            format!("{:.2} @ {:.0}", mm.value, mm.hz)
+        });
         let _ = writeln!(
             o,
-            "  {:<w$}  {stable:<6}  {:>18}  {:>18}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
+            "  {:<w$}  {stable:<6}  {:>18}  {:>18}  {:>13}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
             r.name,
             crossing(m.gain_margin()),
             crossing(m.phase_margin()),
+            modulus,
             cell(Arch::Pi, &ta),
             cell(Arch::Cli, &ta),
             cell(Arch::Pi, &over),
@@ -302,6 +313,12 @@ pub fn print(
         );
     }
     summary(&mut o, &runs, unit, d);
+    if let Some((value, hz, name)) = weakest {
+        let _ = writeln!(
+            o,
+            "  smallest modulus margin min |1 + L|: {value:.2} at {hz:.0} Hz ({name})"
+        );
+    }
     let unstable = rows
         .iter()
         .filter(|r| r.cl.as_ref().is_none_or(|cl| cl.unstable_pole.is_some()))
