@@ -201,6 +201,24 @@ fn within_budget(
     })
 }
 
+/// The table's column header, the loop names `w` wide.
+fn header(o: &mut String, w: usize) {
+    let _ = writeln!(
+        o,
+        "  {:<w$}  stable  {:>18}  {:>18}  {:>13}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
+        "loop",
+        "GM [dB] @ Hz",
+        "PM [deg] @ Hz",
+        "MM @ Hz",
+        "PI ta",
+        "CLI ta",
+        "PI over",
+        "CLI over",
+        "PI |u|",
+        "CLI |u|"
+    );
+}
+
 /// Print every loop of `study` (preset `id`) and the PI/CLI summary: its cases and
 /// `members` of its population (its own count unless given), within `budget`.
 pub fn print(
@@ -240,20 +258,7 @@ pub fn print(
         .max()
         .unwrap_or(4)
         .max(4);
-    let _ = writeln!(
-        o,
-        "  {:<w$}  stable  {:>18}  {:>18}  {:>13}  {:>7}  {:>7}  {:>9}  {:>9}  {:>9}  {:>9}",
-        "loop",
-        "GM [dB] @ Hz",
-        "PM [deg] @ Hz",
-        "MM @ Hz",
-        "PI ta",
-        "CLI ta",
-        "PI over",
-        "CLI over",
-        "PI |u|",
-        "CLI |u|"
-    );
+    header(&mut o, w);
     let crossing = |c: Option<crate::lti::Crossing>| {
         c.map_or_else(
             || "none".to_string(),
