@@ -7,6 +7,7 @@ use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, ValueEnum};
 use seekbench::{
+    FscMethod,
     adapt::Learner,
     batch::{self, BatchError, Format, Golden, Job, MethodChoice, Outcome, TraceRequest},
     inverse::{Arch, Method},
@@ -115,13 +116,15 @@ struct Cli {
     #[arg(long, requires = "batch")]
     final_state: bool,
 
-    /// With --final-state: grid points per sample of the judge (1: at the samples only).
-    #[arg(long, value_name = "M", requires = "final_state", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_INTERSAMPLE as u64))]
-    intersample: u64,
+    /// With --final-state (or --trace and an fsc method): grid points per sample of the
+    /// judge, 10 unless given (1: at the samples only).
+    #[arg(long, value_name = "M", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_INTERSAMPLE as u64))]
+    intersample: Option<u64>,
 
-    /// With --final-state: feedforward alone, the plant input is the feedforward input, no compensator (judged on the
-    /// members at loop gain 0 %); without it the inputs run through the loop.
-    #[arg(long, requires = "final_state")]
+    /// With --final-state (or --trace and an fsc method): feedforward alone, the plant
+    /// input is the feedforward input, no compensator (judged on the members at loop gain
+    /// 0 %); without it the inputs run through the loop.
+    #[arg(long, requires = "batch")]
     open_loop: bool,
 
     /// With --population: run shard i of N of the population (members split in N
@@ -184,15 +187,23 @@ struct Cli {
 enum MethodArg {
     One(Method),
     All,
+    /// A final-state-control method (with --final-state or --trace).
+    Fsc(FscMethod),
 }
 
 fn parse_method(s: &str) -> Result<MethodArg, String> {
     if s.eq_ignore_ascii_case("all") {
         return Ok(MethodArg::All);
     }
+    if let Some(m) = FscMethod::ALL
+        .into_iter()
+        .find(|m| m.key().eq_ignore_ascii_case(s.trim()))
+    {
+        return Ok(MethodArg::Fsc(m));
+    }
     Method::parse(s).map(MethodArg::One).map_err(|e| match e {
         seekbench::inverse::MethodParseError::Unknown(_) => format!(
-            "unknown method {s:?}: use zpetc, npz-ignore, zmetc, series[=N], preview[=P] or all"
+            "unknown method {s:?}: use zpetc, npz-ignore, zmetc, series[=N], preview[=P], all, or (with --final-state or --trace) fsc, fsc-shaped, fsc-robust"
         ),
         other => other.to_string(),
     })
@@ -328,14 +339,78 @@ fn budget(cli: &Cli) -> f64 {
     cli.budget.unwrap_or(seekbench::limits::WORK_BUDGET)
 }
 
+/// What the final-state flags ask for, or why they do not go together.
+fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
+    let fsc = match cli.method {
+        Some(MethodArg::Fsc(m)) => Some(m),
+        _ => None,
+    };
+    let options = seekbench::feedforward::Options {
+        intersample: cli.intersample.map_or(10, |m| m as usize),
+        open_loop: cli.open_loop,
+    };
+    if cli.final_state {
+        return Ok(Some(Job::FinalState { options, only: fsc }));
+    }
+    match (fsc, &cli.trace) {
+        (Some(method), Some(member)) => {
+            if matches!(cli.arch, Some(ArchArg::Cli)) {
+                return Err(
+                    "an fsc input is a feedforward input u_ff, which is PI's: use \
+                            --arch pi (CLI shapes only r)"
+                        .into(),
+                );
+            }
+            let steps = cli.td.unwrap_or(f64::NAN);
+            if !(steps.is_finite() && steps >= 1.0 && steps.fract() == 0.0) {
+                return Err(format!(
+                    "--td is the number of input steps N of an fsc input, a whole number of \
+                     samples, but is {steps}"
+                ));
+            }
+            Ok(Some(Job::FinalStateTrace(
+                batch::feedforward::TraceRequest {
+                    options,
+                    method,
+                    member: member.clone(),
+                    steps: steps as usize,
+                },
+            )))
+        }
+        (Some(m), None) => Err(format!(
+            "--method {} is final-state control: use it with --final-state or --trace",
+            m.key()
+        )),
+        (None, _) if cli.open_loop && matches!(cli.arch, Some(ArchArg::Cli)) => Err(
+            "--open-loop with --arch cli: CLI shapes only r, so without the loop it has \
+             nothing to drive"
+                .into(),
+        ),
+        (None, _) if cli.open_loop || cli.intersample.is_some() => Err(
+            "--open-loop and --intersample go with --final-state (or --trace with an fsc \
+             --method) for now"
+                .into(),
+        ),
+        (None, _) => Ok(None),
+    }
+}
+
 fn run_batch(cli: &Cli) -> ExitCode {
     if cli.td.is_some() && cli.trace.is_none() && cli.adapt.is_none() {
         say_error("--td goes with --trace or --adapt");
         return ExitCode::from(2);
     }
+    let job = match final_state_job(cli) {
+        Ok(Some(job)) => job,
+        Ok(None) => job(cli),
+        Err(why) => {
+            say_error(&why);
+            return ExitCode::from(2);
+        }
+    };
     let opts = batch::Options {
         paths: cli.paths.clone(),
-        job: job(cli),
+        job,
         format: match cli.format {
             FormatArg::Table => Format::Table,
             FormatArg::Json => Format::Json,
@@ -344,7 +419,8 @@ fn run_batch(cli: &Cli) -> ExitCode {
         members: cli.members.map(|m| m as usize),
         budget: budget(cli),
         method: match cli.method {
-            None => MethodChoice::Preset,
+            // Final-state methods are the job's own (final_state_job).
+            None | Some(MethodArg::Fsc(_)) => MethodChoice::Preset,
             Some(MethodArg::One(m)) => MethodChoice::One(m),
             Some(MethodArg::All) => MethodChoice::All,
         },
@@ -408,12 +484,6 @@ fn job(cli: &Cli) -> Job {
     }
     if cli.design {
         return Job::Design;
-    }
-    if cli.final_state {
-        return Job::FinalState(seekbench::feedforward::Options {
-            intersample: cli.intersample as usize,
-            open_loop: cli.open_loop,
-        });
     }
     Job::Sweep {
         golden: cli.golden.clone().map(|dir| Golden {

@@ -494,3 +494,102 @@ fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
         stderr(&discrete)
     );
 }
+
+#[test]
+fn an_fsc_seek_traces_between_the_samples_and_wrong_pairings_are_named() {
+    // The issue's own command: the full-order case is variant #0 of the population.
+    let o = run(&[
+        "--batch",
+        "nss-hdd@10",
+        "--open-loop",
+        "--method",
+        "fsc-robust",
+        "--trace",
+        "full order",
+        "--arch",
+        "pi",
+        "--td",
+        "19",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t_samples,y,u"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    assert!(rows.len() > 190 && rows.len().is_multiple_of(10), "{}", rows.len());
+    // Ten grid points per sample; the input held over each sample, 19 steps then rest.
+    for (i, r) in rows.iter().enumerate() {
+        assert!((r[0] - i as f64 / 10.0).abs() < 1e-12);
+        assert_eq!(
+            r[2],
+            rows[i - i % 10][2],
+            "u is held over sample {}",
+            i / 10
+        );
+        if i >= 190 {
+            assert_eq!(r[2], 0.0);
+        }
+    }
+    assert_eq!(rows[0][1], 0.0);
+    assert!((rows[rows.len() - 1][1] - 10.0).abs() < 0.1);
+    assert!(rows.iter().all(|r| r[2].abs() <= 0.03));
+
+    for (args, says) in [
+        (
+            vec![
+                "--method", "fsc", "--trace", "#0", "--arch", "cli", "--td", "18",
+            ],
+            "use --arch pi",
+        ),
+        (
+            vec![
+                "--open-loop",
+                "--trace",
+                "full order",
+                "--arch",
+                "cli",
+                "--td",
+                "18",
+            ],
+            "nothing to drive",
+        ),
+        (
+            vec!["--method", "fsc-robust"],
+            "use it with --final-state or --trace",
+        ),
+        (
+            vec![
+                "--open-loop",
+                "--method",
+                "fsc",
+                "--trace",
+                "#46",
+                "--arch",
+                "pi",
+                "--td",
+                "20",
+            ],
+            "judged at loop gain 0 %",
+        ),
+        (
+            vec![
+                "--method", "fsc", "--trace", "#0", "--arch", "pi", "--td", "18.5",
+            ],
+            "a whole number of samples",
+        ),
+    ] {
+        let mut a = vec!["--batch", "nss-hdd@10"];
+        a.extend(args);
+        let o = run(&a);
+        assert!(!o.status.success(), "{a:?}");
+        assert!(stderr(&o).contains(says), "{a:?}: {}", stderr(&o));
+    }
+}

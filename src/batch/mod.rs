@@ -102,8 +102,16 @@ pub enum Job {
     Loops,
     /// The robust design of each preset.
     Design,
-    /// Final-state-control seeks judged between the samples.
-    FinalState(crate::feedforward::Options),
+    /// Final-state-control seeks judged between the samples (one method's rows only, if
+    /// given).
+    FinalState {
+        /// How the seeks run and are judged.
+        options: crate::feedforward::Options,
+        /// Only this method's rows.
+        only: Option<crate::feedforward::FscMethod>,
+    },
+    /// One final-state-control seek on the judge's grid.
+    FinalStateTrace(feedforward::TraceRequest),
     /// Seeks that learn.
     Adapt(adapt::AdaptRequest),
 }
@@ -296,8 +304,13 @@ pub fn run(
             design::run(&runs, opts.members, opts.budget, opts.format, out)?;
             Ok(Outcome::Ok)
         }
-        Job::FinalState(options) => {
-            feedforward::run(&studies, *options, opts.format, out)?;
+        Job::FinalState { options, only } => {
+            feedforward::run(&studies, *options, *only, opts.format, out)?;
+            Ok(Outcome::Ok)
+        }
+        Job::FinalStateTrace(req) => {
+            let (id, study) = sources::single(&studies, "--trace")?;
+            feedforward::trace(id, study, req, opts.format, out)?;
             Ok(Outcome::Ok)
         }
         Job::Population { shard, merge } => {

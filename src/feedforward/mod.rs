@@ -235,6 +235,30 @@ struct Judged {
     decay: usize,
 }
 
+/// What a run's inputs and judges share.
+struct Setup {
+    full: RestToRest,
+    nominal: RestToRest,
+    members: Vec<Judged>,
+    shaping: Shaping,
+    window: usize,
+}
+
+/// One seek on the judge's grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// The member.
+    pub member: String,
+    /// Grid points per sample.
+    pub per_sample: usize,
+    /// The head position at `t = i/M` samples.
+    pub y: Vec<f64>,
+    /// The plant input per sample (held for the sample, before the input delay).
+    pub u: Vec<f64>,
+    /// Its verdict.
+    pub verdict: Verdict,
+}
+
 /// Feedforward seeks of a study's bench, by final-state control.
 pub struct FeedforwardRun<'a> {
     study: &'a Study,
@@ -308,66 +332,77 @@ impl<'a> FeedforwardRun<'a> {
         Ok(out)
     }
 
+    /// What every input and judge of the run shares: the models, the members, the
+    /// weighting and the residual's window.
+    fn setup(&self) -> Result<Setup> {
+        let study = self.study;
+        let (fs, distance) = (study.fs(), study.distance());
+        Ok(Setup {
+            full: RestToRest::new(&self.design_family().sampled(fs)?, distance)?,
+            nominal: RestToRest::new(&study.family().sampled(fs)?, distance)?,
+            members: self.judged()?,
+            shaping: Shaping::around(resonances(self.design_family())),
+            window: (0.01 * fs).round().max(1.0) as usize,
+        })
+    }
+
+    /// The input of `method` in `n` steps.
+    fn input(&self, setup: &Setup, method: FscMethod, n: usize) -> Result<Vec<f64>> {
+        let study = self.study;
+        match method {
+            FscMethod::Fsc => final_state::minimum_norm(&setup.full, n),
+            FscMethod::Shaped => final_state::shaped(&setup.full, n, &setup.shaping, study.fs()),
+            FscMethod::Robust => {
+                let members: Vec<RobustMember> = setup
+                    .members
+                    .iter()
+                    .map(|m| {
+                        let mut unit = vec![0.0; n + setup.window + 1];
+                        unit[0] = 1.0;
+                        RobustMember {
+                            impulse: m.grid.output(&unit),
+                            target: study.distance(),
+                        }
+                    })
+                    .collect();
+                let weights = RobustWeights {
+                    per_sample: self.options.intersample,
+                    window: setup.window,
+                    limit: study.design_space().actuator_limit,
+                    ..RobustWeights::default()
+                };
+                final_state::robust(&setup.nominal, &members, n, &weights)
+            }
+        }
+    }
+
     /// Every FSC method at every `N` of the study's sweep (its values in samples, from the
     /// model's shortest `N` up).
     pub fn run(&self) -> Result<FeedforwardResult> {
         let study = self.study;
-        let fs = study.fs();
-        let distance = study.distance();
-        let design = self.design_family().sampled(fs)?;
-        let full = RestToRest::new(&design, distance)?;
-        let nominal = RestToRest::new(&study.family().sampled(fs)?, distance)?;
-        let members = self.judged()?;
-        let shaping = Shaping::around(resonances(self.design_family()));
-        let window = (0.01 * fs).round().max(1.0) as usize;
+        let setup = self.setup()?;
+        let shortest = setup.full.shortest().max(setup.nominal.shortest());
         let mut steps: Vec<usize> = study
             .sweep_values()
             .iter()
             .map(|v| (v * study.time_unit()).round() as usize)
-            .filter(|&n| n >= full.shortest().max(nominal.shortest()) && n <= MAX_FSC_STEPS)
+            .filter(|&n| n >= shortest && n <= MAX_FSC_STEPS)
             .collect();
         steps.sort_unstable();
         steps.dedup();
         if steps.is_empty() {
             return Err(Error::Invalid {
                 what: "the sweep as final-state steps N".into(),
-                why: format!(
-                    "no sweep value reaches the model's shortest N = {} samples",
-                    full.shortest()
-                ),
+                why: format!("no sweep value reaches the model's shortest N = {shortest} samples"),
             });
         }
         let mut rows = Vec::new();
         let mut skipped = Vec::new();
         for &n in &steps {
-            let robust_members: Vec<RobustMember> = members
-                .iter()
-                .map(|m| {
-                    let mut unit = vec![0.0; n + window + 1];
-                    unit[0] = 1.0;
-                    RobustMember {
-                        impulse: m.grid.output(&unit),
-                        target: distance,
-                    }
-                })
-                .collect();
-            let weights = RobustWeights {
-                per_sample: self.options.intersample,
-                window,
-                limit: study.design_space().actuator_limit,
-                ..RobustWeights::default()
-            };
             for method in FscMethod::ALL {
-                let designed = match method {
-                    FscMethod::Fsc => final_state::minimum_norm(&full, n),
-                    FscMethod::Shaped => final_state::shaped(&full, n, &shaping, fs),
-                    FscMethod::Robust => {
-                        final_state::robust(&nominal, &robust_members, n, &weights)
-                    }
-                };
                 // An N the method cannot design (too few steps for the actuator limit)
                 // is a row of its own kind, not the end of the run.
-                let input = match designed {
+                let input = match self.input(&setup, method, n) {
                     Ok(u) => u,
                     Err(e) => {
                         skipped.push(Skipped {
@@ -378,9 +413,10 @@ impl<'a> FeedforwardRun<'a> {
                         continue;
                     }
                 };
-                let verdicts = members
+                let verdicts = setup
+                    .members
                     .iter()
-                    .map(|m| self.judge(m, &full, &input))
+                    .map(|m| self.judge(m, &setup.full, &input))
                     .collect();
                 rows.push(StepsResult {
                     method,
@@ -392,24 +428,75 @@ impl<'a> FeedforwardRun<'a> {
         }
         let mut res = FeedforwardResult {
             options: self.options,
-            members: members.iter().map(|m| m.name.clone()).collect(),
-            distance,
+            members: setup.members.iter().map(|m| m.name.clone()).collect(),
+            distance: study.distance(),
             band: study.band_width(),
             rows,
             skipped,
             residuals: Vec::new(),
             rigid_gain: rigid_gain(self.design_family()),
-            fs,
+            fs: study.fs(),
         };
         let limit = study.design_space().actuator_limit;
         res.residuals = FscMethod::ALL
             .iter()
             .filter_map(|&m| {
                 let row = res.best(m, limit)?;
-                Some((m, row.steps, self.residual(&members, &full, row)?))
+                Some((
+                    m,
+                    row.steps,
+                    self.residual(&setup.members, &setup.full, row)?,
+                ))
             })
             .collect();
         Ok(res)
+    }
+
+    /// One seek, point by point on the judge's grid: `method`'s input of `steps` steps on
+    /// the judged member named `member` (its name, or its `#index`).
+    ///
+    /// Errors: no such member (the message lists how they are named), or an input the
+    /// method cannot design.
+    pub fn trace(&self, method: FscMethod, member: &str, steps: usize) -> Result<Trace> {
+        let setup = self.setup()?;
+        // A case of the bench names the judged member with its plant (the NSS preset's
+        // "full order" is variant #0).
+        let case = self
+            .study
+            .case_index(member)
+            .map(|i| &self.study.cases()[i].plant);
+        let m = setup
+            .members
+            .iter()
+            .find(|m| {
+                m.name == member
+                    || m.name.split(' ').next() == Some(member)
+                    || case.is_some_and(|p| *p == m.plant)
+            })
+            .ok_or_else(|| Error::Invalid {
+                what: format!("the member {member:?}"),
+                why: format!(
+                    "is not one of the {} judged here{}: name one as {:?}, by its #index, or \
+                     by a case with the same plant",
+                    setup.members.len(),
+                    if self.options.open_loop {
+                        " (feedforward alone is judged at loop gain 0 %)"
+                    } else {
+                        ""
+                    },
+                    setup.members.first().map_or("", |m| m.name.as_str())
+                ),
+            })?;
+        let input = self.input(&setup, method, steps)?;
+        let (y, u) = self.head(m, &setup.full, &input);
+        let verdict = self.judge(m, &setup.full, &input);
+        Ok(Trace {
+            member: m.name.clone(),
+            per_sample: self.options.intersample,
+            y,
+            u,
+            verdict,
+        })
     }
 
     /// The head on the judge's grid and the plant input, for member `m` and input `u`

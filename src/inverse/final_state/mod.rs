@@ -106,6 +106,12 @@ impl RestToRest {
             what: "final-state control".into(),
             why: format!("the rest state could not be solved: {e}"),
         })?;
+        // A hold input at rounding level is none (a plant with a rigid body rests with
+        // u = 0; the solve leaves 1e-26 there): judged in the equilibrated unknowns.
+        let mut sol = sol;
+        if sol[dim].abs() <= 1e-12 * sol.amax() {
+            sol[dim] = 0.0;
+        }
         let sol = sol.component_mul(&col_scale);
         Ok(Self {
             target: sol.rows(0, dim).into_owned(),
