@@ -470,6 +470,10 @@ fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
         );
     }
 
+    // Its work is estimated before it starts, and refused above the budget.
+    let over = run(&["--batch", "nss-hdd@10", "--final-state", "--budget", "1e8"]);
+    assert_eq!(over.status.code(), Some(2));
+    assert!(stderr(&over).contains("--budget"), "{}", stderr(&over));
     let zero = run(&[
         "--batch",
         "nss-hdd@10",
@@ -524,7 +528,11 @@ fn an_fsc_seek_traces_between_the_samples_and_wrong_pairings_are_named() {
                 .collect()
         })
         .collect();
-    assert!(rows.len() > 190 && rows.len().is_multiple_of(10), "{}", rows.len());
+    assert!(
+        rows.len() > 190 && rows.len().is_multiple_of(10),
+        "{}",
+        rows.len()
+    );
     // Ten grid points per sample; the input held over each sample, 19 steps then rest.
     for (i, r) in rows.iter().enumerate() {
         assert!((r[0] - i as f64 / 10.0).abs() < 1e-12);

@@ -30,9 +30,30 @@ pub fn run(
     studies: &[(String, Study)],
     options: Options,
     only: Option<FscMethod>,
+    budget: f64,
     format: Format,
     out: &mut dyn Write,
 ) -> Result<(), BatchError> {
+    // Every study's work estimated before any runs, and refused above the budget.
+    let mut total = 0.0;
+    for (id, s) in studies {
+        let run = FeedforwardRun::new(s, options).map_err(|e| BatchError::core(id, e))?;
+        let work = run.work().map_err(|e| BatchError::core(id, e))?;
+        total += work;
+        if total > budget {
+            let members = run.judged_count();
+            return Err(BatchError::core(
+                id,
+                crate::error::Error::OverBudget {
+                    what: format!("the final-state seeks of {:?}", s.name()),
+                    members,
+                    per_member: work / members.max(1) as f64,
+                    work: total,
+                    budget,
+                },
+            ));
+        }
+    }
     let mut reports = Vec::new();
     for (id, s) in studies {
         let mut res = FeedforwardRun::new(s, options)

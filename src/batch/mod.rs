@@ -305,7 +305,7 @@ pub fn run(
             Ok(Outcome::Ok)
         }
         Job::FinalState { options, only } => {
-            feedforward::run(&studies, *options, *only, opts.format, out)?;
+            feedforward::run(&studies, *options, *only, opts.budget, opts.format, out)?;
             Ok(Outcome::Ok)
         }
         Job::FinalStateTrace(req) => {

@@ -274,6 +274,66 @@ impl<'a> FeedforwardRun<'a> {
         Ok(Self { study, options })
     }
 
+    /// How many members the run judges: the population's (at loop gain 0 % for
+    /// feedforward alone), or the full-order model alone.
+    pub fn judged_count(&self) -> usize {
+        match self.study.population() {
+            Some(pop) if self.options.open_loop => (0..pop.count)
+                .filter(|&i| {
+                    pop.params(i)
+                        .iter()
+                        .all(|(p, v)| *p != ParamId::LoopGainPercent || *v == 0.0)
+                })
+                .count(),
+            Some(pop) => pop.count,
+            None => 1,
+        }
+    }
+
+    /// Estimated work of [`FeedforwardRun::run`] in multiply-adds, before it starts:
+    /// members × the sweep's N values × three methods × grid points of a seek's horizon
+    /// × the model's order (each grid point is a row of the state; each sample a state
+    /// update), with the horizon of the full-order model's slowest mode (through the loop,
+    /// the nominal loop's), plus `fsc-robust`'s normal equations (N² per grid point of
+    /// each member's residual window). Errors: the models cannot be sampled.
+    pub fn work(&self) -> Result<f64> {
+        let study = self.study;
+        let fs = study.fs();
+        let order = self.design_family().sampled(fs)?.order() as f64;
+        let members = self.judged_count();
+        let longest = study
+            .sweep_values()
+            .iter()
+            .map(|v| v * study.time_unit())
+            .fold(0.0, f64::max);
+        let rho = if self.options.open_loop {
+            self.design_family()
+                .zpk(fs)?
+                .poles
+                .iter()
+                .map(|p| p.norm())
+                .filter(|r| *r < 1.0 - 1e-9)
+                .fold(0.0, f64::max)
+        } else {
+            study
+                .design()
+                .nominal_loop_poles()
+                .iter()
+                .map(|p| p.norm())
+                .fold(0.0, f64::max)
+        };
+        let horizon = (longest + decay_samples(rho) as f64).min(HORIZON_CAP as f64);
+        let m = self.options.intersample as f64;
+        let (members, steps) = (members as f64, study.sweep_values().len() as f64);
+        // The judge: every member's grid over its horizon, per method and N.
+        let judge =
+            members * steps * FscMethod::ALL.len() as f64 * horizon * (m * order + order * order);
+        // fsc-robust's normal equations: N² per grid point of each member's 10 ms window.
+        let window = 0.01 * fs * m;
+        let normal = members * steps * window * longest * longest;
+        Ok(judge + normal)
+    }
+
     /// The full-order model the inputs are designed on.
     fn design_family(&self) -> &Family {
         self.study
