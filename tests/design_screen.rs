@@ -177,3 +177,60 @@ fn a_population_member_opened_as_a_case_shows_its_truth_on_the_adapt_screen() {
     assert_eq!(truth, vec![drawn[0].1]);
     assert!(text(&a, 150, 40).contains("truth mode 0 Hz"));
 }
+
+/// The bench on the NSS benchmark's 10-track move.
+fn nss() -> App {
+    let src = preset::expand(preset::builtin())
+        .into_iter()
+        .find(|s| s.id == "nss-hdd@10")
+        .unwrap();
+    let study = src.load();
+    App::new(vec![PresetEntry { source: src, study }], true, false)
+}
+
+#[test]
+fn key_8_shows_final_state_control_as_the_batch_computes_it() {
+    let mut a = nss();
+    key(&mut a, '8');
+    assert_eq!(a.ui.screen, Screen::FinalState);
+    assert!(
+        a.is_busy() && text(&a, 100, 30).contains("Designing fsc, fsc-shaped and fsc-robust"),
+        "it runs on a thread, the bench live"
+    );
+    let mut polls = 0;
+    while a.results.as_ref().unwrap().final_state.done().is_none() {
+        poll_jobs(&mut a);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        polls += 1;
+        assert!(polls < 30_000, "the final-state run never finished");
+    }
+    let r = a.results.as_ref().unwrap();
+    let shown = r.final_state.done().unwrap();
+    let direct = seekbench::FeedforwardRun::new(
+        &r.study,
+        seekbench::feedforward::Options {
+            intersample: 10,
+            open_loop: true,
+        },
+    )
+    .and_then(|run| run.run())
+    .unwrap();
+    assert_eq!(shown, &direct);
+    // The best rows the batch prints, on screen.
+    let screen = text(&a, 200, 60);
+    let best = direct
+        .best(
+            seekbench::FscMethod::Robust,
+            r.study.design_space().actuator_limit,
+        )
+        .unwrap();
+    assert!(
+        screen
+            .lines()
+            .any(|l| l.contains("fsc-robust")
+                && l.contains(&format!("{:.1}", best.worst().unwrap()))),
+        "{screen}"
+    );
+    insta::assert_snapshot!("final_state_200x60", screen);
+    insta::assert_snapshot!("final_state_80x24", text(&a, 80, 24));
+}

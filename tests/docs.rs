@@ -178,9 +178,10 @@ fn the_readme_key_table_lists_every_key() {
         .iter()
         .map(|b| b.label)
         .filter(|l| {
-            // `1`–`7` names the seven screen keys.
+            // `1`–`8` names the eight screen keys.
             !(table.contains(&format!("`{l}`"))
-                || ["1", "2", "3", "4", "5", "6", "7"].contains(l) && table.contains("`1`–`7`"))
+                || ["1", "2", "3", "4", "5", "6", "7", "8"].contains(l)
+                    && table.contains("`1`–`8`"))
         })
         .collect();
     assert!(

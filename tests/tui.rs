@@ -147,6 +147,8 @@ fn keys_change_the_state() {
     update(&mut a, Message::NextScreen);
     assert_eq!(a.ui.screen, Screen::Adapt);
     update(&mut a, Message::NextScreen);
+    assert_eq!(a.ui.screen, Screen::FinalState);
+    update(&mut a, Message::NextScreen);
     assert_eq!(a.ui.screen, Screen::Seek);
     // ASCII mode stays ASCII: `m` cannot switch to glyphs the terminal cannot draw.
     update(&mut a, key('m'));
@@ -584,7 +586,9 @@ mod disk {
                     break;
                 }
                 Some(Finished::Failed(_, why)) => panic!("{why}"),
-                Some(Finished::Design(_)) => panic!("no design was started"),
+                Some(Finished::Design(_) | Finished::FinalState(_)) => {
+                    panic!("no design or final-state job was started")
+                }
                 None => std::thread::sleep(std::time::Duration::from_millis(1)),
             }
         }

@@ -97,7 +97,8 @@ pub fn printable(s: &str) -> std::borrow::Cow<'_, str> {
 }
 
 /// Text for a 7-bit terminal: the symbols the bench's own messages use, spelled in ASCII
-/// (`≥` → `>=`, `×` → `x`, `±` → `+/-`, `†` → `~`, …); anything else non-ASCII is `?`.
+/// (`≥` → `>=`, `×` → `x`, `±` → `+/-`, `†` → `~`, `Δ` → `d`, …); anything else non-ASCII
+/// is `?`.
 pub fn ascii_fold(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
@@ -116,6 +117,7 @@ pub fn ascii_fold(s: &str) -> String {
             'ω' => out.push('w'),
             'β' => out.push_str("beta"),
             'ρ' => out.push_str("rho"),
+            'Δ' => out.push('d'),
             'μ' | 'µ' => out.push('u'),
             '·' => out.push('*'),
             '²' => out.push_str("^2"),

@@ -64,6 +64,8 @@ pub enum Kind {
     Population,
     /// A robust design.
     Design,
+    /// Final-state-control seeks.
+    FinalState,
 }
 
 /// A job the app asks the run loop to start.
@@ -86,6 +88,13 @@ pub enum Start {
         study: Study,
         /// Members.
         count: usize,
+    },
+    /// Final-state-control seeks of `study`.
+    FinalState {
+        /// The study.
+        study: Study,
+        /// How they run and are judged.
+        options: crate::feedforward::Options,
     },
 }
 
@@ -188,6 +197,8 @@ pub enum Finished {
     Population(Box<PopulationDone>),
     /// A robust design ended.
     Design(Box<RobustDesign>),
+    /// Final-state-control seeks ended.
+    FinalState(Box<crate::feedforward::FeedforwardResult>),
     /// A job's worker ended without a result (it panicked): which kind, and why.
     Failed(Kind, String),
 }
@@ -199,6 +210,7 @@ pub struct Jobs {
     /// The sweep index the running population job is for.
     population_index: usize,
     design: Option<Job<RobustDesign>>,
+    final_state: Option<Job<Result<crate::feedforward::FeedforwardResult, String>>>,
 }
 
 impl Jobs {
@@ -235,6 +247,26 @@ impl Jobs {
         view
     }
 
+    /// Run the final-state-control seeks of `study` in the background (one unit of work:
+    /// the run reports no progress); a job already running is superseded.
+    pub fn start_final_state(
+        &mut self,
+        study: Study,
+        options: crate::feedforward::Options,
+    ) -> JobView {
+        let label = "final-state control".to_string();
+        let job = Job::spawn(label, 1, move |_| {
+            Some(
+                crate::feedforward::FeedforwardRun::new(&study, options)
+                    .and_then(|r| r.run())
+                    .map_err(|e| e.to_string()),
+            )
+        });
+        let view = job.view(None);
+        self.final_state = Some(job);
+        view
+    }
+
     /// Start what the app asked for, superseding a job of its kind; what to show of it.
     pub fn start(&mut self, s: Start) -> (Kind, JobView) {
         match s {
@@ -248,6 +280,9 @@ impl Jobs {
                 self.start_population(study, *pop, count, index),
             ),
             Start::Design { study, count } => (Kind::Design, self.start_design(study, count)),
+            Start::FinalState { study, options } => {
+                (Kind::FinalState, self.start_final_state(study, options))
+            }
         }
     }
 
@@ -265,6 +300,13 @@ impl Jobs {
         if self.design.as_ref().is_some_and(|j| !wanted(j.view(None))) {
             self.design = None;
         }
+        if self
+            .final_state
+            .as_ref()
+            .is_some_and(|j| !wanted(j.view(None)))
+        {
+            self.final_state = None;
+        }
     }
 
     /// The running design job, if any.
@@ -279,7 +321,7 @@ impl Jobs {
 
     /// True while any job runs.
     pub fn busy(&self) -> bool {
-        self.population.is_some() || self.design.is_some()
+        self.population.is_some() || self.design.is_some() || self.final_state.is_some()
     }
 
     /// A finished job's result, if one is there.
@@ -293,6 +335,20 @@ impl Jobs {
                 Ok(done) => Finished::Population(Box::new(done)),
                 Err(()) => Finished::Failed(
                     Kind::Population,
+                    format!("{label} stopped without a result"),
+                ),
+            });
+        }
+        if let Some(job) = self.final_state.as_mut()
+            && let Some(got) = job.try_take()
+        {
+            let label = job.label.clone();
+            self.final_state = None;
+            return Some(match got {
+                Ok(Ok(done)) => Finished::FinalState(Box::new(done)),
+                Ok(Err(why)) => Finished::Failed(Kind::FinalState, format!("{label}: {why}")),
+                Err(()) => Finished::Failed(
+                    Kind::FinalState,
                     format!("{label} stopped without a result"),
                 ),
             });

@@ -140,6 +140,12 @@ pub const KEYMAP: &[Binding] = &[
         help: "adapt: seeks that learn, this case",
     },
     Binding {
+        keys: &[(KeyCode::Char('8'), NONE)],
+        label: "8",
+        message: Message::Show(Screen::FinalState),
+        help: "final-state control, judged between samples",
+    },
+    Binding {
         keys: &[(KeyCode::Tab, NONE)],
         label: "Tab",
         message: Message::NextScreen,

@@ -4,7 +4,7 @@
 
 use crate::inverse::Arch;
 
-/// The screens, keys `1`–`5`.
+/// The screens, keys `1`–`8`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Screen {
     /// The time response of the current seek.
@@ -21,17 +21,22 @@ pub enum Screen {
     Design,
     /// Seeks that learn on the selected case.
     Adapt,
+    /// Final-state control, feedforward alone, judged between the samples.
+    FinalState,
 }
 
 impl Screen {
     /// True for the screens whose results are computed on demand (a population, a
     /// design, seeks that learn), not with the sweep.
     pub fn has_work(self) -> bool {
-        matches!(self, Screen::Population | Screen::Design | Screen::Adapt)
+        matches!(
+            self,
+            Screen::Population | Screen::Design | Screen::Adapt | Screen::FinalState
+        )
     }
 
     /// All screens in key order.
-    pub const ALL: [Screen; 7] = [
+    pub const ALL: [Screen; 8] = [
         Screen::Seek,
         Screen::Sweep,
         Screen::Frequency,
@@ -39,6 +44,7 @@ impl Screen {
         Screen::Population,
         Screen::Design,
         Screen::Adapt,
+        Screen::FinalState,
     ];
 
     /// Tab title.
@@ -51,6 +57,7 @@ impl Screen {
             Screen::Population => "5 Population",
             Screen::Design => "6 Design",
             Screen::Adapt => "7 Adapt",
+            Screen::FinalState => "8 Final state",
         }
     }
 
@@ -64,6 +71,7 @@ impl Screen {
             Screen::Population => "5 Pop",
             Screen::Design => "6 Des",
             Screen::Adapt => "7 Ada",
+            Screen::FinalState => "8 FSC",
         }
     }
 

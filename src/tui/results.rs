@@ -76,6 +76,8 @@ pub struct Results {
     pub population: Work<PopulationDone>,
     /// The robust design, once the design screen asked for it.
     pub design: Work<crate::robust::RobustDesign>,
+    /// Final-state control on the bench's members, once its screen asked for it.
+    pub final_state: Work<crate::feedforward::FeedforwardResult>,
     /// Cases that are population members opened in the bench: (case index, member index).
     pub member_cases: Vec<(usize, usize)>,
     /// Seeks that learn, for (case, sweep index), once the adapt screen asked for them.
@@ -104,6 +106,7 @@ impl Results {
             loop_poles,
             population: Work::NotRun,
             design: Work::NotRun,
+            final_state: Work::NotRun,
             adapt: None,
             member_cases: Vec::new(),
         })
@@ -129,6 +132,7 @@ impl Results {
         self.analysis = self.analysis.with_band(&self.study)?;
         self.population = Work::NotRun;
         self.design = Work::NotRun;
+        self.final_state = Work::NotRun;
         self.adapt = None;
         self.reseek(sel)?;
         Ok(self)

@@ -12,22 +12,40 @@ use ratatui::{
 use super::{Ctx, WIDE, trim_float};
 use crate::tui::app::{Focus, Screen};
 
+/// How the screen tabs are named: in full, short, or by number with only the screen on
+/// view named — the widest that leaves the status fields room.
+#[derive(Clone, Copy)]
+enum Tabs {
+    Full,
+    Short,
+    Numbers,
+}
+
+fn tab_spans(ctx: &Ctx<'_>, tabs: Tabs) -> Vec<Span<'static>> {
+    let app = ctx.app;
+    Screen::ALL
+        .iter()
+        .map(|&s| {
+            let on = s == app.ui.screen;
+            let style = if on {
+                ctx.theme.selected()
+            } else {
+                ctx.theme.dim()
+            };
+            let title = match tabs {
+                Tabs::Full => s.title(),
+                Tabs::Short => s.short_title(),
+                Tabs::Numbers if on => s.short_title(),
+                Tabs::Numbers => &s.short_title()[..1],
+            };
+            Span::styled(format!(" {title} "), style)
+        })
+        .collect()
+}
+
 pub(super) fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
-    let mut spans = vec![Span::styled("seekbench ", ctx.theme.title())];
-    for s in Screen::ALL {
-        let style = if s == app.ui.screen {
-            ctx.theme.selected()
-        } else {
-            ctx.theme.dim()
-        };
-        let title = if area.width >= WIDE {
-            s.title()
-        } else {
-            s.short_title()
-        };
-        spans.push(Span::styled(format!(" {title} "), style));
-    }
+    let mut status: Vec<Span<'static>> = Vec::new();
     if let Some(td) = app.sweep_value() {
         let of = app
             .results
@@ -42,22 +60,43 @@ pub(super) fn header_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             }
             _ => format!("{pm}{pct}%"),
         };
-        spans.push(Span::raw(format!(
+        status.push(Span::raw(format!(
             "  {of} {td:.2}  band {band}  {}",
             app.ui.view.name(),
         )));
         if let Some(r) = &app.results {
-            spans.push(Span::styled(
+            status.push(Span::styled(
                 format!("  {}", r.study.design().method_label()),
                 ctx.theme.dim(),
             ));
         }
-        if area.width >= WIDE {
-            spans.push(Span::styled(
-                format!("  markers {}", app.ui.markers.name()),
-                ctx.theme.dim(),
-            ));
-        }
+    }
+    let width = usize::from(area.width);
+    let head = Span::styled("seekbench ", ctx.theme.title());
+    let needs = |tabs: &[Span<'_>]| {
+        head.width()
+            + tabs.iter().map(Span::width).sum::<usize>()
+            + status.iter().map(Span::width).sum::<usize>()
+    };
+    let tabs = [Tabs::Full, Tabs::Short, Tabs::Numbers]
+        .into_iter()
+        .map(|t| tab_spans(ctx, t))
+        .find(|t| needs(t) <= width)
+        .unwrap_or_else(|| tab_spans(ctx, Tabs::Numbers));
+    // Still too wide (an absolute band names its fraction too): the method label, which
+    // the metrics panel repeats, goes first.
+    if needs(&tabs) > width && status.len() > 1 {
+        status.pop();
+    }
+    let mut spans = vec![head];
+    spans.extend(tabs);
+    spans.extend(status);
+    // The marker set only where it fits whole (a header cut mid-word reads wrong).
+    let used: usize = spans.iter().map(Span::width).sum();
+    let markers = format!("  markers {}", app.ui.markers.name());
+    if app.sweep_value().is_some() && area.width >= WIDE && used + markers.chars().count() <= width
+    {
+        spans.push(Span::styled(markers, ctx.theme.dim()));
     }
     if let Some(j) = app.describe_jobs() {
         spans.push(Span::styled(format!("  [{j}]"), ctx.theme.key()));

@@ -11,6 +11,7 @@
 mod adapt;
 mod bars;
 mod design;
+mod final_state;
 
 mod frequency;
 mod help;
@@ -190,6 +191,7 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
             Screen::Population => population::render(&ctx, r, screen, buf),
             Screen::Design => design::render(&ctx, r, screen, buf),
             Screen::Adapt => adapt::render(&ctx, r, screen, buf),
+            Screen::FinalState => final_state::render(&ctx, r, screen, buf),
         },
         _ => load_error(&ctx, screen, buf),
     }
