@@ -69,6 +69,13 @@ pub enum Family {
     },
 }
 
+/// The modal sum `terms` in series with each of `times`, times `gain`.
+fn modal_model(terms: &[ModalTerm], times: &[ModalTerm], gain: f64) -> ModalModel {
+    let mut factors = vec![terms.to_vec()];
+    factors.extend(times.iter().map(|m| vec![*m]));
+    ModalModel { factors, gain }
+}
+
 /// A change of one mode: any of its frequency, damping, modal gain.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ModeChange {
@@ -135,15 +142,7 @@ impl Family {
                 gain,
                 delay,
                 input_delay,
-            } => {
-                let mut factors = vec![terms.clone()];
-                factors.extend(times.iter().map(|m| vec![*m]));
-                ModalModel {
-                    factors,
-                    gain: *gain,
-                }
-                .discretize_delayed(t, *delay, *input_delay)
-            }
+            } => modal_model(terms, times, *gain).discretize_delayed(t, *delay, *input_delay),
             Family::Continuous {
                 model,
                 delay,
@@ -165,15 +164,11 @@ impl Family {
                 gain,
                 delay,
                 input_delay,
-            } => {
-                let mut factors = vec![terms.clone()];
-                factors.extend(times.iter().map(|m| vec![*m]));
-                let model = ModalModel {
-                    factors,
-                    gain: *gain,
-                };
-                (model.state_space()?, *delay, *input_delay)
-            }
+            } => (
+                modal_model(terms, times, *gain).state_space()?,
+                *delay,
+                *input_delay,
+            ),
             Family::Continuous {
                 model,
                 delay,

@@ -16,9 +16,13 @@
 //!
 //! Entry type: [`FeedforwardRun`]; the residual vibration's spectrum in [`spectrum`].
 
+mod result;
 pub mod spectrum;
 
+pub use result::{FeedforwardResult, Skipped, StepsResult, Trace, Verdict};
 pub use spectrum::Residual;
+
+use result::verdict;
 
 use crate::{
     error::{Error, Result},
@@ -77,154 +81,6 @@ impl Default for Options {
     }
 }
 
-/// One member's seek.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Verdict {
-    /// Seek time on the judge's grid, in samples (`None`: not settled).
-    pub seek: Option<f64>,
-    /// Seek time judged at the samples only.
-    pub sampled: Option<usize>,
-    /// Largest excursion past the target, output units (0 for none).
-    pub overshoot: f64,
-    /// Peak `|u|` of the plant input.
-    pub peak_u: f64,
-    /// Peak `|Δu|` from sample to sample (smoothness).
-    pub peak_du: f64,
-}
-
-/// One method at one `N`, over the judged members.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepsResult {
-    /// The method.
-    pub method: FscMethod,
-    /// Input steps `N`.
-    pub steps: usize,
-    /// The designed input `u(0..N−1)`.
-    pub input: Vec<f64>,
-    /// Each judged member's seek, in [`FeedforwardResult::members`] order.
-    pub verdicts: Vec<Verdict>,
-}
-
-impl StepsResult {
-    /// Worst seek time over the members (`None` when one does not settle).
-    pub fn worst(&self) -> Option<f64> {
-        self.verdicts
-            .iter()
-            .map(|v| v.seek)
-            .try_fold(0.0_f64, |a, s| s.map(|s| a.max(s)))
-    }
-
-    /// Median seek time (a member that does not settle counts as the longest).
-    pub fn median(&self) -> Option<f64> {
-        let mut t: Vec<f64> = self
-            .verdicts
-            .iter()
-            .map(|v| v.seek.unwrap_or(f64::INFINITY))
-            .collect();
-        t.sort_by(f64::total_cmp);
-        let m = *t.get(t.len() / 2)?;
-        m.is_finite().then_some(m)
-    }
-
-    /// Worst seek time judged at the samples only.
-    pub fn worst_sampled(&self) -> Option<usize> {
-        self.verdicts
-            .iter()
-            .map(|v| v.sampled)
-            .try_fold(0, |a, s| s.map(|s| a.max(s)))
-    }
-
-    /// Largest overshoot over the members.
-    pub fn overshoot(&self) -> f64 {
-        self.verdicts
-            .iter()
-            .map(|v| v.overshoot)
-            .fold(0.0, f64::max)
-    }
-
-    /// Peak `|u|` over the members.
-    pub fn peak_u(&self) -> f64 {
-        self.verdicts.iter().map(|v| v.peak_u).fold(0.0, f64::max)
-    }
-
-    /// Peak `|Δu|` over the members.
-    pub fn peak_du(&self) -> f64 {
-        self.verdicts.iter().map(|v| v.peak_du).fold(0.0, f64::max)
-    }
-
-    /// Members the samples call settled before the continuous output is: an excursion
-    /// outside the band between two samples that the samples miss (the sampled verdict
-    /// `k` is earlier than the first sample at or after the continuous one, `⌈t⌉`).
-    pub fn sampled_differs(&self) -> usize {
-        self.verdicts
-            .iter()
-            .filter(|v| match (v.seek, v.sampled) {
-                (Some(t), Some(k)) => (k as f64) < (t - 1e-9).ceil(),
-                (None, Some(_)) => true,
-                _ => false,
-            })
-            .count()
-    }
-}
-
-/// A method at an `N` it cannot design.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Skipped {
-    /// The method.
-    pub method: FscMethod,
-    /// Input steps.
-    pub steps: usize,
-    /// Why.
-    pub why: String,
-}
-
-/// Every method at every `N` of the sweep.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FeedforwardResult {
-    /// How the seeks were run.
-    pub options: Options,
-    /// Names of the judged members.
-    pub members: Vec<String>,
-    /// The move distance and the settle band's half-width, output units.
-    pub distance: f64,
-    /// The settle band's half-width, output units.
-    pub band: f64,
-    /// Every method's rows, `N` ascending.
-    pub rows: Vec<StepsResult>,
-    /// The method and `N` pairs that could not be designed, and why.
-    pub skipped: Vec<Skipped>,
-    /// The residual vibration of each method's best row (within the bench's actuator
-    /// limit), its worst member's: method, `N`, spectrum.
-    pub residuals: Vec<(FscMethod, usize, Residual)>,
-    /// Time-optimal bang-bang on the rigid body at the peak |u| of each method's best row:
-    /// the physical floor at that current, samples (`None` without a rigid body).
-    pub rigid_gain: Option<f64>,
-    /// Sample rate, Hz.
-    pub fs: f64,
-}
-
-impl FeedforwardResult {
-    /// The admissible row with the shortest worst seek time of `method`: overshoot below
-    /// [`OVERSHOOT_LIMIT_BANDS`] band half-widths, peak |u| within `limit` when given.
-    pub fn best(&self, method: FscMethod, limit: Option<f64>) -> Option<&StepsResult> {
-        self.rows
-            .iter()
-            .filter(|r| r.method == method)
-            .filter(|r| r.overshoot() < OVERSHOOT_LIMIT_BANDS * self.band)
-            .filter(|r| limit.is_none_or(|l| r.peak_u() <= l))
-            .filter_map(|r| r.worst().map(|w| (w, r)))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, r)| r)
-    }
-
-    /// Time-optimal bang-bang on the rigid body alone at current `peak`: `2√(D/(K·peak))`,
-    /// in samples (the input delay not counted).
-    pub fn floor(&self, peak: f64) -> Option<f64> {
-        let k = self.rigid_gain?;
-        (peak > 0.0).then(|| 2.0 * (self.distance.abs() / (k.abs() * peak)).sqrt() * self.fs)
-    }
-}
-
 /// A member, ready to judge.
 struct Judged {
     name: String,
@@ -242,21 +98,6 @@ struct Setup {
     members: Vec<Judged>,
     shaping: Shaping,
     window: usize,
-}
-
-/// One seek on the judge's grid.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trace {
-    /// The member.
-    pub member: String,
-    /// Grid points per sample.
-    pub per_sample: usize,
-    /// The head position at `t = i/M` samples.
-    pub y: Vec<f64>,
-    /// The plant input per sample (held for the sample, before the input delay).
-    pub u: Vec<f64>,
-    /// Its verdict.
-    pub verdict: Verdict,
 }
 
 /// Feedforward seeks of a study's bench, by final-state control.
@@ -631,40 +472,6 @@ fn in_member(name: &str, e: &Error) -> Error {
     Error::Invalid {
         what: format!("member {name}"),
         why: e.to_string(),
-    }
-}
-
-/// The verdict of the grid output `y` (`m` points per sample) for plant input `u`.
-fn verdict(y: &[f64], u: &[f64], m: usize, target: f64, half_width: f64) -> Verdict {
-    let edge = half_width * (1.0 + crate::seek::settle_time::BAND_EDGE_TOL);
-    // NaN counts as outside: the comparison is false for it.
-    let inside = |v: f64| (v - target).abs() <= edge;
-    let outside = |v: &f64| !inside(*v);
-    let last_out = y.iter().rposition(outside);
-    let seek = match last_out {
-        None => Some(0.0),
-        Some(i) if i + 1 < y.len() => Some((i + 1) as f64 / m as f64),
-        Some(_) => None,
-    };
-    let samples: Vec<f64> = y.iter().step_by(m).copied().collect();
-    let sampled = match samples.iter().rposition(outside) {
-        None => Some(0),
-        Some(i) if i + 1 < samples.len() => Some(i + 1),
-        Some(_) => None,
-    };
-    let sign = target.signum();
-    Verdict {
-        seek,
-        sampled,
-        // An excursion below 1e-12 of the move is the rounding of an exact arrival.
-        overshoot: Some(y.iter().map(|v| sign * (v - target)).fold(0.0, f64::max))
-            .filter(|o| *o > 1e-12 * target.abs())
-            .unwrap_or(0.0),
-        peak_u: u.iter().map(|v| v.abs()).fold(0.0, f64::max),
-        peak_du: u
-            .windows(2)
-            .map(|w| (w[1] - w[0]).abs())
-            .fold(u.first().map_or(0.0, |v| v.abs()), f64::max),
     }
 }
 

@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+mod final_state;
+
 pub use super::modes::{ArchView, Focus, Overlay, Pinned, Prompt, Screen, Signal, Zoom};
 pub use super::results::Selection;
 use super::{
@@ -442,48 +444,6 @@ impl App {
         Some(Start::Design {
             study: r.study.clone(),
             count,
-        })
-    }
-
-    /// Run the final-state-control seeks (if they have not run for this study), always in
-    /// the background: feedforward alone, judged at 10 points per sample, as
-    /// `--batch --final-state --open-loop` runs them. A bench without a continuous model,
-    /// or one whose work is above the budget, is told why.
-    pub fn ensure_final_state(&mut self) -> Option<Start> {
-        let r = self.results.as_mut()?;
-        if !matches!(r.final_state, Work::NotRun) {
-            return None;
-        }
-        let options = crate::feedforward::Options {
-            intersample: 10,
-            open_loop: true,
-        };
-        let run = crate::feedforward::FeedforwardRun::new(&r.study, options);
-        let work = match run.and_then(|run| run.work().map(|w| (w, run.judged_count()))) {
-            Ok(w) => w,
-            Err(e) => {
-                let why = refusal(&e);
-                self.status = Some(format!("final-state control: {why}"));
-                r.final_state = Work::Refused(why);
-                return None;
-            }
-        };
-        if work.0 > self.budget {
-            let why = refusal(&crate::error::Error::OverBudget {
-                what: "the final-state seeks".into(),
-                members: work.1,
-                per_member: work.0 / work.1.max(1) as f64,
-                work: work.0,
-                budget: self.budget,
-            });
-            self.status = Some(format!("final-state control: {why}"));
-            r.final_state = Work::Refused(why);
-            return None;
-        }
-        self.status = Some("final-state control: running…".into());
-        Some(Start::FinalState {
-            study: r.study.clone(),
-            options,
         })
     }
 
