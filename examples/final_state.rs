@@ -1,7 +1,8 @@
-//! Final-state control on the NSS benchmark's 10-track seek, feedforward alone, judged
-//! between the samples (`cargo run --release --example final_state`).
+//! Final-state control, beside PI and CLI, on the NSS benchmark's 10-track seek,
+//! feedforward alone (or `loop`), judged between the samples
+//! (`cargo run --release --example final_state`).
 
-use seekbench::{FeedforwardRun, FscMethod, feedforward::Options, preset};
+use seekbench::{FeedforwardRun, SeekMethod, feedforward::Options, preset};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let study = preset::load_builtin("nss-hdd@10")?;
@@ -27,7 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r.peak_du()
         );
     }
-    for m in FscMethod::ALL {
+    for m in SeekMethod::ALL {
         if let Some(b) = res.best(m, None) {
             println!("best {} N {} worst {:?}", m.key(), b.steps, b.worst());
         }

@@ -76,7 +76,7 @@ pub use error::{Error, Result};
 
 pub use adapt::{AdaptOptions, AdaptResult, Adaptation, Learner};
 pub use family::Population;
-pub use feedforward::{FeedforwardResult, FeedforwardRun, FscMethod};
+pub use feedforward::{FeedforwardResult, FeedforwardRun, FscMethod, SeekMethod};
 pub use inverse::{Arch, Design, Method, PerArch};
 pub use population::{PopulationResult, PopulationRun};
 pub use robust::{RobustDesign, RobustSearch};

@@ -430,9 +430,10 @@ fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
     assert!(table.status.success(), "{}", stderr(&table));
     let text = stdout(&table);
     assert!(text.contains("feedforward alone on 18 plants, judged at 10 points per sample"));
-    for m in ["fsc ", "fsc-shaped", "fsc-robust"] {
+    for m in ["PI ", "fsc ", "fsc-shaped", "fsc-robust"] {
         assert!(text.contains(m), "{m} in\n{text}");
     }
+    assert!(text.contains("CLI: not run: CLI shapes only r"), "{text}");
     let json = run(&[
         "--batch",
         "nss-hdd@10",
@@ -444,7 +445,8 @@ fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
     let v: serde_json::Value =
         serde_json::from_str(&stdout(&json)).unwrap_or_else(|e| panic!("{e}"));
     let best = &v[0]["best"];
-    assert_eq!(best.as_array().map(Vec::len), Some(3));
+    // PI and the three final-state methods (CLI has nothing to drive without the loop).
+    assert_eq!(best.as_array().map(Vec::len), Some(4));
     let csv = run(&[
         "--batch",
         "nss-hdd@10",
@@ -454,11 +456,16 @@ fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
         "csv",
     ]);
     let csv = stdout(&csv);
-    // Header, then 3 methods × the sweep's N from the model's shortest (15) to 46, less
-    // those a method cannot design (fsc-robust below 17 steps at 0.03 A), listed as such.
+    // Header, PI at each of the sweep's 41 values, then 3 methods × the sweep's N from
+    // the model's shortest (15) to 46, less those a method cannot design (fsc-robust
+    // below 17 steps at 0.03 A), listed as such beside CLI, which is not run.
     let skipped = v[0]["skipped"].as_array().map_or(0, Vec::len);
-    assert_eq!(skipped, 2, "{}", v[0]["skipped"]);
-    assert_eq!(csv.lines().count(), 1 + 3 * 32 - skipped, "{csv}");
+    assert_eq!(skipped, 3, "{}", v[0]["skipped"]);
+    assert_eq!(
+        csv.lines().count(),
+        1 + 41 + 3 * 32 - (skipped - 1),
+        "{csv}"
+    );
     assert!(text.contains("fsc-robust N 15: not designed"), "{text}");
     // The best rows of the table are the rows the JSON names.
     for b in best.as_array().into_iter().flatten() {

@@ -220,7 +220,7 @@ fn key_8_shows_final_state_control_as_the_batch_computes_it() {
     let screen = text(&a, 200, 60);
     let best = direct
         .best(
-            seekbench::FscMethod::Robust,
+            seekbench::SeekMethod::Fsc(seekbench::FscMethod::Robust),
             r.study.design_space().actuator_limit,
         )
         .unwrap();

@@ -4,9 +4,10 @@
 //! closed form, and the command line refuses what it cannot do in plain words.
 
 use seekbench::{
-    FeedforwardRun, FscMethod,
+    FeedforwardRun, FscMethod, SeekMethod,
     family::ParamId,
     feedforward::Options,
+    inverse::Arch,
     inverse::final_state::{self, RestToRest, Shaping},
     lti::{ModalModel, ModalTerm, Sections},
     preset,
@@ -77,7 +78,12 @@ fn the_judge_at_the_samples_agrees_with_each_plants_own_discretization() {
     assert_eq!(res.members.len(), 18);
     let beta = study.band();
     let mut checked = 0;
-    for row in res.rows.iter().filter(|r| r.steps % 5 == 0) {
+    // The final-state rows (PI's and CLI's are checked against the sweep below).
+    for row in res
+        .rows
+        .iter()
+        .filter(|r| matches!(r.method, SeekMethod::Fsc(_)) && r.steps % 5 == 0)
+    {
         for (k, &i) in at_zero.iter().enumerate() {
             let plant = study
                 .population_member(i)
@@ -116,12 +122,15 @@ fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alo
         open.best(m, limit)
             .and_then(seekbench::feedforward::StepsResult::worst)
     };
-    let (fsc, robust) = (worst(FscMethod::Fsc), worst(FscMethod::Robust));
+    let (fsc, robust) = (
+        worst(SeekMethod::Fsc(FscMethod::Fsc)),
+        worst(SeekMethod::Fsc(FscMethod::Robust)),
+    );
     assert!(robust < fsc, "{robust:?} against {fsc:?}");
     // The benchmark's goal: every one of the 18 plants within ±0.1 track by 16.5 samples,
     // judged between the samples, at no more than 0.03 A (its example takes 19.8).
     assert!(robust.is_some_and(|w| w <= 16.5), "{robust:?}");
-    for m in FscMethod::ALL {
+    for m in FscMethod::ALL.map(SeekMethod::Fsc) {
         let b = open
             .best(m, limit)
             .unwrap_or_else(|| panic!("{m:?} has a best row"));
@@ -129,7 +138,9 @@ fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alo
     }
     // The residual vibration of each best row's worst plant: 10 ms at 264 kHz, 100 Hz
     // bins, its largest peak on one of the plant's modes (moved at most −5 … +2.5 %).
-    assert_eq!(open.residuals.len(), 3);
+    // PI feedforward alone has a best row too; CLI, with no loop to drive, none.
+    assert_eq!(open.residuals.len(), 4);
+    assert!(open.best(SeekMethod::Paper(Arch::Cli), limit).is_none());
     let modes = [3000.0, 4100.0, 5000.0, 7000.0, 12300.0, 16400.0];
     for (m, _, r) in &open.residuals {
         assert_eq!(r.hz.len(), 1321, "{m:?}");
@@ -151,7 +162,11 @@ fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alo
     .unwrap_or_else(|e| panic!("{e}"));
     // Every loop (18 plants × loop gain 0, +5, −5 %) is judged.
     assert_eq!(looped.members.len(), 54);
-    assert!(looped.best(FscMethod::Robust, limit).is_some());
+    assert!(
+        looped
+            .best(SeekMethod::Fsc(FscMethod::Robust), limit)
+            .is_some()
+    );
 }
 
 #[test]
@@ -198,4 +213,65 @@ fn a_resonance_between_the_samples_is_its_closed_form_step_response() {
     for k in 0..60 {
         assert!((ys[k] - y[k * m]).abs() < 1e-12, "sample {k}");
     }
+}
+
+#[test]
+fn pi_and_cli_rows_judged_at_the_samples_are_the_sweeps_settle_times() {
+    // Two independent paths to the same seeks: the sweep's convolution shortcut on the
+    // bench's "full order" case, and the final-state table's direct loop simulation of
+    // the same plant fed to the continuous model's grid (M = 1: its samples).
+    let study = nss("10");
+    let case = study
+        .case_index("full order")
+        .unwrap_or_else(|| panic!("the NSS preset has a full-order case"));
+    let sweep = study.sweep().unwrap_or_else(|e| panic!("{e}"));
+    let run = |m| {
+        FeedforwardRun::new(
+            &study,
+            Options {
+                intersample: m,
+                open_loop: false,
+            },
+        )
+        .and_then(|r| r.run())
+        .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (at_samples, between) = (run(1), run(10));
+    let member = at_samples
+        .members
+        .iter()
+        .position(|n| n.starts_with("#0 "))
+        .unwrap_or_else(|| panic!("{:?}", at_samples.members));
+    let mut checked = 0;
+    for arch in Arch::ALL {
+        let ta = &sweep.cases[case].arch[arch].ta;
+        for (row, fine) in at_samples
+            .rows
+            .iter()
+            .zip(&between.rows)
+            .filter(|(r, _)| r.method == SeekMethod::Paper(arch))
+        {
+            let i = study
+                .sweep_values()
+                .iter()
+                .position(|v| (v * study.time_unit() - row.value).abs() < 1e-9)
+                .unwrap_or_else(|| panic!("{} is a sweep value", row.value));
+            let v = row.verdicts[member];
+            assert_eq!(v.sampled, ta[i].samples(), "{arch:?} at {}", row.value);
+            // At M = 1 the grid is the samples; between them the head is out as long or longer.
+            assert_eq!(
+                v.seek,
+                v.sampled.map(|k| k as f64),
+                "{arch:?} at {}",
+                row.value
+            );
+            let f = fine.verdicts[member];
+            assert_eq!(f.sampled, v.sampled);
+            if let (Some(t), Some(k)) = (f.seek, f.sampled) {
+                assert!(t.ceil() >= k as f64 - 1e-9, "{t} against {k}");
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2 * study.sweep_values().len());
 }

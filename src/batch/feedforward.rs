@@ -6,7 +6,7 @@ use std::{fmt::Write as _, io::Write};
 
 use super::{BatchError, Format, io_error};
 use crate::{
-    feedforward::{FeedforwardRun, FscMethod, Options},
+    feedforward::{FeedforwardRun, FscMethod, Options, SeekMethod},
     report::{self, feedforward::FeedforwardReport},
     study::Study,
 };
@@ -59,7 +59,7 @@ pub fn run(
         let mut res = FeedforwardRun::new(s, options)
             .and_then(|r| r.run())
             .map_err(|e| BatchError::core(id, e))?;
-        if let Some(m) = only {
+        if let Some(m) = only.map(SeekMethod::Fsc) {
             res.rows.retain(|r| r.method == m);
             res.skipped.retain(|r| r.method == m);
             res.residuals.retain(|r| r.0 == m);

@@ -16,6 +16,7 @@
 //!
 //! Entry type: [`FeedforwardRun`]; the residual vibration's spectrum in [`spectrum`].
 
+mod paper;
 mod result;
 pub mod spectrum;
 
@@ -27,7 +28,10 @@ use result::verdict;
 use crate::{
     error::{Error, Result},
     family::{Family, ParamId},
-    inverse::final_state::{self, Member as RobustMember, RestToRest, RobustWeights, Shaping},
+    inverse::{
+        Arch,
+        final_state::{self, Member as RobustMember, RestToRest, RobustWeights, Shaping},
+    },
     limits::{HORIZON_CAP, MAX_FSC_STEPS},
     lti::{Intersample, ModalTerm, SampledSs, Zpk},
     seek::{Loop, horizon::decay_samples},
@@ -59,6 +63,36 @@ impl FscMethod {
             FscMethod::Fsc => "fsc",
             FscMethod::Shaped => "fsc-shaped",
             FscMethod::Robust => "fsc-robust",
+        }
+    }
+}
+
+/// What a row of the final-state table is: one of the paper's architectures with the
+/// bench's own design (its sweep value a `td`), or a final-state-control input (its
+/// sweep value the steps `N`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SeekMethod {
+    /// PI or CLI, the bench's trajectory and inversion method.
+    Paper(Arch),
+    /// A final-state-control input.
+    Fsc(FscMethod),
+}
+
+impl SeekMethod {
+    /// All five, in table order: the paper's two, then the final-state methods.
+    pub const ALL: [SeekMethod; 5] = [
+        SeekMethod::Paper(Arch::Pi),
+        SeekMethod::Paper(Arch::Cli),
+        SeekMethod::Fsc(FscMethod::Fsc),
+        SeekMethod::Fsc(FscMethod::Shaped),
+        SeekMethod::Fsc(FscMethod::Robust),
+    ];
+
+    /// Table spelling: `PI`, `CLI`, or the final-state method's key.
+    pub fn key(self) -> &'static str {
+        match self {
+            SeekMethod::Paper(a) => a.name(),
+            SeekMethod::Fsc(m) => m.key(),
         }
     }
 }
@@ -132,7 +166,8 @@ impl<'a> FeedforwardRun<'a> {
     }
 
     /// Estimated work of [`FeedforwardRun::run`] in multiply-adds, before it starts:
-    /// members × the sweep's N values × three methods × grid points of a seek's horizon
+    /// members × the sweep's values × the methods (three final-state, PI, and CLI
+    /// through the loop) × grid points of a seek's horizon
     /// × the model's order (each grid point is a row of the state; each sample a state
     /// update), with the horizon of the full-order model's slowest mode (through the loop,
     /// the nominal loop's), plus `fsc-robust`'s normal equations (N² per grid point of
@@ -166,9 +201,11 @@ impl<'a> FeedforwardRun<'a> {
         let horizon = (longest + decay_samples(rho) as f64).min(HORIZON_CAP as f64);
         let m = self.options.intersample as f64;
         let (members, steps) = (members as f64, study.sweep_values().len() as f64);
-        // The judge: every member's grid over its horizon, per method and N.
-        let judge =
-            members * steps * FscMethod::ALL.len() as f64 * horizon * (m * order + order * order);
+        // The judge: every member's grid over its horizon, per method and N — the
+        // final-state methods, and PI (and CLI through the loop) at every sweep value.
+        let paper = if self.options.open_loop { 1.0 } else { 2.0 };
+        let methods = FscMethod::ALL.len() as f64 + paper;
+        let judge = members * steps * methods * horizon * (m * order + order * order);
         // fsc-robust's normal equations: N² per grid point of each member's 10 ms window.
         let window = 0.01 * fs * m;
         let normal = members * steps * window * longest * longest;
@@ -307,8 +344,8 @@ impl<'a> FeedforwardRun<'a> {
                     Ok(u) => u,
                     Err(e) => {
                         skipped.push(Skipped {
-                            method,
-                            steps: n,
+                            method: SeekMethod::Fsc(method),
+                            steps: Some(n),
                             why: e.to_string(),
                         });
                         continue;
@@ -320,13 +357,16 @@ impl<'a> FeedforwardRun<'a> {
                     .map(|m| self.judge(m, &setup.full, &input))
                     .collect();
                 rows.push(StepsResult {
-                    method,
+                    method: SeekMethod::Fsc(method),
                     steps: n,
+                    value: n as f64,
                     input,
                     verdicts,
                 });
             }
         }
+        // The paper's two after the final-state rows, for comparison.
+        self.paper_rows(&setup, &mut rows, &mut skipped)?;
         let mut res = FeedforwardResult {
             options: self.options,
             members: setup.members.iter().map(|m| m.name.clone()).collect(),
@@ -339,15 +379,11 @@ impl<'a> FeedforwardRun<'a> {
             fs: study.fs(),
         };
         let limit = study.design_space().actuator_limit;
-        res.residuals = FscMethod::ALL
+        res.residuals = SeekMethod::ALL
             .iter()
             .filter_map(|&m| {
                 let row = res.best(m, limit)?;
-                Some((
-                    m,
-                    row.steps,
-                    self.residual(&setup.members, &setup.full, row)?,
-                ))
+                Some((m, row.steps, self.residual(&setup, row)?))
             })
             .collect();
         Ok(res)
@@ -439,20 +475,21 @@ impl<'a> FeedforwardRun<'a> {
 
     /// The residual vibration of the row's worst member: from its seek time (or the end
     /// of the input, unsettled) to 10 ms later.
-    fn residual(
-        &self,
-        members: &[Judged],
-        model: &RestToRest,
-        row: &StepsResult,
-    ) -> Option<Residual> {
+    fn residual(&self, setup: &Setup, row: &StepsResult) -> Option<Residual> {
         let (k, v) = row.verdicts.iter().enumerate().max_by(|a, b| {
             let t = |v: &Verdict| v.seek.unwrap_or(f64::INFINITY);
             t(a.1).total_cmp(&t(b.1))
         })?;
-        let m = members.get(k)?;
-        let (y, _) = self.head(m, model, &row.input);
+        let m = setup.members.get(k)?;
+        let (y, _) = match row.method {
+            SeekMethod::Fsc(_) => self.head(m, &setup.full, &row.input),
+            SeekMethod::Paper(arch) => {
+                let len = self.paper_horizon(m, arch).ok()?;
+                self.paper_head(m, arch, row.value / self.study.time_unit(), len)
+            }
+        };
         let per = self.options.intersample;
-        let from = v.seek.unwrap_or(row.steps as f64);
+        let from = v.seek.unwrap_or(row.value);
         let start = (from * per as f64).round() as usize;
         let len = (0.01 * self.study.fs() * per as f64).round() as usize;
         let d = self.study.distance();

@@ -1,7 +1,7 @@
 //! What a final-state-control run finds: each member's verdict, each method's rows at
 //! every `N`, and the statistics read off them.
 
-use super::{FscMethod, OVERSHOOT_LIMIT_BANDS, Options, Residual};
+use super::{OVERSHOOT_LIMIT_BANDS, Options, Residual, SeekMethod};
 
 /// One member's seek.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,14 +18,18 @@ pub struct Verdict {
     pub peak_du: f64,
 }
 
-/// One method at one `N`, over the judged members.
+/// One method at one sweep value, over the judged members.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepsResult {
     /// The method.
-    pub method: FscMethod,
-    /// Input steps `N`.
+    pub method: SeekMethod,
+    /// Input steps `N` of a final-state input; for PI and CLI their sweep value in
+    /// samples, rounded ([`StepsResult::value`] holds it exactly).
     pub steps: usize,
-    /// The designed input `u(0..N−1)`.
+    /// The sweep value in samples: `N`, or PI's and CLI's sweep value (`td` or `Tm`).
+    pub value: f64,
+    /// The designed input `u(0..N−1)` (empty for PI and CLI, whose inputs come from the
+    /// bench's trajectory).
     pub input: Vec<f64>,
     /// Each judged member's seek, in [`FeedforwardResult::members`] order.
     pub verdicts: Vec<Verdict>,
@@ -93,13 +97,13 @@ impl StepsResult {
     }
 }
 
-/// A method at an `N` it cannot design.
+/// A method at an `N` it cannot design, or not run at all (`steps` is `None`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Skipped {
     /// The method.
-    pub method: FscMethod,
-    /// Input steps.
-    pub steps: usize,
+    pub method: SeekMethod,
+    /// Input steps, or `None` for the method as a whole.
+    pub steps: Option<usize>,
     /// Why.
     pub why: String,
 }
@@ -115,13 +119,13 @@ pub struct FeedforwardResult {
     pub distance: f64,
     /// The settle band's half-width, output units.
     pub band: f64,
-    /// Every method's rows, `N` ascending.
+    /// The final-state rows, `N` ascending, then PI's and CLI's, sweep value ascending.
     pub rows: Vec<StepsResult>,
     /// The method and `N` pairs that could not be designed, and why.
     pub skipped: Vec<Skipped>,
     /// The residual vibration of each method's best row (within the bench's actuator
     /// limit), its worst member's: method, `N`, spectrum.
-    pub residuals: Vec<(FscMethod, usize, Residual)>,
+    pub residuals: Vec<(SeekMethod, usize, Residual)>,
     /// Time-optimal bang-bang on the rigid body at the peak |u| of each method's best row:
     /// the physical floor at that current, samples (`None` without a rigid body).
     pub rigid_gain: Option<f64>,
@@ -132,7 +136,7 @@ pub struct FeedforwardResult {
 impl FeedforwardResult {
     /// The admissible row with the shortest worst seek time of `method`: overshoot below
     /// [`OVERSHOOT_LIMIT_BANDS`] band half-widths, peak |u| within `limit` when given.
-    pub fn best(&self, method: FscMethod, limit: Option<f64>) -> Option<&StepsResult> {
+    pub fn best(&self, method: SeekMethod, limit: Option<f64>) -> Option<&StepsResult> {
         self.rows
             .iter()
             .filter(|r| r.method == method)

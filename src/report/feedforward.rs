@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    feedforward::{FeedforwardResult, FscMethod, OVERSHOOT_LIMIT_BANDS, StepsResult},
+    feedforward::{FeedforwardResult, OVERSHOOT_LIMIT_BANDS, SeekMethod, StepsResult},
     study::Study,
 };
 
@@ -31,7 +31,8 @@ pub struct FeedforwardReport {
     pub fs: f64,
     /// The judged members.
     pub members: Vec<String>,
-    /// Each method's best row: shortest worst seek time, overshoot and |u| within limits.
+    /// Each method's best row: shortest worst seek time, overshoot and |u| within limits
+    /// (a method with no such row has none).
     pub best: Vec<RowReport>,
     /// Every row, method by method, `N` ascending.
     pub rows: Vec<RowReport>,
@@ -61,24 +62,26 @@ pub struct ResidualReport {
     pub amplitude: Vec<f64>,
 }
 
-/// A method at an `N` it cannot design.
+/// A method at an `N` it cannot design, or not run at all.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SkippedReport {
     /// The method.
     pub method: String,
-    /// Input steps.
-    pub steps: usize,
+    /// Input steps (`None`: the method as a whole).
+    pub steps: Option<usize>,
     /// Why.
     pub why: String,
 }
 
-/// One method at one `N`.
+/// One method at one sweep value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RowReport {
-    /// `fsc`, `fsc-shaped` or `fsc-robust`.
+    /// `PI`, `CLI`, `fsc`, `fsc-shaped` or `fsc-robust`.
     pub method: String,
-    /// Input steps.
+    /// Input steps `N` (PI, CLI: their sweep value in samples, rounded).
     pub steps: usize,
+    /// The sweep value in samples: `N`, or PI's and CLI's `td` (or `Tm`).
+    pub value: f64,
     /// Worst seek time over the members, samples, judged on the grid (`None`: one does
     /// not settle).
     pub worst: Option<f64>,
@@ -97,7 +100,7 @@ pub struct RowReport {
     pub peak_du: f64,
     /// Time-optimal bang-bang on the rigid body at this row's peak |u|, samples.
     pub floor: Option<f64>,
-    /// The input, `u(0..N−1)`.
+    /// The input, `u(0..N−1)` (empty for PI and CLI).
     pub input: Vec<f64>,
 }
 
@@ -106,6 +109,7 @@ impl RowReport {
         Self {
             method: r.method.key().into(),
             steps: r.steps,
+            value: r.value,
             worst: r.worst(),
             median: r.median(),
             worst_sampled: r.worst_sampled(),
@@ -134,7 +138,7 @@ impl FeedforwardReport {
             actuator_limit: limit,
             fs: res.fs,
             members: res.members.clone(),
-            best: FscMethod::ALL
+            best: SeekMethod::ALL
                 .iter()
                 .filter_map(|&m| res.best(m, limit))
                 .map(|r| RowReport::new(r, res))

@@ -15,7 +15,11 @@ fn cells(r: &RowReport) -> Vec<String> {
     let t = |x: Option<f64>| x.map_or("not settled".into(), |v| report::fixed(v, 1));
     vec![
         r.method.clone(),
-        r.steps.to_string(),
+        if r.value.fract() == 0.0 {
+            r.steps.to_string()
+        } else {
+            report::fixed(r.value, 2)
+        },
         t(r.worst),
         t(r.median),
         r.worst_sampled
@@ -31,7 +35,7 @@ fn cells(r: &RowReport) -> Vec<String> {
 fn header() -> Vec<String> {
     [
         "method",
-        "N",
+        "N / td",
         "worst",
         "median",
         "at samples",
@@ -45,12 +49,43 @@ fn header() -> Vec<String> {
     .to_vec()
 }
 
+/// Each method's best row, and the methods that ran without one.
+fn best_rows(s: &mut String, r: &FeedforwardReport) {
+    let mut best = TextTable::new(header());
+    for b in &r.best {
+        best.row(cells(b));
+    }
+    let _ = writeln!(s, "\nbest");
+    s.push_str(&best.render(2));
+    // A method that ran but has no admissible row is named, not dropped.
+    let mut ran: Vec<&str> = Vec::new();
+    for x in &r.rows {
+        if !ran.contains(&x.method.as_str()) {
+            ran.push(&x.method);
+        }
+    }
+    for m in ran
+        .iter()
+        .filter(|m| !r.best.iter().any(|b| b.method == **m))
+    {
+        let _ = writeln!(
+            s,
+            "  {m}: no row settles within the overshoot{} limit",
+            if r.actuator_limit.is_some() {
+                " and peak |u|"
+            } else {
+                ""
+            }
+        );
+    }
+}
+
 /// One preset's feedforward seeks as text: each method's best, then every row.
 pub fn table(r: &FeedforwardReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{} — final-state control, {} {}, judged {}",
+        "{} — PI and CLI with the bench's design, and final-state control, {} {}, judged {}",
         report::printable(&r.name),
         if r.open_loop {
             "feedforward alone on"
@@ -80,17 +115,12 @@ pub fn table(r: &FeedforwardReport) -> String {
     );
     let _ = writeln!(
         s,
-        "worst/median over the plants; 'at samples': the worst judged at the samples only, \
+        "N / td: fsc's input steps N, or PI's and CLI's sweep value; worst/median over the plants; 'at samples': the worst judged at the samples only, \
          'differ': plants the samples call settled before the head is (an excursion between samples); floor: time-optimal bang-bang rest to \
          rest over the whole move on the rigid body at the row's peak |u| (a band is entered \
          sooner)"
     );
-    let mut best = TextTable::new(header());
-    for b in &r.best {
-        best.row(cells(b));
-    }
-    let _ = writeln!(s, "\nbest");
-    s.push_str(&best.render(2));
+    best_rows(&mut s, r);
     let mut all = TextTable::new(header());
     for row in &r.rows {
         all.row(cells(row));
@@ -121,13 +151,15 @@ pub fn table(r: &FeedforwardReport) -> String {
     let _ = writeln!(s, "\nevery N");
     s.push_str(&all.render(2));
     for k in &r.skipped {
-        let _ = writeln!(
-            s,
-            "  {} N {}: not designed: {}",
-            k.method,
-            k.steps,
-            report::printable(&k.why)
-        );
+        let _ = match k.steps {
+            Some(n) => writeln!(
+                s,
+                "  {} N {n}: not designed: {}",
+                k.method,
+                report::printable(&k.why)
+            ),
+            None => writeln!(s, "  {}: not run: {}", k.method, report::printable(&k.why)),
+        };
     }
     s
 }
