@@ -172,26 +172,12 @@ pub struct Trace {
 
 /// The verdict of the grid output `y` (`m` points per sample) for plant input `u`.
 pub(super) fn verdict(y: &[f64], u: &[f64], m: usize, target: f64, half_width: f64) -> Verdict {
-    let edge = half_width * (1.0 + crate::seek::settle_time::BAND_EDGE_TOL);
-    // NaN counts as outside: the comparison is false for it.
-    let inside = |v: f64| (v - target).abs() <= edge;
-    let outside = |v: &f64| !inside(*v);
-    let last_out = y.iter().rposition(outside);
-    let seek = match last_out {
-        None => Some(0.0),
-        Some(i) if i + 1 < y.len() => Some((i + 1) as f64 / m as f64),
-        Some(_) => None,
-    };
+    use crate::seek::settle_time::settle_on_grid;
     let samples: Vec<f64> = y.iter().step_by(m).copied().collect();
-    let sampled = match samples.iter().rposition(outside) {
-        None => Some(0),
-        Some(i) if i + 1 < samples.len() => Some(i + 1),
-        Some(_) => None,
-    };
     let sign = target.signum();
     Verdict {
-        seek,
-        sampled,
+        seek: settle_on_grid(y, m, target, half_width),
+        sampled: settle_on_grid(&samples, 1, target, half_width).map(|k| k as usize),
         // An excursion below 1e-12 of the move is the rounding of an exact arrival.
         overshoot: Some(y.iter().map(|v| sign * (v - target)).fold(0.0, f64::max))
             .filter(|o| *o > 1e-12 * target.abs())

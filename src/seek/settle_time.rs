@@ -72,6 +72,22 @@ impl fmt::Display for SettleTime {
     }
 }
 
+/// Settle time judged on a grid of `per_sample` points per sample (`y[i]` at `t = i /
+/// per_sample` samples): the time of the first grid point after the last one outside
+/// `|y − target| ≤ half_width` (widened by [`BAND_EDGE_TOL`]), in samples; `None` when
+/// the last point is outside (NaN counts as outside). At one point per sample it is
+/// [`settle_time`]'s sample index.
+pub fn settle_on_grid(y: &[f64], per_sample: usize, target: f64, half_width: f64) -> Option<f64> {
+    let edge = half_width * (1.0 + BAND_EDGE_TOL);
+    let outside = |v: &f64| (v - target).abs().is_nan() || (v - target).abs() > edge;
+    match y.iter().rposition(outside) {
+        None if y.is_empty() => None,
+        None => Some(0.0),
+        Some(i) if i + 1 < y.len() => Some((i + 1) as f64 / per_sample.max(1) as f64),
+        Some(_) => None,
+    }
+}
+
 /// Relative tolerance on the band edge.
 ///
 /// A sample that sits on the edge in exact arithmetic (perfect tracking of a bang-bang `yd`
@@ -123,6 +139,28 @@ fn settle_with_edge(y: &[f64], target: f64, edge: f64) -> SettleTime {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_grid_judge_at_one_point_per_sample_is_settle_time() {
+        let cases: [&[f64]; 6] = [
+            &[0.0, 0.5, 0.97, 1.02, 0.99, 1.0],
+            &[1.0, 1.0, 1.2],
+            &[0.0, f64::NAN, 1.0, 1.0],
+            &[1.0],
+            &[],
+            &[0.0, 1.06, 0.95, 1.0],
+        ];
+        for y in cases {
+            assert_eq!(
+                settle_on_grid(y, 1, 1.0, 0.05).map(|t| t as usize),
+                settle_time(y, 1.0, 0.05).samples(),
+                "{y:?}"
+            );
+        }
+        // Four points per sample: out at t = 1.25, in from t = 1.5.
+        let y = [0.0, 0.3, 0.6, 0.9, 0.98, 1.07, 1.01, 1.0, 1.0];
+        assert_eq!(settle_on_grid(&y, 4, 1.0, 0.05), Some(1.5));
+    }
 
     #[test]
     fn hand_built_edge_cases() {

@@ -10,6 +10,7 @@
 //! What runs *on* a study lives one floor up, each with its own entry type taking
 //! `&Study`: [`crate::population`], [`crate::robust`], [`crate::adapt`].
 
+pub mod between;
 pub mod convolution;
 pub mod design_space;
 pub mod frequency;
@@ -18,6 +19,7 @@ pub(crate) mod validate;
 
 pub use crate::family::{Family, Population};
 pub use crate::seek::SweepOf;
+pub use between::{BetweenSamples, CaseBetween};
 pub use design_space::{DesignSpace, Objective, default_profiles};
 pub use frequency::FrequencyResponses;
 pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
@@ -38,6 +40,9 @@ pub struct Case {
     pub name: String,
     /// The true plant `P`.
     pub plant: Zpk,
+    /// Its physical model, when the bench gives one (a continuous one is what the
+    /// between-sample judge integrates; `None`: the plant is known by its samples only).
+    pub family: Option<Family>,
 }
 
 /// The settle band, in the units the bench gave it: settle times are judged on its
@@ -92,6 +97,8 @@ pub struct StudyParts {
     /// What seeks that learn estimate when the bench names it (`adapt:`), as draws; else
     /// the population's.
     pub adapt_draws: Option<Vec<crate::family::Draw>>,
+    /// Grid points per sample of the between-sample judge (1: at the samples only).
+    pub intersample: usize,
     /// What the bench's user should be told (multiple roots its coefficients define),
     /// each naming the field it concerns.
     pub warnings: Vec<String>,
@@ -258,6 +265,21 @@ impl Study {
         Study::new(parts)
     }
 
+    /// The same bench judged on `m` grid points per sample (`--intersample`).
+    ///
+    /// Errors: `m` is 0 or above [`crate::limits::MAX_INTERSAMPLE`].
+    pub fn with_intersample(&self, m: usize) -> Result<Study> {
+        crate::lti::sampled::check_points(m)?;
+        let mut parts = self.parts.clone();
+        parts.intersample = m;
+        Study::new(parts)
+    }
+
+    /// Grid points per sample of the between-sample judge (1: at the samples only).
+    pub fn intersample(&self) -> usize {
+        self.parts.intersample
+    }
+
     /// The same bench with its inverses built by another method.
     pub fn with_method(&self, method: crate::inverse::Method) -> Result<Study> {
         let mut parts = self.parts.clone();
@@ -331,6 +353,10 @@ impl Study {
     /// when the draw gives no valid plant).
     pub fn population_case(&self, index: usize) -> Option<Case> {
         let m = self.population_member(index)?;
+        let family = self
+            .population()?
+            .member_family(index, self.family(), self.fs())
+            .ok();
         let name = match self.population().and_then(|p| p.variants.as_ref()) {
             Some(v) => format!("variant #{index} ({})", v.name(index)),
             None => format!("population member #{index}"),
@@ -338,6 +364,7 @@ impl Study {
         Some(Case {
             name,
             plant: m.plant.ok()?,
+            family,
         })
     }
 

@@ -11,33 +11,43 @@ use crate::{
 };
 
 impl Ctx {
-    pub(super) fn case(&self, path: &str, nominal: &(Zpk, Family), c: &CasePlant) -> R<Zpk> {
-        let g = match c {
-            CasePlant::Nominal => nominal.0.clone(),
+    /// The case's plant, and its physical model when it has one (a continuous one can
+    /// be judged between the samples).
+    pub(super) fn case(
+        &self,
+        path: &str,
+        nominal: &(Zpk, Family),
+        c: &CasePlant,
+    ) -> R<(Zpk, Option<Family>)> {
+        let (g, family) = match c {
+            CasePlant::Nominal => (nominal.0.clone(), Some(nominal.1.clone())),
             CasePlant::NominalWithMode {
                 mode,
                 hz,
                 zeta,
                 gain,
-            } => self.changed_mode(
-                path,
-                &nominal.1,
-                *mode,
-                &ModeChange {
-                    hz: *hz,
-                    zeta: *zeta,
-                    gain: *gain,
-                },
-            )?,
-            CasePlant::NominalTimes(f) => nominal.0.series(&self.factor(path, f)?),
-            CasePlant::Discrete(c) => self.discrete(path, c)?,
-            CasePlant::ZerosPoles(spec) => self.zeros_poles(path, spec)?.0,
-            CasePlant::Modal(spec) => self.modal(path, spec)?.0,
-            CasePlant::Continuous(spec) => self.continuous_tf(path, spec)?.0,
-            CasePlant::ContinuousZpk(spec) => self.continuous_zpk(path, spec)?.0,
+            } => {
+                let (g, f) = self.changed_mode(
+                    path,
+                    &nominal.1,
+                    *mode,
+                    &ModeChange {
+                        hz: *hz,
+                        zeta: *zeta,
+                        gain: *gain,
+                    },
+                )?;
+                (g, Some(f))
+            }
+            CasePlant::NominalTimes(f) => (nominal.0.series(&self.factor(path, f)?), None),
+            CasePlant::Discrete(c) => (self.discrete(path, c)?, None),
+            CasePlant::ZerosPoles(spec) => (self.zeros_poles(path, spec)?.0, None),
+            CasePlant::Modal(spec) => some(self.modal(path, spec)?),
+            CasePlant::Continuous(spec) => some(self.continuous_tf(path, spec)?),
+            CasePlant::ContinuousZpk(spec) => some(self.continuous_zpk(path, spec)?),
         };
         order_check(path, &g)?;
-        Ok(g)
+        Ok((g, family))
     }
 
     fn changed_mode(
@@ -46,7 +56,7 @@ impl Ctx {
         family: &Family,
         mode: usize,
         change: &ModeChange,
-    ) -> R<Zpk> {
+    ) -> R<(Zpk, Family)> {
         let at = |field: &str| {
             if field == "mode" {
                 format!("{path}.mode")
@@ -62,6 +72,10 @@ impl Ctx {
             check_mode_with(&t, self.fs, continuous)
                 .map_err(|e| invalid(at(e.field), e.message))?;
         }
-        self.family_zpk(path, &changed)
+        Ok((self.family_zpk(path, &changed)?, changed))
     }
+}
+
+fn some((g, f): (Zpk, Family)) -> (Zpk, Option<Family>) {
+    (g, Some(f))
 }

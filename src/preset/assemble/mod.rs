@@ -193,6 +193,9 @@ pub fn build(b: &Bench) -> R<Study> {
         .as_ref()
         .map(|a| population::draws(&a.params, &nominal.1, fs, "adapt.params"))
         .transpose()?;
+    let intersample = b.intersample.unwrap_or(1);
+    crate::lti::sampled::check_points(intersample)
+        .map_err(|e| invalid("intersample", e.to_string()))?;
     rule(
         "",
         Study::new(StudyParts {
@@ -210,6 +213,7 @@ pub fn build(b: &Bench) -> R<Study> {
             population,
             design_space: design::space(b, fs)?,
             adapt_draws,
+            intersample,
             warnings: ctx.warnings.take(),
         }),
     )
@@ -362,13 +366,14 @@ fn cases(
                 format!("\"{}\" is already the name of an earlier case", c.name),
             ));
         }
-        let plant = ctx.case(&format!("{path}.plant"), nominal, &c.plant)?;
+        let (plant, family) = ctx.case(&format!("{path}.plant"), nominal, &c.plant)?;
         // Its loop must be one the bench can analyse (closed-loop poles found).
         crate::study::CaseLoop::new(&plant, comp)
             .map_err(|e| invalid(format!("{path}.plant"), format!("case \"{}\": {e}", c.name)))?;
         cases.push(Case {
             name: c.name.clone(),
             plant,
+            family,
         });
     }
     Ok(cases)

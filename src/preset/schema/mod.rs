@@ -63,6 +63,10 @@ pub struct Bench {
     /// its draws).
     #[serde(default)]
     pub adapt: Option<AdaptSpec>,
+    /// Grid points per sample on which settle time, overshoot and peak are judged for
+    /// cases with a continuous model (1, the default: at the samples only).
+    #[serde(default)]
+    pub intersample: Option<usize>,
 }
 
 /// The settle band as a bench file writes it.

@@ -1,0 +1,120 @@
+//! The sweep judged between the samples (`intersample: M`): the continuous output at the
+//! samples is the loop's own output (the case's ZOH discretization, simulated
+//! independently), its settle time there is the sweep's, and between the samples the
+//! head can only be out of the band as long or longer.
+
+use seekbench::{
+    inverse::Arch,
+    preset,
+    seek::settle_time::settle_on_grid,
+    study::{BetweenSamples, CaseBetween},
+};
+
+/// The presets whose nominal is a continuous model.
+const CONTINUOUS: [&str; 4] = ["fast-sampling", "flexible-arm", "wafer-stage", "nss-hdd@10"];
+
+#[test]
+fn between_the_samples_the_head_is_the_loops_output_at_them_and_settles_no_sooner() {
+    let m = 5;
+    for id in CONTINUOUS {
+        let study = preset::load_builtin(id)
+            .unwrap_or_else(|e| panic!("{id}: {e:?}"))
+            .with_intersample(m)
+            .unwrap_or_else(|e| panic!("{id}: {e}"));
+        let sweep = study.sweep().unwrap_or_else(|e| panic!("{id}: {e}"));
+        let between = study
+            .between_samples(&sweep)
+            .unwrap_or_else(|e| panic!("{id}: {e}"))
+            .unwrap_or_else(|| panic!("{id}: judged at {m} points"));
+        assert_eq!(between.per_sample, m);
+        let mut judged = 0;
+        for (i, (case, verdict)) in study.cases().iter().zip(&between.cases).enumerate() {
+            let CaseBetween::Judged(t) = verdict else {
+                continue;
+            };
+            let family = case
+                .family
+                .as_ref()
+                .unwrap_or_else(|| panic!("{id}: a judged case has a model"));
+            let grid = family
+                .sampled(study.fs())
+                .and_then(|s| s.intersample(m))
+                .unwrap_or_else(|e| panic!("{e}"));
+            for arch in Arch::ALL {
+                let ta = &sweep.cases[i].arch[arch].ta;
+                for (j, &v) in study.sweep_values().iter().enumerate().step_by(7) {
+                    let seek = study.seek(i, arch, v).unwrap_or_else(|e| panic!("{e}"));
+                    let y = grid.output(&seek.signals.u);
+                    let scale = study.distance().abs();
+                    for (k, yk) in seek.signals.y.iter().enumerate() {
+                        assert!(
+                            (y[k * m] - yk).abs() <= 1e-9 * scale,
+                            "{id} {} {arch:?} v {v} k {k}: {} against {yk}",
+                            case.name,
+                            y[k * m]
+                        );
+                    }
+                    let samples: Vec<f64> = y.iter().step_by(m).copied().collect();
+                    let at = settle_on_grid(&samples, 1, study.distance(), study.band_width());
+                    assert_eq!(at.map(|k| k as usize), ta[j].samples(), "{id} {arch:?} {v}");
+                    if let (Some(fine), Some(k)) = (t[arch][j], ta[j].samples()) {
+                        assert!(fine.ceil() >= k as f64 - 1e-9, "{id}: {fine} against {k}");
+                    }
+                }
+                judged += 1;
+            }
+        }
+        assert!(judged > 0, "{id} judges a case between the samples");
+    }
+}
+
+#[test]
+fn one_point_per_sample_is_the_sweep_and_a_discrete_bench_says_why_it_is_not_judged() {
+    let study = preset::load_builtin("wafer-stage").unwrap_or_else(|e| panic!("{e:?}"));
+    assert_eq!(study.intersample(), 1);
+    let sweep = study.sweep().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(study.between_samples(&sweep).ok().flatten(), None);
+    let discrete = preset::load_builtin("disk-drive")
+        .unwrap_or_else(|e| panic!("{e:?}"))
+        .with_intersample(10)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let sweep = discrete.sweep().unwrap_or_else(|e| panic!("{e}"));
+    let b = discrete
+        .between_samples(&sweep)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .unwrap_or_else(|| panic!("asked for 10 points"));
+    for c in &b.cases {
+        match c {
+            CaseBetween::AtSamplesOnly(why) => assert!(
+                why.contains("given in discrete time") || why.contains("by its samples only"),
+                "{why}"
+            ),
+            CaseBetween::Judged(_) => panic!("disk-drive is given in discrete time"),
+        }
+    }
+    assert!(BetweenSamples::differs(Some(3), Some(3.2)));
+    assert!(!BetweenSamples::differs(Some(4), Some(3.2)));
+    assert!(BetweenSamples::differs(Some(4), None));
+    assert!(
+        discrete.with_intersample(0).is_err() && discrete.with_intersample(101).is_err(),
+        "the limits table's range"
+    );
+}
+
+#[test]
+fn a_bench_file_sets_intersample_and_a_bad_value_names_the_field() {
+    let text = preset::BUILTIN
+        .iter()
+        .find(|(id, _)| *id == "wafer-stage")
+        .map_or_else(|| panic!("wafer-stage ships"), |(_, t)| *t);
+    let with = |m: &str| {
+        let i = text.rfind(')').unwrap_or_else(|| panic!("a bench closes"));
+        format!("{}    intersample: {m},\n{}", &text[..i], &text[i..])
+    };
+    let s = preset::load_str(&with("8")).unwrap_or_else(|e| panic!("{e:?}"));
+    assert_eq!(s.intersample(), 8);
+    let e = preset::load_str(&with("0")).map(|_| ()).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("intersample"), "{msg}");
+    assert!(msg.contains("1 to 100"), "{msg}");
+}
