@@ -116,8 +116,11 @@ struct Cli {
     #[arg(long, requires = "batch")]
     final_state: bool,
 
-    /// With --final-state (or --trace and an fsc method): grid points per sample of the
-    /// judge, 10 unless given (1: at the samples only).
+    /// Grid points per sample of the between-sample judge. With --final-state (or --trace
+    /// and an fsc method): 10 unless given (1: at the samples only). With a sweep: every
+    /// seek is judged between the samples too, on each case's continuous model, instead
+    /// of the bench's `intersample` (1 unless set). Example: --batch wafer-stage
+    /// --intersample 10
     #[arg(long, value_name = "M", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_INTERSAMPLE as u64))]
     intersample: Option<u64>,
 
@@ -386,11 +389,24 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
              nothing to drive"
                 .into(),
         ),
-        (None, _) if cli.open_loop || cli.intersample.is_some() => Err(
-            "--open-loop and --intersample go with --final-state (or --trace with an fsc \
-             --method) for now"
-                .into(),
+        (None, _) if cli.open_loop => Err(
+            "--open-loop goes with --final-state (or --trace with an fsc --method) for now".into(),
         ),
+        (None, _)
+            if cli.intersample.is_some()
+                && (cli.trace.is_some()
+                    || cli.freq.is_some()
+                    || cli.population
+                    || cli.loops
+                    || cli.design
+                    || cli.adapt.is_some()) =>
+        {
+            Err(
+                "--intersample judges the sweep, --final-state and fsc traces between the \
+                 samples; the other jobs judge at the samples for now"
+                    .into(),
+            )
+        }
         (None, _) => Ok(None),
     }
 }
@@ -417,6 +433,7 @@ fn run_batch(cli: &Cli) -> ExitCode {
             FormatArg::Csv => Format::Csv,
         },
         members: cli.members.map(|m| m as usize),
+        intersample: cli.intersample.map(|m| m as usize),
         budget: budget(cli),
         method: match cli.method {
             // Final-state methods are the job's own (final_state_job).

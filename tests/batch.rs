@@ -608,3 +608,84 @@ fn an_fsc_seek_traces_between_the_samples_and_wrong_pairings_are_named() {
         assert!(stderr(&o).contains(says), "{a:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn intersample_judges_the_sweep_between_the_samples_in_every_format() {
+    let table = run(&["--batch", "wafer-stage", "--intersample", "10"]);
+    assert!(table.status.success(), "{}", stderr(&table));
+    let text = stdout(&table);
+    assert!(
+        text.contains("judged between the samples, 10 points per sample"),
+        "{text}"
+    );
+    // The case the bench writes as the nominal times a discrete factor says why.
+    assert!(
+        text.contains("unmodeled 2.5 kHz mode: at the samples only"),
+        "{text}"
+    );
+    let json = run(&[
+        "--batch",
+        "wafer-stage",
+        "--intersample",
+        "10",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&json)).unwrap_or_else(|e| panic!("{e}"));
+    let p = &v["presets"][0];
+    assert_eq!(p["intersample"], 10);
+    let sweep = p["sweep"].as_array().map_or(0, Vec::len);
+    let pi = &p["cases"][0]["arch"][0];
+    assert_eq!(
+        pi["ta_between_samples"].as_array().map(Vec::len),
+        Some(sweep)
+    );
+    // Between the samples the head is out no shorter than the samples say, to a sample.
+    for (t, k) in pi["ta_between_samples"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .zip(pi["ta_samples"].as_array().into_iter().flatten())
+    {
+        if let (Some(t), Some(k)) = (t.as_f64(), k.as_f64()) {
+            assert!(t.ceil() >= k - 1e-9 && t > k - 1.0, "{t} against {k}");
+        }
+    }
+    let csv = run(&[
+        "--batch",
+        "wafer-stage",
+        "--intersample",
+        "10",
+        "--format",
+        "csv",
+    ]);
+    let csv = stdout(&csv);
+    assert!(
+        csv.lines()
+            .next()
+            .is_some_and(|h| h.ends_with(",band_edge,ta_between_samples,between_differs")),
+        "{csv}"
+    );
+    // At one point per sample (the default) the output is today's: no such columns.
+    let plain = stdout(&run(&["--batch", "wafer-stage", "--format", "csv"]));
+    assert!(!plain.contains("between"), "{plain}");
+
+    let golden = run(&[
+        "--batch",
+        "wafer-stage",
+        "--intersample",
+        "10",
+        "--golden",
+        "tests/golden",
+    ]);
+    assert_eq!(golden.status.code(), Some(2));
+    assert!(stderr(&golden).contains("drop --intersample"));
+    let loops = run(&["--batch", "wafer-stage", "--intersample", "10", "--loops"]);
+    assert_eq!(loops.status.code(), Some(2));
+    assert!(
+        stderr(&loops).contains("the other jobs judge at the samples"),
+        "{}",
+        stderr(&loops)
+    );
+}

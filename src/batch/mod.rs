@@ -135,6 +135,9 @@ pub struct Options {
     pub method: MethodChoice,
     /// Override each population's member count.
     pub members: Option<usize>,
+    /// Grid points per sample of the sweep's between-sample judge, instead of each
+    /// bench's `intersample` (`--intersample`).
+    pub intersample: Option<usize>,
     /// The work budget of the populations ([`crate::limits::WORK_BUDGET`] unless raised).
     pub budget: f64,
 }
@@ -334,6 +337,21 @@ fn sweep(
             "--golden compares each preset with its own inversion method; drop --method".into(),
         ));
     }
+    if opts.intersample.is_some() && golden.is_some() {
+        return Err(BatchError::Usage(
+            "--golden compares each preset as its file judges it; drop --intersample".into(),
+        ));
+    }
+    let studies = match opts.intersample {
+        None => studies,
+        Some(m) => studies
+            .into_iter()
+            .map(|(id, s)| match s.with_intersample(m) {
+                Ok(s) => Ok((id, s)),
+                Err(e) => Err(BatchError::core(&id, e)),
+            })
+            .collect::<Result<Vec<_>, _>>()?,
+    };
     let (runs, undefined) = sweeps::with_methods(studies, opts.method)?;
     let run = sweeps::PopulationOptions {
         members: opts.members,

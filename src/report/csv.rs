@@ -58,6 +58,12 @@ pub fn write_sweeps(out: &mut dyn Write, rep: &Report, with_method: bool) -> io:
     if with_method {
         header.insert(3, "method");
     }
+    // Judged between the samples: two columns more (empty for a case judged at the
+    // samples only).
+    let between = rep.presets.iter().any(|p| p.intersample.is_some());
+    if between {
+        header.extend(["ta_between_samples", "between_differs"]);
+    }
     w.write_record(&header).map_err(io_err)?;
     for p in &rep.presets {
         for c in &p.cases {
@@ -77,6 +83,21 @@ pub fn write_sweeps(out: &mut dyn Write, rep: &Report, with_method: bool) -> io:
                         status(a, j).to_string(),
                         a.band_edge.get(j).copied().unwrap_or(false).to_string(),
                     ]);
+                    if between {
+                        let judged = !a.ta_between_samples.is_empty();
+                        row.push(if judged {
+                            opt(a.ta_between_samples.get(j).copied().flatten(), |x| {
+                                super::num(x)
+                            })
+                        } else {
+                            String::new()
+                        });
+                        row.push(
+                            a.between_differs
+                                .get(j)
+                                .map_or(String::new(), ToString::to_string),
+                        );
+                    }
                     w.write_record(&row).map_err(io_err)?;
                 }
             }

@@ -30,7 +30,7 @@ use crate::{
     error::Result,
     inverse::PerArch,
     lti::Margins,
-    study::{Study, SweepResult},
+    study::{BetweenSamples, Study, SweepResult},
 };
 
 /// Everything a study computes for its report: the sweep of every case and architecture,
@@ -44,6 +44,9 @@ pub struct Analysis {
     /// Per case, architecture and sweep value: the settle time is decided at the band
     /// edge (a knife edge, [`crate::seek::decided_at_band_edge`]).
     pub band_edge: Vec<PerArch<Vec<bool>>>,
+    /// Every seek judged between the samples, when the study asks for more than one
+    /// point per sample ([`Study::between_samples`]).
+    pub between: Option<BetweenSamples>,
 }
 
 impl Analysis {
@@ -52,6 +55,7 @@ impl Analysis {
         let sweep = study.sweep()?;
         Ok(Analysis {
             band_edge: study.band_edges(&sweep)?,
+            between: study.between_samples(&sweep)?,
             sweep,
             margins: (0..study.cases().len()).map(|i| study.margins(i)).collect(),
         })
@@ -62,6 +66,7 @@ impl Analysis {
     pub fn with_new_case(mut self, study: &Study) -> Result<Analysis> {
         self.sweep = study.sweep()?;
         self.band_edge = study.band_edges(&self.sweep)?;
+        self.between = study.between_samples(&self.sweep)?;
         for i in self.margins.len()..study.cases().len() {
             self.margins.push(study.margins(i));
         }
@@ -72,6 +77,7 @@ impl Analysis {
     pub fn with_band(mut self, study: &Study) -> Result<Analysis> {
         self.sweep = study.sweep()?;
         self.band_edge = study.band_edges(&self.sweep)?;
+        self.between = study.between_samples(&self.sweep)?;
         Ok(self)
     }
 }

@@ -12,7 +12,7 @@ use crate::{
     inverse::{Arch, PerArch},
     lti::{Endpoint, Margins},
     seek::SettleTime,
-    study::{ArchSweep, Study},
+    study::{ArchSweep, BetweenSamples, CaseBetween, Study},
 };
 
 /// The JSON schema identifier.
@@ -106,6 +106,9 @@ pub struct PresetReport {
     /// The population's results, for presets that declare one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub population: Option<PopulationReport>,
+    /// Grid points per sample of the between-sample judge, when above 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intersample: Option<usize>,
     /// What the user should be told about the bench (multiple roots its coefficients
     /// define), each naming its field.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -149,6 +152,10 @@ pub struct CaseReport {
     /// Loop margins.
     #[serde(rename = "loop")]
     pub loop_margins: LoopReport,
+    /// Why the case is judged at the samples only although the bench asks for more
+    /// points (its plant has no continuous model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_samples_only: Option<String>,
     /// PI then CLI.
     pub arch: PerArch<ArchReport>,
 }
@@ -203,6 +210,14 @@ pub struct ArchReport {
     /// 1e-9 of `β`; a knife edge, not a margin). Absent when none is.
     #[serde(default, skip_serializing_if = "none_true")]
     pub band_edge: Vec<bool>,
+    /// Per sweep value, the settle time judged between the samples, samples (`None`:
+    /// not settled); empty when judged at the samples only.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ta_between_samples: Vec<Option<f64>>,
+    /// Per sweep value, true when the samples call the seek settled sooner than the
+    /// continuous output is; empty when judged at the samples only.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub between_differs: Vec<bool>,
     /// The minimum, `null` when nothing settled.
     pub minimum: Option<MinimumReport>,
 }
@@ -269,6 +284,8 @@ impl ArchReport {
             ta: a.ta.iter().map(|t| t.normalized(unit)).collect(),
             ta_ms: a.ta.iter().map(|t| t.ms(fs)).collect(),
             unconfirmed_samples: a.ta.iter().map(|t| t.unconfirmed()).collect(),
+            ta_between_samples: Vec::new(),
+            between_differs: Vec::new(),
             minimum: a.minimum.as_ref().map(|m| MinimumReport {
                 samples: m.samples,
                 ta: m.samples as f64 / unit,
@@ -339,16 +356,32 @@ impl PresetReport {
             .iter()
             .zip(&analysis.margins)
             .zip(&analysis.band_edge)
-            .map(|((c, m), edge)| CaseReport {
-                name: c.case.clone(),
-                stable: !c.unstable,
-                horizon_samples: c.horizon.samples,
-                horizon_capped: c.horizon.capped,
-                loop_margins: LoopReport::from_margins(m, fs),
-                arch: c
-                    .arch
-                    .as_ref()
-                    .map_with(|arch, a| ArchReport::new(arch, a, &edge[arch], unit, fs)),
+            .enumerate()
+            .map(|(i, ((c, m), edge))| {
+                let between = analysis.between.as_ref().and_then(|b| b.cases.get(i));
+                CaseReport {
+                    name: c.case.clone(),
+                    stable: !c.unstable,
+                    horizon_samples: c.horizon.samples,
+                    horizon_capped: c.horizon.capped,
+                    loop_margins: LoopReport::from_margins(m, fs),
+                    at_samples_only: match between {
+                        Some(CaseBetween::AtSamplesOnly(why)) => Some(why.clone()),
+                        _ => None,
+                    },
+                    arch: c.arch.as_ref().map_with(|arch, a| {
+                        let mut r = ArchReport::new(arch, a, &edge[arch], unit, fs);
+                        if let Some(CaseBetween::Judged(t)) = between {
+                            r.ta_between_samples.clone_from(&t[arch]);
+                            r.between_differs =
+                                a.ta.iter()
+                                    .zip(&t[arch])
+                                    .map(|(k, t)| BetweenSamples::differs(k.samples(), *t))
+                                    .collect();
+                        }
+                        r
+                    }),
+                }
             })
             .collect();
         Self {
@@ -366,6 +399,7 @@ impl PresetReport {
             model: ModelReport::of(study),
             cases,
             population: None,
+            intersample: analysis.between.as_ref().map(|b| b.per_sample),
             warnings: study.warnings(),
         }
     }

@@ -6,6 +6,7 @@
 //! - [`design`]: the robust design; [`adapt`]: seeks that learn.
 
 pub mod adapt;
+mod between;
 pub mod design;
 pub mod feedforward;
 
@@ -289,6 +290,7 @@ pub fn render(p: &PresetReport) -> String {
     design_section(&mut o, p);
     margins_section(&mut o, p);
     sweep_section(&mut o, p);
+    between::between_section(&mut o, p);
     if let Some(pop) = &p.population {
         o.push_str(&render_population(
             &p.id,
