@@ -57,6 +57,8 @@ pub enum Message {
     Reload,
     /// Invert with the next method.
     CycleMethod,
+    /// Judge between the samples (10 points per sample) or at them.
+    CycleIntersample,
     /// Open the population's worst member in the seek screen.
     OpenWorst,
     /// The seek screen's settle zoom: off, `e` linear, `log |e|`.
@@ -300,6 +302,12 @@ pub const KEYMAP: &[Binding] = &[
         label: "i",
         message: Message::CycleMethod,
         help: "next inversion method",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('I'), SHIFT), (KeyCode::Char('I'), NONE)],
+        label: "I",
+        message: Message::CycleIntersample,
+        help: "judge between the samples (10 per sample) or at them",
     },
     Binding {
         keys: &[(KeyCode::Char('w'), NONE)],

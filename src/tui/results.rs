@@ -72,6 +72,10 @@ pub struct Results {
     pub seeks: PerArch<Seek>,
     /// Closed-loop poles of the selected case.
     pub loop_poles: Vec<Complex64>,
+    /// The two seeks' head position between the samples (`intersample` points per
+    /// sample, `y[k·M + i]` at `t = k + i/M`), when the study asks for it and the case
+    /// has a continuous model.
+    pub between: Option<PerArch<Vec<f64>>>,
     /// The population's results, once the population screen asked for them.
     pub population: Work<PopulationDone>,
     /// The robust design, once the design screen asked for it.
@@ -98,12 +102,14 @@ impl Results {
             .collect();
         let sel = fit(&study, *sel);
         let (seeks, loop_poles) = seeks(&study, &sel)?;
+        let between = between(&study, &sel, &seeks);
         Ok(Results {
             study,
             analysis,
             freq,
             seeks,
             loop_poles,
+            between,
             population: Work::NotRun,
             design: Work::NotRun,
             final_state: Work::NotRun,
@@ -120,6 +126,7 @@ impl Results {
     /// Re-simulate the two seeks at `sel`.
     pub fn reseek(&mut self, sel: &Selection) -> crate::error::Result<()> {
         let (seeks, poles) = seeks(&self.study, sel)?;
+        self.between = between(&self.study, sel, &seeks);
         self.seeks = seeks;
         self.loop_poles = poles;
         Ok(())
@@ -199,4 +206,22 @@ fn seeks(study: &Study, sel: &Selection) -> crate::error::Result<(PerArch<Seek>,
     let cl = study.case_loop(sel.case)?;
     let seeks = PerArch::from_fn(|a| study.seek_on(&cl, a, value));
     Ok((seeks, cl.poles))
+}
+
+/// The seeks' continuous output between the samples, when the study judges there and
+/// the selected case has a continuous model.
+fn between(study: &Study, sel: &Selection, seeks: &PerArch<Seek>) -> Option<PerArch<Vec<f64>>> {
+    let m = study.intersample();
+    if m == 1 {
+        return None;
+    }
+    let case = study.cases().get(fit(study, *sel).case)?;
+    let grid = case
+        .family
+        .as_ref()?
+        .sampled(study.fs())
+        .ok()?
+        .intersample(m)
+        .ok()?;
+    Some(seeks.as_ref().map(|s| grid.output(&s.signals.u)))
 }

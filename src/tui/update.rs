@@ -11,6 +11,7 @@ use super::{
     keymap::Message,
 };
 use crate::inverse::{Arch, Method, PerArch};
+use crate::study::Study;
 
 /// What `update` asks the run loop to do: work that leaves the process (files) or takes
 /// longer than a key press should (populations, designs, learning seeks). `update` itself
@@ -100,6 +101,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::NextScreen => app.ui.screen = app.ui.screen.next(),
         Message::PrevScreen => app.ui.screen = app.ui.screen.prev(),
         Message::CycleMethod => cycle_method(app),
+        Message::CycleIntersample => cycle_intersample(app),
         Message::OpenWorst => open_worst(app),
         Message::Zoom | Message::CycleSignal | Message::Pin | Message::Unpin => {
             seek_view(app, msg);
@@ -448,6 +450,7 @@ fn cycle_method(app: &mut App) {
     let current = app
         .study()
         .map_or(base.design().method(), |s| s.design().method());
+    let points = app.study().map_or(base.intersample(), Study::intersample);
     let all = Method::ALL;
     let start = all
         .iter()
@@ -456,7 +459,11 @@ fn cycle_method(app: &mut App) {
     let mut skipped = Vec::new();
     for step in 1..=all.len() {
         let m = all[(start + step) % all.len()];
-        if let Ok(s) = base.with_band(band).and_then(|s| s.with_method(m)) {
+        if let Ok(s) = base
+            .with_band(band)
+            .and_then(|s| s.with_method(m))
+            .and_then(|s| s.with_intersample(points))
+        {
             app.install(s);
             app.status = Some(if skipped.is_empty() {
                 format!("inversion: {}", m.name())
@@ -472,6 +479,41 @@ fn cycle_method(app: &mut App) {
         skipped.push(m.name());
     }
     app.status = Some("no other inversion method is defined for this plant".into());
+}
+
+/// Judge the seeks between the samples, 10 points per sample (or the bench's own
+/// `intersample`), or at the samples again.
+fn cycle_intersample(app: &mut App) {
+    let Some(study) = app.study().cloned() else {
+        return;
+    };
+    let from_bench = app.preset_study().map_or(1, Study::intersample);
+    let next = match study.intersample() {
+        1 if from_bench > 1 => from_bench,
+        1 => 10,
+        _ => 1,
+    };
+    match study.with_intersample(next) {
+        Ok(s) => {
+            let judged = s
+                .cases()
+                .iter()
+                .any(|c| c.family.as_ref().is_some_and(|f| f.sampled(s.fs()).is_ok()));
+            app.install(s);
+            app.status = Some(match (next, judged) {
+                (1, _) => "judged at the samples".into(),
+                (m, true) => format!(
+                    "judged between the samples too, {m} points per sample (cases with a \
+                     continuous model)"
+                ),
+                (m, false) => format!(
+                    "{m} points per sample asked, but no case here has a continuous model: \
+                     judged at the samples"
+                ),
+            });
+        }
+        Err(e) => app.status = Some(format!("cannot judge between the samples: {e}")),
+    }
 }
 
 /// Open population member `index` as a case of its own in the seek screen.

@@ -62,6 +62,7 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             Span::styled(if edge { " edge" } else { "" }, ctx.theme.dim()),
         ]));
     }
+    between_lines(ctx, r, &mut lines);
     lines.push(head("overshoot | peak |u|"));
     if r.unstable_pole().is_some() {
         lines.push(Line::styled(" unstable loop", ctx.theme.error()));
@@ -167,5 +168,39 @@ fn sweep_and_margins(
         if let Some(md) = m.modulus {
             lines.push(Line::raw(format!(" MM {:.3} @ {}", md.value, hz(md.hz))));
         }
+    }
+}
+
+/// Judged between the samples: each architecture's settle time on the continuous head at
+/// this td, flagged where the samples call it settled sooner.
+fn between_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<Line<'_>>) {
+    use crate::study::{BetweenSamples, CaseBetween};
+    let Some(b) = r.analysis.between.as_ref() else {
+        return;
+    };
+    let (case, j) = (ctx.app.selection.case, ctx.app.selection.sweep_index);
+    lines.push(Line::styled(
+        format!("between samples ({}/smp)", b.per_sample),
+        ctx.theme.title(),
+    ));
+    match b.cases.get(case) {
+        Some(CaseBetween::Judged(t)) => {
+            for a in Arch::ALL {
+                let style = if a == Arch::Pi {
+                    ctx.theme.pi()
+                } else {
+                    ctx.theme.cli()
+                };
+                let fine = t[a].get(j).copied().flatten();
+                let sampled = r.seek(a).settle.samples();
+                let differs = BetweenSamples::differs(sampled, fine);
+                lines.push(Line::from(vec![
+                    Span::styled(format!(" {:<4}", a.name()), style),
+                    Span::raw(fine.map_or("not settled".into(), |t| format!("{t:.1} smp"))),
+                    Span::styled(if differs { " differs" } else { "" }, ctx.theme.error()),
+                ]));
+            }
+        }
+        _ => lines.push(Line::styled(" at the samples only", ctx.theme.dim())),
     }
 }

@@ -164,11 +164,28 @@ fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) 
     }
     for a in app.ui.view.shown() {
         let (g, s) = th.arch(a);
-        series.push(Series::line(view.trace(&r.seek(a).signals.y), s, g));
+        // Judged between the samples: the continuous head, through every grid point.
+        let points = match &r.between {
+            Some(fine) => between_trace(view, &fine[a], r.study.intersample()),
+            None => view.trace(&r.seek(a).signals.y),
+        };
+        series.push(Series::line(points, s, g));
     }
     series.push(cursor_line(ctx, view, lo, hi));
     series.extend(settle_marks(ctx, r, view, |y| y));
     series
+}
+
+/// The shown part of a grid output of `m` points per sample (`y[k·m + i]` at sample
+/// `k + i/m`) as plot points.
+fn between_trace(view: &View, y: &[f64], m: usize) -> Vec<(f64, f64)> {
+    let m = m.max(1);
+    y.iter()
+        .enumerate()
+        .skip(view.start * m)
+        .take((view.end.saturating_sub(view.start)).saturating_sub(1) * m + 1)
+        .map(|(i, &v)| (i as f64 / (m as f64 * view.unit), v))
+        .collect()
 }
 
 /// The range of `yd`, the band and every shown `y` (and the pinned ones) over the view.

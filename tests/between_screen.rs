@@ -1,0 +1,110 @@
+//! The bench judged between the samples: `I` toggles the judge, the metrics panel gives
+//! each architecture's settle time on the continuous head, and the seek plot draws the
+//! head between the samples (snapshot); a discrete bench says it has nothing to judge.
+#![cfg(feature = "tui")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+#[path = "support/bench.rs"]
+mod bench;
+use bench::{perform, update};
+
+use ratatui::{
+    Terminal,
+    backend::TestBackend,
+    crossterm::event::{KeyCode, KeyEvent, KeyModifiers},
+};
+use seekbench::{
+    inverse::Arch,
+    preset,
+    study::CaseBetween,
+    tui::{
+        app::{App, PresetEntry},
+        keymap::message_for,
+        view,
+    },
+};
+
+fn app(id: &str) -> App {
+    let (_, text) = preset::BUILTIN.iter().find(|(i, _)| *i == id).unwrap();
+    let entry = PresetEntry {
+        source: preset::Source {
+            id: id.into(),
+            origin: preset::Origin::Builtin,
+            text: (*text).to_string(),
+            select_move: None,
+        },
+        study: Ok(preset::load_str(text).unwrap()),
+    };
+    App::new(vec![entry], true, false)
+}
+
+fn key(a: &mut App, c: char, m: KeyModifiers) {
+    let msg = message_for(KeyEvent::new(KeyCode::Char(c), m)).unwrap();
+    if let Some(e) = update(a, msg) {
+        perform(a, e);
+    }
+}
+
+fn text(a: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| view::render(a, f)).unwrap();
+    let buf = t.backend().buffer();
+    (0..h)
+        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn shift_i_judges_between_the_samples_and_back() {
+    let mut a = app("wafer-stage");
+    assert_eq!(a.study().unwrap().intersample(), 1);
+    assert!(a.results.as_ref().unwrap().between.is_none());
+    key(&mut a, 'I', KeyModifiers::SHIFT);
+    let r = a.results.as_ref().unwrap();
+    assert_eq!(r.study.intersample(), 10);
+    assert!(
+        a.status
+            .as_deref()
+            .unwrap()
+            .contains("10 points per sample")
+    );
+    // The panel's figure is the core's, and the plotted head at the samples is the seek.
+    let b = r.analysis.between.as_ref().unwrap();
+    let CaseBetween::Judged(t) = &b.cases[a.selection.case] else {
+        panic!("the nominal wafer stage is a continuous model");
+    };
+    let fine = &r.between.as_ref().unwrap()[Arch::Pi];
+    let y = &r.seek(Arch::Pi).signals.y;
+    assert_eq!(fine.len(), y.len() * 10);
+    for (k, yk) in y.iter().enumerate() {
+        assert!((fine[k * 10] - yk).abs() <= 1e-9 * r.study.distance().abs());
+    }
+    let screen = text(&a, 120, 40);
+    let pi = t[Arch::Pi][a.selection.sweep_index].unwrap();
+    assert!(screen.contains("between samples (10/smp)"), "{screen}");
+    assert!(screen.contains(&format!("{pi:.1} smp")), "{screen}");
+    insta::assert_snapshot!("between_120x40", screen);
+    // The method changes; the judge stays.
+    key(&mut a, 'i', KeyModifiers::NONE);
+    assert_eq!(a.study().unwrap().intersample(), 10);
+    key(&mut a, 'I', KeyModifiers::SHIFT);
+    assert_eq!(a.study().unwrap().intersample(), 1);
+    assert_eq!(a.status.as_deref(), Some("judged at the samples"));
+    assert!(!text(&a, 120, 40).contains("between samples"));
+}
+
+#[test]
+fn a_discrete_bench_says_it_has_nothing_to_judge_between_the_samples() {
+    let mut a = app("disk-drive");
+    key(&mut a, 'I', KeyModifiers::SHIFT);
+    assert!(
+        a.status
+            .as_deref()
+            .unwrap()
+            .contains("no case here has a continuous model"),
+        "{:?}",
+        a.status
+    );
+    assert!(text(&a, 120, 40).contains("at the samples only"));
+}
