@@ -162,11 +162,21 @@ fn fsc_robust_with_the_loop_runs_every_member_and_fsc_robust_alone_beats_fsc_alo
     .unwrap_or_else(|e| panic!("{e}"));
     // Every loop (18 plants × loop gain 0, +5, −5 %) is judged.
     assert_eq!(looped.members.len(), 54);
-    assert!(
-        looped
-            .best(SeekMethod::Fsc(FscMethod::Robust), limit)
-            .is_some()
-    );
+    // The split: 18 loops at loop gain 0 %, 36 with a ±5 % error; the worst is the
+    // larger of the two parts' worst.
+    let g = &looped.loop_gains;
+    assert_eq!(g.iter().filter(|v| **v == 0.0).count(), 18);
+    assert_eq!(g.iter().filter(|v| v.abs() == 5.0).count(), 36);
+    for m in SeekMethod::ALL {
+        let b = looped
+            .best(m, limit)
+            .unwrap_or_else(|| panic!("{m:?} has a best row through the loop"));
+        let (zero, error) = (b.worst_of(|i| g[i] == 0.0), b.worst_of(|i| g[i] != 0.0));
+        let (zero, error) = (zero.unwrap_or(f64::NAN), error.unwrap_or(f64::NAN));
+        assert_eq!(b.worst(), Some(zero.max(error)), "{m:?}");
+        // The gain error is the loop's to correct: it is what the worst loop waits for.
+        assert!(error > zero, "{m:?}: {error} against {zero}");
+    }
 }
 
 #[test]

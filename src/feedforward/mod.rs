@@ -123,6 +123,8 @@ struct Judged {
     plant: Zpk,
     /// Samples for its slowest mode to decay to 1e-10 (integrators left out).
     decay: usize,
+    /// Its loop-gain error, percent (0 without one).
+    loop_gain: f64,
 }
 
 /// What a run's inputs and judges share.
@@ -225,7 +227,7 @@ impl<'a> FeedforwardRun<'a> {
     fn judged(&self) -> Result<Vec<Judged>> {
         let (study, fs) = (self.study, self.study.fs());
         let mut out = Vec::new();
-        let mut add = |name: String, fam: &Family| -> Result<()> {
+        let mut add = |name: String, fam: &Family, loop_gain: f64| -> Result<()> {
             let sampled = fam.sampled(fs).map_err(|e| in_member(&name, &e))?;
             let grid = sampled
                 .intersample(self.options.intersample)
@@ -243,6 +245,7 @@ impl<'a> FeedforwardRun<'a> {
                 grid,
                 plant,
                 decay: decay_samples(rho),
+                loop_gain,
             });
             Ok(())
         };
@@ -262,10 +265,10 @@ impl<'a> FeedforwardRun<'a> {
                         Some(v) => format!("#{i} {}", v.name(i)),
                         None => format!("member #{i}"),
                     };
-                    add(name, &fam)?;
+                    add(name, &fam, loop_gain)?;
                 }
             }
-            None => add("full-order model".into(), self.design_family())?,
+            None => add("full-order model".into(), self.design_family(), 0.0)?,
         }
         Ok(out)
     }
@@ -370,6 +373,7 @@ impl<'a> FeedforwardRun<'a> {
         let mut res = FeedforwardResult {
             options: self.options,
             members: setup.members.iter().map(|m| m.name.clone()).collect(),
+            loop_gains: setup.members.iter().map(|m| m.loop_gain).collect(),
             distance: study.distance(),
             band: study.band_width(),
             rows,

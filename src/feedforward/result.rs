@@ -44,6 +44,23 @@ impl StepsResult {
             .try_fold(0.0_f64, |a, s| s.map(|s| a.max(s)))
     }
 
+    /// Worst seek time over the members `keep` selects by index (`None` when one does
+    /// not settle, or none is selected).
+    pub fn worst_of(&self, keep: impl Fn(usize) -> bool) -> Option<f64> {
+        let mut any = false;
+        let w = self
+            .verdicts
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| keep(*i))
+            .map(|(_, v)| {
+                any = true;
+                v.seek
+            })
+            .try_fold(0.0_f64, |a, s| s.map(|s| a.max(s)));
+        w.filter(|_| any)
+    }
+
     /// Median seek time (a member that does not settle counts as the longest).
     pub fn median(&self) -> Option<f64> {
         let mut t: Vec<f64> = self
@@ -115,6 +132,8 @@ pub struct FeedforwardResult {
     pub options: Options,
     /// Names of the judged members.
     pub members: Vec<String>,
+    /// Each judged member's loop-gain error, percent (0 without one).
+    pub loop_gains: Vec<f64>,
     /// The move distance and the settle band's half-width, output units.
     pub distance: f64,
     /// The settle band's half-width, output units.

@@ -100,6 +100,14 @@ pub struct RowReport {
     pub peak_du: f64,
     /// Time-optimal bang-bang on the rigid body at this row's peak |u|, samples.
     pub floor: Option<f64>,
+    /// Through the loop with loop-gain errors among the members: the worst seek time of
+    /// the members at loop gain 0 %, and of those with an error (what the feedforward
+    /// leaves, and what the loop's correction of the gain error takes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worst_at_zero_gain: Option<f64>,
+    /// The worst seek time of the members with a loop-gain error (see above).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worst_with_gain_error: Option<f64>,
     /// The input, `u(0..N−1)` (empty for PI and CLI).
     pub input: Vec<f64>,
 }
@@ -118,9 +126,17 @@ impl RowReport {
             peak_u: r.peak_u(),
             peak_du: r.peak_du(),
             floor: res.floor(r.peak_u()),
+            worst_at_zero_gain: split(res).and_then(|g| r.worst_of(|i| g[i] == 0.0)),
+            worst_with_gain_error: split(res).and_then(|g| r.worst_of(|i| g[i] != 0.0)),
             input: r.input.clone(),
         }
     }
+}
+
+/// The members' loop gains when the run goes through the loop and some have an error.
+fn split(res: &FeedforwardResult) -> Option<&[f64]> {
+    let g = &res.loop_gains;
+    (!res.options.open_loop && g.iter().any(|v| *v != 0.0) && g.contains(&0.0)).then_some(g)
 }
 
 impl FeedforwardReport {

@@ -57,6 +57,27 @@ fn best_rows(s: &mut String, r: &FeedforwardReport) {
     }
     let _ = writeln!(s, "\nbest");
     s.push_str(&best.render(2));
+    // Through the loop with gain errors: what the feedforward leaves, what the loop takes.
+    let split: Vec<String> = r
+        .best
+        .iter()
+        .filter_map(|b| {
+            let (z, e) = (b.worst_at_zero_gain?, b.worst_with_gain_error?);
+            Some(format!(
+                "{} {} / {}",
+                b.method,
+                report::fixed(z, 1),
+                report::fixed(e, 1)
+            ))
+        })
+        .collect();
+    if !split.is_empty() {
+        let _ = writeln!(
+            s,
+            "  the split, worst at loop gain 0 % / with a loop-gain error: {}",
+            split.join(", ")
+        );
+    }
     // A method that ran but has no admissible row is named, not dropped.
     let mut ran: Vec<&str> = Vec::new();
     for x in &r.rows {
