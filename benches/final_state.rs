@@ -4,7 +4,10 @@
 //!   samples from its input, at the samples only and at 10 points per sample (the
 //!   issue's bound: M = 10 costs at most 2× M = 1).
 //! - `final-state/open-loop M=1`, `M=10`: `--final-state --open-loop` on the 10-track
-//!   move (3 methods × 32 N × 18 plants, designed and judged).
+//!   move (3 methods × 32 N and PI × 41 td, × 18 plants, designed and judged).
+//! - `sweep/PRESET M=1`, `M=10`: a preset's sweep, and the same with every seek judged
+//!   between the samples too (`--intersample 10`: each seek simulated and its plant input
+//!   integrated on the continuous model).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -41,6 +44,21 @@ fn benches(c: &mut Criterion) {
         g.bench_function(format!("open-loop M={m}"), |b| {
             b.iter(|| black_box(FeedforwardRun::new(&study, options).unwrap().run().unwrap()));
         });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("sweep");
+    for id in ["wafer-stage", "nss-hdd@10"] {
+        let base = preset::load_builtin(id).unwrap();
+        for m in [1, 10] {
+            let s = base.with_intersample(m).unwrap();
+            g.bench_function(format!("{id} M={m}"), |b| {
+                b.iter(|| {
+                    let sweep = s.sweep().unwrap();
+                    black_box(s.between_samples(&sweep).unwrap())
+                });
+            });
+        }
     }
     g.finish();
 }
