@@ -8,7 +8,10 @@
 //! discrete plant, or the nominal times a discrete factor) is judged at the samples and
 //! says so.
 
-use super::{Study, SweepResult};
+use super::{
+    Study, SweepResult,
+    convolution::{Taps, settle_and_edge_by_convolution, suffix_envelope_into},
+};
 use crate::{
     error::Result,
     inverse::{Arch, PerArch},
@@ -59,39 +62,139 @@ impl Study {
         if m == 1 {
             return Ok(None);
         }
-        let mut cases = Vec::with_capacity(self.cases().len());
-        for (i, case) in self.cases().iter().enumerate() {
-            let grid = match case.family.as_ref().map(|f| f.sampled(self.fs())) {
-                None => {
-                    cases.push(CaseBetween::AtSamplesOnly(
-                        "its plant is known by its samples only (no continuous model)".into(),
-                    ));
-                    continue;
-                }
-                Some(Err(e)) => {
-                    cases.push(CaseBetween::AtSamplesOnly(e.to_string()));
-                    continue;
-                }
-                Some(Ok(s)) => s.intersample(m)?,
-            };
-            let unstable = sweep.cases.get(i).is_none_or(|c| c.unstable);
-            cases.push(CaseBetween::Judged(if unstable {
-                PerArch::from_fn(|_| vec![None; self.sweep_values().len()])
-            } else {
-                self.case_between(i, &grid)?
-            }));
-        }
+        let cases = (0..self.cases().len())
+            .map(|i| self.case_verdict(i, sweep))
+            .collect::<Result<Vec<_>>>()?;
         Ok(Some(BetweenSamples {
             per_sample: m,
             cases,
         }))
     }
 
-    /// One case's seeks, both architectures, every sweep value, on `grid`.
+    /// Case `i` judged between the samples, or why it cannot be.
+    fn case_verdict(&self, i: usize, sweep: &SweepResult) -> Result<CaseBetween> {
+        let case = &self.cases()[i];
+        let grid = match case.family.as_ref().map(|f| f.sampled(self.fs())) {
+            None => {
+                return Ok(CaseBetween::AtSamplesOnly(
+                    "its plant is known by its samples only (no continuous model)".into(),
+                ));
+            }
+            Some(Err(e)) => return Ok(CaseBetween::AtSamplesOnly(e.to_string())),
+            Some(Ok(s)) => s.intersample(self.intersample())?,
+        };
+        let unstable = sweep.cases.get(i).is_none_or(|c| c.unstable);
+        Ok(CaseBetween::Judged(if unstable {
+            PerArch::from_fn(|_| vec![None; self.sweep_values().len()])
+        } else {
+            self.case_between(i, &grid)?
+        }))
+    }
+
+    /// One case's seeks, both architectures, every sweep value, on `grid`: by the
+    /// sweep's shortcut where it can decide, else directly.
+    ///
+    /// Every system from `yd` to the continuous head is linear and starts at rest, so
+    /// the head at `t = k + j/M` for any trajectory is its increments convolved with the
+    /// unit-step response sampled at phase `j` (`S_j(k) = y_step(k + j/M)`): one grid
+    /// output per case and architecture, then each phase scanned as the samples are
+    /// ([`super::convolution`], with its tail bound and rounding checks). The rounding
+    /// estimate adds the measured difference between phase 0 and the loop's own step
+    /// response. A seek the scan cannot decide, or on a horizon the cap cut short, is
+    /// simulated and integrated directly.
     fn case_between(&self, i: usize, grid: &Intersample) -> Result<PerArch<Vec<Option<f64>>>> {
         let cl = self.case_loop(i)?;
+        let trajectories = self.trajectories();
+        let horizon = self.horizon(&cl, super::longest(&trajectories));
+        let n = horizon.samples;
+        let inputs = self.step_inputs(n);
+        let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
+        let mut u = PerArch::from_fn(|_| vec![0.0; n]);
+        let mut y = PerArch::from_fn(|_| vec![0.0; n]);
+        {
+            let (u, y) = (&mut u, &mut y);
+            cl.sim.simulate_pair(
+                (&inputs.r.pi[..n], &inputs.u_ff.pi[..n]),
+                (&inputs.r.cli[..n], &inputs.u_ff.cli[..n]),
+                &mut u.pi,
+                &mut u.cli,
+                &mut y.pi,
+                &mut y.cli,
+            );
+        }
+        let m = self.intersample();
+        let (target, half) = (self.distance(), self.band_width());
+        let mut work = 0;
+        let judge = |arch: Arch| -> Vec<Option<f64>> {
+            let fine = grid.output(&u[arch]);
+            let phases: Vec<Vec<f64>> = (0..m)
+                .map(|j| fine.iter().skip(j).step_by(m).copied().collect())
+                .collect();
+            let agree = phases[0]
+                .iter()
+                .zip(&y[arch])
+                .fold(0.0_f64, |a, (p, s)| a.max((p - s).abs()));
+            let rounding = inputs.rounding(arch, &u[arch]) + 32.0 * agree;
+            let envelopes: Vec<Vec<f64>> = phases
+                .iter()
+                .map(|p| {
+                    let mut e = Vec::new();
+                    suffix_envelope_into(p, &mut e);
+                    e
+                })
+                .collect();
+            let directly = |v: f64| {
+                let s = self.seek_on(&cl, arch, v);
+                settle_on_grid(&grid.output(&s.signals.u), m, target, half)
+            };
+            self.sweep_values()
+                .iter()
+                .zip(&taps)
+                .map(|(&v, t)| {
+                    if horizon.capped || !rounding.is_finite() {
+                        return directly(v);
+                    }
+                    let mut settle = Some(0.0_f64);
+                    for (j, (p, e)) in phases.iter().zip(&envelopes).enumerate() {
+                        let Some((k, _)) = settle_and_edge_by_convolution(
+                            p,
+                            e,
+                            rounding,
+                            t,
+                            self.band(),
+                            &horizon,
+                            &mut work,
+                        ) else {
+                            return directly(v);
+                        };
+                        // Phase j's last point outside the band is at k − 1 + j/M; the
+                        // head is in from the next grid point on.
+                        settle = match (settle, k.samples()) {
+                            (Some(s), Some(0)) => Some(s),
+                            (Some(s), Some(k)) => {
+                                Some(s.max(((k - 1) * m + j + 1) as f64 / m as f64))
+                            }
+                            _ => None,
+                        };
+                    }
+                    settle
+                })
+                .collect()
+        };
+        Ok(PerArch::from_fn(judge))
+    }
+
+    /// [`Study::between_samples`] with every seek simulated and integrated directly (the
+    /// reference the shortcut is tested against).
+    #[cfg(test)]
+    fn case_between_directly(
+        &self,
+        i: usize,
+        grid: &Intersample,
+    ) -> Result<PerArch<Vec<Option<f64>>>> {
+        let cl = self.case_loop(i)?;
         let (m, target, half) = (self.intersample(), self.distance(), self.band_width());
-        let judge = |arch: Arch| {
+        Ok(PerArch::from_fn(|arch| {
             self.sweep_values()
                 .iter()
                 .map(|&v| {
@@ -99,7 +202,55 @@ impl Study {
                     settle_on_grid(&grid.output(&s.signals.u), m, target, half)
                 })
                 .collect()
-        };
-        Ok(PerArch::from_fn(judge))
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{inverse::Arch, preset::load_builtin, study::CaseBetween};
+
+    #[test]
+    fn the_shortcut_between_the_samples_is_the_direct_judge() {
+        let mut compared = 0;
+        for id in [
+            "fast-sampling",
+            "flexible-arm",
+            "wafer-stage",
+            "nss-hdd@10",
+            "nss-hdd@1",
+        ] {
+            for m in [3, 10] {
+                let s = load_builtin(id)
+                    .ok()
+                    .and_then(|s| s.with_intersample(m).ok())
+                    .unwrap_or_else(|| panic!("{id}"));
+                let sweep = s.sweep().unwrap_or_else(|e| panic!("{e}"));
+                let b = s
+                    .between_samples(&sweep)
+                    .ok()
+                    .flatten()
+                    .unwrap_or_else(|| panic!("{id}"));
+                for (i, c) in b.cases.iter().enumerate() {
+                    let CaseBetween::Judged(fast) = c else {
+                        continue;
+                    };
+                    let grid = s.cases()[i]
+                        .family
+                        .as_ref()
+                        .and_then(|f| f.sampled(s.fs()).ok())
+                        .and_then(|x| x.intersample(m).ok())
+                        .unwrap_or_else(|| panic!("{id} case {i}"));
+                    let direct = s
+                        .case_between_directly(i, &grid)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    for a in Arch::ALL {
+                        assert_eq!(fast[a], direct[a], "{id} M {m} case {i} {a:?}");
+                        compared += fast[a].len();
+                    }
+                }
+            }
+        }
+        assert!(compared > 1000, "{compared}");
     }
 }
