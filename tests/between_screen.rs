@@ -8,11 +8,7 @@
 mod bench;
 use bench::{perform, update};
 
-use ratatui::{
-    Terminal,
-    backend::TestBackend,
-    crossterm::event::{KeyCode, KeyEvent, KeyModifiers},
-};
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use seekbench::{
     inverse::Arch,
     preset,
@@ -20,7 +16,6 @@ use seekbench::{
     tui::{
         app::{App, PresetEntry},
         keymap::message_for,
-        view,
     },
 };
 
@@ -46,13 +41,7 @@ fn key(a: &mut App, c: char, m: KeyModifiers) {
 }
 
 fn text(a: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| view::render(a, f)).unwrap();
-    let buf = t.backend().buffer();
-    (0..h)
-        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
-        .collect::<Vec<_>>()
-        .join("\n")
+    bench::screen_text(a, w, h)
 }
 
 #[test]

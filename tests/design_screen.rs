@@ -7,18 +7,13 @@
 mod bench;
 use bench::{JOBS, perform, poll_jobs, update};
 
-use ratatui::{
-    Terminal,
-    backend::TestBackend,
-    crossterm::event::{KeyCode, KeyEvent, KeyModifiers},
-};
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use seekbench::{
     inverse::Arch,
     preset,
     tui::{
         app::{App, PresetEntry, Screen},
         keymap::message_for,
-        view,
     },
 };
 
@@ -47,13 +42,7 @@ fn key(a: &mut App, c: char) {
 }
 
 fn text(a: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| view::render(a, f)).unwrap();
-    let buf = t.backend().buffer();
-    (0..h)
-        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
-        .collect::<Vec<_>>()
-        .join("\n")
+    bench::screen_text(a, w, h)
 }
 
 #[test]

@@ -40,3 +40,16 @@ pub fn perform(a: &mut App, e: Effect) {
 pub fn poll_jobs(a: &mut App) -> bool {
     JOBS.with(|j| a.poll_jobs(&mut j.borrow_mut()))
 }
+
+/// What the bench draws on a `w`×`h` terminal, row by row (rows joined by newlines).
+pub fn screen_text(a: &App, w: u16, h: u16) -> String {
+    use ratatui::{Terminal, backend::TestBackend};
+    let mut t = Terminal::new(TestBackend::new(w, h)).expect("a test terminal");
+    t.draw(|f| seekbench::tui::view::render(a, f))
+        .expect("a frame");
+    let buf = t.backend().buffer();
+    (0..h)
+        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
