@@ -118,3 +118,31 @@ fn a_bench_file_sets_intersample_and_a_bad_value_names_the_field() {
     assert!(msg.contains("intersample"), "{msg}");
     assert!(msg.contains("1 to 100"), "{msg}");
 }
+
+#[test]
+fn a_continuous_model_that_is_not_the_cases_plant_is_not_used_between_the_samples() {
+    let study = preset::load_builtin("wafer-stage")
+        .unwrap_or_else(|e| panic!("{e:?}"))
+        .with_intersample(10)
+        .unwrap_or_else(|e| panic!("{e}"));
+    // The 630 Hz case's plant with the nominal's continuous model: the grid would judge
+    // another plant than the loop runs.
+    let wrong = seekbench::study::Case {
+        name: "mismatched".into(),
+        plant: study.cases()[1].plant.clone(),
+        family: study.cases()[0].family.clone(),
+    };
+    let study = study.with_case(wrong).unwrap_or_else(|e| panic!("{e}"));
+    let sweep = study.sweep().unwrap_or_else(|e| panic!("{e}"));
+    let b = study
+        .between_samples(&sweep)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .unwrap_or_else(|| panic!("judged at 10 points"));
+    match b.cases.last() {
+        Some(CaseBetween::AtSamplesOnly(why)) => {
+            assert!(why.contains("does not reproduce its samples"), "{why}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(b.cases[1], CaseBetween::Judged(_)));
+}

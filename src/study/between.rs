@@ -83,6 +83,25 @@ impl Study {
             Some(Err(e)) => return Ok(CaseBetween::AtSamplesOnly(e.to_string())),
             Some(Ok(s)) => s.intersample(self.intersample())?,
         };
+        // The continuous model must be the plant the loop runs: its samples, from a
+        // held input, are the discrete plant's output (else the grid would judge
+        // another plant).
+        let u: Vec<f64> = (0..256).map(|k| f64::from(u8::from(k % 7 < 3))).collect();
+        let y = crate::lti::Sections::from_zpk(&case.plant).filter(&u);
+        let fine = grid.output(&u);
+        let m = self.intersample();
+        let scale = y.iter().fold(1e-300_f64, |a, v| a.max(v.abs()));
+        let off = y
+            .iter()
+            .enumerate()
+            .fold(0.0_f64, |a, (k, v)| a.max((fine[k * m] - v).abs()));
+        if off.is_nan() || off > 1e-9 * scale {
+            return Ok(CaseBetween::AtSamplesOnly(format!(
+                "its continuous model does not reproduce its samples (off by {:.1e} of the \
+                 output): judged at the samples",
+                off / scale
+            )));
+        }
         let unstable = sweep.cases.get(i).is_none_or(|c| c.unstable);
         Ok(CaseBetween::Judged(if unstable {
             PerArch::from_fn(|_| vec![None; self.sweep_values().len()])
