@@ -27,7 +27,7 @@ use nalgebra::{DMatrix, DVector, RowDVector};
 
 use super::{
     modal::ContinuousSs,
-    zoh::{split_delay, van_loan},
+    zoh::{checked_delay, van_loan},
 };
 use crate::error::{Error, Result};
 
@@ -77,22 +77,7 @@ impl SampledSs {
                 value: t,
             });
         }
-        if !(input_delay.is_finite() && input_delay >= 0.0) {
-            return Err(Error::OutOfRange {
-                what: "the input delay".into(),
-                expected: "finite and at least 0 s".into(),
-                value: input_delay,
-            });
-        }
-        let (whole, fraction) = split_delay(input_delay / t);
-        if whole > crate::limits::MAX_ORDER as f64 {
-            return Err(Error::OutOfRange {
-                what: "the input delay".into(),
-                expected: format!("at most {} samples", crate::limits::MAX_ORDER),
-                value: input_delay,
-            });
-        }
-        let whole = whole as usize;
+        let (whole, fraction) = checked_delay(input_delay, t)?;
         let (a, b) = (&ss.a, &ss.b);
         let (phi, gamma0, gamma1) = if fraction == 0.0 {
             let (phi, g) = van_loan(a, b, t)?;

@@ -232,6 +232,28 @@ pub(super) fn split_delay(ratio: f64) -> (f64, f64) {
     }
 }
 
+/// An input delay of `input_delay` seconds at sample period `t`, checked (finite, ≥ 0,
+/// at most [`crate::limits::MAX_ORDER`] whole samples) and split into whole samples and
+/// a fraction of one ([`split_delay`]).
+pub(super) fn checked_delay(input_delay: f64, t: f64) -> Result<(usize, f64)> {
+    if !(input_delay.is_finite() && input_delay >= 0.0) {
+        return Err(Error::OutOfRange {
+            what: "the input delay".into(),
+            expected: "finite and at least 0 s".into(),
+            value: input_delay,
+        });
+    }
+    let (whole, fraction) = split_delay(input_delay / t);
+    if whole > crate::limits::MAX_ORDER as f64 {
+        return Err(Error::OutOfRange {
+            what: "the input delay".into(),
+            expected: format!("at most {} samples", crate::limits::MAX_ORDER),
+            value: input_delay,
+        });
+    }
+    Ok((whole as usize, fraction))
+}
+
 /// ZOH of a continuous state space whose input arrives `input_delay` seconds late (any
 /// value ≥ 0: whole samples plus a fraction), discretized exactly.
 ///
@@ -255,23 +277,8 @@ pub fn zoh_delayed(
         poles,
         blocks,
     } = *sys;
-    if !(input_delay.is_finite() && input_delay >= 0.0) {
-        return Err(Error::OutOfRange {
-            what: "the input delay".into(),
-            expected: "finite and at least 0 s".into(),
-            value: input_delay,
-        });
-    }
     let n = a.nrows();
-    let (m, f) = split_delay(input_delay / t);
-    if m > crate::limits::MAX_ORDER as f64 {
-        return Err(Error::OutOfRange {
-            what: "the input delay".into(),
-            expected: format!("at most {} samples", crate::limits::MAX_ORDER),
-            value: input_delay,
-        });
-    }
-    let m = m as usize;
+    let (m, f) = checked_delay(input_delay, t)?;
     // Whole samples: one exponential over T. A fraction: one over (1 − f)T and one over
     // fT, and Φ = e^{A(1−f)T} e^{AfT} from them.
     let parts = if f == 0.0 {
