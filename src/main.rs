@@ -7,7 +7,7 @@ use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, ValueEnum};
 use seekbench::{
-    FscMethod,
+    FscMethod, SeekMethod,
     adapt::Learner,
     batch::{self, BatchError, Format, Golden, Job, MethodChoice, Outcome, TraceRequest},
     inverse::{Arch, Method},
@@ -129,6 +129,12 @@ struct Cli {
     /// 0 %); without it the inputs run through the loop.
     #[arg(long, requires = "batch")]
     open_loop: bool,
+
+    /// With --final-state: the residual vibration's spectra instead of the rows: every
+    /// bin of each best row's worst member, from its seek time to 10 ms later (CSV:
+    /// `preset,open_loop,method,steps,member,from_samples,hz,amplitude`).
+    #[arg(long, requires = "final_state")]
+    residual: bool,
 
     /// With --population: run shard i of N of the population (members split in N
     /// contiguous slices, each member from its own random stream) and print its results
@@ -348,13 +354,25 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
         Some(MethodArg::Fsc(m)) => Some(m),
         _ => None,
     };
-    let options = seekbench::feedforward::Options {
-        intersample: cli.intersample.map_or(10, |m| m as usize),
+    let options = batch::feedforward::Requested {
+        intersample: cli.intersample.map(|m| m as usize),
         open_loop: cli.open_loop,
     };
     if cli.final_state {
-        return Ok(Some(Job::FinalState { options, only: fsc }));
+        return Ok(Some(Job::FinalState {
+            options,
+            only: fsc,
+            residual: cli.residual,
+        }));
     }
+    let trace = |method: SeekMethod, member: &String| {
+        Job::FinalStateTrace(batch::feedforward::TraceRequest {
+            options,
+            method,
+            member: member.clone(),
+            value: cli.td.unwrap_or(f64::NAN),
+        })
+    };
     match (fsc, &cli.trace) {
         (Some(method), Some(member)) => {
             if matches!(cli.arch, Some(ArchArg::Cli)) {
@@ -371,14 +389,7 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
                      samples, but is {steps}"
                 ));
             }
-            Ok(Some(Job::FinalStateTrace(
-                batch::feedforward::TraceRequest {
-                    options,
-                    method,
-                    member: member.clone(),
-                    steps: steps as usize,
-                },
-            )))
+            Ok(Some(trace(SeekMethod::Fsc(method), member)))
         }
         (Some(m), None) => Err(format!(
             "--method {} is final-state control: use it with --final-state or --trace",
@@ -389,9 +400,13 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
              nothing to drive"
                 .into(),
         ),
-        (None, _) if cli.open_loop => Err(
-            "--open-loop goes with --final-state (or --trace with an fsc --method) for now".into(),
-        ),
+        (None, Some(member)) if cli.open_loop => {
+            if cli.td.is_none() {
+                return Err("--trace needs --td, the sweep value of the seek".into());
+            }
+            Ok(Some(trace(SeekMethod::Paper(Arch::Pi), member)))
+        }
+        (None, _) if cli.open_loop => Err("--open-loop goes with --final-state or --trace".into()),
         (None, _)
             if cli.intersample.is_some()
                 && (cli.trace.is_some()

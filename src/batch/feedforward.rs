@@ -11,25 +11,38 @@ use crate::{
     study::Study,
 };
 
-/// One seek to trace: `method`'s input of `steps` steps on a judged `member`.
+/// One seek to trace on a judged `member`: a final-state method's input of `value`
+/// steps, or PI (CLI through the loop) at sweep value `value`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TraceRequest {
-    /// How the seek runs and is judged.
-    pub options: Options,
+    /// How the seek runs and is judged (a bench with `feedback: false` runs it
+    /// feedforward alone whatever this says).
+    pub options: Requested,
     /// The method.
-    pub method: FscMethod,
+    pub method: SeekMethod,
     /// The member (its name or `#index`).
     pub member: String,
-    /// Input steps N.
-    pub steps: usize,
+    /// Input steps N of a final-state method (samples), or the sweep value `td` of PI
+    /// and CLI (normalized units).
+    pub value: f64,
 }
 
-/// The final-state-control seeks of every study (only `only`'s rows, if given), in
-/// `format`.
+/// What a final-state job prints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Output {
+    /// Only this method's rows.
+    pub only: Option<FscMethod>,
+    /// The residual vibration's spectra, every bin, instead of the rows.
+    pub residual: bool,
+}
+
+/// The final-state-control seeks of every study (only `what.only`'s rows, if given), in
+/// `format`: feedforward alone for a bench without a loop, judged at the asked grid, the
+/// bench's own, or 10 points per sample ([`Options::for_study`]).
 pub fn run(
     studies: &[(String, Study)],
-    options: Options,
-    only: Option<FscMethod>,
+    options: Requested,
+    what: Output,
     budget: f64,
     format: Format,
     out: &mut dyn Write,
@@ -37,7 +50,8 @@ pub fn run(
     // Every study's work estimated before any runs, and refused above the budget.
     let mut total = 0.0;
     for (id, s) in studies {
-        let run = FeedforwardRun::new(s, options).map_err(|e| BatchError::core(id, e))?;
+        let run =
+            FeedforwardRun::new(s, options_for(s, options)).map_err(|e| BatchError::core(id, e))?;
         let work = run.work().map_err(|e| BatchError::core(id, e))?;
         total += work;
         if total > budget {
@@ -56,26 +70,48 @@ pub fn run(
     }
     let mut reports = Vec::new();
     for (id, s) in studies {
-        let mut res = FeedforwardRun::new(s, options)
+        let mut res = FeedforwardRun::new(s, options_for(s, options))
             .and_then(|r| r.run())
             .map_err(|e| BatchError::core(id, e))?;
-        if let Some(m) = only.map(SeekMethod::Fsc) {
+        if let Some(m) = what.only.map(SeekMethod::Fsc) {
             res.rows.retain(|r| r.method == m);
             res.skipped.retain(|r| r.method == m);
             res.residuals.retain(|r| r.0 == m);
         }
         reports.push(FeedforwardReport::new(id, s, &res));
     }
-    let text = match format {
-        Format::Table => reports
+    let text = match (format, what.residual) {
+        (Format::Table, false) => reports
             .iter()
             .map(report::text::feedforward::table)
             .collect::<Vec<_>>()
             .join("\n"),
-        Format::Json => report::json::to_string_pretty(&reports)
+        (Format::Table, true) => reports
+            .iter()
+            .map(report::text::feedforward::residual_table)
+            .collect::<Vec<_>>()
+            .join("\n"),
+        (Format::Json, false) => report::json::to_string_pretty(&reports)
             .map(|s| format!("{s}\n"))
             .map_err(BatchError::json)?,
-        Format::Csv => report::csv::feedforward_string(&reports),
+        (Format::Json, true) => {
+            let v: Vec<serde_json::Value> = reports
+                .iter()
+                .map(|r| {
+                    serde_json::json!({
+                        "preset": r.preset,
+                        "open_loop": r.open_loop,
+                        "intersample": r.intersample,
+                        "residual": r.residual,
+                    })
+                })
+                .collect();
+            report::json::to_string_pretty(&v)
+                .map(|s| format!("{s}\n"))
+                .map_err(BatchError::json)?
+        }
+        (Format::Csv, false) => report::csv::feedforward_string(&reports),
+        (Format::Csv, true) => report::csv::residual_string(&reports),
     };
     out.write_all(text.as_bytes()).map_err(io_error)
 }
@@ -89,8 +125,9 @@ pub fn trace(
     format: Format,
     out: &mut dyn Write,
 ) -> Result<(), BatchError> {
-    let t = FeedforwardRun::new(study, req.options)
-        .and_then(|r| r.trace(req.method, &req.member, req.steps))
+    let options = options_for(study, req.options);
+    let t = FeedforwardRun::new(study, options)
+        .and_then(|r| r.trace(req.method, &req.member, req.value))
         .map_err(|e| BatchError::core(id, e))?;
     let m = t.per_sample;
     let at = |i: usize| i as f64 / m as f64;
@@ -102,12 +139,16 @@ pub fn trace(
     let text = match format {
         Format::Table => {
             let mut s = format!(
-                "{id} — {} N {} on {} ({}), judged at {m} points per sample: seek time {seek} \
+                "{id} — {} {} {} on {} ({}), judged at {m} points per sample: seek time {seek} \
                  samples\n{:>10}  {:>22}  {:>22}\n",
                 req.method.key(),
-                req.steps,
+                match req.method {
+                    SeekMethod::Fsc(_) => "N",
+                    SeekMethod::Paper(_) => "td",
+                },
+                report::num(req.value),
                 report::printable(&t.member),
-                if req.options.open_loop {
+                if options.open_loop {
                     "feedforward alone"
                 } else {
                     "through the loop"
@@ -144,9 +185,9 @@ pub fn trace(
             let v = serde_json::json!({
                 "preset": id,
                 "method": req.method.key(),
-                "steps": req.steps,
+                value_name(req.method): req.value,
                 "member": t.member,
-                "open_loop": req.options.open_loop,
+                "open_loop": options.open_loop,
                 "per_sample": m,
                 "seek_samples": t.verdict.seek,
                 "seek_at_samples": t.verdict.sampled,
@@ -161,4 +202,26 @@ pub fn trace(
         }
     };
     out.write_all(text.as_bytes()).map_err(io_error)
+}
+
+/// What a trace's value is: a final-state input's steps `N`, or PI's and CLI's `td`.
+fn value_name(method: SeekMethod) -> &'static str {
+    match method {
+        SeekMethod::Fsc(_) => "steps",
+        SeekMethod::Paper(_) => "td",
+    }
+}
+
+/// `options` for `study` ([`Options::for_study`]).
+pub fn options_for(study: &Study, options: Requested) -> Options {
+    Options::for_study(study, options.intersample, options.open_loop)
+}
+
+/// What the command line asks of a final-state job.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Requested {
+    /// Grid points per sample (`--intersample`), if given.
+    pub intersample: Option<usize>,
+    /// Feedforward alone (`--open-loop`).
+    pub open_loop: bool,
 }

@@ -106,9 +106,11 @@ pub enum Job {
     /// given).
     FinalState {
         /// How the seeks run and are judged.
-        options: crate::feedforward::Options,
+        options: feedforward::Requested,
         /// Only this method's rows.
         only: Option<crate::feedforward::FscMethod>,
+        /// The residual vibration's spectra instead of the rows.
+        residual: bool,
     },
     /// One final-state-control seek on the judge's grid.
     FinalStateTrace(feedforward::TraceRequest),
@@ -266,7 +268,8 @@ pub fn run(
 ) -> Result<Outcome, BatchError> {
     let srcs = sources::sources(&opts.paths)?;
     let studies = sources::load_all(&srcs)?;
-    match &opts.job {
+    let job = feedforward_only(&studies, &opts.job, opts.intersample)?;
+    match job.as_ref().unwrap_or(&opts.job) {
         Job::Trace(t) => {
             let (id, study) = sources::single(&studies, "--trace")?;
             let study = sweeps::with_method(id, study, opts.method, "--trace")?;
@@ -307,8 +310,16 @@ pub fn run(
             design::run(&runs, opts.members, opts.budget, opts.format, out)?;
             Ok(Outcome::Ok)
         }
-        Job::FinalState { options, only } => {
-            feedforward::run(&studies, *options, *only, opts.budget, opts.format, out)?;
+        Job::FinalState {
+            options,
+            only,
+            residual,
+        } => {
+            let what = feedforward::Output {
+                only: *only,
+                residual: *residual,
+            };
+            feedforward::run(&studies, *options, what, opts.budget, opts.format, out)?;
             Ok(Outcome::Ok)
         }
         Job::FinalStateTrace(req) => {
@@ -321,6 +332,65 @@ pub fn run(
             sweeps::population_only(&runs, opts, *shard, merge, out, err)
         }
         Job::Sweep { golden } => sweep(studies, opts, golden.as_ref(), out, err),
+    }
+}
+
+/// What a job becomes on benches whose seeks run feedforward alone (`feedback: false`):
+/// the sweep is their final-state table, a trace of PI their feedforward trace; the jobs
+/// that study the loop are refused, naming the bench. `None`: the job as asked.
+fn feedforward_only(
+    studies: &[(String, crate::study::Study)],
+    job: &Job,
+    intersample: Option<usize>,
+) -> Result<Option<Job>, BatchError> {
+    let options = feedforward::Requested {
+        intersample,
+        open_loop: true,
+    };
+    let alone: Vec<&str> = studies
+        .iter()
+        .filter(|(_, s)| !s.feedback())
+        .map(|(id, _)| id.as_str())
+        .collect();
+    let Some(first) = alone.first() else {
+        return Ok(None);
+    };
+    let refuse = |what: &str| {
+        Err(BatchError::Usage(format!(
+            "{first} runs its seeks feedforward alone (feedback: false), but {what} needs the \
+             loop; its seeks are in --final-state, --trace CASE --arch pi --td TD, and --trace \
+             with an fsc --method"
+        )))
+    };
+    match job {
+        Job::Sweep { golden: None } if alone.len() == studies.len() => Ok(Some(Job::FinalState {
+            options,
+            only: None,
+            residual: false,
+        })),
+        Job::Sweep { golden: None } => Err(BatchError::Usage(format!(
+            "{} {} seeks feedforward alone (feedback: false) and the others through the \
+             loop: run them apart, or all with --final-state",
+            alone.join(", "),
+            if alone.len() == 1 {
+                "runs its"
+            } else {
+                "run their"
+            }
+        ))),
+        Job::Sweep { golden: Some(_) } => refuse("--golden"),
+        Job::Trace(t) => Ok(Some(Job::FinalStateTrace(feedforward::TraceRequest {
+            options,
+            method: crate::feedforward::SeekMethod::Paper(t.arch),
+            member: t.case.clone(),
+            value: t.value,
+        }))),
+        Job::Freq { .. } => refuse("--freq"),
+        Job::Population { .. } => refuse("--population"),
+        Job::Loops => refuse("--loops"),
+        Job::Design => refuse("--design"),
+        Job::Adapt(_) => refuse("--adapt"),
+        Job::FinalState { .. } | Job::FinalStateTrace(_) => Ok(None),
     }
 }
 

@@ -106,10 +106,27 @@ pub struct Options {
     pub open_loop: bool,
 }
 
+/// The benchmark's judge: 10 points per sample (its example's simulation grid).
+pub const BENCHMARK_INTERSAMPLE: usize = 10;
+
+impl Options {
+    /// How `study`'s seeks run and are judged when `intersample` and `open_loop` are
+    /// what was asked: feedforward alone when its bench has no loop (`feedback: false`)
+    /// whatever was asked; on the asked grid, else the bench's own when it is finer than
+    /// the samples, else the benchmark's [`BENCHMARK_INTERSAMPLE`].
+    pub fn for_study(study: &Study, intersample: Option<usize>, open_loop: bool) -> Self {
+        let own = study.intersample();
+        Self {
+            intersample: intersample.unwrap_or(if own > 1 { own } else { BENCHMARK_INTERSAMPLE }),
+            open_loop: open_loop || !study.feedback(),
+        }
+    }
+}
+
 impl Default for Options {
     fn default() -> Self {
         Self {
-            intersample: 10,
+            intersample: BENCHMARK_INTERSAMPLE,
             open_loop: true,
         }
     }
@@ -152,7 +169,8 @@ impl<'a> FeedforwardRun<'a> {
     }
 
     /// How many members the run judges: the population's (at loop gain 0 % for
-    /// feedforward alone), or the full-order model alone.
+    /// feedforward alone), else the cases with a physical model, else the full-order
+    /// model alone.
     pub fn judged_count(&self) -> usize {
         match self.study.population() {
             Some(pop) if self.options.open_loop => (0..pop.count)
@@ -163,7 +181,13 @@ impl<'a> FeedforwardRun<'a> {
                 })
                 .count(),
             Some(pop) => pop.count,
-            None => 1,
+            None => self
+                .study
+                .cases()
+                .iter()
+                .filter(|c| c.family.is_some())
+                .count()
+                .max(1),
         }
     }
 
@@ -222,8 +246,9 @@ impl<'a> FeedforwardRun<'a> {
             .unwrap_or_else(|| self.study.family())
     }
 
-    /// The members judged: the population's (at loop gain 0 % for feedforward alone), or
-    /// the full-order model alone.
+    /// The members judged: the population's (at loop gain 0 % for feedforward alone),
+    /// else the cases with a physical model (a case known by its samples only has no
+    /// state to steer nor output between the samples), else the full-order model alone.
     fn judged(&self) -> Result<Vec<Judged>> {
         let (study, fs) = (self.study, self.study.fs());
         let mut out = Vec::new();
@@ -249,26 +274,33 @@ impl<'a> FeedforwardRun<'a> {
             });
             Ok(())
         };
-        match study.population() {
-            Some(pop) => {
-                for i in 0..pop.count {
-                    let loop_gain = pop
-                        .params(i)
-                        .iter()
-                        .find(|(p, _)| *p == ParamId::LoopGainPercent)
-                        .map_or(0.0, |(_, v)| *v);
-                    if self.options.open_loop && loop_gain != 0.0 {
-                        continue;
-                    }
-                    let fam = pop.member_family(i, study.family(), fs)?;
-                    let name = match &pop.variants {
-                        Some(v) => format!("#{i} {}", v.name(i)),
-                        None => format!("member #{i}"),
-                    };
-                    add(name, &fam, loop_gain)?;
+        if let Some(pop) = study.population() {
+            for i in 0..pop.count {
+                let loop_gain = pop
+                    .params(i)
+                    .iter()
+                    .find(|(p, _)| *p == ParamId::LoopGainPercent)
+                    .map_or(0.0, |(_, v)| *v);
+                if self.options.open_loop && loop_gain != 0.0 {
+                    continue;
+                }
+                let fam = pop.member_family(i, study.family(), fs)?;
+                let name = match &pop.variants {
+                    Some(v) => format!("#{i} {}", v.name(i)),
+                    None => format!("member #{i}"),
+                };
+                add(name, &fam, loop_gain)?;
+            }
+        } else {
+            // The cases with a physical model; the full-order model when none has.
+            for case in study.cases() {
+                if let Some(fam) = &case.family {
+                    add(case.name.clone(), fam, 0.0)?;
                 }
             }
-            None => add("full-order model".into(), self.design_family(), 0.0)?,
+            if study.cases().iter().all(|c| c.family.is_none()) {
+                add("full-order model".into(), self.design_family(), 0.0)?;
+            }
         }
         Ok(out)
     }
@@ -373,6 +405,15 @@ impl<'a> FeedforwardRun<'a> {
         let mut res = FeedforwardResult {
             options: self.options,
             members: setup.members.iter().map(|m| m.name.clone()).collect(),
+            not_judged: match study.population() {
+                Some(_) => Vec::new(),
+                None => study
+                    .cases()
+                    .iter()
+                    .filter(|c| c.family.is_none())
+                    .map(|c| c.name.clone())
+                    .collect(),
+            },
             loop_gains: setup.members.iter().map(|m| m.loop_gain).collect(),
             distance: study.distance(),
             band: study.band_width(),
@@ -393,20 +434,72 @@ impl<'a> FeedforwardRun<'a> {
         Ok(res)
     }
 
-    /// One seek, point by point on the judge's grid: `method`'s input of `steps` steps on
-    /// the judged member named `member` (its name, or its `#index`).
+    /// One seek, point by point on the judge's grid, on the judged member named `member`
+    /// (its name, or its `#index`): a final-state method's input of `value` steps (a
+    /// whole number of samples), or PI (CLI through the loop) with the bench's design at
+    /// sweep value `value` (normalized units, on or off the grid).
     ///
-    /// Errors: no such member (the message lists how they are named), or an input the
-    /// method cannot design.
-    pub fn trace(&self, method: FscMethod, member: &str, steps: usize) -> Result<Trace> {
+    /// Errors: no such member (the message lists how they are named), a value the method
+    /// cannot take, CLI without the loop, or an input the method cannot design.
+    pub fn trace(&self, method: SeekMethod, member: &str, value: f64) -> Result<Trace> {
         let setup = self.setup()?;
-        // A case of the bench names the judged member with its plant (the NSS preset's
-        // "full order" is variant #0).
+        let m = self.member(&setup, member)?;
+        let (y, u, verdict) = match method {
+            SeekMethod::Fsc(fsc) => {
+                if !(value.is_finite() && value >= 1.0 && value.fract() == 0.0) {
+                    return Err(Error::Invalid {
+                        what: format!("the steps N of an {} input", fsc.key()),
+                        why: format!("must be a whole number of samples, but is {value}"),
+                    });
+                }
+                let input = self.input(&setup, fsc, value as usize)?;
+                let (y, u) = self.head(m, &setup.full, &input);
+                let verdict = self.judge(m, &setup.full, &input);
+                (y, u, verdict)
+            }
+            SeekMethod::Paper(arch) => {
+                if self.options.open_loop && arch == Arch::Cli {
+                    return Err(Error::Invalid {
+                        what: "the CLI seek feedforward alone".into(),
+                        why: paper::CLI_WITHOUT_LOOP.into(),
+                    });
+                }
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(Error::Invalid {
+                        what: format!("the {} seek's sweep value", arch.name()),
+                        why: format!("must be a positive number, but is {value}"),
+                    });
+                }
+                let len = self.paper_horizon(m, arch)?;
+                let (y, u) = self.paper_head(m, arch, value, len);
+                let verdict = verdict(
+                    &y,
+                    &u,
+                    self.options.intersample,
+                    self.study.distance(),
+                    self.study.band_width(),
+                );
+                (y, u, verdict)
+            }
+        };
+        Ok(Trace {
+            member: m.name.clone(),
+            per_sample: self.options.intersample,
+            y,
+            u,
+            verdict,
+        })
+    }
+
+    /// The judged member named `member`: its name, the first word of it (`#3`), or a
+    /// case of the bench with the same plant (the NSS preset's "full order" is variant
+    /// #0).
+    fn member<'s>(&self, setup: &'s Setup, member: &str) -> Result<&'s Judged> {
         let case = self
             .study
             .case_index(member)
             .map(|i| &self.study.cases()[i].plant);
-        let m = setup
+        setup
             .members
             .iter()
             .find(|m| {
@@ -427,17 +520,7 @@ impl<'a> FeedforwardRun<'a> {
                     },
                     setup.members.first().map_or("", |m| m.name.as_str())
                 ),
-            })?;
-        let input = self.input(&setup, method, steps)?;
-        let (y, u) = self.head(m, &setup.full, &input);
-        let verdict = self.judge(m, &setup.full, &input);
-        Ok(Trace {
-            member: m.name.clone(),
-            per_sample: self.options.intersample,
-            y,
-            u,
-            verdict,
-        })
+            })
     }
 
     /// The head on the judge's grid and the plant input, for member `m` and input `u`

@@ -132,6 +132,9 @@ pub struct FeedforwardResult {
     pub options: Options,
     /// Names of the judged members.
     pub members: Vec<String>,
+    /// The bench's cases left out, known by their samples only (no physical model to
+    /// steer or to judge between the samples).
+    pub not_judged: Vec<String>,
     /// Each judged member's loop-gain error, percent (0 without one).
     pub loop_gains: Vec<f64>,
     /// The move distance and the settle band's half-width, output units.

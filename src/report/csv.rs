@@ -351,3 +351,40 @@ pub fn feedforward_string(reports: &[super::feedforward::FeedforwardReport]) -> 
     drop(w);
     String::from_utf8_lossy(&v).into_owned()
 }
+
+/// The residual vibration's spectra of the final-state seeks, one row per bin of each
+/// best row's worst member: `preset,open_loop,method,steps,member,from_samples,hz,amplitude`
+/// (amplitude in output units, one-sided, rectangular window from the seek time to 10 ms
+/// later).
+pub fn residual_string(reports: &[super::feedforward::FeedforwardReport]) -> String {
+    let mut v = Vec::new();
+    let mut w = writer(&mut v);
+    let _ = w.write_record([
+        "preset",
+        "open_loop",
+        "method",
+        "steps",
+        "member",
+        "from_samples",
+        "hz",
+        "amplitude",
+    ]);
+    for r in reports {
+        for res in &r.residual {
+            for (hz, a) in res.hz.iter().zip(&res.amplitude) {
+                let _ = w.write_record([
+                    r.preset.clone(),
+                    r.open_loop.to_string(),
+                    res.method.clone(),
+                    res.steps.to_string(),
+                    res.member.clone(),
+                    super::num(res.from_samples),
+                    super::num(*hz),
+                    super::num(*a),
+                ]);
+            }
+        }
+    }
+    drop(w);
+    String::from_utf8_lossy(&v).into_owned()
+}

@@ -31,6 +31,8 @@ pub struct FeedforwardReport {
     pub fs: f64,
     /// The judged members.
     pub members: Vec<String>,
+    /// The bench's cases left out: known by their samples only.
+    pub not_judged: Vec<String>,
     /// Each method's best row: shortest worst seek time, overshoot and |u| within limits
     /// (a method with no such row has none).
     pub best: Vec<RowReport>,
@@ -154,6 +156,7 @@ impl FeedforwardReport {
             actuator_limit: limit,
             fs: res.fs,
             members: res.members.clone(),
+            not_judged: res.not_judged.clone(),
             best: SeekMethod::ALL
                 .iter()
                 .filter_map(|&m| res.best(m, limit))

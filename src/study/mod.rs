@@ -99,6 +99,9 @@ pub struct StudyParts {
     pub adapt_draws: Option<Vec<crate::family::Draw>>,
     /// Grid points per sample of the between-sample judge (1: at the samples only).
     pub intersample: usize,
+    /// Whether the seeks run through the loop (`false`: feedforward alone, the bench's
+    /// `feedback: false`).
+    pub feedback: bool,
     /// What the bench's user should be told (multiple roots its coefficients define),
     /// each naming the field it concerns.
     pub warnings: Vec<String>,
@@ -278,6 +281,12 @@ impl Study {
     /// Grid points per sample of the between-sample judge (1: at the samples only).
     pub fn intersample(&self) -> usize {
         self.parts.intersample
+    }
+
+    /// Whether the bench's seeks run through its loop (`false`: feedforward alone,
+    /// `feedback: false` in the bench file).
+    pub fn feedback(&self) -> bool {
+        self.parts.feedback
     }
 
     /// The same bench with its inverses built by another method.

@@ -76,6 +76,9 @@ pub struct Ui {
     pub zoom: Zoom,
     /// The seek screen's lower plot.
     pub signal: Signal,
+    /// Screen 8's seeks run through the loop (else feedforward alone, as the NSS
+    /// benchmark runs them).
+    pub through_loop: bool,
 }
 
 /// The cursor that steps through the seek.
@@ -185,6 +188,7 @@ impl App {
                 color,
                 zoom: Zoom::Off,
                 signal: Signal::U,
+                through_loop: false,
             },
             cursor: Cursor {
                 k: 0,
@@ -294,6 +298,15 @@ impl App {
             } else {
                 format!("warning: {w}")
             });
+        }
+        if !study.feedback() {
+            // The bench's own seeks are the final-state screen's.
+            self.ui.screen = Screen::FinalState;
+            self.status = Some(
+                "feedback: false: this bench's seeks run feedforward alone (screen 8); \
+                 screens 1-7 show the loop its compensator would close"
+                    .into(),
+            );
         }
         self.install(study);
     }

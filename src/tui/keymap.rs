@@ -59,6 +59,8 @@ pub enum Message {
     CycleMethod,
     /// Judge between the samples (10 points per sample) or at them.
     CycleIntersample,
+    /// Screen 8's seeks: feedforward alone, or through the loop.
+    ToggleFeedback,
     /// Open the population's worst member in the seek screen.
     OpenWorst,
     /// The seek screen's settle zoom: off, `e` linear, `log |e|`.
@@ -308,6 +310,12 @@ pub const KEYMAP: &[Binding] = &[
         label: "I",
         message: Message::CycleIntersample,
         help: "judge between the samples (10 per sample) or at them",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('f'), NONE)],
+        label: "f",
+        message: Message::ToggleFeedback,
+        help: "final-state seeks: feedforward alone or through the loop",
     },
     Binding {
         keys: &[(KeyCode::Char('w'), NONE)],

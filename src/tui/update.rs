@@ -104,6 +104,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::PrevScreen => app.ui.screen = app.ui.screen.prev(),
         Message::CycleMethod => cycle_method(app),
         Message::CycleIntersample => cycle_intersample(app),
+        Message::ToggleFeedback => app.toggle_feedback(),
         Message::OpenWorst => open_worst(app),
         Message::Zoom | Message::CycleSignal | Message::Pin | Message::Unpin => {
             seek_view(app, msg);

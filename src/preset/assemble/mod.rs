@@ -196,6 +196,19 @@ pub fn build(b: &Bench) -> R<Study> {
     let intersample = b.intersample.unwrap_or(1);
     crate::lti::sampled::check_points(intersample)
         .map_err(|e| invalid("intersample", e.to_string()))?;
+    if !b.feedback {
+        // Feedforward alone is final-state control's setting: its inputs steer the
+        // continuous model's state.
+        nominal.1.sampled(fs).map_err(|e| {
+            invalid(
+                "feedback",
+                format!(
+                    "false runs the seeks feedforward alone, designed on and judged by the \
+                     plant's continuous model, but {e}"
+                ),
+            )
+        })?;
+    }
     rule(
         "",
         Study::new(StudyParts {
@@ -214,6 +227,7 @@ pub fn build(b: &Bench) -> R<Study> {
             design_space: design::space(b, fs)?,
             adapt_draws,
             intersample,
+            feedback: b.feedback,
             warnings: ctx.warnings.take(),
         }),
     )

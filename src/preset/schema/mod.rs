@@ -67,6 +67,16 @@ pub struct Bench {
     /// cases with a continuous model (1, the default: at the samples only).
     #[serde(default)]
     pub intersample: Option<usize>,
+    /// `false`: the bench's seeks run feedforward alone (`u = u_ff`, the compensator
+    /// left out), as the NSS benchmark's example runs them: its batch job and the bench's
+    /// final-state screen run without the loop, and the jobs that study the loop refuse.
+    /// Needs a continuous plant model. Default `true`.
+    #[serde(default = "feedback_default")]
+    pub feedback: bool,
+}
+
+fn feedback_default() -> bool {
+    true
 }
 
 /// The settle band as a bench file writes it.

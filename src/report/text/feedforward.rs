@@ -141,34 +141,24 @@ pub fn table(r: &FeedforwardReport) -> String {
          rest over the whole move on the rigid body at the row's peak |u| (a band is entered \
          sooner)"
     );
+    if !r.not_judged.is_empty() {
+        let names: Vec<String> = r
+            .not_judged
+            .iter()
+            .map(|n| report::printable(n).into_owned())
+            .collect();
+        let _ = writeln!(
+            s,
+            "not judged (known by their samples only, no continuous model): {}",
+            names.join(", ")
+        );
+    }
     best_rows(&mut s, r);
     let mut all = TextTable::new(header());
     for row in &r.rows {
         all.row(cells(row));
     }
-    if !r.residual.is_empty() {
-        let _ = writeln!(
-            s,
-            "\nresidual vibration of each best row's worst plant, from its seek time to 10 ms \
-             later (largest spectral peaks; every bin in --format json)"
-        );
-        for v in &r.residual {
-            let peaks: Vec<String> = v
-                .peaks
-                .iter()
-                .map(|[f, a]| format!("{} Hz {}", report::fixed(*f, 0), report::magnitude(*a, 4)))
-                .collect();
-            let _ = writeln!(
-                s,
-                "  {} N {} ({}, from {}): {}",
-                v.method,
-                v.steps,
-                report::printable(&v.member),
-                report::fixed(v.from_samples, 1),
-                peaks.join(", ")
-            );
-        }
-    }
+    residuals(&mut s, r);
     let _ = writeln!(s, "\nevery N");
     s.push_str(&all.render(2));
     for k in &r.skipped {
@@ -183,4 +173,79 @@ pub fn table(r: &FeedforwardReport) -> String {
         };
     }
     s
+}
+
+/// The residual vibration of each best row's worst plant: its largest spectral peaks.
+fn residuals(s: &mut String, r: &FeedforwardReport) {
+    if !r.residual.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nresidual vibration of each best row's worst plant, from its seek time to 10 ms \
+         later (largest spectral peaks; every bin in --format json)"
+        );
+        for v in &r.residual {
+            let peaks: Vec<String> = v
+                .peaks
+                .iter()
+                .map(|[f, a]| format!("{} Hz {}", report::fixed(*f, 0), report::magnitude(*a, 4)))
+                .collect();
+            let _ = writeln!(
+                s,
+                "  {} {} {} ({}, from {}): {}",
+                v.method,
+                value_label(&v.method),
+                v.steps,
+                report::printable(&v.member),
+                report::fixed(v.from_samples, 1),
+                if peaks.is_empty() {
+                    "no spectral peak above DC".to_string()
+                } else {
+                    peaks.join(", ")
+                }
+            );
+        }
+    }
+}
+
+/// One preset's residual vibration spectra as text: for each best row's worst member,
+/// every bin (`--final-state --residual`).
+pub fn residual_table(r: &FeedforwardReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{} — residual vibration of each best row's worst plant, {}, from its seek time to \
+         10 ms later: one-sided amplitude spectrum, output units",
+        report::printable(&r.name),
+        if r.open_loop {
+            "feedforward alone"
+        } else {
+            "through the loop"
+        }
+    );
+    for v in &r.residual {
+        let _ = writeln!(
+            s,
+            "\n{} {} {} on {}, from {} samples",
+            v.method,
+            value_label(&v.method),
+            v.steps,
+            report::printable(&v.member),
+            report::fixed(v.from_samples, 1)
+        );
+        let mut t = TextTable::new(vec!["Hz".into(), "amplitude".into()]);
+        for (f, a) in v.hz.iter().zip(&v.amplitude) {
+            t.row(vec![report::fixed(*f, 0), report::magnitude(*a, 4)]);
+        }
+        s.push_str(&t.render(2));
+    }
+    s
+}
+
+/// What a row's value is called: PI's and CLI's sweep value `td`, else the steps `N`.
+fn value_label(method: &str) -> &'static str {
+    if method == "PI" || method == "CLI" {
+        "td"
+    } else {
+        "N"
+    }
 }

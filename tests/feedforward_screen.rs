@@ -1,0 +1,128 @@
+//! Screen 8 on a bench without a loop (`feedback: false`) and on one with a loop: it opens
+//! on the seeks the bench runs, holds what the core computes in the mode on screen, `f`
+//! switches feedforward alone / through the loop where there is a loop and says why not
+//! where there is none, and the residual vibration's spectra are plotted.
+#![cfg(feature = "tui")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+#[path = "support/bench.rs"]
+mod bench;
+use bench::{perform, poll_jobs, update};
+
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use seekbench::{
+    FeedforwardRun,
+    feedforward::Options,
+    preset,
+    tui::{
+        app::{App, PresetEntry, Screen},
+        keymap::{Message, message_for},
+    },
+};
+
+fn app(path: &str, id: &str) -> App {
+    let ron = std::fs::read_to_string(path).unwrap();
+    let entry = PresetEntry {
+        source: preset::Source {
+            id: id.into(),
+            origin: preset::Origin::Builtin,
+            text: ron.clone(),
+            select_move: None,
+        },
+        study: Ok(preset::load_str(&ron).unwrap()),
+    };
+    App::new(vec![entry], true, false)
+}
+
+fn key(a: &mut App, c: char) {
+    let m = message_for(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)).unwrap();
+    if let Some(e) = update(a, m) {
+        perform(a, e);
+    }
+}
+
+/// Ticks, as the run loop sends them, until screen 8's seeks are done.
+fn finish(a: &mut App) {
+    let mut polls = 0;
+    while a.results.as_ref().unwrap().final_state.done().is_none() {
+        if let Some(e) = update(a, Message::Tick) {
+            perform(a, e);
+        }
+        poll_jobs(a);
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        polls += 1;
+        assert!(polls < 30_000, "the final-state run never finished");
+    }
+}
+
+/// What the core computes for the study on screen, in `open_loop` mode.
+fn direct(a: &App, open_loop: bool) -> seekbench::FeedforwardResult {
+    let study = &a.results.as_ref().unwrap().study;
+    FeedforwardRun::new(study, Options::for_study(study, None, open_loop))
+        .and_then(|r| r.run())
+        .unwrap()
+}
+
+#[test]
+fn a_bench_without_a_loop_opens_on_its_seeks_and_says_it_has_no_loop() {
+    let mut a = app("tests/fixtures/feedforward-alone.ron", "feedforward-alone");
+    assert_eq!(a.ui.screen, Screen::FinalState);
+    assert!(a.status.as_deref().unwrap().contains("feedback: false"));
+    finish(&mut a);
+    let shown = a.results.as_ref().unwrap().final_state.done().unwrap();
+    assert!(shown.options.open_loop);
+    assert_eq!(shown.options.intersample, 10);
+    // Asked through the loop, the core still runs this bench feedforward alone.
+    assert_eq!(shown, &direct(&a, false));
+    let screen = bench::screen_text(&a, 140, 45);
+    assert!(
+        screen.contains("final-state control: feedforward alone on 3 members"),
+        "{screen}"
+    );
+    assert!(
+        screen.contains("residual vibration [output units] over f [kHz]"),
+        "{screen}"
+    );
+    key(&mut a, 'f');
+    assert!(!a.ui.through_loop);
+    assert!(
+        a.status.as_deref().unwrap().contains("no loop"),
+        "{:?}",
+        a.status
+    );
+    assert!(a.results.as_ref().unwrap().final_state.done().is_some());
+}
+
+#[test]
+fn f_runs_the_seeks_through_the_loop_and_back() {
+    let mut a = app("presets/wafer-stage.ron", "wafer-stage");
+    key(&mut a, '8');
+    finish(&mut a);
+    assert_eq!(
+        a.results.as_ref().unwrap().final_state.done().unwrap(),
+        &direct(&a, true)
+    );
+    key(&mut a, 'f');
+    assert!(a.ui.through_loop);
+    finish(&mut a);
+    let shown = a.results.as_ref().unwrap().final_state.done().unwrap();
+    assert!(!shown.options.open_loop);
+    assert_eq!(shown, &direct(&a, false));
+    let screen = bench::screen_text(&a, 140, 45);
+    assert!(
+        screen.contains("final-state control: through the loop on 3 members"),
+        "{screen}"
+    );
+    key(&mut a, 'f');
+    finish(&mut a);
+    assert!(
+        a.results
+            .as_ref()
+            .unwrap()
+            .final_state
+            .done()
+            .unwrap()
+            .options
+            .open_loop
+    );
+}
