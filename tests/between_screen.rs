@@ -13,24 +13,12 @@ use seekbench::{
     inverse::Arch,
     preset,
     study::CaseBetween,
-    tui::{
-        app::{App, PresetEntry},
-        keymap::message_for,
-    },
+    tui::{app::App, keymap::message_for},
 };
 
 fn app(id: &str) -> App {
     let (_, text) = preset::BUILTIN.iter().find(|(i, _)| *i == id).unwrap();
-    let entry = PresetEntry {
-        source: preset::Source {
-            id: id.into(),
-            origin: preset::Origin::Builtin,
-            text: (*text).to_string(),
-            select_move: None,
-        },
-        study: Ok(preset::load_str(text).unwrap()),
-    };
-    App::new(vec![entry], true, false)
+    bench::app_of(id, (*text).to_string())
 }
 
 fn key(a: &mut App, c: char, m: KeyModifiers) {

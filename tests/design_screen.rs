@@ -22,16 +22,7 @@ fn app(count: usize) -> App {
     let ron = std::fs::read_to_string("presets/disk-drive.ron")
         .unwrap()
         .replace("count: 1000,", &format!("count: {count},"));
-    let entry = PresetEntry {
-        source: preset::Source {
-            id: "disk-drive".into(),
-            origin: preset::Origin::Builtin,
-            text: ron.clone(),
-            select_move: None,
-        },
-        study: Ok(preset::load_str(&ron).unwrap()),
-    };
-    App::new(vec![entry], true, false)
+    bench::app_of("disk-drive", ron)
 }
 
 fn key(a: &mut App, c: char) {

@@ -13,25 +13,14 @@ use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use seekbench::{
     FeedforwardRun,
     feedforward::Options,
-    preset,
     tui::{
-        app::{App, PresetEntry, Screen},
+        app::{App, Screen},
         keymap::{Message, message_for},
     },
 };
 
 fn app(path: &str, id: &str) -> App {
-    let ron = std::fs::read_to_string(path).unwrap();
-    let entry = PresetEntry {
-        source: preset::Source {
-            id: id.into(),
-            origin: preset::Origin::Builtin,
-            text: ron.clone(),
-            select_move: None,
-        },
-        study: Ok(preset::load_str(&ron).unwrap()),
-    };
-    App::new(vec![entry], true, false)
+    bench::app_of(id, std::fs::read_to_string(path).unwrap())
 }
 
 fn key(a: &mut App, c: char) {

@@ -7,7 +7,7 @@
 use std::cell::RefCell;
 
 use seekbench::tui::{
-    app::App,
+    app::{App, PresetEntry},
     effects,
     jobs::Jobs,
     keymap::Message,
@@ -52,4 +52,19 @@ pub fn screen_text(a: &App, w: u16, h: u16) -> String {
         .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+/// The bench, ASCII and without colour, on one preset given by its id and text.
+pub fn app_of(id: &str, text: String) -> App {
+    let study = seekbench::preset::load_str(&text).expect("the preset loads");
+    let entry = PresetEntry {
+        source: seekbench::preset::Source {
+            id: id.into(),
+            origin: seekbench::preset::Origin::Builtin,
+            text,
+            select_move: None,
+        },
+        study: Ok(study),
+    };
+    App::new(vec![entry], true, false)
 }
