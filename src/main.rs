@@ -117,10 +117,10 @@ struct Cli {
     final_state: bool,
 
     /// Grid points per sample of the between-sample judge. With --final-state (or --trace
-    /// and an fsc method): 10 unless given (1: at the samples only). With a sweep: every
-    /// seek is judged between the samples too, on each case's continuous model, instead
-    /// of the bench's `intersample` (1 unless set). Example: --batch wafer-stage
-    /// --intersample 10
+    /// and an fsc method): the bench's `intersample`, else 10, unless given (1: at the
+    /// samples only). With a sweep or --loops: every seek is judged between the samples
+    /// too, on each case's (each loop's) continuous model, instead of the bench's
+    /// `intersample` (1 unless set). Example: --batch wafer-stage --intersample 10
     #[arg(long, value_name = "M", requires = "batch", value_parser = clap::value_parser!(u64).range(1..=seekbench::limits::MAX_INTERSAMPLE as u64))]
     intersample: Option<u64>,
 
@@ -412,13 +412,12 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
                 && (cli.trace.is_some()
                     || cli.freq.is_some()
                     || cli.population
-                    || cli.loops
                     || cli.design
                     || cli.adapt.is_some()) =>
         {
             Err(
-                "--intersample judges the sweep, --final-state and fsc traces between the \
-                 samples; the other jobs judge at the samples for now"
+                "--intersample judges the sweep, --loops, --final-state and fsc traces \
+                 between the samples; the other jobs judge at the samples for now"
                     .into(),
             )
         }

@@ -681,11 +681,11 @@ fn intersample_judges_the_sweep_between_the_samples_in_every_format() {
     ]);
     assert_eq!(golden.status.code(), Some(2));
     assert!(stderr(&golden).contains("drop --intersample"));
-    let loops = run(&["--batch", "wafer-stage", "--intersample", "10", "--loops"]);
-    assert_eq!(loops.status.code(), Some(2));
+    let design = run(&["--batch", "wafer-stage", "--intersample", "10", "--design"]);
+    assert_eq!(design.status.code(), Some(2));
     assert!(
-        stderr(&loops).contains("the other jobs judge at the samples"),
+        stderr(&design).contains("the other jobs judge at the samples"),
         "{}",
-        stderr(&loops)
+        stderr(&design)
     );
 }

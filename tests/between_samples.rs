@@ -146,3 +146,97 @@ fn a_continuous_model_that_is_not_the_cases_plant_is_not_used_between_the_sample
     }
     assert!(matches!(b.cases[1], CaseBetween::Judged(_)));
 }
+
+/// `seekbench ARGS` as a user runs it: its standard output (the run must succeed).
+fn batch(args: &[&str]) -> String {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn loops_judged_between_the_samples_agree_with_the_final_state_tables_pi_rows() {
+    // `--loops --intersample 10` judges every NSS loop at PI's robust td on the head
+    // between the samples; `--final-state` through the loop runs PI at every td on the
+    // same 54 members by its own simulation and grid. At that td the worst over the
+    // members must be the same, and no loop settles more than a sample sooner than at
+    // the samples (the samples are points of the grid).
+    let table = batch(&["--batch", "nss-hdd@10", "--loops", "--intersample", "10"]);
+    assert!(
+        table.contains("judged between the samples, 10 points per sample"),
+        "{table}"
+    );
+    let td: f64 = table
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("PI at td "))
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{table}"));
+    let header = table
+        .lines()
+        .find(|l| l.trim_start().starts_with("loop "))
+        .unwrap_or_else(|| panic!("{table}"));
+    let pi_col = header.find("PI ta").unwrap_or_else(|| panic!("{header}")) + "PI ta".len();
+    let pi_ta = |l: &str| -> f64 {
+        l[..pi_col]
+            .split_whitespace()
+            .last()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("{l}"))
+    };
+    let members: Vec<f64> = table
+        .lines()
+        .filter(|l| l.trim_start().starts_with("variant #"))
+        .map(pi_ta)
+        .collect();
+    assert_eq!(members.len(), 54);
+    let worst = members.iter().fold(0.0_f64, |a, v| a.max(*v));
+
+    let json: serde_json::Value = serde_json::from_str(&batch(&[
+        "--batch",
+        "nss-hdd@10",
+        "--final-state",
+        "--format",
+        "json",
+    ]))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(json[0]["open_loop"], false);
+    assert_eq!(json[0]["members"].as_array().map(Vec::len), Some(54));
+    let row = json[0]["rows"]
+        .as_array()
+        .and_then(|rows| {
+            rows.iter()
+                .find(|r| r["method"] == "PI" && r["value"].as_f64() == Some(td))
+        })
+        .unwrap_or_else(|| panic!("no PI row at td {td}"));
+    let reference = row["worst"].as_f64().unwrap_or_else(|| panic!("{row}"));
+    assert!(
+        (worst - reference).abs() < 1e-9,
+        "{worst} vs {reference} at td {td}"
+    );
+
+    // At the samples, at the same td, no loop settles later than between them.
+    let sampled = batch(&["--batch", "nss-hdd@10", "--loops"]);
+    if sampled.contains(&format!("PI at td {td} ")) {
+        let at: Vec<f64> = sampled
+            .lines()
+            .filter(|l| l.trim_start().starts_with("variant #"))
+            .map(pi_ta)
+            .collect();
+        for (k, (b, s)) in members.iter().zip(&at).enumerate() {
+            // Settled at sample s: out of the band at s − 1, so on the grid no sooner
+            // than a point past it.
+            assert!(
+                *b >= s - 1.0 + 0.1 - 1e-9,
+                "variant #{k}: {b} between vs {s} at the samples"
+            );
+        }
+    }
+}

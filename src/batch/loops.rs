@@ -2,7 +2,10 @@
 //! stability and margins, and PI against CLI where it counts for a product: at the `td`
 //! that gives each architecture its shortest *worst-case* settle time over all the loops
 //! (a robust choice, not the nominal's optimum), the settle time, overshoot and peak
-//! `|u|` of every loop, and their median and worst.
+//! `|u|` of every loop, and their median and worst. With `--intersample M` (or the
+//! bench's `intersample: M`) each loop with a continuous model is judged on the head
+//! between the samples, the robust `td` chosen on those verdicts; a loop known by its
+//! samples only is judged at them and marked.
 //!
 //! ```text
 //! loop                     stable  GM [dB] @ Hz     PM [deg] @ Hz    MM @ Hz  PI ta  …
@@ -15,9 +18,10 @@ use std::{fmt::Write as _, io::Write};
 use super::{BatchError, io_error};
 use crate::{
     error::Short,
+    family::Family,
     inverse::{Arch, PerArch},
-    lti::{Zpk, margins},
-    seek::{Seek, SettleTime},
+    lti::{Intersample, Zpk, margins},
+    seek::{Seek, SettleTime, settle_time::settle_on_grid},
     study::{CaseLoop, Study},
 };
 
@@ -26,23 +30,71 @@ struct LoopRow {
     name: String,
     cl: Option<CaseLoop>,
     why_not: Option<String>,
+    /// Where the bench judges between the samples: the loop's grid, or why it is judged
+    /// at the samples.
+    grid: Option<Result<Intersample, String>>,
+}
+
+/// One seek as the table gives it: settle time in samples (+∞: never), overshoot in
+/// output units, peak `|u|`; on the grid where the loop has one.
+#[derive(Debug, Clone, Copy)]
+struct Verdict {
+    ta: f64,
+    overshoot: f64,
+    peak_u: f64,
+}
+
+impl Verdict {
+    /// `seek` on `row`'s loop: between the samples where the row has a grid.
+    fn of(study: &Study, row: &LoopRow, seek: &Seek) -> Self {
+        let d = study.distance();
+        let at_samples = Self {
+            ta: samples(seek.settle),
+            overshoot: seek.metrics.overshoot_pct / 100.0 * d.abs(),
+            peak_u: seek.metrics.peak_u,
+        };
+        let Some(Ok(grid)) = &row.grid else {
+            return at_samples;
+        };
+        let y = grid.output(&seek.signals.u);
+        let m = study.intersample();
+        let ta = settle_on_grid(&y, m, d, study.band_width()).unwrap_or(f64::INFINITY);
+        // Overshoot: the furthest the head goes past the target, in the move's direction.
+        let overshoot = y.iter().fold(0.0_f64, |a, v| a.max((v - d) * d.signum()));
+        Self {
+            ta,
+            overshoot,
+            ..at_samples
+        }
+    }
 }
 
 /// The cases' loops and those of members `0..members` of the population.
 fn loops(study: &Study, members: usize) -> Vec<LoopRow> {
     let comp = study.design().compensator();
     let mut out = Vec::new();
-    let mut push = |name: String, plant: crate::error::Result<Zpk>| {
+    let between = study.intersample() > 1;
+    let mut push = |name: String, plant: crate::error::Result<Zpk>, family: Option<&Family>| {
         let (cl, why_not) = match plant.and_then(|p| CaseLoop::new(&p, comp)) {
             Ok(cl) => (Some(cl), None),
             Err(e) => (None, Some(e.to_string())),
         };
-        out.push(LoopRow { name, cl, why_not });
+        let grid = cl
+            .as_ref()
+            .filter(|_| between)
+            .map(|cl| study.grid_for(family, &cl.plant));
+        out.push(LoopRow {
+            name,
+            cl,
+            why_not,
+            grid,
+        });
     };
     for c in study.cases() {
         push(
             crate::report::printable(&c.name).into_owned(),
             Ok(c.plant.clone()),
+            c.family.as_ref(),
         );
     }
     if let Some(pop) = study.population() {
@@ -54,7 +106,10 @@ fn loops(study: &Study, members: usize) -> Vec<LoopRow> {
                 Some(v) => format!("variant #{i} ({})", v.name(i)),
                 None => format!("member #{i}"),
             };
-            push(name, m.plant);
+            let family = between
+                .then(|| pop.member_family(i, study.family(), study.fs()).ok())
+                .flatten();
+            push(name, m.plant, family.as_ref());
         }
     }
     out
@@ -66,16 +121,19 @@ fn samples(t: SettleTime) -> f64 {
 }
 
 /// For each architecture, the sweep value whose worst settle time over the stable loops
-/// is shortest (the longest such value on a tie), and the seeks there.
-fn robust(study: &Study, rows: &[LoopRow], arch: Arch) -> (f64, Vec<Option<Seek>>) {
+/// is shortest (the longest such value on a tie), and the seeks there, judged as the
+/// table gives them ([`Verdict::of`]).
+fn robust(study: &Study, rows: &[LoopRow], arch: Arch) -> (f64, Vec<Option<Verdict>>) {
     let values = study.sweep_values();
+    let stable = |r: &&LoopRow| r.cl.as_ref().is_some_and(|cl| cl.unstable_pole.is_none());
+    let judge =
+        |r: &LoopRow, cl: &CaseLoop, v: f64| Verdict::of(study, r, &study.seek_on(cl, arch, v));
     let mut best: Option<(f64, f64)> = None;
     for &v in values {
         let worst = rows
             .iter()
-            .filter_map(|r| r.cl.as_ref())
-            .filter(|cl| cl.unstable_pole.is_none())
-            .map(|cl| samples(study.seek_on(cl, arch, v).settle))
+            .filter(stable)
+            .filter_map(|r| Some(judge(r, r.cl.as_ref()?, v).ta))
             .fold(0.0_f64, f64::max);
         if best.is_none_or(|(w, _)| worst < w) {
             best = Some((worst, v));
@@ -87,7 +145,7 @@ fn robust(study: &Study, rows: &[LoopRow], arch: Arch) -> (f64, Vec<Option<Seek>
         .map(|r| {
             r.cl.as_ref()
                 .filter(|cl| cl.unstable_pole.is_none())
-                .map(|cl| study.seek_on(cl, arch, v))
+                .map(|cl| judge(r, cl, v))
         })
         .collect();
     (v, seeks)
@@ -121,21 +179,16 @@ fn num(x: f64) -> String {
     }
 }
 
-type Runs = PerArch<(f64, Vec<Option<Seek>>)>;
+type Runs = PerArch<(f64, Vec<Option<Verdict>>)>;
 
 /// Median and worst of settle time, overshoot and peak `|u|` over the stable loops.
-fn summary(o: &mut String, runs: &Runs, unit: f64, d: f64) {
+fn summary(o: &mut String, runs: &Runs, unit: f64) {
     let _ = writeln!(o, "  over the stable loops (median / worst):");
     for a in Arch::ALL {
-        let seeks: Vec<&Seek> = runs[a].1.iter().flatten().collect();
-        let (ta_m, ta_w) = median_worst(seeks.iter().map(|s| samples(s.settle) / unit).collect());
-        let (ov_m, ov_w) = median_worst(
-            seeks
-                .iter()
-                .map(|s| s.metrics.overshoot_pct / 100.0 * d)
-                .collect(),
-        );
-        let (u_m, u_w) = median_worst(seeks.iter().map(|s| s.metrics.peak_u).collect());
+        let seeks: Vec<&Verdict> = runs[a].1.iter().flatten().collect();
+        let (ta_m, ta_w) = median_worst(seeks.iter().map(|s| s.ta / unit).collect());
+        let (ov_m, ov_w) = median_worst(seeks.iter().map(|s| s.overshoot).collect());
+        let (u_m, u_w) = median_worst(seeks.iter().map(|s| s.peak_u).collect());
         let _ = writeln!(
             o,
             "    {:<4} ta {} / {}   overshoot {} / {} (output units)   peak |u| {} / {}",
@@ -151,9 +204,15 @@ fn summary(o: &mut String, runs: &Runs, unit: f64, d: f64) {
 }
 
 /// The work of the run over `rows`: every sweep value and the chosen one, both
-/// architectures, each seek simulated directly.
+/// architectures, each seek simulated directly (and, judged between the samples, its
+/// head computed at M points per sample, each about a loop sample's work).
 fn work(study: &Study, rows: &[LoopRow]) -> f64 {
-    let seeks = (study.sweep_values().len() + 1) as f64;
+    let grid = if study.intersample() > 1 {
+        1.0 + study.intersample() as f64
+    } else {
+        1.0
+    };
+    let seeks = (study.sweep_values().len() + 1) as f64 * grid;
     rows.iter()
         .filter_map(|r| r.cl.as_ref())
         .map(|cl| {
@@ -201,6 +260,38 @@ fn within_budget(
     })
 }
 
+/// The table's first lines: the preset, its loops, how they are judged, and each
+/// architecture's robust sweep value.
+fn intro(o: &mut String, id: &str, study: &Study, count: usize, runs: &Runs) {
+    let unit = study.time_unit();
+    let _ = writeln!(o, "{id} — {}", study.name());
+    let _ = writeln!(
+        o,
+        "  {} loops; band {}; {}; times in units (1 unit = {})",
+        count,
+        study.band_label(),
+        study.design().method_label(),
+        crate::report::samples(unit)
+    );
+    if study.intersample() > 1 {
+        let _ = writeln!(
+            o,
+            "  judged between the samples, {} points per sample, on each loop's continuous \
+             model (settle time, overshoot; the robust value chosen on them)",
+            study.intersample()
+        );
+    }
+    for a in Arch::ALL {
+        let _ = writeln!(
+            o,
+            "  {} at {} {} (the shortest worst-case settle time over the stable loops)",
+            a.name(),
+            study.sweep_of().key(),
+            Short(runs[a].0)
+        );
+    }
+}
+
 /// The table's column header, the loop names `w` wide.
 fn header(o: &mut String, w: usize) {
     let _ = writeln!(
@@ -231,27 +322,9 @@ pub fn print(
     let rows = within_budget(id, study, members, budget)?;
     let fs = study.fs();
     let unit = study.time_unit();
-    let d = study.distance().abs();
     let runs = PerArch::from_fn(|a| robust(study, &rows, a));
     let mut o = String::new();
-    let _ = writeln!(o, "{id} — {}", study.name());
-    let _ = writeln!(
-        o,
-        "  {} loops; band {}; {}; times in units (1 unit = {})",
-        rows.len(),
-        study.band_label(),
-        study.design().method_label(),
-        crate::report::samples(unit)
-    );
-    for a in Arch::ALL {
-        let _ = writeln!(
-            o,
-            "  {} at {} {} (the shortest worst-case settle time over the stable loops)",
-            a.name(),
-            study.sweep_of().key(),
-            Short(runs[a].0)
-        );
-    }
+    intro(&mut o, id, study, rows.len(), &runs);
     let w = rows
         .iter()
         .map(|r| r.name.chars().count())
@@ -284,17 +357,16 @@ pub fn print(
         } else {
             "NO"
         };
-        let cell = |a: Arch, f: &dyn Fn(&Seek) -> f64| {
+        let cell = |a: Arch, f: &dyn Fn(&Verdict) -> f64| {
             runs[a].1[i].as_ref().map_or("-".to_string(), |s| num(f(s)))
         };
-        let ta = |s: &Seek| samples(s.settle) / unit;
+        let ta = |s: &Verdict| s.ta / unit;
         // Overshoot in output units (the benchmark asks for less than 0.5 track).
-        let over = |s: &Seek| s.metrics.overshoot_pct / 100.0 * d;
-        let peak = |s: &Seek| s.metrics.peak_u;
+        let over = |s: &Verdict| s.overshoot;
         let cell_sig = |a: Arch| {
             runs[a].1[i]
                 .as_ref()
-                .map_or("-".to_string(), |s| sig(peak(s)))
+                .map_or("-".to_string(), |s| sig(s.peak_u))
         };
         let modulus = m.modulus.map_or("none".to_string(), |mm| {
             if cl.unstable_pole.is_none() && weakest.is_none_or(|w| mm.value < w.0) {
@@ -317,7 +389,21 @@ pub fn print(
             cell_sig(Arch::Cli),
         );
     }
-    summary(&mut o, &runs, unit, d);
+    summary(&mut o, &runs, unit);
+    let at_samples: Vec<String> = rows
+        .iter()
+        .filter_map(|r| match &r.grid {
+            Some(Err(why)) => Some(format!("{} ({why})", r.name)),
+            _ => None,
+        })
+        .collect();
+    if !at_samples.is_empty() {
+        let _ = writeln!(
+            o,
+            "  judged at the samples only: {}",
+            crate::report::printable(&at_samples.join("; "))
+        );
+    }
     if let Some((value, hz, name)) = weakest {
         let _ = writeln!(
             o,

@@ -288,6 +288,12 @@ pub fn run(
             }
             for (i, (id, study)) in studies.iter().enumerate() {
                 let study = sweeps::with_method(id, study, opts.method, "--loops")?;
+                let study = match opts.intersample {
+                    Some(m) => study
+                        .with_intersample(m)
+                        .map_err(|e| BatchError::core(id, e))?,
+                    None => study,
+                };
                 if i > 0 {
                     out.write_all(b"\n").map_err(io_error)?;
                 }

@@ -14,8 +14,9 @@ use super::{
 };
 use crate::{
     error::Result,
+    family::Family,
     inverse::{Arch, PerArch},
-    lti::Intersample,
+    lti::{Intersample, Zpk},
     seek::settle_time::settle_on_grid,
 };
 
@@ -52,6 +53,43 @@ impl BetweenSamples {
 }
 
 impl Study {
+    /// The grid of [`Study::intersample`] points per sample on which a loop of `plant`
+    /// is judged between the samples, from its physical model `family`; `Err(why)` when
+    /// it is judged at the samples: no continuous model, or one that does not reproduce
+    /// the plant the loop runs (its samples from a held pulse train must be the discrete
+    /// plant's output to 1e-9, else the grid would judge another plant).
+    pub fn grid_for(
+        &self,
+        family: Option<&Family>,
+        plant: &Zpk,
+    ) -> std::result::Result<Intersample, String> {
+        let sampled = match family.map(|f| f.sampled(self.fs())) {
+            None => {
+                return Err("its plant is known by its samples only (no continuous model)".into());
+            }
+            Some(Err(e)) => return Err(e.to_string()),
+            Some(Ok(s)) => s,
+        };
+        let m = self.intersample();
+        let grid = sampled.intersample(m).map_err(|e| e.to_string())?;
+        let u: Vec<f64> = (0..256).map(|k| f64::from(u8::from(k % 7 < 3))).collect();
+        let y = crate::lti::Sections::from_zpk(plant).filter(&u);
+        let fine = grid.output(&u);
+        let scale = y.iter().fold(1e-300_f64, |a, v| a.max(v.abs()));
+        let off = y
+            .iter()
+            .enumerate()
+            .fold(0.0_f64, |a, (k, v)| a.max((fine[k * m] - v).abs()));
+        if off.is_nan() || off > 1e-9 * scale {
+            return Err(format!(
+                "its continuous model does not reproduce its samples (off by {:.1e} of the \
+                 output): judged at the samples",
+                off / scale
+            ));
+        }
+        Ok(grid)
+    }
+
     /// Every seek of `sweep` judged on [`Study::intersample`] points per sample, for the
     /// cases with a continuous model; `None` at one point per sample (the sweep's own
     /// verdicts are then the whole answer).
@@ -74,34 +112,10 @@ impl Study {
     /// Case `i` judged between the samples, or why it cannot be.
     fn case_verdict(&self, i: usize, sweep: &SweepResult) -> Result<CaseBetween> {
         let case = &self.cases()[i];
-        let grid = match case.family.as_ref().map(|f| f.sampled(self.fs())) {
-            None => {
-                return Ok(CaseBetween::AtSamplesOnly(
-                    "its plant is known by its samples only (no continuous model)".into(),
-                ));
-            }
-            Some(Err(e)) => return Ok(CaseBetween::AtSamplesOnly(e.to_string())),
-            Some(Ok(s)) => s.intersample(self.intersample())?,
+        let grid = match self.grid_for(case.family.as_ref(), &case.plant) {
+            Ok(g) => g,
+            Err(why) => return Ok(CaseBetween::AtSamplesOnly(why)),
         };
-        // The continuous model must be the plant the loop runs: its samples, from a
-        // held input, are the discrete plant's output (else the grid would judge
-        // another plant).
-        let u: Vec<f64> = (0..256).map(|k| f64::from(u8::from(k % 7 < 3))).collect();
-        let y = crate::lti::Sections::from_zpk(&case.plant).filter(&u);
-        let fine = grid.output(&u);
-        let m = self.intersample();
-        let scale = y.iter().fold(1e-300_f64, |a, v| a.max(v.abs()));
-        let off = y
-            .iter()
-            .enumerate()
-            .fold(0.0_f64, |a, (k, v)| a.max((fine[k * m] - v).abs()));
-        if off.is_nan() || off > 1e-9 * scale {
-            return Ok(CaseBetween::AtSamplesOnly(format!(
-                "its continuous model does not reproduce its samples (off by {:.1e} of the \
-                 output): judged at the samples",
-                off / scale
-            )));
-        }
         let unstable = sweep.cases.get(i).is_none_or(|c| c.unstable);
         Ok(CaseBetween::Judged(if unstable {
             PerArch::from_fn(|_| vec![None; self.sweep_values().len()])
