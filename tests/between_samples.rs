@@ -240,3 +240,62 @@ fn loops_judged_between_the_samples_agree_with_the_final_state_tables_pi_rows() 
         }
     }
 }
+
+#[test]
+fn population_members_judged_between_the_samples_are_their_seeks_on_the_grid() {
+    // Each member's verdicts on the grid, as the population run gives them, against its
+    // seeks simulated one by one and integrated on its own continuous model.
+    let m = 10;
+    let study = preset::load_builtin("nss-hdd@10")
+        .unwrap_or_else(|e| panic!("{e:?}"))
+        .with_intersample(m)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let pop = study.population().unwrap_or_else(|| panic!("a population"));
+    let values = study.sweep_values();
+    let at = values.len() - 1;
+    let run = seekbench::PopulationRun::new(&study, pop);
+    let members = run.members(0..54, at);
+    let mut judged = 0;
+    for (i, r) in members.iter().enumerate().step_by(7) {
+        let b = r
+            .between
+            .as_ref()
+            .unwrap_or_else(|| panic!("member {i} judged"))
+            .as_ref()
+            .unwrap_or_else(|why| panic!("member {i}: {why}"));
+        let plant = pop
+            .member(i, study.family(), study.fs())
+            .plant
+            .unwrap_or_else(|e| panic!("{e}"));
+        let cl = seekbench::study::CaseLoop::new(&plant, study.design().compensator())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let grid = pop
+            .member_family(i, study.family(), study.fs())
+            .and_then(|f| f.sampled(study.fs()))
+            .and_then(|s| s.intersample(m))
+            .unwrap_or_else(|e| panic!("{e}"));
+        for a in Arch::ALL {
+            let direct: Vec<Option<f64>> = values
+                .iter()
+                .map(|&v| {
+                    let s = study.seek_on(&cl, a, v);
+                    settle_on_grid(
+                        &grid.output(&s.signals.u),
+                        m,
+                        study.distance(),
+                        study.band_width(),
+                    )
+                })
+                .collect();
+            let min = direct.iter().flatten().copied().reduce(f64::min);
+            assert_eq!(b.min[a], min, "member {i} {a:?}");
+            assert_eq!(b.at_value[a], direct[at], "member {i} {a:?}");
+            judged += 1;
+        }
+    }
+    assert_eq!(judged, 16);
+    let summary = seekbench::PopulationResult::from_members(values[at], members);
+    let between = summary.between.unwrap_or_else(|| panic!("judged"));
+    assert_eq!(between.per_sample, Some(m));
+    assert_eq!(between.min_stats.pi.count, 54);
+}

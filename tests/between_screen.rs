@@ -85,3 +85,46 @@ fn a_discrete_bench_says_it_has_nothing_to_judge_between_the_samples() {
     );
     assert!(text(&a, 120, 40).contains("at the samples only"));
 }
+
+#[test]
+fn the_population_screen_gives_its_members_between_the_samples() {
+    // The NSS preset's 54 loops, judged between the samples (`I`) on screen 5: the
+    // summary's worst on the grid is the core's.
+    let src = preset::expand(preset::builtin())
+        .into_iter()
+        .find(|s| s.id == "nss-hdd@10")
+        .unwrap();
+    let study = src.load();
+    let mut a = App::new(
+        vec![seekbench::tui::app::PresetEntry { source: src, study }],
+        true,
+        false,
+    );
+    key(&mut a, 'I', KeyModifiers::SHIFT);
+    key(&mut a, '5', KeyModifiers::NONE);
+    let mut polls = 0;
+    while a.results.as_ref().unwrap().population.done().is_none() {
+        bench::poll_jobs(&mut a);
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        polls += 1;
+        assert!(polls < 30_000, "the population never finished");
+    }
+    let pop = &a
+        .results
+        .as_ref()
+        .unwrap()
+        .population
+        .done()
+        .unwrap()
+        .result;
+    let b = pop.between.as_ref().expect("judged between the samples");
+    assert_eq!(b.per_sample, Some(10));
+    assert_eq!(b.min_stats.pi.count, 54);
+    let worst = b.min_stats.pi.worst.unwrap();
+    let screen = text(&a, 140, 45);
+    assert!(
+        screen.contains("between the samples (10/smp, 54 members)")
+            && screen.contains(&format!("PI {worst:.1}")),
+        "{screen}"
+    );
+}

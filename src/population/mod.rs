@@ -18,7 +18,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-pub use stats::{ArchStats, Comparison};
+pub use stats::{ArchStats, Comparison, GridStats};
 
 use crate::{
     error::Error,
@@ -56,6 +56,22 @@ pub struct MemberResult {
     pub min: PerArch<SettleTime>,
     /// `ta` at the chosen sweep value per architecture.
     pub at_value: PerArch<SettleTime>,
+    /// Judged between the samples too (the bench's `intersample` above 1): the member's
+    /// verdicts on the grid, or why it is judged at the samples only; `None` at one
+    /// point per sample, or for a member that was not swept.
+    pub between: Option<Result<MemberBetween, String>>,
+}
+
+/// A member judged on the head between the samples: per architecture, settle times in
+/// samples on the grid (`None`: never settles).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MemberBetween {
+    /// Grid points per sample.
+    pub per_sample: usize,
+    /// The shortest over the sweep.
+    pub min: PerArch<Option<f64>>,
+    /// At the chosen sweep value.
+    pub at_value: PerArch<Option<f64>>,
 }
 
 /// The population's results.
@@ -71,6 +87,22 @@ pub struct PopulationResult {
     pub value_stats: PerArch<ArchStats>,
     /// CLI's minimum `ta` against PI's.
     pub cli_vs_pi: Comparison,
+    /// The members judged between the samples too, if the run judged them.
+    pub between: Option<PopulationBetween>,
+}
+
+/// A population's settle times judged between the samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PopulationBetween {
+    /// Grid points per sample (`None`: no member could be judged between the samples).
+    pub per_sample: Option<usize>,
+    /// Swept members judged at the samples only (no continuous model, or one that is
+    /// not their plant), and the first one's reason.
+    pub at_samples_only: (usize, Option<String>),
+    /// Statistics of the minimum `ta` over the judged members.
+    pub min_stats: PerArch<GridStats>,
+    /// Statistics of `ta` at the run's value.
+    pub value_stats: PerArch<GridStats>,
 }
 
 impl PopulationResult {
@@ -108,13 +140,39 @@ impl PopulationResult {
         for m in &members {
             cli_vs_pi.count((m.status == MemberStatus::Swept).then_some((m.min.pi, m.min.cli)));
         }
+        let between = Self::summarize_between(&members);
         Self {
             value,
             members,
             min_stats,
             value_stats,
             cli_vs_pi,
+            between,
         }
+    }
+
+    fn summarize_between(members: &[MemberResult]) -> Option<PopulationBetween> {
+        let judged: Vec<&MemberBetween> = members
+            .iter()
+            .filter_map(|m| m.between.as_ref()?.as_ref().ok())
+            .collect();
+        let refused: Vec<&String> = members
+            .iter()
+            .filter_map(|m| m.between.as_ref()?.as_ref().err())
+            .collect();
+        if judged.is_empty() && refused.is_empty() {
+            return None;
+        }
+        let per_sample = judged.first().map(|m| m.per_sample);
+        let stats = |f: &dyn Fn(&MemberBetween) -> PerArch<Option<f64>>| {
+            PerArch::from_fn(|a| GridStats::of(&judged.iter().map(|m| f(m)[a]).collect::<Vec<_>>()))
+        };
+        Some(PopulationBetween {
+            per_sample,
+            at_samples_only: (refused.len(), refused.first().map(|s| (*s).clone())),
+            min_stats: stats(&|m| m.min),
+            value_stats: stats(&|m| m.at_value),
+        })
     }
 }
 
@@ -332,6 +390,7 @@ impl<'a> PopulationRun<'a> {
             status: MemberStatus::Swept,
             min: never,
             at_value: never,
+            between: None,
         };
         let cl = match stable_loop(member.plant, s.design().compensator()) {
             Ok(cl) => cl,
@@ -341,13 +400,39 @@ impl<'a> PopulationRun<'a> {
             }
         };
         let horizon = s.horizon(&cl, sh.longest);
+        let before = ws.work();
         let ta = s.sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
         // NotSettled sorts above every settle time, so the minimum is the best settled one.
         out.min = ta
             .as_ref()
             .map(|t| t.iter().copied().min().unwrap_or(SettleTime::NotSettled));
         out.at_value = ta.map(|t| t.get(sh.index).copied().unwrap_or(SettleTime::NotSettled));
+        if s.intersample() > 1 {
+            // The judge between the samples costs about M sampled sweeps (9.8-12x at
+            // M = 10 on the shipped presets, docs/benchmarks.md).
+            ws.add_work((ws.work() - before).saturating_mul(s.intersample() as u64));
+            out.between = Some(self.between(&cl, index, sh.index));
+        }
         out
+    }
+
+    /// Member `index`'s loop `cl` judged between the samples, or why it is judged at
+    /// them only; `at` is the chosen sweep value's index.
+    fn between(&self, cl: &CaseLoop, index: usize, at: usize) -> Result<MemberBetween, String> {
+        let s = self.study;
+        let family = self.pop.member_family(index, s.family(), s.fs()).ok();
+        let grid = s.grid_for(family.as_ref(), &cl.plant)?;
+        let t = s.loop_between(cl, &grid);
+        Ok(MemberBetween {
+            per_sample: s.intersample(),
+            min: t.as_ref().map(|v| {
+                v.iter()
+                    .flatten()
+                    .copied()
+                    .fold(None, |a: Option<f64>, x| Some(a.map_or(x, |a| a.min(x))))
+            }),
+            at_value: t.map(|v| v.get(at).copied().flatten()),
+        })
     }
 }
 

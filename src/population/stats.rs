@@ -99,3 +99,48 @@ mod tests {
         assert_eq!((c.better, c.equal, c.worse, c.not_compared), (1, 1, 0, 1));
     }
 }
+
+/// Summary of one architecture's settle times judged between the samples (samples on
+/// the grid, `None`: never settles, counted as +∞).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridStats {
+    /// Members that settle.
+    pub settled: usize,
+    /// Members judged.
+    pub count: usize,
+    /// Mean over the settled members, samples.
+    pub mean_settled: Option<f64>,
+    /// Median (nearest rank; `None`: not settled).
+    pub median: Option<f64>,
+    /// 95th percentile (nearest rank).
+    pub p95: Option<f64>,
+    /// Worst member.
+    pub worst: Option<f64>,
+}
+
+impl GridStats {
+    /// Statistics of a list of settle times on the grid.
+    pub fn of(values: &[Option<f64>]) -> Self {
+        let mut v: Vec<f64> = values.iter().map(|t| t.unwrap_or(f64::INFINITY)).collect();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let finite = |x: f64| x.is_finite().then_some(x);
+        let rank = |p: f64| -> Option<f64> {
+            if n == 0 {
+                return None;
+            }
+            let r = ((p * n as f64).ceil() as usize).clamp(1, n);
+            finite(v[r - 1])
+        };
+        let settled: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        Self {
+            settled: settled.len(),
+            count: n,
+            mean_settled: (!settled.is_empty())
+                .then(|| settled.iter().sum::<f64>() / settled.len() as f64),
+            median: rank(0.5),
+            p95: rank(0.95),
+            worst: v.last().copied().and_then(finite),
+        }
+    }
+}

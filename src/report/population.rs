@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::{
     family::Population,
     inverse::{Arch, PerArch},
-    population::{ArchStats, MemberStatus, PopulationResult},
+    population::{ArchStats, GridStats, MemberStatus, PopulationBetween, PopulationResult},
     seek::SettleTime,
 };
 
@@ -35,6 +35,74 @@ pub struct PopulationReport {
     /// Every member (with `--population`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub members: Option<Vec<MemberReport>>,
+    /// The members judged between the samples too (`intersample` above 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub between: Option<PopulationBetweenReport>,
+}
+
+/// A population judged between the samples: the members with a continuous model that is
+/// their plant, on the grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PopulationBetweenReport {
+    /// Grid points per sample (`null`: no member could be judged).
+    pub per_sample: Option<usize>,
+    /// Members judged between the samples.
+    pub judged: usize,
+    /// Swept members judged at the samples only, and why (the first one's reason).
+    pub at_samples_only: usize,
+    /// See `at_samples_only`.
+    pub why: Option<String>,
+    /// PI then CLI: statistics of the minimum `ta` over the sweep, on the grid.
+    pub min_ta: PerArch<GridStatsReport>,
+    /// PI then CLI: statistics of `ta` at `td`, on the grid.
+    pub ta_at_td: PerArch<GridStatsReport>,
+}
+
+/// Statistics of one architecture on the grid; `null` settle figures mean "not settled".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridStatsReport {
+    /// `"pi"` or `"cli"`.
+    pub arch: String,
+    /// Fraction of the judged members that settle.
+    pub settled_fraction: f64,
+    /// Mean over the settled members, normalized units.
+    pub mean_settled: Option<f64>,
+    /// Median, samples (a grid point: a multiple of 1/M).
+    pub median_samples: Option<f64>,
+    /// 95th percentile, samples.
+    pub p95_samples: Option<f64>,
+    /// Worst member, samples.
+    pub worst_samples: Option<f64>,
+}
+
+impl GridStatsReport {
+    fn new(arch: Arch, s: &GridStats, unit: f64) -> Self {
+        Self {
+            arch: arch.key().to_string(),
+            settled_fraction: s.settled as f64 / s.count.max(1) as f64,
+            mean_settled: s.mean_settled.map(|m| m / unit),
+            median_samples: s.median,
+            p95_samples: s.p95,
+            worst_samples: s.worst,
+        }
+    }
+}
+
+impl PopulationBetweenReport {
+    fn new(b: &PopulationBetween, unit: f64) -> Self {
+        let stats = |st: &PerArch<GridStats>| {
+            st.as_ref()
+                .map_with(|a, s| GridStatsReport::new(a, s, unit))
+        };
+        Self {
+            per_sample: b.per_sample,
+            judged: b.min_stats.pi.count,
+            at_samples_only: b.at_samples_only.0,
+            why: b.at_samples_only.1.clone(),
+            min_ta: stats(&b.min_stats),
+            ta_at_td: stats(&b.value_stats),
+        }
+    }
 }
 
 /// Statistics of one architecture; `null` settle figures mean "not settled" (members
@@ -136,6 +204,10 @@ impl PopulationReport {
             cli_equal: c.equal as f64 / n,
             cli_worse: c.worse as f64 / n,
             troubled,
+            between: r
+                .between
+                .as_ref()
+                .map(|b| PopulationBetweenReport::new(b, unit)),
             members: with_members.then(|| {
                 r.members
                     .iter()

@@ -149,6 +149,8 @@ impl ShardMember {
             },
             min: self.min.map(SettleTime::from),
             at_value: self.at_value.map(SettleTime::from),
+            // Shards are judged at the samples (`--shard` refuses `--intersample`).
+            between: None,
         }
     }
 }

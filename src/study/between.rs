@@ -9,7 +9,7 @@
 //! says so.
 
 use super::{
-    Study, SweepResult,
+    CaseLoop, Study, SweepResult,
     convolution::{Taps, settle_and_edge_by_convolution, suffix_envelope_into},
 };
 use crate::{
@@ -120,12 +120,13 @@ impl Study {
         Ok(CaseBetween::Judged(if unstable {
             PerArch::from_fn(|_| vec![None; self.sweep_values().len()])
         } else {
-            self.case_between(i, &grid)?
+            self.loop_between(&self.case_loop(i)?, &grid)
         }))
     }
 
-    /// One case's seeks, both architectures, every sweep value, on `grid`: by the
-    /// sweep's shortcut where it can decide, else directly.
+    /// The seeks of a loop `cl` (a case's, or a population member's), both
+    /// architectures, every sweep value, judged on `grid`: by the sweep's shortcut where
+    /// it can decide, else directly.
     ///
     /// Every system from `yd` to the continuous head is linear and starts at rest, so
     /// the head at `t = k + j/M` for any trajectory is its increments convolved with the
@@ -135,10 +136,13 @@ impl Study {
     /// estimate adds the measured difference between phase 0 and the loop's own step
     /// response. A seek the scan cannot decide, or on a horizon the cap cut short, is
     /// simulated and integrated directly.
-    fn case_between(&self, i: usize, grid: &Intersample) -> Result<PerArch<Vec<Option<f64>>>> {
-        let cl = self.case_loop(i)?;
+    pub(crate) fn loop_between(
+        &self,
+        cl: &CaseLoop,
+        grid: &Intersample,
+    ) -> PerArch<Vec<Option<f64>>> {
         let trajectories = self.trajectories();
-        let horizon = self.horizon(&cl, super::longest(&trajectories));
+        let horizon = self.horizon(cl, super::longest(&trajectories));
         let n = horizon.samples;
         let inputs = self.step_inputs(n);
         let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
@@ -177,7 +181,7 @@ impl Study {
                 })
                 .collect();
             let directly = |v: f64| {
-                let s = self.seek_on(&cl, arch, v);
+                let s = self.seek_on(cl, arch, v);
                 settle_on_grid(&grid.output(&s.signals.u), m, target, half)
             };
             self.sweep_values()
@@ -214,7 +218,7 @@ impl Study {
                 })
                 .collect()
         };
-        Ok(PerArch::from_fn(judge))
+        PerArch::from_fn(judge)
     }
 
     /// [`Study::between_samples`] with every seek simulated and integrated directly (the

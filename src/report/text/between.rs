@@ -76,3 +76,53 @@ pub(super) fn between_section(o: &mut String, p: &PresetReport) {
         o.push_str(&t.render(4));
     }
 }
+
+/// The population judged between the samples: the same statistics as at the samples,
+/// on the grid (nothing when judged at the samples only).
+pub(super) fn population_section(o: &mut String, p: &crate::report::population::PopulationReport) {
+    let Some(b) = &p.between else {
+        return;
+    };
+    let Some(m) = b.per_sample else {
+        let _ = writeln!(
+            o,
+            "  between the samples: none of the {} swept members could be judged there: {}",
+            b.at_samples_only,
+            printable(b.why.as_deref().unwrap_or(""))
+        );
+        return;
+    };
+    let _ = writeln!(
+        o,
+        "  judged between the samples, {m} points per sample, on {} members' continuous \
+         models (ta in samples on the grid; never settled counts as +inf):",
+        b.judged
+    );
+    if b.at_samples_only > 0 {
+        let _ = writeln!(
+            o,
+            "    {} member(s) at the samples only: {}",
+            b.at_samples_only,
+            printable(b.why.as_deref().unwrap_or(""))
+        );
+    }
+    let ta = |v: Option<f64>| v.map_or_else(|| "not settled".to_string(), |t| fixed(t, 1));
+    let mut t = TextTable::new(
+        ["", "arch", "settled", "median", "95th pct", "worst"]
+            .map(String::from)
+            .to_vec(),
+    );
+    for (what, stats) in [("minimum ta", &b.min_ta), ("ta at td", &b.ta_at_td)] {
+        for s in stats.values() {
+            t.row(vec![
+                what.to_string(),
+                s.arch.to_uppercase(),
+                format!("{:.1} %", 100.0 * s.settled_fraction),
+                ta(s.median_samples),
+                ta(s.p95_samples),
+                ta(s.worst_samples),
+            ]);
+        }
+    }
+    o.push_str(&t.render(4));
+}

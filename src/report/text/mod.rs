@@ -459,6 +459,7 @@ pub fn render_population(
         100.0 * p.cli_equal,
         100.0 * p.cli_worse
     );
+    between::population_section(&mut o, p);
     troubled_section(&mut o, p);
     o
 }

@@ -49,8 +49,10 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             .render(area, buf);
         return;
     };
-    // The summary's five lines, and a row for each that wraps at this width.
-    let info_rows = if area.width < 70 { 9 } else { 7 };
+    // The summary's five lines (six judged between the samples), and a row for each
+    // that wraps at this width.
+    let extra = u16::from(pop.between.is_some());
+    let info_rows = if area.width < 70 { 9 } else { 7 } + extra;
     let [hist, info] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(info_rows)]).areas(area);
     let [left, right] =
@@ -251,7 +253,7 @@ fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: 
     let c = &pop.cli_vs_pi;
     let troubled = pop.troubled();
     let worst_pi = pop.worst(Arch::Pi).map(|m| m.index);
-    let lines = vec![
+    let mut lines = vec![
         Line::raw(format!(
             "{} members; settled PI {:.1} %, CLI {:.1} %",
             pop.members.len(),
@@ -271,6 +273,11 @@ fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: 
             ta_text(pop.value_stats.pi.median, unit),
             ta_text(pop.value_stats.cli.median, unit)
         )),
+    ];
+    if let Some(line) = between_line(pop) {
+        lines.push(Line::raw(line));
+    }
+    lines.extend([
         Line::from(vec![
             Span::styled("w", ctx.theme.key()),
             Span::raw(format!(
@@ -286,9 +293,34 @@ fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: 
             "M median, 95 95th percentile, n/s never settles",
             ctx.theme.dim(),
         ),
-    ];
+    ]);
     Paragraph::new(lines)
         .wrap(Wrap { trim: true })
         .block(ctx.block("population summary"))
         .render(area, buf);
+}
+
+/// The population judged between the samples (`I`): the worst minimum `ta` of each
+/// architecture on the grid, beside the samples' own.
+fn between_line(pop: &PopulationResult) -> Option<String> {
+    let b = pop.between.as_ref()?;
+    let Some(m) = b.per_sample else {
+        return Some(format!(
+            "between the samples: no member judged ({} at the samples only)",
+            b.at_samples_only.0
+        ));
+    };
+    let t = |v: Option<f64>| v.map_or_else(|| "n/s".to_string(), |t| format!("{t:.1}"));
+    let k = |v: SettleTime| {
+        v.samples()
+            .map_or_else(|| "n/s".to_string(), |k| k.to_string())
+    };
+    Some(format!(
+        "between the samples ({m}/smp, {} members): worst min ta PI {}, CLI {} smp (at them {}, {})",
+        b.min_stats.pi.count,
+        t(b.min_stats.pi.worst),
+        t(b.min_stats.cli.worst),
+        k(pop.min_stats.pi.worst),
+        k(pop.min_stats.cli.worst),
+    ))
 }
