@@ -323,3 +323,18 @@ fn a_vt100_gets_the_ascii_bench_without_colour() {
         t.assert_restored("0");
     }
 }
+
+/// A bench whose seeks run feedforward alone opens on the final-state screen, and its
+/// seeks run with no key pressed (the run loop starts the screen's work by itself).
+#[test]
+fn a_bench_without_a_loop_opens_on_its_final_state_seeks() {
+    if !tmux_here() {
+        return;
+    }
+    let t = Tmux::new("feedforward-alone");
+    t.start("tests/fixtures/feedforward-alone.ron");
+    let p = t.wait_all(&["final-state control: feedforward alone on 3 members", "fsc-robust"]);
+    assert!(p.contains("8 FSC"), "{p}");
+    t.keys(&["q"]);
+    t.assert_restored("0");
+}

@@ -238,6 +238,12 @@ where
             }
             None => {}
         }
+        // The screen on view may need work no key asked for: a bench that opens on the
+        // final-state screen (`feedback: false`), or one opened there with `o`.
+        if app.ui.screen.has_work() && !app.is_busy() {
+            effects::perform(app, &mut jobs, update::Effect::ScreenWork);
+            dirty |= app.is_busy();
+        }
         let before = app.status.clone();
         if app.poll_jobs(&mut jobs) {
             app.log_status(before.as_deref());

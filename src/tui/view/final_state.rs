@@ -47,15 +47,16 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         let plot_rows = (area.height / 3).clamp(8, 16);
         let [top, bottom] =
             Layout::vertical([Constraint::Min(0), Constraint::Length(plot_rows)]).areas(area);
-        rows(ctx, &report, top, buf);
+        rows(ctx, &report, r.study.feedback(), top, buf);
         spectra(ctx, &report, r.study.fs(), bottom, buf);
     } else {
-        rows(ctx, &report, area, buf);
+        rows(ctx, &report, r.study.feedback(), area, buf);
     }
 }
 
-/// The table, as far as it fits, with a pointer to the batch job for the rest.
-fn rows(ctx: &Ctx<'_>, report: &FeedforwardReport, area: Rect, buf: &mut Buffer) {
+/// The table, as far as it fits, with a pointer to the batch job for the rest (and, on
+/// a bench with a loop, to `f` for the other mode).
+fn rows(ctx: &Ctx<'_>, report: &FeedforwardReport, has_loop: bool, area: Rect, buf: &mut Buffer) {
     // The bench's name is on the header bar, the column legend in docs/formats.md.
     let text = table(report);
     let mut lines: Vec<Line<'_>> = text
@@ -79,11 +80,15 @@ fn rows(ctx: &Ctx<'_>, report: &FeedforwardReport, area: Rect, buf: &mut Buffer)
         )));
     }
     let title = format!(
-        "final-state control: {} on {} members, judged at {} points per sample; f: {}",
+        "final-state control: {} on {} members, judged at {} points per sample{}",
         mode(report.open_loop),
         report.members.len(),
         report.intersample,
-        mode(!report.open_loop),
+        if has_loop {
+            format!("; f: {}", mode(!report.open_loop))
+        } else {
+            " (feedback: false)".to_string()
+        },
     );
     Paragraph::new(ctx.clip(lines, area.width.saturating_sub(2)))
         .block(ctx.block(title))
