@@ -333,7 +333,10 @@ fn a_bench_without_a_loop_opens_on_its_final_state_seeks() {
     }
     let t = Tmux::new("feedforward-alone");
     t.start("tests/fixtures/feedforward-alone.ron");
-    let p = t.wait_all(&["final-state control: feedforward alone on 3 members", "fsc-robust"]);
+    let p = t.wait_all(&[
+        "final-state control: feedforward alone on 3 members",
+        "fsc-robust",
+    ]);
     assert!(p.contains("8 FSC"), "{p}");
     t.keys(&["q"]);
     t.assert_restored("0");
