@@ -90,25 +90,14 @@ fn a_discrete_bench_says_it_has_nothing_to_judge_between_the_samples() {
 fn the_population_screen_gives_its_members_between_the_samples() {
     // The NSS preset's 54 loops, judged between the samples (`I`) on screen 5: the
     // summary's worst on the grid is the core's.
-    let src = preset::expand(preset::builtin())
-        .into_iter()
-        .find(|s| s.id == "nss-hdd@10")
-        .unwrap();
-    let study = src.load();
-    let mut a = App::new(
-        vec![seekbench::tui::app::PresetEntry { source: src, study }],
-        true,
-        false,
-    );
+    let mut a = bench::app_on_move("nss-hdd@10");
     key(&mut a, 'I', KeyModifiers::SHIFT);
     key(&mut a, '5', KeyModifiers::NONE);
-    let mut polls = 0;
-    while a.results.as_ref().unwrap().population.done().is_none() {
-        bench::poll_jobs(&mut a);
-        std::thread::sleep(std::time::Duration::from_millis(10));
-        polls += 1;
-        assert!(polls < 30_000, "the population never finished");
-    }
+    bench::wait_until(&mut a, "the population", |a| {
+        a.results
+            .as_ref()
+            .is_some_and(|r| r.population.done().is_some())
+    });
     let pop = &a
         .results
         .as_ref()

@@ -5,14 +5,13 @@
 
 #[path = "support/bench.rs"]
 mod bench;
-use bench::{JOBS, perform, poll_jobs, update};
+use bench::{JOBS, perform, update};
 
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use seekbench::{
     inverse::Arch,
-    preset,
     tui::{
-        app::{App, PresetEntry, Screen},
+        app::{App, Screen},
         keymap::message_for,
     },
 };
@@ -72,13 +71,11 @@ fn a_large_design_runs_in_the_background_and_a_new_band_cancels_it() {
     // A new band drops the running design and starts one for the new band.
     key(&mut a, '}');
     let band = a.results.as_ref().unwrap().study.band();
-    let mut polls = 0;
-    while a.results.as_ref().unwrap().design.done().is_none() {
-        poll_jobs(&mut a);
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        polls += 1;
-        assert!(polls < 30_000, "the design never finished");
-    }
+    bench::wait_until(&mut a, "the design", |a| {
+        a.results
+            .as_ref()
+            .is_some_and(|r| r.design.done().is_some())
+    });
     let r = a.results.as_ref().unwrap();
     let d = r.design.done().unwrap();
     assert_eq!(d.members, 1000);
@@ -160,12 +157,7 @@ fn a_population_member_opened_as_a_case_shows_its_truth_on_the_adapt_screen() {
 
 /// The bench on the NSS benchmark's 10-track move.
 fn nss() -> App {
-    let src = preset::expand(preset::builtin())
-        .into_iter()
-        .find(|s| s.id == "nss-hdd@10")
-        .unwrap();
-    let study = src.load();
-    App::new(vec![PresetEntry { source: src, study }], true, false)
+    bench::app_on_move("nss-hdd@10")
 }
 
 #[test]
@@ -177,13 +169,11 @@ fn key_8_shows_final_state_control_as_the_batch_computes_it() {
         a.is_busy() && text(&a, 100, 30).contains("Designing fsc, fsc-shaped and fsc-robust"),
         "it runs on a thread, the bench live"
     );
-    let mut polls = 0;
-    while a.results.as_ref().unwrap().final_state.done().is_none() {
-        poll_jobs(&mut a);
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        polls += 1;
-        assert!(polls < 30_000, "the final-state run never finished");
-    }
+    bench::wait_until(&mut a, "the final-state run", |a| {
+        a.results
+            .as_ref()
+            .is_some_and(|r| r.final_state.done().is_some())
+    });
     let r = a.results.as_ref().unwrap();
     let shown = r.final_state.done().unwrap();
     let direct = seekbench::FeedforwardRun::new(

@@ -7,7 +7,7 @@
 
 #[path = "support/bench.rs"]
 mod bench;
-use bench::{perform, poll_jobs, update};
+use bench::{perform, update};
 
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use seekbench::{
@@ -15,7 +15,7 @@ use seekbench::{
     feedforward::Options,
     tui::{
         app::{App, Screen},
-        keymap::{Message, message_for},
+        keymap::message_for,
     },
 };
 
@@ -32,16 +32,11 @@ fn key(a: &mut App, c: char) {
 
 /// Ticks, as the run loop sends them, until screen 8's seeks are done.
 fn finish(a: &mut App) {
-    let mut polls = 0;
-    while a.results.as_ref().unwrap().final_state.done().is_none() {
-        if let Some(e) = update(a, Message::Tick) {
-            perform(a, e);
-        }
-        poll_jobs(a);
-        std::thread::sleep(std::time::Duration::from_millis(10));
-        polls += 1;
-        assert!(polls < 30_000, "the final-state run never finished");
-    }
+    bench::wait_until(a, "the final-state run", |a| {
+        a.results
+            .as_ref()
+            .is_some_and(|r| r.final_state.done().is_some())
+    });
 }
 
 /// What the core computes for the study on screen, in `open_loop` mode.

@@ -68,3 +68,29 @@ pub fn app_of(id: &str, text: String) -> App {
     };
     App::new(vec![entry], true, false)
 }
+
+/// The bench on one move of a built-in preset (`nss-hdd@10`), as the bench lists it.
+pub fn app_on_move(id: &str) -> App {
+    let src = seekbench::preset::expand(seekbench::preset::builtin())
+        .into_iter()
+        .find(|s| s.id == id)
+        .expect("a built-in move");
+    let study = src.load();
+    App::new(vec![PresetEntry { source: src, study }], true, false)
+}
+
+/// Take finished background work until `done` holds, as the run loop does between
+/// frames (a tick at a time, so the screen's work starts as it would on a terminal);
+/// `what` names it if it never does.
+pub fn wait_until(a: &mut App, what: &str, done: impl Fn(&App) -> bool) {
+    let mut polls = 0;
+    while !done(a) {
+        if let Some(e) = update(a, Message::Tick) {
+            perform(a, e);
+        }
+        poll_jobs(a);
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        polls += 1;
+        assert!(polls < 60_000, "{what} never finished");
+    }
+}
