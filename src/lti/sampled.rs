@@ -184,6 +184,7 @@ impl SampledSs {
             });
         }
         Ok(Intersample {
+            phi: SparseRows::of(&self.phi),
             sampled: self.clone(),
             offsets,
         })
@@ -221,6 +222,50 @@ struct Offset {
 pub struct Intersample {
     sampled: SampledSs,
     offsets: Vec<Offset>,
+    /// `Φ` by its nonzero entries: a modal model's is block diagonal, so the state
+    /// update, which runs once per sample of every judged seek, skips its zeros.
+    phi: SparseRows,
+}
+
+/// A matrix by rows of its nonzero entries (compressed sparse rows).
+#[derive(Debug, Clone, PartialEq)]
+struct SparseRows {
+    /// Row `i`'s entries are `start[i]..start[i + 1]` of `col` and `val`.
+    start: Vec<usize>,
+    col: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl SparseRows {
+    fn of(m: &DMatrix<f64>) -> Self {
+        let mut out = SparseRows {
+            start: vec![0],
+            col: Vec::new(),
+            val: Vec::new(),
+        };
+        for i in 0..m.nrows() {
+            for j in 0..m.ncols() {
+                let v = m[(i, j)];
+                if v != 0.0 {
+                    out.col.push(j);
+                    out.val.push(v);
+                }
+            }
+            out.start.push(out.col.len());
+        }
+        out
+    }
+
+    /// Row `i` times `x`.
+    #[inline]
+    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let r = self.start[i]..self.start[i + 1];
+        self.col[r.clone()]
+            .iter()
+            .zip(&self.val[r])
+            .map(|(&j, v)| v * x[j])
+            .sum()
+    }
 }
 
 impl Intersample {
@@ -235,8 +280,7 @@ impl Intersample {
         let s = &self.sampled;
         let (m, n) = (self.per_sample(), s.order());
         let at = |k: usize, j: usize| k.checked_sub(j).map_or(0.0, |i| u[i]);
-        // Plain slices (row-major Φ): this runs once per grid point of every judged seek.
-        let phi: Vec<f64> = (0..n * n).map(|i| s.phi[(i / n, i % n)]).collect();
+        // Plain slices: this runs once per grid point of every judged seek.
         let (g0, g1) = (s.gamma0.as_slice(), s.gamma1.as_slice());
         let rows: Vec<&[f64]> = self.offsets.iter().map(|o| o.row.as_slice()).collect();
         let mut x = vec![0.0; n];
@@ -249,10 +293,7 @@ impl Intersample {
                 y.push(free + o.early * early + o.late * late);
             }
             for (i, out) in next.iter_mut().enumerate() {
-                let r = &phi[i * n..(i + 1) * n];
-                *out = r.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>()
-                    + g0[i] * late
-                    + g1[i] * early;
+                *out = self.phi.row_dot(i, &x) + g0[i] * late + g1[i] * early;
             }
             std::mem::swap(&mut x, &mut next);
         }

@@ -52,7 +52,34 @@ impl BetweenSamples {
     }
 }
 
+/// The grids of a study's cases, built once on first use: building one (the matrix
+/// exponentials in double-double, then the check against the plant's samples) costs more
+/// than judging a sweep on it. Two caches always compare equal: the study they belong to
+/// is the same either way.
+#[derive(Debug, Clone, Default)]
+pub(super) struct GridCache(std::sync::OnceLock<Vec<std::result::Result<Intersample, String>>>);
+
+impl PartialEq for GridCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 impl Study {
+    /// Case `i`'s grid of [`Study::intersample`] points per sample ([`Study::grid_for`]),
+    /// built for every case on first use and kept; `None` for no such case.
+    pub fn case_grid(&self, i: usize) -> Option<&std::result::Result<Intersample, String>> {
+        self.grids
+            .0
+            .get_or_init(|| {
+                self.cases()
+                    .iter()
+                    .map(|c| self.grid_for(c.family.as_ref(), &c.plant))
+                    .collect()
+            })
+            .get(i)
+    }
+
     /// The grid of [`Study::intersample`] points per sample on which a loop of `plant`
     /// is judged between the samples, from its physical model `family`; `Err(why)` when
     /// it is judged at the samples: no continuous model, or one that does not reproduce
@@ -111,16 +138,16 @@ impl Study {
 
     /// Case `i` judged between the samples, or why it cannot be.
     fn case_verdict(&self, i: usize, sweep: &SweepResult) -> Result<CaseBetween> {
-        let case = &self.cases()[i];
-        let grid = match self.grid_for(case.family.as_ref(), &case.plant) {
-            Ok(g) => g,
-            Err(why) => return Ok(CaseBetween::AtSamplesOnly(why)),
+        let grid = match self.case_grid(i) {
+            Some(Ok(g)) => g,
+            Some(Err(why)) => return Ok(CaseBetween::AtSamplesOnly(why.clone())),
+            None => return Ok(CaseBetween::AtSamplesOnly("no such case".into())),
         };
         let unstable = sweep.cases.get(i).is_none_or(|c| c.unstable);
         Ok(CaseBetween::Judged(if unstable {
             PerArch::from_fn(|_| vec![None; self.sweep_values().len()])
         } else {
-            self.loop_between(&self.case_loop(i)?, &grid)
+            self.loop_between(&self.case_loop(i)?, grid)
         }))
     }
 

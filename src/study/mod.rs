@@ -113,6 +113,8 @@ pub struct StudyParts {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Study {
     parts: StudyParts,
+    /// The cases' between-sample grids, built on first use ([`Study::case_grid`]).
+    grids: between::GridCache,
 }
 
 /// A true plant's loop, ready to simulate.
@@ -160,7 +162,10 @@ impl Study {
     /// is not finite or above the order limit.
     pub fn new(parts: StudyParts) -> Result<Study> {
         validate::study(&parts)?;
-        Ok(Study { parts })
+        Ok(Study {
+            parts,
+            grids: between::GridCache::default(),
+        })
     }
 
     /// Bench name.
