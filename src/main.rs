@@ -412,12 +412,11 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
                 && (cli.trace.is_some()
                     || cli.freq.is_some()
                     || cli.population
-                    || cli.design
                     || cli.adapt.is_some()) =>
         {
             Err(
-                "--intersample judges the sweep, --loops, --final-state and fsc traces \
-                 between the samples; the other jobs judge at the samples for now"
+                "--intersample judges the sweep, --loops, --design, --final-state and fsc \
+                 traces between the samples; the other jobs judge at the samples for now"
                     .into(),
             )
         }

@@ -681,11 +681,31 @@ fn intersample_judges_the_sweep_between_the_samples_in_every_format() {
     ]);
     assert_eq!(golden.status.code(), Some(2));
     assert!(stderr(&golden).contains("drop --intersample"));
+    // The robust design is judged on the grid too, and says so.
     let design = run(&["--batch", "wafer-stage", "--intersample", "10", "--design"]);
-    assert_eq!(design.status.code(), Some(2));
+    assert_eq!(design.status.code(), Some(0), "{}", stderr(&design));
     assert!(
-        stderr(&design).contains("the other jobs judge at the samples"),
+        stdout(&design).contains("judged between the samples, 10 points per sample"),
         "{}",
-        stderr(&design)
+        stdout(&design)
+    );
+    let json = run(&[
+        "--batch",
+        "wafer-stage",
+        "--intersample",
+        "10",
+        "--design",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&json)).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(v[0]["between"]["per_sample"], 10, "{v}");
+    let population = run(&["--batch", "wafer-stage", "--intersample", "10", "--population"]);
+    assert_eq!(population.status.code(), Some(2));
+    assert!(
+        stderr(&population).contains("the other jobs judge at the samples"),
+        "{}",
+        stderr(&population)
     );
 }

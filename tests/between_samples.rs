@@ -299,3 +299,81 @@ fn population_members_judged_between_the_samples_are_their_seeks_on_the_grid() {
     assert_eq!(between.per_sample, Some(m));
     assert_eq!(between.min_stats.pi.count, 54);
 }
+
+#[test]
+fn a_robust_design_between_the_samples_is_its_members_seeks_on_the_grid() {
+    // The design's statistics at M = 10, against each member's seek simulated along the
+    // point's trajectory and integrated on its own continuous model, for the optimum and
+    // the best of every family of both architectures.
+    let m = 10;
+    let study = preset::load_builtin("nss-hdd@10")
+        .unwrap_or_else(|e| panic!("{e:?}"))
+        .with_intersample(m)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let pop = study.population().unwrap_or_else(|| panic!("a population"));
+    let design = seekbench::RobustSearch::new(&study).run(54);
+    let between = design.between.as_ref().unwrap_or_else(|| panic!("judged"));
+    assert_eq!((between.per_sample, between.judged), (m, 54));
+    assert_eq!(between.at_samples, 0);
+    let members: Vec<_> = (0..54)
+        .map(|i| {
+            let plant = pop
+                .member(i, study.family(), study.fs())
+                .plant
+                .unwrap_or_else(|e| panic!("{e}"));
+            let cl = seekbench::study::CaseLoop::new(&plant, study.design().compensator())
+                .unwrap_or_else(|e| panic!("{e}"));
+            let grid = pop
+                .member_family(i, study.family(), study.fs())
+                .and_then(|f| f.sampled(study.fs()))
+                .and_then(|s| s.intersample(m))
+                .unwrap_or_else(|e| panic!("{e}"));
+            (cl, grid)
+        })
+        .collect();
+    let (mut checked, mut fractional) = (0, false);
+    for a in Arch::ALL {
+        let d = &design.arch[a];
+        let best = d.optimum.unwrap_or_else(|| panic!("{a:?} has an optimum"));
+        let mut points: Vec<usize> = d.families.clone();
+        points.push(best);
+        for p in points {
+            let point = &d.points[p];
+            let traj = study.trajectory_with(point.profile, point.value);
+            let mut ta: Vec<f64> = members
+                .iter()
+                .map(|(cl, grid)| {
+                    let s = study.seek_along(cl, a, &traj);
+                    settle_on_grid(
+                        &grid.output(&s.signals.u),
+                        m,
+                        study.distance(),
+                        study.band_width(),
+                    )
+                    .unwrap_or(f64::INFINITY)
+                })
+                .collect();
+            ta.sort_by(f64::total_cmp);
+            // p95 of 54: the 52nd smallest.
+            let p95 = ta[51];
+            let got = point.objective.unwrap_or(f64::INFINITY);
+            assert!(
+                (got - p95).abs() < 1e-9,
+                "{a:?} {} at {}: design {got}, direct {p95}",
+                point.profile.name(),
+                point.value
+            );
+            // The grid's verdicts are not whole samples (it judged between them).
+            fractional |= p95.fract() != 0.0;
+            checked += 1;
+        }
+    }
+    assert!(checked >= 4 && fractional, "{checked} {fractional}");
+    // At one point per sample the same search gives whole samples.
+    let sampled =
+        seekbench::RobustSearch::new(&study.with_intersample(1).unwrap_or_else(|e| panic!("{e}")))
+            .run(54);
+    assert!(sampled.between.is_none());
+    let pi = sampled.arch.pi.best().and_then(|p| p.objective);
+    assert!(pi.is_some_and(|v| v.fract() == 0.0), "{pi:?}");
+}

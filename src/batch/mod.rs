@@ -308,6 +308,7 @@ pub fn run(
             Ok(Outcome::Ok)
         }
         Job::Design => {
+            let studies = judged_on(studies, opts.intersample)?;
             let (runs, undefined) = sweeps::with_methods(studies, opts.method)?;
             for u in &undefined {
                 // A note that cannot be written changes nothing.
@@ -338,6 +339,24 @@ pub fn run(
             sweeps::population_only(&runs, opts, *shard, merge, out, err)
         }
         Job::Sweep { golden } => sweep(studies, opts, golden.as_ref(), out, err),
+    }
+}
+
+/// The benches judged on `intersample` points per sample (`--intersample`), or as
+/// their files say.
+fn judged_on(
+    studies: Vec<(String, crate::study::Study)>,
+    intersample: Option<usize>,
+) -> Result<Vec<(String, crate::study::Study)>, BatchError> {
+    match intersample {
+        None => Ok(studies),
+        Some(m) => studies
+            .into_iter()
+            .map(|(id, s)| match s.with_intersample(m) {
+                Ok(s) => Ok((id, s)),
+                Err(e) => Err(BatchError::core(&id, e)),
+            })
+            .collect(),
     }
 }
 
@@ -418,16 +437,7 @@ fn sweep(
             "--golden compares each preset as its file judges it; drop --intersample".into(),
         ));
     }
-    let studies = match opts.intersample {
-        None => studies,
-        Some(m) => studies
-            .into_iter()
-            .map(|(id, s)| match s.with_intersample(m) {
-                Ok(s) => Ok((id, s)),
-                Err(e) => Err(BatchError::core(&id, e)),
-            })
-            .collect::<Result<Vec<_>, _>>()?,
-    };
+    let studies = judged_on(studies, opts.intersample)?;
     let (runs, undefined) = sweeps::with_methods(studies, opts.method)?;
     let run = sweeps::PopulationOptions {
         members: opts.members,

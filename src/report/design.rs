@@ -43,6 +43,22 @@ pub struct DesignReport {
     /// Sweep values the search added past the sweep's end, where an optimum sat with
     /// the objective still improving (empty: the sweep decided it).
     pub extended: Vec<f64>,
+    /// Where the settle times are judged between the samples (absent: at the samples).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub between: Option<DesignBetweenReport>,
+}
+
+/// A design judged between the samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignBetweenReport {
+    /// Grid points per sample: settle times are in steps of `1/per_sample` sample.
+    pub per_sample: usize,
+    /// Stable members judged on the grid (their continuous models).
+    pub judged: usize,
+    /// Stable members judged at the samples only.
+    pub at_samples: usize,
+    /// Why the first of those is.
+    pub why_at_samples: Option<String>,
 }
 
 /// A profile that cannot reach a sweep value.
@@ -158,6 +174,12 @@ impl DesignReport {
                 .collect(),
             arch: PerArch::from_fn(|a| arch(a, &design.arch[a])),
             extended: design.extended.clone(),
+            between: design.between.as_ref().map(|b| DesignBetweenReport {
+                per_sample: b.per_sample,
+                judged: b.judged,
+                at_samples: b.at_samples,
+                why_at_samples: b.why_at_samples.clone(),
+            }),
         }
     }
 }

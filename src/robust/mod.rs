@@ -109,13 +109,36 @@ pub struct RobustDesign {
     /// Sweep values the search added past the end of the sweep, because an optimum sat
     /// there with the objective still improving (empty when it did not need to).
     pub extended: Vec<f64>,
+    /// Where the bench judges between the samples (`intersample` above 1): on how many
+    /// points per sample, and how many members were judged there. `None` at the samples.
+    pub between: Option<DesignBetween>,
+}
+
+/// A robust design judged between the samples: every settle time of a member with a
+/// continuous model is its head's on a grid of `per_sample` points per sample
+/// ([`Study::loop_between`]'s judge), so the statistics are in steps of `1/per_sample`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignBetween {
+    /// Grid points per sample.
+    pub per_sample: usize,
+    /// Stable members judged on the grid.
+    pub judged: usize,
+    /// Stable members judged at the samples only (no continuous model, or one that does
+    /// not reproduce their samples), with the first one's reason.
+    pub at_samples: usize,
+    /// Why the first of those is judged at the samples.
+    pub why_at_samples: Option<String>,
 }
 
 /// One member's settle times and peaks at every design point.
 struct MemberDesign {
     status: MemberStatus,
+    /// In grid points (`1/M` sample; samples at `M = 1`), [`NOT_SETTLED`] for never.
     ta: PerArch<Vec<u32>>,
     peak: PerArch<Vec<f64>>,
+    /// Judged on the grid (`Ok`), or why at the samples; `None` at `M = 1` or without
+    /// a stable loop.
+    grid: Option<Result<(), String>>,
 }
 
 impl MemberDesign {
@@ -308,6 +331,7 @@ impl<'a> RobustSearch<'a> {
             status: MemberStatus::Swept,
             ta: PerArch::from_fn(|_| vec![NOT_SETTLED; n]),
             peak: PerArch::from_fn(|_| vec![f64::NAN; n]),
+            grid: None,
         };
         let cl = match self.design_loop(i) {
             Ok(cl) => cl,
@@ -317,15 +341,37 @@ impl<'a> RobustSearch<'a> {
             }
         };
         let horizon = self.study.horizon(&cl, sh.longest);
+        let before = ws.work();
         let ta = self
             .study
             .sweep_both_with(&cl, &sh.taps, &horizon, &sh.inputs, ws);
+        let m = self.study.intersample();
+        let between = (m > 1).then(|| {
+            // About M sampled sweeps (docs/benchmarks.md), as a population's judge.
+            ws.add_work((ws.work() - before).saturating_mul(m as u64));
+            self.design_grid(i, &cl)
+                .map(|grid| self.study.loop_between_along(&cl, &grid, &sh.taps))
+        });
+        let grid_points = |samples: f64| {
+            let g = (samples * m as f64).round();
+            if g.is_finite() && g >= 0.0 && g < f64::from(NOT_SETTLED) {
+                g as u32
+            } else {
+                NOT_SETTLED
+            }
+        };
         for arch in Arch::ALL {
-            for (slot, t) in out.ta[arch].iter_mut().zip(&ta[arch]) {
-                *slot = t
-                    .samples()
-                    .and_then(|k| u32::try_from(k).ok())
-                    .unwrap_or(NOT_SETTLED);
+            match &between {
+                Some(Ok(t)) => {
+                    for (slot, t) in out.ta[arch].iter_mut().zip(&t[arch]) {
+                        *slot = t.map_or(NOT_SETTLED, grid_points);
+                    }
+                }
+                _ => {
+                    for (slot, t) in out.ta[arch].iter_mut().zip(&ta[arch]) {
+                        *slot = t.samples().map_or(NOT_SETTLED, |k| grid_points(k as f64));
+                    }
+                }
             }
             let (unit, envelope) = ws.plant_input(arch);
             let mut env = std::mem::take(envelope);
@@ -339,7 +385,24 @@ impl<'a> RobustSearch<'a> {
             *ws.plant_input(arch).1 = env;
             ws.add_work(work);
         }
+        out.grid = between.map(|b| b.map(|_| ()));
         out
+    }
+
+    /// The between-sample grid of design member `i`'s loop `cl` ([`Study::grid_for`]),
+    /// or why it is judged at the samples.
+    fn design_grid(self, i: usize, cl: &CaseLoop) -> Result<crate::lti::Intersample, String> {
+        let s = self.study;
+        match s.population() {
+            Some(pop) => {
+                let family = pop.member_family(i, s.family(), s.fs()).ok();
+                s.grid_for(family.as_ref(), &cl.plant)
+            }
+            None => s
+                .case_grid(i)
+                .cloned()
+                .unwrap_or_else(|| Err("no such case".into())),
+        }
     }
 
     fn summarize_design(self, sh: &DesignShared, members: &[MemberDesign]) -> RobustDesign {
@@ -352,6 +415,9 @@ impl<'a> RobustSearch<'a> {
             .iter()
             .filter(|m| matches!(m.status, MemberStatus::Invalid(_)))
             .count();
+        // Settle times are kept in grid points: back to samples.
+        let per_sample = self.study.intersample() as f64;
+        let in_samples = |grid_points: f64| grid_points / per_sample;
         let arch = PerArch::from_fn(|a| {
             let mut column = vec![0u32; members.len()];
             let points: Vec<DesignPoint> = (0..sh.points.len())
@@ -365,12 +431,15 @@ impl<'a> RobustSearch<'a> {
                         .map(|m| m.peak[a][p])
                         .filter(|v| !v.is_nan())
                         .fold(0.0, f64::max);
-                    let mut ties = space.objective.tie_breaks().map(|o| o.of(&mut column));
+                    let mut ties = space
+                        .objective
+                        .tie_breaks()
+                        .map(|o| o.of(&mut column).map(in_samples));
                     let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
                     DesignPoint {
                         profile: sh.points[p].0,
                         value: sh.points[p].1,
-                        objective: space.objective.of(&mut column),
+                        objective: space.objective.of(&mut column).map(in_samples),
                         tie_breaks,
                         settled,
                         peak_u,
@@ -390,6 +459,30 @@ impl<'a> RobustSearch<'a> {
             unreachable: sh.unreachable.clone(),
             arch,
             extended: Vec::new(),
+            between: self.design_between(members),
         }
+    }
+
+    /// How the members were judged between the samples, `None` at the samples.
+    fn design_between(self, members: &[MemberDesign]) -> Option<DesignBetween> {
+        let per_sample = self.study.intersample();
+        if per_sample == 1 {
+            return None;
+        }
+        let judged = members
+            .iter()
+            .filter(|m| matches!(m.grid, Some(Ok(()))))
+            .count();
+        let mut why = members.iter().filter_map(|m| match &m.grid {
+            Some(Err(why)) => Some(why),
+            _ => None,
+        });
+        let why_at_samples = why.next().cloned();
+        Some(DesignBetween {
+            per_sample,
+            judged,
+            at_samples: usize::from(why_at_samples.is_some()) + why.count(),
+            why_at_samples,
+        })
     }
 }

@@ -168,11 +168,27 @@ impl Study {
         cl: &CaseLoop,
         grid: &Intersample,
     ) -> PerArch<Vec<Option<f64>>> {
-        let trajectories = self.trajectories();
-        let horizon = self.horizon(cl, super::longest(&trajectories));
+        let taps: Vec<Taps> = self.trajectories().iter().map(Taps::of).collect();
+        self.loop_between_along(cl, grid, &taps)
+    }
+
+    /// [`Study::loop_between`] for any trajectories (their [`Taps`]): the robust
+    /// design's profiles at its sweep values, say. Settle times in samples, one per
+    /// trajectory and architecture (`None`: not settled on the horizon).
+    pub(crate) fn loop_between_along(
+        &self,
+        cl: &CaseLoop,
+        grid: &Intersample,
+        taps: &[Taps],
+    ) -> PerArch<Vec<Option<f64>>> {
+        let longest = taps
+            .iter()
+            .map(|t| t.trajectory.length())
+            .max()
+            .unwrap_or(0);
+        let horizon = self.horizon(cl, longest);
         let n = horizon.samples;
         let inputs = self.step_inputs(n);
-        let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
         let mut u = PerArch::from_fn(|_| vec![0.0; n]);
         let mut y = PerArch::from_fn(|_| vec![0.0; n]);
         {
@@ -207,16 +223,14 @@ impl Study {
                     e
                 })
                 .collect();
-            let directly = |v: f64| {
-                let s = self.seek_on(cl, arch, v);
+            let directly = |t: &Taps| {
+                let s = self.seek_along(cl, arch, &t.trajectory);
                 settle_on_grid(&grid.output(&s.signals.u), m, target, half)
             };
-            self.sweep_values()
-                .iter()
-                .zip(&taps)
-                .map(|(&v, t)| {
+            taps.iter()
+                .map(|t| {
                     if horizon.capped || !rounding.is_finite() {
-                        return directly(v);
+                        return directly(t);
                     }
                     let mut settle = Some(0.0_f64);
                     for (j, (p, e)) in phases.iter().zip(&envelopes).enumerate() {
@@ -229,7 +243,7 @@ impl Study {
                             &horizon,
                             &mut work,
                         ) else {
-                            return directly(v);
+                            return directly(t);
                         };
                         // Phase j's last point outside the band is at k − 1 + j/M; the
                         // head is in from the next grid point on.

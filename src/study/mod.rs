@@ -456,7 +456,13 @@ impl Study {
 
     /// [`Study::seek`] on an already built case loop.
     pub fn seek_on(&self, cl: &CaseLoop, arch: Arch, v: f64) -> Seek {
-        let traj = self.trajectory(v, self.parts.sweep_of);
+        self.seek_along(cl, arch, &self.trajectory(v, self.parts.sweep_of))
+    }
+
+    /// A seek along any trajectory `traj` on an already built case loop, on the horizon
+    /// the sweep would give it (and confirmed or extended as [`Study::seek_on`]).
+    pub fn seek_along(&self, cl: &CaseLoop, arch: Arch, traj: &Trajectory) -> Seek {
+        let traj = *traj;
         let horizon = self.horizon(cl, self.longest_trajectory().max(traj.length()));
         let mut s = seek::run(
             &self.parts.design,

@@ -19,6 +19,42 @@ fn objective(p: &PointReport) -> (String, String) {
     }
 }
 
+/// What the search left out, added past the sweep, and how it judged.
+fn notes(s: &mut String, r: &DesignReport) {
+    if !r.unreachable.is_empty() {
+        let _ = writeln!(
+            s,
+            "{} profile × {} pairs left out: the profile cannot reach that value",
+            r.unreachable.len(),
+            r.sweep_of
+        );
+    }
+    if let (Some(first), Some(last)) = (r.extended.first(), r.extended.last()) {
+        let _ = writeln!(
+            s,
+            "an optimum sat at the sweep's end with the objective still improving: the search \
+             went on past it, {} {} to {} ({} values added)",
+            r.sweep_of,
+            Short(*first),
+            Short(*last),
+            r.extended.len()
+        );
+    }
+    if let Some(b) = &r.between {
+        let _ = writeln!(
+            s,
+            "judged between the samples, {} points per sample: {} member(s) on their \
+             continuous models{}",
+            b.per_sample,
+            b.judged,
+            match (&b.why_at_samples, b.at_samples) {
+                (Some(why), n) if n > 0 => format!(", {n} at the samples only ({why})"),
+                _ => String::new(),
+            }
+        );
+    }
+}
+
 /// One preset's design as text.
 pub fn table(r: &DesignReport) -> String {
     let mut s = String::new();
@@ -45,25 +81,7 @@ pub fn table(r: &DesignReport) -> String {
         r.unstable,
         r.invalid
     );
-    if !r.unreachable.is_empty() {
-        let _ = writeln!(
-            s,
-            "{} profile × {} pairs left out: the profile cannot reach that value",
-            r.unreachable.len(),
-            r.sweep_of
-        );
-    }
-    if let (Some(first), Some(last)) = (r.extended.first(), r.extended.last()) {
-        let _ = writeln!(
-            s,
-            "an optimum sat at the sweep's end with the objective still improving: the search \
-             went on past it, {} {} to {} ({} values added)",
-            r.sweep_of,
-            Short(*first),
-            Short(*last),
-            r.extended.len()
-        );
-    }
+    notes(&mut s, r);
     let head = format!("{} ta", r.objective);
     for arch in Arch::ALL {
         let a = &r.arch[arch];

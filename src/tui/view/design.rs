@@ -57,8 +57,11 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             trim_float(*v)
         )
     });
+    let between = d.between.as_ref().map_or(String::new(), |b| {
+        format!(", between the samples ({}/sample)", b.per_sample)
+    });
     let title = format!(
-        "{} ta over {} {} members, {}, {limit}{extended}",
+        "{} ta over {} {} members, {}, {limit}{extended}{between}",
         d.objective.name(),
         d.members,
         if d.over_population {
