@@ -272,3 +272,135 @@ fn shaping_searches_profiles_and_td_from_measured_settle_times() {
         assert_eq!((run.final_params[0], run.final_params[1]), last);
     }
 }
+
+/// The wafer stage with seeks that learn its 700 Hz mode, judged between the samples.
+fn wafer_between() -> Study {
+    let text = std::fs::read_to_string("tests/fixtures/adapt-between.ron").unwrap();
+    preset::load_str(&text).unwrap()
+}
+
+#[test]
+fn seeks_that_learn_are_judged_between_the_samples_on_the_true_head() {
+    use seekbench::seek::settle_time::settle_on_grid;
+    let study = wafer_between();
+    let m = study.intersample();
+    assert_eq!(m, 10);
+    let case = study.case_index("700 Hz mode at 630 Hz").unwrap();
+    let plant = study.cases()[case].plant.clone();
+    let grid = study.case_grid(case).cloned().unwrap().unwrap();
+    let value = 3.0;
+    let o = AdaptOptions {
+        value,
+        ..opts(3, 0.0, vec![Learner::Model, Learner::Ilc])
+    };
+    let r = adapt::Adaptation::new(&study)
+        .unwrap()
+        .run_judged(&plant, Some(Ok(grid.clone())), None, &o)
+        .unwrap();
+    assert_eq!(r.between, Some(adapt::AdaptBetween::Judged(m)));
+    // Independently: the nominal design's and the oracle's seek simulated through the
+    // case's loop and integrated on its continuous model.
+    let cl = study.case_loop(case).unwrap();
+    let traj = study.trajectory(value, study.sweep_of());
+    let horizon = study.horizon(&cl, study.longest_trajectory().max(traj.length()));
+    let oracle = study.design_for(&plant).unwrap();
+    let (d, half) = (study.distance(), study.band_width());
+    let mut fractional = false;
+    for a in Arch::ALL {
+        let fixed = study.seek_on(&cl, a, value);
+        let fixed_grid = settle_on_grid(&grid.output(&fixed.signals.u), m, d, half);
+        assert!(r.fixed_between[a].iter().all(|&t| t == fixed_grid), "{a:?}");
+        let os = seekbench::seek::run(&oracle, &cl.sim, a, &traj, study.band(), &horizon);
+        let oracle_grid = settle_on_grid(&grid.output(&os.signals.u), m, d, half);
+        for run in r.runs.iter().filter(|x| x.arch == a) {
+            for s in &run.seeks {
+                assert_eq!(s.oracle_between, oracle_grid, "{a:?} {:?}", run.learner);
+                // Never settled sooner on the grid than its samples allow.
+                if let (Some(k), Some(t)) = (s.ta.samples(), s.ta_between)
+                    && k > 0
+                {
+                    assert!(t >= k as f64 - 1.0 + 1.0 / m as f64 - 1e-12, "{k} {t}");
+                }
+            }
+        }
+        fractional |= fixed_grid.is_some_and(|t| t.fract() != 0.0);
+        // The generalization row at the run's value: the same seeks without noise.
+        let row = r.generalization.iter().find(|g| g.value == value).unwrap();
+        let b = row.between.as_ref().unwrap();
+        assert_eq!(b.fixed[a], fixed_grid);
+        assert_eq!(b.oracle[a], oracle_grid);
+    }
+    assert!(fractional, "the grid judged between the samples");
+
+    // A case known by its samples only says why, and is judged there.
+    let discrete = study.case_index("unmodeled 2.5 kHz mode").unwrap();
+    let why = study.case_grid(discrete).cloned().unwrap().unwrap_err();
+    let r = adapt::Adaptation::new(&study)
+        .unwrap()
+        .run_judged(
+            &study.cases()[discrete].plant,
+            Some(Err(why.clone())),
+            None,
+            &o,
+        )
+        .unwrap();
+    assert_eq!(r.between, Some(adapt::AdaptBetween::AtSamplesOnly(why)));
+    assert!(
+        r.runs
+            .iter()
+            .flat_map(|x| &x.seeks)
+            .all(|s| s.ta_between.is_none())
+    );
+}
+
+#[test]
+fn the_batch_adaptation_between_the_samples_says_so_in_table_and_json() {
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let base = [
+        "--batch",
+        "tests/fixtures/adapt-between.ron",
+        "--adapt",
+        "700 Hz mode at 630 Hz",
+        "--td",
+        "3",
+        "--seeks",
+        "2",
+    ];
+    let table = run(&base);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(table.status.success(), "{text}");
+    assert!(
+        text.contains("judged between the samples too, 10 points per sample"),
+        "{text}"
+    );
+    assert!(text.contains("the same between the samples"), "{text}");
+    let mut args = base.to_vec();
+    args.extend(["--format", "json"]);
+    let json = run(&args);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let rep = &v["runs"][0];
+    assert_eq!(rep["intersample"], 10, "{rep}");
+    assert_eq!(
+        rep["runs"][0]["ta_between_samples"]
+            .as_array()
+            .unwrap()
+            .len(),
+        2
+    );
+    // At the samples (--intersample 1) none of it.
+    args.extend(["--intersample", "1"]);
+    let plain = run(&args);
+    let v: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    assert!(v["runs"][0].get("intersample").is_none());
+    // A case known by its samples only is named so.
+    let mut args = base.to_vec();
+    args[3] = "unmodeled 2.5 kHz mode";
+    let discrete = run(&args);
+    let text = String::from_utf8_lossy(&discrete.stdout);
+    assert!(text.contains("judged at the samples only"), "{text}");
+}

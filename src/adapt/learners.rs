@@ -2,8 +2,8 @@
 //! online search over `td`.
 
 use super::{
-    Bench, CONDITION_BOUND, FIT_WINDOW, Learner, LearnerRun, SeekOutcome, estimator, ilc,
-    params::ParamSet,
+    Bench, CONDITION_BOUND, FIT_WINDOW, Judged, Learner, LearnerRun, Ran, SeekOutcome, estimator,
+    ilc, params::ParamSet,
 };
 use crate::{
     inverse::{Arch, Design},
@@ -25,7 +25,7 @@ pub(super) fn model_run(
     set: &ParamSet,
     arch: Arch,
     seeks: usize,
-    oracle: &[SettleTime],
+    oracle: &[Judged],
 ) -> LearnerRun {
     let study = bench.study;
     let comp = study.design().compensator();
@@ -55,11 +55,13 @@ pub(super) fn model_run(
             }
         }
         let (r, u_ff) = bench.inputs(&good.1, arch);
-        let (y, y_m) = bench.run(k, &r, &u_ff);
+        let Ran { y, y_m, between } = bench.run(k, &r, &u_ff);
         let (error_norm, _) = bench.error(&good.1, &y_m, ilc::MAX_WINDOW);
         out.push(SeekOutcome {
             ta: bench.settle(&y),
-            oracle: oracle_k,
+            oracle: oracle_k.at_samples,
+            ta_between: between,
+            oracle_between: oracle_k.between,
             params: good.0.clone(),
             error_norm,
             note,
@@ -90,18 +92,20 @@ pub(super) fn ilc_run(
     learner: &ilc::Ilc,
     arch: Arch,
     seeks: usize,
-    oracle: &[SettleTime],
+    oracle: &[Judged],
 ) -> LearnerRun {
     let design = bench.study.design();
     let window = learner.window;
     let (mut r, mut u_ff) = bench.inputs(design, arch);
     let mut out = Vec::with_capacity(seeks);
     for (k, &oracle_k) in oracle.iter().enumerate().take(seeks) {
-        let (y, y_m) = bench.run(k, &r, &u_ff);
+        let Ran { y, y_m, between } = bench.run(k, &r, &u_ff);
         let (error_norm, e) = bench.error(design, &y_m, window);
         out.push(SeekOutcome {
             ta: bench.settle(&y),
-            oracle: oracle_k,
+            oracle: oracle_k.at_samples,
+            ta_between: between,
+            oracle_between: oracle_k.between,
             params: Vec::new(),
             error_norm,
             note: None,
@@ -170,7 +174,7 @@ pub(super) fn shaping_run(
     arch: Arch,
     seeks: usize,
     value: f64,
-    oracle: &[SettleTime],
+    oracle: &[Judged],
 ) -> LearnerRun {
     let study = bench.study;
     let values = study.sweep_values();
@@ -205,14 +209,16 @@ pub(super) fn shaping_run(
         }
         let yd = t.samples(bench.n);
         let (r, u_ff) = bench.inputs_for(study.design(), arch, &yd);
-        let (y, y_m) = bench.run(k, &r, &u_ff);
+        let Ran { y, y_m, between } = bench.run(k, &r, &u_ff);
         // The drive sees its measured position; the better of repeated measurements of
         // one candidate is kept.
         let seen = bench.settle(&y_m);
         measured[p][j] = Some(measured[p][j].map_or(seen, |prev| prev.min(seen)));
         out.push(SeekOutcome {
             ta: bench.settle(&y),
-            oracle: oracle[k],
+            oracle: oracle[k].at_samples,
+            ta_between: between,
+            oracle_between: oracle[k].between,
             params: vec![values[j], p as f64],
             error_norm: 0.0,
             note: Some(profiles[p].name()),

@@ -28,7 +28,10 @@ use crate::{
     error::{Error, Result},
     inverse::{Arch, Design, PerArch},
     lti::Zpk,
-    seek::{SettleTime, Trajectory, settle_time},
+    seek::{
+        SettleTime, Trajectory,
+        settle_time::{settle_on_grid, settle_time},
+    },
 };
 use params::ParamSet;
 
@@ -90,6 +93,11 @@ pub struct SeekOutcome {
     pub ta: SettleTime,
     /// The oracle's settle time on the same seek and noise.
     pub oracle: SettleTime,
+    /// Where the run judges between the samples ([`AdaptResult::between`]): the true
+    /// head's settle time on the grid, samples (`None`: not settled, or not judged there).
+    pub ta_between: Option<f64>,
+    /// The oracle's, likewise.
+    pub oracle_between: Option<f64>,
     /// The estimate the seek was designed from (model learner; empty for ILC).
     pub params: Vec<f64>,
     /// `‖q^(n+d) yd − y_m‖` over the ILC window (every learner, for comparison).
@@ -131,6 +139,48 @@ pub struct GeneralizationRow {
     /// ILC: its learned signal at the value it learned at; elsewhere the nominal design
     /// (the learned signal belongs to the old `yd`).
     pub ilc: PerArch<SettleTime>,
+    /// The same four judged between the samples, where the run is
+    /// ([`AdaptResult::between`]).
+    pub between: Option<GeneralizationBetween>,
+}
+
+/// A generalization row between the samples: settle times on the grid, samples (`None`:
+/// not settled).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeneralizationBetween {
+    /// Designed from the true plant.
+    pub oracle: PerArch<Option<f64>>,
+    /// The nominal design.
+    pub fixed: PerArch<Option<f64>>,
+    /// Designed from the model learner's final estimate.
+    pub model: PerArch<Option<f64>>,
+    /// ILC, as [`GeneralizationRow::ilc`].
+    pub ilc: PerArch<Option<f64>>,
+}
+
+/// How an adaptation run judged its seeks between the samples.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AdaptBetween {
+    /// On the true plant's continuous head, this many points per sample.
+    Judged(usize),
+    /// The bench asks for it, but the true plant is known by its samples only: why.
+    AtSamplesOnly(String),
+}
+
+/// A settle time as a run judges it: at the samples, and on the grid where it judges
+/// there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Judged {
+    at_samples: SettleTime,
+    between: Option<f64>,
+}
+
+/// One seek on the true plant: its true position, the measured one, and the true head's
+/// settle time on the grid (where the run judges there).
+pub(crate) struct Ran {
+    y: Vec<f64>,
+    y_m: Vec<f64>,
+    between: Option<f64>,
 }
 
 /// An adaptation run.
@@ -154,6 +204,12 @@ pub struct AdaptResult {
     pub seeks_to_oracle: PerArch<Option<usize>>,
     /// After learning at the run's value, the whole sweep.
     pub generalization: Vec<GeneralizationRow>,
+    /// Where the bench judges between the samples (`intersample` above 1): on the grid,
+    /// or why at the samples only; `None` at the samples.
+    pub between: Option<AdaptBetween>,
+    /// Without adaptation, on the grid where the run judges there, seek by seek
+    /// (samples; `None`: not settled); empty otherwise.
+    pub fixed_between: PerArch<Vec<Option<f64>>>,
 }
 
 /// Everything a run's seeks share.
@@ -164,18 +220,44 @@ struct Bench<'a> {
     n: usize,
     noise: Vec<Vec<f64>>,
     keep: bool,
+    /// The true plant's grid, where the run judges between the samples.
+    grid: Option<crate::lti::Intersample>,
 }
 
 impl Bench<'_> {
     /// Run one seek on the true plant with the inputs `r`, `u_ff` and seek `k`'s noise:
     /// the true `y` and the measured one.
-    fn run(&self, k: usize, r: &[f64], u_ff: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    fn run(&self, k: usize, r: &[f64], u_ff: &[f64]) -> Ran {
         let v = &self.noise[k];
         let r_noisy: Vec<f64> = r.iter().zip(v).map(|(r, v)| r - v).collect();
         let (mut u, mut y) = (vec![0.0; self.n], vec![0.0; self.n]);
         self.truth.sim.simulate(&r_noisy, u_ff, &mut u, &mut y);
         let y_m = y.iter().zip(v).map(|(y, v)| y + v).collect();
-        (y, y_m)
+        Ran {
+            between: self.between(&u),
+            y,
+            y_m,
+        }
+    }
+
+    /// The true head's settle time on the grid from its plant input `u`, where the run
+    /// judges between the samples.
+    fn between(&self, u: &[f64]) -> Option<f64> {
+        let grid = self.grid.as_ref()?;
+        settle_on_grid(
+            &grid.output(u),
+            grid.per_sample(),
+            self.study.distance(),
+            self.study.band_width(),
+        )
+    }
+
+    /// A seek's verdicts.
+    fn judged(&self, ran: &Ran) -> Judged {
+        Judged {
+            at_samples: self.settle(&ran.y),
+            between: ran.between,
+        }
     }
 
     fn settle(&self, y: &[f64]) -> SettleTime {
@@ -292,6 +374,22 @@ impl<'a> Adaptation<'a> {
         truth: Option<Vec<f64>>,
         opts: &AdaptOptions,
     ) -> Result<AdaptResult> {
+        self.run_judged(true_plant, None, truth, opts)
+    }
+
+    /// [`Adaptation::run`] judged where the bench asks: with `grid`, the true plant's
+    /// between-sample grid ([`Study::grid_for`]: `Ok` on its continuous model, `Err(why)`
+    /// known by its samples only), every seek is also judged on the true head between
+    /// the samples (`None`: at the samples only, as [`Adaptation::run`]).
+    ///
+    /// Errors: as [`Adaptation::run`].
+    pub fn run_judged(
+        &self,
+        true_plant: &Zpk,
+        grid: Option<std::result::Result<crate::lti::Intersample, String>>,
+        truth: Option<Vec<f64>>,
+        opts: &AdaptOptions,
+    ) -> Result<AdaptResult> {
         let set = &self.set;
         crate::study::validate::seek_value(
             opts.value,
@@ -335,7 +433,12 @@ impl<'a> Adaptation<'a> {
             n,
             noise,
             keep: opts.keep_signals,
+            grid: grid.as_ref().and_then(|g| g.as_ref().ok()).cloned(),
         };
+        let between = grid.map(|g| match g {
+            Ok(g) => AdaptBetween::Judged(g.per_sample()),
+            Err(why) => AdaptBetween::AtSamplesOnly(why),
+        });
         let oracle_design = self.study.design_for(true_plant)?;
         let nominal = self.study.design();
         let mut result = AdaptResult {
@@ -347,16 +450,22 @@ impl<'a> Adaptation<'a> {
             runs: Vec::new(),
             seeks_to_oracle: PerArch::from_fn(|_| None),
             generalization: Vec::new(),
+            between,
+            fixed_between: PerArch::from_fn(|_| Vec::new()),
         };
         for arch in Arch::ALL {
             let (r, u_ff) = bench.inputs(nominal, arch);
             let (or, ou) = bench.inputs(&oracle_design, arch);
-            let oracle: Vec<SettleTime> = (0..opts.seeks)
-                .map(|k| bench.settle(&bench.run(k, &or, &ou).0))
+            let oracle: Vec<Judged> = (0..opts.seeks)
+                .map(|k| bench.judged(&bench.run(k, &or, &ou)))
                 .collect();
-            result.fixed[arch] = (0..opts.seeks)
-                .map(|k| bench.settle(&bench.run(k, &r, &u_ff).0))
+            let fixed: Vec<Judged> = (0..opts.seeks)
+                .map(|k| bench.judged(&bench.run(k, &r, &u_ff)))
                 .collect();
+            result.fixed[arch] = fixed.iter().map(|j| j.at_samples).collect();
+            if bench.grid.is_some() {
+                result.fixed_between[arch] = fixed.iter().map(|j| j.between).collect();
+            }
             for &learner in &opts.learners {
                 let run = match learner {
                     Learner::Model => learners::model_run(&bench, set, arch, opts.seeks, &oracle),
@@ -381,8 +490,12 @@ impl<'a> Adaptation<'a> {
         truth: &CaseLoop,
         design: &Design,
         learned: Option<(f64, &PerArch<Inputs>)>,
-    ) -> Vec<PerArch<SettleTime>> {
+        grid: Option<&crate::lti::Intersample>,
+    ) -> Vec<PerArch<Judged>> {
         let horizon = self.study.horizon(truth, self.study.longest_trajectory());
+        let (d, half) = (self.study.distance(), self.study.band_width());
+        let on_grid =
+            |u: &[f64]| grid.and_then(|g| settle_on_grid(&g.output(u), g.per_sample(), d, half));
         self.study
             .sweep_values()
             .iter()
@@ -395,10 +508,18 @@ impl<'a> Adaptation<'a> {
                         let n = r.len();
                         let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
                         truth.sim.simulate(r, u_ff, &mut u, &mut y);
-                        return settle_time(&y, self.study.distance(), self.study.band());
+                        return Judged {
+                            at_samples: settle_time(&y, d, self.study.band()),
+                            between: on_grid(&u),
+                        };
                     }
                     let t = self.study.trajectory(v, self.study.sweep_of());
-                    crate::seek::run(design, &truth.sim, a, &t, self.study.band(), &horizon).settle
+                    let s =
+                        crate::seek::run(design, &truth.sim, a, &t, self.study.band(), &horizon);
+                    Judged {
+                        at_samples: s.settle,
+                        between: on_grid(&s.signals.u),
+                    }
                 })
             })
             .collect()
@@ -413,17 +534,20 @@ impl<'a> Adaptation<'a> {
         value: f64,
         result: &mut AdaptResult,
     ) {
-        let within = |a: &[PerArch<SettleTime>], b: &[PerArch<SettleTime>], arch: Arch| {
-            a.iter()
-                .zip(b)
-                .all(|(x, y)| match (x[arch].samples(), y[arch].samples()) {
+        // Within one sample at every sweep value, judged at the samples.
+        let within = |a: &[PerArch<Judged>], b: &[PerArch<Judged>], arch: Arch| {
+            a.iter().zip(b).all(|(x, y)| {
+                match (x[arch].at_samples.samples(), y[arch].at_samples.samples()) {
                     (Some(p), Some(q)) => p.abs_diff(q) <= 1,
                     (None, None) => true,
                     _ => false,
-                })
+                }
+            })
         };
-        let oracle_sweep = self.sweep_on_truth(&bench.truth, oracle, None);
-        let fixed_sweep = self.sweep_on_truth(&bench.truth, self.study.design(), None);
+        let grid = bench.grid.as_ref();
+        let truth = &bench.truth;
+        let oracle_sweep = self.sweep_on_truth(truth, oracle, None, grid);
+        let fixed_sweep = self.sweep_on_truth(truth, self.study.design(), None, grid);
         let design_of = |theta: &[f64]| {
             set.plant(theta)
                 .and_then(|p| self.study.design_for(&p))
@@ -438,7 +562,7 @@ impl<'a> Adaptation<'a> {
                 for (k, theta) in run.after.iter().enumerate() {
                     let Some(d) = design_of(theta) else { continue };
                     if within(
-                        &self.sweep_on_truth(&bench.truth, &d, None),
+                        &self.sweep_on_truth(truth, &d, None, None),
                         &oracle_sweep,
                         a,
                     ) {
@@ -448,10 +572,9 @@ impl<'a> Adaptation<'a> {
                 }
             }
             if let Some(d) = design_of(&run.final_params) {
-                for (row, s) in
-                    model_sweep
-                        .iter_mut()
-                        .zip(self.sweep_on_truth(&bench.truth, &d, None))
+                for (row, s) in model_sweep
+                    .iter_mut()
+                    .zip(self.sweep_on_truth(truth, &d, None, grid))
                 {
                     row[a] = s[a];
                 }
@@ -468,8 +591,10 @@ impl<'a> Adaptation<'a> {
         {
             let inputs = PerArch::new(p.clone(), c.clone());
             ilc_sweep =
-                self.sweep_on_truth(&bench.truth, self.study.design(), Some((value, &inputs)));
+                self.sweep_on_truth(truth, self.study.design(), Some((value, &inputs)), grid);
         }
+        let at = |j: &PerArch<Judged>| j.map(|x| x.at_samples);
+        let on_grid = |j: &PerArch<Judged>| j.map(|x| x.between);
         result.generalization = self
             .study
             .sweep_values()
@@ -477,10 +602,16 @@ impl<'a> Adaptation<'a> {
             .enumerate()
             .map(|(j, &v)| GeneralizationRow {
                 value: v,
-                oracle: oracle_sweep[j],
-                fixed: fixed_sweep[j],
-                model: model_sweep[j],
-                ilc: ilc_sweep[j],
+                oracle: at(&oracle_sweep[j]),
+                fixed: at(&fixed_sweep[j]),
+                model: at(&model_sweep[j]),
+                ilc: at(&ilc_sweep[j]),
+                between: grid.map(|_| GeneralizationBetween {
+                    oracle: on_grid(&oracle_sweep[j]),
+                    fixed: on_grid(&fixed_sweep[j]),
+                    model: on_grid(&model_sweep[j]),
+                    ilc: on_grid(&ilc_sweep[j]),
+                }),
             })
             .collect();
     }

@@ -89,14 +89,25 @@ pub fn run(
         ctx.population_within(count, &opts(noise), budget)
             .map_err(|e| BatchError::core(id, e))?;
         let gaps = ctx.population(count, &opts(noise));
+        // The bench asks for the judge between the samples; the population's gaps are
+        // judged at them (each member's own grid is not built here yet).
+        let at_samples_note = if s.intersample() > 1 {
+            "judged at the samples: --adapt population does not judge between them yet \
+             (a case or member:I does)\n"
+        } else {
+            ""
+        };
         let rep = PopulationAdaptReport::new(&gaps, &learners);
         let text = match format {
             Format::Json => json(&serde_json::json!({
                 "schema": "seekbench.adapt-population/1",
                 "preset": id, "value": value, "noise": noise, "seeks": req.seeks,
                 "seed": req.seed, "report": rep,
+                "judged_at_samples_only": s.intersample() > 1,
             }))?,
-            Format::Table => head(&Short(noise).to_string()) + &population_table(&rep),
+            Format::Table => {
+                head(&Short(noise).to_string()) + at_samples_note + &population_table(&rep)
+            }
             Format::Csv => {
                 return Err(BatchError::Usage(
                     "--adapt population prints a table or JSON (its summary has no rows); use \
@@ -107,7 +118,7 @@ pub fn run(
         };
         return write(out, &text);
     }
-    let (plant, truth) = target(id, s, &ctx, &req.target, members)?;
+    let (plant, truth, grid) = target(id, s, &ctx, &req.target, members)?;
     let mut reports = Vec::new();
     let mut seeds_used = Vec::new();
     // One noise level: one run. Several: NOISE_SEEDS realizations of each.
@@ -123,7 +134,7 @@ pub fn run(
                 ..opts(noise)
             };
             let r = ctx
-                .run(&plant, truth.clone(), &o)
+                .run_judged(&plant, grid.clone(), truth.clone(), &o)
                 .map_err(|e| BatchError::core(id, e))?;
             reports.push(AdaptReport::new(&r, noise));
             seeds_used.push(o.seed);
@@ -218,14 +229,24 @@ fn noise_in_range(id: &str, s: &Study, req: &AdaptRequest) -> Result<(), BatchEr
     }
 }
 
-/// The true plant of a target, and its parameters where known.
+/// A target's true plant, its parameters where known, and where the bench judges
+/// between the samples its grid (or why it has none).
+type Target = (
+    crate::lti::Zpk,
+    Option<Vec<f64>>,
+    Option<Result<crate::lti::Intersample, String>>,
+);
+
+/// The true plant of a target, its parameters where known, and its grid where the
+/// bench judges between the samples.
 fn target(
     id: &str,
     s: &Study,
     ctx: &Adaptation<'_>,
     name: &str,
     members: Option<usize>,
-) -> Result<(crate::lti::Zpk, Option<Vec<f64>>), BatchError> {
+) -> Result<Target, BatchError> {
+    let between = s.intersample() > 1;
     if let Some(i) = name.strip_prefix("member:") {
         let i: usize = i.trim().parse().map_err(|_| {
             BatchError::Usage(format!("--adapt {name:?}: member:I takes a member index"))
@@ -246,7 +267,13 @@ fn target(
             })?;
         let truth = ctx.values_of(&m.params);
         let plant = m.plant.map_err(|e| BatchError::core(id, e))?;
-        return Ok((plant, truth));
+        let grid = between.then(|| {
+            let family = s
+                .population()
+                .and_then(|p| p.member_family(i, s.family(), s.fs()).ok());
+            s.grid_for(family.as_ref(), &plant)
+        });
+        return Ok((plant, truth, grid));
     }
     let c = s.case_index(name).ok_or_else(|| {
         let names: Vec<String> = s.cases().iter().map(|c| format!("{:?}", c.name)).collect();
@@ -255,5 +282,6 @@ fn target(
             names.join(", ")
         ))
     })?;
-    Ok((s.cases()[c].plant.clone(), None))
+    let grid = s.case_grid(c).filter(|_| between).cloned();
+    Ok((s.cases()[c].plant.clone(), None, grid))
 }

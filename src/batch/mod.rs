@@ -302,6 +302,7 @@ pub fn run(
             Ok(Outcome::Ok)
         }
         Job::Adapt(req) => {
+            let studies = judged_on(studies, opts.intersample)?;
             let (id, study) = sources::single(&studies, "--adapt")?;
             let study = sweeps::with_method(id, study, opts.method, "--adapt")?;
             adapt::run(id, &study, req, opts.members, opts.budget, opts.format, out)?;

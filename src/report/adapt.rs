@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     adapt::{
-        AdaptResult, Learner,
+        AdaptBetween, AdaptResult, Learner,
         population::{GapStats, MemberGaps, WHO},
     },
     inverse::{Arch, PerArch},
@@ -32,6 +32,17 @@ pub struct AdaptReport {
     pub seeks_to_oracle: PerArch<Option<usize>>,
     /// After learning, every sweep value (no noise).
     pub generalization: Vec<GeneralizationReport>,
+    /// Grid points per sample where the seeks are judged between the samples too
+    /// (absent: at the samples).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intersample: Option<usize>,
+    /// The bench asks for the judge between the samples but the true plant is known by
+    /// its samples only: why (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_samples_only: Option<String>,
+    /// Without adaptation, on the grid (samples; `null`: not settled), where judged there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixed_ta_between_samples: Option<PerArch<Vec<Option<f64>>>>,
 }
 
 /// One learner on one architecture.
@@ -56,6 +67,12 @@ pub struct RunReport {
     /// The shaping search: each seek's profile.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub profiles: Vec<String>,
+    /// Each seek's settle time on the grid, where judged between the samples.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ta_between_samples: Vec<Option<f64>>,
+    /// The oracle's on the grid.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub oracle_between_samples: Vec<Option<f64>>,
 }
 
 /// One sweep value after learning.
@@ -71,6 +88,22 @@ pub struct GeneralizationReport {
     pub model: PerArch<Option<usize>>,
     /// ILC (its signal at the value it learned; the nominal design elsewhere).
     pub ilc: PerArch<Option<usize>>,
+    /// The same four on the grid (samples), where judged between the samples.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub between: Option<GeneralizationBetweenReport>,
+}
+
+/// A generalization row on the grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeneralizationBetweenReport {
+    /// Designed from the true plant.
+    pub oracle: PerArch<Option<f64>>,
+    /// The nominal design.
+    pub fixed: PerArch<Option<f64>>,
+    /// Designed from the model learner's estimate.
+    pub model: PerArch<Option<f64>>,
+    /// ILC.
+    pub ilc: PerArch<Option<f64>>,
 }
 
 fn samples(v: &[SettleTime]) -> Vec<Option<usize>> {
@@ -84,7 +117,17 @@ fn per(p: &PerArch<SettleTime>) -> PerArch<Option<usize>> {
 impl AdaptReport {
     /// The report of `r`, run with noise `noise`.
     pub fn new(r: &AdaptResult, noise: f64) -> Self {
+        let judged = matches!(r.between, Some(AdaptBetween::Judged(_)));
         Self {
+            intersample: match r.between {
+                Some(AdaptBetween::Judged(m)) => Some(m),
+                _ => None,
+            },
+            at_samples_only: match &r.between {
+                Some(AdaptBetween::AtSamplesOnly(why)) => Some(why.clone()),
+                _ => None,
+            },
+            fixed_ta_between_samples: judged.then(|| r.fixed_between.clone()),
             noise,
             names: r.names.iter().map(|p| p.key()).collect(),
             nominal: r.nominal.clone(),
@@ -98,6 +141,16 @@ impl AdaptReport {
                     arch: run.arch.key().to_string(),
                     ta_samples: run.seeks.iter().map(|s| s.ta.samples()).collect(),
                     oracle_samples: run.seeks.iter().map(|s| s.oracle.samples()).collect(),
+                    ta_between_samples: if judged {
+                        run.seeks.iter().map(|s| s.ta_between).collect()
+                    } else {
+                        Vec::new()
+                    },
+                    oracle_between_samples: if judged {
+                        run.seeks.iter().map(|s| s.oracle_between).collect()
+                    } else {
+                        Vec::new()
+                    },
                     params: run.seeks.iter().map(|s| s.params.clone()).collect(),
                     error_norm: run.seeks.iter().map(|s| s.error_norm).collect(),
                     final_params: run.final_params.clone(),
@@ -126,6 +179,12 @@ impl AdaptReport {
                     fixed: per(&g.fixed),
                     model: per(&g.model),
                     ilc: per(&g.ilc),
+                    between: g.between.as_ref().map(|b| GeneralizationBetweenReport {
+                        oracle: b.oracle,
+                        fixed: b.fixed,
+                        model: b.model,
+                        ilc: b.ilc,
+                    }),
                 })
                 .collect(),
         }

@@ -494,7 +494,12 @@ impl App {
             let truth = member
                 .and_then(|m| r.study.population_member(m))
                 .and_then(|m| ctx.values_of(&m.params));
-            ctx.run(&plant, truth, &opts)
+            let grid = r
+                .study
+                .case_grid(case)
+                .filter(|_| r.study.intersample() > 1)
+                .cloned();
+            ctx.run_judged(&plant, grid, truth, &opts)
         });
         r.adapt = Some((case, index, result));
     }

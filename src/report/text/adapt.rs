@@ -7,7 +7,7 @@ use crate::{
     inverse::Arch,
     report::{
         self,
-        adapt::{AdaptReport, PopulationAdaptReport},
+        adapt::{AdaptReport, PopulationAdaptReport, RunReport},
     },
     study::Study,
 };
@@ -16,11 +16,108 @@ fn ta(v: Option<usize>) -> String {
     v.map_or("n/s".into(), |k| k.to_string())
 }
 
+/// A settle time on the grid, samples.
+fn ta_grid(v: Option<f64>) -> String {
+    v.map_or("n/s".into(), |t| report::fixed(t, 2))
+}
+
 fn params(v: &[f64]) -> String {
     v.iter()
         .map(|x| format!("{x:.6}"))
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// One learner's seeks, row by row.
+fn seek_rows(o: &mut String, r: &AdaptReport, run: &RunReport, grid: bool) {
+    let arch = if run.arch == "pi" {
+        Arch::Pi
+    } else {
+        Arch::Cli
+    };
+    let _ = writeln!(
+        o,
+        "\n{} {}  seek  ta [smp]  oracle  fixed  {}‖e‖        {}",
+        arch.name(),
+        run.learner,
+        if grid {
+            "grid: ta  oracle   fixed  "
+        } else {
+            ""
+        },
+        match run.learner.as_str() {
+            "model" => "estimate used",
+            "shaping" => "tried",
+            _ => "",
+        }
+    );
+    for k in 0..run.ta_samples.len() {
+        let on_grid = if grid {
+            format!(
+                "{:>8}  {:>6}  {:>6}  ",
+                ta_grid(run.ta_between_samples.get(k).copied().flatten()),
+                ta_grid(run.oracle_between_samples.get(k).copied().flatten()),
+                ta_grid(
+                    r.fixed_ta_between_samples
+                        .as_ref()
+                        .and_then(|f| f[arch].get(k).copied().flatten())
+                ),
+            )
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            o,
+            "         {:>4}  {:>8}  {:>6}  {:>5}  {on_grid}{:<10.3e} {}",
+            k + 1,
+            ta(run.ta_samples[k]),
+            ta(run.oracle_samples[k]),
+            ta(r.fixed_ta_samples[arch].get(k).copied().flatten()),
+            run.error_norm[k],
+            match run.profiles.get(k) {
+                // The shaping search: the td and profile it tried.
+                Some(p) => format!("td {} {p}", run.params[k][0]),
+                None => params(run.params.get(k).map_or(&[][..], Vec::as_slice)),
+            }
+        );
+    }
+    if run.learner == "model" {
+        let _ = writeln!(o, "         final estimate {}", params(&run.final_params));
+    }
+    for n in &run.notes {
+        let _ = writeln!(o, "         note: {n}");
+    }
+}
+
+/// The generalization table on the grid.
+fn generalization_on_grid(o: &mut String, r: &AdaptReport, s: &Study) {
+    let _ = writeln!(
+        o,
+        "\nthe same between the samples, ta [smp] on the grid: oracle / fixed / model / \
+         ilc\n{:>6}  {:<36} {:<36}",
+        s.sweep_of().key(),
+        "PI",
+        "CLI"
+    );
+    for g in &r.generalization {
+        let Some(b) = &g.between else { continue };
+        let cell = |a: Arch| {
+            format!(
+                "{} / {} / {} / {}",
+                ta_grid(b.oracle[a]),
+                ta_grid(b.fixed[a]),
+                ta_grid(b.model[a]),
+                ta_grid(b.ilc[a])
+            )
+        };
+        let _ = writeln!(
+            o,
+            "{:>6}  {:<36} {:<36}",
+            report::fixed(g.value, 2),
+            cell(Arch::Pi),
+            cell(Arch::Cli)
+        );
+    }
 }
 
 /// One plant: every seek, then the generalization table.
@@ -35,45 +132,19 @@ pub fn seek_table(r: &AdaptReport, s: &Study) -> String {
             .as_ref()
             .map_or(String::new(), |t| format!("; truth {}", params(t)))
     );
-    for run in &r.runs {
-        let arch = if run.arch == "pi" {
-            Arch::Pi
-        } else {
-            Arch::Cli
-        };
+    let grid = r.intersample.is_some();
+    if let Some(m) = r.intersample {
         let _ = writeln!(
             o,
-            "\n{} {}  seek  ta [smp]  oracle  fixed  ‖e‖        {}",
-            arch.name(),
-            run.learner,
-            match run.learner.as_str() {
-                "model" => "estimate used",
-                "shaping" => "tried",
-                _ => "",
-            }
+            "judged between the samples too, {m} points per sample: the true head's ta, the \
+             oracle's and the fixed design's on the grid [smp] after the sampled ones"
         );
-        for k in 0..run.ta_samples.len() {
-            let _ = writeln!(
-                o,
-                "         {:>4}  {:>8}  {:>6}  {:>5}  {:<10.3e} {}",
-                k + 1,
-                ta(run.ta_samples[k]),
-                ta(run.oracle_samples[k]),
-                ta(r.fixed_ta_samples[arch].get(k).copied().flatten()),
-                run.error_norm[k],
-                match run.profiles.get(k) {
-                    // The shaping search: the td and profile it tried.
-                    Some(p) => format!("td {} {p}", run.params[k][0]),
-                    None => params(run.params.get(k).map_or(&[][..], Vec::as_slice)),
-                }
-            );
-        }
-        if run.learner == "model" {
-            let _ = writeln!(o, "         final estimate {}", params(&run.final_params));
-        }
-        for n in &run.notes {
-            let _ = writeln!(o, "         note: {n}");
-        }
+    }
+    if let Some(why) = &r.at_samples_only {
+        let _ = writeln!(o, "judged at the samples only: the true plant {why}");
+    }
+    for run in &r.runs {
+        seek_rows(&mut o, r, run, grid);
     }
     let _ = writeln!(
         o,
@@ -106,6 +177,9 @@ pub fn seek_table(r: &AdaptReport, s: &Study) -> String {
             cell(Arch::Pi),
             cell(Arch::Cli)
         );
+    }
+    if grid {
+        generalization_on_grid(&mut o, r, s);
     }
     o
 }

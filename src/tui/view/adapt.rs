@@ -23,7 +23,7 @@ use ratatui::{
 
 use super::{Ctx, trim_float};
 use crate::{
-    adapt::{AdaptResult, Learner, LearnerRun},
+    adapt::{AdaptBetween, AdaptResult, Learner, LearnerRun},
     inverse::Arch,
     tui::{
         app::ADAPT_NOISE,
@@ -108,7 +108,23 @@ fn runs<'a>(ctx: &Ctx<'_>, a: &'a AdaptResult) -> Vec<&'a LearnerRun> {
 /// `ta` seek by seek, every run, and the oracle.
 fn per_seek(ctx: &Ctx<'_>, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
-    let mut title = vec![Span::styled("ta [samples] per seek: ", th.text())];
+    let grid = matches!(a.between, Some(AdaptBetween::Judged(_)));
+    // On the grid where the run judges between the samples, else at the samples.
+    let judged = |at: crate::seek::SettleTime, between: Option<f64>| {
+        if grid {
+            between
+        } else {
+            at.samples().map(|t| t as f64)
+        }
+    };
+    let mut title = vec![Span::styled(
+        if grid {
+            "ta between the samples [samples] per seek: "
+        } else {
+            "ta [samples] per seek: "
+        },
+        th.text(),
+    )];
     let mut series = Vec::new();
     let mut y_max = 1.0_f64;
     let n = a.runs.first().map_or(0, |x| x.seeks.len());
@@ -123,7 +139,7 @@ fn per_seek(ctx: &Ctx<'_>, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buff
             .seeks
             .iter()
             .enumerate()
-            .filter_map(|(i, x)| x.ta.samples().map(|t| ((i + 1) as f64, t as f64)))
+            .filter_map(|(i, x)| judged(x.ta, x.ta_between).map(|t| ((i + 1) as f64, t)))
             .collect();
         y_max = pts.iter().map(|p| p.1).fold(y_max, f64::max);
         title.push(Span::styled(
@@ -136,7 +152,9 @@ fn per_seek(ctx: &Ctx<'_>, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buff
                 .seeks
                 .iter()
                 .enumerate()
-                .filter_map(|(i, x)| x.oracle.samples().map(|t| ((i + 1) as f64, t as f64)))
+                .filter_map(|(i, x)| {
+                    judged(x.oracle, x.oracle_between).map(|t| ((i + 1) as f64, t))
+                })
                 .collect();
             series.insert(0, Series::glyphs(oracle, th.reference(), YD_GLYPH));
         }
@@ -225,10 +243,29 @@ fn position(ctx: &Ctx<'_>, r: &Results, a: &AdaptResult, k: usize, area: Rect, b
 fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
     let th = ctx.theme;
     let ta = |t: crate::seek::SettleTime| t.samples().map_or("n/s".into(), |k| k.to_string());
+    let grid = match &a.between {
+        Some(AdaptBetween::Judged(m)) => Some(*m),
+        _ => None,
+    };
+    // On the grid, then at the samples in brackets, where the run judges between them.
+    let both = |at: crate::seek::SettleTime, between: Option<Option<f64>>| match between {
+        Some(b) => format!(
+            "{} [{}]",
+            b.map_or("n/s".into(), |t| trim_float((t * 100.0).round() / 100.0)),
+            ta(at)
+        ),
+        None => ta(at),
+    };
     let mut lines = Vec::new();
     for run in runs(ctx, a) {
         let Some(s) = run.seeks.get(k) else { continue };
-        let fixed = a.fixed[run.arch].get(k).copied().map_or("-".into(), ta);
+        let on_grid = |v: Option<f64>| grid.map(|_| v);
+        let fixed = a.fixed[run.arch].get(k).copied().map_or("-".into(), |t| {
+            both(
+                t,
+                on_grid(a.fixed_between[run.arch].get(k).copied().flatten()),
+            )
+        });
         let estimate = if run.learner == Learner::Model {
             let v: Vec<String> = a
                 .names
@@ -248,8 +285,8 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
             Span::styled(
                 format!(
                     "ta {:>4}  oracle {:>4}  fixed {:>4}{estimate}",
-                    ta(s.ta),
-                    ta(s.oracle),
+                    both(s.ta, on_grid(s.ta_between)),
+                    both(s.oracle, on_grid(s.oracle_between)),
                     fixed
                 ),
                 th.text(),
@@ -281,5 +318,18 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
         ),
         th.dim(),
     )));
+    match &a.between {
+        Some(AdaptBetween::Judged(m)) => lines.push(Line::from(Span::styled(
+            format!(
+                "ta on the true head between the samples, {m} points per sample [at the samples]"
+            ),
+            th.dim(),
+        ))),
+        Some(AdaptBetween::AtSamplesOnly(why)) => lines.push(Line::from(Span::styled(
+            format!("judged at the samples only: the true plant {why}"),
+            th.dim(),
+        ))),
+        None => {}
+    }
     lines
 }
