@@ -117,3 +117,62 @@ fn the_population_screen_gives_its_members_between_the_samples() {
         "{screen}"
     );
 }
+
+#[test]
+fn seeks_that_learn_on_screen_7_are_judged_on_the_true_head_between_the_samples() {
+    // The wafer stage with its 700 Hz mode learned, `intersample: 10` in its file: screen
+    // 7 on the case with the mode at 630 Hz plots and reads out the grid's settle times.
+    let text_of = std::fs::read_to_string("tests/fixtures/adapt-between.ron").unwrap();
+    let mut a = bench::app_of("adapt-between", text_of);
+    a.selection.case = 1;
+    key(&mut a, '7', KeyModifiers::NONE);
+    bench::wait_until(&mut a, "the seeks that learn", |a| {
+        a.results
+            .as_ref()
+            .and_then(|r| r.adapt.as_ref())
+            .is_some_and(|(c, _, _)| *c == 1)
+    });
+    let r = a.results.as_ref().unwrap();
+    let (_, _, result) = r.adapt.as_ref().unwrap();
+    let result = result.as_ref().unwrap();
+    assert_eq!(
+        result.between,
+        Some(seekbench::adapt::AdaptBetween::Judged(10))
+    );
+    let screen = text(&a, 140, 45);
+    assert!(screen.contains("ta between the samples"), "{screen}");
+    // The readout of the seek under the cursor: the grid's figure, the samples' beside.
+    let shown = |s: &seekbench::adapt::SeekOutcome| {
+        let t = s.ta_between.map(|t| (t * 100.0).round() / 100.0);
+        screen.contains(&format!(
+            "PI  model ta {} [{}]",
+            t.map_or("n/s".into(), |t| t.to_string()),
+            s.ta.samples().map_or("n/s".into(), |k| k.to_string())
+        ))
+    };
+    assert!(result.runs[0].seeks.iter().any(shown), "{screen}");
+    assert!(screen.contains("10 points per sample"), "{screen}");
+}
+
+#[test]
+fn the_design_screen_judged_between_the_samples_is_the_cores_and_says_so() {
+    let mut a = bench::app_on_move("nss-hdd@10");
+    key(&mut a, 'I', KeyModifiers::SHIFT);
+    key(&mut a, '6', KeyModifiers::NONE);
+    bench::wait_until(&mut a, "the design", |a| {
+        a.results
+            .as_ref()
+            .is_some_and(|r| r.design.done().is_some())
+    });
+    let r = a.results.as_ref().unwrap();
+    let d = r.design.done().unwrap();
+    let between = d.between.as_ref().expect("judged between the samples");
+    assert_eq!((between.per_sample, between.judged), (10, 54));
+    let core = seekbench::RobustSearch::new(&r.study).run(54);
+    assert_eq!(d, &core);
+    let screen = text(&a, 140, 45);
+    assert!(
+        screen.contains("p95 ta between the samples (10/smp) over 54"),
+        "{screen}"
+    );
+}

@@ -41,6 +41,17 @@ pub struct AdaptRequest {
     pub value: Option<f64>,
 }
 
+/// Where the bench asks for the judge between the samples: the population's gaps are
+/// judged at them (each member's own grid is not built there yet), and its table says so.
+fn at_samples_note(s: &Study) -> &'static str {
+    if s.intersample() > 1 {
+        "judged at the samples: --adapt population does not judge between them yet (a case \
+         or member:I does)\n"
+    } else {
+        ""
+    }
+}
+
 /// Run `req` on preset `id` and print it.
 pub fn run(
     id: &str,
@@ -89,14 +100,6 @@ pub fn run(
         ctx.population_within(count, &opts(noise), budget)
             .map_err(|e| BatchError::core(id, e))?;
         let gaps = ctx.population(count, &opts(noise));
-        // The bench asks for the judge between the samples; the population's gaps are
-        // judged at them (each member's own grid is not built here yet).
-        let at_samples_note = if s.intersample() > 1 {
-            "judged at the samples: --adapt population does not judge between them yet \
-             (a case or member:I does)\n"
-        } else {
-            ""
-        };
         let rep = PopulationAdaptReport::new(&gaps, &learners);
         let text = match format {
             Format::Json => json(&serde_json::json!({
@@ -106,7 +109,7 @@ pub fn run(
                 "judged_at_samples_only": s.intersample() > 1,
             }))?,
             Format::Table => {
-                head(&Short(noise).to_string()) + at_samples_note + &population_table(&rep)
+                head(&Short(noise).to_string()) + at_samples_note(s) + &population_table(&rep)
             }
             Format::Csv => {
                 return Err(BatchError::Usage(

@@ -57,11 +57,12 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             trim_float(*v)
         )
     });
+    // Early in the title: the panel is narrow beside the plot.
     let between = d.between.as_ref().map_or(String::new(), |b| {
-        format!(", between the samples ({}/sample)", b.per_sample)
+        format!(" between the samples ({}/smp)", b.per_sample)
     });
     let title = format!(
-        "{} ta over {} {} members, {}, {limit}{extended}{between}",
+        "{} ta{between} over {} {} members, {}, {limit}{extended}",
         d.objective.name(),
         d.members,
         if d.over_population {
