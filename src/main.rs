@@ -411,13 +411,12 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
             if cli.intersample.is_some()
                 && (cli.trace.is_some()
                     || cli.freq.is_some()
-                    || cli.population
                     || cli.adapt.as_deref() == Some("population")) =>
         {
             Err(
-                "--intersample judges the sweep, --loops, --design, --adapt on a case or \
-                 member, --final-state and fsc traces between the samples; the other jobs \
-                 judge at the samples for now"
+                "--intersample judges the sweep, --population, --loops, --design, --adapt \
+                 on a case or member, --final-state and fsc traces between the samples; \
+                 --trace, --freq and --adapt population judge at the samples for now"
                     .into(),
             )
         }

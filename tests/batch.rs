@@ -701,17 +701,18 @@ fn intersample_judges_the_sweep_between_the_samples_in_every_format() {
     let v: serde_json::Value =
         serde_json::from_str(&stdout(&json)).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(v[0]["between"]["per_sample"], 10, "{v}");
-    let population = run(&[
+    let freq = run(&[
         "--batch",
         "wafer-stage",
         "--intersample",
         "10",
-        "--population",
+        "--freq",
+        "nominal",
     ]);
-    assert_eq!(population.status.code(), Some(2));
+    assert_eq!(freq.status.code(), Some(2));
     assert!(
-        stderr(&population).contains("the other jobs judge at the samples"),
+        stderr(&freq).contains("--freq and --adapt population judge at the samples"),
         "{}",
-        stderr(&population)
+        stderr(&freq)
     );
 }

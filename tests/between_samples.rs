@@ -377,3 +377,75 @@ fn a_robust_design_between_the_samples_is_its_members_seeks_on_the_grid() {
     let pi = sampled.arch.pi.best().and_then(|p| p.objective);
     assert!(pi.is_some_and(|v| v.fract() == 0.0), "{pi:?}");
 }
+
+#[test]
+fn the_population_listing_gives_each_members_verdicts_between_the_samples() {
+    // `--population --intersample 10`: every member's grid figures in JSON and CSV are
+    // the population run's (checked against direct integration above); shards, which
+    // record the samples only, refuse such a bench.
+    let json: serde_json::Value = serde_json::from_str(&batch(&[
+        "--batch",
+        "nss-hdd@10",
+        "--population",
+        "--intersample",
+        "10",
+        "--format",
+        "json",
+    ]))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let members = json["presets"][0]["population"]["members"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{json}"));
+    assert_eq!(members.len(), 54);
+    let study = preset::load_builtin("nss-hdd@10")
+        .unwrap_or_else(|e| panic!("{e:?}"))
+        .with_intersample(10)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let pop = study.population().unwrap_or_else(|| panic!("a population"));
+    let at = study.sweep_values().len() - 1;
+    let core = seekbench::PopulationRun::new(&study, pop).members(0..54, at);
+    for (j, c) in members.iter().zip(&core) {
+        let b = c
+            .between
+            .as_ref()
+            .and_then(|b| b.as_ref().ok())
+            .unwrap_or_else(|| panic!("member {} judged", c.index));
+        // PI then CLI, as every per-architecture pair in JSON.
+        for (key, a) in Arch::ALL.into_iter().enumerate() {
+            assert_eq!(
+                j["between"]["min_samples"][key].as_f64(),
+                b.min[a],
+                "member {} {a:?}",
+                c.index
+            );
+            assert_eq!(j["between"]["at_td_samples"][key].as_f64(), b.at_value[a]);
+        }
+    }
+    let csv = batch(&[
+        "--batch",
+        "nss-hdd@10",
+        "--population",
+        "--intersample",
+        "10",
+        "--format",
+        "csv",
+    ]);
+    let mut lines = csv.lines();
+    let head = lines.next().unwrap_or_default();
+    assert!(head.ends_with("pi_at_td_between_samples,cli_at_td_between_samples"));
+    assert_eq!(lines.count(), 54);
+    let shard = std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
+        .args([
+            "--batch",
+            "nss-hdd@10",
+            "--population",
+            "--intersample",
+            "10",
+            "--shard",
+            "1/2",
+        ])
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(shard.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&shard.stderr).contains("judge at the samples"));
+}

@@ -336,6 +336,7 @@ pub fn run(
             Ok(Outcome::Ok)
         }
         Job::Population { shard, merge } => {
+            let studies = judged_on(studies, opts.intersample)?;
             let (runs, _) = sweeps::with_methods(studies, opts.method)?;
             sweeps::population_only(&runs, opts, *shard, merge, out, err)
         }

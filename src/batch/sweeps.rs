@@ -248,6 +248,15 @@ fn shards(
             "--shard and --merge: {id} declares no population"
         )));
     };
+    if s.intersample() > 1 {
+        // A shard file records settle times at the samples: a merge could not give the
+        // between-sample figures one run gives.
+        return Err(BatchError::Usage(format!(
+            "--shard and --merge judge at the samples, and {id} judges between them \
+             ({} points per sample): run --population whole, or add --intersample 1",
+            s.intersample()
+        )));
+    }
     let count = run.members.unwrap_or(pop.count);
     if let Some(sh) = shard {
         if opts.format != Format::Table {

@@ -119,10 +119,16 @@ pub struct PopulationRows<'a> {
     pub report: &'a PopulationReport,
 }
 
-/// `--population --format csv`: one row per member.
+/// `--population --format csv`: one row per member; judged between the samples, four
+/// more columns of settle times on the grid (samples; empty: not settled, or judged at
+/// the samples only).
 pub fn write_population(out: &mut dyn Write, pops: &[PopulationRows<'_>]) -> io::Result<()> {
     let mut w = writer(out);
-    w.write_record([
+    let between = pops
+        .iter()
+        .flat_map(|p| p.report.members.iter().flatten())
+        .any(|m| m.between.is_some());
+    let mut head = vec![
         "preset",
         "method",
         "member",
@@ -135,8 +141,17 @@ pub fn write_population(out: &mut dyn Write, pops: &[PopulationRows<'_>]) -> io:
         "td",
         "pi_at_td_samples",
         "cli_at_td_samples",
-    ])
-    .map_err(io_err)?;
+    ];
+    if between {
+        head.extend([
+            "pi_min_between_samples",
+            "cli_min_between_samples",
+            "pi_at_td_between_samples",
+            "cli_at_td_between_samples",
+        ]);
+    }
+    w.write_record(&head).map_err(io_err)?;
+    let grid = |v: Option<f64>| opt(v, super::num);
     let samples = |v: Option<usize>| opt(v, |k| k.to_string());
     for p in pops {
         let units = |v: Option<usize>| opt(v, |k| fixed(k as f64 / p.unit, 4));
@@ -147,7 +162,7 @@ pub fn write_population(out: &mut dyn Write, pops: &[PopulationRows<'_>]) -> io:
                 .map(|(n, v)| format!("{n}={}", super::num(*v)))
                 .collect::<Vec<_>>()
                 .join(";");
-            w.write_record([
+            let mut row = vec![
                 p.id.to_string(),
                 p.method.to_string(),
                 m.index.to_string(),
@@ -160,8 +175,17 @@ pub fn write_population(out: &mut dyn Write, pops: &[PopulationRows<'_>]) -> io:
                 fixed(p.report.td, 4),
                 samples(m.at_td_samples.pi),
                 samples(m.at_td_samples.cli),
-            ])
-            .map_err(io_err)?;
+            ];
+            if between {
+                let b = m.between.as_ref();
+                row.extend([
+                    grid(b.and_then(|b| b.min_samples.pi)),
+                    grid(b.and_then(|b| b.min_samples.cli)),
+                    grid(b.and_then(|b| b.at_td_samples.pi)),
+                    grid(b.and_then(|b| b.at_td_samples.cli)),
+                ]);
+            }
+            w.write_record(&row).map_err(io_err)?;
         }
     }
     w.flush()

@@ -147,6 +147,40 @@ pub struct MemberReport {
     pub min_samples: PerArch<Option<usize>>,
     /// `ta` at `td` in samples, PI then CLI.
     pub at_td_samples: PerArch<Option<usize>>,
+    /// Judged between the samples too (`intersample` above 1): on the grid, or why at
+    /// the samples only (absent at the samples, and for members without a stable loop).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub between: Option<MemberBetweenReport>,
+}
+
+/// One member judged between the samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MemberBetweenReport {
+    /// Minimum `ta` over the sweep on the grid, samples, PI then CLI (`null`: never
+    /// settles).
+    pub min_samples: PerArch<Option<f64>>,
+    /// `ta` at `td` on the grid, samples.
+    pub at_td_samples: PerArch<Option<f64>>,
+    /// Why the member is judged at the samples only (then the two above are `null`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_samples_only: Option<String>,
+}
+
+impl MemberBetweenReport {
+    fn new(b: &Result<crate::population::MemberBetween, String>) -> Self {
+        match b {
+            Ok(b) => Self {
+                min_samples: b.min,
+                at_td_samples: b.at_value,
+                at_samples_only: None,
+            },
+            Err(why) => Self {
+                min_samples: PerArch::from_fn(|_| None),
+                at_td_samples: PerArch::from_fn(|_| None),
+                at_samples_only: Some(why.clone()),
+            },
+        }
+    }
 }
 
 fn status(s: &MemberStatus) -> String {
@@ -217,6 +251,7 @@ impl PopulationReport {
                         status: status(&m.status),
                         min_samples: m.min.map(SettleTime::samples),
                         at_td_samples: m.at_value.map(SettleTime::samples),
+                        between: m.between.as_ref().map(MemberBetweenReport::new),
                     })
                     .collect()
             }),
