@@ -7,7 +7,8 @@
 //!   move (3 methods × 32 N and PI × 41 td, × 18 plants, designed and judged).
 //! - `sweep/PRESET M=1`, `M=10`: a preset's sweep, and the same with every seek judged
 //!   between the samples too (`--intersample 10`: each seek simulated and its plant input
-//!   integrated on the continuous model).
+//!   integrated on the continuous model); `M=10 first use`: the same on a bench opened
+//!   afresh, its cases' grids built as well.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -59,6 +60,15 @@ fn benches(c: &mut Criterion) {
                 });
             });
         }
+        // A bench opened afresh: its cases' grids are built on first use (the
+        // exponentials in double-double), then kept for every later sweep.
+        g.bench_function(format!("{id} M=10 first use"), |b| {
+            b.iter(|| {
+                let s = base.with_intersample(10).unwrap();
+                let sweep = s.sweep().unwrap();
+                black_box(s.between_samples(&sweep).unwrap())
+            });
+        });
     }
     g.finish();
 }
