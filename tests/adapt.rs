@@ -404,3 +404,58 @@ fn the_batch_adaptation_between_the_samples_says_so_in_table_and_json() {
     let text = String::from_utf8_lossy(&discrete.stdout);
     assert!(text.contains("judged at the samples only"), "{text}");
 }
+
+#[test]
+fn every_member_and_every_seek_draws_its_own_noise_reproducibly() {
+    // The members' seeds differ, are reproducible, and a member run alone with its seed
+    // is that member's population run.
+    let seeds: Vec<u64> = (0..50).map(|i| adapt::member_seed(1, i)).collect();
+    let mut unique = seeds.clone();
+    unique.sort_unstable();
+    unique.dedup();
+    assert_eq!(unique.len(), seeds.len());
+    assert_eq!(seeds[7], adapt::member_seed(1, 7));
+    assert_ne!(adapt::member_seed(1, 7), adapt::member_seed(2, 7));
+
+    let study = disk_drive();
+    let ctx = adapt::Adaptation::new(&study).unwrap();
+    let o = opts(4, 0.001, vec![Learner::Model]);
+    // The same plant under two members' noise: different measurements.
+    let plant = study.cases()[0].plant.clone();
+    let under = |seed: u64| {
+        ctx.run(&plant, None, &AdaptOptions { seed, ..o.clone() })
+            .unwrap()
+    };
+    let (a, b) = (under(seeds[0]), under(seeds[1]));
+    let norms = |r: &adapt::AdaptResult| -> Vec<f64> {
+        r.runs[0].seeks.iter().map(|s| s.error_norm).collect()
+    };
+    assert_ne!(norms(&a), norms(&b));
+    assert_eq!(under(seeds[0]), a, "reproducible bit for bit");
+
+    // Member 3 alone, with its seed, is member 3 of the population run.
+    let gaps = ctx.population(4, &o);
+    let pop = study.population().unwrap();
+    let m = pop.member(3, study.family(), study.fs());
+    let truth = ctx.values_of(&m.params);
+    let alone = ctx
+        .run(
+            &m.plant.unwrap(),
+            truth,
+            &AdaptOptions {
+                seed: adapt::member_seed(o.seed, 3),
+                ..o.clone()
+            },
+        )
+        .unwrap();
+    for a in Arch::ALL {
+        let run = alone
+            .runs
+            .iter()
+            .find(|r| r.arch == a && r.learner == Learner::Model)
+            .unwrap();
+        let last = run.seeks.last().unwrap();
+        let gap = last.ta.samples().unwrap() as i64 - last.oracle.samples().unwrap() as i64;
+        assert_eq!(gaps[3].at_value[a][1], Some(gap), "{a:?}");
+    }
+}

@@ -8,8 +8,9 @@
 //! - [`ilc`]: the lifted norm-optimal ILC baseline.
 //!
 //! Seek `k` on the true plant `P`: the feedforward (`r`, `u_ff`) is designed, then the
-//! loop runs with white measurement noise `v` (seed, stream `k`; the same for every learner
-//! and architecture) on the fed-back position, `u = C(r − y − v) + u_ff`; the settle time is
+//! loop runs with white measurement noise `v` (seed, stream `k`; a population member its
+//! own seed, [`member_seed`]; the same for every learner and architecture) on the
+//! fed-back position, `u = C(r − y − v) + u_ff`; the settle time is
 //! judged on the true `y`, and the learner sees only `r`, `u_ff` and `y_m = y + v`. The
 //! **oracle** is the same seek with the same noise, designed from the true plant itself.
 
@@ -41,6 +42,19 @@ pub const CONDITION_BOUND: f64 = 100.0;
 
 /// A seek's `r` and `u_ff`.
 type Inputs = (Vec<f64>, Vec<f64>);
+
+/// The noise seed of population member `member` in a run seeded `seed`: its own
+/// generator (`ChaCha8`, seeded `seed`, on a stream of its own, disjoint from the seeks'
+/// streams), so that every member, and within it every seek (stream `k`), draws its own
+/// noise and a population's statistics average over noise as well as over plants. A
+/// member run alone (`--adapt member:I`) uses the same seed, so it reproduces that
+/// member's population run.
+pub fn member_seed(seed: u64, member: usize) -> u64 {
+    use rand::RngCore as _;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream((1 << 63) | member as u64);
+    rng.next_u64()
+}
 
 /// Samples of each seek the model learner fits (from the seek start).
 pub const FIT_WINDOW: usize = 400;

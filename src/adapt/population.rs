@@ -144,9 +144,11 @@ impl Adaptation<'_> {
             .map(|i| {
                 let m = pop.member(i, self.study.family(), self.study.fs());
                 let truth = self.set.values_of(&m.params).unwrap_or_default();
-                let run = m
-                    .plant
-                    .and_then(|p| self.run(&p, Some(truth.clone()), opts));
+                let o = AdaptOptions {
+                    seed: super::member_seed(opts.seed, i),
+                    ..opts.clone()
+                };
+                let run = m.plant.and_then(|p| self.run(&p, Some(truth.clone()), &o));
                 match run {
                     Ok(r) => gaps(i, truth, &r),
                     Err(e) => MemberGaps {

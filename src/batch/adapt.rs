@@ -52,6 +52,37 @@ fn at_samples_note(s: &Study) -> &'static str {
     }
 }
 
+/// How many noise realizations a population run's figures average over, as its table
+/// says it (nothing without noise).
+fn realizations(noise: f64, draws: usize) -> String {
+    if noise > 0.0 {
+        format!(
+            "noise: every member and every seek its own realization (streams from the seed, \
+             the member and the seek): {draws} of them\n"
+        )
+    } else {
+        String::new()
+    }
+}
+
+/// The noise seed of a run on `target` seeded `seed`: a population member draws its own
+/// noise, as in the population's run ([`crate::adapt::member_seed`]).
+fn noise_seed(target: &str, seed: u64) -> u64 {
+    target
+        .strip_prefix("member:")
+        .and_then(|i| i.trim().parse::<usize>().ok())
+        .map_or(seed, |i| crate::adapt::member_seed(seed, i))
+}
+
+/// `--adapt population --format csv`: refused, with what to use instead.
+fn no_population_csv() -> BatchError {
+    BatchError::Usage(
+        "--adapt population prints a table or JSON (its summary has no rows); use --format \
+         json"
+            .into(),
+    )
+}
+
 /// Run `req` on preset `id` and print it.
 pub fn run(
     id: &str,
@@ -107,17 +138,15 @@ pub fn run(
                 "preset": id, "value": value, "noise": noise, "seeks": req.seeks,
                 "seed": req.seed, "report": rep,
                 "judged_at_samples_only": s.intersample() > 1,
+                "noise_realizations": if noise > 0.0 { count * req.seeks } else { 0 },
             }))?,
             Format::Table => {
-                head(&Short(noise).to_string()) + at_samples_note(s) + &population_table(&rep)
+                head(&Short(noise).to_string())
+                    + at_samples_note(s)
+                    + &realizations(noise, count * req.seeks)
+                    + &population_table(&rep)
             }
-            Format::Csv => {
-                return Err(BatchError::Usage(
-                    "--adapt population prints a table or JSON (its summary has no rows); use \
-                     --format json"
-                        .into(),
-                ));
-            }
+            Format::Csv => return Err(no_population_csv()),
         };
         return write(out, &text);
     }
@@ -132,15 +161,16 @@ pub fn run(
     })?;
     for &noise in &req.noise {
         for k in 0..seeds {
+            let seed = req.seed + k;
             let o = AdaptOptions {
-                seed: req.seed + k,
+                seed: noise_seed(&req.target, seed),
                 ..opts(noise)
             };
             let r = ctx
                 .run_judged(&plant, grid.clone(), truth.clone(), &o)
                 .map_err(|e| BatchError::core(id, e))?;
             reports.push(AdaptReport::new(&r, noise));
-            seeds_used.push(o.seed);
+            seeds_used.push(seed);
         }
     }
     let text = match format {

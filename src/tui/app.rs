@@ -488,8 +488,13 @@ impl App {
             keep_signals: true,
         };
         let plant = c.plant.clone();
-        // A population member opened as a case: its drawn parameters are the truth.
+        // A population member opened as a case: its drawn parameters are the truth, and
+        // it draws its own noise as in the population's run.
         let member = r.member_cases.iter().find(|(c, _)| *c == case).map(|m| m.1);
+        let opts = crate::adapt::AdaptOptions {
+            seed: member.map_or(opts.seed, |m| crate::adapt::member_seed(opts.seed, m)),
+            ..opts
+        };
         let result = Adaptation::new(&r.study).and_then(|ctx| {
             let truth = member
                 .and_then(|m| r.study.population_member(m))
