@@ -459,3 +459,124 @@ fn every_member_and_every_seek_draws_its_own_noise_reproducibly() {
         assert_eq!(gaps[3].at_value[a][1], Some(gap), "{a:?}");
     }
 }
+
+/// After its first seek, no seek of the model learner is slower than the fixed design's
+/// by more than one sample.
+fn never_worse_than_fixed(r: &adapt::AdaptResult, what: &str) {
+    for run in r.runs.iter().filter(|x| x.learner == Learner::Model) {
+        for (k, s) in run.seeks.iter().enumerate().skip(1) {
+            let fixed = r.fixed[run.arch][k].samples().unwrap_or(usize::MAX);
+            let ta = s.ta.samples().unwrap_or(usize::MAX);
+            assert!(
+                ta <= fixed.saturating_add(1),
+                "{what} {:?} seek {}: {ta} against the fixed design's {fixed}",
+                run.arch,
+                k + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn the_model_learner_keeps_out_what_its_class_cannot_explain() {
+    // The unmodeled 3.5 kHz mode: the fit goes to ≈ 63 Hz, whose design makes every seek
+    // slower; the fit's residual stands far above the noise floor, so the estimate is
+    // kept out, each seek says why, and the seeks stay the fixed design's.
+    let s = disk_drive();
+    let case = s.case_index("unmodeled 3.5 kHz mode").unwrap();
+    for noise in [0.0, 1e-3] {
+        let r = adapt::run(
+            &s,
+            &s.cases()[case].plant,
+            None,
+            &opts(6, noise, vec![Learner::Model]),
+        )
+        .unwrap();
+        never_worse_than_fixed(&r, "unmodeled mode");
+        for run in &r.runs {
+            assert!(
+                (run.final_params[0] - 63.5).abs() < 2.0,
+                "{:?}",
+                run.final_params
+            );
+            assert_eq!(run.kept, vec![90.0], "the nominal is kept");
+            assert!(
+                run.seeks[1..].iter().all(|x| x
+                    .note
+                    .as_deref()
+                    .is_some_and(|n| n.contains("does not explain"))),
+                "{:?}",
+                run.seeks
+            );
+        }
+    }
+}
+
+#[test]
+fn the_model_learner_never_trades_a_faster_design_for_the_truths() {
+    // Inside the class, on members whose design from the true plant is slower than the
+    // nominal design at td = 1 (member 0 among them), the learner compares the two on
+    // its estimate and on what it measured before it uses one, and keeps the nominal;
+    // where the truth's design is faster it converges to it. On 200 members at σ = 0.1 %
+    // of the move: the design it ends with is, on the true plant without noise, never
+    // slower than the nominal design by more than one sample at the run's td, and over
+    // the seeks after the first it is on average no slower than the fixed design by more
+    // than one sample. Seek by seek, a fixed design whose settle time the noise moves
+    // between 10 and 16 samples can be luckier than the learned one on a single seek;
+    // those seeks are counted and bounded (docs/adapt.md gives the figure).
+    let s = disk_drive();
+    let ctx = adapt::Adaptation::new(&s).unwrap();
+    let pop = s.population().unwrap();
+    let o = opts(6, 1e-3, vec![Learner::Model]);
+    let (mut kept_nominal, mut learned, mut unlucky, mut seeks) = (0, 0, 0, 0);
+    for i in 0..200 {
+        let m = pop.member(i, s.family(), s.fs());
+        let truth = ctx.values_of(&m.params);
+        let r = ctx
+            .run(
+                &m.plant.unwrap(),
+                truth,
+                &AdaptOptions {
+                    seed: adapt::member_seed(o.seed, i),
+                    ..o.clone()
+                },
+            )
+            .unwrap();
+        let row = r
+            .generalization
+            .iter()
+            .find(|g| g.value == o.value)
+            .unwrap();
+        for run in &r.runs {
+            let a = run.arch;
+            let (model, fixed) = (row.model[a].samples(), row.fixed[a].samples());
+            assert!(
+                model.unwrap_or(usize::MAX) <= fixed.unwrap_or(usize::MAX).saturating_add(1),
+                "member {i} {a:?}: the kept design settles in {model:?} against {fixed:?}"
+            );
+            let after_first = |v: &mut dyn Iterator<Item = usize>| -> f64 {
+                let v: Vec<usize> = v.collect();
+                v.iter().sum::<usize>() as f64 / v.len() as f64
+            };
+            let learner = after_first(&mut run.seeks[1..].iter().filter_map(|x| x.ta.samples()));
+            let nominal = after_first(&mut r.fixed[a][1..].iter().filter_map(|t| t.samples()));
+            assert!(
+                learner <= nominal + 1.0,
+                "member {i} {a:?}: {learner} against {nominal}"
+            );
+            for (x, f) in run.seeks[1..].iter().zip(&r.fixed[a][1..]) {
+                seeks += 1;
+                unlucky += usize::from(x.ta.samples() > f.samples().map(|k| k + 1));
+            }
+            if run.kept == r.nominal {
+                kept_nominal += 1;
+            } else {
+                learned += 1;
+            }
+        }
+    }
+    // Both branches are exercised, and the single-seek losses are rare.
+    assert!(kept_nominal > 0 && learned > 0, "{kept_nominal} {learned}");
+    eprintln!("{unlucky} of {seeks} seeks slower than the fixed design's by more than one sample");
+    assert!(unlucky * 200 <= seeks, "{unlucky} of {seeks}");
+}

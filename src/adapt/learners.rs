@@ -20,6 +20,176 @@ fn conditioning(design: &Design, arch: Arch) -> f64 {
     r.iter().chain(&u_ff).fold(0.0_f64, |m, v| m.max(v.abs()))
 }
 
+/// The relative RMS misfit below which a fit explains its records whatever the noise:
+/// an estimate whose loop reproduces the measured seeks to 1e-4 of their size.
+const FIT_FLOOR: f64 = 1e-4;
+
+/// A fit's cost this many times the expected noise floor flags the model class as not
+/// explaining the measurements (at the truth the cost is the floor to within a few
+/// per cent over a few hundred samples).
+const FLOOR_FACTOR: f64 = 3.0;
+
+/// A design's measured settle time may exceed the one it replaces by this many samples
+/// (what the noise on one measured seek can explain) before it is rolled back.
+const MEASURED_SLACK: usize = 1;
+
+/// The design in use: the estimate it came from, and the settle times measured with it
+/// (on the measured position: what the drive can see).
+struct InUse {
+    theta: Vec<f64>,
+    design: Design,
+    measured: Vec<SettleTime>,
+}
+
+impl InUse {
+    /// Its typical measured settle time: the median of its seeks (the upper one of an
+    /// even count), robust to one lucky or unlucky seek; `None` before its first seek.
+    fn typical(&self) -> Option<SettleTime> {
+        let mut m = self.measured.clone();
+        m.sort_unstable();
+        m.get(m.len() / 2).copied()
+    }
+}
+
+/// The settle time `design` would give on the plant of estimate `theta` (no noise), at
+/// the run's trajectory: how the learner compares designs before it tries one.
+fn predicted(
+    bench: &Bench<'_>,
+    set: &ParamSet,
+    theta: &[f64],
+    design: &Design,
+    arch: Arch,
+) -> SettleTime {
+    let Ok(plant) = set.plant(theta) else {
+        return SettleTime::NotSettled;
+    };
+    let comp = bench.study.design().compensator();
+    if crate::study::CaseLoop::new(&plant, comp).map_or(true, |cl| cl.unstable_pole.is_some()) {
+        return SettleTime::NotSettled;
+    }
+    let sim = crate::seek::Loop::new(&plant, comp);
+    let (r, u_ff) = bench.inputs(design, arch);
+    let (mut u, mut y) = (vec![0.0; bench.n], vec![0.0; bench.n]);
+    sim.simulate(&r, &u_ff, &mut u, &mut y);
+    bench.settle(&y)
+}
+
+/// Why the model class does not explain `records` at the fitted `theta`, if it does not:
+/// the fit's cost against the noise floor, `σ²` times the records' samples times the
+/// energy of the sensitivity `S = 1/(1 + P C)` of the fitted plant (at the truth the
+/// residual is `S v`), with [`FIT_FLOOR`] of the records' energy for rounding.
+fn out_of_class(
+    bench: &Bench<'_>,
+    set: &ParamSet,
+    records: &[Record],
+    theta: &[f64],
+) -> Option<String> {
+    let comp = bench.study.design().compensator();
+    let cost = estimator::cost(set, comp, records, theta);
+    let samples: usize = records.iter().map(|r| r.y_m.len()).sum();
+    let energy: f64 = records.iter().flat_map(|r| &r.y_m).map(|v| v * v).sum();
+    let s_energy = set.plant(theta).map_or(f64::INFINITY, |p| {
+        // S's impulse response: v = δ enters as r − v, and the residual is v − T v.
+        let sim = crate::seek::Loop::new(&p, comp);
+        let n = FIT_WINDOW;
+        let mut r = vec![0.0; n];
+        r[0] = -1.0;
+        let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
+        sim.simulate(&r, &vec![0.0; n], &mut u, &mut y);
+        y[0] += 1.0;
+        y.iter().map(|v| v * v).sum()
+    });
+    let floor = bench.sigma * bench.sigma * samples as f64 * s_energy;
+    let allowed = FLOOR_FACTOR * floor + FIT_FLOOR * FIT_FLOOR * energy;
+    (cost.is_nan() || cost > allowed).then(|| {
+        format!(
+            "estimate {theta:?} kept out: the model class does not explain the seeks (fit \
+             residual {:.2e} against {:.2e} that the noise explains); the last good model is used",
+            cost.sqrt(),
+            allowed.sqrt()
+        )
+    })
+}
+
+/// True when `a` is within 1e-3 of each parameter's range of `b`.
+fn near(set: &ParamSet, a: &[f64], b: &[f64]) -> bool {
+    a.iter()
+        .zip(b)
+        .zip(&set.params)
+        .all(|((x, y), p)| (x - y).abs() <= 1e-3 * (p.hi - p.lo).abs())
+}
+
+/// Whether to try a seek designed from the new estimate `theta` (its estimate and
+/// design), or why not (a note): the guard of [`model_run`].
+fn consider(
+    bench: &Bench<'_>,
+    set: &ParamSet,
+    arch: Arch,
+    records: &[Record],
+    theta: &[f64],
+    in_use: &InUse,
+    bound: f64,
+) -> (Option<(Vec<f64>, Design)>, Option<String>) {
+    if let Some(why) = out_of_class(bench, set, records, theta) {
+        return (None, Some(why));
+    }
+    let d = match set.plant(theta).and_then(|p| bench.study.design_for(&p)) {
+        Ok(d) => d,
+        Err(e) => {
+            return (
+                None,
+                Some(format!(
+                    "estimate {theta:?} kept out ({e}); the last good model is used"
+                )),
+            );
+        }
+    };
+    if conditioning(&d, arch) > bound {
+        return (
+            None,
+            Some(format!(
+                "estimate {theta:?} kept out: its inverse is worse conditioned than \
+                 {CONDITION_BOUND} times the nominal's; the last good model is used"
+            )),
+        );
+    }
+    let new = predicted(bench, set, theta, &d, arch);
+    let old = predicted(bench, set, theta, &in_use.design, arch);
+    // Only a design that settles sooner replaces the one in use: by the model, and no
+    // later than the one in use is measured to do; or, on a tie by the model, when the
+    // one in use measures later than the new one would settle by more than the noise
+    // explains (a design at the band's edge can settle sooner without noise than it does
+    // with it). A tie with nothing measured against it gains nothing.
+    let best = in_use.typical().unwrap_or(SettleTime::NotSettled);
+    let measured_worse = match (new.samples(), best.samples()) {
+        (Some(n), Some(b)) => b > n + MEASURED_SLACK,
+        (Some(_), None) => in_use.typical().is_some(),
+        _ => false,
+    };
+    if (new < old && new <= best) || (new <= old && measured_worse) {
+        (Some((theta.to_vec(), d)), None)
+    } else {
+        (
+            None,
+            Some(format!(
+                "estimate {theta:?}: designed from it, the seek would settle no sooner ({} \
+                 samples on the estimated plant, against {} there and {} measured (median) \
+                 for the design in use, which is kept)",
+                show(new),
+                show(old),
+                show(best)
+            )),
+        )
+    }
+}
+
+/// The model learner, guarded so that learning never makes a seek slower than it has
+/// to: a new estimate is designed from only when the model class explains the seeks
+/// ([`out_of_class`]), its inverse is conditioned, and on the estimated plant it settles
+/// sooner than the design in use ([`predicted`]) and no later than that design's median
+/// measured seek ([`consider`]); a design tried whose measured settle time is worse than the one
+/// it replaced by more than [`MEASURED_SLACK`] is rolled back and its estimate not tried
+/// again. Each refusal is a note on the seek.
 pub(super) fn model_run(
     bench: &Bench<'_>,
     set: &ParamSet,
@@ -31,38 +201,66 @@ pub(super) fn model_run(
     let comp = study.design().compensator();
     let bound = CONDITION_BOUND * conditioning(study.design(), arch);
     let mut theta = set.nominal();
-    let mut good = (theta.clone(), study.design().clone());
+    let mut in_use = InUse {
+        theta: theta.clone(),
+        design: study.design().clone(),
+        measured: Vec::new(),
+    };
+    let mut rejected: Vec<Vec<f64>> = Vec::new();
     let mut records = Vec::new();
     let mut after = Vec::with_capacity(seeks);
     let mut out = Vec::with_capacity(seeks);
     for (k, &oracle_k) in oracle.iter().enumerate().take(seeks) {
-        // Design from the newest estimate when it is safe, else from the last good one.
-        let mut note = None;
-        if theta != good.0 {
-            match set.plant(&theta).and_then(|p| study.design_for(&p)) {
-                Ok(d) if conditioning(&d, arch) <= bound => good = (theta.clone(), d),
-                Ok(_) => {
+        let (trial, mut note) =
+            if near(set, &theta, &in_use.theta) || rejected.iter().any(|t| near(set, t, &theta)) {
+                (None, None)
+            } else {
+                consider(bench, set, arch, &records, &theta, &in_use, bound)
+            };
+        let (used, design) = trial
+            .as_ref()
+            .map_or((&in_use.theta, &in_use.design), |(t, d)| (t, d));
+        let (r, u_ff) = bench.inputs(design, arch);
+        let Ran { y, y_m, between } = bench.run(k, &r, &u_ff);
+        let (error_norm, _) = bench.error(design, &y_m, ilc::MAX_WINDOW);
+        let params = used.clone();
+        let measured = bench.settle(&y_m);
+        match trial {
+            Some((t, d)) => {
+                let worse = match (
+                    measured.samples(),
+                    in_use.typical().map(SettleTime::samples),
+                ) {
+                    (Some(a), Some(Some(b))) => a > b + MEASURED_SLACK,
+                    (None, Some(Some(_))) => true,
+                    _ => false,
+                };
+                if worse {
                     note = Some(format!(
-                        "estimate {theta:?} kept out: its inverse is worse conditioned than \
-                         {CONDITION_BOUND} times the nominal's; the last good model is used"
+                        "estimate {t:?} rolled back: its seek measured {} samples against {} \
+                         for the design it replaced, which is used again",
+                        show(measured),
+                        in_use.typical().map_or("-".into(), show)
                     ));
-                }
-                Err(e) => {
-                    note = Some(format!(
-                        "estimate {theta:?} kept out ({e}); the last good model is used"
-                    ));
+                    rejected.push(t);
+                } else {
+                    in_use = InUse {
+                        theta: t,
+                        design: d,
+                        measured: vec![measured],
+                    };
                 }
             }
+            None => {
+                in_use.measured.push(measured);
+            }
         }
-        let (r, u_ff) = bench.inputs(&good.1, arch);
-        let Ran { y, y_m, between } = bench.run(k, &r, &u_ff);
-        let (error_norm, _) = bench.error(&good.1, &y_m, ilc::MAX_WINDOW);
         out.push(SeekOutcome {
             ta: bench.settle(&y),
             oracle: oracle_k.at_samples,
             ta_between: between,
             oracle_between: oracle_k.between,
-            params: good.0.clone(),
+            params,
             error_norm,
             note,
             y: if bench.keep { y } else { Vec::new() },
@@ -82,9 +280,15 @@ pub(super) fn model_run(
         arch,
         seeks: out,
         final_params: theta,
+        kept: in_use.theta,
         after,
         learned: None,
     }
+}
+
+/// A settle time in samples, as a note prints it.
+fn show(t: SettleTime) -> String {
+    t.samples().map_or("no settle".into(), |k| k.to_string())
 }
 
 pub(super) fn ilc_run(
@@ -121,6 +325,7 @@ pub(super) fn ilc_run(
         arch,
         seeks: out,
         final_params: Vec::new(),
+        kept: Vec::new(),
         after: Vec::new(),
         learned: Some((r, u_ff)),
     }
@@ -232,6 +437,7 @@ pub(super) fn shaping_run(
         arch,
         seeks: out,
         final_params: vec![values[at.1], at.0 as f64],
+        kept: Vec::new(),
         after: Vec::new(),
         learned: None,
     }

@@ -133,6 +133,9 @@ pub struct LearnerRun {
     pub seeks: Vec<SeekOutcome>,
     /// The estimate after the last seek (model learner).
     pub final_params: Vec<f64>,
+    /// The estimate of the design the model learner ends with: the last one its guard
+    /// kept (the nominal when it kept none); empty for the other learners.
+    pub kept: Vec<f64>,
     /// The estimate after each seek (model learner; `after[k]` designs seek `k + 1`).
     pub after: Vec<Vec<f64>>,
     /// The learned `r`, `u_ff` after the last seek (ILC).
@@ -236,6 +239,8 @@ struct Bench<'a> {
     keep: bool,
     /// The true plant's grid, where the run judges between the samples.
     grid: Option<crate::lti::Intersample>,
+    /// The measurement noise σ the drive is known to have (output units).
+    sigma: f64,
 }
 
 impl Bench<'_> {
@@ -448,6 +453,7 @@ impl<'a> Adaptation<'a> {
             noise,
             keep: opts.keep_signals,
             grid: grid.as_ref().and_then(|g| g.as_ref().ok()).cloned(),
+            sigma: opts.noise,
         };
         let between = grid.map(|g| match g {
             Ok(g) => AdaptBetween::Judged(g.per_sample()),
@@ -585,7 +591,7 @@ impl<'a> Adaptation<'a> {
                     }
                 }
             }
-            if let Some(d) = design_of(&run.final_params) {
+            if let Some(d) = design_of(&run.kept) {
                 for (row, s) in model_sweep
                     .iter_mut()
                     .zip(self.sweep_on_truth(truth, &d, None, grid))

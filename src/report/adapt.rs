@@ -62,6 +62,9 @@ pub struct RunReport {
     pub error_norm: Vec<f64>,
     /// The estimate after the last seek (model learner).
     pub final_params: Vec<f64>,
+    /// The estimate of the design the model learner ends with (the last its guard kept).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub kept: Vec<f64>,
     /// Estimates kept out by the safety checks, and why.
     pub notes: Vec<String>,
     /// The shaping search: each seek's profile.
@@ -154,6 +157,7 @@ impl AdaptReport {
                     params: run.seeks.iter().map(|s| s.params.clone()).collect(),
                     error_norm: run.seeks.iter().map(|s| s.error_norm).collect(),
                     final_params: run.final_params.clone(),
+                    kept: run.kept.clone(),
                     notes: if run.learner == Learner::Shaping {
                         Vec::new()
                     } else {

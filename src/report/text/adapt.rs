@@ -83,6 +83,13 @@ fn seek_rows(o: &mut String, r: &AdaptReport, run: &RunReport, grid: bool) {
     }
     if run.learner == "model" {
         let _ = writeln!(o, "         final estimate {}", params(&run.final_params));
+        if !run.kept.is_empty() && run.kept != run.final_params {
+            let _ = writeln!(
+                o,
+                "         design kept: from {} (the guard's last accepted estimate)",
+                params(&run.kept)
+            );
+        }
     }
     for n in &run.notes {
         let _ = writeln!(o, "         note: {n}");
