@@ -148,6 +148,28 @@ fn a_continuous_model_that_is_not_the_cases_plant_is_not_used_between_the_sample
 }
 
 /// `seekbench ARGS` as a user runs it: its standard output (the run must succeed).
+/// Population member `i`'s loop and its grid of `m` points per sample, built here from
+/// its drawn model (independently of the population run).
+fn member_loop(
+    study: &seekbench::Study,
+    i: usize,
+    m: usize,
+) -> (seekbench::study::CaseLoop, seekbench::lti::Intersample) {
+    let pop = study.population().unwrap_or_else(|| panic!("a population"));
+    let plant = pop
+        .member(i, study.family(), study.fs())
+        .plant
+        .unwrap_or_else(|e| panic!("{e}"));
+    let cl = seekbench::study::CaseLoop::new(&plant, study.design().compensator())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let grid = pop
+        .member_family(i, study.family(), study.fs())
+        .and_then(|f| f.sampled(study.fs()))
+        .and_then(|s| s.intersample(m))
+        .unwrap_or_else(|e| panic!("{e}"));
+    (cl, grid)
+}
+
 fn batch(args: &[&str]) -> String {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
         .args(args)
@@ -263,17 +285,7 @@ fn population_members_judged_between_the_samples_are_their_seeks_on_the_grid() {
             .unwrap_or_else(|| panic!("member {i} judged"))
             .as_ref()
             .unwrap_or_else(|why| panic!("member {i}: {why}"));
-        let plant = pop
-            .member(i, study.family(), study.fs())
-            .plant
-            .unwrap_or_else(|e| panic!("{e}"));
-        let cl = seekbench::study::CaseLoop::new(&plant, study.design().compensator())
-            .unwrap_or_else(|e| panic!("{e}"));
-        let grid = pop
-            .member_family(i, study.family(), study.fs())
-            .and_then(|f| f.sampled(study.fs()))
-            .and_then(|s| s.intersample(m))
-            .unwrap_or_else(|e| panic!("{e}"));
+        let (cl, grid) = member_loop(&study, i, m);
         for a in Arch::ALL {
             let direct: Vec<Option<f64>> = values
                 .iter()
@@ -310,27 +322,11 @@ fn a_robust_design_between_the_samples_is_its_members_seeks_on_the_grid() {
         .unwrap_or_else(|e| panic!("{e:?}"))
         .with_intersample(m)
         .unwrap_or_else(|e| panic!("{e}"));
-    let pop = study.population().unwrap_or_else(|| panic!("a population"));
     let design = seekbench::RobustSearch::new(&study).run(54);
     let between = design.between.as_ref().unwrap_or_else(|| panic!("judged"));
     assert_eq!((between.per_sample, between.judged), (m, 54));
     assert_eq!(between.at_samples, 0);
-    let members: Vec<_> = (0..54)
-        .map(|i| {
-            let plant = pop
-                .member(i, study.family(), study.fs())
-                .plant
-                .unwrap_or_else(|e| panic!("{e}"));
-            let cl = seekbench::study::CaseLoop::new(&plant, study.design().compensator())
-                .unwrap_or_else(|e| panic!("{e}"));
-            let grid = pop
-                .member_family(i, study.family(), study.fs())
-                .and_then(|f| f.sampled(study.fs()))
-                .and_then(|s| s.intersample(m))
-                .unwrap_or_else(|e| panic!("{e}"));
-            (cl, grid)
-        })
-        .collect();
+    let members: Vec<_> = (0..54).map(|i| member_loop(&study, i, m)).collect();
     let (mut checked, mut fractional) = (0, false);
     for a in Arch::ALL {
         let d = &design.arch[a];
