@@ -96,33 +96,33 @@ fn seek_rows(o: &mut String, r: &AdaptReport, run: &RunReport, grid: bool) {
     }
 }
 
-/// The generalization table on the grid.
-fn generalization_on_grid(o: &mut String, r: &AdaptReport, s: &Study) {
+/// A generalization table: one row per sweep value, `oracle / fixed / model / ilc` per
+/// architecture as `cell` gives them (rows it gives nothing for are left out).
+fn generalization_table(
+    o: &mut String,
+    r: &AdaptReport,
+    s: &Study,
+    title: &str,
+    width: usize,
+    cell: impl Fn(&report::adapt::GeneralizationReport, Arch) -> Option<[String; 4]>,
+) {
     let _ = writeln!(
         o,
-        "\nthe same between the samples, ta [smp] on the grid: oracle / fixed / model / \
-         ilc\n{:>6}  {:<36} {:<36}",
+        "\n{title}: oracle / fixed / model / ilc\n{:>6}  {:<width$} {:<width$}",
         s.sweep_of().key(),
         "PI",
         "CLI"
     );
     for g in &r.generalization {
-        let Some(b) = &g.between else { continue };
-        let cell = |a: Arch| {
-            format!(
-                "{} / {} / {} / {}",
-                ta_grid(b.oracle[a]),
-                ta_grid(b.fixed[a]),
-                ta_grid(b.model[a]),
-                ta_grid(b.ilc[a])
-            )
+        let (Some(pi), Some(cli)) = (cell(g, Arch::Pi), cell(g, Arch::Cli)) else {
+            continue;
         };
         let _ = writeln!(
             o,
-            "{:>6}  {:<36} {:<36}",
+            "{:>6}  {:<width$} {:<width$}",
             report::fixed(g.value, 2),
-            cell(Arch::Pi),
-            cell(Arch::Cli)
+            pi.join(" / "),
+            cli.join(" / ")
         );
     }
 }
@@ -160,33 +160,33 @@ pub fn seek_table(r: &AdaptReport, s: &Study) -> String {
         r.seeks_to_oracle.pi.map_or("no".into(), |k| k.to_string()),
         r.seeks_to_oracle.cli.map_or("no".into(), |k| k.to_string()),
     );
-    let _ = writeln!(
-        o,
-        "\ngeneralization (no noise), ta [smp]: oracle / fixed / model / ilc\n{:>6}  {:<24} {:<24}",
-        s.sweep_of().key(),
-        "PI",
-        "CLI"
-    );
-    for g in &r.generalization {
-        let cell = |a: Arch| {
-            format!(
-                "{} / {} / {} / {}",
+    generalization_table(
+        &mut o,
+        r,
+        s,
+        "generalization (no noise), ta [smp]",
+        24,
+        |g, a| {
+            Some([
                 ta(g.oracle[a]),
                 ta(g.fixed[a]),
                 ta(g.model[a]),
-                ta(g.ilc[a])
-            )
-        };
-        let _ = writeln!(
-            o,
-            "{:>6}  {:<24} {:<24}",
-            report::fixed(g.value, 2),
-            cell(Arch::Pi),
-            cell(Arch::Cli)
-        );
-    }
+                ta(g.ilc[a]),
+            ])
+        },
+    );
     if grid {
-        generalization_on_grid(&mut o, r, s);
+        generalization_table(
+            &mut o,
+            r,
+            s,
+            "the same between the samples, ta [smp] on the grid",
+            36,
+            |g, a| {
+                let b = g.between.as_ref()?;
+                Some([b.oracle[a], b.fixed[a], b.model[a], b.ilc[a]].map(ta_grid))
+            },
+        );
     }
     o
 }
