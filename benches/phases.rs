@@ -1,6 +1,7 @@
 //! Where the time per member of a population goes, phase by phase, on one core: the
-//! member's draw and ZOH, its closed-loop poles, its horizon, the two step responses, and
-//! the sweep's convolutions with their checks (the rest of `sweep_both_with`). Prints one
+//! member's draw and ZOH, its closed-loop poles, its horizon by DESIGN's rule, the modal
+//! sums that prove a shorter one, the two step responses over it, and the sweep's
+//! convolutions with their checks (the rest of `sweep_both_with`). Prints one
 //! line per phase: `cargo bench --bench phases`.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
@@ -42,8 +43,19 @@ fn main() {
     let horizon = per(t);
 
     let t = Instant::now();
-    for (cl, h) in loops.iter().zip(&horizons) {
-        let n = h.samples;
+    let shorts: Vec<usize> = loops
+        .iter()
+        .zip(&horizons)
+        .map(|(cl, h)| {
+            study
+                .short_horizon(cl, &taps, h, h.samples)
+                .map_or(h.samples, |s| s.samples)
+        })
+        .collect();
+    let short = per(t);
+
+    let t = Instant::now();
+    for (cl, &n) in loops.iter().zip(&shorts) {
         let (mut u_a, mut u_b, mut y_a, mut y_b) =
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         cl.sim.simulate_pair(
@@ -66,14 +78,16 @@ fn main() {
     let sweep = per(t);
 
     let mean_horizon = horizons.iter().map(|h| h.samples).sum::<usize>() as f64 / MEMBERS as f64;
+    let mean_short = shorts.iter().sum::<usize>() as f64 / MEMBERS as f64;
     println!("disk-drive population, {MEMBERS} members, one core, µs per member:");
     println!("  draw + ZOH             {draw:8.2}");
     println!("  closed-loop poles      {poles:8.2}");
-    println!("  horizon                {horizon:8.2}");
-    println!("  two step responses     {steps:8.2}   (mean horizon {mean_horizon:.0} samples)");
+    println!("  horizon by the rule    {horizon:8.2}   (mean {mean_horizon:.0} samples)");
+    println!("  modal sums, short hor. {short:8.2}   (mean {mean_short:.1} samples)");
+    println!("  two step responses     {steps:8.2}   (over the short horizon)");
     println!(
-        "  29 td × 2 settle scans {:8.2}   (sweep_both_with {sweep:.2} minus the step responses)",
-        sweep - steps
+        "  29 td × 2 settle scans {:8.2}   (sweep_both_with {sweep:.2} minus the two above)",
+        sweep - steps - short
     );
     println!(
         "  total                  {:8.2}   = {:.0} seeks/s per core",

@@ -288,6 +288,24 @@ impl Design {
         }
     }
 
+    /// `(A, B)` with `y/yd = HCL·A + P/(1 + PC)·B` (and `u/yd = C/(1 + PC)·A +
+    /// 1/(1 + PC)·B`) for `arch`, the form [`Design::tracking_at`] evaluates: PI's
+    /// `A = q^n` (the preview) and `B = Po†`; CLI's `A = Po·Po†` and `B = Po†` (its
+    /// `C⁻¹` cancels against the loop's `C`).
+    pub fn tracking_parts(&self, arch: Arch) -> (std::borrow::Cow<'_, Filter>, &Filter) {
+        let b = &self.inverse.filter;
+        match arch {
+            Arch::Pi => (
+                std::borrow::Cow::Owned(Filter {
+                    zpk: Zpk::gain_only(1.0),
+                    fir: crate::lti::Poly::monomial(self.preview()),
+                }),
+                b,
+            ),
+            Arch::Cli => (std::borrow::Cow::Borrowed(&self.inverse.residual), b),
+        }
+    }
+
     /// `HCLo†` in the general, multiplied-out ZPETC form
     /// `(A·CD + q^d·B·CN)·Bu* / (Bc·CN·Bu(1)²)`, for cross-checking the well-conditioned
     /// form. Do not simulate with it at high sample rates.

@@ -21,10 +21,13 @@ use rank::arch_design;
 use crate::{
     inverse::{Arch, PerArch},
     population::{MemberStatus, Progress},
-    seek::Profile,
+    seek::{Profile, modal_tail::Output},
     study::{
         CaseLoop, Objective, Study,
-        convolution::{StepInputs, Taps, peak_by_convolution, suffix_envelope_about_last_into},
+        convolution::{
+            StepInputs, Taps, peak_by_convolution, peak_by_convolution_past,
+            suffix_envelope_about_into, suffix_envelope_about_last_into,
+        },
         design_space::NOT_SETTLED,
         sweep::Workspace,
     },
@@ -360,6 +363,7 @@ impl<'a> RobustSearch<'a> {
                 NOT_SETTLED
             }
         };
+        out.peak = self.member_peaks(sh, &cl, &horizon, ws);
         for arch in Arch::ALL {
             match &between {
                 Some(Ok(t)) => {
@@ -373,20 +377,58 @@ impl<'a> RobustSearch<'a> {
                     }
                 }
             }
-            let (unit, envelope) = ws.plant_input(arch);
-            let mut env = std::mem::take(envelope);
-            suffix_envelope_about_last_into(unit, &mut env);
-            let mut work = 0;
-            for (slot, t) in out.peak[arch].iter_mut().zip(&sh.taps) {
-                *slot = peak_by_convolution(unit, &env, t);
-                let len = t.trajectory.length() as u64;
-                work += 2 * (len + 1) * len;
-            }
-            *ws.plant_input(arch).1 = env;
-            ws.add_work(work);
         }
         out.grid = between.map(|b| b.map(|_| ()));
         out
+    }
+
+    /// Peak `|u|` of every trajectory on a member's loop, from the plant inputs of the
+    /// sweep just run in `ws`. Over a short horizon the samples past it are bounded by
+    /// the plant input's modal sum; where that cannot prove the peak, the member's step
+    /// responses are simulated over the rule's horizon and the peaks taken there.
+    fn member_peaks(
+        self,
+        sh: &DesignShared,
+        cl: &CaseLoop,
+        horizon: &crate::seek::Horizon,
+        ws: &mut Workspace,
+    ) -> PerArch<Vec<f64>> {
+        if ws.short_samples().is_some() {
+            let tails = PerArch::from_fn(|a| self.study.modal_tail(cl, a, Output::U));
+            let proven = PerArch::from_fn(|a| {
+                let tail = tails[a].as_ref()?;
+                let (unit, envelope) = ws.plant_input(a);
+                let (last, fin) = (unit.len(), tail.final_value());
+                let mut env = std::mem::take(envelope);
+                suffix_envelope_about_into(unit, fin, tail.transient(last), &mut env);
+                let peaks: Option<Vec<f64>> = sh
+                    .taps
+                    .iter()
+                    .map(|t| peak_by_convolution_past(unit, &env, t, fin))
+                    .collect();
+                *ws.plant_input(a).1 = env;
+                peaks
+            });
+            if let (Some(pi), Some(cli)) = (proven.pi, proven.cli) {
+                ws.add_work(peak_work(&sh.taps));
+                return PerArch::new(pi, cli);
+            }
+            self.study
+                .sweep_both_edges_full_with(cl, &sh.taps, horizon, &sh.inputs, ws);
+        }
+        PerArch::from_fn(|a| {
+            let (unit, envelope) = ws.plant_input(a);
+            let mut env = std::mem::take(envelope);
+            suffix_envelope_about_last_into(unit, &mut env);
+            let peaks = sh
+                .taps
+                .iter()
+                .map(|t| peak_by_convolution(unit, &env, t))
+                .collect();
+            *ws.plant_input(a).1 = env;
+            ws.add_work(peak_work(&sh.taps) / 2);
+            peaks
+        })
     }
 
     /// The between-sample grid of design member `i`'s loop `cl` ([`Study::grid_for`]),
@@ -485,4 +527,14 @@ impl<'a> RobustSearch<'a> {
             why_at_samples,
         })
     }
+}
+
+/// The multiply-adds of both architectures' peak scans over `taps`.
+fn peak_work(taps: &[Taps]) -> u64 {
+    taps.iter()
+        .map(|t| {
+            let len = t.trajectory.length() as u64;
+            4 * (len + 1) * len
+        })
+        .sum()
 }

@@ -8,6 +8,7 @@
 pub mod closed_loop;
 pub mod ei;
 pub mod horizon;
+pub mod modal_tail;
 pub mod settle_time;
 pub mod shape;
 pub mod shaper;
@@ -16,6 +17,7 @@ pub mod trajectory;
 
 pub use closed_loop::Loop;
 pub use horizon::{HORIZON_CAP, Horizon};
+pub use modal_tail::ModalTail;
 pub use settle_time::{SettleTime, decided_at_band_edge, in_band, settle_time};
 pub use shape::Shape;
 pub use shaper::{InputShaper, ShaperKind};

@@ -90,6 +90,9 @@ pub(super) struct StepResponse<'a> {
     pub arch: Arch,
     pub s: &'a [f64],
     pub u: &'a [f64],
+    /// A bound on `|S(m) − 1|` past the simulated samples (0 when the horizon is the
+    /// rule's: every transient has decayed).
+    pub beyond: f64,
 }
 
 /// True when the a-priori `rounding` leaves the shortcut worth trying on every trajectory.
@@ -216,6 +219,18 @@ pub fn suffix_envelope_about_last_into(x: &[f64], e: &mut Vec<f64>) {
     }
 }
 
+/// `E(m) = max(max_{m' ≥ m} |x(m') − about|, floor)`: the envelope of a signal about its
+/// final value when the samples past its end are known only to stay within `floor` of it.
+pub fn suffix_envelope_about_into(x: &[f64], about: f64, floor: f64, e: &mut Vec<f64>) {
+    e.clear();
+    e.resize(x.len(), 0.0);
+    let mut m = floor;
+    for (k, v) in x.iter().enumerate().rev() {
+        m = m.max((v - about).abs());
+        e[k] = m;
+    }
+}
+
 /// The peak `|u|` over the horizon of a trajectory (its [`Taps`]) from the plant input
 /// `unit` of a unit-step `yd` and its envelope ([`suffix_envelope_about_last_into`]).
 ///
@@ -224,31 +239,67 @@ pub fn suffix_envelope_about_last_into(x: &[f64], e: &mut Vec<f64>) {
 /// found so far: the result is the maximum over every sample of the horizon. Infinite
 /// when a sample is not finite.
 pub fn peak_by_convolution(unit: &[f64], envelope: &[f64], taps: &Taps) -> f64 {
+    let last = unit.last().copied().unwrap_or(0.0);
+    peak_scan(unit, envelope, taps, last, false).unwrap_or(f64::INFINITY)
+}
+
+/// [`peak_by_convolution`] of a plant input simulated over a short horizon whose tail
+/// is known only by its bound: `envelope` is `max_{m' ≥ m} |U(m') − final|` with the
+/// bound on the samples past the horizon in it
+/// ([`suffix_envelope_about_into`]), `final` is `U(∞)`. The peak over every sample,
+/// simulated or not; `None` when the horizon ends before the bound proves it.
+pub fn peak_by_convolution_past(
+    unit: &[f64],
+    envelope: &[f64],
+    taps: &Taps,
+    final_value: f64,
+) -> Option<f64> {
+    peak_scan(unit, envelope, taps, final_value, true)
+}
+
+fn peak_scan(
+    unit: &[f64],
+    envelope: &[f64],
+    taps: &Taps,
+    final_value: f64,
+    must_prove: bool,
+) -> Option<f64> {
     let n = unit.len().min(envelope.len());
     if n == 0 {
-        return 0.0;
+        return (!must_prove).then_some(0.0);
     }
     let full = taps.rev.len() - 1;
     let len = full.min(n - 1);
     let rev = &taps.rev[full - len..];
     let abs_rev = &taps.abs_rev[full - len..];
-    let at_rest = (unit[n - 1] * rev.iter().sum::<f64>()).abs();
+    let at_rest = (final_value * rev.iter().sum::<f64>()).abs();
     let mut peak = 0.0_f64;
     for k in 0..n {
         if k >= len && at_rest + dot(abs_rev, &envelope[k - len..=k]) <= peak {
-            break;
+            return Some(peak);
         }
         let m = k.min(len);
         let v = dot(&rev[len - m..], &unit[k - m..=k]).abs();
         if !v.is_finite() {
-            return f64::INFINITY;
+            return Some(f64::INFINITY);
         }
         peak = peak.max(v);
     }
-    peak
+    // A short horizon needs the proof; the rule's horizon is the whole seek.
+    (!must_prove).then_some(peak)
 }
 
 impl Taps {
+    /// `L = ⌈Tm⌉`: the last increment's index.
+    pub(super) fn last_index(&self) -> usize {
+        self.rev.len() - 1
+    }
+
+    /// The move distance.
+    pub(super) fn target(&self) -> f64 {
+        self.target
+    }
+
     /// The increments `Δyd(i) = yd(i) − yd(i − 1)`, `i = 0..=⌈Tm⌉`, of a trajectory.
     pub fn of(t: &Trajectory) -> Self {
         let len = t.length();

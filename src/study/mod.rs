@@ -30,7 +30,9 @@ use crate::{
     error::{Error, Result},
     inverse::{Arch, Design, architecture::STABILITY_TOL},
     lti::Zpk,
-    seek::{self, Horizon, Loop, Profile, Seek, TailBound, Trajectory},
+    seek::{
+        self, Horizon, Loop, ModalTail, Profile, Seek, TailBound, Trajectory, modal_tail::Output,
+    },
 };
 
 /// One true plant to run the design against.
@@ -523,6 +525,14 @@ impl Study {
         let mut poles = cl.poles.clone();
         poles.extend(design.feedforward_poles(arch));
         TailBound::new(|z| design.tracking_at(arch, &cl.plant, z), &poles)
+    }
+
+    /// The modal sum of the unit-step response of `output` of `arch` on a case loop
+    /// ([`ModalTail`]), `None` where it cannot be trusted.
+    pub fn modal_tail(&self, cl: &CaseLoop, arch: Arch, output: Output) -> Option<ModalTail> {
+        let design = &self.parts.design;
+        let (a, b) = design.tracking_parts(arch);
+        ModalTail::new(output, &cl.plant, design.compensator(), &cl.poles, &a, b)
     }
 
     /// Index of the case named `name`.

@@ -15,7 +15,7 @@ use super::{
 use crate::{
     error::Result,
     inverse::{Arch, PerArch},
-    seek::{Horizon, SettleTime},
+    seek::{Horizon, SettleTime, modal_tail::Output},
 };
 
 pub use crate::seek::closed_loop::STATE_UPDATE_WORK;
@@ -128,6 +128,11 @@ impl Study {
         let filters = self.design().feedforward_poles(a).len() as u64 * STATE_UPDATE_WORK;
         let seek = horizon.samples as u64 * (states + filters);
         suffix_envelope_into(step.s, envelope);
+        if step.beyond > 0.0 {
+            for e in envelope.iter_mut() {
+                *e = e.max(step.beyond);
+            }
+        }
         let mut rounding = inputs.rounding(a, step.u);
         let mut measured = false;
         let mut measure = |rounding: &mut f64, work: &mut u64| {
@@ -239,6 +244,14 @@ impl Study {
 
     /// [`Study::sweep_both_with`], each settle time with its band-edge flag
     /// ([`crate::seek::decided_at_band_edge`]), found in the same scans.
+    ///
+    /// The step responses are simulated only as far as the settle times need: past the
+    /// point where the modal sums of both ([`crate::seek::ModalTail`]) prove every later
+    /// sample of every trajectory inside the band ([`Study::short_horizon`]). The settle
+    /// times and flags are those of the rule's whole horizon (the same samples, scanned
+    /// the same way, and none past the short horizon can leave the band); a seek that
+    /// does not settle within it, or a loop whose modal sums cannot be trusted, is swept
+    /// over the rule's horizon.
     pub fn sweep_both_edges_with(
         &self,
         cl: &CaseLoop,
@@ -247,7 +260,84 @@ impl Study {
         inputs: &StepInputs,
         ws: &mut Workspace,
     ) -> PerArch<Vec<(SettleTime, bool)>> {
-        let n = horizon.samples.min(inputs.len());
+        let full = horizon.samples.min(inputs.len());
+        ws.short = None;
+        if let Some(short) = self.short_horizon(cl, taps, horizon, full) {
+            self.step_responses(cl, inputs, short.samples, ws);
+            if short.agrees(&ws.step) {
+                let out = self.settle_both(cl, taps, horizon, inputs, ws, short.beyond);
+                if out.values().all(|v| v.iter().all(|(s, _)| s.is_settled())) {
+                    ws.short = Some(short.samples);
+                    return out;
+                }
+            }
+        }
+        self.step_responses(cl, inputs, full, ws);
+        self.settle_both(cl, taps, horizon, inputs, ws, PerArch::new(0.0, 0.0))
+    }
+
+    /// [`Study::sweep_both_edges_with`] over the rule's whole horizon (no short horizon):
+    /// what the short horizon must reproduce.
+    pub fn sweep_both_edges_full_with(
+        &self,
+        cl: &CaseLoop,
+        taps: &[Taps],
+        horizon: &Horizon,
+        inputs: &StepInputs,
+        ws: &mut Workspace,
+    ) -> PerArch<Vec<(SettleTime, bool)>> {
+        let full = horizon.samples.min(inputs.len());
+        ws.short = None;
+        self.step_responses(cl, inputs, full, ws);
+        self.settle_both(cl, taps, horizon, inputs, ws, PerArch::new(0.0, 0.0))
+    }
+
+    /// The shortest horizon that the modal sums of both step responses prove long
+    /// enough for every trajectory of `taps`: past it `Σ|Δyd| · |S − 1|` stays below a
+    /// quarter of the band, and so does it over the last trajectory's length before it
+    /// (so that the scan's own bound closes inside the horizon). `None` where the cap
+    /// binds, a modal sum cannot be trusted, or the rule's horizon is no longer.
+    pub fn short_horizon(
+        &self,
+        cl: &CaseLoop,
+        taps: &[Taps],
+        horizon: &Horizon,
+        full: usize,
+    ) -> Option<ShortHorizon> {
+        if horizon.capped {
+            return None;
+        }
+        let band = self.band();
+        let ratio = taps
+            .iter()
+            .map(|t| t.variation / (band * t.target().abs()))
+            .fold(0.0_f64, f64::max);
+        let longest = taps.iter().map(Taps::last_index).max()?;
+        if !(ratio.is_finite() && ratio > 0.0) {
+            return None;
+        }
+        let level = SHORT_LEVEL / ratio;
+        let pi = self.modal_tail(cl, Arch::Pi, Output::Y)?;
+        let cli = self.modal_tail(cl, Arch::Cli, Output::Y)?;
+        let tails = PerArch::new(pi, cli);
+        let mut decayed = 0;
+        for t in tails.values() {
+            decayed = decayed.max(t.first_below(level, 0, full)?);
+        }
+        let samples = decayed + longest + 1;
+        if samples >= full {
+            return None;
+        }
+        Some(ShortHorizon {
+            samples,
+            beyond: tails.as_ref().map(|t| t.bound(samples)),
+            level,
+            tails,
+        })
+    }
+
+    /// Both unit-step responses over `n` samples into `ws`.
+    fn step_responses(&self, cl: &CaseLoop, inputs: &StepInputs, n: usize, ws: &mut Workspace) {
         ws.work += 2 * n as u64 * self.loop_states(cl);
         for v in ws.step.values_mut().chain(ws.u.values_mut()) {
             v.resize(n, 0.0);
@@ -262,11 +352,25 @@ impl Study {
             &mut step.pi,
             &mut step.cli,
         );
+    }
+
+    /// Every trajectory's settle time from the step responses in `ws`, each known past
+    /// its samples to stay within `beyond` of 1.
+    fn settle_both(
+        &self,
+        cl: &CaseLoop,
+        taps: &[Taps],
+        horizon: &Horizon,
+        inputs: &StepInputs,
+        ws: &mut Workspace,
+        beyond: PerArch<f64>,
+    ) -> PerArch<Vec<(SettleTime, bool)>> {
         PerArch::from_fn(|arch| {
             let step = StepResponse {
                 arch,
                 s: &ws.step[arch],
                 u: &ws.u[arch],
+                beyond: beyond[arch],
             };
             self.settle_all(
                 cl,
@@ -296,6 +400,40 @@ impl Study {
     }
 }
 
+/// `Σ|Δyd| · |S − 1|` past a short horizon stays below this fraction of the band.
+const SHORT_LEVEL: f64 = 0.25;
+
+/// How far the modal sum and the simulated step response may differ at the short
+/// horizon's last sample, per unit of the level it proves (a check that the modal sum
+/// describes the loop simulated: rounding is far below it, a wrong model far above).
+const AGREEMENT: f64 = 1e-2;
+
+/// A horizon shorter than the rule's, proven long enough by the step responses' modal
+/// sums ([`Study::short_horizon`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShortHorizon {
+    /// Samples to simulate.
+    pub samples: usize,
+    /// Per architecture, the bound on `|S(m) − 1|` for every `m ≥ samples`.
+    pub beyond: PerArch<f64>,
+    /// The level `|S − 1|` is proven below (per unit of the move).
+    level: f64,
+    tails: PerArch<crate::seek::ModalTail>,
+}
+
+impl ShortHorizon {
+    /// True when the simulated step responses end where the modal sums say.
+    fn agrees(&self, step: &PerArch<Vec<f64>>) -> bool {
+        Arch::ALL.into_iter().all(|a| {
+            let last = self.samples - 1;
+            let (Some(&s), Some(v)) = (step[a].get(last), self.tails[a].value(last)) else {
+                return false;
+            };
+            (s - v).abs() <= AGREEMENT * self.level
+        })
+    }
+}
+
 /// Buffers one thread reuses across sweeps.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
@@ -304,6 +442,9 @@ pub struct Workspace {
     envelope: Vec<f64>,
     /// `r`, `u_ff`, `u`, `y` of the rounding probe.
     probe: [Vec<f64>; 4],
+    /// The samples of the last sweep's step responses when a short horizon was proven
+    /// ([`Study::short_horizon`]), `None` when they cover the rule's horizon.
+    short: Option<usize>,
     /// Work so far, in multiply-adds: the convolution's dot products, and samples ×
     /// states × [`STATE_UPDATE_WORK`] of every simulation (step responses, rounding
     /// probes, seeks simulated directly with their feedforward filters).
@@ -320,6 +461,12 @@ impl Workspace {
     /// envelope.
     pub(crate) fn plant_input(&mut self, arch: Arch) -> (&[f64], &mut Vec<f64>) {
         (&self.u[arch], &mut self.envelope)
+    }
+
+    /// The samples simulated by the last sweep when it proved a short horizon
+    /// ([`Study::short_horizon`]), `None` when it simulated the rule's.
+    pub fn short_samples(&self) -> Option<usize> {
+        self.short
     }
 
     /// Count `work` more multiply-adds.
