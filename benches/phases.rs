@@ -34,7 +34,7 @@ fn main() {
     let t = Instant::now();
     let loops: Vec<CaseLoop> = plants
         .iter()
-        .map(|p| CaseLoop::new(p, &comp).unwrap())
+        .map(|p| CaseLoop::near(p, &comp, study.design().nominal_loop_poles()).unwrap())
         .collect();
     let poles = per(t);
 
@@ -81,7 +81,7 @@ fn main() {
     let mean_short = shorts.iter().sum::<usize>() as f64 / MEMBERS as f64;
     println!("disk-drive population, {MEMBERS} members, one core, µs per member:");
     println!("  draw + ZOH             {draw:8.2}");
-    println!("  closed-loop poles      {poles:8.2}");
+    println!("  closed-loop poles      {poles:8.2}   (refined from the nominal loop's)");
     println!("  horizon by the rule    {horizon:8.2}   (mean {mean_horizon:.0} samples)");
     println!("  modal sums, short hor. {short:8.2}   (mean {mean_short:.1} samples)");
     println!("  two step responses     {steps:8.2}   (over the short horizon)");

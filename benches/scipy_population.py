@@ -36,6 +36,9 @@ BAND_EDGE_TOL = 1e-9
 DISTANCE = 1.0
 TDS = [8.0 - 0.25 * i for i in range(29)]  # 8 .. 1
 HORIZON_CAP = 20000
+# The folded form's fixed horizon: on this workload its settle times equal those over
+# DESIGN's horizon rule (the mismatch count the script prints checks every member).
+FOLDED_HORIZON = 400
 
 
 def mode_den(hz, zeta):
@@ -140,11 +143,57 @@ def run(hzs):
     return out
 
 
+def folded_numerators():
+    """The member-independent numerators of y/yd, PI and CLI, folded into one polynomial
+    each (the members vary only the pivot mode's poles; the numerator and gain are kept):
+
+        PI:  y = [b q^(n+d) CN + b CD F_pi] / acl · yd      (F_pi the FIR Po†)
+        CLI: y = b CN R / (acl CN) · yd = b R / acl · yd     (R = Acl_o Bu* / (b0 Bu(1)^2))
+
+    CLI's 1/CN cancels against the loop's CN exactly, so its slow integrator-zero pole
+    never enters the recursion."""
+    bu_star = BU[::-1]
+    bu1 = np.sum(BU)
+    preview = N_UNINV + DELAY
+    b = shift(B0 * BU, DELAY)
+    f_pi = np.convolve(A_NOM, bu_star) / (B0 * bu1 * bu1)
+    n_pi = add(shift(np.convolve(b, CN), preview), np.convolve(np.convolve(b, CD), f_pi))
+    acl_o = add(np.convolve(A_NOM, CD), shift(B0 * np.convolve(BU, CN), DELAY))
+    n_cli = np.convolve(b, np.convolve(acl_o, bu_star) / (B0 * bu1 * bu1))
+    return n_pi, n_cli
+
+
+def run_folded(hzs, n=FOLDED_HORIZON):
+    """The fastest form: every td's yd through both folded numerators once (FIR, shared
+    by all members), then one lfilter per member over all 58 rows with the member's
+    closed-loop denominator; a fixed horizon; the settle scan vectorized over rows."""
+    yd = np.stack([bang_bang(td, n) for td in TDS])
+    n_pi, n_cli = folded_numerators()
+    x = np.concatenate([lfilter(n_pi, [1.0], yd, axis=1), lfilter(n_cli, [1.0], yd, axis=1)])
+    rows = len(TDS)
+    # acl = A CD + q^d b0 Bu CN: only A (the pivot mode's poles) changes per member.
+    a2_cd = np.convolve(A2, CD)
+    b_cn = np.convolve(shift(B0 * BU, DELAY), CN)
+    out = []
+    for hz in hzs:
+        acl = add(np.convolve(mode_den(hz, 0.30), a2_cd), b_cn)
+        ta = settle(lfilter([1.0], acl, x, axis=1))
+        out.append({"pi": ta[:rows].tolist(), "cli": ta[rows:].tolist()})
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--members-from", help="seekbench --population --format json output")
     ap.add_argument("--members", type=int, default=10000)
     ap.add_argument("--out", default="/dev/null")
+    ap.add_argument(
+        "--form",
+        choices=["folded", "direct"],
+        default="folded",
+        help="folded: the fastest form (default); direct: one lfilter per member and input"
+        " over the horizon rule",
+    )
     args = ap.parse_args()
     expected = None
     if args.members_from:
@@ -155,12 +204,13 @@ def main():
     else:
         hzs = list(np.random.default_rng(2006).uniform(40.0, 140.0, args.members))
     t0 = time.perf_counter()
-    results = run(hzs)
+    results = run_folded(hzs) if args.form == "folded" else run(hzs)
     with open(args.out, "w") as f:
         json.dump({"members": [{"hz": h, "ta_samples": r} for h, r in zip(hzs, results)]}, f)
     seconds = time.perf_counter() - t0
     seeks = len(hzs) * len(TDS) * 2
     report = {
+        "form": args.form,
         "members": len(hzs),
         "seeks": seeks,
         "seconds": round(seconds, 4),

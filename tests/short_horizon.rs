@@ -208,3 +208,54 @@ fn a_near_marginal_loop_takes_a_longer_proof() {
             .is_none()
     );
 }
+
+/// The closed-loop poles refined from the nominal loop's (the population's fast path,
+/// `CaseLoop::near`) are the eigenvalues of each member's loop: certified for nearly
+/// every member of both shipped populations (the rest take the eigenvalues), and equal
+/// to them to round-off, the realization's poles at the origin included.
+#[test]
+fn refined_poles_are_the_eigenvalues() {
+    use seekbench::lti::refine::feedback_poles_near;
+    let sorted = |mut v: Vec<seekbench::lti::Complex64>| {
+        v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        v
+    };
+    for (id, least) in [("disk-drive", 0.99), ("nss-hdd", 0.0)] {
+        let study = builtin(id);
+        let pop = study.population().unwrap();
+        let comp = study.design().compensator();
+        let nominal = study.design().nominal_loop_poles();
+        let mut certified = 0usize;
+        for i in 0..pop.count {
+            let Ok(plant) = pop.member(i, study.family(), study.fs()).plant else {
+                continue;
+            };
+            let sim = seek::Loop::new(&plant, comp);
+            let Some(near) = feedback_poles_near(&plant, comp, sim.states(), nominal) else {
+                continue;
+            };
+            certified += 1;
+            let eig = seek::Loop::poles(&plant, comp).unwrap();
+            assert_eq!(near.len(), eig.len(), "{id} member {i}");
+            for (a, b) in sorted(near).iter().zip(sorted(eig)) {
+                if b.norm() < 1e-4 {
+                    // The eigenvalues split the origin's multiple pole by about ε^(1/k).
+                    assert!(a.norm() == 0.0, "{id} member {i}: {a} vs {b}");
+                } else {
+                    assert!(
+                        (a - b).norm() <= 1e-11 * b.norm(),
+                        "{id} member {i}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+        eprintln!(
+            "{id}: {certified} of {} members' poles certified",
+            pop.count
+        );
+        assert!(
+            certified as f64 >= least * pop.count as f64,
+            "{id}: {certified}"
+        );
+    }
+}

@@ -9,6 +9,7 @@ pub mod filter;
 pub mod margins;
 pub mod modal;
 pub mod poly;
+pub mod refine;
 pub mod roots;
 pub mod sampled;
 pub mod sections;

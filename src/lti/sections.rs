@@ -257,6 +257,12 @@ impl Sections {
         v
     }
 
+    /// Number of states of the realization ([`super::Ss::from_sections`]'s order): the
+    /// delay's and each section's.
+    pub fn states(&self) -> usize {
+        self.delay + self.sections.iter().map(|s| s.matrices().3).sum::<usize>()
+    }
+
     /// Number of sections.
     pub fn len(&self) -> usize {
         self.sections.len()

@@ -216,10 +216,11 @@ impl Progress {
 /// out: invalid (no plant, or no loop) or unstable.
 pub(crate) fn stable_loop(
     plant: crate::error::Result<crate::lti::Zpk>,
-    comp: &crate::lti::Zpk,
+    design: &crate::inverse::Design,
 ) -> Result<CaseLoop, MemberStatus> {
+    // A member is near the nominal: its poles are refined from the nominal loop's.
     let cl = plant
-        .and_then(|p| CaseLoop::new(&p, comp))
+        .and_then(|p| CaseLoop::near(&p, design.compensator(), design.nominal_loop_poles()))
         .map_err(MemberStatus::Invalid)?;
     if cl.is_stable() {
         Ok(cl)
@@ -358,11 +359,10 @@ impl<'a> PopulationRun<'a> {
             .pop
             .member(index, s.family(), s.fs())
             .plant
-            .and_then(|p| CaseLoop::new(&p, s.design().compensator()))
-            .map_err(MemberStatus::Invalid)?;
-        if !cl.is_stable() {
-            return Err(MemberStatus::Unstable);
-        }
+            .map_or_else(
+                |e| Err(MemberStatus::Invalid(e)),
+                |p| stable_loop(Ok(p), s.design()),
+            )?;
         let horizon = s.horizon(&cl, longest);
         let inputs = s.step_inputs(horizon.samples);
         Ok(s.sweep_both_with(&cl, &taps, &horizon, &inputs, &mut Workspace::default()))
@@ -392,7 +392,7 @@ impl<'a> PopulationRun<'a> {
             at_value: never,
             between: None,
         };
-        let cl = match stable_loop(member.plant, s.design().compensator()) {
+        let cl = match stable_loop(member.plant, s.design()) {
             Ok(cl) => cl,
             Err(status) => {
                 out.status = status;

@@ -325,7 +325,7 @@ impl<'a> RobustSearch<'a> {
             Some(pop) => pop.member(i, self.study.family(), self.study.fs()).plant,
             None => self.study.case_loop(i).map(|cl| cl.plant),
         };
-        crate::population::stable_loop(plant, self.study.design().compensator())
+        crate::population::stable_loop(plant, self.study.design())
     }
 
     fn design_member(self, sh: &DesignShared, i: usize, ws: &mut Workspace) -> MemberDesign {

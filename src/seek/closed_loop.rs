@@ -54,6 +54,11 @@ impl Loop {
         }
     }
 
+    /// Number of states of the loop's realization (its plant's and compensator's).
+    pub fn states(&self) -> usize {
+        self.plant.states() + self.comp.states()
+    }
+
     /// Poles of the closed loop (eigenvalues of its state matrix).
     pub fn poles(p: &Zpk, c: &Zpk) -> Result<Vec<Complex64>> {
         feedback_poles(p, c)

@@ -84,11 +84,17 @@ impl ModalTail {
         if clustered(&all) {
             return None;
         }
-        let mut modes = Vec::with_capacity(all.len());
+        let mut modes: Vec<(Complex64, Complex64)> = Vec::with_capacity(all.len());
         for &p in poles {
+            // A real loop's residue at p̄ is the conjugate of that at p.
+            let partner = modes.iter().find(|m| p.im < 0.0 && m.1 == p.conj());
+            if let Some(&(c, _)) = partner {
+                modes.push((c.conj(), p));
+                continue;
+            }
             // Res HCL = 1/(L'/L)(p); Res 1/(1 + PC) = −Res HCL.
             let res_hcl = (log_derivative(plant, p) + log_derivative(comp, p)).inv();
-            let (a_p, b_p, c_p) = (a.eval_z(p), b.eval_z(p), comp.eval_z(p));
+            let (a_p, b_p, c_p) = (filter_at(a, p), filter_at(b, p), zpk_at(comp, p));
             let res = match output {
                 Output::Y => res_hcl * (a_p + b_p / c_p),
                 Output::U => -res_hcl * (c_p * a_p + b_p),
@@ -110,13 +116,16 @@ impl ModalTail {
         if !finite(dc) || modes.iter().any(|&(c, _)| !finite(c)) {
             return None;
         }
-        let scale = modes.iter().map(|m| m.0.norm()).fold(1.0_f64, f64::max);
+        let scale = modes
+            .iter()
+            .map(|m| m.0.norm_sqr().sqrt())
+            .fold(1.0_f64, f64::max);
         let terms = modes
             .iter()
             .map(|&(c, p)| {
                 (
-                    c.norm() * (1.0 + RESIDUE_MARGIN) + RESIDUE_FLOOR * scale,
-                    p.norm(),
+                    c.norm_sqr().sqrt() * (1.0 + RESIDUE_MARGIN) + RESIDUE_FLOOR * scale,
+                    p.norm_sqr().sqrt(),
                 )
             })
             .collect();
@@ -137,7 +146,7 @@ impl ModalTail {
 
     /// The bound on `|S(m′) − 1|` for every `m′ ≥ m` (infinite before `M₀`).
     pub fn bound(&self, m: usize) -> f64 {
-        (self.dc - 1.0).norm() * (1.0 + RESIDUE_MARGIN) + self.transient(m)
+        (self.dc - 1.0).norm_sqr().sqrt() * (1.0 + RESIDUE_MARGIN) + self.transient(m)
     }
 
     /// The final value `S(∞) = G(1)`.
@@ -211,10 +220,10 @@ impl ModalTail {
 /// has as a pole. Those are the smallest; `None` when they are not clearly at the origin
 /// (below [`ORIGIN_TOL`], the rest above it) or a pole is on or outside the unit circle.
 fn nonzero_roots(plant: &Zpk, comp: &Zpk, poles: &[Complex64]) -> Option<Vec<Complex64>> {
-    let nonzero = |v: &[Complex64]| v.iter().filter(|p| p.norm() > 0.0).count();
+    let nonzero = |v: &[Complex64]| v.iter().filter(|p| p.norm_sqr().sqrt() > 0.0).count();
     let lead = |v: &[Complex64]| {
         v.iter()
-            .filter(|p| p.norm() > 0.0)
+            .filter(|p| p.norm_sqr().sqrt() > 0.0)
             .map(|p| -p)
             .product::<Complex64>()
     };
@@ -223,7 +232,7 @@ fn nonzero_roots(plant: &Zpk, comp: &Zpk, poles: &[Complex64]) -> Option<Vec<Com
     let degree = if den == num {
         let a = lead(&plant.poles) * lead(&comp.poles);
         let b = lead(&plant.zeros) * lead(&comp.zeros) * plant.gain * comp.gain;
-        if (a + b).norm() <= 1e-9 * (a.norm() + b.norm()) {
+        if (a + b).norm_sqr().sqrt() <= 1e-9 * (a.norm_sqr().sqrt() + b.norm_sqr().sqrt()) {
             return None;
         }
         den
@@ -232,12 +241,12 @@ fn nonzero_roots(plant: &Zpk, comp: &Zpk, poles: &[Complex64]) -> Option<Vec<Com
     };
     let at_origin = poles.len().checked_sub(degree)?;
     let mut sorted = poles.to_vec();
-    sorted.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    sorted.sort_by(|a, b| a.norm_sqr().sqrt().total_cmp(&b.norm_sqr().sqrt()));
     let (origin, rest) = sorted.split_at(at_origin);
-    let clear = origin.iter().all(|p| p.norm() < ORIGIN_TOL)
+    let clear = origin.iter().all(|p| p.norm_sqr().sqrt() < ORIGIN_TOL)
         && rest
             .iter()
-            .all(|p| p.norm() >= ORIGIN_TOL && p.norm() < 1.0);
+            .all(|p| p.norm_sqr().sqrt() >= ORIGIN_TOL && p.norm_sqr().sqrt() < 1.0);
     clear.then(|| rest.to_vec())
 }
 
@@ -251,19 +260,19 @@ fn merged_poles(a: &Filter, b: &Filter) -> Option<Vec<(Complex64, Complex64, Com
             .poles()
             .iter()
             .copied()
-            .filter(|p| p.norm() > 0.0)
+            .filter(|p| p.norm_sqr().sqrt() > 0.0)
             .collect();
         if clustered(&own) {
             return None;
         }
         for (j, &q) in f.poles().iter().enumerate() {
-            if q.norm() == 0.0 {
+            if q.norm_sqr().sqrt() == 0.0 {
                 continue;
             }
             let r = filter_residue(f, j);
             let same = out
                 .iter_mut()
-                .find(|e| (e.0 - q).norm() <= 1e-12 * q.norm());
+                .find(|e| (e.0 - q).norm_sqr().sqrt() <= 1e-12 * q.norm_sqr().sqrt());
             match (same, which) {
                 (Some(e), 0) => e.1 += r,
                 (Some(e), _) => e.2 += r,
@@ -277,10 +286,12 @@ fn merged_poles(a: &Filter, b: &Filter) -> Option<Vec<(Complex64, Complex64, Com
 
 /// True when two of `poles` lie within [`CLUSTER_TOL`] (relative) of each other.
 fn clustered(poles: &[Complex64]) -> bool {
+    // In squares: `norm` is a careful `hypot`, and this runs for every member.
+    let tol = CLUSTER_TOL * CLUSTER_TOL;
     poles.iter().enumerate().any(|(i, p)| {
         poles[i + 1..]
             .iter()
-            .any(|q| (p - q).norm() < CLUSTER_TOL * p.norm().max(q.norm()).max(1e-3))
+            .any(|q| (p - q).norm_sqr() < tol * p.norm_sqr().max(q.norm_sqr()).max(1e-6))
     })
 }
 
@@ -301,6 +312,20 @@ fn filter_residue(f: &Filter, j: usize) -> Complex64 {
         }
     }
     r * p * f.fir.eval_complex(q)
+}
+
+/// `G(z)` for `G = k q^d Π(1 − zᵢ q)/Π(1 − pⱼ q)`, with one division.
+fn zpk_at(g: &Zpk, z: Complex64) -> Complex64 {
+    let q = z.inv();
+    let one = Complex64::new(1.0, 0.0);
+    let num: Complex64 = g.zeros.iter().map(|zi| one - zi * q).product();
+    let den: Complex64 = g.poles.iter().map(|p| one - p * q).product();
+    num / den * g.gain * q.powu(g.delay as u32)
+}
+
+/// A filter (its factored part and its FIR in `q`) at `z`.
+fn filter_at(f: &Filter, z: Complex64) -> Complex64 {
+    zpk_at(&f.zpk, z) * f.fir.eval_complex(z.inv())
 }
 
 /// `G'/G` at `z` for `G = k q^d Π(1 − zᵢ q)/Π(1 − pⱼ q)`:
@@ -335,7 +360,11 @@ fn loop_parts(plant: &Zpk, comp: &Zpk, z: Complex64) -> Option<[Complex64; 4]> {
 /// of zeros over poles, and its poles at the origin.
 fn origin_order(f: &Filter) -> usize {
     let g = &f.zpk;
-    let at_origin = g.poles.iter().filter(|p| p.norm() == 0.0).count();
+    let at_origin = g
+        .poles
+        .iter()
+        .filter(|p| p.norm_sqr().sqrt() == 0.0)
+        .count();
     let excess = (g.delay + g.zeros.len()).saturating_sub(g.poles.len());
     f.fir.degree() + excess + at_origin
 }
