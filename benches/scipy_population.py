@@ -174,9 +174,18 @@ def run_folded(hzs, n=FOLDED_HORIZON):
     # acl = A CD + q^d b0 Bu CN: only A (the pivot mode's poles) changes per member.
     a2_cd = np.convolve(A2, CD)
     b_cn = np.convolve(shift(B0 * BU, DELAY), CN)
+    acl = np.zeros(max(len(a2_cd) + 2, len(b_cn)))
+    wd = 2 * math.pi * math.sqrt(1 - 0.30 * 0.30) * T
     out = []
     for hz in hzs:
-        acl = add(np.convolve(mode_den(hz, 0.30), a2_cd), b_cn)
+        # The pivot mode's 1 − 2 r cos(ωd T) q + r² q², written out.
+        r = math.exp(-0.30 * 2 * math.pi * hz * T)
+        c1, c2 = -2 * r * math.cos(wd * hz), r * r
+        acl[:] = 0.0
+        acl[: len(b_cn)] = b_cn
+        acl[: len(a2_cd)] += a2_cd
+        acl[1 : len(a2_cd) + 1] += c1 * a2_cd
+        acl[2 : len(a2_cd) + 2] += c2 * a2_cd
         ta = settle(lfilter([1.0], acl, x, axis=1))
         out.append({"pi": ta[:rows].tolist(), "cli": ta[rows:].tolist()})
     return out

@@ -281,7 +281,7 @@ fn population_members_judged_between_the_samples_are_their_seeks_on_the_grid() {
     for (i, r) in members.iter().enumerate().step_by(7) {
         let b = r
             .between
-            .as_ref()
+            .as_deref()
             .unwrap_or_else(|| panic!("member {i} judged"))
             .as_ref()
             .unwrap_or_else(|why| panic!("member {i}: {why}"));
@@ -403,7 +403,7 @@ fn the_population_listing_gives_each_members_verdicts_between_the_samples() {
     for (j, c) in members.iter().zip(&core) {
         let b = c
             .between
-            .as_ref()
+            .as_deref()
             .and_then(|b| b.as_ref().ok())
             .unwrap_or_else(|| panic!("member {} judged", c.index));
         // PI then CLI, as every per-architecture pair in JSON.

@@ -27,7 +27,7 @@ fn every_member_and_td_matches_direct_simulation() {
     let result = PopulationRun::new(&s, &pop).run(200, 28);
     assert_eq!(result.members.len(), 200);
     let mut checked = 0;
-    for m in &result.members {
+    for m in result.members.iter() {
         let sweeps = PopulationRun::new(&s, &pop).member_sweep(m.index).unwrap();
         let plant = pop.member(m.index, s.family(), s.fs()).plant.unwrap();
         let cl = CaseLoop::new(&plant, s.design().compensator()).unwrap();

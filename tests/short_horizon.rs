@@ -30,9 +30,13 @@ fn member_loop(study: &Study, i: usize) -> Option<CaseLoop> {
 /// comparison is not empty).
 #[test]
 fn every_member_settles_as_over_the_whole_horizon() {
-    for id in ["disk-drive", "nss-hdd"] {
-        let study = builtin(id);
-        let pop = study.population().unwrap();
+    let mut populations = 0;
+    for (id, text) in BUILTIN {
+        let study = preset::load_str(text).unwrap();
+        let Some(pop) = study.population() else {
+            continue;
+        };
+        populations += 1;
         let taps: Vec<Taps> = study.trajectories().iter().map(Taps::of).collect();
         let longest = study.longest_trajectory();
         let inputs = study.step_inputs(seekbench::limits::HORIZON_CAP);
@@ -65,6 +69,7 @@ fn every_member_settles_as_over_the_whole_horizon() {
             simulated as f64 / short.max(1) as f64
         );
     }
+    assert!(populations >= 2, "{populations}");
 }
 
 /// Every 25th disk-drive member and every NSS variant, against each seek simulated

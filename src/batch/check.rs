@@ -115,8 +115,7 @@ mod tests {
         // direct sweep disagrees.
         let worst = r.worst(Arch::Pi).unwrap().clone();
         let mut bad = r.clone();
-        let m = bad
-            .members
+        let m = std::sync::Arc::make_mut(&mut bad.members)
             .iter_mut()
             .find(|m| m.index == worst.index)
             .unwrap();

@@ -348,23 +348,43 @@ fn write_populations(
                     report: p,
                 })
                 .collect();
-            let mut v = Vec::new();
-            report::csv::write_population(&mut v, &rows).map_err(io_error)?;
-            String::from_utf8_lossy(&v).into_owned()
+            // Streamed, as the JSON is.
+            let mut w = std::io::BufWriter::new(&mut *out);
+            report::csv::write_population(&mut w, &rows).map_err(io_error)?;
+            w.flush().map_err(io_error)?;
+            return Ok(Outcome::Ok);
         }
         Format::Json => {
-            let doc: Vec<serde_json::Value> = pops
-                .iter()
-                .map(|(id, s, p)| {
-                    serde_json::json!({
-                        "id": id, "name": s.name(), "method": method(s), "population": p
+            // Streamed: a population's every member is written as it is serialized.
+            #[derive(serde::Serialize)]
+            struct Entry<'a> {
+                id: &'a str,
+                name: &'a str,
+                method: String,
+                population: &'a PopulationReport,
+            }
+            #[derive(serde::Serialize)]
+            struct Doc<'a> {
+                schema: &'static str,
+                presets: Vec<Entry<'a>>,
+            }
+            let doc = Doc {
+                schema: "seekbench.population/1",
+                presets: pops
+                    .iter()
+                    .map(|(id, s, p)| Entry {
+                        id,
+                        name: s.name(),
+                        method: method(s),
+                        population: p,
                     })
-                })
-                .collect();
-            json(&serde_json::json!({
-                "schema": "seekbench.population/1",
-                "presets": doc,
-            }))?
+                    .collect(),
+            };
+            let mut w = std::io::BufWriter::new(&mut *out);
+            report::json::to_writer_pretty(&mut w, &doc).map_err(BatchError::json)?;
+            w.write_all(b"\n").map_err(io_error)?;
+            w.flush().map_err(io_error)?;
+            return Ok(Outcome::Ok);
         }
     };
     out.write_all(text.as_bytes()).map_err(io_error)?;

@@ -39,8 +39,9 @@ pub enum MemberStatus {
     Swept,
     /// Its closed loop is unstable: it never settles.
     Unstable,
-    /// The draw gave no valid plant (the reason).
-    Invalid(Error),
+    /// The draw gave no valid plant (the reason; boxed, so that the common members stay
+    /// small in a population of millions).
+    Invalid(Box<Error>),
 }
 
 /// One member's results.
@@ -59,7 +60,7 @@ pub struct MemberResult {
     /// Judged between the samples too (the bench's `intersample` above 1): the member's
     /// verdicts on the grid, or why it is judged at the samples only; `None` at one
     /// point per sample, or for a member that was not swept.
-    pub between: Option<Result<MemberBetween, String>>,
+    pub between: Option<Box<Result<MemberBetween, String>>>,
 }
 
 /// A member judged on the head between the samples: per architecture, settle times in
@@ -79,8 +80,9 @@ pub struct MemberBetween {
 pub struct PopulationResult {
     /// The sweep value `at_value` refers to (normalized units).
     pub value: f64,
-    /// Every member, in index order.
-    pub members: Vec<MemberResult>,
+    /// Every member, in index order (shared with the report that lists them, so that a
+    /// population of millions is never held twice).
+    pub members: std::sync::Arc<Vec<MemberResult>>,
     /// Statistics of the minimum `ta`.
     pub min_stats: PerArch<ArchStats>,
     /// Statistics of `ta` at `value`.
@@ -130,9 +132,7 @@ impl PopulationResult {
 
     fn summarize(value: f64, members: Vec<MemberResult>) -> Self {
         let stats = |f: &dyn Fn(&MemberResult) -> PerArch<SettleTime>| {
-            PerArch::from_fn(|a| {
-                ArchStats::of(&members.iter().map(|m| f(m)[a]).collect::<Vec<_>>())
-            })
+            PerArch::from_fn(|a| ArchStats::of_owned(members.iter().map(|m| f(m)[a]).collect()))
         };
         let min_stats = stats(&|m| m.min);
         let value_stats = stats(&|m| m.at_value);
@@ -143,7 +143,7 @@ impl PopulationResult {
         let between = Self::summarize_between(&members);
         Self {
             value,
-            members,
+            members: std::sync::Arc::new(members),
             min_stats,
             value_stats,
             cli_vs_pi,
@@ -154,11 +154,11 @@ impl PopulationResult {
     fn summarize_between(members: &[MemberResult]) -> Option<PopulationBetween> {
         let judged: Vec<&MemberBetween> = members
             .iter()
-            .filter_map(|m| m.between.as_ref()?.as_ref().ok())
+            .filter_map(|m| m.between.as_deref()?.as_ref().ok())
             .collect();
         let refused: Vec<&String> = members
             .iter()
-            .filter_map(|m| m.between.as_ref()?.as_ref().err())
+            .filter_map(|m| m.between.as_deref()?.as_ref().err())
             .collect();
         if judged.is_empty() && refused.is_empty() {
             return None;
@@ -221,7 +221,7 @@ pub(crate) fn stable_loop(
     // A member is near the nominal: its poles are refined from the nominal loop's.
     let cl = plant
         .and_then(|p| CaseLoop::near(&p, design.compensator(), design.nominal_loop_poles()))
-        .map_err(MemberStatus::Invalid)?;
+        .map_err(|e| MemberStatus::Invalid(Box::new(e)))?;
     if cl.is_stable() {
         Ok(cl)
     } else {
@@ -296,7 +296,10 @@ impl<'a> PopulationRun<'a> {
         progress: &Progress,
     ) -> Option<PopulationResult> {
         let shared = self.shared(index);
-        let members: Option<Vec<MemberResult>> = (0..count)
+        // Collected by index into one exact allocation, then unwrapped in place: a
+        // population of millions is held once (an `Option<Vec<_>>` collect would gather
+        // chunks and copy them).
+        let members: Vec<Option<MemberResult>> = (0..count)
             .into_par_iter()
             .map_init(Workspace::default, |ws, i| {
                 if !progress.may_start() {
@@ -306,6 +309,7 @@ impl<'a> PopulationRun<'a> {
                 progress.tick().then_some(m)
             })
             .collect();
+        let members: Option<Vec<MemberResult>> = members.into_iter().collect();
         members.map(|m| PopulationResult::summarize(self.study.population_value(shared.index), m))
     }
 
@@ -360,7 +364,7 @@ impl<'a> PopulationRun<'a> {
             .member(index, s.family(), s.fs())
             .plant
             .map_or_else(
-                |e| Err(MemberStatus::Invalid(e)),
+                |e| Err(MemberStatus::Invalid(Box::new(e))),
                 |p| stable_loop(Ok(p), s.design()),
             )?;
         let horizon = s.horizon(&cl, longest);
@@ -411,7 +415,7 @@ impl<'a> PopulationRun<'a> {
             // The judge between the samples costs about M sampled sweeps (9.8-12x at
             // M = 10 on the shipped presets, docs/benchmarks.md).
             ws.add_work((ws.work() - before).saturating_mul(s.intersample() as u64));
-            out.between = Some(self.between(&cl, index, sh.index));
+            out.between = Some(Box::new(self.between(&cl, index, sh.index)));
         }
         out
     }

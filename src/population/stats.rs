@@ -23,8 +23,12 @@ pub struct ArchStats {
 impl ArchStats {
     /// Statistics of a list of settle times.
     pub fn of(values: &[SettleTime]) -> Self {
-        let mut v: Vec<SettleTime> = values.to_vec();
-        v.sort(); // Settled(k) < NotSettled: "not settled" sorts as +∞
+        Self::of_owned(values.to_vec())
+    }
+
+    /// [`ArchStats::of`], sorting `v` in place (a population of millions is not copied).
+    pub fn of_owned(mut v: Vec<SettleTime>) -> Self {
+        v.sort_unstable(); // Settled(k) < NotSettled: "not settled" sorts as +∞
         let n = v.len();
         let rank = |p: f64| -> SettleTime {
             if n == 0 {
@@ -33,12 +37,14 @@ impl ArchStats {
             let r = ((p * n as f64).ceil() as usize).clamp(1, n);
             v[r - 1]
         };
-        let settled: Vec<usize> = v.iter().filter_map(|t| t.samples()).collect();
+        let (settled, sum) = v
+            .iter()
+            .filter_map(|t| t.samples())
+            .fold((0usize, 0usize), |(n, s), k| (n + 1, s + k));
         Self {
-            settled: settled.len(),
+            settled,
             count: n,
-            mean_settled: (!settled.is_empty())
-                .then(|| settled.iter().sum::<usize>() as f64 / settled.len() as f64),
+            mean_settled: (settled > 0).then(|| sum as f64 / settled as f64),
             median: rank(0.5),
             p95: rank(0.95),
             worst: v.last().copied().unwrap_or(SettleTime::NotSettled),

@@ -4,7 +4,7 @@
 
 use std::io::{self, Write};
 
-use super::{PopulationReport, Report, fixed};
+use super::{PopulationReport, Report, fixed, population::MemberList};
 
 /// The header row of the sweep table.
 pub const HEADER: [&str; 11] = [
@@ -126,7 +126,7 @@ pub fn write_population(out: &mut dyn Write, pops: &[PopulationRows<'_>]) -> io:
     let mut w = writer(out);
     let between = pops
         .iter()
-        .flat_map(|p| p.report.members.iter().flatten())
+        .flat_map(|p| p.report.members.iter().flat_map(MemberList::reports))
         .any(|m| m.between.is_some());
     let mut head = vec![
         "preset",
@@ -155,7 +155,7 @@ pub fn write_population(out: &mut dyn Write, pops: &[PopulationRows<'_>]) -> io:
     let samples = |v: Option<usize>| opt(v, |k| k.to_string());
     for p in pops {
         let units = |v: Option<usize>| opt(v, |k| fixed(k as f64 / p.unit, 4));
-        for m in p.report.members.iter().flatten() {
+        for m in p.report.members.iter().flat_map(MemberList::reports) {
             let params = m
                 .params
                 .iter()

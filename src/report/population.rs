@@ -34,7 +34,7 @@ pub struct PopulationReport {
     pub troubled: Vec<TroubledMember>,
     /// Every member (with `--population`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub members: Option<Vec<MemberReport>>,
+    pub members: Option<MemberList>,
     /// The members judged between the samples too (`intersample` above 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub between: Option<PopulationBetweenReport>,
@@ -242,19 +242,73 @@ impl PopulationReport {
                 .between
                 .as_ref()
                 .map(|b| PopulationBetweenReport::new(b, unit)),
-            members: with_members.then(|| {
-                r.members
-                    .iter()
-                    .map(|m| MemberReport {
-                        index: m.index,
-                        params: crate::family::param::keyed(&m.params),
-                        status: status(&m.status),
-                        min_samples: m.min.map(SettleTime::samples),
-                        at_td_samples: m.at_value.map(SettleTime::samples),
-                        between: m.between.as_ref().map(MemberBetweenReport::new),
-                    })
-                    .collect()
-            }),
+            members: with_members.then(|| MemberList::Results(std::sync::Arc::clone(&r.members))),
+        }
+    }
+}
+
+/// Every member of a population's report: a run's own results, each written as a
+/// [`MemberReport`] when it is needed (a population of millions is never held twice,
+/// and its JSON streams), or the reports read back.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MemberList {
+    /// The run's results.
+    Results(std::sync::Arc<Vec<crate::population::MemberResult>>),
+    /// Reports, as read.
+    Reports(Vec<MemberReport>),
+}
+
+impl MemberList {
+    /// Every member's report, in index order.
+    pub fn reports(&self) -> Box<dyn Iterator<Item = std::borrow::Cow<'_, MemberReport>> + '_> {
+        use std::borrow::Cow;
+        match self {
+            MemberList::Results(r) => Box::new(r.iter().map(|m| Cow::Owned(MemberReport::of(m)))),
+            MemberList::Reports(v) => Box::new(v.iter().map(Cow::Borrowed)),
+        }
+    }
+
+    /// Members listed.
+    pub fn len(&self) -> usize {
+        match self {
+            MemberList::Results(r) => r.len(),
+            MemberList::Reports(v) => v.len(),
+        }
+    }
+
+    /// True for none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+impl Serialize for MemberList {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = s.serialize_seq(Some(self.len()))?;
+        for m in self.reports() {
+            seq.serialize_element(m.as_ref())?;
+        }
+        seq.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for MemberList {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Vec::<MemberReport>::deserialize(d).map(MemberList::Reports)
+    }
+}
+
+impl MemberReport {
+    /// The report of one member's results.
+    pub fn of(m: &crate::population::MemberResult) -> Self {
+        MemberReport {
+            index: m.index,
+            params: crate::family::param::keyed(&m.params),
+            status: status(&m.status),
+            min_samples: m.min.map(SettleTime::samples),
+            at_td_samples: m.at_value.map(SettleTime::samples),
+            between: m.between.as_deref().map(MemberBetweenReport::new),
         }
     }
 }

@@ -145,7 +145,9 @@ impl ShardMember {
             status: match &self.status {
                 ShardStatus::Swept => MemberStatus::Swept,
                 ShardStatus::Unstable => MemberStatus::Unstable,
-                ShardStatus::Invalid(why) => MemberStatus::Invalid(Error::Recorded(why.clone())),
+                ShardStatus::Invalid(why) => {
+                    MemberStatus::Invalid(Box::new(Error::Recorded(why.clone())))
+                }
             },
             min: self.min.map(SettleTime::from),
             at_value: self.at_value.map(SettleTime::from),

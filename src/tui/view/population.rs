@@ -220,7 +220,7 @@ fn counts(
     bins: usize,
 ) -> Vec<usize> {
     let mut counts = vec![0usize; bins + 1];
-    for m in &pop.members {
+    for m in pop.members.iter() {
         match m.min[arch].samples() {
             Some(k) => counts[(k - lo) / per_bin] += 1,
             None => counts[bins] += 1,
