@@ -1,6 +1,7 @@
 #!/bin/sh
 # The population workload side by side: seekbench (whole process, JSON output) against
-# the batched scipy lfilter implementation in benches/scipy_population.py, on the same
+# the fastest batched scipy lfilter form in benches/scipy_population.py (its default,
+# --form folded), on the same
 # members (read from seekbench's own output), with the scipy script's cross-check of
 # every member's minimum settle time.
 #

@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
-"""The disk-drive population workload, written the way a python-control user would:
-batched scipy.signal.lfilter, one call per member and input, every td of the sweep at once.
+"""The disk-drive population workload in scipy, as fast as we could write it: batched
+scipy.signal.lfilter, every td of the sweep and both architectures in one call per member
+(--form folded, the default), or one call per member and input over DESIGN's horizon
+rule (--form direct, the form a python-control user would write first).
 
 Workload (the same as `seekbench --batch disk-drive --population --members N`):
 the paper's disk drive (presets/disk-drive.ron), ZPETC plant inverse (PI) and closed-loop
 inverse (CLI), N members whose 90 Hz pivot mode is drawn from 40-140 Hz (numerator and
 gain kept), 29 values of td from 8 to 1 normalized units, the settle time of every
-(member, td, architecture) by DESIGN's horizon rule, and a JSON document of the results.
+(member, td, architecture) (direct: over DESIGN's horizon rule; folded: over a fixed
+400-sample horizon, which is no proof, so every member's minimum is checked against
+seekbench's), and a JSON document of the results.
 
 The members are read from seekbench's own population JSON (--members-from FILE), so
 that both programs judge the same drives; the script then checks every member's minimum
