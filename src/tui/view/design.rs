@@ -147,9 +147,8 @@ fn pareto(ctx: &Ctx<'_>, d: &RobustDesign, unit: f64, area: Rect, buf: &mut Buff
     }
     series.extend(marks);
     let plot = Plot {
-        x: Axis::nice(0.0, x_max * 1.05, 5, |v| {
-            trim_float((v * 100.0).round() / 100.0)
-        }),
+        // Peak |u| in significant digits: the NSS preset's are a few thousandths.
+        x: Axis::nice(0.0, x_max * 1.05, 5, super::sig_trim),
         y: Axis::nice(0.0, y_max * 1.1, 4, |v| {
             trim_float((v * 100.0).round() / 100.0)
         }),

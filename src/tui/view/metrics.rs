@@ -143,7 +143,15 @@ fn sweep_and_margins(
             lines.push(Line::styled(" closed loop UNSTABLE", ctx.theme.error()));
         }
     }
-    lines.push(head("loop margins (every one)"));
+    // The verdict in the heading: margins read off an unstable loop are no robustness.
+    match r.analysis.sweep.cases.get(app.selection.case) {
+        Some(cs) if cs.unstable => lines.push(Line::from(vec![
+            Span::styled("margins (all), ", ctx.theme.title()),
+            Span::styled("UNSTABLE", ctx.theme.error()),
+        ])),
+        Some(_) => lines.push(head("margins (all), stable")),
+        None => lines.push(head("loop margins (every one)")),
+    }
     if let Some(m) = r.analysis.margins.get(app.selection.case) {
         if m.gain_crossovers.is_empty() {
             lines.push(Line::styled(" PM: no gain crossover", dim));
