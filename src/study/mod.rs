@@ -6,33 +6,36 @@
 //! - [`convolution`]: the sweep's shortcut (one step response per case) and its checks.
 //! - [`frequency`]: loop gains, `yd → y` responses, margins.
 //! - [`design_space`]: what a robust design searches, as the bench states it.
+//! - [`tail`]: past a simulated horizon: the capped horizon's bound, the short horizon's
+//!   modal sums.
+//! - [`CaseLoop`]: a true plant's loop, ready to simulate, with its poles.
 //!
 //! What runs *on* a study lives one floor up, each with its own entry type taking
 //! `&Study`: [`crate::population`], [`crate::robust`], [`crate::adapt`].
 
 pub mod between;
+mod case_loop;
 pub mod convolution;
 pub mod design_space;
 pub mod frequency;
 pub mod sweep;
+pub mod tail;
 pub(crate) mod validate;
 
 pub use crate::family::{Family, Population};
 pub use crate::seek::SweepOf;
 pub use between::{BetweenSamples, CaseBetween};
+pub use case_loop::CaseLoop;
 pub use design_space::{DesignSpace, Objective, default_profiles};
 pub use frequency::FrequencyResponses;
 pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
-
-use num_complex::Complex64;
+pub use tail::{HORIZON_EXTENSION, confirmed};
 
 use crate::{
     error::{Error, Result},
-    inverse::{Arch, Design, architecture::STABILITY_TOL},
+    inverse::{Arch, Design},
     lti::Zpk,
-    seek::{
-        self, Horizon, Loop, ModalTail, Profile, Seek, TailBound, Trajectory, modal_tail::Output,
-    },
+    seek::{self, Horizon, Profile, Seek, Trajectory},
 };
 
 /// One true plant to run the design against.
@@ -117,61 +120,6 @@ pub struct Study {
     parts: StudyParts,
     /// The cases' between-sample grids, built on first use ([`Study::case_grid`]).
     grids: between::GridCache,
-}
-
-/// A true plant's loop, ready to simulate.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CaseLoop {
-    /// The true plant.
-    pub plant: Zpk,
-    /// The loop.
-    pub sim: Loop,
-    /// Closed-loop poles.
-    pub poles: Vec<Complex64>,
-    /// The pole that makes the loop unstable, if any.
-    pub unstable_pole: Option<Complex64>,
-}
-
-impl CaseLoop {
-    /// The loop of plant `p` with compensator `c`.
-    pub fn new(p: &Zpk, c: &Zpk) -> Result<Self> {
-        Ok(Self::from_poles(p, c, Loop::poles(p, c)?))
-    }
-
-    /// [`CaseLoop::new`] for a plant near one whose loop poles `nearby` are known (a
-    /// population member near its nominal): the poles refined from those and certified
-    /// ([`crate::lti::refine`]), or by the eigenvalues where they cannot be.
-    pub fn near(p: &Zpk, c: &Zpk, nearby: &[Complex64]) -> Result<Self> {
-        let sim = Loop::new(p, c);
-        let poles = match crate::lti::refine::feedback_poles_near(p, c, sim.states(), nearby) {
-            Some(poles) => poles,
-            None => Loop::poles(p, c)?,
-        };
-        Ok(Self::with_poles(p, sim, poles))
-    }
-
-    fn from_poles(p: &Zpk, c: &Zpk, poles: Vec<Complex64>) -> Self {
-        Self::with_poles(p, Loop::new(p, c), poles)
-    }
-
-    fn with_poles(p: &Zpk, sim: Loop, poles: Vec<Complex64>) -> Self {
-        let unstable_pole = poles
-            .iter()
-            .copied()
-            .filter(|z| z.norm() >= 1.0 - STABILITY_TOL)
-            .max_by(|a, b| a.norm().total_cmp(&b.norm()));
-        Self {
-            plant: p.clone(),
-            sim,
-            poles,
-            unstable_pole,
-        }
-    }
-
-    /// True when every closed-loop pole is inside the unit circle (with tolerance).
-    pub fn is_stable(&self) -> bool {
-        self.unstable_pole.is_none()
-    }
 }
 
 impl Study {
@@ -511,49 +459,6 @@ impl Study {
         s
     }
 
-    /// A seek the bound could not confirm on the capped horizon, simulated again over
-    /// [`HORIZON_EXTENSION`] times the cap and judged there (its settle index there, then
-    /// the bound from the longer horizon's end): a near-marginal loop's seeks are decided
-    /// rather than left unconfirmed. Its work is one seek over the longer horizon.
-    pub(crate) fn settle_extended(
-        &self,
-        cl: &CaseLoop,
-        arch: Arch,
-        traj: &Trajectory,
-        horizon: &Horizon,
-        bound: &TailBound,
-    ) -> seek::SettleTime {
-        let long = Horizon {
-            samples: crate::limits::HORIZON_CAP * HORIZON_EXTENSION,
-            ..*horizon
-        };
-        let s = seek::run(&self.parts.design, &cl.sim, arch, traj, self.band(), &long);
-        confirmed(
-            s.settle,
-            &long,
-            bound,
-            traj,
-            self.band() * self.parts.distance.abs(),
-        )
-    }
-
-    /// The bound on the step response's tail of `arch` on a case loop (for seeks whose
-    /// horizon the cap cut short).
-    pub fn tail_bound(&self, cl: &CaseLoop, arch: Arch) -> TailBound {
-        let design = &self.parts.design;
-        let mut poles = cl.poles.clone();
-        poles.extend(design.feedforward_poles(arch));
-        TailBound::new(|z| design.tracking_at(arch, &cl.plant, z), &poles)
-    }
-
-    /// The modal sum of the unit-step response of `output` of `arch` on a case loop
-    /// ([`ModalTail`]), `None` where it cannot be trusted.
-    pub fn modal_tail(&self, cl: &CaseLoop, arch: Arch, output: Output) -> Option<ModalTail> {
-        let design = &self.parts.design;
-        let (a, b) = design.tracking_parts(arch);
-        ModalTail::new(output, &cl.plant, design.compensator(), &cl.poles, &a, b)
-    }
-
     /// Index of the case named `name`.
     pub fn case_index(&self, name: &str) -> Option<usize> {
         self.parts.cases.iter().position(|c| c.name == name)
@@ -562,42 +467,6 @@ impl Study {
     /// Milliseconds per normalized unit.
     pub fn unit_ms(&self) -> f64 {
         self.parts.time_unit * 1000.0 / self.parts.fs
-    }
-}
-
-/// How many times the horizon cap a seek the tail bound cannot confirm is simulated
-/// again (`Study::settle_extended`).
-pub const HORIZON_EXTENSION: usize = 3;
-
-/// A settle index on a capped horizon, confirmed by the tail bound or marked unconfirmed
-/// (the move `trajectory`, the band `half_width`): first by `Σ|Δyd|` times the bound on
-/// the step response's tail, then, where that cannot decide, through the move's own
-/// modal sums ([`TailBound::error_bound`]), which a near-marginal loop needs.
-pub fn confirmed(
-    settle: seek::SettleTime,
-    horizon: &Horizon,
-    bound: &TailBound,
-    trajectory: &Trajectory,
-    half_width: f64,
-) -> seek::SettleTime {
-    let seek::SettleTime::Settled(k) = settle else {
-        return settle;
-    };
-    if !horizon.capped {
-        return settle;
-    }
-    let length = trajectory.length();
-    let since_end = horizon.samples.saturating_sub(length);
-    let steps = trajectory.increments();
-    let variation: f64 = steps.iter().map(|d| d.abs()).sum();
-    if bound.confirms(variation, since_end, half_width)
-        || bound
-            .error_bound(&steps, since_end)
-            .is_some_and(|e| e <= half_width)
-    {
-        settle
-    } else {
-        seek::SettleTime::Unconfirmed(k)
     }
 }
 

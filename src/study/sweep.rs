@@ -272,8 +272,7 @@ impl Study {
                 }
             }
         }
-        self.step_responses(cl, inputs, full, ws);
-        self.settle_both(cl, taps, horizon, inputs, ws, PerArch::new(0.0, 0.0))
+        self.sweep_both_edges_full_with(cl, taps, horizon, inputs, ws)
     }
 
     /// [`Study::sweep_both_edges_with`] over the rule's whole horizon (no short horizon):

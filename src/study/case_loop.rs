@@ -1,0 +1,61 @@
+//! A true plant's loop, ready to simulate: the plant, its simulation and its
+//! closed-loop poles.
+
+use num_complex::Complex64;
+
+use crate::{error::Result, inverse::architecture::STABILITY_TOL, lti::Zpk, seek::Loop};
+
+/// A true plant's loop, ready to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseLoop {
+    /// The true plant.
+    pub plant: Zpk,
+    /// The loop.
+    pub sim: Loop,
+    /// Closed-loop poles.
+    pub poles: Vec<Complex64>,
+    /// The pole that makes the loop unstable, if any.
+    pub unstable_pole: Option<Complex64>,
+}
+
+impl CaseLoop {
+    /// The loop of plant `p` with compensator `c`.
+    pub fn new(p: &Zpk, c: &Zpk) -> Result<Self> {
+        Ok(Self::from_poles(p, c, Loop::poles(p, c)?))
+    }
+
+    /// [`CaseLoop::new`] for a plant near one whose loop poles `nearby` are known (a
+    /// population member near its nominal): the poles refined from those and certified
+    /// ([`crate::lti::refine`]), or by the eigenvalues where they cannot be.
+    pub fn near(p: &Zpk, c: &Zpk, nearby: &[Complex64]) -> Result<Self> {
+        let sim = Loop::new(p, c);
+        let poles = match crate::lti::refine::feedback_poles_near(p, c, sim.states(), nearby) {
+            Some(poles) => poles,
+            None => Loop::poles(p, c)?,
+        };
+        Ok(Self::with_poles(p, sim, poles))
+    }
+
+    fn from_poles(p: &Zpk, c: &Zpk, poles: Vec<Complex64>) -> Self {
+        Self::with_poles(p, Loop::new(p, c), poles)
+    }
+
+    fn with_poles(p: &Zpk, sim: Loop, poles: Vec<Complex64>) -> Self {
+        let unstable_pole = poles
+            .iter()
+            .copied()
+            .filter(|z| z.norm() >= 1.0 - STABILITY_TOL)
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()));
+        Self {
+            plant: p.clone(),
+            sim,
+            poles,
+            unstable_pole,
+        }
+    }
+
+    /// True when every closed-loop pole is inside the unit circle (with tolerance).
+    pub fn is_stable(&self) -> bool {
+        self.unstable_pole.is_none()
+    }
+}
