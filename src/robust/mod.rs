@@ -21,7 +21,7 @@ use rank::arch_design;
 use crate::{
     inverse::{Arch, PerArch},
     population::{MemberStatus, Progress},
-    seek::{Profile, modal_tail::Output},
+    seek::{Profile, Trajectory, modal_tail::Output},
     study::{
         CaseLoop, Objective, Study,
         convolution::{
@@ -243,7 +243,8 @@ impl<'a> RobustSearch<'a> {
         let mut values = self.study.sweep_values().to_vec();
         let mut shared = self.design_shared_for(&values);
         let mut members = run(&shared)?;
-        let mut design = self.summarize_design(&shared, &members);
+        let mut points = self.summarize_points(&shared, &members, 0);
+        let mut design = self.assemble_design(&shared, &members, &points);
         let step = match values[..] {
             [.., a, b] => a - b,
             _ => 0.0,
@@ -266,7 +267,12 @@ impl<'a> RobustSearch<'a> {
             }
             values.extend(&block);
             extended.extend(&block);
-            design = self.summarize_design(&shared, &members);
+            // The earlier points' columns are unchanged: only the new ones are summarized.
+            let more_points = self.summarize_points(&shared, &members, points.pi.len());
+            for a in Arch::ALL {
+                points[a].extend(more_points[a].iter().cloned());
+            }
+            design = self.assemble_design(&shared, &members, &points);
         }
         design.extended = extended;
         Some(design)
@@ -302,17 +308,26 @@ impl<'a> RobustSearch<'a> {
             longest: 0,
             inputs: self.study.step_inputs(crate::limits::HORIZON_CAP),
         };
-        for &profile in &self.study.design_space().profiles {
-            for &v in values {
-                let t = self.study.trajectory_with(profile, v);
-                let length = profile.length(t.duration);
-                if t.duration.is_finite() && length <= crate::limits::MAX_TRAJECTORY_SAMPLES {
-                    shared.points.push((profile, v));
-                    shared.longest = shared.longest.max(t.length());
-                    shared.taps.push(Taps::of(&t));
-                } else {
-                    shared.unreachable.push((profile, v));
-                }
+        // Each point's duration is a bisection over the shaped profile: on all cores.
+        let grid: Vec<(Profile, f64)> = self
+            .study
+            .design_space()
+            .profiles
+            .iter()
+            .flat_map(|&profile| values.iter().map(move |&v| (profile, v)))
+            .collect();
+        let trajectories: Vec<Trajectory> = grid
+            .par_iter()
+            .map(|&(profile, v)| self.study.trajectory_with(profile, v))
+            .collect();
+        for (point, t) in grid.into_iter().zip(trajectories) {
+            let length = point.0.length(t.duration);
+            if t.duration.is_finite() && length <= crate::limits::MAX_TRAJECTORY_SAMPLES {
+                shared.points.push(point);
+                shared.longest = shared.longest.max(t.length());
+                shared.taps.push(Taps::of(&t));
+            } else {
+                shared.unreachable.push(point);
             }
         }
         shared
@@ -448,6 +463,17 @@ impl<'a> RobustSearch<'a> {
     }
 
     fn summarize_design(self, sh: &DesignShared, members: &[MemberDesign]) -> RobustDesign {
+        let points = self.summarize_points(sh, members, 0);
+        self.assemble_design(sh, members, &points)
+    }
+
+    /// The design from its points' summaries ([`RobustSearch::summarize_points`]).
+    fn assemble_design(
+        self,
+        sh: &DesignShared,
+        members: &[MemberDesign],
+        points: &PerArch<Vec<DesignPoint>>,
+    ) -> RobustDesign {
         let space = self.study.design_space();
         let unstable = members
             .iter()
@@ -457,40 +483,6 @@ impl<'a> RobustSearch<'a> {
             .iter()
             .filter(|m| matches!(m.status, MemberStatus::Invalid(_)))
             .count();
-        // Settle times are kept in grid points: back to samples.
-        let per_sample = self.study.intersample() as f64;
-        let in_samples = |grid_points: f64| grid_points / per_sample;
-        let arch = PerArch::from_fn(|a| {
-            let mut column = vec![0u32; members.len()];
-            let points: Vec<DesignPoint> = (0..sh.points.len())
-                .map(|p| {
-                    for (c, m) in column.iter_mut().zip(members) {
-                        *c = m.ta[a][p];
-                    }
-                    let settled = column.iter().filter(|&&t| t != NOT_SETTLED).count();
-                    let peak_u = members
-                        .iter()
-                        .map(|m| m.peak[a][p])
-                        .filter(|v| !v.is_nan())
-                        .fold(0.0, f64::max);
-                    let mut ties = space
-                        .objective
-                        .tie_breaks()
-                        .map(|o| o.of(&mut column).map(in_samples));
-                    let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
-                    DesignPoint {
-                        profile: sh.points[p].0,
-                        value: sh.points[p].1,
-                        objective: space.objective.of(&mut column).map(in_samples),
-                        tie_breaks,
-                        settled,
-                        peak_u,
-                        within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l),
-                    }
-                })
-                .collect();
-            arch_design(points)
-        });
         RobustDesign {
             objective: space.objective,
             actuator_limit: space.actuator_limit,
@@ -499,13 +491,59 @@ impl<'a> RobustSearch<'a> {
             unstable,
             invalid,
             unreachable: sh.unreachable.clone(),
-            arch,
+            arch: PerArch::from_fn(|a| arch_design(points[a].clone())),
             extended: Vec::new(),
             between: self.design_between(members),
         }
     }
 
-    /// How the members were judged between the samples, `None` at the samples.
+    /// The objective, tie-breaks, settled count and peak `|u|` of the design points
+    /// `from..` over the members: each point's column on its own, on all cores.
+    fn summarize_points(
+        self,
+        sh: &DesignShared,
+        members: &[MemberDesign],
+        from: usize,
+    ) -> PerArch<Vec<DesignPoint>> {
+        let space = self.study.design_space();
+        // Settle times are kept in grid points: back to samples.
+        let per_sample = self.study.intersample() as f64;
+        let in_samples = |grid_points: f64| grid_points / per_sample;
+        PerArch::from_fn(|a| {
+            (from..sh.points.len())
+                .into_par_iter()
+                .map_init(
+                    || vec![0u32; members.len()],
+                    |column, p| {
+                        for (c, m) in column.iter_mut().zip(members) {
+                            *c = m.ta[a][p];
+                        }
+                        let settled = column.iter().filter(|&&t| t != NOT_SETTLED).count();
+                        let peak_u = members
+                            .iter()
+                            .map(|m| m.peak[a][p])
+                            .filter(|v| !v.is_nan())
+                            .fold(0.0, f64::max);
+                        let mut ties = space
+                            .objective
+                            .tie_breaks()
+                            .map(|o| o.of(column).map(in_samples));
+                        let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
+                        DesignPoint {
+                            profile: sh.points[p].0,
+                            value: sh.points[p].1,
+                            objective: space.objective.of(column).map(in_samples),
+                            tie_breaks,
+                            settled,
+                            peak_u,
+                            within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l),
+                        }
+                    },
+                )
+                .collect()
+        })
+    }
+
     fn design_between(self, members: &[MemberDesign]) -> Option<DesignBetween> {
         let per_sample = self.study.intersample();
         if per_sample == 1 {

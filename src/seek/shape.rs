@@ -118,6 +118,35 @@ impl Shape {
 
 /// The smallest `x` in `[lo, hi]` with `reached(x)` (monotone: false then true), to the
 /// last representable bit of the bracket.
+/// Whether [`bisect`]`(reached, lo, hi) ≥ x`, decided as soon as the bracket is on one
+/// side of `x` (the same steps: the answer is the one the whole bisection gives).
+pub(crate) fn bisect_at_least(
+    reached: impl Fn(f64) -> bool,
+    mut lo: f64,
+    mut hi: f64,
+    x: f64,
+) -> bool {
+    for _ in 0..200 {
+        // The result is the last `hi`, which never rises and stays above `lo`.
+        if lo >= x {
+            return true;
+        }
+        if hi < x {
+            return false;
+        }
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if reached(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi >= x
+}
+
 pub(crate) fn bisect(reached: impl Fn(f64) -> bool, mut lo: f64, mut hi: f64) -> f64 {
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);

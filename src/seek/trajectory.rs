@@ -6,7 +6,7 @@
 //! Every profile is evaluated in closed form at each sample: exact on the grid.
 
 use super::{
-    shape::{Shape, bisect},
+    shape::{Shape, bisect, bisect_at_least},
     shaper::InputShaper,
 };
 
@@ -98,6 +98,15 @@ impl Profile {
         }
     }
 
+    /// Whether [`Profile::band_entry_time`]`(tm, beta) ≥ t`, without bisecting further
+    /// than it takes to tell.
+    fn band_entry_at_least(&self, tm: f64, beta: f64, t: f64) -> bool {
+        match &self.shaper {
+            None => self.band_entry_time(tm, beta) >= t,
+            Some(_) => bisect_at_least(|s| self.at(s, tm) >= 1.0 - beta, 0.0, self.length(tm), t),
+        }
+    }
+
     /// The shortest desired settle time the profile can give, samples: its entry into
     /// the band as `Tm → 0` (0 unshaped; a shaped step enters at one of its impulses).
     pub fn shortest_desired_settle(&self, beta: f64) -> f64 {
@@ -126,7 +135,7 @@ impl Profile {
             return f64::NAN;
         }
         // The entry time grows with Tm, from the shaped step's to at most Tm s* + length.
-        bisect(|tm| self.band_entry_time(tm, beta) >= td, 0.0, td / entry)
+        bisect(|tm| self.band_entry_at_least(tm, beta, td), 0.0, td / entry)
     }
 }
 
@@ -298,5 +307,26 @@ mod tests {
         let tm = sc.duration_for_desired_settle(10.0, beta);
         assert_relative_eq!(sc.band_entry_time(tm, beta), 10.0, max_relative = 1e-14);
         assert_relative_eq!(sc.at(10.0, tm), 1.0 - beta, max_relative = 1e-13);
+    }
+
+    /// The early-deciding comparison the duration's bisection uses gives the answer of
+    /// the whole inner bisection, at and around the entry time itself.
+    #[test]
+    fn entry_comparison_is_the_bisection() {
+        let beta = 0.05;
+        for kind in [ShaperKind::Zv, ShaperKind::Zvd, ShaperKind::Ei] {
+            let shaper = InputShaper::new(kind, 4500.0, 0.1, 15_000.0).unwrap();
+            for shape in [Shape::BangBang, Shape::SCurve { jerk_fraction: 0.3 }] {
+                let p = Profile::shaped(shape, shaper);
+                for tm in [0.0, 0.37, 1.0, 2.5, 7.25, 19.0] {
+                    let e = p.band_entry_time(tm, beta);
+                    let below = f64::from_bits(e.to_bits() - 1);
+                    let above = f64::from_bits(e.to_bits() + 1);
+                    for t in [0.0, 0.5 * e, below, e, above, 2.0 * e + 1.0] {
+                        assert_eq!(p.band_entry_at_least(tm, beta, t), e >= t, "{tm} {t}");
+                    }
+                }
+            }
+        }
     }
 }

@@ -145,6 +145,8 @@ pub struct Taps {
     /// `Σ |Δyd|`: the gain from rounding in `S` to rounding in `y`, and from the tail
     /// of `S` to the tail of `y`.
     pub(super) variation: f64,
+    /// `Σ Δyd`, summed as the reversed increments run.
+    moved: f64,
     target: f64,
     pub(crate) trajectory: Trajectory,
 }
@@ -272,14 +274,25 @@ fn peak_scan(
     let len = full.min(n - 1);
     let rev = &taps.rev[full - len..];
     let abs_rev = &taps.abs_rev[full - len..];
-    let at_rest = (final_value * rev.iter().sum::<f64>()).abs();
-    let mut peak = 0.0_f64;
-    for k in 0..n {
-        if k >= len && at_rest + dot(abs_rev, &envelope[k - len..=k]) <= peak {
+    let moved = if len == full {
+        taps.moved
+    } else {
+        rev.iter().sum::<f64>()
+    };
+    let at_rest = (final_value * moved).abs();
+    // The move and the samples after it up to a whole number of lanes, where the peak
+    // is, in one block (never shorter than the move: len < n).
+    let block = (len + 1).next_multiple_of(LANES).min(n);
+    let mut peak = block_peak(rev, unit, block);
+    if !peak.is_finite() {
+        return Some(f64::INFINITY);
+    }
+    for k in block..n {
+        // B(k) = |U(∞) Σ Δyd| + Σ |Δyd(i)| E(k − i) ≥ |u(m)| for every m ≥ k ≥ len.
+        if at_rest + dot(abs_rev, &envelope[k - len..=k]) <= peak {
             return Some(peak);
         }
-        let m = k.min(len);
-        let v = dot(&rev[len - m..], &unit[k - m..=k]).abs();
+        let v = dot(rev, &unit[k - len..=k]).abs();
         if !v.is_finite() {
             return Some(f64::INFINITY);
         }
@@ -287,6 +300,60 @@ fn peak_scan(
     }
     // A short horizon needs the proof; the rule's horizon is the whole seek.
     (!must_prove).then_some(peak)
+}
+
+/// Outputs [`block_peak`] keeps in registers at a time.
+const LANES: usize = 8;
+
+/// `max_{k < block} |u(k)|`, `u(k) = Σᵢ Δyd(i) U(k − i)` (`rev` holds `Δyd` reversed):
+/// [`LANES`] outputs at a time, each summed over every increment in registers (`U`
+/// zero-padded in front, so every lane runs the same loop; nothing is stored between
+/// increments, which a sliding store-and-reload would stall on). NaN or infinite when a
+/// sample is.
+fn block_peak(rev: &[f64], unit: &[f64], block: usize) -> f64 {
+    let len = rev.len() - 1;
+    let chunks = block.div_ceil(LANES);
+    // padded[len + m] = U(m) for m < block, zero before and after.
+    let size = len + chunks * LANES;
+    let mut stack = [0.0_f64; 128];
+    let mut heap = Vec::new();
+    let padded: &mut [f64] = if size <= stack.len() {
+        &mut stack[..size]
+    } else {
+        heap.resize(size, 0.0);
+        &mut heap
+    };
+    padded[len..len + block].copy_from_slice(&unit[..block]);
+    let mut peak = 0.0_f64;
+    for c in 0..chunks {
+        let k0 = c * LANES;
+        // For j + k0 + LANES ≤ len every lane reads the zeros in front.
+        let first = (len + 1).saturating_sub(k0 + LANES);
+        let u = conv_lanes(&rev[first..], &padded[k0 + first..]);
+        let valid = (block - k0).min(LANES);
+        for v in &u[..valid] {
+            peak = if v.is_finite() {
+                peak.max(v.abs())
+            } else {
+                f64::INFINITY
+            };
+        }
+    }
+    peak
+}
+
+/// `out[w] = Σⱼ a[j] · x[j + w]` for the [`LANES`] `w`, summed in registers (`x` holds at
+/// least `a.len() + LANES − 1` samples).
+#[inline]
+fn conv_lanes(a: &[f64], x: &[f64]) -> [f64; LANES] {
+    let mut acc = [0.0_f64; LANES];
+    for (j, r) in a.iter().enumerate() {
+        let x = &x[j..j + LANES];
+        for (o, v) in acc.iter_mut().zip(x) {
+            *o += r * v;
+        }
+    }
+    acc
 }
 
 impl Taps {
@@ -313,6 +380,7 @@ impl Taps {
         let abs_rev: Vec<f64> = rev.iter().map(|v| v.abs()).collect();
         Self {
             variation: abs_rev.iter().sum(),
+            moved: rev.iter().sum(),
             rev,
             abs_rev,
             target: t.distance,
@@ -395,12 +463,27 @@ fn scan(
         ops.set(ops.get() + len as u64 + 1);
         dot(abs_rev, &envelope[k - len..=k])
     };
-    let start = if bound(n - 1) > limit {
+    // The first few samples past the move, where the bound usually falls inside the
+    // band, in one block.
+    let first_lanes = (len + LANES <= n).then(|| {
+        ops.set(ops.get() + ((len + 1) * LANES) as u64);
+        let b = conv_lanes(abs_rev, envelope);
+        b.iter().position(|&b| b <= limit)
+    });
+    let start = if let Some(Some(w)) = first_lanes {
+        len + w
+    } else if bound(n - 1) > limit {
         n
     } else {
-        // Smallest k in [len, n) with B(k) ≤ limit: gallop up from len (the answer is
-        // usually a few samples past the trajectory), then bisect the last bracket.
-        let (mut lo, mut step_size) = (len, 1);
+        // Smallest k in [len, n) with B(k) ≤ limit: gallop up from len (or from the
+        // block's last lane: the bound is above the limit up to there), then bisect the
+        // last bracket.
+        let mut lo = if first_lanes.is_some() {
+            len + LANES - 1
+        } else {
+            len
+        };
+        let mut step_size = 1;
         let mut hi = loop {
             let probe = (lo + step_size).min(n - 1);
             if bound(probe) <= limit || probe == n - 1 {
@@ -409,7 +492,7 @@ fn scan(
             lo = probe;
             step_size *= 2;
         };
-        if bound(len) <= limit {
+        if first_lanes.is_none() && bound(len) <= limit {
             hi = len;
         }
         while lo < hi {
