@@ -168,6 +168,8 @@ impl DesignShared {
 pub const MAX_EXTENSION: usize = 64;
 /// Sweep values added at a time.
 pub const EXTENSION_BLOCK: usize = 4;
+/// Design points summarized together ([`RobustSearch::summarize_points`]).
+const POINT_BLOCK: usize = 16;
 
 /// True when some architecture's optimum lies at the most aggressive of `values` with
 /// the objective still improving there (it beats the best at every other value) and
@@ -509,38 +511,53 @@ impl<'a> RobustSearch<'a> {
         // Settle times are kept in grid points: back to samples.
         let per_sample = self.study.intersample() as f64;
         let in_samples = |grid_points: f64| grid_points / per_sample;
+        let point = |p: usize, column: &mut [u32], peak_u: f64| {
+            let settled = column.iter().filter(|&&t| t != NOT_SETTLED).count();
+            let mut ties = space
+                .objective
+                .tie_breaks()
+                .map(|o| o.of(column).map(in_samples));
+            let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
+            DesignPoint {
+                profile: sh.points[p].0,
+                value: sh.points[p].1,
+                objective: space.objective.of(column).map(in_samples),
+                tie_breaks,
+                settled,
+                peak_u,
+                within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l),
+            }
+        };
+        let starts: Vec<usize> = (from..sh.points.len()).step_by(POINT_BLOCK).collect();
         PerArch::from_fn(|a| {
-            (from..sh.points.len())
-                .into_par_iter()
+            // A block of points at a time, so that each member's results are read a
+            // cache line at a time; the blocks on all cores.
+            let blocks: Vec<Vec<DesignPoint>> = starts
+                .par_iter()
                 .map_init(
-                    || vec![0u32; members.len()],
-                    |column, p| {
-                        for (c, m) in column.iter_mut().zip(members) {
-                            *c = m.ta[a][p];
+                    || vec![0u32; POINT_BLOCK * members.len()],
+                    |columns, &p0| {
+                        let p1 = (p0 + POINT_BLOCK).min(sh.points.len());
+                        let mut peaks = [0.0_f64; POINT_BLOCK];
+                        for (i, m) in members.iter().enumerate() {
+                            for (j, (&t, &u)) in
+                                m.ta[a][p0..p1].iter().zip(&m.peak[a][p0..p1]).enumerate()
+                            {
+                                columns[j * members.len() + i] = t;
+                                if !u.is_nan() {
+                                    peaks[j] = peaks[j].max(u);
+                                }
+                            }
                         }
-                        let settled = column.iter().filter(|&&t| t != NOT_SETTLED).count();
-                        let peak_u = members
-                            .iter()
-                            .map(|m| m.peak[a][p])
-                            .filter(|v| !v.is_nan())
-                            .fold(0.0, f64::max);
-                        let mut ties = space
-                            .objective
-                            .tie_breaks()
-                            .map(|o| o.of(column).map(in_samples));
-                        let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
-                        DesignPoint {
-                            profile: sh.points[p].0,
-                            value: sh.points[p].1,
-                            objective: space.objective.of(column).map(in_samples),
-                            tie_breaks,
-                            settled,
-                            peak_u,
-                            within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l),
-                        }
+                        let n = members.len();
+                        (p0..p1)
+                            .enumerate()
+                            .map(|(j, p)| point(p, &mut columns[j * n..(j + 1) * n], peaks[j]))
+                            .collect()
                     },
                 )
-                .collect()
+                .collect();
+            blocks.into_iter().flatten().collect()
         })
     }
 
