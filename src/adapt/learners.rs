@@ -197,8 +197,25 @@ pub(super) fn model_run(
     seeks: usize,
     oracle: &[Judged],
 ) -> LearnerRun {
+    let comp = bench.study.design().compensator();
+    let mut fit = |records: &[Record], theta: &[f64]| estimator::fit(set, comp, records, theta);
+    model_run_with(bench, set, arch, seeks, oracle, &mut fit)
+}
+
+/// The estimate after a seek from the records so far and the estimate before it.
+type Estimator<'a> = dyn FnMut(&[Record], &[f64]) -> Vec<f64> + 'a;
+
+/// [`model_run`] with the estimate after each seek from `estimate(records, θ)` (the
+/// estimator's fit in a run; a doctored one in the guard's tests).
+fn model_run_with(
+    bench: &Bench<'_>,
+    set: &ParamSet,
+    arch: Arch,
+    seeks: usize,
+    oracle: &[Judged],
+    estimate: &mut Estimator<'_>,
+) -> LearnerRun {
     let study = bench.study;
-    let comp = study.design().compensator();
     let bound = CONDITION_BOUND * conditioning(study.design(), arch);
     let mut theta = set.nominal();
     let mut in_use = InUse {
@@ -272,7 +289,7 @@ pub(super) fn model_run(
             u_ff: u_ff[..w].to_vec(),
             y_m: y_m[..w].to_vec(),
         });
-        theta = estimator::fit(set, comp, &records, &theta);
+        theta = estimate(&records, &theta);
         after.push(theta.clone());
     }
     LearnerRun {
@@ -440,5 +457,104 @@ pub(super) fn shaping_run(
         kept: Vec::new(),
         after: Vec::new(),
         learned: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{
+        adapt::{AdaptOptions, Adaptation},
+        preset::{self, BUILTIN},
+    };
+
+    fn disk_drive() -> crate::study::Study {
+        let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
+        preset::load_str(text).unwrap()
+    }
+
+    /// The settle time of `design` on the bench's true plant, without noise.
+    fn on_truth(bench: &Bench<'_>, design: &Design, arch: Arch) -> SettleTime {
+        let (r, u_ff) = bench.inputs(design, arch);
+        bench.settle(&bench.run(0, &r, &u_ff).y)
+    }
+
+    /// The guard against a doctored estimator that always answers the true plant: on a
+    /// member whose own design is slower than the nominal's (the model class holds the
+    /// truth, so the fit is perfect and only the guard's comparison can refuse it), the
+    /// learner keeps the nominal design on every seek and says why; on a member whose own
+    /// design is faster, it takes it from the second seek and matches the oracle.
+    #[test]
+    fn guard_refuses_an_estimate_that_slows_the_seek_and_keeps_one_that_helps() {
+        let study = disk_drive();
+        let ctx = Adaptation::new(&study).unwrap();
+        let pop = study.population().unwrap();
+        let opts = AdaptOptions {
+            seeks: 4,
+            noise: 0.0,
+            seed: 1,
+            learners: vec![Learner::Model],
+            value: 1.0,
+            keep_signals: true,
+        };
+        let arch = Arch::Pi;
+        let (mut slower, mut faster) = (false, false);
+        for i in 0..400 {
+            if slower && faster {
+                break;
+            }
+            let m = pop.member(i, study.family(), study.fs());
+            let truth = ctx.values_of(&m.params).unwrap();
+            let plant = m.plant.unwrap();
+            let (bench, _) = ctx.bench(&plant, None, &opts).unwrap();
+            let own = study.design_for(&plant).unwrap();
+            let fixed = on_truth(&bench, study.design(), arch).samples().unwrap();
+            let best = on_truth(&bench, &own, arch).samples().unwrap();
+            let helps = best + 2 <= fixed;
+            let hurts = best >= fixed + 2;
+            let wanted = (helps && !faster) || (hurts && !slower);
+            if !wanted {
+                continue;
+            }
+            let (or, ou) = bench.inputs(&own, arch);
+            let oracle: Vec<Judged> = (0..opts.seeks)
+                .map(|k| bench.judged(&bench.run(k, &or, &ou)))
+                .collect();
+            let mut doctored = |_: &[Record], _: &[f64]| truth.clone();
+            let run = model_run_with(&bench, &ctx.set, arch, opts.seeks, &oracle, &mut doctored);
+            let ta: Vec<usize> = run.seeks.iter().map(|s| s.ta.samples().unwrap()).collect();
+            assert_eq!(
+                ta[0], fixed,
+                "member {i}: the first seek is the nominal design's"
+            );
+            if hurts {
+                slower = true;
+                for s in &run.seeks {
+                    assert_eq!(s.params, ctx.set.nominal(), "member {i}");
+                    assert_eq!(s.ta.samples(), Some(fixed), "member {i}");
+                }
+                assert!(
+                    run.seeks[1..]
+                        .iter()
+                        .all(|s| s.note.as_deref().is_some_and(|n| n.contains("no sooner"))),
+                    "member {i}: every refusal is a note: {:?}",
+                    run.seeks.iter().map(|s| &s.note).collect::<Vec<_>>()
+                );
+                assert_eq!(run.kept, ctx.set.nominal());
+            } else {
+                faster = true;
+                for (k, s) in run.seeks.iter().enumerate().skip(1) {
+                    assert_eq!(s.params, truth, "member {i} seek {k}");
+                    assert_eq!(s.ta.samples(), Some(best), "member {i} seek {k}");
+                    assert_eq!(s.ta, s.oracle, "member {i} seek {k}");
+                    assert!(s.note.is_none(), "member {i} seek {k}: {:?}", s.note);
+                }
+                assert_eq!(run.kept, truth);
+            }
+        }
+        assert!(
+            slower && faster,
+            "members of both kinds among the first 400"
+        );
     }
 }

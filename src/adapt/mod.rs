@@ -352,34 +352,14 @@ impl<'a> Adaptation<'a> {
         })
     }
 
-    /// Repeated seeks on `true_plant` (with known true parameters `truth`, if any), each
-    /// learner on each architecture.
-    ///
-    /// Errors: a bench without a population (nothing names the uncertain parameters), an
-    /// unstable true loop, a sweep value no trajectory can have.
-    pub fn run(
+    /// The bench of a run on `true_plant`: its loop, the run's trajectory sampled over
+    /// the true loop's horizon, and each seek's noise.
+    fn bench(
         &self,
         true_plant: &Zpk,
-        truth: Option<Vec<f64>>,
+        grid: Option<&crate::lti::Intersample>,
         opts: &AdaptOptions,
-    ) -> Result<AdaptResult> {
-        self.run_judged(true_plant, None, truth, opts)
-    }
-
-    /// [`Adaptation::run`] judged where the bench asks: with `grid`, the true plant's
-    /// between-sample grid ([`Study::grid_for`]: `Ok` on its continuous model, `Err(why)`
-    /// known by its samples only), every seek is also judged on the true head between
-    /// the samples (`None`: at the samples only, as [`Adaptation::run`]).
-    ///
-    /// Errors: as [`Adaptation::run`].
-    pub fn run_judged(
-        &self,
-        true_plant: &Zpk,
-        grid: Option<std::result::Result<crate::lti::Intersample, String>>,
-        truth: Option<Vec<f64>>,
-        opts: &AdaptOptions,
-    ) -> Result<AdaptResult> {
-        let set = &self.set;
+    ) -> Result<(Bench<'a>, Trajectory)> {
         crate::study::validate::seek_value(
             opts.value,
             self.study.time_unit(),
@@ -422,9 +402,45 @@ impl<'a> Adaptation<'a> {
             n,
             noise,
             keep: opts.keep_signals,
-            grid: grid.as_ref().and_then(|g| g.as_ref().ok()).cloned(),
+            grid: grid.cloned(),
             sigma: opts.noise,
         };
+        Ok((bench, trajectory))
+    }
+
+    /// Repeated seeks on `true_plant` (with known true parameters `truth`, if any), each
+    /// learner on each architecture.
+    ///
+    /// Errors: a bench without a population (nothing names the uncertain parameters), an
+    /// unstable true loop, a sweep value no trajectory can have.
+    pub fn run(
+        &self,
+        true_plant: &Zpk,
+        truth: Option<Vec<f64>>,
+        opts: &AdaptOptions,
+    ) -> Result<AdaptResult> {
+        self.run_judged(true_plant, None, truth, opts)
+    }
+
+    /// [`Adaptation::run`] judged where the bench asks: with `grid`, the true plant's
+    /// between-sample grid ([`Study::grid_for`]: `Ok` on its continuous model, `Err(why)`
+    /// known by its samples only), every seek is also judged on the true head between
+    /// the samples (`None`: at the samples only, as [`Adaptation::run`]).
+    ///
+    /// Errors: as [`Adaptation::run`].
+    pub fn run_judged(
+        &self,
+        true_plant: &Zpk,
+        grid: Option<std::result::Result<crate::lti::Intersample, String>>,
+        truth: Option<Vec<f64>>,
+        opts: &AdaptOptions,
+    ) -> Result<AdaptResult> {
+        let set = &self.set;
+        let (bench, trajectory) = self.bench(
+            true_plant,
+            grid.as_ref().and_then(|g| g.as_ref().ok()),
+            opts,
+        )?;
         let between = grid.map(|g| match g {
             Ok(g) => AdaptBetween::Judged(g.per_sample()),
             Err(why) => AdaptBetween::AtSamplesOnly(why),
