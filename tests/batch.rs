@@ -97,13 +97,24 @@ fn table_json_and_csv_agree() {
     let mut lines = c.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable,status,band_edge"
+        "preset,case,arch,sweep_of,td,ta_samples,ta_ms,ta,stable,status,band_edge,\
+         rise_samples,peak,peak_samples,overshoot_pct,undershoot_pct,settling_min,settling_max"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 3 * 2 * 29);
-    assert!(
-        rows.contains(&"disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true,settled,false")
-    );
+    let cli = rows
+        .iter()
+        .find(|r| {
+            r.starts_with("disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true,settled,false,")
+        })
+        .unwrap();
+    // The step metrics: the closed-loop inverse on its own model rises in 4 samples,
+    // arrives at the target (peak 1 at sample 11, within rounding) and never dips.
+    let f: Vec<&str> = cli.split(',').collect();
+    assert_eq!(f.len(), 18);
+    assert_eq!((f[11], f[13], f[15]), ("4", "11", "0"), "{cli}");
+    assert!((f[12].parse::<f64>().unwrap() - 1.0).abs() < 1e-12, "{cli}");
+    assert!(rows.iter().all(|r| r.split(',').count() == 18));
 }
 
 #[test]
@@ -664,7 +675,7 @@ fn intersample_judges_the_sweep_between_the_samples_in_every_format() {
     assert!(
         csv.lines()
             .next()
-            .is_some_and(|h| h.ends_with(",band_edge,ta_between_samples,between_differs")),
+            .is_some_and(|h| h.ends_with(",settling_max,ta_between_samples,between_differs")),
         "{csv}"
     );
     // At one point per sample (the default) the output is today's: no such columns.

@@ -446,7 +446,10 @@ fn sweep(
         budget: opts.budget,
         with_members: false,
     };
-    let mut rep = sweeps::report_with(&runs, run)?;
+    // The table prints the step metrics of the minima only; JSON, CSV and the goldens
+    // carry every seek's.
+    let every_step = golden.is_some() || opts.format != Format::Table;
+    let mut rep = sweeps::report_with(&runs, run, every_step)?;
     rep.undefined = undefined;
     // The verdict (or the recorded set) comes first: a closed output afterwards cannot
     // turn drift into success, nor leave a bless half done.

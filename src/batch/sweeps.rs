@@ -181,10 +181,12 @@ fn run_population(
     Ok(PopulationRun::new(s, pop).run(count, index))
 }
 
-/// Sweep every study, with its population when it declares one.
+/// Sweep every study, with its population when it declares one, and the step metrics
+/// of every seek (`every_step`; else of each minimum's only, all the table prints).
 pub fn report_with(
     studies: &[(String, Study)],
     run: PopulationOptions,
+    every_step: bool,
 ) -> Result<Report, BatchError> {
     within_budget(studies, run)?;
     // The presets are independent: swept side by side on every core, reported in order
@@ -194,7 +196,7 @@ pub fn report_with(
         .map(|(id, s)| {
             let analysis = Analysis::of(s).map_err(|e| BatchError::core(id, e))?;
             super::check::minima(id, s, &analysis)?;
-            let mut p = PresetReport::new(id, s, &analysis);
+            let mut p = PresetReport::with_steps(id, s, &analysis, every_step);
             p.population = population(id, s, run, None)?;
             Ok(p)
         })

@@ -7,7 +7,7 @@ use std::io::{self, Write};
 use super::{PopulationReport, Report, fixed, population::MemberList};
 
 /// The header row of the sweep table.
-pub const HEADER: [&str; 11] = [
+pub const HEADER: [&str; 18] = [
     "preset",
     "case",
     "arch",
@@ -19,7 +19,31 @@ pub const HEADER: [&str; 11] = [
     "stable",
     "status",
     "band_edge",
+    "rise_samples",
+    "peak",
+    "peak_samples",
+    "overshoot_pct",
+    "undershoot_pct",
+    "settling_min",
+    "settling_max",
 ];
+
+/// The step-metric fields of a row ([`super::model::StepInfoReport`]; empty where
+/// there is none).
+fn step_fields(s: Option<&super::model::StepInfoReport>) -> [String; 7] {
+    let Some(s) = s else {
+        return Default::default();
+    };
+    [
+        opt(s.rise_samples, |k| k.to_string()),
+        super::num(s.peak),
+        s.peak_samples.to_string(),
+        super::num(s.overshoot_pct),
+        super::num(s.undershoot_pct),
+        opt(s.settling_min, super::num),
+        opt(s.settling_max, super::num),
+    ]
+}
 
 fn writer(out: &mut dyn Write) -> csv::Writer<&mut dyn Write> {
     csv::WriterBuilder::new()
@@ -83,6 +107,7 @@ pub fn write_sweeps(out: &mut dyn Write, rep: &Report, with_method: bool) -> io:
                         status(a, j).to_string(),
                         a.band_edge.get(j).copied().unwrap_or(false).to_string(),
                     ]);
+                    row.extend(step_fields(a.step_info.get(j).and_then(Option::as_ref)));
                     if between {
                         let judged = !a.ta_between_samples.is_empty();
                         row.push(if judged {

@@ -220,6 +220,44 @@ pub struct ArchReport {
     pub between_differs: Vec<bool>,
     /// The minimum, `null` when nothing settled.
     pub minimum: Option<MinimumReport>,
+    /// Per sweep value, the seek's step metrics as `stepinfo` gives them (`null`: its
+    /// response is not finite); absent where the case's loop was not simulated.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub step_info: Vec<Option<StepInfoReport>>,
+}
+
+/// One seek's step metrics ([`crate::seek::StepInfo`]): times in samples from the
+/// seek's start, levels in output units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepInfoReport {
+    /// From 10 % to 90 % of the move (`null`: never reaches 90 %).
+    pub rise_samples: Option<usize>,
+    /// Smallest `y` once risen, clamped by the target.
+    pub settling_min: Option<f64>,
+    /// Largest `y` once risen, clamped by the target.
+    pub settling_max: Option<f64>,
+    /// Overshoot, % of the move.
+    pub overshoot_pct: f64,
+    /// Undershoot (the wrong way first), % of the move.
+    pub undershoot_pct: f64,
+    /// Largest `|y|`.
+    pub peak: f64,
+    /// Its first sample.
+    pub peak_samples: usize,
+}
+
+impl From<crate::seek::StepInfo> for StepInfoReport {
+    fn from(s: crate::seek::StepInfo) -> Self {
+        Self {
+            rise_samples: s.rise_samples,
+            settling_min: s.settling_min,
+            settling_max: s.settling_max,
+            overshoot_pct: s.overshoot_pct,
+            undershoot_pct: s.undershoot_pct,
+            peak: s.peak,
+            peak_samples: s.peak_sample,
+        }
+    }
 }
 
 /// The minimum achievable settle time.
@@ -286,6 +324,7 @@ impl ArchReport {
             unconfirmed_samples: a.ta.iter().map(|t| t.unconfirmed()).collect(),
             ta_between_samples: Vec::new(),
             between_differs: Vec::new(),
+            step_info: Vec::new(),
             minimum: a.minimum.as_ref().map(|m| MinimumReport {
                 samples: m.samples,
                 ta: m.samples as f64 / unit,
@@ -346,10 +385,50 @@ impl ModelReport {
     }
 }
 
+/// The step metrics of each minimum's seek only (at the longest sweep value reaching
+/// it), the other sweep values `None`.
+fn minima_steps(
+    study: &Study,
+    analysis: &Analysis,
+) -> Vec<PerArch<Vec<Option<crate::seek::StepInfo>>>> {
+    let values = &analysis.sweep.values;
+    analysis
+        .sweep
+        .cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let cl = study.case_loop(i).ok();
+            c.arch.as_ref().map_with(|arch, a| {
+                let mut row = vec![None; values.len()];
+                let at = a.minimum.as_ref().and_then(|m| m.at.first().copied());
+                if let (Some(cl), Some(v)) = (&cl, at)
+                    && let Some(j) = values.iter().position(|&x| x == v)
+                {
+                    row[j] = study.seek_on(cl, arch, v).metrics.step;
+                }
+                row
+            })
+        })
+        .collect()
+}
+
 impl PresetReport {
-    /// The report of a study from its analysis.
+    /// The report of a study from its analysis, with the step metrics of every seek.
     pub fn new(id: &str, study: &Study, analysis: &Analysis) -> Self {
+        Self::with_steps(id, study, analysis, true)
+    }
+
+    /// [`PresetReport::new`] with the step metrics of every seek (`every`), or only of
+    /// each minimum's (the longest sweep value reaching it: what the table prints).
+    pub fn with_steps(id: &str, study: &Study, analysis: &Analysis, every: bool) -> Self {
         let (unit, fs) = (study.time_unit(), study.fs());
+        // Each seek simulated for its step metrics (the sweep itself convolves).
+        let steps = if every {
+            study.step_infos(&analysis.sweep).ok()
+        } else {
+            Some(minima_steps(study, analysis))
+        };
         let cases = analysis
             .sweep
             .cases
@@ -371,6 +450,9 @@ impl PresetReport {
                     },
                     arch: c.arch.as_ref().map_with(|arch, a| {
                         let mut r = ArchReport::new(arch, a, &edge[arch], unit, fs);
+                        if let Some(s) = steps.as_ref().and_then(|s| s.get(i)) {
+                            r.step_info = s[arch].iter().map(|s| s.map(Into::into)).collect();
+                        }
                         if let Some(CaseBetween::Judged(t)) = between {
                             r.ta_between_samples.clone_from(&t[arch]);
                             r.between_differs =

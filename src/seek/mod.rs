@@ -12,6 +12,7 @@ pub mod modal_tail;
 pub mod settle_time;
 pub mod shape;
 pub mod shaper;
+pub mod step_info;
 pub mod tail;
 pub mod trajectory;
 
@@ -21,6 +22,7 @@ pub use modal_tail::ModalTail;
 pub use settle_time::{SettleTime, decided_at_band_edge, in_band, settle_time};
 pub use shape::Shape;
 pub use shaper::{InputShaper, ShaperKind};
+pub use step_info::StepInfo;
 pub use tail::TailBound;
 pub use trajectory::{Profile, SweepOf, Trajectory};
 
@@ -73,6 +75,9 @@ pub struct SeekMetrics {
     pub peak_u: f64,
     /// Peak `|u_ff|`.
     pub peak_u_ff: f64,
+    /// Rise time, peak, undershoot and the settling extremes, as `stepinfo` gives them
+    /// (`None` when `y` is not finite).
+    pub step: Option<StepInfo>,
 }
 
 /// One simulated seek.
@@ -123,7 +128,7 @@ pub fn run(
     }
 }
 
-/// Overshoot (% of the move) and the peaks of `|u|` and `|u_ff|`.
+/// Overshoot (% of the move), the peaks of `|u|` and `|u_ff|`, and the step metrics.
 pub fn metrics(s: &Signals, target: f64) -> SeekMetrics {
     let peak = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let over =
@@ -138,5 +143,6 @@ pub fn metrics(s: &Signals, target: f64) -> SeekMetrics {
         },
         peak_u: peak(&s.u),
         peak_u_ff: peak(&s.u_ff),
+        step: StepInfo::of(&s.y, target),
     }
 }

@@ -31,6 +31,8 @@ pub use frequency::FrequencyResponses;
 pub use sweep::{ArchSweep, CaseSweep, Minimum, STATE_UPDATE_WORK, SweepResult, Workspace};
 pub use tail::{HORIZON_EXTENSION, confirmed};
 
+use rayon::prelude::*;
+
 use crate::{
     error::{Error, Result},
     inverse::{Arch, Design},
@@ -420,6 +422,60 @@ impl Study {
             .cases
             .iter()
             .map(|c| c.arch.as_ref().map(|a| a.band_edge.clone()))
+            .collect())
+    }
+
+    /// The step metrics ([`seek::StepInfo`]) of every seek of `sweep`: per case, per
+    /// architecture, per sweep value, the seek [`Study::seek_on`] simulates (over the
+    /// horizon the sweep gives it; `None` where its response is not finite). The
+    /// feedforward inputs of a trajectory do not depend on the case: each is computed
+    /// once, over the longest case horizon (the filters are causal, so its first samples
+    /// are each case's own), and run through every case's loop.
+    pub fn step_infos(
+        &self,
+        sweep: &SweepResult,
+    ) -> Result<Vec<crate::inverse::PerArch<Vec<Option<seek::StepInfo>>>>> {
+        let loops: Vec<CaseLoop> = (0..sweep.cases.len())
+            .map(|i| self.case_loop(i))
+            .collect::<Result<_>>()?;
+        let longest = self.longest_trajectory();
+        let target = self.parts.distance;
+        let per_value = crate::inverse::PerArch::from_fn(|a| {
+            sweep
+                .values
+                .par_iter()
+                .map(|&v| {
+                    let traj = self.trajectory(v, self.parts.sweep_of);
+                    let span = longest.max(traj.length());
+                    let n: Vec<usize> = loops
+                        .iter()
+                        .map(|cl| self.horizon(cl, span).samples)
+                        .collect();
+                    let most = n.iter().copied().max().unwrap_or(0);
+                    let yd = traj.samples(most);
+                    let (mut r, mut u_ff) = (vec![0.0; most], vec![0.0; most]);
+                    self.parts
+                        .design
+                        .feedforward(a, &yd, &mut r, &mut u_ff, &mut Vec::new());
+                    let (mut u, mut y) = (vec![0.0; most], vec![0.0; most]);
+                    loops
+                        .iter()
+                        .zip(&n)
+                        .map(|(cl, &n)| {
+                            cl.sim
+                                .simulate(&r[..n], &u_ff[..n], &mut u[..n], &mut y[..n]);
+                            seek::StepInfo::of(&y[..n], target)
+                        })
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        });
+        Ok((0..loops.len())
+            .map(|i| {
+                per_value
+                    .as_ref()
+                    .map(|rows| rows.iter().map(|r| r[i]).collect())
+            })
             .collect())
     }
 

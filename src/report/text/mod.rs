@@ -282,6 +282,66 @@ fn sweep_section(o: &mut String, p: &PresetReport) {
             let _ = writeln!(o, "      {}", minimum_line(a, of));
         }
     }
+    step_info_section(o, p, of);
+}
+
+/// The step metrics of each minimum's seek (the longest sweep value reaching it), as
+/// `stepinfo` gives them; nothing when no case has them.
+fn step_info_section(o: &mut String, p: &PresetReport, of: &str) {
+    let mut t = TextTable::new(
+        [
+            "case",
+            "arch",
+            of,
+            "ta",
+            "rise",
+            "peak",
+            "@",
+            "over %",
+            "under %",
+            "settling min",
+            "max",
+        ]
+        .map(String::from)
+        .to_vec(),
+    );
+    let mut any = false;
+    for (i, c) in p.cases.iter().enumerate() {
+        for a in c.arch.values() {
+            let Some(m) = &a.minimum else { continue };
+            let Some(&v) = m.at.first() else { continue };
+            let Some(j) = p.sweep.iter().position(|&x| x == v) else {
+                continue;
+            };
+            let Some(Some(s)) = a.step_info.get(j) else {
+                continue;
+            };
+            any = true;
+            let level = |x: Option<f64>| x.map_or("-".into(), |x| crate::report::magnitude(x, 4));
+            t.row(vec![
+                format!("[{}]", i + 1),
+                a.arch.to_uppercase(),
+                format!("{v:.2}"),
+                m.samples.to_string(),
+                s.rise_samples.map_or("-".into(), |k| k.to_string()),
+                crate::report::magnitude(s.peak, 4),
+                s.peak_samples.to_string(),
+                fixed(s.overshoot_pct, 2),
+                fixed(s.undershoot_pct, 2),
+                level(s.settling_min),
+                level(s.settling_max),
+            ]);
+        }
+    }
+    if any {
+        let _ = writeln!(
+            o,
+            "  step metrics of each minimum's seek ({of} the longest reaching it), as stepinfo \
+             gives them: times in samples from the seek's start (rise 10-90 %, peak @ its \
+             sample), over/undershoot % of the move, settling min/max once risen:"
+        );
+        o.push_str(&t.render(4));
+    }
 }
 
 /// Render one preset's report.

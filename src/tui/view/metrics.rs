@@ -1,5 +1,6 @@
 //! The metrics panel: the sweep value and method, `ta` at it, overshoot and effort, the
-//! sweep's minimum and the loop margins.
+//! step metrics (rise, peak, undershoot, settling extremes), the sweep's minimum and the
+//! loop margins.
 
 use ratatui::{
     buffer::Buffer,
@@ -86,8 +87,61 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         " peak |u_ff| {}",
         sig(r.seek(Arch::Pi).metrics.peak_u_ff)
     )));
-    sweep_and_margins(ctx, r, &mut lines);
+    let mut step = Vec::new();
+    step_lines(ctx, r, &mut step);
+    let mut rest = Vec::new();
+    sweep_and_margins(ctx, r, &mut rest);
+    // The step metrics where they fit with the minimum and the margins (whose verdict
+    // must stay in view); on a short terminal `--batch` prints them.
+    if lines.len() + step.len() + rest.len() <= usize::from(inner.height) {
+        lines.extend(step);
+    }
+    lines.extend(rest);
     Paragraph::new(ctx.clip(lines, inner.width)).render(inner, buf);
+}
+
+/// The seeks' step metrics as `stepinfo` gives them ([`crate::seek::StepInfo`]): rise
+/// time, peak and its sample, undershoot; then the settling extremes.
+fn step_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<Line<'static>>) {
+    let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
+    let style = |a: Arch| {
+        if a == Arch::Pi {
+            ctx.theme.pi()
+        } else {
+            ctx.theme.cli()
+        }
+    };
+    let level = |x: Option<f64>| x.map_or("-".to_string(), sig);
+    lines.push(head("rise | peak @ | under [smp]"));
+    for a in Arch::ALL {
+        let txt = r.seek(a).metrics.step.map_or_else(
+            || "-".to_string(),
+            |m| {
+                format!(
+                    "{} | {} @{} | {:.2} %",
+                    m.rise_samples.map_or("-".to_string(), |k| k.to_string()),
+                    sig(m.peak),
+                    m.peak_sample,
+                    m.undershoot_pct
+                )
+            },
+        );
+        lines.push(Line::from(vec![
+            Span::styled(format!(" {:<4}", a.name()), style(a)),
+            Span::raw(txt),
+        ]));
+    }
+    lines.push(head("settling min .. max"));
+    for a in Arch::ALL {
+        let txt = r.seek(a).metrics.step.map_or_else(
+            || "-".to_string(),
+            |m| format!("{} .. {}", level(m.settling_min), level(m.settling_max)),
+        );
+        lines.push(Line::from(vec![
+            Span::styled(format!(" {:<4}", a.name()), style(a)),
+            Span::raw(txt),
+        ]));
+    }
 }
 
 /// The minimum of the sweep and the loop margins, for the metrics panel.
