@@ -53,7 +53,7 @@ fn step_metrics_match_python_control() {
             Some(num("RiseTime")),
             "{what}"
         );
-        assert_eq!(m.peak_sample as f64, num("PeakTime"), "{what}");
+        assert_eq!(m.peak_samples as f64, num("PeakTime"), "{what}");
         close(m.peak, num("Peak"), &format!("{what} peak"));
         close(
             m.settling_min.unwrap(),

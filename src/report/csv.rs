@@ -28,9 +28,9 @@ pub const HEADER: [&str; 18] = [
     "settling_max",
 ];
 
-/// The step-metric fields of a row ([`super::model::StepInfoReport`]; empty where
-/// there is none).
-fn step_fields(s: Option<&super::model::StepInfoReport>) -> [String; 7] {
+/// The step-metric fields of a row ([`crate::seek::StepInfo`]; empty where there is
+/// none).
+fn step_fields(s: Option<&crate::seek::StepInfo>) -> [String; 7] {
     let Some(s) = s else {
         return Default::default();
     };

@@ -223,41 +223,7 @@ pub struct ArchReport {
     /// Per sweep value, the seek's step metrics as `stepinfo` gives them (`null`: its
     /// response is not finite); absent where the case's loop was not simulated.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub step_info: Vec<Option<StepInfoReport>>,
-}
-
-/// One seek's step metrics ([`crate::seek::StepInfo`]): times in samples from the
-/// seek's start, levels in output units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StepInfoReport {
-    /// From 10 % to 90 % of the move (`null`: never reaches 90 %).
-    pub rise_samples: Option<usize>,
-    /// Smallest `y` once risen, clamped by the target.
-    pub settling_min: Option<f64>,
-    /// Largest `y` once risen, clamped by the target.
-    pub settling_max: Option<f64>,
-    /// Overshoot, % of the move.
-    pub overshoot_pct: f64,
-    /// Undershoot (the wrong way first), % of the move.
-    pub undershoot_pct: f64,
-    /// Largest `|y|`.
-    pub peak: f64,
-    /// Its first sample.
-    pub peak_samples: usize,
-}
-
-impl From<crate::seek::StepInfo> for StepInfoReport {
-    fn from(s: crate::seek::StepInfo) -> Self {
-        Self {
-            rise_samples: s.rise_samples,
-            settling_min: s.settling_min,
-            settling_max: s.settling_max,
-            overshoot_pct: s.overshoot_pct,
-            undershoot_pct: s.undershoot_pct,
-            peak: s.peak,
-            peak_samples: s.peak_sample,
-        }
-    }
+    pub step_info: Vec<Option<crate::seek::StepInfo>>,
 }
 
 /// The minimum achievable settle time.
@@ -451,7 +417,7 @@ impl PresetReport {
                     arch: c.arch.as_ref().map_with(|arch, a| {
                         let mut r = ArchReport::new(arch, a, &edge[arch], unit, fs);
                         if let Some(s) = steps.as_ref().and_then(|s| s.get(i)) {
-                            r.step_info = s[arch].iter().map(|s| s.map(Into::into)).collect();
+                            r.step_info.clone_from(&s[arch]);
                         }
                         if let Some(CaseBetween::Judged(t)) = between {
                             r.ta_between_samples.clone_from(&t[arch]);

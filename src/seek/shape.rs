@@ -116,23 +116,17 @@ impl Shape {
     }
 }
 
-/// The smallest `x` in `[lo, hi]` with `reached(x)` (monotone: false then true), to the
-/// last representable bit of the bracket.
-/// Whether [`bisect`]`(reached, lo, hi) ≥ x`, decided as soon as the bracket is on one
-/// side of `x` (the same steps: the answer is the one the whole bisection gives).
-pub(crate) fn bisect_at_least(
+/// The bracket `[lo, hi]` of `reached`'s switch (monotone: false then true) halved until
+/// no representable point is left inside it, or until `done(lo, hi)`.
+fn bracket(
     reached: impl Fn(f64) -> bool,
     mut lo: f64,
     mut hi: f64,
-    x: f64,
-) -> bool {
+    done: impl Fn(f64, f64) -> bool,
+) -> (f64, f64) {
     for _ in 0..200 {
-        // The result is the last `hi`, which never rises and stays above `lo`.
-        if lo >= x {
-            return true;
-        }
-        if hi < x {
-            return false;
+        if done(lo, hi) {
+            break;
         }
         let mid = 0.5 * (lo + hi);
         if mid <= lo || mid >= hi {
@@ -144,22 +138,20 @@ pub(crate) fn bisect_at_least(
             lo = mid;
         }
     }
-    hi >= x
+    (lo, hi)
 }
 
-pub(crate) fn bisect(reached: impl Fn(f64) -> bool, mut lo: f64, mut hi: f64) -> f64 {
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if reached(mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    hi
+/// The smallest `x` in `[lo, hi]` with `reached(x)` (monotone: false then true), to the
+/// last representable bit of the bracket.
+pub(crate) fn bisect(reached: impl Fn(f64) -> bool, lo: f64, hi: f64) -> f64 {
+    bracket(reached, lo, hi, |_, _| false).1
+}
+
+/// Whether [`bisect`]`(reached, lo, hi) ≥ x`, decided as soon as the bracket is on one
+/// side of `x`: the bisection's result is its last `hi`, which never rises and never
+/// falls below `lo`, so the answer is the one the whole bisection gives.
+pub(crate) fn bisect_at_least(reached: impl Fn(f64) -> bool, lo: f64, hi: f64, x: f64) -> bool {
+    bracket(reached, lo, hi, |lo, hi| lo >= x || hi < x).1 >= x
 }
 
 /// The S-curve's `[f, f', f'']`: on the first half the acceleration ramps up over `w`,

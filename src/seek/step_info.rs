@@ -19,13 +19,16 @@
 //! but cancels out of the rise time). The settle time itself is
 //! [`super::settle_time`]'s, on the bench's own band.
 
+use serde::{Deserialize, Serialize};
+
 /// Samples within this fraction of the move of the largest `|y|` count as its peak, so
 /// that the peak time is the first of them (`stepinfo` takes the first exact maximum,
 /// which on a response resting at its peak is wherever rounding put it).
 pub const PEAK_TIE: f64 = 1e-9;
 
-/// The step metrics of one seek.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The step metrics of one seek (as the batch's JSON writes them: times in samples from
+/// the seek's start, levels in output units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepInfo {
     /// Samples from 10 % to 90 % of the move; `None` when `y` never reaches 90 %.
     pub rise_samples: Option<usize>,
@@ -40,7 +43,7 @@ pub struct StepInfo {
     /// Largest `|y|`.
     pub peak: f64,
     /// The first sample where `|y|` is largest.
-    pub peak_sample: usize,
+    pub peak_samples: usize,
 }
 
 impl StepInfo {
@@ -88,7 +91,7 @@ impl StepInfo {
         // A response resting at its peak (a FIR seek at the target) is there to
         // rounding from its first sample on: that sample, not rounding's choice.
         let tie = PEAK_TIE * target.abs();
-        let peak_sample = y.iter().position(|v| v.abs() >= peak - tie).unwrap_or(0);
+        let peak_samples = y.iter().position(|v| v.abs() >= peak - tie).unwrap_or(0);
         Some(Self {
             rise_samples,
             settling_min,
@@ -96,7 +99,7 @@ impl StepInfo {
             overshoot_pct,
             undershoot_pct,
             peak,
-            peak_sample,
+            peak_samples,
         })
     }
 }
@@ -117,7 +120,7 @@ mod tests {
         assert_eq!(s.settling_max, Some(1.3));
         assert_relative_eq!(s.overshoot_pct, 30.0, max_relative = 1e-14);
         assert_relative_eq!(s.undershoot_pct, 20.0, max_relative = 1e-14);
-        assert_eq!((s.peak, s.peak_sample), (1.3, 6));
+        assert_eq!((s.peak, s.peak_samples), (1.3, 6));
     }
 
     /// A move the other way is the mirror image: the same times and percentages, the
@@ -133,7 +136,7 @@ mod tests {
         assert_relative_eq!(down.undershoot_pct, up.undershoot_pct, max_relative = 1e-14);
         assert_eq!(down.settling_min, Some(-2.5 * 1.3));
         assert_eq!(down.settling_max, Some(-2.5 * 0.95));
-        assert_eq!((down.peak, down.peak_sample), (2.5 * 1.3, 6));
+        assert_eq!((down.peak, down.peak_samples), (2.5 * 1.3, 6));
     }
 
     /// A monotone response: no overshoot, no undershoot, the target clamps the settling
@@ -161,7 +164,7 @@ mod tests {
     fn a_flat_peak_is_where_it_arrives() {
         let y = [0.0, 0.4, 1.0, 1.0 + 1e-16, 1.0, 1.0 + 2e-16, 1.0];
         let s = StepInfo::of(&y, 1.0).unwrap();
-        assert_eq!(s.peak_sample, 2);
+        assert_eq!(s.peak_samples, 2);
         assert_eq!(s.peak, 1.0 + 2e-16);
     }
 }

@@ -121,7 +121,7 @@ fn step_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<L
                     "{} | {} @{} | {:.2} %",
                     m.rise_samples.map_or("-".to_string(), |k| k.to_string()),
                     sig(m.peak),
-                    m.peak_sample,
+                    m.peak_samples,
                     m.undershoot_pct
                 )
             },

@@ -1,0 +1,136 @@
+//! Peak `|u|` by convolution: the plant input of every trajectory from one simulated
+//! plant input of a unit step, as the settle scan gets `y` from one step response
+//! ([`super`]), and the envelopes that bound what lies past the samples scanned.
+
+use super::{LANES, Taps, conv_lanes, dot};
+
+/// `E(m) = max_{m' ≥ m} |x(m') − x(last)|`: how far a signal still moves from where the
+/// horizon leaves it.
+pub fn suffix_envelope_about_last_into(x: &[f64], e: &mut Vec<f64>) {
+    e.clear();
+    e.resize(x.len(), 0.0);
+    let last = x.last().copied().unwrap_or(0.0);
+    let mut m = 0.0_f64;
+    for (k, v) in x.iter().enumerate().rev() {
+        m = m.max((v - last).abs());
+        e[k] = m;
+    }
+}
+
+/// `E(m) = max(max_{m' ≥ m} |x(m') − about|, floor)`: the envelope of a signal about its
+/// final value when the samples past its end are known only to stay within `floor` of it.
+pub fn suffix_envelope_about_into(x: &[f64], about: f64, floor: f64, e: &mut Vec<f64>) {
+    e.clear();
+    e.resize(x.len(), 0.0);
+    let mut m = floor;
+    for (k, v) in x.iter().enumerate().rev() {
+        m = m.max((v - about).abs());
+        e[k] = m;
+    }
+}
+
+/// The peak `|u|` over the horizon of a trajectory (its [`Taps`]) from the plant input
+/// `unit` of a unit-step `yd` and its envelope ([`suffix_envelope_about_last_into`]).
+///
+/// `u(k) = Σᵢ Δyd(i) U(k − i)`; past the move `|u(k)| ≤ |U(last) Σ Δyd| + Σᵢ |Δyd(i)|
+/// E(k − i)`, non-increasing in `k`, so the scan stops where that bound falls to the peak
+/// found so far: the result is the maximum over every sample of the horizon. Infinite
+/// when a sample is not finite.
+pub fn peak_by_convolution(unit: &[f64], envelope: &[f64], taps: &Taps) -> f64 {
+    let last = unit.last().copied().unwrap_or(0.0);
+    peak_scan(unit, envelope, taps, last, false).unwrap_or(f64::INFINITY)
+}
+
+/// [`peak_by_convolution`] of a plant input simulated over a short horizon whose tail
+/// is known only by its bound: `envelope` is `max_{m' ≥ m} |U(m') − final|` with the
+/// bound on the samples past the horizon in it
+/// ([`suffix_envelope_about_into`]), `final` is `U(∞)`. The peak over every sample,
+/// simulated or not; `None` when the horizon ends before the bound proves it.
+pub fn peak_by_convolution_past(
+    unit: &[f64],
+    envelope: &[f64],
+    taps: &Taps,
+    final_value: f64,
+) -> Option<f64> {
+    peak_scan(unit, envelope, taps, final_value, true)
+}
+
+fn peak_scan(
+    unit: &[f64],
+    envelope: &[f64],
+    taps: &Taps,
+    final_value: f64,
+    must_prove: bool,
+) -> Option<f64> {
+    let n = unit.len().min(envelope.len());
+    if n == 0 {
+        return (!must_prove).then_some(0.0);
+    }
+    let full = taps.rev.len() - 1;
+    let len = full.min(n - 1);
+    let rev = &taps.rev[full - len..];
+    let abs_rev = &taps.abs_rev[full - len..];
+    let moved = if len == full {
+        taps.moved
+    } else {
+        rev.iter().sum::<f64>()
+    };
+    let at_rest = (final_value * moved).abs();
+    // The move and the samples after it up to a whole number of lanes, where the peak
+    // is, in one block (never shorter than the move: len < n).
+    let block = (len + 1).next_multiple_of(LANES).min(n);
+    let mut peak = block_peak(rev, unit, block);
+    if !peak.is_finite() {
+        return Some(f64::INFINITY);
+    }
+    for k in block..n {
+        // B(k) = |U(∞) Σ Δyd| + Σ |Δyd(i)| E(k − i) ≥ |u(m)| for every m ≥ k ≥ len.
+        if at_rest + dot(abs_rev, &envelope[k - len..=k]) <= peak {
+            return Some(peak);
+        }
+        let v = dot(rev, &unit[k - len..=k]).abs();
+        if !v.is_finite() {
+            return Some(f64::INFINITY);
+        }
+        peak = peak.max(v);
+    }
+    // A short horizon needs the proof; the rule's horizon is the whole seek.
+    (!must_prove).then_some(peak)
+}
+
+/// `max_{k < block} |u(k)|`, `u(k) = Σᵢ Δyd(i) U(k − i)` (`rev` holds `Δyd` reversed):
+/// [`LANES`] outputs at a time, each summed over every increment in registers (`U`
+/// zero-padded in front, so every lane runs the same loop; nothing is stored between
+/// increments, which a sliding store-and-reload would stall on). NaN or infinite when a
+/// sample is.
+fn block_peak(rev: &[f64], unit: &[f64], block: usize) -> f64 {
+    let len = rev.len() - 1;
+    let chunks = block.div_ceil(LANES);
+    // padded[len + m] = U(m) for m < block, zero before and after.
+    let size = len + chunks * LANES;
+    let mut stack = [0.0_f64; 128];
+    let mut heap = Vec::new();
+    let padded: &mut [f64] = if size <= stack.len() {
+        &mut stack[..size]
+    } else {
+        heap.resize(size, 0.0);
+        &mut heap
+    };
+    padded[len..len + block].copy_from_slice(&unit[..block]);
+    let mut peak = 0.0_f64;
+    for c in 0..chunks {
+        let k0 = c * LANES;
+        // For j + k0 + LANES ≤ len every lane reads the zeros in front.
+        let first = (len + 1).saturating_sub(k0 + LANES);
+        let u = conv_lanes(&rev[first..], &padded[k0 + first..]);
+        let valid = (block - k0).min(LANES);
+        for v in &u[..valid] {
+            peak = if v.is_finite() {
+                peak.max(v.abs())
+            } else {
+                f64::INFINITY
+            };
+        }
+    }
+    peak
+}
