@@ -412,8 +412,9 @@ impl<'a> PopulationRun<'a> {
             .map(|t| t.iter().copied().min().unwrap_or(SettleTime::NotSettled));
         out.at_value = ta.map(|t| t.get(sh.index).copied().unwrap_or(SettleTime::NotSettled));
         if s.intersample() > 1 {
-            // The judge between the samples costs about M sampled sweeps (9.8-12x at
-            // M = 10 on the shipped presets, docs/benchmarks.md).
+            // The judge between the samples costs at most about M sampled sweeps (6.3-6.6x
+            // at M = 10 on the shipped presets, docs/benchmarks.md): M keeps the estimate
+            // on the safe side.
             ws.add_work((ws.work() - before).saturating_mul(s.intersample() as u64));
             out.between = Some(Box::new(self.between(&cl, index, sh.index)));
         }

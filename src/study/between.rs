@@ -10,7 +10,7 @@
 
 use super::{
     CaseLoop, Study, SweepResult,
-    convolution::{Taps, settle_and_edge_by_convolution, suffix_envelope_into},
+    convolution::{PhaseGrid, Taps},
 };
 use crate::{
     error::Result,
@@ -158,8 +158,10 @@ impl Study {
     /// Every system from `yd` to the continuous head is linear and starts at rest, so
     /// the head at `t = k + j/M` for any trajectory is its increments convolved with the
     /// unit-step response sampled at phase `j` (`S_j(k) = y_step(k + j/M)`): one grid
-    /// output per case and architecture, then each phase scanned as the samples are
-    /// ([`super::convolution`], with its tail bound and rounding checks). The rounding
+    /// output per case and architecture, then one scan back over all phases at once
+    /// ([`PhaseGrid`]: the other phases are computed only where their departure from
+    /// the chord between two samples could reach the band edge; same tail bound and
+    /// rounding checks). The rounding
     /// estimate adds the measured difference between phase 0 and the loop's own step
     /// response. A seek the scan cannot decide, or on a horizon the cap cut short, is
     /// simulated and integrated directly.
@@ -206,23 +208,13 @@ impl Study {
         let (target, half) = (self.distance(), self.band_width());
         let mut work = 0;
         let judge = |arch: Arch| -> Vec<Option<f64>> {
-            let fine = grid.output(&u[arch]);
-            let phases: Vec<Vec<f64>> = (0..m)
-                .map(|j| fine.iter().skip(j).step_by(m).copied().collect())
-                .collect();
-            let agree = phases[0]
+            let grid_step = PhaseGrid::new(&grid.output(&u[arch]), m);
+            let agree = grid_step
+                .phase(0)
                 .iter()
                 .zip(&y[arch])
                 .fold(0.0_f64, |a, (p, s)| a.max((p - s).abs()));
             let rounding = inputs.rounding(arch, &u[arch]) + 32.0 * agree;
-            let envelopes: Vec<Vec<f64>> = phases
-                .iter()
-                .map(|p| {
-                    let mut e = Vec::new();
-                    suffix_envelope_into(p, &mut e);
-                    e
-                })
-                .collect();
             let directly = |t: &Taps| {
                 let s = self.seek_along(cl, arch, &t.trajectory);
                 settle_on_grid(&grid.output(&s.signals.u), m, target, half)
@@ -232,30 +224,9 @@ impl Study {
                     if horizon.capped || !rounding.is_finite() {
                         return directly(t);
                     }
-                    let mut settle = Some(0.0_f64);
-                    for (j, (p, e)) in phases.iter().zip(&envelopes).enumerate() {
-                        let Some((k, _)) = settle_and_edge_by_convolution(
-                            p,
-                            e,
-                            rounding,
-                            t,
-                            self.band(),
-                            &horizon,
-                            &mut work,
-                        ) else {
-                            return directly(t);
-                        };
-                        // Phase j's last point outside the band is at k − 1 + j/M; the
-                        // head is in from the next grid point on.
-                        settle = match (settle, k.samples()) {
-                            (Some(s), Some(0)) => Some(s),
-                            (Some(s), Some(k)) => {
-                                Some(s.max(((k - 1) * m + j + 1) as f64 / m as f64))
-                            }
-                            _ => None,
-                        };
-                    }
-                    settle
+                    grid_step
+                        .settle(rounding, t, self.band(), &horizon, &mut work)
+                        .unwrap_or_else(|| directly(t))
                 })
                 .collect()
         };

@@ -23,7 +23,10 @@
 //! estimate is still too large, or a sample lands within it of the band edge, the seek is
 //! simulated directly: ill-conditioned benches are slower, never wrong.
 
+mod grid;
 mod peak;
+
+pub use grid::{GridSettle, PhaseGrid};
 
 pub use peak::{
     peak_by_convolution, peak_by_convolution_past, suffix_envelope_about_into,
@@ -335,6 +338,50 @@ fn scan(
     };
     // Tail bound B(k) = Σ |Δyd(i)| E(k − i), non-increasing in k for k ≥ len.
     let limit = half_width * (1.0 - BOUND_MARGIN) - slack;
+    let start = proven_from(abs_rev, envelope, n, limit, ops);
+    // Scan back for the last exit; a sample within the rounding of the edge could fall
+    // either side of it, so the shortcut declines to call it. A sample inside the band
+    // but outside one 1e-9 narrower makes the settle time a knife edge; past `start` the
+    // tail bound keeps every sample inside the narrower band too (BOUND_MARGIN ≥
+    // BAND_EDGE_TOL).
+    let narrow = half_width * (1.0 - BAND_EDGE_TOL);
+    let mut ts = 0;
+    let mut knife = false;
+    for k in (0..start).rev() {
+        let e = (y_at(k) - target).abs();
+        let off = e - edge;
+        if off.is_nan() || off.abs() <= 2.0 * slack {
+            return None;
+        }
+        if off > 0.0 {
+            ts = k + 1;
+            break;
+        }
+        let off_narrow = e - narrow;
+        if off_narrow.abs() <= 2.0 * slack {
+            return None;
+        }
+        knife |= off_narrow > 0.0;
+    }
+    Some(if ts >= n {
+        (SettleTime::NotSettled, false)
+    } else {
+        (SettleTime::Settled(ts), knife)
+    })
+}
+
+/// The smallest `k` in `[len, n)` from which the tail bound `B(k) = Σ |Δyd(i)| E(k − i)`
+/// (`abs_rev` the reversed `|Δyd|`, `len + 1` of them; non-increasing in `k ≥ len`) is
+/// at most `limit`, so that every sample from `k` on is inside the band; `n` where the
+/// horizon holds no such `k`.
+fn proven_from(
+    abs_rev: &[f64],
+    envelope: &[f64],
+    n: usize,
+    limit: f64,
+    ops: &std::cell::Cell<u64>,
+) -> usize {
+    let len = abs_rev.len() - 1;
     let bound = |k: usize| -> f64 {
         ops.set(ops.get() + len as u64 + 1);
         dot(abs_rev, &envelope[k - len..=k])
@@ -346,7 +393,7 @@ fn scan(
         let b = conv_lanes(abs_rev, envelope);
         b.iter().position(|&b| b <= limit)
     });
-    let start = if let Some(Some(w)) = first_lanes {
+    if let Some(Some(w)) = first_lanes {
         len + w
     } else if bound(n - 1) > limit {
         n
@@ -380,36 +427,7 @@ fn scan(
             }
         }
         hi
-    };
-    // Scan back for the last exit; a sample within the rounding of the edge could fall
-    // either side of it, so the shortcut declines to call it. A sample inside the band
-    // but outside one 1e-9 narrower makes the settle time a knife edge; past `start` the
-    // tail bound keeps every sample inside the narrower band too (BOUND_MARGIN ≥
-    // BAND_EDGE_TOL).
-    let narrow = half_width * (1.0 - BAND_EDGE_TOL);
-    let mut ts = 0;
-    let mut knife = false;
-    for k in (0..start).rev() {
-        let e = (y_at(k) - target).abs();
-        let off = e - edge;
-        if off.is_nan() || off.abs() <= 2.0 * slack {
-            return None;
-        }
-        if off > 0.0 {
-            ts = k + 1;
-            break;
-        }
-        let off_narrow = e - narrow;
-        if off_narrow.abs() <= 2.0 * slack {
-            return None;
-        }
-        knife |= off_narrow > 0.0;
     }
-    Some(if ts >= n {
-        (SettleTime::NotSettled, false)
-    } else {
-        (SettleTime::Settled(ts), knife)
-    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,287 @@
+//! Settle times between the samples from one step response on a grid of `M` points per
+//! sample: the between-sample judge at about the cost of the samples' own scan.
+//!
+//! The head at `t = k + j/M` is the trajectory's increments convolved with phase `j` of
+//! the step response, `S_j(k) = y_step(k + j/M)`. Scanning every phase as the samples are
+//! costs `M` scans. Instead, each phase is split into the chord between two samples and
+//! what departs from it,
+//!
+//! ```text
+//! S_j(k) = S_0(k) + (j/M)·(S_0(k+1) − S_0(k)) + R_j(k),     Q(k) = max_j |R_j(k)|,
+//! y_j(k) − D = chord of y_0(k) − D and y_0(k+1) − D  +  Σᵢ Δyd(i) R_j(k − i),
+//! ```
+//!
+//! so `|y_j(k) − D| ≤ max(|y_0(k) − D|, |y_0(k+1) − D|) + Σᵢ |Δyd(i)| Q(k − i)`. One scan
+//! walks back from where the tail bound on every phase (`E` the suffix maximum of
+//! `|S_j − 1|` over all phases) proves the head inside the band: at each sample `y_0(k)`
+//! and the departure bound are two dot products, and only where the bound reaches the
+//! band are the `M − 1` other phases computed (the departure `Q` is second order in the
+//! sample time: small wherever the response is smooth over a sample). The first grid point found outside, walking
+//! back, is the last exit. Rounding is treated as in the samples' scan: a point within
+//! twice the rounding of the edge makes the shortcut decline, and the seek is judged
+//! directly.
+
+use super::{BOUND_MARGIN, Taps, USABLE_FRACTION, dot, proven_from};
+use crate::seek::{Horizon, settle_time::BAND_EDGE_TOL};
+
+/// A step response on `M` points per sample, arranged for the between-sample scan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseGrid {
+    /// `S_j(k)`, one vector per phase `j`.
+    phases: Vec<Vec<f64>>,
+    /// `max_{k' ≥ k} max_j |S_j(k') − 1|`.
+    envelope: Vec<f64>,
+    /// `Q(k) = max_j |S_j(k) − S_0(k) − (j/M)(S_0(k+1) − S_0(k))|` (infinite at the last
+    /// sample, which has no next one).
+    departure: Vec<f64>,
+}
+
+/// A settle time on the grid, in samples (`None`: not settled on the horizon), or
+/// `None` outside: the shortcut declines (rounding could change the answer).
+pub type GridSettle = Option<Option<f64>>;
+
+/// The scan's refusal: a grid point within the rounding of the band edge.
+struct Declined;
+
+impl PhaseGrid {
+    /// The grid step response `fine` (`M` points per sample, sample-major:
+    /// `fine[k·M + j] = S_j(k)`), cut to whole samples.
+    pub fn new(fine: &[f64], m: usize) -> Self {
+        let m = m.max(1);
+        let n = fine.len() / m;
+        let phases: Vec<Vec<f64>> = (0..m)
+            .map(|j| (0..n).map(|k| fine[k * m + j]).collect())
+            .collect();
+        let mut envelope = vec![0.0; n];
+        let mut departure = vec![f64::INFINITY; n];
+        let mut tail = 0.0_f64;
+        for k in (0..n).rev() {
+            let row = &fine[k * m..(k + 1) * m];
+            tail = row.iter().fold(tail, |a, s| a.max((s - 1.0).abs()));
+            envelope[k] = tail;
+            if let Some(&next) = fine.get((k + 1) * m) {
+                let (s0, rise) = (row[0], next - row[0]);
+                departure[k] = row.iter().enumerate().fold(0.0_f64, |a, (j, s)| {
+                    a.max((s - s0 - rise * (j as f64 / m as f64)).abs())
+                });
+            }
+        }
+        Self {
+            phases,
+            envelope,
+            departure,
+        }
+    }
+
+    /// Points per sample.
+    pub fn per_sample(&self) -> usize {
+        self.phases.len()
+    }
+
+    /// Phase `j`: `S_j(k)` for every sample `k`.
+    pub fn phase(&self, j: usize) -> &[f64] {
+        &self.phases[j]
+    }
+
+    /// The settle time on the grid of the trajectory `taps`: one past the last grid point
+    /// outside the band, in samples. `rounding` bounds the error of every `S_j(k)`; `work`
+    /// grows by the multiply-adds spent.
+    pub fn settle(
+        &self,
+        rounding: f64,
+        taps: &Taps,
+        band: f64,
+        horizon: &Horizon,
+        work: &mut u64,
+    ) -> GridSettle {
+        let ops = std::cell::Cell::new(0u64);
+        let settle = self.scan(rounding, taps, band, horizon, &ops);
+        *work += ops.get();
+        settle.ok()
+    }
+
+    fn scan(
+        &self,
+        rounding: f64,
+        taps: &Taps,
+        band: f64,
+        horizon: &Horizon,
+        ops: &std::cell::Cell<u64>,
+    ) -> Result<Option<f64>, Declined> {
+        let m = self.per_sample();
+        let n = self.envelope.len().min(horizon.samples);
+        let target = taps.target;
+        if n == 0 {
+            return Ok(None);
+        }
+        let slack = rounding * taps.variation;
+        let half_width = band * target.abs();
+        if slack.is_nan() || slack > USABLE_FRACTION * half_width {
+            return Err(Declined);
+        }
+        let edge = half_width * (1.0 + BAND_EDGE_TOL);
+        let full = taps.rev.len() - 1;
+        let len = full.min(n - 1);
+        let rev = &taps.rev[full - len..];
+        let abs_rev = &taps.abs_rev[full - len..];
+        let conv = |x: &[f64], w: &[f64], k: usize| -> f64 {
+            let i = k.min(len);
+            ops.set(ops.get() + i as u64 + 1);
+            dot(&w[len - i..], &x[k - i..=k])
+        };
+        let limit = half_width * (1.0 - BOUND_MARGIN) - slack;
+        let start = proven_from(abs_rev, &self.envelope, n, limit, ops);
+        // Phase j at sample k is outside (Ok(true)), inside (Ok(false)), or too close to
+        // the edge to call.
+        let outside = |e: f64| -> Result<bool, Declined> {
+            let off = e - edge;
+            if off.is_nan() || off.abs() <= 2.0 * slack {
+                Err(Declined)
+            } else {
+                Ok(off > 0.0)
+            }
+        };
+        // |y_0(k + 1) − D|, carried back from the previous sample (none past the horizon).
+        let mut later = (start < n).then(|| (conv(&self.phases[0], rev, start) - target).abs());
+        for k in (0..start).rev() {
+            let e0 = (conv(&self.phases[0], rev, k) - target).abs();
+            let chord = later.map(|e1| e0.max(e1));
+            later = Some(e0);
+            // Every phase at sample k is within the departure bound of the chord; each
+            // computed term is within the slack (the departure within three) of its
+            // true value.
+            let inside = |c: f64| c + conv(&self.departure, abs_rev, k) + 5.0 * slack < edge;
+            if m == 1 || chord.is_some_and(inside) {
+                if outside(e0)? {
+                    return Ok(self.settled_after(k, 0, n));
+                }
+                continue;
+            }
+            for j in (1..m).rev() {
+                let e = (conv(&self.phases[j], rev, k) - target).abs();
+                if outside(e)? {
+                    return Ok(self.settled_after(k, j, n));
+                }
+            }
+            if outside(e0)? {
+                return Ok(self.settled_after(k, 0, n));
+            }
+        }
+        Ok(Some(0.0))
+    }
+
+    /// The settle time after the last exit at phase `j` of sample `k`: the next grid
+    /// point, or none when the exit is at the horizon's last sample.
+    fn settled_after(&self, k: usize, j: usize, n: usize) -> Option<f64> {
+        let m = self.per_sample();
+        (k + 1 < n).then(|| (k * m + j + 1) as f64 / m as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::seek::{Profile, Trajectory};
+
+    fn horizon(samples: usize) -> Horizon {
+        Horizon {
+            samples,
+            rho: 0.5,
+            decay_samples: 10,
+            capped: false,
+        }
+    }
+
+    /// The step response of `s² + 2ζω s + ω²` (unit DC gain) at `t` samples: a lightly
+    /// damped second order whose overshoot between the samples the samples miss.
+    fn ringing(t: f64) -> f64 {
+        let (w, z) = (1.3_f64, 0.15_f64);
+        let wd = w * (1.0 - z * z).sqrt();
+        1.0 - (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin())
+    }
+
+    /// The last grid point outside the band of the convolved output, by brute force.
+    fn brute(fine: &[f64], m: usize, t: &Trajectory, band: f64) -> Option<f64> {
+        let n = fine.len() / m;
+        let yd = t.samples(n);
+        let half = band * t.distance.abs() * (1.0 + BAND_EDGE_TOL);
+        let mut last = None;
+        for k in 0..n {
+            for j in 0..m {
+                let y: f64 = (0..=k)
+                    .map(|i| {
+                        let d = yd[i] - if i == 0 { 0.0 } else { yd[i - 1] };
+                        d * fine[(k - i) * m + j]
+                    })
+                    .sum();
+                if (y - t.distance).abs() > half {
+                    last = Some((k, j));
+                }
+            }
+        }
+        match last {
+            None => Some(0.0),
+            Some((k, _)) if k + 1 >= n => None,
+            Some((k, j)) => Some((k * m + j + 1) as f64 / m as f64),
+        }
+    }
+
+    #[test]
+    fn the_grid_scan_is_the_brute_force_last_exit() {
+        let n = 120;
+        let mut compared = 0;
+        for m in [1, 2, 3, 10] {
+            let fine: Vec<f64> = (0..n * m).map(|i| ringing(i as f64 / m as f64)).collect();
+            let grid = PhaseGrid::new(&fine, m);
+            for duration in [0.0, 1.0, 2.5, 4.0, 7.3, 12.0, 30.0] {
+                for band in [0.01, 0.05, 0.2] {
+                    let t = Trajectory {
+                        profile: Profile::BANG_BANG,
+                        distance: -2.0,
+                        duration,
+                    };
+                    let got = grid.settle(1e-15, &Taps::of(&t), band, &horizon(n), &mut 0);
+                    assert_eq!(
+                        got,
+                        Some(brute(&fine, m, &t, band)),
+                        "M {m} Tm {duration} band {band}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+        assert_eq!(compared, 84);
+    }
+
+    #[test]
+    fn the_grid_scan_declines_near_the_edge_and_on_a_short_horizon_says_not_settled() {
+        let m = 4;
+        let fine: Vec<f64> = (0..40 * m).map(|i| ringing(i as f64 / m as f64)).collect();
+        let grid = PhaseGrid::new(&fine, m);
+        let t = Trajectory {
+            profile: Profile::BANG_BANG,
+            distance: 1.0,
+            duration: 0.0,
+        };
+        // Too much rounding for the band.
+        assert_eq!(
+            grid.settle(1e-3, &Taps::of(&t), 0.05, &horizon(40), &mut 0),
+            None
+        );
+        // A band whose edge is the largest error once risen: that grid point is reached
+        // (nothing later is outside) and declined.
+        let e = fine[2 * m..]
+            .iter()
+            .fold(0.0_f64, |a, s| a.max((s - 1.0).abs()));
+        let band = e / (1.0 + BAND_EDGE_TOL);
+        assert_eq!(
+            grid.settle(1e-13, &Taps::of(&t), band, &horizon(40), &mut 0),
+            None
+        );
+        // A horizon too short to settle on.
+        assert_eq!(
+            grid.settle(1e-15, &Taps::of(&t), 0.01, &horizon(6), &mut 0),
+            Some(None)
+        );
+    }
+}
