@@ -407,16 +407,11 @@ fn final_state_job(cli: &Cli) -> Result<Option<Job>, String> {
             Ok(Some(trace(SeekMethod::Paper(Arch::Pi), member)))
         }
         (None, _) if cli.open_loop => Err("--open-loop goes with --final-state or --trace".into()),
-        (None, _)
-            if cli.intersample.is_some()
-                && (cli.trace.is_some()
-                    || cli.freq.is_some()
-                    || cli.adapt.as_deref() == Some("population")) =>
-        {
+        (None, _) if cli.intersample.is_some() && (cli.trace.is_some() || cli.freq.is_some()) => {
             Err(
-                "--intersample judges the sweep, --population, --loops, --design, --adapt \
-                 on a case or member, --final-state and fsc traces between the samples; \
-                 --trace, --freq and --adapt population judge at the samples for now"
+                "--intersample judges the sweep, --population, --loops, --design, --adapt, \
+                 --final-state and fsc traces between the samples; --trace and --freq judge \
+                 at the samples for now"
                     .into(),
             )
         }

@@ -580,3 +580,85 @@ fn the_model_learner_never_trades_a_faster_design_for_the_truths() {
     eprintln!("{unlucky} of {seeks} seeks slower than the fixed design's by more than one sample");
     assert!(unlucky * 200 <= seeks, "{unlucky} of {seeks}");
 }
+
+#[test]
+fn the_population_adaptation_is_judged_between_the_samples_member_by_member() {
+    let text = std::fs::read_to_string("tests/fixtures/adapt-between.ron").unwrap();
+    let draws = "[ModeHz(mode: 1, hz: Uniform(lo: 560.0, hi: 840.0))]";
+    let pop_text = text.replace(
+        &format!("    adapt: (params: {draws}),"),
+        &format!("    population: (count: 3, seed: 1, draws: {draws}),"),
+    );
+    assert_ne!(pop_text, text);
+    let study = preset::load_str(&pop_text).unwrap();
+    let o = AdaptOptions {
+        value: 3.0,
+        ..opts(3, 0.0, vec![Learner::Model, Learner::Ilc])
+    };
+    let gaps = adapt::Adaptation::new(&study).unwrap().population(3, &o);
+    assert_eq!(gaps.len(), 3);
+    let d = |x: Option<f64>, y: Option<f64>| Some(x? - y?);
+    let last_seek = |r: &adapt::AdaptResult, a: Arch, l: Option<Learner>| {
+        r.runs
+            .iter()
+            .find(|x| x.arch == a && l.is_none_or(|l| x.learner == l))
+            .and_then(|x| x.seeks.last())
+            .cloned()
+            .unwrap()
+    };
+    for g in &gaps {
+        let b = g.between.clone().unwrap().unwrap();
+        // The member as the one case of a bench of its own: its plant and its grid come
+        // from the case's continuous model, not the population's.
+        let hz = g.truth[0];
+        let own = text.replace(
+            r#"(name: "nominal", plant: Nominal),"#,
+            &format!(r#"(name: "member", plant: NominalWithMode(mode: 1, hz: {hz:?})),"#),
+        );
+        let s1 = preset::load_str(&own).unwrap();
+        let case = s1.case_index("member").unwrap();
+        let grid = s1.case_grid(case).cloned().unwrap().unwrap();
+        let r = adapt::Adaptation::new(&s1)
+            .unwrap()
+            .run_judged(&s1.cases()[case].plant, Some(Ok(grid)), Some(vec![hz]), &o)
+            .unwrap();
+        for a in Arch::ALL {
+            let oracle = last_seek(&r, a, None).oracle_between;
+            let fixed = r.fixed_between[a].last().copied().flatten();
+            assert_eq!(
+                b.at_value[a][0],
+                d(fixed, oracle),
+                "member {} {a:?}",
+                g.index
+            );
+            for (w, l) in [(1, Learner::Model), (2, Learner::Ilc)] {
+                let s = last_seek(&r, a, Some(l));
+                assert_eq!(b.at_value[a][w], d(s.ta_between, s.oracle_between));
+            }
+            // The fixed design's minimum over the sweep on the grid, and the oracle's.
+            let rows: Vec<_> = r
+                .generalization
+                .iter()
+                .map(|x| x.between.clone().unwrap())
+                .collect();
+            let min = |f: &dyn Fn(&adapt::GeneralizationBetween) -> Option<f64>| {
+                rows.iter().filter_map(f).reduce(f64::min)
+            };
+            let expect = d(min(&|x| x.fixed[a]), min(&|x| x.oracle[a]));
+            assert_eq!(b.at_minimum[a][0], expect, "member {} {a:?}", g.index);
+            assert!(expect.is_some());
+        }
+    }
+    // The report's rows are those gaps' statistics.
+    let rep = seekbench::report::adapt::PopulationAdaptReport::new(&gaps, &["model", "ilc"], 10);
+    let between = rep.between.unwrap();
+    assert_eq!(between.per_sample, 10);
+    assert!(between.at_samples_only.is_empty());
+    let row = &between.at_value[0];
+    assert_eq!((row.arch.as_str(), row.learner.as_str()), ("pi", "none"));
+    let worst = gaps
+        .iter()
+        .filter_map(|g| g.between.clone().unwrap().unwrap().at_value.pi[0])
+        .reduce(f64::max);
+    assert_eq!(row.worst, worst);
+}

@@ -722,7 +722,7 @@ fn intersample_judges_the_sweep_between_the_samples_in_every_format() {
     ]);
     assert_eq!(freq.status.code(), Some(2));
     assert!(
-        stderr(&freq).contains("--freq and --adapt population judge at the samples"),
+        stderr(&freq).contains("--trace and --freq judge at the samples"),
         "{}",
         stderr(&freq)
     );

@@ -233,6 +233,9 @@ impl Bench<'_> {
     /// judges between the samples.
     fn between(&self, u: &[f64]) -> Option<f64> {
         let grid = self.grid.as_ref()?;
+        // Each sample: M output rows and the state update, over the model's order.
+        let (m, order) = (grid.per_sample() as u64, grid.order() as u64);
+        crate::seek::closed_loop::meter_work(u.len() as u64 * (m + 2) * order);
         settle_on_grid(
             &grid.output(u),
             grid.per_sample(),

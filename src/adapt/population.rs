@@ -27,39 +27,61 @@ pub struct MemberGaps {
     pub at_minimum: PerArch<[Option<i64>; 3]>,
     /// Why the member was not run, if it was not.
     pub skipped: Option<String>,
+    /// Where the bench judges between the samples (`intersample` above 1): the same gaps
+    /// on the member's continuous head, or why it is judged at the samples only; `None`
+    /// at the samples.
+    pub between: Option<Result<GapsBetween, String>>,
 }
 
-/// Percentiles of gaps; a gap that is `None` ranks above all.
+/// A member's gaps to the oracle on the grid between the samples, samples (in steps of
+/// `1/M`; `None`: one of the two never settles).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GapsBetween {
+    /// The last seek at the run's value: `[none, model, ilc]` per architecture.
+    pub at_value: PerArch<[Option<f64>; 3]>,
+    /// The minimum over the sweep (no noise): `[none, model, ilc]` per architecture.
+    pub at_minimum: PerArch<[Option<f64>; 3]>,
+}
+
+/// Percentiles of gaps (whole samples, or on the grid between them); a gap that is
+/// `None` ranks above all.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GapStats {
+pub struct GapStats<T = i64> {
     /// Median.
-    pub median: Option<i64>,
+    pub median: Option<T>,
     /// 95th percentile (nearest rank).
-    pub p95: Option<i64>,
+    pub p95: Option<T>,
     /// Worst.
-    pub worst: Option<i64>,
+    pub worst: Option<T>,
     /// Members within one sample of the oracle.
     pub within_one: usize,
 }
 
-impl GapStats {
+impl<T: Copy + PartialOrd + From<i8>> GapStats<T> {
     /// Statistics of `gaps`.
-    pub fn of(gaps: &[Option<i64>]) -> Self {
-        let mut v: Vec<i64> = gaps.iter().map(|g| g.unwrap_or(i64::MAX)).collect();
-        v.sort_unstable();
+    pub fn of(gaps: &[Option<T>]) -> Self {
+        let mut v: Vec<Option<T>> = gaps.to_vec();
+        // None (never settles) after every gap.
+        v.sort_by(|a, b| match (a, b) {
+            (Some(a), Some(b)) => a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal),
+            (Some(_), None) => std::cmp::Ordering::Less,
+            (None, Some(_)) => std::cmp::Ordering::Greater,
+            (None, None) => std::cmp::Ordering::Equal,
+        });
         let n = v.len();
-        let rank = |p: f64| -> Option<i64> {
+        let rank = |p: f64| -> Option<T> {
             if n == 0 {
                 return None;
             }
             let r = ((p * n as f64).ceil() as usize).clamp(1, n);
-            Some(v[r - 1]).filter(|&x| x != i64::MAX)
+            v[r - 1]
         };
+        let one = T::from(1);
         Self {
             median: rank(0.5),
             p95: rank(0.95),
             worst: rank(1.0),
-            within_one: v.iter().filter(|&&g| g <= 1).count(),
+            within_one: v.iter().filter(|g| g.is_some_and(|g| g <= one)).count(),
         }
     }
 }
@@ -89,7 +111,10 @@ impl Adaptation<'_> {
             .map(|i| {
                 let m = pop.member(i, self.study.family(), self.study.fs());
                 let truth = self.set.values_of(&m.params).unwrap_or_default();
-                m.plant.map_or(0.0, |p| self.work(&p, Some(&truth), opts))
+                m.plant.map_or(0.0, |p| {
+                    let grid = self.member_grid(i, &p);
+                    self.work_judged(&p, grid.as_ref(), Some(&truth), opts)
+                })
             })
             .sum();
         let estimate = work / pilots as f64 * count as f64;
@@ -114,13 +139,24 @@ impl Adaptation<'_> {
     /// `a·s + b·s²` (the estimator refits every seek recorded so far, so the work per seek
     /// grows with the seek).
     pub fn work(&self, plant: &crate::lti::Zpk, truth: Option<&[f64]>, opts: &AdaptOptions) -> f64 {
+        self.work_judged(plant, None, truth, opts)
+    }
+
+    /// [`Adaptation::work`] of a run judged on `grid` as well ([`Adaptation::run_judged`]).
+    pub fn work_judged(
+        &self,
+        plant: &crate::lti::Zpk,
+        grid: Option<&Result<crate::lti::Intersample, String>>,
+        truth: Option<&[f64]>,
+        opts: &AdaptOptions,
+    ) -> f64 {
         let measure = |seeks: usize| {
             let o = AdaptOptions {
                 seeks,
                 ..opts.clone()
             };
             crate::seek::closed_loop::metered(|| {
-                let _ = self.run(plant, truth.map(<[f64]>::to_vec), &o);
+                let _ = self.run_judged(plant, grid.cloned(), truth.map(<[f64]>::to_vec), &o);
             })
             .1 as f64
         };
@@ -134,7 +170,30 @@ impl Adaptation<'_> {
         a * s + b * s * s
     }
 
-    /// Adaptation on members `0..count` of the population, each from the nominal.
+    /// Member `index`'s grid between the samples (its plant `plant`), where the bench
+    /// judges there: built from the member's own continuous model ([`Study::grid_for`]),
+    /// or why it is judged at the samples only; `None` at the samples.
+    ///
+    /// [`Study::grid_for`]: crate::study::Study::grid_for
+    fn member_grid(
+        &self,
+        index: usize,
+        plant: &crate::lti::Zpk,
+    ) -> Option<Result<crate::lti::Intersample, String>> {
+        let s = self.study;
+        if s.intersample() == 1 {
+            return None;
+        }
+        let pop = s.population()?;
+        Some(
+            pop.member_family(index, s.family(), s.fs())
+                .map_err(|e| e.to_string())
+                .and_then(|f| s.grid_for(Some(&f), plant)),
+        )
+    }
+
+    /// Adaptation on members `0..count` of the population, each from the nominal (judged
+    /// between the samples too where the bench asks for it).
     pub fn population(&self, count: usize, opts: &AdaptOptions) -> Vec<MemberGaps> {
         let Some(pop) = self.study.population() else {
             return Vec::new();
@@ -148,7 +207,10 @@ impl Adaptation<'_> {
                     seed: super::member_seed(opts.seed, i),
                     ..opts.clone()
                 };
-                let run = m.plant.and_then(|p| self.run(&p, Some(truth.clone()), &o));
+                let run = m.plant.and_then(|p| {
+                    let grid = self.member_grid(i, &p);
+                    self.run_judged(&p, grid, Some(truth.clone()), &o)
+                });
                 match run {
                     Ok(r) => gaps(i, truth, &r),
                     Err(e) => MemberGaps {
@@ -157,6 +219,7 @@ impl Adaptation<'_> {
                         at_value: PerArch::from_fn(|_| [None; 3]),
                         at_minimum: PerArch::from_fn(|_| [None; 3]),
                         skipped: Some(e.to_string()),
+                        between: None,
                     },
                 }
             })
@@ -202,5 +265,55 @@ fn gaps(index: usize, truth: Vec<f64>, r: &AdaptResult) -> MemberGaps {
         at_value,
         at_minimum,
         skipped: None,
+        between: r.between.as_ref().map(|b| match b {
+            super::AdaptBetween::Judged(_) => Ok(gaps_between(r)),
+            super::AdaptBetween::AtSamplesOnly(why) => Err(why.clone()),
+        }),
+    }
+}
+
+/// [`gaps`] on the grid between the samples, from a run judged there.
+fn gaps_between(r: &AdaptResult) -> GapsBetween {
+    let gap = |a: Option<f64>, o: Option<f64>| Some(a? - o?);
+    let last = |learner: Learner, a: Arch| {
+        r.runs
+            .iter()
+            .find(|x| x.learner == learner && x.arch == a)
+            .and_then(|x| x.seeks.last())
+            .and_then(|s| gap(s.ta_between, s.oracle_between))
+    };
+    let oracle_last = |a: Arch| {
+        r.runs
+            .iter()
+            .find(|x| x.arch == a)
+            .and_then(|x| x.seeks.last())
+            .and_then(|s| s.oracle_between)
+    };
+    let at_value = PerArch::from_fn(|a| {
+        let fixed = r.fixed_between[a].last().copied().flatten();
+        [
+            gap(fixed, oracle_last(a)),
+            last(Learner::Model, a),
+            last(Learner::Ilc, a),
+        ]
+    });
+    // Not settled ranks above every settle time, as at the samples.
+    let minimum = |rows: &mut dyn Iterator<Item = Option<f64>>| {
+        rows.flatten()
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.min(x))))
+    };
+    let b = |row: &super::GeneralizationRow| row.between.clone();
+    let at_minimum = PerArch::from_fn(|a| {
+        let g: Vec<_> = r.generalization.iter().filter_map(b).collect();
+        let oracle = minimum(&mut g.iter().map(|x| x.oracle[a]));
+        [
+            gap(minimum(&mut g.iter().map(|x| x.fixed[a])), oracle),
+            gap(minimum(&mut g.iter().map(|x| x.model[a])), oracle),
+            gap(minimum(&mut g.iter().map(|x| x.ilc[a])), oracle),
+        ]
+    });
+    GapsBetween {
+        at_value,
+        at_minimum,
     }
 }

@@ -41,17 +41,6 @@ pub struct AdaptRequest {
     pub value: Option<f64>,
 }
 
-/// Where the bench asks for the judge between the samples: the population's gaps are
-/// judged at them (each member's own grid is not built there yet), and its table says so.
-fn at_samples_note(s: &Study) -> &'static str {
-    if s.intersample() > 1 {
-        "judged at the samples: --adapt population does not judge between them yet (a case \
-         or member:I does)\n"
-    } else {
-        ""
-    }
-}
-
 /// How many noise realizations a population run's figures average over, as its table
 /// says it (nothing without noise).
 fn realizations(noise: f64, draws: usize) -> String {
@@ -131,18 +120,22 @@ pub fn run(
         ctx.population_within(count, &opts(noise), budget)
             .map_err(|e| BatchError::core(id, e))?;
         let gaps = ctx.population(count, &opts(noise));
-        let rep = PopulationAdaptReport::new(&gaps, &learners);
+        let rep = PopulationAdaptReport::new(&gaps, &learners, s.intersample());
+        // The bench asks for the grid, but no member has a continuous model.
+        let at_samples_only = rep
+            .between
+            .as_ref()
+            .is_some_and(|b| b.at_samples_only.len() == rep.members - rep.skipped.len());
         let text = match format {
             Format::Json => json(&serde_json::json!({
                 "schema": "seekbench.adapt-population/1",
                 "preset": id, "value": value, "noise": noise, "seeks": req.seeks,
                 "seed": req.seed, "report": rep,
-                "judged_at_samples_only": s.intersample() > 1,
+                "judged_at_samples_only": at_samples_only,
                 "noise_realizations": if noise > 0.0 { count * req.seeks } else { 0 },
             }))?,
             Format::Table => {
                 head(&Short(noise).to_string())
-                    + at_samples_note(s)
                     + &realizations(noise, count * req.seeks)
                     + &population_table(&rep)
             }

@@ -274,6 +274,11 @@ impl Intersample {
         self.offsets.len()
     }
 
+    /// Order of the continuous model.
+    pub fn order(&self) -> usize {
+        self.sampled.order()
+    }
+
     /// The output at `t = (k + i/M)·T` for `k < u.len()`, from rest, for the held input
     /// sequence `u` (the controller's output, before the input delay): `y[k·M + i]`.
     pub fn output(&self, u: &[f64]) -> Vec<f64> {

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::{
     adapt::{
         AdaptBetween, AdaptResult, Learner,
-        population::{GapStats, MemberGaps, WHO},
+        population::{GapStats, GapsBetween, MemberGaps, WHO},
     },
     inverse::{Arch, PerArch},
     seek::SettleTime,
@@ -207,61 +207,108 @@ pub struct PopulationAdaptReport {
     pub at_value: Vec<GapRow>,
     /// The same at each member's minimum over the sweep (no noise).
     pub at_minimum: Vec<GapRow>,
+    /// Where the bench judges between the samples: the same gaps on each member's
+    /// continuous head (`null` at the samples).
+    #[serde(default)]
+    pub between: Option<PopulationBetween>,
 }
 
-/// One line of gap statistics.
+/// A population's gaps to the oracle judged between the samples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GapRow {
+pub struct PopulationBetween {
+    /// Grid points per sample.
+    pub per_sample: usize,
+    /// Members run but judged at the samples only (no continuous model), and why; the
+    /// rows below leave them out.
+    pub at_samples_only: Vec<(usize, String)>,
+    /// As [`PopulationAdaptReport::at_value`], samples in steps of `1/per_sample`.
+    pub at_value: Vec<GapRow<f64>>,
+    /// As [`PopulationAdaptReport::at_minimum`].
+    pub at_minimum: Vec<GapRow<f64>>,
+}
+
+/// One line of gap statistics: whole samples, or on the grid between them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GapRow<T = i64> {
     /// `pi` or `cli`.
     pub arch: String,
     /// `none`, `model` or `ilc`.
     pub learner: String,
     /// Median gap, samples (`null`: not settled).
-    pub median: Option<i64>,
+    pub median: Option<T>,
     /// 95th percentile.
-    pub p95: Option<i64>,
+    pub p95: Option<T>,
     /// Worst.
-    pub worst: Option<i64>,
+    pub worst: Option<T>,
     /// Members within one sample of the oracle.
     pub within_one: usize,
 }
 
-impl PopulationAdaptReport {
-    /// The report of members' gaps; `learners` says which columns ran.
-    pub fn new(gaps: &[MemberGaps], learners: &[&str]) -> Self {
-        let rows = |f: &dyn Fn(&MemberGaps) -> &PerArch<[Option<i64>; 3]>| {
-            let mut out = Vec::new();
-            for a in Arch::ALL {
-                for (w, who) in WHO.iter().enumerate() {
-                    if w > 0 && !learners.contains(who) {
-                        continue;
-                    }
-                    let v: Vec<Option<i64>> = gaps
-                        .iter()
-                        .filter(|g| g.skipped.is_none())
-                        .map(|g| f(g)[a][w])
-                        .collect();
-                    let s = GapStats::of(&v);
-                    out.push(GapRow {
-                        arch: a.key().to_string(),
-                        learner: (*who).to_string(),
-                        median: s.median,
-                        p95: s.p95,
-                        worst: s.worst,
-                        within_one: s.within_one,
-                    });
-                }
+/// The gap rows of `members`, per architecture and learner (`learners` says which ran),
+/// from each member's `[none, model, ilc]` gaps `f`.
+fn gap_rows<'g, G, T: Copy + PartialOrd + From<i8> + 'g>(
+    members: &[&'g G],
+    learners: &[&str],
+    f: impl Fn(&'g G) -> &'g PerArch<[Option<T>; 3]>,
+) -> Vec<GapRow<T>> {
+    let mut out = Vec::new();
+    for a in Arch::ALL {
+        for (w, who) in WHO.iter().enumerate() {
+            if w > 0 && !learners.contains(who) {
+                continue;
             }
-            out
-        };
+            let v: Vec<Option<T>> = members.iter().map(|g| f(g)[a][w]).collect();
+            let s = GapStats::of(&v);
+            out.push(GapRow {
+                arch: a.key().to_string(),
+                learner: (*who).to_string(),
+                median: s.median,
+                p95: s.p95,
+                worst: s.worst,
+                within_one: s.within_one,
+            });
+        }
+    }
+    out
+}
+
+impl PopulationAdaptReport {
+    /// The report of members' gaps; `learners` says which columns ran; `per_sample` the
+    /// bench's grid points per sample (above 1, the members' gaps between the samples
+    /// are reported too).
+    pub fn new(gaps: &[MemberGaps], learners: &[&str], per_sample: usize) -> Self {
+        let run: Vec<&MemberGaps> = gaps.iter().filter(|g| g.skipped.is_none()).collect();
+        let between = (per_sample > 1).then(|| {
+            let only_b: Vec<&GapsBetween> = run
+                .iter()
+                .filter_map(|g| match &g.between {
+                    Some(Ok(b)) => Some(b),
+                    _ => None,
+                })
+                .collect();
+            PopulationBetween {
+                per_sample,
+                at_samples_only: run
+                    .iter()
+                    .filter_map(|g| match &g.between {
+                        Some(Ok(_)) => None,
+                        Some(Err(why)) => Some((g.index, why.clone())),
+                        None => Some((g.index, "not judged between the samples".into())),
+                    })
+                    .collect(),
+                at_value: gap_rows(&only_b, learners, |b| &b.at_value),
+                at_minimum: gap_rows(&only_b, learners, |b| &b.at_minimum),
+            }
+        });
         Self {
             members: gaps.len(),
             skipped: gaps
                 .iter()
                 .filter_map(|g| g.skipped.clone().map(|s| (g.index, s)))
                 .collect(),
-            at_value: rows(&|g| &g.at_value),
-            at_minimum: rows(&|g| &g.at_minimum),
+            at_value: gap_rows(&run, learners, |g| &g.at_value),
+            at_minimum: gap_rows(&run, learners, |g| &g.at_minimum),
+            between,
         }
     }
 }

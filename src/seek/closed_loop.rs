@@ -38,6 +38,12 @@ pub fn metered<T>(f: impl FnOnce() -> T) -> (T, u64) {
     (out, WORK.with(std::cell::Cell::get) - before)
 }
 
+/// Count `work` (in the unit of [`metered`]) done outside the loop simulations on this
+/// thread: the continuous head between the samples, say.
+pub fn meter_work(work: u64) {
+    WORK.with(|c| c.set(c.get().saturating_add(work)));
+}
+
 /// The loop of a true plant `P` and the compensator `C`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loop {

@@ -7,7 +7,7 @@ use crate::{
     inverse::Arch,
     report::{
         self,
-        adapt::{AdaptReport, PopulationAdaptReport, RunReport},
+        adapt::{AdaptReport, GapRow, PopulationAdaptReport, RunReport},
     },
     study::Study,
 };
@@ -279,37 +279,85 @@ pub fn noise_table(reports: &[AdaptReport], seeds: usize) -> String {
     o
 }
 
-/// The population's gaps to the oracle, per learner and architecture.
+/// The population's gaps to the oracle, per learner and architecture: at the samples,
+/// and on the grid between them where the bench judges there.
 pub fn population_table(r: &PopulationAdaptReport) -> String {
     let mut o = String::new();
+    let run = r.members - r.skipped.len();
     let _ = writeln!(
         o,
         "{} members ({} not run); ta − oracle ta [samples], n/s: not settled",
         r.members,
         r.skipped.len()
     );
+    let whole = |v: Option<i64>| v.map_or("n/s".into(), |x| format!("{x:+}"));
     for (title, rows) in [
         ("last seek, at the run's td", &r.at_value),
         ("minimum over the sweep (no noise)", &r.at_minimum),
     ] {
-        let _ = writeln!(
+        gap_block(&mut o, title, rows, run, 6, whole);
+    }
+    if let Some(b) = &r.between {
+        let judged = run - b.at_samples_only.len();
+        let _ = write!(
             o,
-            "\n{title}\n  arch  learner  median    p95  worst  within 1 sample"
+            "\njudged between the samples, {} points per sample, on each member's continuous \
+             head ({judged} of {run} members",
+            b.per_sample
         );
-        for g in rows {
-            let f = |v: Option<i64>| v.map_or("n/s".into(), |x| format!("{x:+}"));
-            let _ = writeln!(
-                o,
-                "  {:<4}  {:<7}  {:>6}  {:>5}  {:>5}  {}/{}",
-                g.arch,
-                g.learner,
-                f(g.median),
-                f(g.p95),
-                f(g.worst),
-                g.within_one,
-                r.members - r.skipped.len()
-            );
+        match b.at_samples_only.first() {
+            Some((i, why)) => {
+                let _ = writeln!(o, "; member {i} and others at the samples only: {why})");
+            }
+            None => {
+                let _ = writeln!(o, ")");
+            }
+        }
+        let frac = |v: Option<f64>| v.map_or("n/s".into(), |x| format!("{x:+.1}"));
+        if judged == 0 {
+            return o;
+        }
+        for (title, rows) in [
+            (
+                "last seek, at the run's td, between the samples",
+                &b.at_value,
+            ),
+            (
+                "minimum over the sweep (no noise), between the samples",
+                &b.at_minimum,
+            ),
+        ] {
+            gap_block(&mut o, title, rows, judged, 8, frac);
         }
     }
     o
+}
+
+/// One block of gap rows under `title`, `of` members counted, the figures `w` wide.
+fn gap_block<T: Copy>(
+    o: &mut String,
+    title: &str,
+    rows: &[GapRow<T>],
+    of: usize,
+    w: usize,
+    f: impl Fn(Option<T>) -> String,
+) {
+    let (m, p) = (w, w.saturating_sub(1));
+    let _ = writeln!(
+        o,
+        "\n{title}\n  arch  learner  {:>m$}  {:>p$}  {:>p$}  within 1 sample",
+        "median", "p95", "worst"
+    );
+    for g in rows {
+        let _ = writeln!(
+            o,
+            "  {:<4}  {:<7}  {:>m$}  {:>p$}  {:>p$}  {}/{of}",
+            g.arch,
+            g.learner,
+            f(g.median),
+            f(g.p95),
+            f(g.worst),
+            g.within_one,
+        );
+    }
 }
