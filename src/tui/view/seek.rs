@@ -276,10 +276,12 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
         y: Axis {
             min: lo,
             max: hi,
+            // The extremes first: on a plot a few rows high, 0 shares a row with one
+            // of them and must not take its label.
             labels: vec![
+                (hi - pad, sig(hi - pad)),
                 (lo + pad, sig(lo + pad)),
                 (0.0, "0".into()),
-                (hi - pad, sig(hi - pad)),
             ],
         },
         series,
