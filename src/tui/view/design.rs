@@ -23,7 +23,6 @@ use ratatui::{
 
 use super::{Ctx, trim_float};
 use crate::{
-    inverse::Arch,
     robust::{ArchDesign, DesignPoint, RobustDesign},
     tui::{
         results::{Results, Work},
@@ -40,9 +39,19 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         return;
     };
     let unit = r.study.time_unit();
-    let lines = table(ctx, r, d, unit);
+    let mut lines = table(ctx, r, d, unit);
     let rows = (lines.len() as u16 + 2).min(area.height / 2);
     let [plot, list] = Layout::vertical([Constraint::Min(0), Constraint::Length(rows)]).areas(area);
+    // What does not fit is counted on the last row, with where to see it.
+    let fits = usize::from(list.height.saturating_sub(2));
+    if lines.len() > fits && fits > 0 {
+        let more = lines.len() - (fits - 1);
+        lines.truncate(fits - 1);
+        lines.push(Line::from(Span::styled(
+            format!("+{more} more rows (a: one arch; --batch --design)"),
+            ctx.theme.dim(),
+        )));
+    }
     pareto(ctx, d, unit, plot, buf);
     let limit = d
         .actuator_limit
@@ -160,7 +169,8 @@ fn pareto(ctx: &Ctx<'_>, d: &RobustDesign, unit: f64, area: Rect, buf: &mut Buff
     (&plot).render(inner, buf);
 }
 
-/// The optimum, bang-bang and the best of each other family, per architecture.
+/// The optimum and bang-bang of each architecture on view, then the best of each other
+/// family.
 fn table(ctx: &Ctx<'_>, r: &Results, d: &RobustDesign, unit: f64) -> Vec<Line<'static>> {
     let th = ctx.theme;
     let of = r.study.sweep_of().key();
@@ -174,7 +184,10 @@ fn table(ctx: &Ctx<'_>, r: &Results, d: &RobustDesign, unit: f64) -> Vec<Line<'s
         ),
         th.dim(),
     ))];
-    for arch in Arch::ALL {
+    // The optimum and bang-bang of every architecture on view first, then the other
+    // families: a short panel shows both architectures' answers.
+    let mut others = Vec::new();
+    for arch in ctx.app.ui.view.shown() {
         let a = &d.arch[arch];
         let style = th.arch(arch).1;
         let row = |label: &str, p: &DesignPoint| {
@@ -213,9 +226,10 @@ fn table(ctx: &Ctx<'_>, r: &Results, d: &RobustDesign, unit: f64) -> Vec<Line<'s
         for &i in a.families.iter().skip(1) {
             let p = &a.points[i];
             if Some(p) != a.bang_bang() {
-                lines.push(row("runner-up", p));
+                others.push(row("runner-up", p));
             }
         }
     }
+    lines.extend(others);
     lines
 }
