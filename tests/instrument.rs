@@ -450,7 +450,10 @@ fn help_has_a_page_of_terms() {
     char_key(&mut a, '?');
     assert_eq!(a.ui.overlay, Overlay::Help);
     let small = text(&render(&a, 80, 24));
-    assert!(small.contains("? again: terms and glyphs"), "{small}");
+    assert!(
+        small.contains("Keys 1-22 of 43") && small.contains("? terms"),
+        "{small}"
+    );
     let tall = text(&render(&a, 140, 45));
     assert!(tall.contains("Tm: the trajectory's move time") && tall.contains("smp = samples"));
     char_key(&mut a, '?');
@@ -459,6 +462,47 @@ fn help_has_a_page_of_terms() {
     assert!(t.contains("X PI settles, # CLI settles"), "{t}");
     char_key(&mut a, '?');
     assert_eq!(a.ui.overlay, Overlay::None);
+}
+
+#[test]
+fn a_help_taller_than_the_terminal_scrolls_and_shows_every_key_whole() {
+    use seekbench::tui::keymap::KEYMAP;
+    let mut a = app(true, false);
+    let preset = a.selection;
+    char_key(&mut a, '?');
+    // At 80x24 every help text is whole, one key per row, the first rows shown.
+    let first = text(&render(&a, 80, 24));
+    assert!(
+        first.contains("final-state control, between samples"),
+        "{first}"
+    );
+    assert!(!first.contains("q/C-c"), "{first}");
+    // Down and PgDn scroll the keys, not the preset list; past the end they stop.
+    for _ in 0..3 {
+        press(&mut a, KeyCode::PageDown);
+    }
+    press(&mut a, KeyCode::Down);
+    assert_eq!(a.ui.overlay, Overlay::Help);
+    assert_eq!(a.selection, preset);
+    let last = text(&render(&a, 80, 24));
+    assert!(last.contains(&format!("of {}", KEYMAP.len())), "{last}");
+    assert!(
+        last.contains("q/C-c") && last.contains("this help"),
+        "{last}"
+    );
+    // Every key is on one of the two pages.
+    for b in KEYMAP {
+        assert!(
+            first.contains(b.help) || last.contains(b.help),
+            "{}",
+            b.label
+        );
+    }
+    // Opening the help again starts at the top.
+    char_key(&mut a, '?');
+    char_key(&mut a, '?');
+    char_key(&mut a, '?');
+    assert_eq!(a.ui.help_scroll, 0);
 }
 
 #[test]

@@ -66,6 +66,9 @@ pub struct Ui {
     pub focus: Focus,
     /// Overlay.
     pub overlay: Overlay,
+    /// The first key row the help shows where the key table is taller than the terminal
+    /// (Up/Down and PgUp/PgDn scroll it).
+    pub help_scroll: u16,
     /// Plot marker set.
     pub markers: Markers,
     /// Draw with ASCII only.
@@ -178,6 +181,7 @@ impl App {
                 view: ArchView::Both,
                 focus: Focus::Presets,
                 overlay: Overlay::None,
+                help_scroll: 0,
                 // Without colour only distinct glyphs tell the series apart.
                 markers: if ascii || !color {
                     Markers::Ascii

@@ -147,7 +147,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('8'), NONE)],
         label: "8",
         message: Message::Show(Screen::FinalState),
-        help: "final-state control, judged between samples",
+        help: "final-state control, between samples",
     },
     Binding {
         keys: &[(KeyCode::Tab, NONE)],
@@ -309,13 +309,13 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('I'), SHIFT), (KeyCode::Char('I'), NONE)],
         label: "I",
         message: Message::CycleIntersample,
-        help: "judge between the samples (10 per sample) or at them",
+        help: "judged between samples (10/smp) or at",
     },
     Binding {
         keys: &[(KeyCode::Char('f'), NONE)],
         label: "f",
         message: Message::ToggleFeedback,
-        help: "final-state seeks: feedforward alone or through the loop",
+        help: "screen 8: feedforward alone or via loop",
     },
     Binding {
         keys: &[(KeyCode::Char('w'), NONE)],

@@ -85,8 +85,38 @@ fn expand_home(text: &str) -> PathBuf {
     }
 }
 
+/// Up/Down and PgUp/PgDn while the help is open scroll its key table where it is
+/// taller than the terminal (the view clamps); true when `msg` did.
+fn scroll_help(app: &mut App, msg: Message) -> bool {
+    let by = match msg {
+        Message::Up => -1,
+        Message::Down => 1,
+        Message::PageBack => -10,
+        Message::PageForward => 10,
+        _ => return false,
+    };
+    if app.ui.overlay != Overlay::Help {
+        return false;
+    }
+    app.ui.help_scroll = app.ui.help_scroll.saturating_add_signed(by);
+    true
+}
+
+/// `?` opens the keys (at their top), then the terms, then closes.
+fn help_pages(app: &mut App) {
+    app.ui.overlay = match app.ui.overlay {
+        Overlay::Help => Overlay::Terms,
+        Overlay::Terms => Overlay::None,
+        _ => Overlay::Help,
+    };
+    app.ui.help_scroll = 0;
+}
+
 /// Apply `msg` to the bench.
 pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
+    if scroll_help(app, msg) {
+        return None;
+    }
     if app.ui.overlay != Overlay::None
         && !matches!(
             msg,
@@ -134,14 +164,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::CycleMarkers => cycle_markers(app),
         Message::Export => return Some(Effect::Export),
         Message::Reload => return Some(Effect::Reload),
-        Message::Help => {
-            // `?` opens the keys, then the terms, then closes.
-            app.ui.overlay = match app.ui.overlay {
-                Overlay::Help => Overlay::Terms,
-                Overlay::Terms => Overlay::None,
-                _ => Overlay::Help,
-            };
-        }
+        Message::Help => help_pages(app),
         Message::Log => {
             app.ui.overlay = if app.ui.overlay == Overlay::Log {
                 Overlay::None

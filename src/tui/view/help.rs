@@ -25,10 +25,30 @@ fn notes(ctx: &Ctx<'_>) -> [&'static str; 5] {
     ]
 }
 
-/// The key table in two columns, the notes under it when there is room; with `terms`,
-/// the notes alone.
+/// Widest key help text, characters.
+fn widest_help() -> usize {
+    KEYMAP
+        .iter()
+        .map(|b| b.help.chars().count())
+        .max()
+        .unwrap_or(0)
+}
+
+/// Columns of a key row: the label, a space, the help.
+const LABEL_W: u16 = 9;
+
+/// The key table in two columns where they hold every help text whole, else one column
+/// that scrolls (Up/Down, PgUp/PgDn) and says which rows it shows; the notes under it
+/// when there is room; with `terms`, the notes alone.
 pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer, terms: bool) {
-    let rows = KEYMAP.len().div_ceil(2);
+    let need = LABEL_W + u16::try_from(widest_help()).unwrap_or(u16::MAX) + 1;
+    let w = area.width.min(2 * need + 2);
+    let two = w >= 2 * need + 2;
+    let rows = if two {
+        KEYMAP.len().div_ceil(2)
+    } else {
+        KEYMAP.len()
+    };
     let notes = notes(ctx);
     let note_rows = u16::try_from(notes.len()).unwrap_or(0);
     let keys_h = u16::try_from(rows + 2).unwrap_or(u16::MAX);
@@ -38,9 +58,8 @@ pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer, terms: bool) 
     } else if fits {
         keys_h + note_rows + 1
     } else {
-        (keys_h + 1).min(area.height)
+        keys_h.min(area.height)
     };
-    let w = area.width.min(96);
     let rect = Rect {
         x: area.x + (area.width - w) / 2,
         y: area.y + (area.height.saturating_sub(h)) / 2,
@@ -48,30 +67,43 @@ pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer, terms: bool) 
         height: h,
     };
     Clear.render(rect, buf);
-    let title = match (terms, fits) {
-        (true, _) => "Terms and glyphs (? or Esc closes)",
-        (false, true) => "Keys (Esc closes)",
-        (false, false) => "Keys (? again: terms and glyphs; Esc closes)",
+    let shown = usize::from(h.saturating_sub(2));
+    let first = usize::from(ctx.app.ui.help_scroll).min(rows.saturating_sub(shown));
+    let title = if terms {
+        "Terms and glyphs (? or Esc closes)".to_string()
+    } else if fits {
+        "Keys (Esc closes)".to_string()
+    } else if two {
+        "Keys (? again: terms and glyphs; Esc closes)".to_string()
+    } else {
+        format!(
+            "Keys {}-{} of {rows} (Up/Down, PgUp/PgDn scroll; ? terms; Esc closes)",
+            first + 1,
+            (first + shown).min(rows)
+        )
     };
     let block = ctx.block(title);
     let inner = block.inner(rect);
     block.render(rect, buf);
     let mut y = inner.y;
     if !terms {
-        let col_w = inner.width / 2;
+        let col_w = if two { inner.width / 2 } else { inner.width };
         for (i, b) in KEYMAP.iter().enumerate() {
             let (col, row) = (i / rows, i % rows);
+            let Some(row) = row.checked_sub(first) else {
+                continue;
+            };
             let x = inner.x + u16::try_from(col).unwrap_or(0) * col_w;
-            let y = inner.y + u16::try_from(row).unwrap_or(0);
+            let y = inner.y + u16::try_from(row).unwrap_or(u16::MAX);
             if y >= inner.y + inner.height {
                 continue;
             }
             buf.set_stringn(x, y, format!("{:>8} ", b.label), 9, ctx.theme.key());
             buf.set_stringn(
-                x + 9,
+                x + LABEL_W,
                 y,
                 b.help,
-                col_w.saturating_sub(10) as usize,
+                col_w.saturating_sub(LABEL_W + 1) as usize,
                 ctx.theme.text(),
             );
         }
