@@ -148,7 +148,7 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         let keys: [(&str, &str); 10] = [
             ("q", "quit"),
             ("?", "help"),
-            ("1-7", "screen"),
+            ("1-8", "screen"),
             ("a", "PI/CLI"),
             ("[]", "td"),
             ("{}", "band"),
