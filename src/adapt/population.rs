@@ -227,21 +227,19 @@ impl Adaptation<'_> {
     }
 }
 
+/// The last seek of `learner` (any learner: `None`) on architecture `a`.
+fn last_seek(r: &AdaptResult, learner: Option<Learner>, a: Arch) -> Option<&super::SeekOutcome> {
+    r.runs
+        .iter()
+        .find(|x| x.arch == a && learner.is_none_or(|l| x.learner == l))
+        .and_then(|x| x.seeks.last())
+}
+
 fn gaps(index: usize, truth: Vec<f64>, r: &AdaptResult) -> MemberGaps {
     let last = |learner: Learner, a: Arch| {
-        r.runs
-            .iter()
-            .find(|x| x.learner == learner && x.arch == a)
-            .and_then(|x| x.seeks.last())
-            .and_then(|s| gap(s.ta, s.oracle))
+        last_seek(r, Some(learner), a).and_then(|s| gap(s.ta, s.oracle))
     };
-    let oracle_last = |a: Arch| {
-        r.runs
-            .iter()
-            .find(|x| x.arch == a)
-            .and_then(|x| x.seeks.last())
-            .map(|s| s.oracle)
-    };
+    let oracle_last = |a: Arch| last_seek(r, None, a).map(|s| s.oracle);
     let at_value = PerArch::from_fn(|a| {
         let fixed = r.fixed[a].last().copied();
         [
@@ -276,19 +274,9 @@ fn gaps(index: usize, truth: Vec<f64>, r: &AdaptResult) -> MemberGaps {
 fn gaps_between(r: &AdaptResult) -> GapsBetween {
     let gap = |a: Option<f64>, o: Option<f64>| Some(a? - o?);
     let last = |learner: Learner, a: Arch| {
-        r.runs
-            .iter()
-            .find(|x| x.learner == learner && x.arch == a)
-            .and_then(|x| x.seeks.last())
-            .and_then(|s| gap(s.ta_between, s.oracle_between))
+        last_seek(r, Some(learner), a).and_then(|s| gap(s.ta_between, s.oracle_between))
     };
-    let oracle_last = |a: Arch| {
-        r.runs
-            .iter()
-            .find(|x| x.arch == a)
-            .and_then(|x| x.seeks.last())
-            .and_then(|s| s.oracle_between)
-    };
+    let oracle_last = |a: Arch| last_seek(r, None, a).and_then(|s| s.oracle_between);
     let at_value = PerArch::from_fn(|a| {
         let fixed = r.fixed_between[a].last().copied().flatten();
         [

@@ -180,17 +180,9 @@ impl PhaseGrid {
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::horizon;
     use super::*;
     use crate::seek::{Profile, Trajectory};
-
-    fn horizon(samples: usize) -> Horizon {
-        Horizon {
-            samples,
-            rho: 0.5,
-            decay_samples: 10,
-            capped: false,
-        }
-    }
 
     /// The step response of `s² + 2ζω s + ω²` (unit DC gain) at `t` samples: a lightly
     /// damped second order whose overshoot between the samples the samples miss.

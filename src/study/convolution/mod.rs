@@ -435,7 +435,8 @@ mod tests {
     use super::*;
     use crate::seek::{Profile, settle_time::settle_time};
 
-    fn horizon(samples: usize) -> Horizon {
+    /// An uncapped horizon of `samples` (the grid scan's tests too).
+    pub(super) fn horizon(samples: usize) -> Horizon {
         Horizon {
             samples,
             rho: 0.5,
