@@ -169,7 +169,8 @@ fn per_seek(ctx: &Ctx<'_>, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buff
     let inner = block.inner(area);
     block.render(area, buf);
     let plot = Plot {
-        x: Axis::linear(1.0, n.max(2) as f64, n.clamp(2, 6), |v| {
+        // Whole seeks at an even step (1, 2 or 5 seeks).
+        x: Axis::nice(1.0, n.max(2) as f64, n.clamp(2, 6), |v| {
             trim_float(v.round())
         }),
         y: Axis::nice(0.0, y_max * 1.1, 3, |v| trim_float(v.round())),
@@ -227,9 +228,7 @@ fn position(ctx: &Ctx<'_>, r: &Results, a: &AdaptResult, k: usize, area: Rect, b
         return;
     }
     let plot = Plot {
-        x: Axis::linear(0.0, window as f64 / unit, 5, |v| {
-            trim_float((v * 10.0).round() / 10.0)
-        }),
+        x: Axis::nice(0.0, window as f64 / unit, 6, super::sig_trim),
         y: Axis::linear(lo, hi, 3, |v| trim_float((v * 100.0).round() / 100.0)),
         series,
         markers: ctx.app.ui.markers,
@@ -293,6 +292,15 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
             ),
         ]));
     }
+    lines.extend(notes(ctx, a));
+    lines
+}
+
+/// Under the table: the nominal and true parameters, what the oracle is, and where the
+/// seeks are judged.
+fn notes(ctx: &Ctx<'_>, a: &AdaptResult) -> Vec<Line<'static>> {
+    let th = ctx.theme;
+    let mut out = Vec::new();
     let nominal: Vec<String> = a
         .names
         .iter()
@@ -300,7 +308,7 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
         .map(|(n, v)| format!("{n} {}", trim_float(*v)))
         .collect();
     let truth = a.truth.as_ref().map_or(
-        "truth unknown (a case; w opens a population member)".to_string(),
+        "the case's parameters are not drawn (w opens a population member)".to_string(),
         |t| {
             let v: Vec<String> = a
                 .names
@@ -311,25 +319,41 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
             format!("truth {}", v.join(", "))
         },
     );
-    lines.push(Line::from(Span::styled(
+    out.push(Line::from(Span::styled(
         format!(
             "nominal {}; {truth}; oracle: designed from the true plant",
             nominal.join(", ")
         ),
         th.dim(),
     )));
+    // The oracle inverts the true plant approximately (ZPETC); a learned input is not
+    // bound by that approximation.
+    let ilc_beats = a.runs.iter().any(|run| {
+        run.learner == crate::adapt::Learner::Ilc
+            && run
+                .seeks
+                .last()
+                .is_some_and(|s| s.ta.samples() < s.oracle.samples() && s.ta.is_settled())
+    });
+    if ilc_beats {
+        out.push(Line::from(Span::styled(
+            "ILC can beat the oracle: it learns u itself, the oracle inverts approximately"
+                .to_string(),
+            th.dim(),
+        )));
+    }
     match &a.between {
-        Some(AdaptBetween::Judged(m)) => lines.push(Line::from(Span::styled(
+        Some(AdaptBetween::Judged(m)) => out.push(Line::from(Span::styled(
             format!(
                 "ta on the true head between the samples, {m} points per sample [at the samples]"
             ),
             th.dim(),
         ))),
-        Some(AdaptBetween::AtSamplesOnly(why)) => lines.push(Line::from(Span::styled(
+        Some(AdaptBetween::AtSamplesOnly(why)) => out.push(Line::from(Span::styled(
             format!("judged at the samples only: the true plant {why}"),
             th.dim(),
         ))),
         None => {}
     }
-    lines
+    out
 }
