@@ -38,6 +38,10 @@ const ITERATIONS: usize = 40;
 /// A step this small relative to the parameter ends the fit.
 const STEP_TOL: f64 = 1e-13;
 
+/// A Gauss–Newton step predicted to lower the cost by less than this fraction of it ends
+/// the fit ([`converged`]).
+const COST_TOL: f64 = 1e-12;
+
 /// The output-error cost of `theta` over `records`; infinite when the model is invalid or
 /// its loop diverges.
 pub fn cost(set: &ParamSet, comp: &Zpk, records: &[Record], theta: &[f64]) -> f64 {
@@ -55,18 +59,63 @@ fn residuals(
     let total: usize = records.iter().map(|r| r.y_m.len()).sum();
     let mut e = DVector::zeros(total);
     let mut at = 0;
-    let (mut u, mut y) = (Vec::new(), Vec::new());
-    for rec in records {
-        let n = rec.y_m.len();
+    let (mut u, mut y, mut u_b, mut y_b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // Two records at a time: the loop is latency bound, so a pair costs little more than
+    // one (each record's arithmetic is the same as alone).
+    for pair in records.chunks(2) {
+        let [a, rest @ ..] = pair else { break };
+        let n = a.y_m.len();
         u.resize(n, 0.0);
         y.resize(n, 0.0);
-        sim.simulate(&rec.r, &rec.u_ff, &mut u, &mut y);
-        for k in 0..n {
-            e[at + k] = rec.y_m[k] - y[k];
+        match rest.first() {
+            Some(b) if b.y_m.len() == n => {
+                u_b.resize(n, 0.0);
+                y_b.resize(n, 0.0);
+                sim.simulate_pair(
+                    (&a.r, &a.u_ff),
+                    (&b.r, &b.u_ff),
+                    &mut u,
+                    &mut u_b,
+                    &mut y,
+                    &mut y_b,
+                );
+                at = store(&mut e, at, &a.y_m, &y);
+                at = store(&mut e, at, &b.y_m, &y_b);
+            }
+            other => {
+                sim.simulate(&a.r, &a.u_ff, &mut u, &mut y);
+                at = store(&mut e, at, &a.y_m, &y);
+                if let Some(b) = other {
+                    let m = b.y_m.len();
+                    u.resize(m, 0.0);
+                    y.resize(m, 0.0);
+                    sim.simulate(&b.r, &b.u_ff, &mut u, &mut y);
+                    at = store(&mut e, at, &b.y_m, &y);
+                }
+            }
         }
-        at += n;
     }
     e.iter().all(|v| v.is_finite()).then_some(e)
+}
+
+/// Write the residual `y_m − ŷ` of one record into `e` from `at`; the next free index.
+fn store(e: &mut DVector<f64>, at: usize, y_m: &[f64], y_hat: &[f64]) -> usize {
+    for (k, (m, h)) in y_m.iter().zip(y_hat).enumerate() {
+        e[at + k] = m - h;
+    }
+    at + y_m.len()
+}
+
+/// True when the Gauss–Newton step from here cannot lower the cost by more than
+/// [`COST_TOL`] of it: the fit is at its minimum to the rounding of the cost (further
+/// steps would only move θ within the noise of the finite-difference Jacobian, each at
+/// the price of a Jacobian and a failed line of damped steps).
+fn converged(jtj: &DMatrix<f64>, jte: &DVector<f64>, c: f64) -> bool {
+    // Predicted decrease of the linearized cost along δ = −(JᵀJ)⁻¹Jᵀe: −δᵀJᵀe.
+    jtj.clone()
+        .lu()
+        .solve(jte)
+        .is_some_and(|d| d.dot(jte) <= COST_TOL * c)
 }
 
 /// The estimate minimizing the output-error cost over `records`, from `theta`.
@@ -105,6 +154,9 @@ pub fn fit(set: &ParamSet, comp: &Zpk, records: &[Record], theta: &[f64]) -> Vec
         }
         let jtj = jac.transpose() * &jac;
         let jte = jac.transpose() * &e;
+        if converged(&jtj, &jte, c) {
+            break;
+        }
         let mut accepted = false;
         for _ in 0..12 {
             let mut a = jtj.clone();

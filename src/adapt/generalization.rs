@@ -10,7 +10,7 @@ use crate::{
         SettleTime,
         settle_time::{settle_on_grid, settle_time},
     },
-    study::CaseLoop,
+    study::{CaseLoop, Workspace, convolution::Taps},
 };
 
 /// One sweep value after learning: every design judged on the true plant without noise.
@@ -56,37 +56,88 @@ impl Adaptation<'_> {
         learned: Option<(f64, &PerArch<Inputs>)>,
         grid: Option<&crate::lti::Intersample>,
     ) -> Vec<PerArch<Judged>> {
-        let horizon = self.study.horizon(truth, self.study.longest_trajectory());
-        let (d, half) = (self.study.distance(), self.study.band_width());
-        let on_grid =
-            |u: &[f64]| grid.and_then(|g| settle_on_grid(&g.output(u), g.per_sample(), d, half));
-        self.study
-            .sweep_values()
-            .iter()
-            .map(|&v| {
-                PerArch::from_fn(|a| {
-                    if let Some((at, inputs)) = learned
-                        && v == at
-                    {
-                        let (r, u_ff) = &inputs[a];
-                        let n = r.len();
-                        let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
-                        truth.sim.simulate(r, u_ff, &mut u, &mut y);
-                        return Judged {
-                            at_samples: settle_time(&y, d, self.study.band()),
-                            between: on_grid(&u),
-                        };
-                    }
-                    let t = self.study.trajectory(v, self.study.sweep_of());
-                    let s =
-                        crate::seek::run(design, &truth.sim, a, &t, self.study.band(), &horizon);
-                    Judged {
-                        at_samples: s.settle,
-                        between: on_grid(&s.signals.u),
-                    }
-                })
-            })
+        let pi: Vec<Judged> = self
+            .sweep_arch(truth, design, Arch::Pi, learned, grid)
+            .collect();
+        let cli = self.sweep_arch(truth, design, Arch::Cli, learned, grid);
+        pi.into_iter()
+            .zip(cli)
+            .map(|(p, c)| PerArch::new(p, c))
             .collect()
+    }
+
+    /// One architecture's sweep on the true plant, one value at a time (a caller that
+    /// has its answer stops it there).
+    fn sweep_arch<'s>(
+        &'s self,
+        truth: &'s CaseLoop,
+        design: &'s Design,
+        arch: Arch,
+        learned: Option<(f64, &'s PerArch<Inputs>)>,
+        grid: Option<&'s crate::lti::Intersample>,
+    ) -> impl Iterator<Item = Judged> + 's {
+        let horizon = self.study.horizon(truth, self.study.longest_trajectory());
+        // At the samples, a design's whole sweep at once through the study's own
+        // convolution scans (the settle times of the seeks simulated one by one).
+        let mut swept = match (grid, learned) {
+            (None, None) => self.sweep_at_samples(truth, design, &horizon, arch),
+            _ => None,
+        }
+        .map(Vec::into_iter);
+        let (d, half) = (self.study.distance(), self.study.band_width());
+        let on_grid = move |u: &[f64]| {
+            grid.and_then(|g| settle_on_grid(&g.output(u), g.per_sample(), d, half))
+        };
+        self.study.sweep_values().iter().map(move |&v| {
+            if let Some(at_samples) = swept.as_mut().and_then(Iterator::next) {
+                return Judged {
+                    at_samples,
+                    between: None,
+                };
+            }
+            if let Some((at, inputs)) = learned
+                && v == at
+            {
+                let (r, u_ff) = &inputs[arch];
+                let n = r.len();
+                let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
+                truth.sim.simulate(r, u_ff, &mut u, &mut y);
+                return Judged {
+                    at_samples: settle_time(&y, d, self.study.band()),
+                    between: on_grid(&u),
+                };
+            }
+            let t = self.study.trajectory(v, self.study.sweep_of());
+            let s = crate::seek::run(design, &truth.sim, arch, &t, self.study.band(), &horizon);
+            Judged {
+                at_samples: s.settle,
+                between: on_grid(&s.signals.u),
+            }
+        })
+    }
+
+    /// `design`'s settle times on the true plant at every sweep value, from the study's
+    /// sweep with that design (`None` where the loop is not stable or the design is
+    /// not the study's kind; the caller then simulates each seek).
+    fn sweep_at_samples(
+        &self,
+        truth: &CaseLoop,
+        design: &Design,
+        horizon: &crate::seek::Horizon,
+        arch: Arch,
+    ) -> Option<Vec<SettleTime>> {
+        if !truth.is_stable() {
+            return None;
+        }
+        let study = self.study.with_design(design.clone()).ok()?;
+        let taps: Vec<Taps> = study.trajectories().iter().map(Taps::of).collect();
+        let inputs = study.step_inputs(horizon.samples);
+        let mut ws = Workspace::default();
+        let mut both = study.sweep_both_with(truth, &taps, horizon, &inputs, &mut ws);
+        // The scans' work counts toward the run's estimate (its simulations twice:
+        // they are metered as they run, too).
+        crate::seek::closed_loop::meter_work(ws.work());
+        Some(std::mem::take(&mut both[arch]))
     }
 
     /// Seeks to the oracle, and the generalization table.
@@ -98,15 +149,16 @@ impl Adaptation<'_> {
         value: f64,
         result: &mut AdaptResult,
     ) {
-        // Within one sample at every sweep value, judged at the samples.
+        // Within one sample at every sweep value, judged at the samples (an iterator
+        // of the one side stops at the first value that is not).
+        let close = |x: &Judged, y: &Judged| match (x.at_samples.samples(), y.at_samples.samples())
+        {
+            (Some(p), Some(q)) => p.abs_diff(q) <= 1,
+            (None, None) => true,
+            _ => false,
+        };
         let within = |a: &[PerArch<Judged>], b: &[PerArch<Judged>], arch: Arch| {
-            a.iter().zip(b).all(|(x, y)| {
-                match (x[arch].at_samples.samples(), y[arch].at_samples.samples()) {
-                    (Some(p), Some(q)) => p.abs_diff(q) <= 1,
-                    (None, None) => true,
-                    _ => false,
-                }
-            })
+            a.iter().zip(b).all(|(x, y)| close(&x[arch], &y[arch]))
         };
         let grid = bench.grid.as_ref();
         let truth = &bench.truth;
@@ -124,12 +176,16 @@ impl Adaptation<'_> {
                 result.seeks_to_oracle[a] = Some(0);
             } else {
                 for (k, theta) in run.after.iter().enumerate() {
+                    // An estimate the same as the one before it has the same sweep.
+                    if k > 0 && run.after[k - 1] == *theta {
+                        continue;
+                    }
                     let Some(d) = design_of(theta) else { continue };
-                    if within(
-                        &self.sweep_on_truth(truth, &d, None, None),
-                        &oracle_sweep,
-                        a,
-                    ) {
+                    if self
+                        .sweep_arch(truth, &d, a, None, None)
+                        .zip(&oracle_sweep)
+                        .all(|(x, y)| close(&x, &y[a]))
+                    {
                         result.seeks_to_oracle[a] = Some(k + 1);
                         break;
                     }
@@ -138,9 +194,9 @@ impl Adaptation<'_> {
             if let Some(d) = design_of(&run.kept) {
                 for (row, s) in model_sweep
                     .iter_mut()
-                    .zip(self.sweep_on_truth(truth, &d, None, grid))
+                    .zip(self.sweep_arch(truth, &d, a, None, grid))
                 {
-                    row[a] = s[a];
+                    row[a] = s;
                 }
             }
         }
@@ -178,5 +234,67 @@ impl Adaptation<'_> {
                 }),
             })
             .collect();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{
+        adapt::{AdaptOptions, Learner},
+        preset::{self, BUILTIN},
+    };
+
+    /// The sweep at the samples through the study's convolution scans gives, at every
+    /// sweep value and for both architectures, the settle time of the seek simulated one
+    /// by one over the same horizon: for the nominal design and for each member's own
+    /// (the oracle's), on 40 members of the disk drive's population and on its cases.
+    #[test]
+    fn the_sweep_at_the_samples_is_the_seeks_simulated_one_by_one() {
+        let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
+        let study = preset::load_str(text).unwrap();
+        let ctx = Adaptation::new(&study).unwrap();
+        let opts = AdaptOptions {
+            seeks: 1,
+            noise: 0.0,
+            seed: 1,
+            learners: vec![Learner::Model],
+            value: 1.0,
+            keep_signals: false,
+        };
+        let pop = study.population().unwrap();
+        let mut plants: Vec<_> = (0..40)
+            .map(|i| pop.member(i, study.family(), study.fs()).plant.unwrap())
+            .collect();
+        plants.extend(study.cases().iter().map(|c| c.plant.clone()));
+        let mut compared = 0;
+        for plant in &plants {
+            let (bench, _) = ctx.bench(plant, None, &opts).unwrap();
+            let own = study.design_for(plant).unwrap();
+            let horizon = study.horizon(&bench.truth, study.longest_trajectory());
+            for design in [study.design(), &own] {
+                for arch in Arch::ALL {
+                    let Some(fast) = ctx.sweep_at_samples(&bench.truth, design, &horizon, arch)
+                    else {
+                        assert!(!bench.truth.is_stable());
+                        continue;
+                    };
+                    for (&v, got) in study.sweep_values().iter().zip(&fast) {
+                        let t = study.trajectory(v, study.sweep_of());
+                        let s = crate::seek::run(
+                            design,
+                            &bench.truth.sim,
+                            arch,
+                            &t,
+                            study.band(),
+                            &horizon,
+                        );
+                        assert_eq!(*got, s.settle, "{arch:?} at td {v}");
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert!(compared > 40 * 2 * 2 * 20, "{compared} seeks compared");
     }
 }

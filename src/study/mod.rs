@@ -272,6 +272,21 @@ impl Study {
         Study::new(parts)
     }
 
+    /// The same bench with another design of its method and compensator (one
+    /// [`Study::design_for`] built on another nominal plant): its sweeps judge that
+    /// design's seeks.
+    pub fn with_design(&self, design: Design) -> Result<Study> {
+        if design.compensator() != self.design().compensator() {
+            return Err(Error::Invalid {
+                what: "the design".into(),
+                why: "its compensator is not the bench's".into(),
+            });
+        }
+        let mut parts = self.parts.clone();
+        parts.design = design;
+        Study::new(parts)
+    }
+
     /// The same bench with another trajectory profile (validated again: the sweep's
     /// durations change).
     pub fn with_profile(&self, profile: Profile) -> Result<Study> {
