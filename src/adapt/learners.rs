@@ -557,4 +557,78 @@ mod tests {
             "members of both kinds among the first 400"
         );
     }
+
+    /// The guard's last line, the rollback: a doctored estimator answers, after every
+    /// seek, a plant 1 Hz off the truth, close enough that the model class explains the
+    /// seeks and that on its own plant its design settles sooner, so the learner tries
+    /// it. Where that seek measures (on the noisy position, all the drive can see) later
+    /// than the design it replaced by more than [`MEASURED_SLACK`], the trial is rolled
+    /// back with a note, the design in use before it is used again, and the estimate is
+    /// not tried again.
+    #[test]
+    fn a_tried_design_that_measures_slower_is_rolled_back_and_not_tried_again() {
+        let study = disk_drive();
+        let ctx = Adaptation::new(&study).unwrap();
+        let pop = study.population().unwrap();
+        let opts = AdaptOptions {
+            seeks: 4,
+            noise: 0.001,
+            seed: 1,
+            learners: vec![Learner::Model],
+            value: 1.0,
+            keep_signals: false,
+        };
+        let nominal = ctx.set.nominal();
+        let mut rolled = 0;
+        for i in 0..40 {
+            let m = pop.member(i, study.family(), study.fs());
+            let truth = ctx.values_of(&m.params).unwrap();
+            let (bench, _) = ctx.bench(&m.plant.unwrap(), None, &opts).unwrap();
+            for arch in Arch::ALL {
+                let (r, u_ff) = bench.inputs(study.design(), arch);
+                let oracle: Vec<Judged> = (0..opts.seeks)
+                    .map(|k| bench.judged(&bench.run(k, &r, &u_ff)))
+                    .collect();
+                let bad = vec![truth[0] - 1.0];
+                let mut doctored = |_: &[Record], _: &[f64]| bad.clone();
+                let run =
+                    model_run_with(&bench, &ctx.set, arch, opts.seeks, &oracle, &mut doctored);
+                let notes: Vec<Option<&str>> =
+                    run.seeks.iter().map(|s| s.note.as_deref()).collect();
+                let Some(k) = notes
+                    .iter()
+                    .position(|n| n.is_some_and(|n| n.contains("rolled back")))
+                else {
+                    continue;
+                };
+                rolled += 1;
+                let at = format!("member {i} {arch:?}: {notes:?}");
+                // The trial is the seek after the first, designed from the estimate.
+                assert_eq!(k, 1, "{at}");
+                assert_eq!(run.seeks[k].params, bad, "{at}");
+                let note = notes[k].unwrap();
+                let measured = |word: &str| -> usize {
+                    let before = &note[..note.find(word).unwrap()];
+                    before.split_whitespace().last().unwrap().parse().unwrap()
+                };
+                assert!(
+                    measured(" samples against") > measured(" for the design") + MEASURED_SLACK,
+                    "{at}"
+                );
+                // Then the design in use before it, and the estimate never again.
+                // (`oracle` here is the nominal design's seek on each seek's noise.)
+                for (j, s) in run.seeks.iter().enumerate().skip(k + 1) {
+                    assert_eq!(s.params, nominal, "{at}");
+                    assert!(s.note.is_none(), "{at}");
+                    assert_eq!(
+                        s.ta, oracle[j].at_samples,
+                        "{at}: the nominal design's seek"
+                    );
+                }
+                assert_eq!(run.seeks[0].ta, oracle[0].at_samples, "{at}");
+                assert_eq!(run.kept, nominal, "{at}");
+            }
+        }
+        assert!(rolled > 0, "a rollback among the first 40 members");
+    }
 }
