@@ -451,8 +451,10 @@ fn run_batch(cli: &Cli) -> ExitCode {
         },
     };
     let stdout = std::io::stdout();
-    let stderr = std::io::stderr();
-    match batch::run(&opts, &mut stdout.lock(), &mut stderr.lock()) {
+    // stderr is not held locked for the run: a long population's progress bar draws on
+    // it from its own thread (held, that thread waited forever for it, and the run's end
+    // for that thread).
+    match batch::run(&opts, &mut stdout.lock(), &mut std::io::stderr()) {
         // A closed pipe (`seekbench --batch | head`) is not an error; a golden verdict
         // was decided before any output and is returned as it is.
         Ok(Outcome::Ok) | Err(BatchError::BrokenPipe) => ExitCode::SUCCESS,

@@ -662,3 +662,73 @@ fn the_population_adaptation_is_judged_between_the_samples_member_by_member() {
         .reduce(f64::max);
     assert_eq!(row.worst, worst);
 }
+
+/// `--adapt population` lists every member seek by seek, in JSON and CSV, with the fields
+/// of a case's run; each member's rows are the rows `--adapt member:I` prints for it (the
+/// same true plant and the same noise), and its JSON entry that run's.
+#[test]
+fn the_population_adaptation_lists_every_member_as_a_case_run() {
+    let args = |target: &str, format: &str| {
+        [
+            "--batch",
+            "disk-drive",
+            "--adapt",
+            target,
+            "--seeks",
+            "3",
+            "--noise",
+            "0.001",
+            "--members",
+            "6",
+            "--format",
+            format,
+        ]
+        .map(str::to_string)
+    };
+    let run = |a: &[String]| {
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = seekbench(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let csv = run(&args("population", "csv"));
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert_eq!(
+        header,
+        "preset,target,noise,seed,learner,arch,seek,ta_samples,oracle_samples,fixed_samples,params"
+    );
+    let rows: Vec<&str> = lines.collect();
+    // 6 members × 2 learners × 2 architectures × 3 seeks.
+    assert_eq!(rows.len(), 6 * 2 * 2 * 3);
+    let json: serde_json::Value = serde_json::from_str(&run(&args("population", "json"))).unwrap();
+    let members = json["members"].as_array().unwrap();
+    assert_eq!(members.len(), 6);
+    for i in [0usize, 3, 5] {
+        let target = format!("member:{i}");
+        let own = run(&args(&target, "csv"));
+        let mine: Vec<&str> = rows
+            .iter()
+            .copied()
+            .filter(|r| r.split(',').nth(1) == Some(target.as_str()))
+            .collect();
+        assert_eq!(mine, own.lines().skip(1).collect::<Vec<_>>(), "{target}");
+        // The JSON entry: the case run's fields and values (its generalization table is
+        // the population's report, not repeated per member).
+        let case: serde_json::Value = serde_json::from_str(&run(&args(&target, "json"))).unwrap();
+        let case = &case["runs"][0];
+        let m = &members[i];
+        assert_eq!(m["member"], i);
+        for field in [
+            "noise",
+            "names",
+            "nominal",
+            "truth",
+            "fixed_ta_samples",
+            "runs",
+        ] {
+            assert_eq!(m[field], case[field], "{target}: {field}");
+        }
+        assert!(m.get("generalization").is_none());
+    }
+}

@@ -341,3 +341,36 @@ fn a_bench_without_a_loop_opens_on_its_final_state_seeks() {
     t.keys(&["q"]);
     t.assert_restored("0");
 }
+
+/// A long batch run in a terminal draws its progress bar on stderr from the bar's own
+/// thread, and ends: the bar moves, and the run's exit and output follow. (The batch
+/// used to hold stderr locked for the whole run, so the bar's thread waited for it
+/// forever at its first draw and the run, joining that thread, never ended.)
+#[test]
+fn a_long_batch_run_shows_its_progress_and_ends() {
+    if !tmux_here() {
+        return;
+    }
+    for (tag, args) in [
+        (
+            "adapt",
+            "--batch disk-drive --adapt population --members 400 --seeks 10 --noise 0.001",
+        ),
+        (
+            "population",
+            "--batch disk-drive --population --members 600000",
+        ),
+    ] {
+        let t = Tmux::new(&format!("bar-{tag}"));
+        t.start(&format!("{args} > /dev/null"));
+        let p = t.wait_until("the bar past its start", |p| {
+            p.contains("members, ") && !p.contains(" 0/") || p.contains("EXIT=")
+        });
+        assert!(
+            p.contains("members, ") || p.contains("EXIT=0"),
+            "{tag}: no bar; pane:\n{p}"
+        );
+        let p = t.wait_until("the run's end", |p| p.contains("EXIT="));
+        assert!(p.contains("EXIT=0"), "{tag}: pane:\n{p}");
+    }
+}

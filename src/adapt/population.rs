@@ -31,6 +31,9 @@ pub struct MemberGaps {
     /// on the member's continuous head, or why it is judged at the samples only; `None`
     /// at the samples.
     pub between: Option<Result<GapsBetween, String>>,
+    /// The member's run seek by seek, as a case's (its generalization table left out:
+    /// the gaps above hold what the population reports of it); `None` when skipped.
+    pub run: Option<Box<AdaptResult>>,
 }
 
 /// A member's gaps to the oracle on the grid between the samples, samples (in steps of
@@ -195,6 +198,16 @@ impl Adaptation<'_> {
     /// Adaptation on members `0..count` of the population, each from the nominal (judged
     /// between the samples too where the bench asks for it).
     pub fn population(&self, count: usize, opts: &AdaptOptions) -> Vec<MemberGaps> {
+        self.population_with(count, opts, &crate::population::Progress::default())
+    }
+
+    /// [`Adaptation::population`], each member counted on `progress` as it finishes.
+    pub fn population_with(
+        &self,
+        count: usize,
+        opts: &AdaptOptions,
+        progress: &crate::population::Progress,
+    ) -> Vec<MemberGaps> {
         let Some(pop) = self.study.population() else {
             return Vec::new();
         };
@@ -211,8 +224,14 @@ impl Adaptation<'_> {
                     let grid = self.member_grid(i, &p);
                     self.run_judged(&p, grid, Some(truth.clone()), &o)
                 });
+                progress.tick();
                 match run {
-                    Ok(r) => gaps(i, truth, &r),
+                    Ok(mut r) => {
+                        let mut g = gaps(i, truth, &r);
+                        r.generalization = Vec::new();
+                        g.run = Some(Box::new(r));
+                        g
+                    }
                     Err(e) => MemberGaps {
                         index: i,
                         truth,
@@ -220,6 +239,7 @@ impl Adaptation<'_> {
                         at_minimum: PerArch::from_fn(|_| [None; 3]),
                         skipped: Some(e.to_string()),
                         between: None,
+                        run: None,
                     },
                 }
             })
@@ -267,6 +287,7 @@ fn gaps(index: usize, truth: Vec<f64>, r: &AdaptResult) -> MemberGaps {
             super::AdaptBetween::Judged(_) => Ok(gaps_between(r)),
             super::AdaptBetween::AtSamplesOnly(why) => Err(why.clone()),
         }),
+        run: None,
     }
 }
 
@@ -303,5 +324,35 @@ fn gaps_between(r: &AdaptResult) -> GapsBetween {
     GapsBetween {
         at_value,
         at_minimum,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{
+        adapt::{AdaptOptions, Adaptation, Learner},
+        population::Progress,
+        preset::{self, BUILTIN},
+    };
+
+    /// Every member is counted on the progress as it finishes (what the command line's
+    /// bar draws), and the members are the run's without one.
+    #[test]
+    fn the_population_counts_every_member_on_its_progress() {
+        let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
+        let study = preset::load_str(text).unwrap();
+        let ctx = Adaptation::new(&study).unwrap();
+        let opts = AdaptOptions {
+            seeks: 2,
+            noise: 0.001,
+            seed: 1,
+            learners: vec![Learner::Model],
+            value: 1.0,
+            keep_signals: false,
+        };
+        let progress = Progress::default();
+        let counted = ctx.population_with(7, &opts, &progress);
+        assert_eq!(progress.done(), 7);
+        assert_eq!(counted, ctx.population(7, &opts));
     }
 }

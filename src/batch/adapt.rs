@@ -15,7 +15,7 @@ use crate::{
     error::Short,
     report::{
         self,
-        adapt::{AdaptReport, PopulationAdaptReport},
+        adapt::{AdaptReport, MemberReport, PopulationAdaptReport},
         text::adapt::{noise_table, population_table, seek_table},
     },
     study::Study,
@@ -63,15 +63,6 @@ fn noise_seed(target: &str, seed: u64) -> u64 {
         .map_or(seed, |i| crate::adapt::member_seed(seed, i))
 }
 
-/// `--adapt population --format csv`: refused, with what to use instead.
-fn no_population_csv() -> BatchError {
-    BatchError::Usage(
-        "--adapt population prints a table or JSON (its summary has no rows); use --format \
-         json"
-            .into(),
-    )
-}
-
 /// Run `req` on preset `id` and print it.
 pub fn run(
     id: &str,
@@ -98,7 +89,6 @@ pub fn run(
         keep_signals: false,
     };
     let ctx = Adaptation::new(s).map_err(|e| BatchError::core(id, e))?;
-    let learners: Vec<&str> = req.learners.iter().map(|l| l.name()).collect();
     let head = |noise: &str| {
         format!(
             "{} — adaptation on {}: {} seeks at {} {}, noise σ {noise} (seed {}), {}\n",
@@ -112,35 +102,7 @@ pub fn run(
         )
     };
     if req.target == "population" {
-        let pop = s.population().ok_or_else(|| {
-            BatchError::Usage(format!("--adapt population: {id} declares no population"))
-        })?;
-        let count = members.unwrap_or(pop.count);
-        let noise = single_noise(req)?;
-        ctx.population_within(count, &opts(noise), budget)
-            .map_err(|e| BatchError::core(id, e))?;
-        let gaps = ctx.population(count, &opts(noise));
-        let rep = PopulationAdaptReport::new(&gaps, &learners, s.intersample());
-        // The bench asks for the grid, but no member has a continuous model.
-        let at_samples_only = rep
-            .between
-            .as_ref()
-            .is_some_and(|b| b.at_samples_only.len() == rep.members - rep.skipped.len());
-        let text = match format {
-            Format::Json => json(&serde_json::json!({
-                "schema": "seekbench.adapt-population/1",
-                "preset": id, "value": value, "noise": noise, "seeks": req.seeks,
-                "seed": req.seed, "report": rep,
-                "judged_at_samples_only": at_samples_only,
-                "noise_realizations": if noise > 0.0 { count * req.seeks } else { 0 },
-            }))?,
-            Format::Table => {
-                head(&Short(noise).to_string())
-                    + &realizations(noise, count * req.seeks)
-                    + &population_table(&rep)
-            }
-            Format::Csv => return Err(no_population_csv()),
-        };
+        let text = population(id, s, req, &ctx, value, members, budget, format, &head)?;
         return write(out, &text);
     }
     let (plant, truth, grid) = target(id, s, &ctx, &req.target, members)?;
@@ -184,6 +146,62 @@ pub fn run(
         }
     };
     write(out, &text)
+}
+
+/// `--adapt population`: every member's run, with a progress bar where it is long, and
+/// its report as `format` asks (`head` opens the table).
+#[allow(clippy::too_many_arguments)]
+fn population(
+    id: &str,
+    s: &Study,
+    req: &AdaptRequest,
+    ctx: &Adaptation<'_>,
+    value: f64,
+    members: Option<usize>,
+    budget: f64,
+    format: Format,
+    head: &dyn Fn(&str) -> String,
+) -> Result<String, BatchError> {
+    let pop = s.population().ok_or_else(|| {
+        BatchError::Usage(format!("--adapt population: {id} declares no population"))
+    })?;
+    let count = members.unwrap_or(pop.count);
+    let noise = single_noise(req)?;
+    let opts = AdaptOptions {
+        seeks: req.seeks,
+        noise,
+        seed: req.seed,
+        learners: req.learners.clone(),
+        value,
+        keep_signals: false,
+    };
+    let work = ctx
+        .population_within(count, &opts, budget)
+        .map_err(|e| BatchError::core(id, e))?;
+    let label = format!("adaptation on {}", report::printable(s.name()));
+    let gaps = super::progress::with_bar(count, work, &label, |p| {
+        ctx.population_with(count, &opts, p)
+    });
+    let learners: Vec<&str> = req.learners.iter().map(|l| l.name()).collect();
+    let rep = PopulationAdaptReport::new(&gaps, &learners, s.intersample());
+    Ok(match format {
+        Format::Json => json(&serde_json::json!({
+            "schema": "seekbench.adapt-population/1",
+            "preset": id, "value": value, "noise": noise, "seeks": req.seeks,
+            "seed": req.seed, "report": rep,
+            "judged_at_samples_only": rep.judged_at_samples_only(),
+            "noise_realizations": if noise > 0.0 { count * req.seeks } else { 0 },
+            "members": MemberReport::all(&gaps, noise),
+        }))?,
+        Format::Table => {
+            head(&Short(noise).to_string())
+                + &realizations(noise, count * req.seeks)
+                + &population_table(&rep)
+        }
+        Format::Csv => {
+            report::csv::adapt_population_string(id, req.seed, &MemberReport::all(&gaps, noise))
+        }
+    })
 }
 
 /// Write `text` with no trailing blanks on its lines.

@@ -15,6 +15,7 @@ pub mod design;
 pub mod feedforward;
 pub mod golden;
 pub mod loops;
+mod progress;
 pub mod shard;
 pub mod sources;
 pub mod sweeps;

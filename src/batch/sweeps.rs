@@ -127,58 +127,18 @@ fn population(
 
 /// Run the population with a progress bar on stderr when it is a terminal and the run
 /// long enough to want one (only the command line draws bars).
-#[cfg(feature = "cli")]
 fn run_population(
     s: &Study,
     pop: &crate::family::Population,
     count: usize,
     index: usize,
 ) -> Result<crate::population::PopulationResult, BatchError> {
-    use std::io::IsTerminal;
-    use std::sync::atomic::{AtomicBool, Ordering};
-    /// Work above which a run shows its progress (about a second on two cores).
-    const PROGRESS_WORK: f64 = 4e9;
     let run = PopulationRun::new(s, pop);
-    if !std::io::stderr().is_terminal() || run.work(count) <= PROGRESS_WORK {
-        return Ok(run.run(count, index));
-    }
-    let progress = crate::population::Progress::default();
-    let finished = AtomicBool::new(false);
-    let bar = indicatif::ProgressBar::new(count as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{msg} [{bar:40}] {pos}/{len} members, {elapsed} (about {eta} left)",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar.set_message(format!("population of {}", report::printable(s.name())));
-    let result = std::thread::scope(|scope| {
-        scope.spawn(|| {
-            while !finished.load(Ordering::Relaxed) {
-                bar.set_position(progress.done() as u64);
-                std::thread::sleep(std::time::Duration::from_millis(100));
-            }
-        });
-        let r = run.run_with(count, index, &progress);
-        finished.store(true, Ordering::Relaxed);
-        r
-    });
-    bar.finish_and_clear();
-    result.ok_or_else(|| BatchError::Usage("the population run was cancelled".into()))
-}
-
-/// Run the population (without the command line there is no progress bar to draw).
-#[cfg(not(feature = "cli"))]
-#[expect(
-    clippy::unnecessary_wraps,
-    reason = "the signature of the command line's version, which can be cancelled"
-)]
-fn run_population(
-    s: &Study,
-    pop: &crate::family::Population,
-    count: usize,
-    index: usize,
-) -> Result<crate::population::PopulationResult, BatchError> {
-    Ok(PopulationRun::new(s, pop).run(count, index))
+    let label = format!("population of {}", report::printable(s.name()));
+    super::progress::with_bar(count, run.work(count), &label, |p| {
+        run.run_with(count, index, p)
+    })
+    .ok_or_else(|| BatchError::Usage("the population run was cancelled".into()))
 }
 
 /// Sweep every study, with its population when it declares one, and the step metrics

@@ -30,7 +30,9 @@ pub struct AdaptReport {
     /// Model learner: seeks until its design is within one sample of the oracle at every
     /// sweep value (no noise); `null`: not within the run.
     pub seeks_to_oracle: PerArch<Option<usize>>,
-    /// After learning, every sweep value (no noise).
+    /// After learning, every sweep value (no noise); absent for a population's member
+    /// (its gaps are the population's report).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub generalization: Vec<GeneralizationReport>,
     /// Grid points per sample where the seeks are judged between the samples too
     /// (absent: at the samples).
@@ -115,6 +117,34 @@ fn samples(v: &[SettleTime]) -> Vec<Option<usize>> {
 
 fn per(p: &PerArch<SettleTime>) -> PerArch<Option<usize>> {
     p.map(SettleTime::samples)
+}
+
+/// One member of `--adapt population`, seek by seek, with the fields of a case's run
+/// (`--adapt member:I` runs the same member on the same noise, and prints the same).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MemberReport {
+    /// The member's index.
+    pub member: usize,
+    /// Why it was not run, if it was not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skipped: Option<String>,
+    /// Its run.
+    #[serde(flatten)]
+    pub run: Option<AdaptReport>,
+}
+
+impl MemberReport {
+    /// Every member's report, in member order.
+    pub fn all(members: &[MemberGaps], noise: f64) -> Vec<MemberReport> {
+        members
+            .iter()
+            .map(|m| MemberReport {
+                member: m.index,
+                skipped: m.skipped.clone(),
+                run: m.run.as_deref().map(|r| AdaptReport::new(r, noise)),
+            })
+            .collect()
+    }
 }
 
 impl AdaptReport {
@@ -273,6 +303,14 @@ fn gap_rows<'g, G, T: Copy + PartialOrd + From<i8> + 'g>(
 }
 
 impl PopulationAdaptReport {
+    /// The bench asks for the judge between the samples, but no member it ran has a
+    /// continuous model.
+    pub fn judged_at_samples_only(&self) -> bool {
+        self.between
+            .as_ref()
+            .is_some_and(|b| b.at_samples_only.len() == self.members - self.skipped.len())
+    }
+
     /// The report of members' gaps; `learners` says which columns ran; `per_sample` the
     /// bench's grid points per sample (above 1, the members' gaps between the samples
     /// are reported too).

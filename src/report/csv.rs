@@ -288,6 +288,21 @@ pub fn design_string(reports: &[super::design::DesignReport]) -> String {
     String::from_utf8_lossy(&v).into_owned()
 }
 
+/// The columns of an adaptation's rows ([`adapt_string`], [`adapt_population_string`]).
+const ADAPT_HEADER: [&str; 11] = [
+    "preset",
+    "target",
+    "noise",
+    "seed",
+    "learner",
+    "arch",
+    "seek",
+    "ta_samples",
+    "oracle_samples",
+    "fixed_samples",
+    "params",
+];
+
 /// Adaptation runs, one row per (noise level, realization, learner, architecture, seek):
 /// the settle times of the seek, the oracle's and the fixed design's (empty: not
 /// settled), and the estimate the seek was designed from (`name=value;…`).
@@ -298,55 +313,74 @@ pub fn adapt_string(
 ) -> String {
     let mut v = Vec::new();
     let mut w = writer(&mut v);
-    let samples = |x: Option<usize>| opt(x, |k| k.to_string());
-    let _ = w.write_record([
-        "preset",
-        "target",
-        "noise",
-        "seed",
-        "learner",
-        "arch",
-        "seek",
-        "ta_samples",
-        "oracle_samples",
-        "fixed_samples",
-        "params",
-    ]);
+    let _ = w.write_record(ADAPT_HEADER);
     for (seed, r) in reports {
-        for run in &r.runs {
-            let fixed = if run.arch == "pi" {
-                &r.fixed_ta_samples.pi
-            } else {
-                &r.fixed_ta_samples.cli
-            };
-            for k in 0..run.ta_samples.len() {
-                let params = run.params.get(k).map_or(String::new(), |p| {
-                    r.names
-                        .iter()
-                        .zip(p)
-                        .map(|(n, v)| format!("{n}={}", super::num(*v)))
-                        .collect::<Vec<_>>()
-                        .join(";")
-                });
-                let _ = w.write_record([
-                    id.to_string(),
-                    target.to_string(),
-                    super::num(r.noise),
-                    seed.to_string(),
-                    run.learner.clone(),
-                    run.arch.clone(),
-                    (k + 1).to_string(),
-                    samples(run.ta_samples[k]),
-                    samples(run.oracle_samples[k]),
-                    samples(fixed.get(k).copied().flatten()),
-                    params,
-                ]);
-            }
+        adapt_rows(&mut w, id, target, *seed, r);
+    }
+    let _ = w.flush();
+    drop(w);
+    String::from_utf8_lossy(&v).into_owned()
+}
+
+/// `--adapt population`: every member's rows as [`adapt_string`] writes a case's, the
+/// target `member:I` (the rows `--adapt member:I` prints); a member not run has none.
+pub fn adapt_population_string(
+    id: &str,
+    seed: u64,
+    members: &[super::adapt::MemberReport],
+) -> String {
+    let mut v = Vec::new();
+    let mut w = writer(&mut v);
+    let _ = w.write_record(ADAPT_HEADER);
+    for m in members {
+        if let Some(r) = &m.run {
+            adapt_rows(&mut w, id, &format!("member:{}", m.member), seed, r);
         }
     }
     let _ = w.flush();
     drop(w);
     String::from_utf8_lossy(&v).into_owned()
+}
+
+/// One run's rows: per learner, architecture and seek.
+fn adapt_rows<W: Write>(
+    w: &mut csv::Writer<W>,
+    id: &str,
+    target: &str,
+    seed: u64,
+    r: &super::adapt::AdaptReport,
+) {
+    let samples = |x: Option<usize>| opt(x, |k| k.to_string());
+    for run in &r.runs {
+        let fixed = if run.arch == "pi" {
+            &r.fixed_ta_samples.pi
+        } else {
+            &r.fixed_ta_samples.cli
+        };
+        for k in 0..run.ta_samples.len() {
+            let params = run.params.get(k).map_or(String::new(), |p| {
+                r.names
+                    .iter()
+                    .zip(p)
+                    .map(|(n, v)| format!("{n}={}", super::num(*v)))
+                    .collect::<Vec<_>>()
+                    .join(";")
+            });
+            let _ = w.write_record([
+                id.to_string(),
+                target.to_string(),
+                super::num(r.noise),
+                seed.to_string(),
+                run.learner.clone(),
+                run.arch.clone(),
+                (k + 1).to_string(),
+                samples(run.ta_samples[k]),
+                samples(run.oracle_samples[k]),
+                samples(fixed.get(k).copied().flatten()),
+                params,
+            ]);
+        }
+    }
 }
 
 /// Final-state-control seeks, one row per (preset, method, N): seek times in samples
