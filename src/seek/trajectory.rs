@@ -54,6 +54,38 @@ impl Profile {
         }
     }
 
+    /// The name and shorter forms of it, longest first, for a column too narrow for the
+    /// name: without the shaper's damping (`bang-bang * ZV 5000 Hz`), then abbreviated
+    /// (`bb*ZV 5k`). Every form keeps what tells a design space's profiles apart: the
+    /// shape's parameter, the shaper's kind and frequency.
+    pub fn names(&self) -> [String; 3] {
+        let short_shape = match self.shape {
+            Shape::BangBang => "bb".to_string(),
+            Shape::SCurve { jerk_fraction } => {
+                format!("sc {}", crate::error::Short(jerk_fraction))
+            }
+            Shape::MinimumJerk => "min-jerk".to_string(),
+            Shape::Cycloid => "cycloid".to_string(),
+        };
+        match &self.shaper {
+            Some(s) => [
+                self.name(),
+                format!(
+                    "{} * {} {} Hz",
+                    self.shape.name(),
+                    s.kind().name(),
+                    crate::error::Short(s.hz())
+                ),
+                format!(
+                    "{short_shape}*{} {}k",
+                    s.kind().name(),
+                    crate::error::Short(s.hz() / 1000.0)
+                ),
+            ],
+            None => [self.name(), self.name(), short_shape],
+        }
+    }
+
     /// The family a design varies the parameter of: the shape's family, and the shaper's
     /// kind (`s-curve`, `bang-bang * ZV`).
     pub fn family(&self) -> String {
@@ -234,6 +266,42 @@ mod tests {
     use super::*;
     use crate::seek::shaper::ShaperKind;
     use approx::assert_relative_eq;
+
+    /// Each shorter name is no longer than the one before it, the first is the name, and
+    /// the shortest still tells apart the profiles of a design space: shapes, their
+    /// parameter, shaper kinds and frequencies.
+    #[test]
+    fn shorter_names_keep_the_profiles_apart() {
+        let mut profiles = vec![
+            Profile::new(Shape::BangBang),
+            Profile::new(Shape::MinimumJerk),
+            Profile::new(Shape::Cycloid),
+            Profile::new(Shape::SCurve { jerk_fraction: 0.5 }),
+            Profile::new(Shape::SCurve {
+                jerk_fraction: 0.25,
+            }),
+        ];
+        for kind in [ShaperKind::Zv, ShaperKind::Zvd, ShaperKind::Ei] {
+            for hz in [4500.0, 5000.0] {
+                let s = InputShaper::new(kind, hz, 0.1, 30_000.0).unwrap();
+                profiles.push(Profile::shaped(Shape::BangBang, s));
+            }
+        }
+        let mut shortest = std::collections::HashSet::new();
+        for p in &profiles {
+            let n = p.names();
+            assert_eq!(n[0], p.name());
+            assert!(
+                n.windows(2)
+                    .all(|w| w[1].chars().count() <= w[0].chars().count())
+            );
+            assert!(shortest.insert(n[2].clone()), "{} is not unique", n[2]);
+            assert!(n[2].chars().count() <= 11, "{}", n[2]);
+        }
+        let zv = &profiles[5].names();
+        assert_eq!(zv[1], "bang-bang * ZV 4500 Hz");
+        assert_eq!(zv[2], "bb*ZV 4.5k");
+    }
 
     #[test]
     fn sampled_trajectory() {

@@ -39,7 +39,8 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         return;
     };
     let unit = r.study.time_unit();
-    let mut lines = table(ctx, r, d, unit);
+    // The table's inner width (the panel's borders off).
+    let mut lines = table(ctx, r, d, unit, usize::from(area.width.saturating_sub(2)));
     let rows = (lines.len() as u16 + 2).min(area.height / 2);
     let [plot, list] = Layout::vertical([Constraint::Min(0), Constraint::Length(rows)]).areas(area);
     // What does not fit is counted on the last row, with where to see it.
@@ -171,7 +172,15 @@ fn pareto(ctx: &Ctx<'_>, d: &RobustDesign, unit: f64, area: Rect, buf: &mut Buff
 
 /// The optimum and bang-bang of each architecture on view, then the best of each other
 /// family.
-fn table(ctx: &Ctx<'_>, r: &Results, d: &RobustDesign, unit: f64) -> Vec<Line<'static>> {
+/// The profile column gets what is left of `width` after the others; a name too long
+/// for it is given in a shorter form ([`crate::seek::Profile::names`]).
+fn table(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    d: &RobustDesign,
+    unit: f64,
+    width: usize,
+) -> Vec<Line<'static>> {
     let th = ctx.theme;
     let of = r.study.sweep_of().key();
     let mut lines = vec![Line::from(Span::styled(
@@ -200,15 +209,21 @@ fn table(ctx: &Ctx<'_>, r: &Results, d: &RobustDesign, unit: f64) -> Vec<Line<'s
                 None => "not settled".into(),
             };
             let limit = if p.within_limit { "" } else { " over limit" };
+            let columns = format!(
+                "{label:<10}{:<6}{obj:<11}{:<9}",
+                trim_float(p.value),
+                super::sig_trim(p.peak_u)
+            );
+            let room = width.saturating_sub(4 + columns.chars().count() + limit.len());
+            let names = p.profile.names();
+            let name = names
+                .iter()
+                .find(|n| n.chars().count() <= room)
+                .unwrap_or(&names[2]);
             Line::from(vec![
                 Span::styled(format!("{:<4}", arch.name()), style),
                 Span::styled(
-                    format!(
-                        "{label:<10}{:<6}{obj:<11}{:<9}{}{limit}",
-                        trim_float(p.value),
-                        super::sig_trim(p.peak_u),
-                        crate::report::printable(&p.profile.name()),
-                    ),
+                    format!("{columns}{}{limit}", crate::report::printable(name)),
                     th.text(),
                 ),
             ])
