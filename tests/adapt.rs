@@ -732,3 +732,17 @@ fn the_population_adaptation_lists_every_member_as_a_case_run() {
         assert!(m.get("generalization").is_none());
     }
 }
+
+/// The NSS benchmark's population is a table of measured variants: seeks that learn are
+/// refused with that reason (not as if its draws were resonances or delays).
+#[test]
+fn a_variant_table_has_no_parameter_to_learn_and_says_so() {
+    let o = seekbench(&["--batch", "nss-hdd@10", "--adapt", "member:5"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("the population is a table of 54 variants, not draws of a mode or gain")
+            && err.contains("adapt: (params:"),
+        "{err}"
+    );
+}

@@ -124,7 +124,7 @@ fn key_7_shows_seeks_that_learn_on_the_selected_case() {
     assert_eq!(a.adapt_seek, last - 3);
     let screen = text(&a, 150, 40);
     assert!(
-        screen.contains(&format!("seek {} of", last - 2)),
+        screen.contains(&format!("seek {}/{}", last - 2, last + 1)),
         "{screen}"
     );
     insta::assert_snapshot!("adapt_screen_low_frequency_error", screen);

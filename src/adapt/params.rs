@@ -41,6 +41,20 @@ pub struct ParamSet {
 impl ParamSet {
     /// The parameters `pop` draws around `family` at sample rate `fs`.
     pub fn of(pop: &Population, family: &Family, fs: f64) -> Result<Self> {
+        if let Some(v) = &pop.variants
+            && pop.draws.is_empty()
+        {
+            return Err(Error::Invalid {
+                what: "adaptation".into(),
+                why: format!(
+                    "the population is a table of {} variants, not draws of a mode or gain \
+                     parameter, so there is no parameter for the model learner to estimate; \
+                     an adapt: block names one (adapt: (params: [ModeHz(mode: …, hz: \
+                     Uniform(lo: …, hi: …))]))",
+                    v.count()
+                ),
+            });
+        }
         let family = pop.base.clone().unwrap_or_else(|| family.clone());
         Self::from_draws(&pop.draws, family, fs)
     }

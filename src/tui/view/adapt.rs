@@ -9,7 +9,7 @@
 //! | 20|*                                                                     |
 //! | 10| ******* . . .                                                        |
 //! +- y at seek 3 ------------------------------------------------------------+
-//! +- seek 3 of 10, noise 0.1 % of the move ---------------------------------+
+//! +- seek 3/10 (<> step), ta in samples, noise 0.1 % (of the move) ---------+
 //! | PI  model  ta 10 (oracle 10, fixed 20)  estimate mode0.hz 40.000000      |
 //! +--------------------------------------------------------------------------+
 //! ```
@@ -82,13 +82,12 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     position(ctx, r, result, k, mid, buf);
     Paragraph::new(ctx.clip(lines, area.width.saturating_sub(2)))
         .block(ctx.block(format!(
-            "seek {} of {} ({} {}), noise {} % of the move, {}",
+            // Short enough for the panel at 80 columns (the header names the method).
+            "seek {}/{} ({} step), ta in samples, noise {} %",
             k + 1,
             result.runs.first().map_or(0, |x| x.seeks.len()),
             ctx.sym("←→", "<>"),
-            "step",
             trim_float(100.0 * ADAPT_NOISE),
-            r.study.design().method_label()
         )))
         .render(bottom, buf);
 }
