@@ -240,9 +240,9 @@ impl Adaptation<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{
-        adapt::{AdaptOptions, Learner},
-        preset::{self, BUILTIN},
+    use crate::adapt::{
+        Learner,
+        testing::{disk_drive, options},
     };
 
     /// The sweep at the samples through the study's convolution scans gives, at every
@@ -251,17 +251,9 @@ mod tests {
     /// (the oracle's), on 40 members of the disk drive's population and on its cases.
     #[test]
     fn the_sweep_at_the_samples_is_the_seeks_simulated_one_by_one() {
-        let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
-        let study = preset::load_str(text).unwrap();
+        let study = disk_drive();
         let ctx = Adaptation::new(&study).unwrap();
-        let opts = AdaptOptions {
-            seeks: 1,
-            noise: 0.0,
-            seed: 1,
-            learners: vec![Learner::Model],
-            value: 1.0,
-            keep_signals: false,
-        };
+        let opts = options(1, 0.0, vec![Learner::Model]);
         let pop = study.population().unwrap();
         let mut plants: Vec<_> = (0..40)
             .map(|i| pop.member(i, study.family(), study.fs()).plant.unwrap())

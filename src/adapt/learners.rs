@@ -3,191 +3,18 @@
 
 use super::{
     Bench, CONDITION_BOUND, FIT_WINDOW, Judged, Learner, LearnerRun, Ran, SeekOutcome, estimator,
-    ilc, params::ParamSet,
+    guard::{InUse, MEASURED_SLACK, conditioning, consider, near, show},
+    ilc,
+    params::ParamSet,
 };
-use crate::{
-    inverse::{Arch, Design},
-    seek::SettleTime,
-};
+use crate::{inverse::Arch, seek::SettleTime};
 use estimator::Record;
-
-/// The peak of a design's unit-step feedforward inputs.
-fn conditioning(design: &Design, arch: Arch) -> f64 {
-    let n = 200;
-    let yd = vec![1.0; n];
-    let (mut r, mut u_ff) = (vec![0.0; n], vec![0.0; n]);
-    design.feedforward(arch, &yd, &mut r, &mut u_ff, &mut Vec::new());
-    r.iter().chain(&u_ff).fold(0.0_f64, |m, v| m.max(v.abs()))
-}
-
-/// The relative RMS misfit below which a fit explains its records whatever the noise:
-/// an estimate whose loop reproduces the measured seeks to 1e-4 of their size.
-const FIT_FLOOR: f64 = 1e-4;
-
-/// A fit's cost this many times the expected noise floor flags the model class as not
-/// explaining the measurements (at the truth the cost is the floor to within a few
-/// per cent over a few hundred samples).
-const FLOOR_FACTOR: f64 = 3.0;
-
-/// A design's measured settle time may exceed the one it replaces by this many samples
-/// (what the noise on one measured seek can explain) before it is rolled back.
-const MEASURED_SLACK: usize = 1;
-
-/// The design in use: the estimate it came from, and the settle times measured with it
-/// (on the measured position: what the drive can see).
-struct InUse {
-    theta: Vec<f64>,
-    design: Design,
-    measured: Vec<SettleTime>,
-}
-
-impl InUse {
-    /// Its typical measured settle time: the median of its seeks (the upper one of an
-    /// even count), robust to one lucky or unlucky seek; `None` before its first seek.
-    fn typical(&self) -> Option<SettleTime> {
-        let mut m = self.measured.clone();
-        m.sort_unstable();
-        m.get(m.len() / 2).copied()
-    }
-}
-
-/// The settle time `design` would give on the plant of estimate `theta` (no noise), at
-/// the run's trajectory: how the learner compares designs before it tries one.
-fn predicted(
-    bench: &Bench<'_>,
-    set: &ParamSet,
-    theta: &[f64],
-    design: &Design,
-    arch: Arch,
-) -> SettleTime {
-    let Ok(plant) = set.plant(theta) else {
-        return SettleTime::NotSettled;
-    };
-    let comp = bench.study.design().compensator();
-    if crate::study::CaseLoop::new(&plant, comp).map_or(true, |cl| cl.unstable_pole.is_some()) {
-        return SettleTime::NotSettled;
-    }
-    let sim = crate::seek::Loop::new(&plant, comp);
-    let (r, u_ff) = bench.inputs(design, arch);
-    let (mut u, mut y) = (vec![0.0; bench.n], vec![0.0; bench.n]);
-    sim.simulate(&r, &u_ff, &mut u, &mut y);
-    bench.settle(&y)
-}
-
-/// Why the model class does not explain `records` at the fitted `theta`, if it does not:
-/// the fit's cost against the noise floor, `σ²` times the records' samples times the
-/// energy of the sensitivity `S = 1/(1 + P C)` of the fitted plant (at the truth the
-/// residual is `S v`), with [`FIT_FLOOR`] of the records' energy for rounding.
-fn out_of_class(
-    bench: &Bench<'_>,
-    set: &ParamSet,
-    records: &[Record],
-    theta: &[f64],
-) -> Option<String> {
-    let comp = bench.study.design().compensator();
-    let cost = estimator::cost(set, comp, records, theta);
-    let samples: usize = records.iter().map(|r| r.y_m.len()).sum();
-    let energy: f64 = records.iter().flat_map(|r| &r.y_m).map(|v| v * v).sum();
-    let s_energy = set.plant(theta).map_or(f64::INFINITY, |p| {
-        // S's impulse response: v = δ enters as r − v, and the residual is v − T v.
-        let sim = crate::seek::Loop::new(&p, comp);
-        let n = FIT_WINDOW;
-        let mut r = vec![0.0; n];
-        r[0] = -1.0;
-        let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
-        sim.simulate(&r, &vec![0.0; n], &mut u, &mut y);
-        y[0] += 1.0;
-        y.iter().map(|v| v * v).sum()
-    });
-    let floor = bench.sigma * bench.sigma * samples as f64 * s_energy;
-    let allowed = FLOOR_FACTOR * floor + FIT_FLOOR * FIT_FLOOR * energy;
-    (cost.is_nan() || cost > allowed).then(|| {
-        format!(
-            "estimate {theta:?} kept out: the model class does not explain the seeks (fit \
-             residual {:.2e} against {:.2e} that the noise explains); the last good model is used",
-            cost.sqrt(),
-            allowed.sqrt()
-        )
-    })
-}
-
-/// True when `a` is within 1e-3 of each parameter's range of `b`.
-fn near(set: &ParamSet, a: &[f64], b: &[f64]) -> bool {
-    a.iter()
-        .zip(b)
-        .zip(&set.params)
-        .all(|((x, y), p)| (x - y).abs() <= 1e-3 * (p.hi - p.lo).abs())
-}
-
-/// Whether to try a seek designed from the new estimate `theta` (its estimate and
-/// design), or why not (a note): the guard of [`model_run`].
-fn consider(
-    bench: &Bench<'_>,
-    set: &ParamSet,
-    arch: Arch,
-    records: &[Record],
-    theta: &[f64],
-    in_use: &InUse,
-    bound: f64,
-) -> (Option<(Vec<f64>, Design)>, Option<String>) {
-    if let Some(why) = out_of_class(bench, set, records, theta) {
-        return (None, Some(why));
-    }
-    let d = match set.plant(theta).and_then(|p| bench.study.design_for(&p)) {
-        Ok(d) => d,
-        Err(e) => {
-            return (
-                None,
-                Some(format!(
-                    "estimate {theta:?} kept out ({e}); the last good model is used"
-                )),
-            );
-        }
-    };
-    if conditioning(&d, arch) > bound {
-        return (
-            None,
-            Some(format!(
-                "estimate {theta:?} kept out: its inverse is worse conditioned than \
-                 {CONDITION_BOUND} times the nominal's; the last good model is used"
-            )),
-        );
-    }
-    let new = predicted(bench, set, theta, &d, arch);
-    let old = predicted(bench, set, theta, &in_use.design, arch);
-    // Only a design that settles sooner replaces the one in use: by the model, and no
-    // later than the one in use is measured to do; or, on a tie by the model, when the
-    // one in use measures later than the new one would settle by more than the noise
-    // explains (a design at the band's edge can settle sooner without noise than it does
-    // with it). A tie with nothing measured against it gains nothing.
-    let best = in_use.typical().unwrap_or(SettleTime::NotSettled);
-    let measured_worse = match (new.samples(), best.samples()) {
-        (Some(n), Some(b)) => b > n + MEASURED_SLACK,
-        (Some(_), None) => in_use.typical().is_some(),
-        _ => false,
-    };
-    if (new < old && new <= best) || (new <= old && measured_worse) {
-        (Some((theta.to_vec(), d)), None)
-    } else {
-        (
-            None,
-            Some(format!(
-                "estimate {theta:?}: designed from it, the seek would settle no sooner ({} \
-                 samples on the estimated plant, against {} there and {} measured (median) \
-                 for the design in use, which is kept)",
-                show(new),
-                show(old),
-                show(best)
-            )),
-        )
-    }
-}
 
 /// The model learner, guarded so that learning never makes a seek slower than it has
 /// to: a new estimate is designed from only when the model class explains the seeks
-/// ([`out_of_class`]), its inverse is conditioned, and on the estimated plant it settles
-/// sooner than the design in use ([`predicted`]) and no later than that design's median
-/// measured seek ([`consider`]); a design tried whose measured settle time is worse than the one
+/// ([`super::guard`]), its inverse is conditioned, and on the estimated plant it settles
+/// sooner than the design in use  and no later than that design's median
+/// measured seek ; a design tried whose measured settle time is worse than the one
 /// it replaced by more than [`MEASURED_SLACK`] is rolled back and its estimate not tried
 /// again. Each refusal is a note on the seek.
 pub(super) fn model_run(
@@ -301,11 +128,6 @@ fn model_run_with(
         after,
         learned: None,
     }
-}
-
-/// A settle time in samples, as a note prints it.
-fn show(t: SettleTime) -> String {
-    t.samples().map_or("no settle".into(), |k| k.to_string())
 }
 
 pub(super) fn ilc_run(
@@ -464,14 +286,12 @@ pub(super) fn shaping_run(
 mod tests {
     use super::*;
     use crate::{
-        adapt::{AdaptOptions, Adaptation},
-        preset::{self, BUILTIN},
+        adapt::{
+            AdaptOptions, Adaptation,
+            testing::{disk_drive, options},
+        },
+        inverse::Design,
     };
-
-    fn disk_drive() -> crate::study::Study {
-        let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
-        preset::load_str(text).unwrap()
-    }
 
     /// The settle time of `design` on the bench's true plant, without noise.
     fn on_truth(bench: &Bench<'_>, design: &Design, arch: Arch) -> SettleTime {
@@ -490,12 +310,8 @@ mod tests {
         let ctx = Adaptation::new(&study).unwrap();
         let pop = study.population().unwrap();
         let opts = AdaptOptions {
-            seeks: 4,
-            noise: 0.0,
-            seed: 1,
-            learners: vec![Learner::Model],
-            value: 1.0,
             keep_signals: true,
+            ..options(4, 0.0, vec![Learner::Model])
         };
         let arch = Arch::Pi;
         let (mut slower, mut faster) = (false, false);
@@ -570,14 +386,7 @@ mod tests {
         let study = disk_drive();
         let ctx = Adaptation::new(&study).unwrap();
         let pop = study.population().unwrap();
-        let opts = AdaptOptions {
-            seeks: 4,
-            noise: 0.001,
-            seed: 1,
-            learners: vec![Learner::Model],
-            value: 1.0,
-            keep_signals: false,
-        };
+        let opts = options(4, 0.001, vec![Learner::Model]);
         let nominal = ctx.set.nominal();
         let mut rolled = 0;
         for i in 0..40 {

@@ -16,6 +16,7 @@
 
 pub mod estimator;
 mod generalization;
+mod guard;
 pub mod ilc;
 mod learners;
 pub mod params;
@@ -490,5 +491,33 @@ impl<'a> Adaptation<'a> {
         }
         self.judge(&bench, set, &oracle_design, opts.value, &mut result);
         Ok(result)
+    }
+}
+
+/// What the unit tests of the learners share: the built-in disk drive, and run options.
+#[cfg(test)]
+pub(crate) mod testing {
+    use super::{AdaptOptions, Learner};
+    use crate::{
+        preset::{self, BUILTIN},
+        study::Study,
+    };
+
+    /// The built-in disk-drive bench.
+    pub(crate) fn disk_drive() -> Study {
+        let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
+        preset::load_str(text).unwrap()
+    }
+
+    /// `seeks` seeks at td 1 with noise `noise`, seed 1, by `learners`, signals not kept.
+    pub(crate) fn options(seeks: usize, noise: f64, learners: Vec<Learner>) -> AdaptOptions {
+        AdaptOptions {
+            seeks,
+            noise,
+            seed: 1,
+            learners,
+            value: 1.0,
+            keep_signals: false,
+        }
     }
 }

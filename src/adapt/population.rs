@@ -330,26 +330,20 @@ fn gaps_between(r: &AdaptResult) -> GapsBetween {
 #[cfg(test)]
 mod tests {
     use crate::{
-        adapt::{AdaptOptions, Adaptation, Learner},
+        adapt::{
+            Adaptation, Learner,
+            testing::{disk_drive, options},
+        },
         population::Progress,
-        preset::{self, BUILTIN},
     };
 
     /// Every member is counted on the progress as it finishes (what the command line's
     /// bar draws), and the members are the run's without one.
     #[test]
     fn the_population_counts_every_member_on_its_progress() {
-        let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
-        let study = preset::load_str(text).unwrap();
+        let study = disk_drive();
         let ctx = Adaptation::new(&study).unwrap();
-        let opts = AdaptOptions {
-            seeks: 2,
-            noise: 0.001,
-            seed: 1,
-            learners: vec![Learner::Model],
-            value: 1.0,
-            keep_signals: false,
-        };
+        let opts = options(2, 0.001, vec![Learner::Model]);
         let progress = Progress::default();
         let counted = ctx.population_with(7, &opts, &progress);
         assert_eq!(progress.done(), 7);

@@ -63,6 +63,18 @@ fn noise_seed(target: &str, seed: u64) -> u64 {
         .map_or(seed, |i| crate::adapt::member_seed(seed, i))
 }
 
+/// The options of a run of `req` at sweep value `value` and noise `noise`.
+fn options(req: &AdaptRequest, value: f64, noise: f64) -> AdaptOptions {
+    AdaptOptions {
+        seeks: req.seeks,
+        noise,
+        seed: req.seed,
+        learners: req.learners.clone(),
+        value,
+        keep_signals: false,
+    }
+}
+
 /// Run `req` on preset `id` and print it.
 pub fn run(
     id: &str,
@@ -80,14 +92,7 @@ pub fn run(
             .fold(f64::INFINITY, f64::min)
     });
     noise_in_range(id, s, req)?;
-    let opts = |noise: f64| AdaptOptions {
-        seeks: req.seeks,
-        noise,
-        seed: req.seed,
-        learners: req.learners.clone(),
-        value,
-        keep_signals: false,
-    };
+    let opts = |noise: f64| options(req, value, noise);
     let ctx = Adaptation::new(s).map_err(|e| BatchError::core(id, e))?;
     let head = |noise: &str| {
         format!(
@@ -167,14 +172,7 @@ fn population(
     })?;
     let count = members.unwrap_or(pop.count);
     let noise = single_noise(req)?;
-    let opts = AdaptOptions {
-        seeks: req.seeks,
-        noise,
-        seed: req.seed,
-        learners: req.learners.clone(),
-        value,
-        keep_signals: false,
-    };
+    let opts = options(req, value, noise);
     let work = ctx
         .population_within(count, &opts, budget)
         .map_err(|e| BatchError::core(id, e))?;
