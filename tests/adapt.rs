@@ -746,3 +746,48 @@ fn a_variant_table_has_no_parameter_to_learn_and_says_so() {
         "{err}"
     );
 }
+
+/// ILC never runs away: on the NSS benchmark's 10-track seek with a model learner's
+/// `adapt:` block added, ILC learns from the rigid-body nominal while the true plant is a
+/// full-order variant, and its plain update diverges (its error norm grew from 11 to
+/// 16 600 in four seeks). A seek whose error is worse than the best input's by more than
+/// the noise explains is rolled back, the step halved, and after three rollbacks the
+/// best input is kept: every later seek is that input's, and every rollback is a note.
+#[test]
+fn ilc_rolls_back_a_seek_that_got_worse_and_stops_after_three() {
+    let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "nss-hdd").unwrap();
+    let text = text
+        .replace("    moves: [1.0, 10.0],", "")
+        .replace("BangBang(distance: 1.0)", "BangBang(distance: 10.0)")
+        .replace(
+            "    population: (",
+            "    adapt: (params: [Gain(Uniform(lo: 0.9, hi: 1.1))]),\n    population: (",
+        );
+    let study = preset::load_str(&text).unwrap();
+    let plant = study.population_member(5).unwrap().plant.unwrap();
+    let o = AdaptOptions {
+        value: 6.0,
+        ..opts(8, 0.001, vec![Learner::Ilc])
+    };
+    let r = adapt::run(&study, &plant, None, &o).unwrap();
+    for run in &r.runs {
+        let first = run.seeks[0].error_norm;
+        let notes: Vec<&str> = run.seeks.iter().filter_map(|s| s.note.as_deref()).collect();
+        assert_eq!(notes.len(), 3, "{:?}: {notes:?}", run.arch);
+        assert!(
+            notes
+                .iter()
+                .all(|n| n.starts_with("ILC's input rolled back"))
+        );
+        assert!(notes[2].ends_with("(learning stopped)"), "{notes:?}");
+        let norms: Vec<f64> = run.seeks.iter().map(|s| s.error_norm).collect();
+        assert!(norms.iter().all(|&e| e < 10.0 * first), "{norms:?}");
+        // From the seek after the last rollback: the best input, the first seek's (its
+        // error and settle time differ from the first's by this seek's noise only).
+        for s in &run.seeks[4..] {
+            assert!((s.error_norm - first).abs() < 0.01 * first, "{norms:?}");
+            let (a, b) = (s.ta.samples().unwrap(), run.seeks[0].ta.samples().unwrap());
+            assert!(a.abs_diff(b) <= 1, "{a} against {b}");
+        }
+    }
+}

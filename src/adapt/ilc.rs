@@ -63,6 +63,11 @@ impl Ilc {
     /// The next learned signal from `f` and the error `e = y* − y_m` (both at least the
     /// window long; beyond the window `f` is kept).
     pub fn update(&self, f: &mut [f64], e: &[f64]) {
+        self.update_with_gain(f, e, 1.0);
+    }
+
+    /// [`Ilc::update`] with its step scaled by `gain` (a damped step after a rollback).
+    pub fn update_with_gain(&self, f: &mut [f64], e: &[f64], gain: f64) {
         let n = self.window.min(f.len()).min(e.len());
         if n < self.window {
             return;
@@ -70,7 +75,7 @@ impl Ilc {
         let e = DVector::from_column_slice(&e[..n]);
         let step = self.solve.solve(&(self.g.transpose() * e));
         for (fi, d) in f.iter_mut().zip(step.iter()) {
-            *fi += d;
+            *fi += gain * d;
         }
     }
 }

@@ -141,9 +141,41 @@ pub(super) fn ilc_run(
     let window = learner.window;
     let (mut r, mut u_ff) = bench.inputs(design, arch);
     let mut out = Vec::with_capacity(seeks);
+    // The best input so far by its measured error norm, that error, and the step's gain.
+    let mut best: Option<(f64, Vec<f64>, Vec<f64>)> = None;
+    let mut gain = 1.0;
     for (k, &oracle_k) in oracle.iter().enumerate().take(seeks) {
         let Ran { y, y_m, between } = bench.run(k, &r, &u_ff);
         let (error_norm, e) = bench.error(design, &y_m, window);
+        let learned = match arch {
+            Arch::Pi => &mut u_ff,
+            Arch::Cli => &mut r,
+        };
+        let mut note = None;
+        match &best {
+            Some((b, f, e_best)) if error_norm > ilc_slack(bench.sigma, window, *b) => {
+                // Worse than the best input by more than the noise explains: that input
+                // again, stepped from its own error with half the gain; after
+                // ILC_ROLLBACKS of them, that input alone (it stops learning).
+                gain *= 0.5;
+                learned.clone_from(f);
+                let then = if gain <= 0.5_f64.powi(ILC_ROLLBACKS) {
+                    "which is used from now on (learning stopped)".to_string()
+                } else {
+                    learner.update_with_gain(learned, e_best, gain);
+                    format!("which is used again with {gain} of the learning step")
+                };
+                note = Some(format!(
+                    "ILC's input rolled back: its seek's error norm {error_norm:.3e} against \
+                     {b:.3e} for the best input so far, {then}"
+                ));
+            }
+            _ if gain <= 0.5_f64.powi(ILC_ROLLBACKS) => {}
+            _ => {
+                best = Some((error_norm, learned.clone(), e.clone()));
+                learner.update_with_gain(learned, &e, gain);
+            }
+        }
         out.push(SeekOutcome {
             ta: bench.settle(&y),
             oracle: oracle_k.at_samples,
@@ -151,13 +183,9 @@ pub(super) fn ilc_run(
             oracle_between: oracle_k.between,
             params: Vec::new(),
             error_norm,
-            note: None,
+            note,
             y: if bench.keep { y } else { Vec::new() },
         });
-        match arch {
-            Arch::Pi => learner.update(&mut u_ff, &e),
-            Arch::Cli => learner.update(&mut r, &e),
-        }
     }
     LearnerRun {
         learner: Learner::Ilc,
@@ -168,6 +196,19 @@ pub(super) fn ilc_run(
         after: Vec::new(),
         learned: Some((r, u_ff)),
     }
+}
+
+/// Rollbacks after which ILC stops learning and keeps its best input.
+const ILC_ROLLBACKS: i32 = 3;
+
+/// The largest error norm a seek of ILC may measure before its input is rolled back,
+/// against `best`, the best measured so far, with measurement noise `σ` over a window of
+/// `w` samples: `‖e‖² ≤ ‖e_best‖² + 3 σ (√(2w) σ + 2 ‖e_best‖)`, three standard deviations of
+/// the difference the noise alone makes between two seeks' norms (its `w σ²` cancels).
+/// Without noise, any increase.
+fn ilc_slack(sigma: f64, w: usize, best: f64) -> f64 {
+    let allowance = 3.0 * sigma * ((2.0 * w as f64).sqrt() * sigma + 2.0 * best);
+    (best * best + allowance).sqrt()
 }
 
 /// The candidate to try next on the grid of (profile, sweep value): an untried
