@@ -141,7 +141,8 @@ pub(super) fn ilc_run(
     let window = learner.window;
     let (mut r, mut u_ff) = bench.inputs(design, arch);
     let mut out = Vec::with_capacity(seeks);
-    // The best input so far by its measured error norm, that error, and the step's gain.
+    // The input that measured the lowest error norm so far, with that norm and error, and
+    // the step's gain.
     let mut best: Option<(f64, Vec<f64>, Vec<f64>)> = None;
     let mut gain = 1.0;
     for (k, &oracle_k) in oracle.iter().enumerate().take(seeks) {
@@ -152,7 +153,10 @@ pub(super) fn ilc_run(
             Arch::Cli => &mut r,
         };
         let mut note = None;
+        let stopped = gain <= 0.5_f64.powi(ILC_ROLLBACKS);
         match &best {
+            // Learning stopped: the best input, unchanged, whatever this seek's noise did.
+            _ if stopped => {}
             Some((b, f, e_best)) if error_norm > ilc_slack(bench.sigma, window, *b) => {
                 // Worse than the best input by more than the noise explains: that input
                 // again, stepped from its own error with half the gain; after
@@ -170,9 +174,13 @@ pub(super) fn ilc_run(
                      {b:.3e} for the best input so far, {then}"
                 ));
             }
-            _ if gain <= 0.5_f64.powi(ILC_ROLLBACKS) => {}
             _ => {
-                best = Some((error_norm, learned.clone(), e.clone()));
+                // Within the slack: learn on from this input; it becomes the one to roll
+                // back to only when it measured lower (so the reference cannot creep up
+                // by a slack a seek).
+                if best.as_ref().is_none_or(|(b, _, _)| error_norm < *b) {
+                    best = Some((error_norm, learned.clone(), e.clone()));
+                }
                 learner.update_with_gain(learned, &e, gain);
             }
         }
