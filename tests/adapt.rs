@@ -791,3 +791,41 @@ fn ilc_rolls_back_a_seek_that_got_worse_and_stops_after_three() {
         }
     }
 }
+
+#[test]
+fn ilc_under_noise_stays_within_a_sample_of_the_oracle_in_every_seed() {
+    // The goal, as docs/adapt.md states it: members 0, 65 and 640, σ = 0.1 % and
+    // 1 % of the move, noise seeds 1 to 5 (each member's own stream, as --adapt member:I
+    // draws it): ILC's last seek settles no later than one sample after the oracle's.
+    // Before its error window had the loop's tail and λ came from the noise, member 0 at
+    // 1 % settled hundreds of samples late.
+    let s = disk_drive();
+    let ctx = adapt::Adaptation::new(&s).unwrap();
+    let pop = s.population().unwrap();
+    for i in [0, 65, 640] {
+        let m = pop.member(i, s.family(), s.fs());
+        let plant = m.plant.unwrap();
+        for noise in [1e-3, 1e-2] {
+            for seed in 1..=5 {
+                let o = AdaptOptions {
+                    seed: adapt::member_seed(seed, i),
+                    ..opts(10, noise, vec![Learner::Ilc])
+                };
+                let r = ctx.run(&plant, ctx.values_of(&m.params), &o).unwrap();
+                for run in &r.runs {
+                    let last = run.seeks.last().unwrap();
+                    let (ta, oracle) = (last.ta.samples(), last.oracle.samples());
+                    assert!(
+                        ta.unwrap_or(usize::MAX) <= oracle.unwrap().saturating_add(1),
+                        "member {i} σ {noise} seed {seed} {:?}: {ta:?} against {oracle:?}",
+                        run.arch
+                    );
+                    let t = run.ilc.unwrap();
+                    assert!(
+                        t.noise_on_y.hypot(t.loop_noise) <= s.band_width() / 6.0 * (1.0 + 1e-9)
+                    );
+                }
+            }
+        }
+    }
+}

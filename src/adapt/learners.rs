@@ -66,7 +66,7 @@ fn model_run_with(
             .map_or((&in_use.theta, &in_use.design), |(t, d)| (t, d));
         let (r, u_ff) = bench.inputs(design, arch);
         let Ran { y, y_m, between } = bench.run(k, &r, &u_ff);
-        let (error_norm, _) = bench.error(design, &y_m, ilc::MAX_WINDOW);
+        let (error_norm, _) = bench.error(design, &y_m, bench.error_window[arch]);
         let params = used.clone();
         let measured = bench.settle(&y_m);
         match trial {
@@ -127,6 +127,7 @@ fn model_run_with(
         kept: in_use.theta,
         after,
         learned: None,
+        ilc: None,
     }
 }
 
@@ -138,7 +139,9 @@ pub(super) fn ilc_run(
     oracle: &[Judged],
 ) -> LearnerRun {
     let design = bench.study.design();
-    let window = learner.window;
+    let window = learner.rows;
+    let tuning = learner.tuning(bench.sigma, bench.study.band_width());
+    let lambda = tuning.lambda;
     let (mut r, mut u_ff) = bench.inputs(design, arch);
     let mut out = Vec::with_capacity(seeks);
     // The input that measured the lowest error norm so far, with that norm and error, and
@@ -166,7 +169,7 @@ pub(super) fn ilc_run(
                 let then = if gain <= 0.5_f64.powi(ILC_ROLLBACKS) {
                     "which is used from now on (learning stopped)".to_string()
                 } else {
-                    learner.update_with_gain(learned, e_best, gain);
+                    learner.update(learned, e_best, lambda, gain);
                     format!("which is used again with {gain} of the learning step")
                 };
                 note = Some(format!(
@@ -181,7 +184,7 @@ pub(super) fn ilc_run(
                 if best.as_ref().is_none_or(|(b, _, _)| error_norm < *b) {
                     best = Some((error_norm, learned.clone(), e.clone()));
                 }
-                learner.update_with_gain(learned, &e, gain);
+                learner.update(learned, &e, lambda, gain);
             }
         }
         out.push(SeekOutcome {
@@ -203,6 +206,7 @@ pub(super) fn ilc_run(
         kept: Vec::new(),
         after: Vec::new(),
         learned: Some((r, u_ff)),
+        ilc: Some(tuning),
     }
 }
 
@@ -328,6 +332,7 @@ pub(super) fn shaping_run(
         kept: Vec::new(),
         after: Vec::new(),
         learned: None,
+        ilc: None,
     }
 }
 

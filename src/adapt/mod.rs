@@ -118,7 +118,8 @@ pub struct SeekOutcome {
     pub oracle_between: Option<f64>,
     /// The estimate the seek was designed from (model learner; empty for ILC).
     pub params: Vec<f64>,
-    /// `‖q^(n+d) yd − y_m‖` over the ILC window (every learner, for comparison).
+    /// `‖q^(n+d) yd − y_m‖` over the ILC's error window of the architecture (every
+    /// learner, for comparison).
     pub error_norm: f64,
     /// Why the newest estimate was not used, if it was not.
     pub note: Option<String>,
@@ -144,6 +145,8 @@ pub struct LearnerRun {
     pub after: Vec<Vec<f64>>,
     /// The learned `r`, `u_ff` after the last seek (ILC).
     pub learned: Option<(Vec<f64>, Vec<f64>)>,
+    /// ILC's weight and windows at the run's noise.
+    pub ilc: Option<ilc::Tuning>,
 }
 
 /// How an adaptation run judged its seeks between the samples.
@@ -212,6 +215,8 @@ struct Bench<'a> {
     grid: Option<crate::lti::Intersample>,
     /// The measurement noise σ the drive is known to have (output units).
     sigma: f64,
+    /// The samples every learner's error norm is measured over: the ILC's error window.
+    error_window: PerArch<usize>,
 }
 
 impl Bench<'_> {
@@ -339,14 +344,13 @@ impl<'a> Adaptation<'a> {
         let design = study.design();
         let nominal = crate::seek::Loop::new(design.nominal(), design.compensator());
         let nominal_loop = CaseLoop::new(design.nominal(), design.compensator())?;
-        let window = ilc::MAX_WINDOW.min(
-            study
-                .horizon(&nominal_loop, study.longest_trajectory())
-                .samples,
-        );
+        let horizon = study
+            .horizon(&nominal_loop, study.longest_trajectory())
+            .samples;
+        let window = ilc::MAX_WINDOW.min(horizon);
         let build = |a: Arch| {
-            ilc::Ilc::new(&nominal, a, window).ok_or_else(|| Error::NoConvergence {
-                what: "the ILC's lifted system (GᵀG + λI is not positive definite)".into(),
+            ilc::Ilc::new(&nominal, a, window, horizon).ok_or_else(|| Error::NoConvergence {
+                what: "the ILC's lifted system (the eigenvalues of GᵀG)".into(),
             })
         };
         Ok(Adaptation {
@@ -382,13 +386,15 @@ impl<'a> Adaptation<'a> {
             });
         }
         let trajectory = self.study.trajectory(opts.value, self.study.sweep_of());
+        // The true loop's horizon, and at least the ILC's error window.
         let n = self
             .study
             .horizon(
                 &truth_loop,
                 self.study.longest_trajectory().max(trajectory.length()),
             )
-            .samples;
+            .samples
+            .max(self.ilc.pi.rows.max(self.ilc.cli.rows));
         let noise = (0..opts.seeks)
             .map(|k| {
                 let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
@@ -408,6 +414,7 @@ impl<'a> Adaptation<'a> {
             keep: opts.keep_signals,
             grid: grid.cloned(),
             sigma: opts.noise,
+            error_window: PerArch::from_fn(|a| self.ilc[a].rows),
         };
         Ok((bench, trajectory))
     }

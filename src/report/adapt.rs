@@ -78,6 +78,25 @@ pub struct RunReport {
     /// The oracle's on the grid.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub oracle_between_samples: Vec<Option<f64>>,
+    /// ILC's weight and windows at the run's noise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ilc: Option<IlcReport>,
+}
+
+/// ILC's settings (docs/adapt.md): λ from the noise, the input and error windows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IlcReport {
+    /// The weight λ on the change of the learned signal.
+    pub lambda: f64,
+    /// λ's floor (the weight without noise).
+    pub lambda_floor: f64,
+    /// The largest per-sample standard deviation of the noise the learning leaves on `y`
+    /// (predicted, output units).
+    pub noise_on_y: f64,
+    /// Samples of the learned signal.
+    pub input_window: usize,
+    /// Samples of the error it learns from (the input window and the loop's tail).
+    pub error_window: usize,
 }
 
 /// One sweep value after learning.
@@ -201,6 +220,13 @@ impl AdaptReport {
                     } else {
                         Vec::new()
                     },
+                    ilc: run.ilc.map(|t| IlcReport {
+                        lambda: t.lambda,
+                        lambda_floor: t.floor,
+                        noise_on_y: t.noise_on_y,
+                        input_window: t.window,
+                        error_window: t.rows,
+                    }),
                 })
                 .collect(),
             seeks_to_oracle: r.seeks_to_oracle,

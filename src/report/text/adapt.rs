@@ -91,6 +91,24 @@ fn seek_rows(o: &mut String, r: &AdaptReport, run: &RunReport, grid: bool) {
             );
         }
     }
+    if let Some(t) = &run.ilc {
+        let _ = writeln!(
+            o,
+            "         λ {:.3e} ({}); the noise it leaves on y: sd ≤ {:.2e}; learns {} samples from \
+             {} of error",
+            t.lambda,
+            if t.lambda > t.lambda_floor {
+                let ratio = t.lambda / t.lambda_floor;
+                let digits = if ratio >= 10.0 { 0 } else { 2 };
+                format!("{ratio:.digits$}× the floor, from the noise")
+            } else {
+                "the floor".to_string()
+            },
+            t.noise_on_y,
+            t.input_window,
+            t.error_window
+        );
+    }
     for n in &run.notes {
         let _ = writeln!(o, "         note: {n}");
     }
