@@ -451,7 +451,7 @@ fn help_has_a_page_of_terms() {
     assert_eq!(a.ui.overlay, Overlay::Help);
     let small = text(&render(&a, 80, 24));
     assert!(
-        small.contains("Keys 1-22 of 43") && small.contains("? terms"),
+        small.contains("Keys 1-22 of 47") && small.contains("? terms"),
         "{small}"
     );
     let tall = text(&render(&a, 140, 45));
@@ -478,8 +478,10 @@ fn a_help_taller_than_the_terminal_scrolls_and_shows_every_key_whole() {
     );
     assert!(!first.contains("q/C-c"), "{first}");
     // Down and PgDn scroll the keys, not the preset list; past the end they stop.
+    let mut pages = vec![first.clone()];
     for _ in 0..3 {
         press(&mut a, KeyCode::PageDown);
+        pages.push(text(&render(&a, 80, 24)));
     }
     press(&mut a, KeyCode::Down);
     assert_eq!(a.ui.overlay, Overlay::Help);
@@ -490,10 +492,10 @@ fn a_help_taller_than_the_terminal_scrolls_and_shows_every_key_whole() {
         last.contains("q/C-c") && last.contains("this help"),
         "{last}"
     );
-    // Every key is on one of the two pages.
+    // Every key is on one of the pages.
     for b in KEYMAP {
         assert!(
-            first.contains(b.help) || last.contains(b.help),
+            pages.iter().any(|p| p.contains(b.help)) || last.contains(b.help),
             "{}",
             b.label
         );

@@ -193,11 +193,15 @@ fn the_bench_runs_in_a_real_terminal_and_restores_it() {
     // Play the cursor to the end of the window.
     t.keys(&["Space"]);
     t.wait_for("settled: ta 2.25");
-    // Help opens and closes.
+    // Help opens (every key whole in two columns; its terms a page of their own at this
+    // height) and closes.
     t.keys(&["?"]);
-    t.wait_for("Keys (Esc closes)");
+    t.wait_all(&[
+        "Keys (? again: terms and glyphs; Esc closes)",
+        "write the tuned bench",
+    ]);
     t.keys(&["Escape"]);
-    t.wait_until("the help closed", |p| !p.contains("Keys (Esc closes)"));
+    t.wait_until("the help closed", |p| !p.contains("Keys (? again"));
     // The message log keeps what the status line showed.
     t.keys(&["i"]);
     t.wait_for("inversion: NPZ-Ignore");
@@ -373,4 +377,54 @@ fn a_long_batch_run_shows_its_progress_and_ends() {
         let p = t.wait_until("the run's end", |p| p.contains("EXIT="));
         assert!(p.contains("EXIT=0"), "{tag}: pane:\n{p}");
     }
+}
+
+/// The knobs in a real terminal: `t` lists the bench's numbers, Right on the loop gain
+/// changes the ta readout, and `W` writes a file that `--batch` runs to the number the
+/// screen shows.
+#[test]
+fn knobs_turn_the_loop_gain_and_w_writes_what_batch_runs() {
+    if !tmux_here() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("disk-drive.ron");
+    std::fs::copy(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("presets/disk-drive.ron"),
+        &file,
+    )
+    .unwrap();
+    let t = Tmux::new("knobs");
+    t.start(file.to_str().unwrap());
+    t.wait_all(&["ta at this td", "PI  2.50 (10)"]);
+    t.keys(&["t"]);
+    t.wait_all(&["Knobs 1/", "compensator.gain", "277.7"]);
+    for _ in 0..10 {
+        t.keys(&["Down"]);
+    }
+    t.wait_for("Knobs 11/");
+    t.keys(&["Right", "Right", "Right", "Right", "Right"]);
+    let p = t.wait_all(&["291.866 was 277.7", "PI  3.00 (12)"]);
+    assert!(p.contains("*compensator.gain"), "{p}");
+    t.keys(&["W"]);
+    t.wait_for("disk-drive-tuned.ron (1 value changed");
+    t.keys(&["q"]);
+    t.assert_restored("0");
+    let out = Command::new(env!("CARGO_BIN_EXE_seekbench"))
+        .args(["--batch"])
+        .arg(dir.path().join("disk-drive-tuned.ron"))
+        .args(["--format", "csv"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        csv.lines()
+            .any(|l| l.starts_with("disk-drive-tuned,nominal,pi,td,1.0000,12,")),
+        "{csv}"
+    );
 }

@@ -9,6 +9,7 @@ pub mod files;
 #[cfg(feature = "fuzzing")]
 #[doc(hidden)]
 pub mod hostile;
+pub mod knobs;
 pub mod schema;
 
 use std::{

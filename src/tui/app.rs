@@ -144,6 +144,8 @@ pub struct App {
     pub pinned: Option<Pinned>,
     /// The path prompt of `o`, while it is open.
     pub prompt: Option<Prompt>,
+    /// The knobs panel's state, once `t` opened it.
+    pub knobs: Option<super::knobs::KnobPanel>,
 }
 
 /// Steps of the frequency cursor per decade.
@@ -211,6 +213,7 @@ impl App {
             adapt_seek: ADAPT_SEEKS - 1,
             pinned: None,
             prompt: None,
+            knobs: None,
         };
         app.select_preset(0);
         app

@@ -73,6 +73,14 @@ pub enum Message {
     Unpin,
     /// Open a preset file (a path prompt).
     OpenFile,
+    /// Show or hide the knobs: the bench's numbers, to turn.
+    Knobs,
+    /// A tenth of a knob's step down (in the knobs).
+    FineBack,
+    /// A tenth of a knob's step up.
+    FineForward,
+    /// Write the bench as the knobs tuned it to a new file.
+    WriteBench,
     /// Cursor to the end (the seek's horizon, the highest frequency, the shortest td).
     End,
     /// Cursor a long step back (a tenth of the seek window, a decade).
@@ -340,6 +348,30 @@ pub const KEYMAP: &[Binding] = &[
         label: "o",
         message: Message::OpenFile,
         help: "open a preset file (path)",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('t'), NONE)],
+        label: "t",
+        message: Message::Knobs,
+        help: "knobs: turn the bench's numbers",
+    },
+    Binding {
+        keys: &[(KeyCode::Left, SHIFT)],
+        label: "S-Left",
+        message: Message::FineBack,
+        help: "knob down a tenth of a step",
+    },
+    Binding {
+        keys: &[(KeyCode::Right, SHIFT)],
+        label: "S-Right",
+        message: Message::FineForward,
+        help: "knob up a tenth of a step",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('W'), SHIFT), (KeyCode::Char('W'), NONE)],
+        label: "W",
+        message: Message::WriteBench,
+        help: "write the tuned bench (new file)",
     },
     Binding {
         keys: &[(KeyCode::Char('l'), NONE)],

@@ -16,6 +16,7 @@ pub mod effects;
 pub(crate) mod format;
 pub mod jobs;
 pub mod keymap;
+pub mod knobs;
 pub mod modes;
 pub mod results;
 pub mod theme;

@@ -155,6 +155,8 @@ pub enum Overlay {
     Terms,
     /// Every message of this session, whole.
     Log,
+    /// The knobs: the bench's numbers, to turn ([`crate::preset::knobs`]).
+    Knobs,
 }
 
 /// The settle zoom of the seek screen (key `z`).

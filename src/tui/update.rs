@@ -102,6 +102,28 @@ fn scroll_help(app: &mut App, msg: Message) -> bool {
     true
 }
 
+/// The knobs panel's keys while it is open: Up/Down select, Left/Right turn
+/// (Shift: a tenth of the step), `W` writes, `t` closes; any other key goes on (and
+/// closes it, as any overlay). `t` and `W` work from anywhere.
+fn knobs_key(app: &mut App, msg: Message) -> bool {
+    use crate::preset::knobs::Turn;
+    match msg {
+        Message::Knobs => super::knobs::toggle(app),
+        Message::WriteBench => super::knobs::write(app),
+        _ if app.ui.overlay != Overlay::Knobs => return false,
+        Message::Up => super::knobs::select(app, -1),
+        Message::Down => super::knobs::select(app, 1),
+        Message::PageBack => super::knobs::select(app, -10),
+        Message::PageForward => super::knobs::select(app, 10),
+        Message::StepBack => super::knobs::turn(app, Turn::Down),
+        Message::StepForward => super::knobs::turn(app, Turn::Up),
+        Message::FineBack => super::knobs::turn(app, Turn::FineDown),
+        Message::FineForward => super::knobs::turn(app, Turn::FineUp),
+        _ => return false,
+    }
+    true
+}
+
 /// `?` opens the keys (at their top), then the terms, then closes.
 fn help_pages(app: &mut App) {
     app.ui.overlay = match app.ui.overlay {
@@ -114,7 +136,7 @@ fn help_pages(app: &mut App) {
 
 /// Apply `msg` to the bench.
 pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
-    if scroll_help(app, msg) {
+    if scroll_help(app, msg) || knobs_key(app, msg) {
         return None;
     }
     if app.ui.overlay != Overlay::None
@@ -173,6 +195,8 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             };
         }
         Message::CloseOverlay => app.ui.overlay = Overlay::None,
+        // The knobs' keys (knobs_key has them; a fine step outside the panel is nothing).
+        Message::Knobs | Message::WriteBench | Message::FineBack | Message::FineForward => {}
         Message::StepBack
         | Message::StepForward
         | Message::PageBack

@@ -15,6 +15,7 @@ mod final_state;
 
 mod frequency;
 mod help;
+mod knobs;
 mod metrics;
 mod polezero;
 mod population;
@@ -199,6 +200,7 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
         Overlay::Help => help::overlay(&ctx, area, buf, false),
         Overlay::Terms => help::overlay(&ctx, area, buf, true),
         Overlay::Log => help::log(&ctx, area, buf),
+        Overlay::Knobs => knobs::overlay(&ctx, area, buf),
         Overlay::None => {}
     }
     if app.ui.ascii {
