@@ -1007,3 +1007,63 @@ fn ascii_mode_spells_symbols_in_ascii() {
     let screen = text(&render(&a, 140, 45));
     assert!(screen.contains("(|z| >= 0.99) x 2"), "{screen}");
 }
+
+/// The number after `label ` in `line` (the readout's `dy 0.8214`).
+fn value_after(line: &str, label: &str) -> f64 {
+    let at = line
+        .find(label)
+        .unwrap_or_else(|| panic!("{label} in {line}"))
+        + label.len();
+    line[at..]
+        .split_whitespace()
+        .next()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("a number after {label} in {line}"))
+}
+
+#[test]
+fn the_reference_cursor_measures_time_and_change_between_two_samples() {
+    let mut a = app(true, false);
+    for _ in 0..3 {
+        update(&mut a, Message::StepForward);
+    }
+    update(&mut a, key('c'));
+    assert_eq!(a.reference, Some(3));
+    for _ in 0..7 {
+        update(&mut a, Message::StepForward);
+    }
+    let t = text(&render(&a, 140, 45));
+    // 7 samples at 4 samples a unit (the disk drive's td unit) = 1.75 units.
+    let fs = a.results.as_ref().unwrap().study.fs();
+    let ms = format!("{:.4} ms", 7000.0 / fs);
+    assert!(t.contains("ref 3  dt 7 smp = "), "{t}");
+    assert!(t.contains(&ms) && t.contains("= 1.75 units"), "{t}");
+    let r = a.results.as_ref().unwrap();
+    for arch in Arch::ALL {
+        let s = &r.seek(arch).signals;
+        let line = t
+            .lines()
+            .find(|l| l.contains(&format!("{:<4}y ", arch.name())))
+            .unwrap_or_else(|| panic!("{} readout\n{t}", arch.name()));
+        // Four significant digits of the samples' own differences.
+        let dy = s.y[10] - s.y[3];
+        let du = s.u[10] - s.u[3];
+        assert!(
+            (value_after(line, "dy") - dy).abs() <= 5e-4 * dy.abs().max(1e-3),
+            "{line}"
+        );
+        assert!(
+            (value_after(line, "du") - du).abs() <= 5e-4 * du.abs().max(1e-3),
+            "{line}"
+        );
+    }
+    // c at the same sample clears it, and the readout is the plain one again.
+    update(&mut a, Message::StepBack);
+    update(&mut a, Message::StepForward);
+    update(&mut a, key('c'));
+    assert_eq!(a.reference, Some(10));
+    update(&mut a, key('c'));
+    assert_eq!(a.reference, None);
+    let t = text(&render(&a, 140, 45));
+    assert!(!t.contains("ref ") && t.contains("k 10 smp  t "), "{t}");
+}

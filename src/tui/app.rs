@@ -142,6 +142,9 @@ pub struct App {
     pub adapt_seek: usize,
     /// The seek pinned for comparison.
     pub pinned: Option<Pinned>,
+    /// The seek screen's reference cursor (`c`): the sample the readout's Δt, Δy, Δu
+    /// are measured from.
+    pub reference: Option<usize>,
     /// The path prompt of `o`, while it is open.
     pub prompt: Option<Prompt>,
     /// The knobs panel's state, once `t` opened it.
@@ -212,6 +215,7 @@ impl App {
             freq_step: 0,
             adapt_seek: ADAPT_SEEKS - 1,
             pinned: None,
+            reference: None,
             prompt: None,
             knobs: None,
         };

@@ -71,6 +71,8 @@ pub enum Message {
     Pin,
     /// Drop the pinned seek.
     Unpin,
+    /// Drop the reference cursor at the cursor (the scope's second cursor), or clear it.
+    Reference,
     /// Open a preset file (a path prompt).
     OpenFile,
     /// Show or hide the knobs: the bench's numbers, to turn.
@@ -302,6 +304,12 @@ pub const KEYMAP: &[Binding] = &[
         help: "drop the pinned seek",
     },
     Binding {
+        keys: &[(KeyCode::Char('c'), NONE)],
+        label: "c",
+        message: Message::Reference,
+        help: "reference cursor here: dt, dy, du",
+    },
+    Binding {
         keys: &[(KeyCode::Char('m'), NONE)],
         label: "m",
         message: Message::CycleMarkers,
@@ -456,7 +464,10 @@ mod tests {
             message_for(key(KeyCode::Char('c'), CTRL)),
             Some(Message::Quit)
         );
-        assert_eq!(message_for(key(KeyCode::Char('c'), NONE)), None);
+        assert_eq!(
+            message_for(key(KeyCode::Char('c'), NONE)),
+            Some(Message::Reference)
+        );
         assert_eq!(
             message_for(key(KeyCode::Char('{'), SHIFT)),
             Some(Message::BandTighter)

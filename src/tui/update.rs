@@ -158,7 +158,11 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::CycleIntersample => cycle_intersample(app),
         Message::ToggleFeedback => app.toggle_feedback(),
         Message::OpenWorst => open_worst(app),
-        Message::Zoom | Message::CycleSignal | Message::Pin | Message::Unpin => {
+        Message::Zoom
+        | Message::CycleSignal
+        | Message::Pin
+        | Message::Unpin
+        | Message::Reference => {
             seek_view(app, msg);
         }
         Message::OpenFile => app.prompt = Some(Prompt::default()),
@@ -218,12 +222,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::StepBack | Message::StepForward | Message::End
             if app.ui.screen == Screen::Adapt =>
         {
-            let last = super::app::ADAPT_SEEKS - 1;
-            app.adapt_seek = match msg {
-                Message::StepBack => app.adapt_seek.saturating_sub(1),
-                Message::StepForward => (app.adapt_seek + 1).min(last),
-                _ => last,
-            };
+            adapt_cursor(app, msg);
         }
         Message::PlayPause
         | Message::StepBack
@@ -237,6 +236,16 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         | Message::Tick => cursor(app, msg),
     }
     app.ui.screen.has_work().then_some(Effect::ScreenWork)
+}
+
+/// The learning screen's arrows: the seek of the repetition shown.
+fn adapt_cursor(app: &mut App, msg: Message) {
+    let last = super::app::ADAPT_SEEKS - 1;
+    app.adapt_seek = match msg {
+        Message::StepBack => app.adapt_seek.saturating_sub(1),
+        Message::StepForward => (app.adapt_seek + 1).min(last),
+        _ => last,
+    };
 }
 
 /// The next marker set, where it stays distinct.
@@ -277,6 +286,20 @@ fn seek_view(app: &mut App, msg: Message) {
             app.status = Some(format!("lower plot: {}", app.ui.signal.name()));
         }
         Message::Pin => pin(app),
+        Message::Reference => {
+            let k = app.cursor.k;
+            app.ui.screen = Screen::Seek;
+            app.status = Some(if app.reference == Some(k) {
+                app.reference = None;
+                "reference cursor cleared".into()
+            } else {
+                app.reference = Some(k);
+                format!(
+                    "reference cursor at k {k}: the readout gives dt, dy, du from it (c here \
+                     again clears it)"
+                )
+            });
+        }
         Message::Unpin => {
             app.status = Some(if app.pinned.take().is_some() {
                 "pinned seek dropped".into()

@@ -22,7 +22,7 @@ use ratatui::{
 
 use super::{
     Ctx, sig,
-    timeplot::{View, cursor_line, legend, settle_legend, settle_marks, with_pinned},
+    timeplot::{View, cursor_lines, legend, settle_legend, settle_marks, with_pinned},
 };
 use crate::{
     inverse::Arch,
@@ -171,7 +171,7 @@ fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) 
         };
         series.push(Series::line(points, s, g));
     }
-    series.push(cursor_line(ctx, view, lo, hi));
+    series.extend(cursor_lines(ctx, view, lo, hi));
     series.extend(settle_marks(ctx, r, view, |y| y));
     series
 }
@@ -266,7 +266,7 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
     }
     let pad = 0.05 * (hi - lo).max(1e-12);
     let (lo, hi) = (lo - pad, hi + pad);
-    series.push(cursor_line(ctx, view, lo, hi));
+    series.extend(cursor_lines(ctx, view, lo, hi));
     let what = format!("{} [{}]", signal.name(), signal_unit(signal));
     let block = ctx.block(legend(ctx, &what, &items));
     let inner = block.inner(area);
@@ -320,13 +320,26 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     block.render(area, buf);
     let pi = r.seek(Arch::Pi);
     let yd = pi.signals.yd.get(k).copied().unwrap_or(d);
-    let mut lines = vec![Line::raw(format!(
-        "k {k} smp  t {:.4} ms = {:.2} units  of {}  yd {}",
-        k as f64 * 1000.0 / r.study.fs(),
-        k as f64 / unit,
-        r.seek_len(),
-        sig(yd)
-    ))];
+    let reference = app.reference.filter(|&k0| k0 < r.seek_len());
+    let delta = ctx.sym("Δ", "d");
+    let mut lines = vec![Line::raw(match reference {
+        // The scope's two cursors: the time between them in samples, ms and units.
+        Some(k0) => {
+            let dk = k as f64 - k0 as f64;
+            format!(
+                "k {k} smp  ref {k0}  {delta}t {dk} smp = {:.4} ms = {:.2} units",
+                dk * 1000.0 / r.study.fs(),
+                dk / unit,
+            )
+        }
+        None => format!(
+            "k {k} smp  t {:.4} ms = {:.2} units  of {}  yd {}",
+            k as f64 * 1000.0 / r.study.fs(),
+            k as f64 / unit,
+            r.seek_len(),
+            sig(yd)
+        ),
+    })];
     for a in Arch::ALL {
         let s = r.seek(a);
         let style = th.arch(a).1;
@@ -345,16 +358,40 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             }
             SettleTime::NotSettled => "never settles".to_string(),
         };
-        lines.push(Line::from(vec![
-            Span::styled(format!("{:<4}", a.name()), style),
-            Span::raw(format!(
+        let values = match reference {
+            // Δy and Δ of the lower plot's signal from the reference cursor.
+            Some(k0) => {
+                let y0 = s.signals.y.get(k0).copied().unwrap_or(f64::NAN);
+                let u0 = app
+                    .ui
+                    .signal
+                    .of(&s.signals)
+                    .get(k0)
+                    .copied()
+                    .unwrap_or(f64::NAN);
+                format!(
+                    "y {} {delta}y {} {} {} {delta}{} {} {}",
+                    sig(y),
+                    sig(y - y0),
+                    app.ui.signal.name(),
+                    sig(u),
+                    app.ui.signal.name(),
+                    sig(u - u0),
+                    if inside { "in" } else { "OUT" }
+                )
+            }
+            None => format!(
                 "y {} e {} {} {} {} {settled}",
                 sig(y),
                 sig(y - d),
                 app.ui.signal.name(),
                 sig(u),
                 if inside { "in" } else { "OUT" }
-            )),
+            ),
+        };
+        lines.push(Line::from(vec![
+            Span::styled(format!("{:<4}", a.name()), style),
+            Span::raw(values),
         ]));
     }
     Paragraph::new(ctx.clip(lines, inner.width)).render(inner, buf);

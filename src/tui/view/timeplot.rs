@@ -149,6 +149,22 @@ pub(super) fn cursor_line(ctx: &Ctx<'_>, view: &View, lo: f64, hi: f64) -> Serie
     Series::line(vec![(t, lo), (t, hi)], ctx.theme.cursor(), CURSOR_GLYPH)
 }
 
+/// The cursor's line and, where one is dropped (`c`) and in view, the reference
+/// cursor's, dimmer.
+pub(super) fn cursor_lines(ctx: &Ctx<'_>, view: &View, lo: f64, hi: f64) -> Vec<Series> {
+    let mut out = Vec::with_capacity(2);
+    if let Some(k) = ctx.app.reference.filter(|&k| view.shows(k)) {
+        let t = view.t(k);
+        out.push(Series::line(
+            vec![(t, lo), (t, hi)],
+            ctx.theme.dim(),
+            CURSOR_GLYPH,
+        ));
+    }
+    out.push(cursor_line(ctx, view, lo, hi));
+    out
+}
+
 /// The settle marks of the shown architectures at `(ta, f(y(ta)))`.
 pub(super) fn settle_marks(
     ctx: &Ctx<'_>,

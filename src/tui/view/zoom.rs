@@ -18,7 +18,7 @@ use ratatui::{buffer::Buffer, layout::Rect, widgets::Widget};
 
 use super::{
     Ctx, sig_trim as sig,
-    timeplot::{View, cursor_line, legend, settle_legend, settle_marks, with_pinned},
+    timeplot::{View, cursor_lines, legend, settle_legend, settle_marks, with_pinned},
 };
 use crate::{
     inverse::Arch,
@@ -122,7 +122,7 @@ fn linear_plot(ctx: &Ctx<'_>, r: &Results, view: &View, band: f64, rows: u16) ->
     for (y, dist, g, st) in traces {
         series.push(Series::line(zoomed.trace_map(y, |v| v - dist), st, g));
     }
-    series.push(cursor_line(ctx, &zoomed, -reach, 2.0 * reach));
+    series.extend(cursor_lines(ctx, &zoomed, -reach, 2.0 * reach));
     let d = r.study.distance();
     series.extend(settle_marks(ctx, r, &zoomed, |y| y - d));
     // e = 0 (where a settled seek sits) exactly on a dot row, so that round-off noise
@@ -172,7 +172,7 @@ fn log_plot(ctx: &Ctx<'_>, r: &Results, view: &View, band: f64) -> Plot {
     for (y, dist, g, st) in traces {
         series.push(Series::line(view.trace_map(y, |v| lg(v - dist)), st, g));
     }
-    series.push(cursor_line(ctx, view, floor, top));
+    series.extend(cursor_lines(ctx, view, floor, top));
     let d = r.study.distance();
     series.extend(settle_marks(ctx, r, view, |y| lg(y - d)));
     let mut labels: Vec<(f64, String)> = (floor.ceil() as i32..=top.floor() as i32)
