@@ -273,7 +273,8 @@ fn frequency_responses_as_csv() {
     let rows: Vec<&str> = s.lines().filter(|l| !l.starts_with('#')).collect();
     assert_eq!(
         rows[0],
-        "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg"
+        "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg,\
+         s_mag_db,t_mag_db"
     );
     assert_eq!(rows.len(), 401);
 }

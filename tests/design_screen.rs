@@ -204,3 +204,40 @@ fn key_8_shows_final_state_control_as_the_batch_computes_it() {
     insta::assert_snapshot!("final_state_200x60", screen);
     insta::assert_snapshot!("final_state_80x24", text(&a, 80, 24));
 }
+
+/// On the design screen `e` adds the design's table, the very file `--batch --design
+/// --format csv` prints for the same bench.
+#[test]
+fn export_on_the_design_screen_is_batch_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let ron = std::fs::read_to_string("presets/disk-drive.ron")
+        .unwrap()
+        .replace("count: 1000,", "count: 40,");
+    let file = dir.path().join("disk-drive.ron");
+    std::fs::write(&file, &ron).unwrap();
+    let mut a = app(40);
+    a.export_dir = dir.path().to_path_buf();
+    key(&mut a, '6');
+    assert!(a.results.as_ref().unwrap().design.done().is_some());
+    key(&mut a, 'e');
+    let exported = std::fs::read_to_string(dir.path().join("seekbench-disk-drive-design.csv"))
+        .unwrap_or_else(|e| panic!("{e}: {:?}", a.status));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
+        .args([
+            "--batch",
+            file.to_str().unwrap(),
+            "--design",
+            "--format",
+            "csv",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(exported, String::from_utf8_lossy(&out.stdout));
+    assert!(exported.lines().count() > 10, "{exported}");
+}

@@ -428,3 +428,27 @@ fn knobs_turn_the_loop_gain_and_w_writes_what_batch_runs() {
         "{csv}"
     );
 }
+
+#[test]
+fn the_reference_cursor_and_the_loop_plots_in_a_real_terminal() {
+    if !tmux_here() {
+        return;
+    }
+    let t = Tmux::new("scope");
+    t.start("");
+    t.wait_all(&["ta at this td", "PI  2.50 (10)"]);
+    t.keys(&["Right", "Right", "Right", "c"]);
+    t.wait_for("reference cursor at k 3");
+    t.keys(&["Right", "Right", "Right", "Right"]);
+    let p = t.wait_for("ref 3");
+    assert!(
+        p.contains("t 4 smp = ") && p.contains("= 1.00 units"),
+        "{p}"
+    );
+    t.keys(&["n"]);
+    t.wait_all(&["angle C P [deg]", "|S| ", "Ms 4.45 dB"]);
+    t.keys(&["n"]);
+    t.wait_all(&["Nyquist C P", "MM 0.60", "|1 + C P|"]);
+    t.keys(&["q"]);
+    t.assert_restored("0");
+}

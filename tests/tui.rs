@@ -442,6 +442,39 @@ mod disk {
         }
     }
 
+    /// On the frequency screen `e` adds the case's frequency responses, the very file
+    /// `--batch --freq CASE` prints (with |S| and |T|), whichever plots are on view.
+    #[test]
+    fn export_on_the_frequency_screen_is_batch_freq_of_the_case() {
+        let d = scratch("freq");
+        let mut a = app(true, false);
+        a.export_dir = d.clone();
+        update(&mut a, Message::ToggleFocus);
+        update(&mut a, Message::Down);
+        press(&mut a, key('3'));
+        press(&mut a, key('n'));
+        assert_eq!(a.ui.screen, seekbench::tui::app::Screen::Frequency);
+        press(&mut a, key('e'));
+        let name = "seekbench-disk-drive-low-frequency-error-freq.csv";
+        assert!(files(&d).contains(&name.to_string()), "{:?}", files(&d));
+        assert!(
+            a.status.as_deref().unwrap().contains(name),
+            "{:?}",
+            a.status
+        );
+        let exported = fs::read(d.join(name)).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_seekbench"))
+            .args(["--batch", "disk-drive", "--freq", "low-frequency error"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        assert_eq!(
+            String::from_utf8_lossy(&exported),
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let _ = fs::remove_dir_all(&d);
+    }
+
     struct FailAfter {
         inner: fs::File,
         left: usize,
@@ -1066,4 +1099,41 @@ fn the_reference_cursor_measures_time_and_change_between_two_samples() {
     assert_eq!(a.reference, None);
     let t = text(&render(&a, 140, 45));
     assert!(!t.contains("ref ") && t.contains("k 10 smp  t "), "{t}");
+}
+
+#[test]
+fn n_shows_the_loop_and_its_nyquist_plot_with_readings_from_the_core() {
+    use seekbench::tui::app::{FreqPlot, Screen};
+    let mut a = app(true, false);
+    update(&mut a, key('n'));
+    assert_eq!(
+        (a.ui.screen, a.ui.freq_plot),
+        (Screen::Frequency, FreqPlot::Loop)
+    );
+    let f = a.freq_cursor_hz().unwrap();
+    let r = a.results.as_ref().unwrap();
+    let at = r.study.frequency_responses(a.selection.case, &[f]);
+    let db = |z: seekbench::lti::Complex64| format!("{:.2}", 20.0 * z.norm().log10());
+    let t = text(&render(&a, 100, 30));
+    let s_line = format!(
+        "|S| {} dB  |T| {} dB",
+        db(at.sensitivity()[0]),
+        db(at.complementary_sensitivity()[0])
+    );
+    assert!(t.contains(&s_line), "{s_line}\n{t}");
+    assert!(
+        t.contains("angle C P [deg]") && t.contains("Ms 4.45 dB"),
+        "{t}"
+    );
+    insta::assert_snapshot!("frequency_loop_100x30", t);
+    update(&mut a, key('n'));
+    assert_eq!(a.ui.freq_plot, FreqPlot::Nyquist);
+    let t = text(&render(&a, 100, 30));
+    // The critical point, drawn where -1 is, and the modulus margin the metrics give.
+    assert!(t.contains("Nyquist C P") && t.contains("MM 0.60"), "{t}");
+    assert!(t.contains('X'), "{t}");
+    insta::assert_snapshot!("frequency_nyquist_100x30", t);
+    update(&mut a, key('n'));
+    assert_eq!(a.ui.freq_plot, FreqPlot::Tracking);
+    assert!(text(&render(&a, 100, 30)).contains("PI  yd->y"));
 }

@@ -2,17 +2,8 @@
 
 use std::io::Write;
 
-use serde::Serialize;
-
 use super::{BatchError, Format, TraceRequest, io_error};
-use crate::{
-    lti::{Complex64, margins::wrap_degrees},
-    report::{fixed, seek as seek_report},
-    study::Study,
-};
-
-/// Points of the `--freq` log grid.
-pub const FREQ_POINTS: usize = 400;
+use crate::{report::seek as seek_report, study::Study};
 
 fn case_index(study: &Study, case: &str) -> Result<usize, BatchError> {
     study.case_index(case).ok_or_else(|| {
@@ -57,32 +48,7 @@ pub fn trace(
     written.map_err(io_error)
 }
 
-#[derive(Serialize)]
-struct FreqJson<'a> {
-    schema: &'static str,
-    preset: &'a str,
-    case: &'a str,
-    method: String,
-    hz: Vec<f64>,
-    loop_mag_db: Vec<f64>,
-    loop_phase_deg: Vec<f64>,
-    pi_mag_db: Vec<f64>,
-    pi_phase_deg: Vec<f64>,
-    cli_mag_db: Vec<f64>,
-    cli_phase_deg: Vec<f64>,
-}
-
-fn db(v: &[Complex64]) -> Vec<f64> {
-    v.iter().map(|z| 20.0 * z.norm().log10()).collect()
-}
-
-fn deg(v: &[Complex64]) -> Vec<f64> {
-    v.iter()
-        .map(|z| wrap_degrees(z.arg().to_degrees()))
-        .collect()
-}
-
-/// Print a case's loop gain and PI/CLI `yd → y` (preview delay removed) on a log grid,
+/// Print a case's loop gain, `|S|`, `|T|` and PI/CLI `yd → y` (preview delay removed) on a log grid,
 /// or at the frequencies `hz`.
 pub fn frequency(
     id: &str,
@@ -109,56 +75,15 @@ pub fn frequency(
         )));
     }
     let hz = if hz.is_empty() {
-        study.frequency_grid(FREQ_POINTS)
+        study.frequency_grid(crate::report::freq::POINTS)
     } else {
         hz.to_vec()
     };
     let fr = study.frequency_responses(i, &hz);
-    let doc = FreqJson {
-        schema: "seekbench.freq/1",
-        preset: id,
-        case,
-        method: study.design().method_label(),
-        hz: fr.hz.clone(),
-        loop_mag_db: db(&fr.loop_gain),
-        loop_phase_deg: deg(&fr.loop_gain),
-        pi_mag_db: db(&fr.tracking.pi),
-        pi_phase_deg: deg(&fr.tracking.pi),
-        cli_mag_db: db(&fr.tracking.cli),
-        cli_phase_deg: deg(&fr.tracking.cli),
-    };
+    let doc = crate::report::freq::FreqReport::new(id, study, case, &fr);
     if format == Format::Json {
         let text = crate::report::json::to_string(&doc).map_err(BatchError::json)?;
         return writeln!(out, "{text}").map_err(io_error);
     }
-    let mut w = std::io::BufWriter::new(out);
-    let rows = (|| -> std::io::Result<()> {
-        writeln!(w, "# seekbench frequency responses ({})", doc.schema)?;
-        writeln!(
-            w,
-            "# preset: {}; case: {}; inversion: {}",
-            crate::report::printable(id),
-            crate::report::printable(case),
-            doc.method
-        )?;
-        writeln!(
-            w,
-            "hz,loop_mag_db,loop_phase_deg,pi_mag_db,pi_phase_deg,cli_mag_db,cli_phase_deg"
-        )?;
-        for j in 0..doc.hz.len() {
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{}",
-                crate::report::num(doc.hz[j]),
-                fixed(doc.loop_mag_db[j], 6),
-                fixed(doc.loop_phase_deg[j], 6),
-                fixed(doc.pi_mag_db[j], 6),
-                fixed(doc.pi_phase_deg[j], 6),
-                fixed(doc.cli_mag_db[j], 6),
-                fixed(doc.cli_phase_deg[j], 6)
-            )?;
-        }
-        w.flush()
-    })();
-    rows.map_err(io_error)
+    doc.write_csv(out).map_err(io_error)
 }

@@ -12,6 +12,7 @@ pub mod adapt;
 pub mod csv;
 pub mod design;
 pub mod feedforward;
+pub mod freq;
 pub mod json;
 pub mod model;
 pub mod population;

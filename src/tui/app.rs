@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 mod final_state;
 
-pub use super::modes::{ArchView, Focus, Overlay, Pinned, Prompt, Screen, Signal, Zoom};
+pub use super::modes::{ArchView, Focus, FreqPlot, Overlay, Pinned, Prompt, Screen, Signal, Zoom};
 pub use super::results::Selection;
 use super::{
     jobs::{Finished, JobView, Jobs, Kind, Start},
@@ -79,6 +79,8 @@ pub struct Ui {
     pub zoom: Zoom,
     /// The seek screen's lower plot.
     pub signal: Signal,
+    /// The frequency screen's lower plots.
+    pub freq_plot: FreqPlot,
     /// Screen 8's seeks run through the loop (else feedforward alone, as the NSS
     /// benchmark runs them).
     pub through_loop: bool,
@@ -197,6 +199,7 @@ impl App {
                 color,
                 zoom: Zoom::Off,
                 signal: Signal::U,
+                freq_plot: FreqPlot::Tracking,
                 through_loop: false,
             },
             cursor: Cursor {

@@ -4,7 +4,9 @@
 //! Export writes, for the current case and sweep value, one seek file per architecture
 //! through the same writer as `--trace` (so each equals `seekbench --batch PRESET --trace
 //! CASE --arch A --td V` byte for byte) and the sweep in the `--batch --format csv`
-//! layout.
+//! layout; on the frequency screen also the case's frequency responses (`--batch --freq
+//! CASE`'s file), on the design screen the robust design's table (`--batch --design
+//! --format csv`'s).
 
 use std::{
     fs::File,
@@ -13,7 +15,7 @@ use std::{
 };
 
 use super::{
-    app::{App, PresetEntry},
+    app::{App, PresetEntry, Screen},
     jobs::Jobs,
     update::Effect,
 };
@@ -140,6 +142,32 @@ pub fn export_files(app: &App) -> Option<Vec<(String, Vec<u8>)>> {
         format!("seekbench-{}-sweep", report::seek::slug(id)),
         report::csv::sweeps_string(&rep, false).into_bytes(),
     ));
+    match app.ui.screen {
+        Screen::Frequency => {
+            let case = &r.study.cases().get(app.selection.case)?.name;
+            let hz = r.study.frequency_grid(report::freq::POINTS);
+            let fr = r.study.frequency_responses(app.selection.case, &hz);
+            let doc = report::freq::FreqReport::new(id, &r.study, case, &fr);
+            files.push((
+                format!(
+                    "seekbench-{}-{}-freq",
+                    report::seek::slug(id),
+                    report::seek::slug(case)
+                ),
+                doc.csv_bytes(),
+            ));
+        }
+        Screen::Design => {
+            if let Some(d) = r.design.done() {
+                let design = report::design::DesignReport::new(id, &r.study, d);
+                files.push((
+                    format!("seekbench-{}-design", report::seek::slug(id)),
+                    report::csv::design_string(&[design]).into_bytes(),
+                ));
+            }
+        }
+        _ => {}
+    }
     Some(files)
 }
 

@@ -67,6 +67,8 @@ pub enum Message {
     Zoom,
     /// The seek screen's lower plot: `u`, `u_ff`, `r`.
     CycleSignal,
+    /// The frequency screen's lower plots: `yd → y`, the loop, Nyquist.
+    CycleFreqPlot,
     /// Pin the current seek for comparison.
     Pin,
     /// Drop the pinned seek.
@@ -290,6 +292,12 @@ pub const KEYMAP: &[Binding] = &[
         label: "s",
         message: Message::CycleSignal,
         help: "lower plot: u, u_ff, r",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('n'), NONE)],
+        label: "n",
+        message: Message::CycleFreqPlot,
+        help: "frequency plots: yd->y, loop, Nyquist",
     },
     Binding {
         keys: &[(KeyCode::Char('p'), NONE)],

@@ -223,6 +223,38 @@ impl Signal {
     }
 }
 
+/// The frequency screen's lower plots (key `n`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FreqPlot {
+    /// `yd → y` magnitude and phase of PI and CLI (the paper's Figs. 10, 13).
+    Tracking,
+    /// The loop: `∠C P` beside `|S|` and `|T|`.
+    Loop,
+    /// The Nyquist plot of `C P` around −1.
+    Nyquist,
+}
+
+impl FreqPlot {
+    /// The next plots (`n`): tracking, loop, Nyquist, tracking.
+    #[must_use]
+    pub fn next(self) -> Self {
+        match self {
+            FreqPlot::Tracking => FreqPlot::Loop,
+            FreqPlot::Loop => FreqPlot::Nyquist,
+            FreqPlot::Nyquist => FreqPlot::Tracking,
+        }
+    }
+
+    /// What they show, for the status line.
+    pub fn name(self) -> &'static str {
+        match self {
+            FreqPlot::Tracking => "yd -> y of PI and CLI, magnitude and phase",
+            FreqPlot::Loop => "the loop: phase of C P, |S| and |T|",
+            FreqPlot::Nyquist => "Nyquist plot of C P around -1",
+        }
+    }
+}
+
 /// A seek pinned for comparison (key `p`): its output traces and what it was.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pinned {

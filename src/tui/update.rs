@@ -165,6 +165,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         | Message::Reference => {
             seek_view(app, msg);
         }
+        Message::CycleFreqPlot => cycle_freq_plot(app),
         Message::OpenFile => app.prompt = Some(Prompt::default()),
         Message::Up => move_selection(app, -1),
         Message::Down => move_selection(app, 1),
@@ -196,7 +197,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
                 Overlay::None
             } else {
                 Overlay::Log
-            };
+            }
         }
         Message::CloseOverlay => app.ui.overlay = Overlay::None,
         // The knobs' keys (knobs_key has them; a fine step outside the panel is nothing).
@@ -236,6 +237,13 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         | Message::Tick => cursor(app, msg),
     }
     app.ui.screen.has_work().then_some(Effect::ScreenWork)
+}
+
+/// The frequency screen's lower plots (`n`), shown.
+fn cycle_freq_plot(app: &mut App) {
+    app.ui.freq_plot = app.ui.freq_plot.next();
+    app.ui.screen = Screen::Frequency;
+    app.status = Some(format!("frequency plots: {}", app.ui.freq_plot.name()));
 }
 
 /// The learning screen's arrows: the seek of the repetition shown.

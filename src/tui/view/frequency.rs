@@ -1,6 +1,7 @@
-//! Screen 3: loop gain `|C·P|` of every case (the paper's Fig. 5) and the `yd → y`
-//! magnitude and phase of PI and CLI for the current case, preview delay removed
-//! (Figs. 10, 13), on a log-frequency axis labelled by decade.
+//! Screen 3: loop gain `|C·P|` of every case (the paper's Fig. 5) and, for the current
+//! case (key `n`), the `yd → y` magnitude and phase of PI and CLI, preview delay removed
+//! (Figs. 10, 13); or the loop's phase `∠C·P` beside `|S|` and `|T|`; or the Nyquist
+//! plot of `C·P` around −1. Frequencies on a log axis labelled by decade.
 
 use ratatui::{
     buffer::Buffer,
@@ -11,6 +12,8 @@ use ratatui::{
 };
 
 use super::{Ctx, fixed2, hz, trim_float};
+use crate::study::FrequencyResponses;
+use crate::tui::modes::FreqPlot;
 use crate::{
     lti::{Complex64, margins::wrap_degrees},
     tui::{
@@ -129,19 +132,38 @@ fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let at = r.study.frequency_responses(ctx.app.selection.case, &[f]);
     let deg = |z: Complex64| fixed2(wrap_degrees(z.arg().to_degrees()));
     let mut lines = Vec::new();
-    if let Some(&l) = at.loop_gain.first() {
-        lines.push(Line::from(vec![
-            Span::styled(format!("f {}", hz(f)), th.cursor()),
-            Span::raw(format!("  |C P| {} dB  {} deg", fixed2(db(l)), deg(l))),
-        ]));
-    }
-    for a in crate::inverse::Arch::ALL {
-        if let Some(&z) = at.tracking[a].first() {
-            lines.push(Line::styled(
-                format!("{:<4}yd->y {} dB  {} deg", a.name(), fixed2(db(z)), deg(z)),
-                th.arch(a).1,
-            ));
+    let Some(&l) = at.loop_gain.first() else {
+        return;
+    };
+    lines.push(Line::from(vec![
+        Span::styled(format!("f {}", hz(f)), th.cursor()),
+        Span::raw(format!("  |C P| {} dB  {} deg", fixed2(db(l)), deg(l))),
+    ]));
+    if ctx.app.ui.freq_plot == FreqPlot::Tracking {
+        for a in crate::inverse::Arch::ALL {
+            if let Some(&z) = at.tracking[a].first() {
+                lines.push(Line::styled(
+                    format!("{:<4}yd->y {} dB  {} deg", a.name(), fixed2(db(z)), deg(z)),
+                    th.arch(a).1,
+                ));
+            }
         }
+    } else {
+        // The loop's own readings: the sensitivities, and the point on the Nyquist curve
+        // with its distance to -1.
+        let (s, t) = (at.sensitivity()[0], at.complementary_sensitivity()[0]);
+        lines.push(Line::raw(format!(
+            "|S| {} dB  |T| {} dB",
+            fixed2(db(s)),
+            fixed2(db(t))
+        )));
+        lines.push(Line::raw(format!(
+            "C P = {} {} {}j  |1 + C P| {}",
+            super::sig(l.re),
+            if l.im < 0.0 { "-" } else { "+" },
+            super::sig(l.im.abs()),
+            super::sig((1.0 + l).norm())
+        )));
     }
     Paragraph::new(ctx.clip(lines, inner.width)).render(inner, buf);
 }
@@ -233,6 +255,23 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         (t, m, p)
     };
     loop_gains(ctx, r, &lf, &x, top, buf);
+    match ctx.app.ui.freq_plot {
+        FreqPlot::Tracking => tracking_plots(ctx, cur, &lf, &x, [mag, phase], buf),
+        FreqPlot::Loop => loop_plots(ctx, r, cur, &lf, &x, [mag, phase], buf),
+        FreqPlot::Nyquist => nyquist(ctx, r, cur, mag.union(phase), buf),
+    }
+}
+
+/// PI's and CLI's `yd → y`, magnitude and phase.
+fn tracking_plots(
+    ctx: &Ctx<'_>,
+    cur: &FrequencyResponses,
+    lf: &[f64],
+    x: &Axis,
+    [mag, phase]: [Rect; 2],
+    buf: &mut Buffer,
+) {
+    let (x0, x1) = (x.min, x.max);
     let tracking = |what: &'static str, f: fn(Complex64) -> f64, range: (f64, f64), unit| {
         let th = ctx.theme;
         let mut title = vec![Span::styled(what, th.title())];
@@ -257,18 +296,169 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     for ((title, series, (lo, hi), unit), area) in [
         (tracking("yd -> y [dB]", db, (-40.0, 20.0), ""), mag),
         (
-            tracking(
-                "yd -> y [deg]",
-                |z| wrap_degrees(z.arg().to_degrees()),
-                (-180.0, 180.0),
-                "deg",
-            ),
+            tracking("yd -> y [deg]", phase_deg, (-180.0, 180.0), "deg"),
             phase,
         ),
     ] {
-        plot_block(ctx, title, series, &x, lo, hi, unit, area, buf);
+        plot_block(ctx, title, series, x, lo, hi, unit, area, buf);
     }
 }
+
+fn phase_deg(z: Complex64) -> f64 {
+    wrap_degrees(z.arg().to_degrees())
+}
+
+/// The current case's loop: `∠C P` (the −180° line marked), and `|S|`, `|T|` with the
+/// sensitivity peak `Ms = 1 / MM` named.
+fn loop_plots(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    cur: &FrequencyResponses,
+    lf: &[f64],
+    x: &Axis,
+    [upper, lower]: [Rect; 2],
+    buf: &mut Buffer,
+) {
+    let th = ctx.theme;
+    let (x0, x1) = (x.min, x.max);
+    let name = crate::report::printable(&r.study.cases()[ctx.app.selection.case].name);
+    let phase: Vec<(f64, f64)> = lf
+        .iter()
+        .zip(&cur.loop_gain)
+        .map(|(&x, &z)| (x, phase_deg(z)))
+        .collect();
+    let series = vec![
+        Series::line(vec![(x0, -180.0), (x1, -180.0)], th.band(), BAND_GLYPH),
+        Series::line(phase, th.pi(), '*'),
+    ];
+    let title = Line::from(vec![
+        Span::styled("angle C P [deg]", th.title()),
+        Span::styled(format!("  {name}  f [Hz]"), th.dim()),
+    ]);
+    plot_block(ctx, title, series, x, -180.0, 180.0, "deg", upper, buf);
+    let curve = |v: Vec<Complex64>| -> Vec<(f64, f64)> {
+        lf.iter().zip(&v).map(|(&x, &z)| (x, db(z))).collect()
+    };
+    // Drawn with S and T where the markers are glyphs, named in their colours.
+    let (s_glyph, t_glyph) = ('S', 'T');
+    let mut title = vec![
+        Span::styled("|S|", th.pi()),
+        Span::raw(" "),
+        Span::styled("|T|", th.cli()),
+        Span::styled(" dB", th.title()),
+    ];
+    if let Some(m) = r
+        .analysis
+        .margins
+        .get(ctx.app.selection.case)
+        .and_then(|m| m.modulus)
+    {
+        title.push(Span::styled(
+            format!("  Ms {} dB @ {}", fixed2(-20.0 * m.value.log10()), hz(m.hz)),
+            th.dim(),
+        ));
+    }
+    let series = vec![
+        Series::line(vec![(x0, 0.0), (x1, 0.0)], th.band(), BAND_GLYPH),
+        Series::line(curve(cur.complementary_sensitivity()), th.cli(), t_glyph),
+        Series::line(curve(cur.sensitivity()), th.pi(), s_glyph),
+    ];
+    plot_block(
+        ctx,
+        Line::from(title),
+        series,
+        x,
+        -60.0,
+        20.0,
+        "",
+        lower,
+        buf,
+    );
+}
+
+/// The Nyquist plot of the current case's `C P` for `0 < f < fs/2` (its mirror dim),
+/// in a window around −1 whose scale is the same on both axes (a terminal cell is twice
+/// as tall as wide), the unit circle to read the phase margin off and −1 marked.
+fn nyquist(ctx: &Ctx<'_>, r: &Results, cur: &FrequencyResponses, area: Rect, buf: &mut Buffer) {
+    let th = ctx.theme;
+    let name = crate::report::printable(&r.study.cases()[ctx.app.selection.case].name);
+    let mut title = vec![
+        Span::styled("Nyquist C P", th.title()),
+        Span::styled(format!("  {name}"), th.dim()),
+        Span::styled("  X -1", th.cursor()),
+    ];
+    if let Some(m) = r
+        .analysis
+        .margins
+        .get(ctx.app.selection.case)
+        .and_then(|m| m.modulus)
+    {
+        title.push(Span::styled(
+            format!("  MM {} @ {}", fixed2(m.value), hz(m.hz)),
+            th.dim(),
+        ));
+    }
+    title.push(Span::styled("  unit circle dim", th.dim()));
+    let block = ctx.block(Line::from(title));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let (re, im) = nyquist_window(inner);
+    let circle: Vec<(f64, f64)> = (0..=120)
+        .map(|i| {
+            let a = std::f64::consts::TAU * f64::from(i) / 120.0;
+            (a.cos(), a.sin())
+        })
+        .collect();
+    let positive: Vec<(f64, f64)> = cur.loop_gain.iter().map(|z| (z.re, z.im)).collect();
+    let mirror: Vec<(f64, f64)> = cur.loop_gain.iter().map(|z| (z.re, -z.im)).collect();
+    let mut series = vec![
+        Series::line(vec![(re.0, 0.0), (re.1, 0.0)], th.band(), BAND_GLYPH),
+        Series::line(vec![(0.0, im.0), (0.0, im.1)], th.band(), BAND_GLYPH),
+        Series::line(circle, th.dim(), '.'),
+        Series::line(mirror, th.dim(), ','),
+        Series::line(positive, th.pi(), '*'),
+        Series::glyphs(vec![(-1.0, 0.0)], th.cursor(), 'X'),
+    ];
+    // The frequency cursor's point on the curve.
+    if let Some(f) = ctx.app.freq_cursor_hz() {
+        let at = r.study.frequency_responses(ctx.app.selection.case, &[f]);
+        if let Some(l) = at.loop_gain.first() {
+            series.push(Series::glyphs(
+                vec![(l.re, l.im)],
+                th.cursor(),
+                CURSOR_GLYPH,
+            ));
+        }
+    }
+    let rows = usize::from(inner.height.saturating_sub(2)).clamp(3, 6);
+    let plot = Plot {
+        x: Axis::nice(re.0, re.1, 5, trim_float),
+        y: Axis::nice(im.0, im.1, rows, trim_float),
+        series,
+        markers: ctx.app.ui.markers,
+        ascii: ctx.app.ui.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
+}
+
+/// The Nyquist window for a plot in `inner`: at least `Re ∈ [−2.5, 1.5]`,
+/// `Im ∈ [−2, 2]`, one axis widened so a circle is drawn round (a terminal cell is
+/// about twice as tall as wide), but by at most [`NYQUIST_WIDEST`]: a flat area keeps
+/// the −1 neighbourhood readable rather than round.
+fn nyquist_window(inner: Rect) -> ((f64, f64), (f64, f64)) {
+    // The axes' labels and the x-label rows off (about).
+    let cols = f64::from(inner.width.saturating_sub(6).max(1));
+    let rows = f64::from(inner.height.saturating_sub(2).max(1));
+    // Round: data per column `dx`, per row `2 dx`.
+    let dx = (4.0 / cols).max(4.0 / (2.0 * rows));
+    let w = (dx * cols).min(4.0 * NYQUIST_WIDEST);
+    let h = (2.0 * dx * rows).min(4.0 * NYQUIST_WIDEST);
+    ((-0.5 - w / 2.0, -0.5 + w / 2.0), (-h / 2.0, h / 2.0))
+}
+
+/// The most the Nyquist window is widened on one axis to keep a circle round.
+const NYQUIST_WIDEST: f64 = 1.5;
 
 /// Rows of the cursor readout (two borders, three lines).
 const READOUT_ROWS: u16 = 5;
