@@ -451,7 +451,7 @@ fn help_has_a_page_of_terms() {
     assert_eq!(a.ui.overlay, Overlay::Help);
     let small = text(&render(&a, 80, 24));
     assert!(
-        small.contains("Keys 1-22 of 49") && small.contains("? terms"),
+        small.contains("Keys 1-22 of 51") && small.contains("? terms"),
         "{small}"
     );
     let tall = text(&render(&a, 140, 45));

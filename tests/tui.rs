@@ -1137,3 +1137,56 @@ fn n_shows_the_loop_and_its_nyquist_plot_with_readings_from_the_core() {
     assert_eq!(a.ui.freq_plot, FreqPlot::Tracking);
     assert!(text(&render(&a, 100, 30)).contains("PI  yd->y"));
 }
+
+#[test]
+fn x_and_shift_x_zoom_the_seek_window_and_shift_arrows_pan_it() {
+    let mut a = app(true, false);
+    let auto = a.seek_window();
+    let len = a.seek_len();
+    assert!(auto > 16 && auto < len, "{auto} of {len}");
+    update(&mut a, key('x'));
+    assert_eq!(a.seek_window(), auto / 2);
+    assert!(
+        a.status
+            .as_deref()
+            .unwrap()
+            .contains(&format!("{} samples", auto / 2))
+    );
+    // Narrowest at eight samples, and it says so.
+    for _ in 0..10 {
+        update(&mut a, key('x'));
+    }
+    assert_eq!(a.seek_window(), seekbench::tui::app::MIN_WINDOW);
+    assert!(
+        a.status.as_deref().unwrap().contains("the narrowest"),
+        "{:?}",
+        a.status
+    );
+    // Widening doubles back to the automatic window, then on to the whole horizon.
+    while a.seek_window() < auto {
+        update(&mut a, key('X'));
+    }
+    assert_eq!(a.seek_window(), auto);
+    for _ in 0..20 {
+        update(&mut a, key('X'));
+    }
+    assert_eq!(a.seek_window(), len);
+    assert!(a.status.as_deref().unwrap().contains("the whole horizon"));
+    let t = text(&render(&a, 140, 45));
+    // The time axis now spans the horizon (1007 samples = 251.75 units).
+    assert!(t.contains(" 100 ") && t.contains(" 200 "), "{t}");
+    // Back to a narrow window; S-Right pans it half a window at a time.
+    while a.seek_window() > auto / 2 {
+        update(&mut a, key('x'));
+    }
+    let w = a.seek_window();
+    assert_eq!(a.seek_start(), 0);
+    for _ in 0..4 {
+        update(&mut a, Message::FineForward);
+    }
+    assert_eq!(a.cursor.k, 4 * (w / 2));
+    let start = a.seek_start();
+    assert!(start > 0 && start <= a.cursor.k && a.cursor.k < start + w);
+    update(&mut a, Message::FineBack);
+    assert_eq!(a.cursor.k, 3 * (w / 2));
+}

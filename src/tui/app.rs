@@ -81,6 +81,9 @@ pub struct Ui {
     pub signal: Signal,
     /// The frequency screen's lower plots.
     pub freq_plot: FreqPlot,
+    /// The seek screen's time zoom: its window is the automatic one times `2^time_zoom`
+    /// (`x` narrows, `X` widens; 0 is the automatic window).
+    pub time_zoom: i8,
     /// Screen 8's seeks run through the loop (else feedforward alone, as the NSS
     /// benchmark runs them).
     pub through_loop: bool,
@@ -158,6 +161,8 @@ pub const FREQ_STEPS_PER_DECADE: i32 = 24;
 
 /// Messages the log keeps.
 pub const LOG_LINES: usize = 500;
+/// The narrowest seek window `x` gives, samples.
+pub const MIN_WINDOW: usize = 8;
 
 /// Settle bands `{`/`}` step through.
 pub const BANDS: [f64; 9] = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3];
@@ -200,6 +205,7 @@ impl App {
                 zoom: Zoom::Off,
                 signal: Signal::U,
                 freq_plot: FreqPlot::Tracking,
+                time_zoom: 0,
                 through_loop: false,
             },
             cursor: Cursor {
@@ -348,7 +354,29 @@ impl App {
     /// The samples the seek plot shows: until both seeks have settled and a margin
     /// beyond, never less than the trajectory plus the preview.
     pub fn seek_window(&self) -> usize {
-        self.results.as_ref().map_or(0, Results::seek_window)
+        let Some(r) = self.results.as_ref() else {
+            return 0;
+        };
+        let (auto, len) = (r.seek_window(), r.seek_len());
+        let z = self.ui.time_zoom;
+        if z >= 0 {
+            auto.saturating_mul(1 << z.unsigned_abs().min(30))
+                .min(len.max(1))
+        } else {
+            (auto >> z.unsigned_abs().min(30)).max(MIN_WINDOW.min(auto))
+        }
+    }
+
+    /// Narrow (`in`) or widen the seek window a factor of two, within
+    /// [`MIN_WINDOW`] samples and the whole horizon; false where it is already there.
+    pub fn zoom_time(&mut self, zoom_in: bool) -> bool {
+        let before = self.seek_window();
+        self.ui.time_zoom += if zoom_in { -1 } else { 1 };
+        if self.seek_window() == before {
+            self.ui.time_zoom -= if zoom_in { -1 } else { 1 };
+            return false;
+        }
+        true
     }
 
     /// The seek on screen in words: case, inversion method, td, band (what a pinned seek
@@ -371,7 +399,8 @@ impl App {
     }
 
     /// The first sample the seek plot shows: 0 while the cursor is inside the window,
-    /// else the window follows the cursor (which then sits three quarters across it).
+    /// else the window follows the cursor (which then sits three quarters across it);
+    /// so a narrowed window pans with the cursor (and `S-Left`/`S-Right` pan it).
     pub fn seek_start(&self) -> usize {
         let (k, window, len) = (self.cursor.k, self.seek_window(), self.seek_len());
         if k < window {

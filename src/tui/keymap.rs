@@ -67,6 +67,10 @@ pub enum Message {
     Zoom,
     /// The seek screen's lower plot: `u`, `u_ff`, `r`.
     CycleSignal,
+    /// Narrow the seek screen's time window (half as many samples, around the cursor).
+    TimeZoomIn,
+    /// Widen it again (twice as many, up to the whole horizon).
+    TimeZoomOut,
     /// The frequency screen's lower plots: `yd → y`, the loop, Nyquist.
     CycleFreqPlot,
     /// Pin the current seek for comparison.
@@ -294,6 +298,18 @@ pub const KEYMAP: &[Binding] = &[
         help: "lower plot: u, u_ff, r",
     },
     Binding {
+        keys: &[(KeyCode::Char('x'), NONE)],
+        label: "x",
+        message: Message::TimeZoomIn,
+        help: "seek window: half the samples",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('X'), SHIFT), (KeyCode::Char('X'), NONE)],
+        label: "X",
+        message: Message::TimeZoomOut,
+        help: "seek window: twice, up to all",
+    },
+    Binding {
         keys: &[(KeyCode::Char('n'), NONE)],
         label: "n",
         message: Message::CycleFreqPlot,
@@ -375,13 +391,13 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Left, SHIFT)],
         label: "S-Left",
         message: Message::FineBack,
-        help: "knob down a tenth of a step",
+        help: "knob -0.1 step; seek: pan back",
     },
     Binding {
         keys: &[(KeyCode::Right, SHIFT)],
         label: "S-Right",
         message: Message::FineForward,
-        help: "knob up a tenth of a step",
+        help: "knob +0.1 step; seek: pan on",
     },
     Binding {
         keys: &[(KeyCode::Char('W'), SHIFT), (KeyCode::Char('W'), NONE)],

@@ -166,6 +166,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             seek_view(app, msg);
         }
         Message::CycleFreqPlot => cycle_freq_plot(app),
+        Message::TimeZoomIn | Message::TimeZoomOut => time_zoom(app, msg),
         Message::OpenFile => app.prompt = Some(Prompt::default()),
         Message::Up => move_selection(app, -1),
         Message::Down => move_selection(app, 1),
@@ -200,8 +201,10 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
             }
         }
         Message::CloseOverlay => app.ui.overlay = Overlay::None,
-        // The knobs' keys (knobs_key has them; a fine step outside the panel is nothing).
-        Message::Knobs | Message::WriteBench | Message::FineBack | Message::FineForward => {}
+        // Outside the knobs panel a fine step pans the seek window.
+        Message::FineBack | Message::FineForward => pan(app, msg == Message::FineForward),
+        // The knobs' keys (knobs_key has them).
+        Message::Knobs | Message::WriteBench => {}
         Message::StepBack
         | Message::StepForward
         | Message::PageBack
@@ -237,6 +240,45 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         | Message::Tick => cursor(app, msg),
     }
     app.ui.screen.has_work().then_some(Effect::ScreenWork)
+}
+
+/// The seek window narrowed (`x`) or widened (`X`), the seek screen shown.
+fn time_zoom(app: &mut App, msg: Message) {
+    app.ui.screen = Screen::Seek;
+    let zoom_in = msg == Message::TimeZoomIn;
+    let moved = app.zoom_time(zoom_in);
+    let (window, len) = (app.seek_window(), app.seek_len());
+    app.status = Some(match (moved, zoom_in) {
+        (true, _) => format!(
+            "seek window: {window} samples of {len} from k {} (x narrows, X widens; \
+             the window follows the cursor, S-Left/S-Right pan it)",
+            app.seek_start()
+        ),
+        (false, true) => format!("seek window: {window} samples, the narrowest"),
+        (false, false) => format!("seek window: {window} samples, the whole horizon"),
+    });
+}
+
+/// Pan the seek window half its width, the cursor carried along (the window follows
+/// the cursor).
+fn pan(app: &mut App, forward: bool) {
+    if app.ui.screen != Screen::Seek {
+        return;
+    }
+    let (window, len) = (app.seek_window(), app.seek_len());
+    let step = (window / 2).max(1);
+    let c = &mut app.cursor;
+    c.playing = false;
+    c.k = if forward {
+        (c.k + step).min(len.saturating_sub(1))
+    } else {
+        c.k.saturating_sub(step)
+    };
+    app.status = Some(format!(
+        "seek window: k {} to {} of {len}",
+        app.seek_start(),
+        (app.seek_start() + window).min(len)
+    ));
 }
 
 /// The frequency screen's lower plots (`n`), shown.
