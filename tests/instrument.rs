@@ -223,7 +223,7 @@ fn seekbench_sig(x: f64) -> String {
 fn a_pinned_seek_is_drawn_beside_the_current_one_and_named() {
     let mut a = app(true, false);
     char_key(&mut a, 'p');
-    let pinned = a.pinned.clone().unwrap();
+    let pinned = a.pinned.last().cloned().unwrap();
     assert_eq!(pinned.label, "nominal, ZPETC, td 1, band 5 %");
     let y = &a.results.as_ref().unwrap().seek(Arch::Pi).signals.y;
     assert_eq!(pinned.signals[Arch::Pi].as_ref().unwrap().y, *y);
@@ -238,14 +238,45 @@ fn a_pinned_seek_is_drawn_beside_the_current_one_and_named() {
     assert!(t.contains('%') && t.contains('&'));
     // The legend names the current seek too.
     assert!(t.contains("| now: NPZ-Ignore "), "{t}");
-    // Pinned with only PI shown: only PI is pinned.
+    // A second pin, with only PI shown: only PI is pinned, beside the first.
     char_key(&mut a, 'a');
     char_key(&mut a, 'p');
-    let p = a.pinned.as_ref().unwrap();
+    assert_eq!(a.pinned.len(), 2);
+    let p = a.pinned.last().unwrap();
     assert!(p.signals[Arch::Pi].is_some() && p.signals[Arch::Cli].is_none());
     assert!(p.label.contains("NPZ-Ignore"));
+    // Each named by what sets it apart from the seek on screen, in its own glyphs.
+    char_key(&mut a, 'i');
+    let t = text(&render(&a, 140, 45));
+    assert!(t.contains(" pinned: %& 1: ZPETC  $ 2: NPZ-Ignore "), "{t}");
+    assert!(t.contains('$'), "{t}");
+    // The same seek twice is one pin.
+    char_key(&mut a, 'p');
+    char_key(&mut a, 'p');
+    assert_eq!(a.pinned.len(), 3);
+    assert!(a.status.as_deref().unwrap().starts_with("already pinned"));
+    // A fourth drops the oldest.
+    char_key(&mut a, ']');
+    char_key(&mut a, 'p');
+    assert_eq!(a.pinned.len(), 3);
+    assert!(
+        a.status
+            .as_deref()
+            .unwrap()
+            .contains("the oldest pin dropped: nominal, ZPETC")
+    );
+    assert!(a.pinned.iter().all(|p| !p.label.contains("ZPETC")));
+    // P drops the newest, one at a time.
     press(&mut a, KeyCode::Char('P'));
-    assert!(a.pinned.is_none());
+    assert_eq!(a.pinned.len(), 2);
+    assert!(
+        a.status.as_deref().unwrap().contains("2 left"),
+        "{:?}",
+        a.status
+    );
+    press(&mut a, KeyCode::Char('P'));
+    press(&mut a, KeyCode::Char('P'));
+    assert!(a.pinned.is_empty());
     assert!(!text(&render(&a, 140, 45)).contains("pinned:"));
 }
 

@@ -145,8 +145,8 @@ pub struct App {
     pub freq_step: i32,
     /// The seek the adapt screen shows (from 0).
     pub adapt_seek: usize,
-    /// The seek pinned for comparison.
-    pub pinned: Option<Pinned>,
+    /// The seeks pinned for comparison, oldest first (at most [`PINS`]).
+    pub pinned: Vec<Pinned>,
     /// The seek screen's reference cursor (`c`): the sample the readout's Δt, Δy, Δu
     /// are measured from.
     pub reference: Option<usize>,
@@ -161,6 +161,8 @@ pub const FREQ_STEPS_PER_DECADE: i32 = 24;
 
 /// Messages the log keeps.
 pub const LOG_LINES: usize = 500;
+/// The most seeks pinned at once (`p` beyond it drops the oldest).
+pub const PINS: usize = 3;
 /// The narrowest seek window `x` gives, samples.
 pub const MIN_WINDOW: usize = 8;
 
@@ -223,7 +225,7 @@ impl App {
             log: Vec::new(),
             freq_step: 0,
             adapt_seek: ADAPT_SEEKS - 1,
-            pinned: None,
+            pinned: Vec::new(),
             reference: None,
             prompt: None,
             knobs: None,

@@ -319,13 +319,13 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('p'), NONE)],
         label: "p",
         message: Message::Pin,
-        help: "pin this seek to compare",
+        help: "pin this seek (up to 3) to compare",
     },
     Binding {
         keys: &[(KeyCode::Char('P'), SHIFT), (KeyCode::Char('P'), NONE)],
         label: "P",
         message: Message::Unpin,
-        help: "drop the pinned seek",
+        help: "drop the newest pin",
     },
     Binding {
         keys: &[(KeyCode::Char('c'), NONE)],

@@ -51,11 +51,18 @@ impl Theme {
         }
     }
 
-    /// The glyph and style of a pinned seek's trace (`p`).
-    pub fn pinned(self, arch: Arch) -> (char, Style) {
+    /// The glyph and style of the `i`-th pinned seek's trace (`p`; oldest first).
+    pub fn pinned(self, arch: Arch, i: usize) -> (char, Style) {
+        const GLYPHS: [(char, char); 3] = [('%', '&'), ('$', '@'), ('~', '^')];
+        const COLORS: [(Color, Color); 3] = [
+            (Color::LightGreen, Color::LightBlue),
+            (Color::LightYellow, Color::LightMagenta),
+            (Color::LightRed, Color::LightCyan),
+        ];
+        let (g, c) = (GLYPHS[i % GLYPHS.len()], COLORS[i % COLORS.len()]);
         match arch {
-            Arch::Pi => ('%', self.fg(Color::LightGreen)),
-            Arch::Cli => ('&', self.fg(Color::LightBlue)),
+            Arch::Pi => (g.0, self.fg(c.0)),
+            Arch::Cli => (g.1, self.fg(c.1)),
         }
     }
 

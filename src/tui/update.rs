@@ -351,10 +351,10 @@ fn seek_view(app: &mut App, msg: Message) {
             });
         }
         Message::Unpin => {
-            app.status = Some(if app.pinned.take().is_some() {
-                "pinned seek dropped".into()
-            } else {
-                "nothing is pinned".into()
+            app.status = Some(match (app.pinned.pop(), app.pinned.len()) {
+                (Some(_), 0) => "pinned seek dropped".into(),
+                (Some(p), left) => format!("pin {} dropped ({}); {left} left", left + 1, p.label),
+                (None, _) => "nothing is pinned".into(),
             });
         }
         _ => {}
@@ -490,13 +490,28 @@ fn pin(app: &mut App) {
         app.status = Some("an unstable seek cannot be pinned".into());
         return;
     }
+    if app.pinned.iter().any(|p| p.label == label) {
+        app.status = Some(format!("already pinned: {label}"));
+        return;
+    }
     let view = app.ui.view;
     let signals = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).signals.clone()));
-    app.status = Some(format!("pinned: {label}"));
-    app.pinned = Some(Pinned {
-        label,
+    let distance = r.study.distance();
+    let dropped = if app.pinned.len() >= super::app::PINS {
+        Some(app.pinned.remove(0).label)
+    } else {
+        None
+    };
+    app.pinned.push(Pinned {
+        label: label.clone(),
         signals,
-        distance: r.study.distance(),
+        distance,
+    });
+    let n = app.pinned.len();
+    app.status = Some(match dropped {
+        Some(old) => format!("pinned ({n}): {label}; the oldest pin dropped: {old}"),
+        None if n == 1 => format!("pinned: {label}"),
+        None => format!("pinned ({n} of {}): {label}", super::app::PINS),
     });
 }
 

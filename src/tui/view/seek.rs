@@ -154,10 +154,10 @@ fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) 
             YD_GLYPH,
         ),
     ];
-    if let Some(p) = &app.pinned {
+    for (i, p) in app.pinned.iter().enumerate() {
         for a in Arch::ALL {
             if let Some(sig) = &p.signals[a] {
-                let (g, s) = th.pinned(a);
+                let (g, s) = th.pinned(a, i);
                 series.push(Series::line(view.trace(&sig.y), s, g));
             }
         }
@@ -202,7 +202,7 @@ fn y_extent(r: &Results, app: &crate::tui::app::App, view: &View, d: f64, band: 
     for a in app.ui.view.shown() {
         grow(&r.seek(a).signals.y);
     }
-    if let Some(p) = &app.pinned {
+    for p in &app.pinned {
         for s in p.signals.values().flatten() {
             grow(&s.y);
         }
@@ -234,17 +234,19 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
             YD_GLYPH,
         ));
     }
-    if let Some(p) = &app.pinned {
+    for (i, p) in app.pinned.iter().enumerate() {
         for a in Arch::ALL {
             if let Some(sig) = &p.signals[a] {
-                let (g, s) = th.pinned(a);
+                let (g, s) = th.pinned(a, i);
                 items.push((g, String::new(), s));
                 series.push(Series::line(view.trace(signal.of(sig)), s, g));
             }
         }
-        if let Some(last) = items.last_mut() {
-            last.1 = "pinned".into();
-        }
+    }
+    if !app.pinned.is_empty()
+        && let Some(last) = items.last_mut()
+    {
+        last.1 = "pinned".into();
     }
     for a in app.ui.view.shown() {
         let (g, s) = th.arch(a);

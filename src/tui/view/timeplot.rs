@@ -94,12 +94,16 @@ pub(super) fn with_pinned<'a>(
     ctx: &Ctx<'_>,
     block: ratatui::widgets::Block<'a>,
 ) -> ratatui::widgets::Block<'a> {
-    let Some(p) = &ctx.app.pinned else {
+    let pins = &ctx.app.pinned;
+    if pins.len() > 1 {
+        return block.title_bottom(Line::from(pins_legend(ctx, pins)));
+    }
+    let Some(p) = pins.first() else {
         return block;
     };
     let mut spans = Vec::new();
     for a in Arch::ALL.into_iter().filter(|&a| p.signals[a].is_some()) {
-        let (g, s) = ctx.theme.pinned(a);
+        let (g, s) = ctx.theme.pinned(a, 0);
         spans.push(Span::styled(format!(" {g} {}", a.name()), s));
     }
     spans.push(Span::styled(
@@ -119,6 +123,38 @@ pub(super) fn with_pinned<'a>(
         spans.push(Span::styled(format!("| now: {now} "), ctx.theme.dim()));
     }
     block.title_bottom(Line::from(spans))
+}
+
+/// Several pinned seeks, each by its glyphs, its number and what sets it apart from the
+/// seek on screen (`%& 1: td 1.25  $@ 2: ZMETC`): the header names the current one.
+fn pins_legend(ctx: &Ctx<'_>, pins: &[crate::tui::app::Pinned]) -> Vec<Span<'static>> {
+    let now = ctx.app.seek_label().unwrap_or_default();
+    let now: Vec<&str> = now.split(", ").collect();
+    let mut spans = vec![Span::styled(" pinned:", ctx.theme.text())];
+    for (i, p) in pins.iter().enumerate() {
+        for a in Arch::ALL.into_iter().filter(|&a| p.signals[a].is_some()) {
+            let (g, s) = ctx.theme.pinned(a, i);
+            spans.push(Span::styled(
+                if a == Arch::Pi {
+                    format!(" {g}")
+                } else {
+                    g.to_string()
+                },
+                s,
+            ));
+        }
+        let differs: Vec<&str> = p.label.split(", ").filter(|x| !now.contains(x)).collect();
+        let what = if differs.is_empty() {
+            "this seek".to_string()
+        } else {
+            differs.join(", ")
+        };
+        spans.push(Span::styled(
+            format!(" {}: {what} ", i + 1),
+            ctx.theme.text(),
+        ));
+    }
+    spans
 }
 
 /// Legend entries of the settle marks of the shown architectures: `X PI settled`, or

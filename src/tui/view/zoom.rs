@@ -77,10 +77,10 @@ fn errors<'a>(
 ) -> Vec<(&'a [f64], f64, char, ratatui::style::Style)> {
     let th = ctx.theme;
     let mut out = Vec::new();
-    if let Some(p) = &ctx.app.pinned {
+    for (i, p) in ctx.app.pinned.iter().enumerate() {
         for a in Arch::ALL {
             if let Some(s) = &p.signals[a] {
-                let (g, st) = th.pinned(a);
+                let (g, st) = th.pinned(a, i);
                 out.push((s.y.as_slice(), p.distance, g, st));
             }
         }
