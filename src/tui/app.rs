@@ -84,6 +84,9 @@ pub struct Ui {
     /// The seek screen's time zoom: its window is the automatic one times `2^time_zoom`
     /// (`x` narrows, `X` widens; 0 is the automatic window).
     pub time_zoom: i8,
+    /// Screen 5's plot: 0 the histograms, `j` the scatter of `ta` against drawn
+    /// parameter `j − 1` (`n` cycles).
+    pub pop_plot: u8,
     /// Screen 8's seeks run through the loop (else feedforward alone, as the NSS
     /// benchmark runs them).
     pub through_loop: bool,
@@ -147,6 +150,8 @@ pub struct App {
     pub adapt_seek: usize,
     /// The seeks pinned for comparison, oldest first (at most [`PINS`]).
     pub pinned: Vec<Pinned>,
+    /// The population member under screen 5's member cursor (its index).
+    pub member: Option<usize>,
     /// The seek screen's reference cursor (`c`): the sample the readout's Δt, Δy, Δu
     /// are measured from.
     pub reference: Option<usize>,
@@ -208,6 +213,7 @@ impl App {
                 signal: Signal::U,
                 freq_plot: FreqPlot::Tracking,
                 time_zoom: 0,
+                pop_plot: 0,
                 through_loop: false,
             },
             cursor: Cursor {
@@ -227,6 +233,7 @@ impl App {
             adapt_seek: ADAPT_SEEKS - 1,
             pinned: Vec::new(),
             reference: None,
+            member: None,
             prompt: None,
             knobs: None,
         };

@@ -313,7 +313,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('n'), NONE)],
         label: "n",
         message: Message::CycleFreqPlot,
-        help: "frequency plots: yd->y, loop, Nyquist",
+        help: "plots: freq yd->y/loop/Nyquist; pop",
     },
     Binding {
         keys: &[(KeyCode::Char('p'), NONE)],

@@ -13,7 +13,10 @@ use super::{
 use crate::inverse::{Arch, PerArch};
 
 mod design_knobs;
+mod members;
+
 use design_knobs::{cycle_intersample, cycle_method};
+pub use members::browse_order;
 
 /// What `update` asks the run loop to do: work that leaves the process (files) or takes
 /// longer than a key press should (populations, designs, learning seeks). `update` itself
@@ -136,7 +139,7 @@ fn help_pages(app: &mut App) {
 
 /// Apply `msg` to the bench.
 pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
-    if scroll_help(app, msg) || knobs_key(app, msg) {
+    if taken_by_a_panel(app, msg) {
         return None;
     }
     if app.ui.overlay != Overlay::None
@@ -170,14 +173,7 @@ pub fn update(app: &mut App, msg: Message) -> Option<Effect> {
         Message::OpenFile => app.prompt = Some(Prompt::default()),
         Message::Up => move_selection(app, -1),
         Message::Down => move_selection(app, 1),
-        Message::ToggleFocus if app.ui.screen == Screen::Sweep => {
-            // The td under the sweep cursor opens in the seek screen.
-            app.ui.screen = Screen::Seek;
-            app.cursor.k = 0;
-            if let Some(v) = app.sweep_value() {
-                app.status = Some(format!("seek at td {}", super::format::trim_float(v)));
-            }
-        }
+        Message::ToggleFocus if app.ui.screen == Screen::Sweep => open_sweep_seek(app),
         Message::ToggleFocus => {
             app.ui.focus = match app.ui.focus {
                 Focus::Presets => Focus::Cases,
@@ -279,6 +275,28 @@ fn pan(app: &mut App, forward: bool) {
         app.seek_start(),
         (app.seek_start() + window).min(len)
     ));
+}
+
+/// The keys a panel takes before the screens see them: the help's scrolling, the
+/// knobs', screen 5's member cursor.
+fn taken_by_a_panel(app: &mut App, msg: Message) -> bool {
+    if scroll_help(app, msg) || knobs_key(app, msg) {
+        return true;
+    }
+    if app.ui.overlay == Overlay::None && members::takes(app, msg) {
+        members::members_key(app, msg);
+        return true;
+    }
+    false
+}
+
+/// The td under the sweep cursor, opened in the seek screen (`Enter` on screen 2).
+fn open_sweep_seek(app: &mut App) {
+    app.ui.screen = Screen::Seek;
+    app.cursor.k = 0;
+    if let Some(v) = app.sweep_value() {
+        app.status = Some(format!("seek at td {}", super::format::trim_float(v)));
+    }
 }
 
 /// The frequency screen's lower plots (`n`), shown.

@@ -1,6 +1,9 @@
 //! Screen 5: the population. Side-by-side histograms of each member's minimum `ta` for
 //! PI and CLI, the median and 95th percentile marked, members that never settle in a bar
-//! of their own; `w` opens the worst member in the seek screen.
+//! of their own; `w` opens the worst member in the seek screen. `n` turns them into a
+//! scatter of each member's minimum `ta` against a drawn parameter; the arrows move a
+//! member cursor through the members (in the order the plot draws them) and `Enter`
+//! opens the one under it.
 //!
 //! ```text
 //! +- PI  median 2.50  p95 4.75  worst 5.25 -+ +- CLI ... -+
@@ -19,6 +22,10 @@ use ratatui::{
 };
 
 use super::{Ctx, ta_text};
+use crate::tui::{
+    theme::CURSOR_GLYPH,
+    widgets::plot::{Axis, Plot, Series},
+};
 use crate::{
     inverse::Arch,
     population::{ArchStats, PopulationResult},
@@ -51,10 +58,27 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     };
     // The summary's five lines (six judged between the samples), and a row for each
     // that wraps at this width.
-    let extra = u16::from(pop.between.is_some());
-    let info_rows = if area.width < 70 { 9 } else { 7 } + extra;
+    // The summary's rows as they wrap at this width (word wrap can take a row more
+    // than the characters need; one spare), borders included, at most half the screen.
+    let lines = summary_lines(ctx, r, pop);
+    let text_w = usize::from(area.width.saturating_sub(2)).max(1);
+    let wrapped: usize = lines
+        .iter()
+        .map(|l| l.width().max(1).div_ceil(text_w))
+        .sum();
+    let info_rows = u16::try_from(wrapped + 3)
+        .unwrap_or(u16::MAX)
+        .min(area.height / 2);
     let [hist, info] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(info_rows)]).areas(area);
+    Paragraph::new(lines)
+        .wrap(Wrap { trim: true })
+        .block(ctx.block("population summary"))
+        .render(info, buf);
+    if ctx.app.ui.pop_plot > 0 {
+        scatter(ctx, r, pop, usize::from(ctx.app.ui.pop_plot - 1), hist, buf);
+        return;
+    }
     let [left, right] =
         Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(hist);
     let (lo, hi) = span(pop);
@@ -72,7 +96,97 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     };
     histogram(ctx, r, pop, Arch::Pi, bins, left, buf);
     histogram(ctx, r, pop, Arch::Cli, bins, right, buf);
-    summary(ctx, r, pop, info, buf);
+}
+
+/// Each member's minimum `ta` (PI and CLI as shown) against drawn parameter `j`; the
+/// members that never settle counted in the title; the member cursor marked.
+fn scatter(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    pop: &PopulationResult,
+    j: usize,
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let th = ctx.theme;
+    let unit = r.study.time_unit();
+    let Some((param, _)) = pop.members.first().and_then(|m| m.params.get(j)) else {
+        return;
+    };
+    let mut title = vec![Span::styled(
+        format!("min ta [units] against {param}"),
+        th.title(),
+    )];
+    let mut series = Vec::new();
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, 0.0_f64);
+    for a in ctx.app.ui.view.shown() {
+        let (g, s) = th.arch(a);
+        let mut unsettled = 0;
+        let mut points = Vec::with_capacity(pop.members.len());
+        for m in pop.members.iter() {
+            let Some(&(_, x)) = m.params.get(j) else {
+                continue;
+            };
+            match m.min[a].samples() {
+                Some(k) => {
+                    let y = k as f64 / unit;
+                    (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+                    points.push((x, y));
+                }
+                None => unsettled += 1,
+            }
+        }
+        title.push(Span::styled(format!(" {g} {}", a.name()), s));
+        if unsettled > 0 {
+            title.push(Span::styled(format!(" ({unsettled} n/s)"), th.dim()));
+        }
+        series.push(Series::glyphs(points, s, g));
+    }
+    // Nothing settled, or all at one value: a unit around it.
+    let around = |lo: f64, hi: f64| {
+        if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            let c = if lo.is_finite() { lo } else { 0.0 };
+            (c - 1.0, c + 1.0)
+        }
+    };
+    (x0, x1) = around(x0, x1);
+    (y0, y1) = around(y0, y1);
+    // The member under the cursor: its points, and a line at its value.
+    if let Some(m) = ctx.app.member.and_then(|i| pop.members.get(i))
+        && let Some(&(_, x)) = m.params.get(j)
+    {
+        series.push(Series::line(
+            vec![(x, y0), (x, y1)],
+            th.cursor(),
+            CURSOR_GLYPH,
+        ));
+        let pts = ctx
+            .app
+            .ui
+            .view
+            .shown()
+            .filter_map(|a| m.min[a].samples().map(|k| (x, k as f64 / unit)))
+            .collect();
+        series.push(Series::glyphs(pts, th.cursor(), 'X'));
+        title.push(Span::styled(format!("  X #{}", m.index), th.cursor()));
+    }
+    let block = ctx.block(Line::from(title));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let rows = usize::from(inner.height.saturating_sub(2)).clamp(3, 6);
+    let pad = 0.04 * (y1 - y0);
+    let plot = Plot {
+        x: Axis::nice(x0, x1, 5, super::sig5),
+        y: Axis::nice(y0 - pad, y1 + pad, rows, super::trim_float),
+        series,
+        markers: ctx.app.ui.markers,
+        ascii: ctx.app.ui.ascii,
+        axis_style: th.axis(),
+    };
+    (&plot).render(inner, buf);
 }
 
 /// The settled range of minimum `ta` over both architectures, samples.
@@ -247,7 +361,7 @@ fn short(t: SettleTime, unit: f64) -> String {
         .map_or_else(|| "n/s".to_string(), |k| format!("{:.2}", k as f64 / unit))
 }
 
-fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: &mut Buffer) {
+fn summary_lines(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult) -> Vec<Line<'static>> {
     let unit = r.study.time_unit();
     let n = pop.members.len().max(1) as f64;
     let c = &pop.cli_vs_pi;
@@ -293,11 +407,30 @@ fn summary(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult, area: Rect, buf: 
             "M median, 95 95th percentile, n/s never settles",
             ctx.theme.dim(),
         ),
+        member_line(ctx, r, pop),
     ]);
-    Paragraph::new(lines)
-        .wrap(Wrap { trim: true })
-        .block(ctx.block("population summary"))
-        .render(area, buf);
+    lines
+}
+
+/// The member under the cursor, or how to pick one.
+fn member_line(ctx: &Ctx<'_>, r: &Results, pop: &PopulationResult) -> Line<'static> {
+    let unit = r.study.time_unit();
+    let keys = ctx.sym("←→", "<>");
+    match ctx.app.member.and_then(|i| pop.members.get(i)) {
+        Some(m) => Line::from(vec![
+            Span::styled(format!("#{}", m.index), ctx.theme.cursor()),
+            Span::raw(format!(
+                " {}: min ta PI {}, CLI {}  ({keys} browse, Enter opens, n plots)",
+                drawn(&r.study, m.index),
+                ta_text(m.min.pi, unit),
+                ta_text(m.min.cli, unit)
+            )),
+        ]),
+        None => Line::styled(
+            format!("{keys} members, Enter opens, n: ta against draws"),
+            ctx.theme.dim(),
+        ),
+    }
 }
 
 /// The population judged between the samples (`I`): the worst minimum `ta` of each
