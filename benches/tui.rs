@@ -98,7 +98,10 @@ fn frames(c: &mut Criterion) {
     press(&mut app, &mut jobs, Message::Show(Screen::Population));
     press(&mut app, &mut jobs, Message::CycleFreqPlot);
     press(&mut app, &mut jobs, Message::End);
-    assert!(app.member.is_some(), "the population ran and a member is picked");
+    assert!(
+        app.member.is_some(),
+        "the population ran and a member is picked"
+    );
     c.bench_function("frame/render/PopulationScatter", |b| {
         b.iter(|| {
             term.draw(|f| view::render(&app, f)).unwrap();

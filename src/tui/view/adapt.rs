@@ -81,14 +81,17 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     per_seek(ctx, result, k, top, buf);
     position(ctx, r, result, k, mid, buf);
     Paragraph::new(ctx.clip(lines, area.width.saturating_sub(2)))
-        .block(ctx.block(format!(
-            // Short enough for the panel at 80 columns (the header names the method).
-            "seek {}/{} ({} step), ta in samples, noise {} %",
-            k + 1,
-            result.runs.first().map_or(0, |x| x.seeks.len()),
-            ctx.sym("←→", "<>"),
-            trim_float(100.0 * ADAPT_NOISE),
-        )))
+        .block(ctx.panel(
+            format!(
+                // Short enough for the panel at 80 columns (the header names the method).
+                "seek {}/{} ({} step), ta in samples, noise {} %",
+                k + 1,
+                result.runs.first().map_or(0, |x| x.seeks.len()),
+                ctx.sym("←→", "<>"),
+                trim_float(100.0 * ADAPT_NOISE),
+            ),
+            bottom.width,
+        ))
         .render(bottom, buf);
 }
 
@@ -164,7 +167,7 @@ fn per_seek(ctx: &Ctx<'_>, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buff
         th.cursor(),
         '|',
     ));
-    let block = ctx.block(Line::from(title));
+    let block = ctx.panel(Line::from(title), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let plot = Plot {
@@ -187,7 +190,7 @@ fn position(ctx: &Ctx<'_>, r: &Results, a: &AdaptResult, k: usize, area: Rect, b
     let d = r.study.distance();
     let unit = r.study.time_unit();
     let window = (a.trajectory.length() as f64 * 4.0 + 4.0 * unit) as usize;
-    let block = ctx.block(format!("y at seek {} [units of time]", k + 1));
+    let block = ctx.panel(format!("y at seek {} [units of time]", k + 1), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let mut series = Vec::new();

@@ -282,7 +282,7 @@ fn list(
     items: &[String],
     selected: usize,
 ) {
-    let block = ctx.block(title.to_string());
+    let block = ctx.panel(title.to_string(), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let rows = inner.height as usize;

@@ -83,7 +83,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         r.study.design().method_label(),
     );
     Paragraph::new(ctx.clip(lines, list.width.saturating_sub(2)))
-        .block(ctx.block(title))
+        .block(ctx.panel(title, list.width))
         .render(list, buf);
 }
 
@@ -149,7 +149,7 @@ fn pareto(ctx: &Ctx<'_>, d: &RobustDesign, unit: f64, area: Rect, buf: &mut Buff
         }
     }
     title.push(Span::styled(format!("(optimum {OPTIMUM_GLYPH})"), th.dim()));
-    let block = ctx.block(Line::from(title));
+    let block = ctx.panel(Line::from(title), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     if !(x_max > 0.0 && y_max > 0.0 && x_max.is_finite()) {

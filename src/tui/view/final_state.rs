@@ -91,7 +91,7 @@ fn rows(ctx: &Ctx<'_>, report: &FeedforwardReport, has_loop: bool, area: Rect, b
         },
     );
     Paragraph::new(ctx.clip(lines, area.width.saturating_sub(2)))
-        .block(ctx.block(title))
+        .block(ctx.panel(title, area.width))
         .render(area, buf);
 }
 
@@ -133,7 +133,7 @@ fn spectra(ctx: &Ctx<'_>, report: &FeedforwardReport, fs: f64, area: Rect, buf: 
         title.push(Span::styled(format!(" {glyph} {}", v.method), style));
         series.push(Series::line(shown(v), style, glyph));
     }
-    let block = ctx.block(Line::from(title));
+    let block = ctx.panel(Line::from(title), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let rows = usize::from(inner.height.saturating_sub(2));

@@ -74,7 +74,7 @@ fn plot_block(
     area: Rect,
     buf: &mut Buffer,
 ) {
-    let block = ctx.block(title);
+    let block = ctx.panel(title, area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let rows = usize::from(inner.height.saturating_sub(2));
@@ -120,10 +120,13 @@ fn plot_block(
 /// gain and each architecture's `yd → y`, as `--batch --freq CASE --hz F` prints them.
 fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
-    let block = ctx.block(format!(
-        "cursor: {} 1/24 decade, PgUp/PgDn a decade",
-        ctx.sym("←→", "<>")
-    ));
+    let block = ctx.panel(
+        format!(
+            "cursor: {} 1/24 decade, PgUp/PgDn a decade",
+            ctx.sym("←→", "<>")
+        ),
+        area.width,
+    );
     let inner = block.inner(area);
     block.render(area, buf);
     let Some(f) = ctx.app.freq_cursor_hz() else {
@@ -399,7 +402,7 @@ fn nyquist(ctx: &Ctx<'_>, r: &Results, cur: &FrequencyResponses, area: Rect, buf
         ));
     }
     title.push(Span::styled("  unit circle dim", th.dim()));
-    let block = ctx.block(Line::from(title));
+    let block = ctx.panel(Line::from(title), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let (re, im) = nyquist_window(inner);

@@ -24,12 +24,15 @@ pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     // Below the header, above the hint line.
     let rect = Rect::new(area.x, area.y + 1, w, area.height.saturating_sub(2));
     Clear.render(rect, buf);
-    let block = ctx.block(format!(
-        "Knobs {}/{}, {} tuned",
-        p.selected + 1,
-        p.knobs.len(),
-        p.changes()
-    ));
+    let block = ctx.panel(
+        format!(
+            "Knobs {}/{}, {} tuned",
+            p.selected + 1,
+            p.knobs.len(),
+            p.changes()
+        ),
+        rect.width,
+    );
     let inner = block.inner(rect);
     block.render(rect, buf);
     let help = if ctx.app.ui.ascii {

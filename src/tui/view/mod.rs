@@ -91,6 +91,13 @@ impl Ctx<'_> {
         }
     }
 
+    /// [`Ctx::block`] for an area `width` columns wide: a title longer than its top
+    /// border holds is cut with an ellipsis, never silently.
+    pub fn panel<'b>(&self, title: impl Into<Line<'b>>, width: u16) -> Block<'b> {
+        let room = usize::from(width.saturating_sub(2));
+        self.block(clip_line(title.into(), room, self.sym("…", "~")))
+    }
+
     /// `↑`-style arrow, or its ASCII spelling.
     pub fn sym(&self, unicode: &'static str, ascii: &'static str) -> &'static str {
         if self.app.ui.ascii { ascii } else { unicode }
@@ -253,4 +260,48 @@ fn load_error(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         .wrap(Wrap { trim: false })
         .block(block)
         .render(area, buf);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tui::app::PresetEntry;
+
+    fn top_row(block: Block<'_>, width: u16) -> String {
+        let area = Rect::new(0, 0, width, 3);
+        let mut buf = Buffer::empty(area);
+        block.render(area, &mut buf);
+        (0..width)
+            .map(|x| buf[(x, 0)].symbol().to_string())
+            .collect()
+    }
+
+    /// A panel's title that does not fit its border is cut with the ellipsis, the
+    /// border's corner kept; one that fits is drawn whole.
+    #[test]
+    fn a_cut_title_says_so() {
+        for ascii in [true, false] {
+            let presets = crate::preset::builtin()
+                .into_iter()
+                .take(1)
+                .map(PresetEntry::load)
+                .collect();
+            let app = App::new(presets, ascii, false);
+            let ctx = Ctx {
+                app: &app,
+                theme: Theme { color: false },
+            };
+            let mark = if ascii { "~" } else { "…" };
+            let long = "a title far longer than the panel it names";
+            let row = top_row(ctx.panel(long, 20), 20);
+            assert_eq!(row.chars().count(), 20, "{row}");
+            assert!(
+                row.ends_with(&format!("{mark}{}", if ascii { "+" } else { "┐" })),
+                "{row}"
+            );
+            assert!(row.contains("a title far long"), "{row}");
+            let row = top_row(ctx.panel("short", 20), 20);
+            assert!(row.contains("short") && !row.contains(mark), "{row}");
+        }
+    }
 }

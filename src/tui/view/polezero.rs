@@ -89,7 +89,7 @@ fn framed(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) -> Rect {
         spans.extend(items.iter().cloned());
         Line::from(spans)
     };
-    let block = ctx.block(title);
+    let block = ctx.panel(title, area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     if below && inner.height > 8 {

@@ -173,7 +173,7 @@ fn scatter(
         series.push(Series::glyphs(pts, th.cursor(), 'X'));
         title.push(Span::styled(format!("  X #{}", m.index), th.cursor()));
     }
-    let block = ctx.block(Line::from(title));
+    let block = ctx.panel(Line::from(title), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let rows = usize::from(inner.height.saturating_sub(2)).clamp(3, 6);
@@ -249,7 +249,7 @@ fn histogram(
             Span::raw(stats),
         ])
     };
-    let block = ctx.block(title);
+    let block = ctx.panel(title, area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let text_rows: u16 = if narrow { 2 } else { 0 };

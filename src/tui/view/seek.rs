@@ -109,7 +109,7 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
         items.push((g, a.name().to_string(), s));
     }
     items.extend(settle_legend(ctx, area.width));
-    let block = with_pinned(ctx, ctx.block(legend(ctx, "y", &items)));
+    let block = with_pinned(ctx, ctx.panel(legend(ctx, "y", &items), area.width));
     let inner = block.inner(area);
     block.render(area, buf);
 
@@ -270,7 +270,7 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
     let (lo, hi) = (lo - pad, hi + pad);
     series.extend(cursor_lines(ctx, view, lo, hi));
     let what = format!("{} [{}]", signal.name(), signal_unit(signal));
-    let block = ctx.block(legend(ctx, &what, &items));
+    let block = ctx.panel(legend(ctx, &what, &items), area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let plot = Plot {
@@ -308,16 +308,19 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let k = app.cursor.k;
     let unit = r.study.time_unit();
     let d = r.study.distance();
-    let block = ctx.block(format!(
-        "cursor  {} {}  (1 unit = {})",
-        if app.cursor.playing {
-            "playing"
-        } else {
-            "paused"
-        },
-        app.cursor.rate(),
-        crate::report::samples(unit)
-    ));
+    let block = ctx.panel(
+        format!(
+            "cursor  {} {}  (1 unit = {})",
+            if app.cursor.playing {
+                "playing"
+            } else {
+                "paused"
+            },
+            app.cursor.rate(),
+            crate::report::samples(unit)
+        ),
+        area.width,
+    );
     let inner = block.inner(area);
     block.render(area, buf);
     let pi = r.seek(Arch::Pi);

@@ -33,7 +33,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     };
     let of = r.analysis.sweep.of.key();
     let title = title(ctx, of, &cs.case);
-    let block = ctx.block(title);
+    let block = ctx.panel(title, area.width);
     let inner = block.inner(area);
     block.render(area, buf);
     let values = &r.analysis.sweep.values;
@@ -94,10 +94,13 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 /// The td cursor's readout: `ta` of both architectures at the current sweep value.
 fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
-    let block = ctx.block(format!(
-        "cursor {} PgUp/PgDn, Enter: seek  ta [units (smp)]",
-        ctx.sym("←→", "<>")
-    ));
+    let block = ctx.panel(
+        format!(
+            "cursor {} PgUp/PgDn, Enter: seek  ta [units (smp)]",
+            ctx.sym("←→", "<>")
+        ),
+        area.width,
+    );
     let inner = block.inner(area);
     block.render(area, buf);
     let (Some(cs), Some(v)) = (

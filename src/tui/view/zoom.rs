@@ -59,7 +59,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &
     } else {
         format!("e = y-D (band {}{})", ctx.sym("±", "+/-"), sig(band))
     };
-    let block = with_pinned(ctx, ctx.block(legend(ctx, &what, &items)));
+    let block = with_pinned(ctx, ctx.panel(legend(ctx, &what, &items), area.width));
     let inner = block.inner(area);
     block.render(area, buf);
     let plot = if log {
