@@ -222,3 +222,91 @@ fn the_knobs_panel_as_drawn() {
         insta::assert_snapshot!(format!("knobs_{w}x{h}"), panel);
     }
 }
+
+/// Keys into the open prompt, as the run loop hands them over.
+fn type_in(a: &mut App, text: &str) {
+    use seekbench::tui::update::prompt_key;
+    let k = |c| KeyEvent::new(c, KeyModifiers::NONE);
+    let _ = prompt_key(a, KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+    for c in text.chars() {
+        let _ = prompt_key(a, k(KeyCode::Char(c)));
+    }
+    let _ = prompt_key(a, k(KeyCode::Enter));
+}
+
+#[test]
+fn enter_types_a_knob_value_checked_as_the_file_would_be() {
+    let (_dir, mut a) = on_a_copy();
+    press(&mut a, KeyCode::Char('t'));
+    select(&mut a, "compensator.gain");
+    let gain = a.study().unwrap().design().compensator().gain;
+    // Enter opens the prompt with the knob's value in it.
+    press(&mut a, KeyCode::Enter);
+    let p = a.prompt.clone().expect("the value prompt");
+    assert_eq!(p.text, "277.7");
+    let t = {
+        let mut t = Terminal::new(TestBackend::new(100, 30)).unwrap();
+        t.draw(|f| view::render(&a, f)).unwrap();
+        format!("{:?}", t.backend().buffer())
+    };
+    assert!(t.contains("compensator.gain = 277.7_"), "{t}");
+    type_in(&mut a, "300");
+    assert!(a.prompt.is_none());
+    let tuned = a.study().unwrap().design().compensator().gain;
+    assert!((tuned / gain - 300.0 / 277.7).abs() < 1e-12, "{tuned}");
+    assert!(
+        a.status.as_deref().unwrap().contains("277.7 -> 300"),
+        "{:?}",
+        a.status
+    );
+    // Not a number, not finite, a value the file refuses: each said, nothing taken.
+    for (typed, says) in [
+        ("fast", "is not a number (not taken)"),
+        ("inf", "is not a finite number (not taken)"),
+        ("-5", "(not taken)"),
+    ] {
+        press(&mut a, KeyCode::Enter);
+        type_in(&mut a, typed);
+        assert!(
+            a.status.as_deref().unwrap().contains(says),
+            "{typed}: {:?}",
+            a.status
+        );
+        let now = a.study().unwrap().design().compensator().gain;
+        assert_eq!(now, tuned, "{typed}");
+    }
+    // An integer field takes integers only.
+    let ints: Vec<String> = a
+        .knobs
+        .as_ref()
+        .unwrap()
+        .knobs
+        .iter()
+        .filter(|k| k.integer)
+        .map(|k| k.name.clone())
+        .collect();
+    if let Some(name) = ints.first() {
+        select_from_top(&mut a, name);
+        press(&mut a, KeyCode::Enter);
+        type_in(&mut a, "2.5");
+        assert!(
+            a.status.as_deref().unwrap().contains("an integer field"),
+            "{:?}",
+            a.status
+        );
+    }
+    // Esc cancels.
+    press(&mut a, KeyCode::Enter);
+    let _ =
+        seekbench::tui::update::prompt_key(&mut a, KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE));
+    assert!(a.prompt.is_none());
+    assert_eq!(a.status.as_deref(), Some("knob value: cancelled"));
+}
+
+/// [`select`] from the first knob.
+fn select_from_top(a: &mut App, name: &str) {
+    for _ in 0..200 {
+        press(a, KeyCode::Up);
+    }
+    select(a, name);
+}

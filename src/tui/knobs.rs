@@ -92,10 +92,55 @@ pub fn turn(app: &mut App, turn: Turn) {
     let Some(k) = panel.knobs.get(panel.selected) else {
         return;
     };
+    let value = k.turned(turn);
+    set(app, value);
+}
+
+/// Open the value prompt for the selected knob, its current literal typed in.
+pub fn type_value(app: &mut App) {
+    let Some(k) = app.knobs.as_ref().and_then(|p| p.knobs.get(p.selected)) else {
+        return;
+    };
+    app.prompt = Some(crate::tui::modes::Prompt {
+        text: k.literal(k.value),
+        purpose: crate::tui::modes::PromptFor::KnobValue,
+    });
+}
+
+/// A typed value for the selected knob: a number (an integer for an integer field),
+/// then taken as a turn is.
+pub fn set_typed(app: &mut App, typed: &str) {
+    let Some(k) = app.knobs.as_ref().and_then(|p| p.knobs.get(p.selected)) else {
+        return;
+    };
+    let name = k.name.clone();
+    match typed.trim().parse::<f64>() {
+        Ok(v) if !v.is_finite() => {
+            app.status = Some(format!(
+                "{name}: {typed} is not a finite number (not taken)"
+            ));
+        }
+        Ok(v) if k.integer && v.fract() != 0.0 => {
+            app.status = Some(format!(
+                "{name}: an integer field; {typed} is not one (not taken)"
+            ));
+        }
+        Ok(v) => set(app, v),
+        Err(_) => app.status = Some(format!("{name}: {typed:?} is not a number (not taken)")),
+    }
+}
+
+/// Set the selected knob to `value`: the tuned text is loaded as the file would be.
+fn set(app: &mut App, value: f64) {
+    let Some(panel) = app.knobs.as_ref() else {
+        return;
+    };
+    let Some(k) = panel.knobs.get(panel.selected) else {
+        return;
+    };
     let Some(entry) = app.presets.get(panel.preset) else {
         return;
     };
-    let value = k.turned(turn);
     let text = knobs::with_value(&panel.text, k, value);
     let source = crate::preset::Source {
         text: text.clone(),

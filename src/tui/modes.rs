@@ -266,9 +266,22 @@ pub struct Pinned {
     pub distance: f64,
 }
 
-/// A line being typed (key `o`: the path of a preset file to open).
+/// A line being typed: the path of a preset file to open (key `o`), or a value for the
+/// selected knob (`Enter` in the knobs panel).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Prompt {
     /// The text typed so far.
     pub text: String,
+    /// What it is for.
+    pub purpose: PromptFor,
+}
+
+/// What a [`Prompt`] is typed for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PromptFor {
+    /// A preset file's path.
+    #[default]
+    Open,
+    /// A value for the selected knob.
+    KnobValue,
 }

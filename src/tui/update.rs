@@ -9,6 +9,7 @@ use super::widgets::plot::Markers;
 use super::{
     app::{App, BANDS, FREQ_STEPS_PER_DECADE, Focus, Overlay, Pinned, Prompt, SPEEDS, Screen},
     keymap::Message,
+    modes::PromptFor,
 };
 use crate::inverse::{Arch, PerArch};
 
@@ -42,19 +43,18 @@ pub fn prompt_key(app: &mut App, key: KeyEvent) -> Option<Effect> {
     }
     let prompt = app.prompt.as_mut()?;
     match key.code {
-        KeyCode::Esc => {
-            app.prompt = None;
-            app.status = Some("open: cancelled".into());
-        }
-        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => {
-            app.prompt = None;
-            app.status = Some("open: cancelled".into());
-        }
+        KeyCode::Esc => cancel_prompt(app),
+        KeyCode::Char('c') if key.modifiers.contains(KeyModifiers::CONTROL) => cancel_prompt(app),
         KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
             prompt.text.clear();
         }
         KeyCode::Backspace => {
             prompt.text.pop();
+        }
+        KeyCode::Enter if prompt.purpose == PromptFor::KnobValue => {
+            let text = std::mem::take(&mut prompt.text);
+            app.prompt = None;
+            super::knobs::set_typed(app, &text);
         }
         KeyCode::Enter => {
             let text = prompt.text.trim().to_string();
@@ -122,9 +122,19 @@ fn knobs_key(app: &mut App, msg: Message) -> bool {
         Message::StepForward => super::knobs::turn(app, Turn::Up),
         Message::FineBack => super::knobs::turn(app, Turn::FineDown),
         Message::FineForward => super::knobs::turn(app, Turn::FineUp),
+        Message::ToggleFocus => super::knobs::type_value(app),
         _ => return false,
     }
     true
+}
+
+/// Esc or Ctrl-C in a prompt: closed, nothing done.
+fn cancel_prompt(app: &mut App) {
+    let what = match app.prompt.take().map(|p| p.purpose) {
+        Some(PromptFor::KnobValue) => "knob value",
+        _ => "open",
+    };
+    app.status = Some(format!("{what}: cancelled"));
 }
 
 /// `?` opens the keys (at their top), then the terms, then closes.

@@ -115,19 +115,33 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         } else {
             text
         };
+        let (label, enter) = match p.purpose {
+            crate::tui::modes::PromptFor::Open => (" open preset file: ".to_string(), "opens"),
+            crate::tui::modes::PromptFor::KnobValue => (
+                format!(
+                    " {} = ",
+                    ctx.app
+                        .knobs
+                        .as_ref()
+                        .and_then(|k| k.knobs.get(k.selected))
+                        .map_or("value", |k| k.name.as_str())
+                ),
+                "sets it",
+            ),
+        };
         Line::from(vec![
-            Span::styled(" open preset file: ", ctx.theme.key()),
+            Span::styled(label, ctx.theme.key()),
             Span::raw(shown),
             Span::styled("_", ctx.theme.cursor()),
             Span::styled(
                 if n >= crate::limits::MAX_PROMPT_CHARS {
                     // Keys past the limit are dropped: say so where the user looks.
                     format!(
-                        "   full: at most {} characters; Enter opens, Esc cancels",
+                        "   full: at most {} characters; Enter {enter}, Esc cancels",
                         crate::limits::MAX_PROMPT_CHARS
                     )
                 } else {
-                    "   Enter opens, Esc cancels".to_string()
+                    format!("   Enter {enter}, Esc cancels")
                 },
                 ctx.theme.dim(),
             ),

@@ -36,9 +36,9 @@ pub(super) fn overlay(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let inner = block.inner(rect);
     block.render(rect, buf);
     let help = if ctx.app.ui.ascii {
-        "Up/Dn, <> turn, S-<> finer, W write, t close"
+        "<> turn, S-<> fine, Enter type, W write"
     } else {
-        "↑↓, ←→ turn, Shift finer, W write, t close"
+        "←→ turn, Shift fine, Enter type, W write"
     };
     let rows = usize::from(inner.height.saturating_sub(1));
     let mut lines = rows_of(ctx, p, rows, usize::from(inner.width));
