@@ -574,7 +574,8 @@ fn step_sweep(app: &mut App, shorter: bool) {
             if shorter { "shortest" } else { "longest" },
         );
         app.status = Some(format!(
-            "td {} is the sweep's {which} value; the bench file's sweep sets the grid",
+            "td {} is the sweep's {which} value; the knobs (t) turn the sweep's ends \
+             (sweep.from, sweep.to) and step to go past it",
             super::format::trim_float(v)
         ));
     }
