@@ -105,16 +105,19 @@ impl Tmux {
     }
 
     fn wait_until(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
+        self.wait_within(Duration::from_secs(15), what, ok)
+    }
+
+    /// [`Tmux::wait_until`] for work that takes longer (a robust design in the
+    /// background), up to `limit`.
+    fn wait_within(&self, limit: Duration, what: &str, ok: impl Fn(&str) -> bool) -> String {
         let t0 = Instant::now();
         loop {
             let p = self.pane();
             if ok(&p) {
                 return p;
             }
-            assert!(
-                t0.elapsed() < Duration::from_secs(15),
-                "never saw {what}; pane:\n{p}"
-            );
+            assert!(t0.elapsed() < limit, "never saw {what}; pane:\n{p}");
             sleep(Duration::from_millis(100));
         }
     }
@@ -449,6 +452,38 @@ fn the_reference_cursor_and_the_loop_plots_in_a_real_terminal() {
     t.wait_all(&["angle C P [deg]", "|S| ", "Ms 4.45 dB"]);
     t.keys(&["n"]);
     t.wait_all(&["Nyquist C P", "MM 0.60", "|1 + C P|"]);
+    t.keys(&["q"]);
+    t.assert_restored("0");
+}
+
+#[test]
+fn the_nss_design_screen_at_80x24_reaches_both_architectures_with_peak_u_in_digits() {
+    if !tmux_here() {
+        return;
+    }
+    let t = Tmux::new("nss-design");
+    t.start("");
+    t.wait_all(&["ta at this td", "PI  2.50 (10)"]);
+    t.cmd(&["resize-window", "-t", "e2e", "-x", "80", "-y", "24"]);
+    t.wait_for("preset ◂ Disk drive");
+    // The presets list: the NSS benchmark's 10-track move is the seventh.
+    for _ in 0..6 {
+        t.keys(&["Down"]);
+    }
+    t.wait_for("Move 10: NSS");
+    t.keys(&["6"]);
+    let needles = [
+        "PI  optimum",
+        "CLI optimum",
+        "PI  bang-bang",
+        "CLI bang-bang",
+    ];
+    let p = t.wait_within(Duration::from_secs(120), "both architectures' rows", |p| {
+        needles.iter().all(|n| p.contains(n))
+    });
+    // Peak |u| of the bang-bang rows (about 0.006 A) in significant digits, never 0.
+    let row = p.lines().find(|l| l.contains("PI  bang-bang")).unwrap();
+    assert!(row.contains("0.006"), "{p}");
     t.keys(&["q"]);
     t.assert_restored("0");
 }
