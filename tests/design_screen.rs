@@ -18,10 +18,7 @@ use seekbench::{
 
 /// The bench on the disk drive with `count` population members.
 fn app(count: usize) -> App {
-    let ron = std::fs::read_to_string("presets/disk-drive.ron")
-        .unwrap()
-        .replace("count: 1000,", &format!("count: {count},"));
-    bench::app_of("disk-drive", ron)
+    bench::disk_drive_with(count)
 }
 
 fn key(a: &mut App, c: char) {

@@ -19,10 +19,7 @@ use seekbench::{
 };
 
 fn app(count: usize) -> App {
-    let ron = std::fs::read_to_string("presets/disk-drive.ron")
-        .unwrap()
-        .replace("count: 1000,", &format!("count: {count},"));
-    bench::app_of("disk-drive", ron)
+    bench::disk_drive_with(count)
 }
 
 fn press(a: &mut App, m: Message) {

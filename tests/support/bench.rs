@@ -94,3 +94,12 @@ pub fn wait_until(a: &mut App, what: &str, done: impl Fn(&App) -> bool) {
         assert!(polls < 60_000, "{what} never finished");
     }
 }
+
+/// The bench on the disk drive's preset file with its population cut to `count`
+/// members (a design or population that runs at once in a test).
+pub fn disk_drive_with(count: usize) -> App {
+    let ron = std::fs::read_to_string("presets/disk-drive.ron")
+        .expect("the disk drive's preset")
+        .replace("count: 1000,", &format!("count: {count},"));
+    app_of("disk-drive", ron)
+}

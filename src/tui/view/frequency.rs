@@ -350,12 +350,7 @@ fn loop_plots(
         Span::styled("|T|", th.cli()),
         Span::styled(" dB", th.title()),
     ];
-    if let Some(m) = r
-        .analysis
-        .margins
-        .get(ctx.app.selection.case)
-        .and_then(|m| m.modulus)
-    {
+    if let Some(m) = modulus(ctx, r) {
         title.push(Span::styled(
             format!("  Ms {} dB @ {}", fixed2(-20.0 * m.value.log10()), hz(m.hz)),
             th.dim(),
@@ -379,6 +374,11 @@ fn loop_plots(
     );
 }
 
+/// The current case's modulus margin (`min |1 + C P|`), as the metrics panel gives it.
+fn modulus(ctx: &Ctx<'_>, r: &Results) -> Option<crate::lti::Modulus> {
+    r.analysis.margins.get(ctx.app.selection.case)?.modulus
+}
+
 /// The Nyquist plot of the current case's `C P` for `0 < f < fs/2` (its mirror dim),
 /// in a window around −1 whose scale is the same on both axes (a terminal cell is twice
 /// as tall as wide), the unit circle to read the phase margin off and −1 marked.
@@ -390,12 +390,7 @@ fn nyquist(ctx: &Ctx<'_>, r: &Results, cur: &FrequencyResponses, area: Rect, buf
         Span::styled(format!("  {name}"), th.dim()),
         Span::styled("  X -1", th.cursor()),
     ];
-    if let Some(m) = r
-        .analysis
-        .margins
-        .get(ctx.app.selection.case)
-        .and_then(|m| m.modulus)
-    {
+    if let Some(m) = modulus(ctx, r) {
         title.push(Span::styled(
             format!("  MM {} @ {}", fixed2(m.value), hz(m.hz)),
             th.dim(),
