@@ -238,3 +238,22 @@ fn export_on_the_design_screen_is_batch_design() {
     assert_eq!(exported, String::from_utf8_lossy(&out.stdout));
     assert!(exported.lines().count() > 10, "{exported}");
 }
+
+/// A band in output units (±0.1 track) puts the overshoot in them too, as the benchmark
+/// states its limit (< 0.5 track); a band in % of the move keeps it in %.
+#[test]
+fn the_nss_overshoot_is_in_tracks() {
+    let a = nss();
+    let r = a.results.as_ref().unwrap();
+    let m = r.seek(Arch::Pi).metrics;
+    let tracks = m.overshoot_pct / 100.0 * r.study.distance();
+    // Under the benchmark's half track; between 0.01 and 0.1, four significant digits
+    // are five decimals.
+    assert!(tracks > 0.01 && tracks < 0.1, "{tracks}");
+    let screen = text(&a, 140, 45);
+    assert!(screen.contains("overshoot [y] | peak |u|"), "{screen}");
+    let shown = format!(" PI   {tracks:.5} |");
+    assert!(screen.contains(&shown), "{shown}\n{screen}");
+    let disk = app(40);
+    assert!(text(&disk, 140, 45).contains(" PI    4.94 % |"));
+}

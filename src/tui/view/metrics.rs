@@ -64,7 +64,14 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         ]));
     }
     between_lines(ctx, r, &mut lines);
-    lines.push(head("overshoot | peak |u|"));
+    // A band given in output units (the NSS benchmark's ±0.1 track) states the
+    // overshoot in them too (its "< 0.5 track"); else in % of the move.
+    let absolute = s.band_is_absolute();
+    lines.push(head(if absolute {
+        "overshoot [y] | peak |u|"
+    } else {
+        "overshoot | peak |u|"
+    }));
     if r.unstable_pole().is_some() {
         lines.push(Line::styled(" unstable loop", ctx.theme.error()));
     }
@@ -80,7 +87,12 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         let m = r.seek(a).metrics;
         lines.push(Line::from(vec![
             Span::styled(format!(" {:<4}", a.name()), style),
-            Span::raw(format!("{:>6.2} % | {}", m.overshoot_pct, sig(m.peak_u))),
+            Span::raw(if absolute {
+                let over = m.overshoot_pct / 100.0 * s.distance().abs();
+                format!("{:>8} | {}", sig(over), sig(m.peak_u))
+            } else {
+                format!("{:>6.2} % | {}", m.overshoot_pct, sig(m.peak_u))
+            }),
         ]));
     }
     lines.push(Line::raw(format!(
