@@ -119,7 +119,7 @@ pub struct RobustDesign {
 
 /// A robust design judged between the samples: every settle time of a member with a
 /// continuous model is its head's on a grid of `per_sample` points per sample
-/// ([`Study::loop_between`]'s judge), so the statistics are in steps of `1/per_sample`.
+/// (`Study::loop_between`'s judge), so the statistics are in steps of `1/per_sample`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignBetween {
     /// Grid points per sample.

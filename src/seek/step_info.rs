@@ -17,7 +17,7 @@
 //!
 //! Times count from the seek's start (`k = 0`, so the preview's wait is in the peak time
 //! but cancels out of the rise time). The settle time itself is
-//! [`super::settle_time`]'s, on the bench's own band.
+//! [`super::settle_time()`]'s, on the bench's own band.
 
 use serde::{Deserialize, Serialize};
 
