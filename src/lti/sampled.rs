@@ -24,6 +24,7 @@
 //! the ZOH discretization uses, rounded to doubles once.
 
 use nalgebra::{DMatrix, DVector, RowDVector};
+use num_complex::Complex64;
 
 use super::{
     modal::ContinuousSs,
@@ -185,6 +186,7 @@ impl SampledSs {
         }
         Ok(Intersample {
             phi: SparseRows::of(&self.phi),
+            blocks: diagonal_blocks(&self.phi),
             sampled: self.clone(),
             offsets,
         })
@@ -225,6 +227,42 @@ pub struct Intersample {
     /// `Φ` by its nonzero entries: a modal model's is block diagonal, so the state
     /// update, which runs once per sample of every judged seek, skips its zeros.
     phi: SparseRows,
+    /// The states of each diagonal block of `Φ` (states coupled through its nonzeros):
+    /// `(zI − Φ)⁻¹` is solved block by block.
+    blocks: Vec<Vec<usize>>,
+}
+
+/// The index sets of `m`'s diagonal blocks: the connected components of the graph whose
+/// edges are its nonzero entries, each sorted.
+fn diagonal_blocks(m: &DMatrix<f64>) -> Vec<Vec<usize>> {
+    fn find(root: &mut [usize], mut i: usize) -> usize {
+        while root[i] != i {
+            root[i] = root[root[i]];
+            i = root[i];
+        }
+        i
+    }
+    let n = m.nrows();
+    let mut root: Vec<usize> = (0..n).collect();
+    for i in 0..n {
+        for j in 0..n {
+            if i != j && m[(i, j)] != 0.0 {
+                let (a, b) = (find(&mut root, i), find(&mut root, j));
+                root[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut blocks: Vec<Vec<usize>> = Vec::new();
+    let mut which = vec![usize::MAX; n];
+    for i in 0..n {
+        let r = find(&mut root, i);
+        if which[r] == usize::MAX {
+            which[r] = blocks.len();
+            blocks.push(Vec::new());
+        }
+        blocks[which[r]].push(i);
+    }
+    blocks
 }
 
 /// A matrix by rows of its nonzero entries (compressed sparse rows).
@@ -277,6 +315,53 @@ impl Intersample {
     /// Order of the continuous model.
     pub fn order(&self) -> usize {
         self.sampled.order()
+    }
+
+    /// Inputs the model holds in its delay line ([`SampledSs::lag`]).
+    pub fn lag(&self) -> usize {
+        self.sampled.lag()
+    }
+
+    /// `P_i(z)` for every phase `i` of the grid: the transfer function from the held
+    /// input `u[k]` to the output at `t = (k + i/M)·T`,
+    ///
+    /// ```text
+    /// P_i(z) = row_i (zI − Φ)⁻¹ (Γ₀ z⁻ᵐ + Γ₁ z⁻ᵐ⁻¹) + early_i z⁻ᵐ⁻¹ + late_i z⁻ᵐ
+    /// ```
+    ///
+    /// at a point `z` off `Φ`'s eigenvalues and the origin (`None` there, or where
+    /// anything is not finite). `P_0` is the sampled plant.
+    pub fn responses_at(&self, z: Complex64) -> Option<Vec<Complex64>> {
+        let s = &self.sampled;
+        let zm = z.powi(-i32::try_from(s.whole).ok()?);
+        let zm1 = zm / z;
+        let mut v = vec![Complex64::new(0.0, 0.0); s.order()];
+        for block in &self.blocks {
+            let b = block.len();
+            let a = DMatrix::<Complex64>::from_fn(b, b, |r, c| {
+                let entry = Complex64::new(-s.phi[(block[r], block[c])], 0.0);
+                if r == c { entry + z } else { entry }
+            });
+            let rhs = DVector::<Complex64>::from_fn(b, |r, _| {
+                s.gamma0[block[r]] * zm + s.gamma1[block[r]] * zm1
+            });
+            let x = a.lu().solve(&rhs)?;
+            for (r, &i) in block.iter().enumerate() {
+                v[i] = x[r];
+            }
+        }
+        let out: Vec<Complex64> = self
+            .offsets
+            .iter()
+            .map(|o| {
+                o.row.iter().zip(&v).map(|(r, x)| x * *r).sum::<Complex64>()
+                    + zm1 * o.early
+                    + zm * o.late
+            })
+            .collect();
+        out.iter()
+            .all(|w| w.re.is_finite() && w.im.is_finite())
+            .then_some(out)
     }
 
     /// The output at `t = (k + i/M)·T` for `k < u.len()`, from rest, for the held input
@@ -370,6 +455,40 @@ mod tests {
             assert!((y - grid[3 * k]).abs() <= 1e-12 * (1.0 + y.abs()), "{k}");
             xi = &aug.f * &xi + &aug.g * uk;
         }
+    }
+
+    #[test]
+    fn each_phase_response_is_the_z_transform_of_its_impulse_response() {
+        // Rigid body, a mode and a fraction of a sample of delay: every P_i(z) against
+        // Σ h_i(k) z⁻ᵏ of the grid's own impulse response, at points outside the unit
+        // circle where the series converges (|z| = 1.6: 400 terms leave 1e-80).
+        let ss = ModalModel::sum(vec![
+            ModalTerm::Rigid { gain: 1.0 },
+            ModalTerm::resonance(300.0, 0.02),
+        ])
+        .state_space()
+        .unwrap_or_else(|e| panic!("{e}"));
+        let t = 1e-4;
+        let s = SampledSs::new(&ss, t, 1.4 * t).unwrap_or_else(|e| panic!("{e}"));
+        let m = 5;
+        let grid = s.intersample(m).unwrap_or_else(|e| panic!("{e}"));
+        let mut impulse = vec![0.0; 400];
+        impulse[0] = 1.0;
+        let h = grid.output(&impulse);
+        for arg in [0.3, 1.7, 3.0] {
+            let z = Complex64::from_polar(1.6, arg);
+            let p = grid.responses_at(z).unwrap_or_else(|| panic!("{z}"));
+            for (i, pi) in p.iter().enumerate() {
+                let series: Complex64 = (0..400).map(|k| h[k * m + i] * z.powi(-(k as i32))).sum();
+                let scale = series.norm().max(1e-30);
+                assert!(
+                    (pi - series).norm() <= 1e-12 * scale,
+                    "phase {i} at {z}: {pi} {series}"
+                );
+            }
+        }
+        // Φ's eigenvalue z = 1 (the rigid body) has no value.
+        assert!(grid.responses_at(Complex64::new(1.0, 0.0)).is_none());
     }
 
     #[test]

@@ -139,6 +139,11 @@ impl ModalTail {
         })
     }
 
+    /// The modes `(cᵢ, pᵢ)`: `S(m) = G(1) + Σ cᵢ pᵢᵐ` for `m ≥ M₀`.
+    pub fn modes(&self) -> &[(Complex64, Complex64)] {
+        &self.modes
+    }
+
     /// `M₀`: the sum holds for `m ≥ M₀`.
     pub fn valid_from(&self) -> usize {
         self.from
@@ -182,36 +187,45 @@ impl ModalTail {
     /// The first `m ≥ from` at which [`ModalTail::bound`] is at most `level`, `None`
     /// when that is beyond `limit`.
     pub fn first_below(&self, level: f64, from: usize, limit: usize) -> Option<usize> {
-        let from = from.max(self.from);
-        if from > limit {
+        first_at_most(|m| self.bound(m), level, from.max(self.from), limit)
+    }
+}
+
+/// The first `m` in `[from, limit]` at which the non-increasing `bound(m)` is at most
+/// `level` (a gallop, then a bisection), `None` when there is none.
+pub fn first_at_most(
+    bound: impl Fn(usize) -> f64,
+    level: f64,
+    from: usize,
+    limit: usize,
+) -> Option<usize> {
+    if from > limit {
+        return None;
+    }
+    if bound(from) <= level {
+        return Some(from);
+    }
+    let (mut lo, mut step) = (from, 1usize);
+    let mut hi = loop {
+        let probe = lo.saturating_add(step).min(limit);
+        if bound(probe) <= level {
+            break probe;
+        }
+        if probe == limit {
             return None;
         }
-        if self.bound(from) <= level {
-            return Some(from);
+        lo = probe;
+        step = step.saturating_mul(2);
+    };
+    while lo + 1 < hi {
+        let mid = lo + (hi - lo) / 2;
+        if bound(mid) <= level {
+            hi = mid;
+        } else {
+            lo = mid;
         }
-        // Gallop, then bisect: the bound is non-increasing.
-        let (mut lo, mut step) = (from, 1usize);
-        let mut hi = loop {
-            let probe = lo.saturating_add(step).min(limit);
-            if self.bound(probe) <= level {
-                break probe;
-            }
-            if probe == limit {
-                return None;
-            }
-            lo = probe;
-            step = step.saturating_mul(2);
-        };
-        while lo + 1 < hi {
-            let mid = lo + (hi - lo) / 2;
-            if self.bound(mid) <= level {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Some(hi)
     }
+    Some(hi)
 }
 
 /// The closed-loop poles that are roots of the characteristic polynomial

@@ -11,13 +11,14 @@
 use super::{
     CaseLoop, Study, SweepResult,
     convolution::{PhaseGrid, Taps},
+    sweep::{AGREEMENT, SHORT_LEVEL},
 };
 use crate::{
     error::Result,
     family::Family,
     inverse::{Arch, PerArch},
     lti::{Intersample, Zpk},
-    seek::settle_time::settle_on_grid,
+    seek::{Horizon, PhaseTail, modal_tail::Output, settle_time::settle_on_grid},
 };
 
 /// One case judged between the samples, or why it cannot be.
@@ -28,6 +29,29 @@ pub enum CaseBetween {
     Judged(PerArch<Vec<Option<f64>>>),
     /// The case has no continuous model: why (it is judged at the samples).
     AtSamplesOnly(String),
+}
+
+/// A grid step response arranged for the scan, with the rounding of its values.
+struct GridStep {
+    phases: PhaseGrid,
+    rounding: f64,
+}
+
+impl GridStep {
+    fn per_sample(&self) -> usize {
+        self.phases.per_sample()
+    }
+
+    fn phase(&self, j: usize) -> &[f64] {
+        self.phases.phase(j)
+    }
+}
+
+/// What a short horizon between the samples knows past its end: per architecture, the
+/// bound on `|S_j − 1|` for every phase, and the level it was chosen for.
+struct Beyond {
+    bound: PerArch<f64>,
+    level: f64,
 }
 
 /// The sweep's seeks judged between the samples.
@@ -189,7 +213,93 @@ impl Study {
             .max()
             .unwrap_or(0);
         let horizon = self.horizon(cl, longest);
-        let n = horizon.samples;
+        let tails = PerArch::from_fn(|a| self.phase_tail(cl, a, grid));
+        if let Some((short, beyond)) = self.short_between(&tails, taps, &horizon) {
+            let steps = self.grid_steps(cl, grid, short.samples, Some(&beyond));
+            let agree = Arch::ALL.into_iter().all(|a| {
+                let (Some(tail), Some(step)) = (&tails[a], &steps[a]) else {
+                    return false;
+                };
+                let last = short.samples - 1;
+                (0..step.per_sample()).all(|j| {
+                    tail.value(j, last).is_some_and(|v| {
+                        (step.phase(j)[last] - v).abs() <= AGREEMENT * beyond.level
+                    })
+                })
+            });
+            if agree {
+                return self.judge_between(cl, grid, taps, &short, &steps, &tails);
+            }
+        }
+        let steps = self.grid_steps(cl, grid, horizon.samples, None);
+        self.judge_between(cl, grid, taps, &horizon, &steps, &tails)
+    }
+
+    /// The grid's modal sum for `arch` on a loop ([`PhaseTail`]), `None` where it cannot
+    /// be trusted.
+    fn phase_tail(&self, cl: &CaseLoop, arch: Arch, grid: &Intersample) -> Option<PhaseTail> {
+        let u = self.modal_tail(cl, arch, Output::U)?;
+        let y = self.modal_tail(cl, arch, Output::Y)?;
+        PhaseTail::new(&u, y.final_value(), grid, grid.lag())
+    }
+
+    /// The shortest horizon the grid's modal sums prove long enough for every
+    /// trajectory of `taps` (as [`Study::short_horizon`] does at the samples: past it
+    /// `Σ|Δyd| · |S_j − 1|` stays below a quarter of the band on every phase, and so
+    /// it does over the longest move before it), with each architecture's bound past it;
+    /// `None` where the cap binds, a sum cannot be trusted, or the rule's horizon is no
+    /// longer.
+    fn short_between(
+        &self,
+        tails: &PerArch<Option<PhaseTail>>,
+        taps: &[Taps],
+        horizon: &Horizon,
+    ) -> Option<(Horizon, Beyond)> {
+        if horizon.capped {
+            return None;
+        }
+        let band = self.band();
+        let ratio = taps
+            .iter()
+            .map(|t| t.variation / (band * t.target().abs()))
+            .fold(0.0_f64, f64::max);
+        if !(ratio.is_finite() && ratio > 0.0) {
+            return None;
+        }
+        let longest = taps.iter().map(Taps::last_index).max()?;
+        let level = SHORT_LEVEL / ratio;
+        let mut decayed = 0;
+        for t in tails.values() {
+            decayed = decayed.max(t.as_ref()?.first_below(level, 0, horizon.samples)?);
+        }
+        let samples = decayed + longest + 1;
+        if samples >= horizon.samples {
+            return None;
+        }
+        let bound = PerArch::from_fn(|a| {
+            tails[a]
+                .as_ref()
+                .map_or(f64::INFINITY, |t| t.bound(samples))
+        });
+        Some((
+            Horizon {
+                samples,
+                ..*horizon
+            },
+            Beyond { bound, level },
+        ))
+    }
+
+    /// Both architectures' grid step responses over `n` samples (`beyond`: on a short
+    /// horizon, their bounds past it), with the rounding of each; `None` for an
+    /// architecture whose rounding is not finite.
+    fn grid_steps(
+        &self,
+        cl: &CaseLoop,
+        grid: &Intersample,
+        n: usize,
+        beyond: Option<&Beyond>,
+    ) -> PerArch<Option<GridStep>> {
         let inputs = self.step_inputs(n);
         let mut u = PerArch::from_fn(|_| vec![0.0; n]);
         let mut y = PerArch::from_fn(|_| vec![0.0; n]);
@@ -205,32 +315,63 @@ impl Study {
             );
         }
         let m = self.intersample();
-        let (target, half) = (self.distance(), self.band_width());
-        let mut work = 0;
-        let judge = |arch: Arch| -> Vec<Option<f64>> {
-            let grid_step = PhaseGrid::new(&grid.output(&u[arch]), m);
-            let agree = grid_step
+        PerArch::from_fn(|arch| {
+            let phases =
+                PhaseGrid::with_beyond(&grid.output(&u[arch]), m, beyond.map(|b| b.bound[arch]));
+            let agree = phases
                 .phase(0)
                 .iter()
                 .zip(&y[arch])
                 .fold(0.0_f64, |a, (p, s)| a.max((p - s).abs()));
             let rounding = inputs.rounding(arch, &u[arch]) + 32.0 * agree;
+            rounding
+                .is_finite()
+                .then_some(GridStep { phases, rounding })
+        })
+    }
+
+    /// Every trajectory of `taps` judged on the grid step responses `steps` over
+    /// `horizon`: by the scan where it can decide, else simulated and integrated over
+    /// the rule's horizon.
+    fn judge_between(
+        &self,
+        cl: &CaseLoop,
+        grid: &Intersample,
+        taps: &[Taps],
+        horizon: &Horizon,
+        steps: &PerArch<Option<GridStep>>,
+        tails: &PerArch<Option<PhaseTail>>,
+    ) -> PerArch<Vec<Option<f64>>> {
+        let (m, target, half) = (self.intersample(), self.distance(), self.band_width());
+        let mut work = 0;
+        PerArch::from_fn(|arch| {
             let directly = |t: &Taps| {
                 let s = self.seek_along(cl, arch, &t.trajectory);
                 settle_on_grid(&grid.output(&s.signals.u), m, target, half)
             };
             taps.iter()
                 .map(|t| {
-                    if horizon.capped || !rounding.is_finite() {
+                    let Some(step) = steps[arch].as_ref().filter(|_| !horizon.capped) else {
                         return directly(t);
+                    };
+                    let tail = tails[arch].as_ref();
+                    match step.phases.settle(
+                        step.rounding,
+                        t,
+                        self.band(),
+                        horizon,
+                        tail,
+                        &mut work,
+                    ) {
+                        // On a short horizon, a seek still outside at its end is judged
+                        // over the rule's.
+                        Some(Some(ts)) => Some(ts),
+                        Some(None) if step.phases.beyond().is_none() => None,
+                        _ => directly(t),
                     }
-                    grid_step
-                        .settle(rounding, t, self.band(), &horizon, &mut work)
-                        .unwrap_or_else(|| directly(t))
                 })
                 .collect()
-        };
-        PerArch::from_fn(judge)
+        })
     }
 
     /// [`Study::between_samples`] with every seek simulated and integrated directly (the
@@ -257,7 +398,189 @@ impl Study {
 
 #[cfg(test)]
 mod tests {
+    use super::{PhaseGrid, Taps};
     use crate::{inverse::Arch, preset::load_builtin, study::CaseBetween};
+
+    /// Every case with a continuous model of the benches whose loops the between-sample
+    /// judge runs on, at `m` points per sample: (bench, case index).
+    fn judged_cases(m: usize) -> Vec<(crate::study::Study, usize)> {
+        let mut out = Vec::new();
+        for id in [
+            "fast-sampling",
+            "flexible-arm",
+            "wafer-stage",
+            "nss-hdd@10",
+            "nss-hdd@1",
+        ] {
+            let s = load_builtin(id)
+                .ok()
+                .and_then(|s| s.with_intersample(m).ok())
+                .unwrap_or_else(|| panic!("{id}"));
+            for i in 0..s.cases().len() {
+                if matches!(s.case_grid(i), Some(Ok(_))) {
+                    out.push((s.clone(), i));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_grid_modal_sum_is_the_simulated_step_response_at_every_phase() {
+        // S_j(m) from the residues against the grid simulated over the rule's horizon,
+        // every phase, every sample the sum holds for; and the bound above every later
+        // |S_j − 1|.
+        let m = 4;
+        let mut compared = 0;
+        for (s, i) in judged_cases(m) {
+            let Some(Ok(grid)) = s.case_grid(i) else {
+                continue;
+            };
+            let cl = s.case_loop(i).unwrap_or_else(|e| panic!("{e}"));
+            if !cl.is_stable() {
+                continue;
+            }
+            let n = s.horizon(&cl, 0).samples.min(600);
+            let steps = s.grid_steps(&cl, grid, n, None);
+            for a in Arch::ALL {
+                let (Some(tail), Some(step)) = (s.phase_tail(&cl, a, grid), &steps[a]) else {
+                    panic!("{} case {i} {a:?}: no modal sum", s.name());
+                };
+                let mut later = 0.0_f64;
+                for k in (0..n).rev() {
+                    for j in 0..m {
+                        later = later.max((step.phase(j)[k] - 1.0).abs());
+                        let Some(v) = tail.value(j, k) else { continue };
+                        let got = step.phase(j)[k];
+                        // The simulation's own rounding, as the judge estimates it.
+                        assert!(
+                            (got - v).abs() <= 1e-9 * (1.0 + got.abs()) + step.rounding,
+                            "{} case {i} {a:?} phase {j} sample {k}: {got} against {v} \
+                             (rounding {:.1e})",
+                            s.name(),
+                            step.rounding
+                        );
+                        compared += 1;
+                    }
+                    let b = tail.bound(k) + step.rounding;
+                    assert!(
+                        b >= later,
+                        "{} case {i} {a:?} at {k}: {b} < {later}",
+                        s.name()
+                    );
+                }
+            }
+        }
+        assert!(compared > 10_000, "{compared}");
+    }
+
+    #[test]
+    fn a_move_s_modal_bound_holds_on_every_later_grid_point() {
+        // |y_j(k′) − D| from the grid step response convolved directly, against the
+        // bound from the move's own modal sums, for every sweep value.
+        let m = 3;
+        let mut checked = 0;
+        for (s, i) in judged_cases(m) {
+            let Some(Ok(grid)) = s.case_grid(i) else {
+                continue;
+            };
+            let cl = s.case_loop(i).unwrap_or_else(|e| panic!("{e}"));
+            if !cl.is_stable() {
+                continue;
+            }
+            let n = s.horizon(&cl, 400).samples.min(900);
+            let steps = s.grid_steps(&cl, grid, n, None);
+            for a in Arch::ALL {
+                let (Some(tail), Some(step)) = (s.phase_tail(&cl, a, grid), &steps[a]) else {
+                    continue;
+                };
+                for t in s.trajectories().iter().step_by(5) {
+                    let taps = Taps::of(t);
+                    let d = t.distance;
+                    let bound = tail.after_move(taps.reversed(), d, 1e-3 * d.abs());
+                    let inc: Vec<f64> = taps.reversed().iter().rev().copied().collect();
+                    let mut later = 0.0_f64;
+                    for k in (0..n).rev() {
+                        for j in 0..m {
+                            let y: f64 = inc
+                                .iter()
+                                .enumerate()
+                                .take_while(|(l, _)| *l <= k)
+                                .map(|(l, dy)| dy * step.phase(j)[k - l])
+                                .sum();
+                            later = later.max((y - d).abs());
+                        }
+                        // Up to the simulation's rounding, carried by the move's increments.
+                        let b = bound.bound(k) + step.rounding * taps.variation;
+                        assert!(
+                            b >= later * (1.0 - 1e-9),
+                            "{} case {i} {a:?} Tm {} at {k}: {b} < {later}",
+                            s.name(),
+                            t.duration
+                        );
+                        checked += usize::from(b.is_finite());
+                    }
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
+    }
+
+    #[test]
+    fn the_judge_runs_on_a_proven_short_horizon_and_declines_an_unproven_end() {
+        // The shipped continuous benches' nominal loops are judged on a horizon their
+        // modal sums prove, far shorter than the rule's.
+        let mut short = 0;
+        for (s, i) in judged_cases(10) {
+            let cl = s.case_loop(i).unwrap_or_else(|e| panic!("{e}"));
+            let Some(Ok(grid)) = s.case_grid(i) else {
+                continue;
+            };
+            if !cl.is_stable() {
+                continue;
+            }
+            let taps: Vec<Taps> = s.trajectories().iter().map(Taps::of).collect();
+            let longest = s
+                .trajectories()
+                .iter()
+                .map(crate::seek::Trajectory::length)
+                .max()
+                .unwrap_or(0);
+            let rule = s.horizon(&cl, longest);
+            let tails = crate::inverse::PerArch::from_fn(|a| s.phase_tail(&cl, a, grid));
+            if let Some((h, _)) = s.short_between(&tails, &taps, &rule) {
+                assert!(h.samples < rule.samples);
+                short += 1;
+            }
+        }
+        assert!(short >= 8, "{short}");
+        // A grid known past its end only to within the whole band: no proof point, so
+        // the scan declines rather than call the seek settled.
+        let fine: Vec<f64> = (0..40).map(|k| 1.0 - 0.5_f64.powi(k)).collect();
+        let t = crate::seek::Trajectory {
+            profile: crate::seek::Profile::BANG_BANG,
+            distance: 1.0,
+            duration: 0.0,
+        };
+        let h = crate::seek::Horizon {
+            samples: 40,
+            rho: 0.5,
+            decay_samples: 40,
+            capped: false,
+        };
+        let loose = PhaseGrid::with_beyond(&fine, 1, Some(0.5));
+        assert_eq!(
+            loose.settle(1e-15, &Taps::of(&t), 0.05, &h, None, &mut 0),
+            None
+        );
+        // Known to within 1e-9 past its end, it is judged as on a long horizon: the
+        // sample after the last exit (at 1 − 0.5⁴, the step arriving at sample 1).
+        let tight = PhaseGrid::with_beyond(&fine, 1, Some(1e-9));
+        assert_eq!(
+            tight.settle(1e-15, &Taps::of(&t), 0.05, &h, None, &mut 0),
+            Some(Some(6.0))
+        );
+    }
 
     #[test]
     fn the_shortcut_between_the_samples_is_the_direct_judge() {

@@ -59,3 +59,34 @@ impl CaseLoop {
         self.unstable_pole.is_none()
     }
 }
+
+/// A study's case loops, each built on first use and kept. Two caches always compare
+/// equal: the study they belong to is the same either way (every change to a study
+/// builds a new one, with a new cache).
+#[derive(Debug, Clone, Default)]
+pub(super) struct LoopCache(Vec<std::sync::OnceLock<Result<CaseLoop>>>);
+
+impl PartialEq for LoopCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl LoopCache {
+    /// An empty cache for `cases` loops.
+    pub(super) fn new(cases: usize) -> Self {
+        Self((0..cases).map(|_| std::sync::OnceLock::new()).collect())
+    }
+
+    /// Loop `i`, built by `build` on first use; built afresh each time past the cache.
+    pub(super) fn get_or_build(
+        &self,
+        i: usize,
+        build: impl FnOnce() -> Result<CaseLoop>,
+    ) -> Result<CaseLoop> {
+        match self.0.get(i) {
+            Some(cell) => cell.get_or_init(build).clone(),
+            None => build(),
+        }
+    }
+}

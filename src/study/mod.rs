@@ -122,6 +122,8 @@ pub struct Study {
     parts: StudyParts,
     /// The cases' between-sample grids, built on first use ([`Study::case_grid`]).
     grids: between::GridCache,
+    /// The cases' loops, each built on first use ([`Study::case_loop`]).
+    loops: case_loop::LoopCache,
 }
 
 impl Study {
@@ -134,6 +136,7 @@ impl Study {
     pub fn new(parts: StudyParts) -> Result<Study> {
         validate::study(&parts)?;
         Ok(Study {
+            loops: case_loop::LoopCache::new(parts.cases.len()),
             parts,
             grids: between::GridCache::default(),
         })
@@ -388,12 +391,17 @@ impl Study {
     }
 
     /// The loop of case `i`.
+    ///
+    /// Each case's loop (its closed-loop poles an eigenvalue problem) is built once and
+    /// kept: the sweep, the between-sample judge and the bench's seeks share it.
     pub fn case_loop(&self, i: usize) -> Result<CaseLoop> {
         let case = self.parts.cases.get(i).ok_or_else(|| Error::Invalid {
             what: format!("case {i}"),
             why: format!("the bench has {} case(s)", self.parts.cases.len()),
         })?;
-        CaseLoop::new(&case.plant, self.parts.design.compensator())
+        self.loops.get_or_build(i, || {
+            CaseLoop::new(&case.plant, self.parts.design.compensator())
+        })
     }
 
     /// The horizon for a case's loop and a longest trajectory of `trajectory` samples:

@@ -400,12 +400,12 @@ impl Study {
 }
 
 /// `Σ|Δyd| · |S − 1|` past a short horizon stays below this fraction of the band.
-const SHORT_LEVEL: f64 = 0.25;
+pub(super) const SHORT_LEVEL: f64 = 0.25;
 
 /// How far the modal sum and the simulated step response may differ at the short
 /// horizon's last sample, per unit of the level it proves (a check that the modal sum
 /// describes the loop simulated: rounding is far below it, a wrong model far above).
-const AGREEMENT: f64 = 1e-2;
+pub(super) const AGREEMENT: f64 = 1e-2;
 
 /// A horizon shorter than the rule's, proven long enough by the step responses' modal
 /// sums ([`Study::short_horizon`]).

@@ -22,7 +22,12 @@
 //! directly.
 
 use super::{BOUND_MARGIN, Taps, USABLE_FRACTION, dot, proven_from};
-use crate::seek::{Horizon, settle_time::BAND_EDGE_TOL};
+use crate::seek::{Horizon, PhaseTail, settle_time::BAND_EDGE_TOL};
+
+/// Samples past the move the step response's tail bound may leave to walk before the
+/// move's own modal sums ([`PhaseTail::after_move`]) are asked for a nearer start: below
+/// it the walk is cheaper than the sums.
+const WALK_BEFORE_MODAL: usize = 16;
 
 /// A step response on `M` points per sample, arranged for the between-sample scan.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +39,10 @@ pub struct PhaseGrid {
     /// `Q(k) = max_j |S_j(k) − S_0(k) − (j/M)(S_0(k+1) − S_0(k))|` (infinite at the last
     /// sample, which has no next one).
     departure: Vec<f64>,
+    /// `Some(b)` on a short horizon: every phase stays within `b` of 1 past the last
+    /// sample ([`PhaseTail::bound`]); a scan must then prove the horizon's end inside
+    /// the band, or decline.
+    beyond: Option<f64>,
 }
 
 /// A settle time on the grid, in samples (`None`: not settled on the horizon), or
@@ -47,6 +56,13 @@ impl PhaseGrid {
     /// The grid step response `fine` (`M` points per sample, sample-major:
     /// `fine[k·M + j] = S_j(k)`), cut to whole samples.
     pub fn new(fine: &[f64], m: usize) -> Self {
+        Self::with_beyond(fine, m, None)
+    }
+
+    /// [`PhaseGrid::new`] on a short horizon: past the last sample, every phase is known
+    /// to stay within `beyond` of 1 (`None`: the horizon is the rule's, long enough by
+    /// itself).
+    pub fn with_beyond(fine: &[f64], m: usize, beyond: Option<f64>) -> Self {
         let m = m.max(1);
         let n = fine.len() / m;
         let phases: Vec<Vec<f64>> = (0..m)
@@ -54,7 +70,7 @@ impl PhaseGrid {
             .collect();
         let mut envelope = vec![0.0; n];
         let mut departure = vec![f64::INFINITY; n];
-        let mut tail = 0.0_f64;
+        let mut tail = beyond.unwrap_or(0.0);
         for k in (0..n).rev() {
             let row = &fine[k * m..(k + 1) * m];
             tail = row.iter().fold(tail, |a, s| a.max((s - 1.0).abs()));
@@ -70,7 +86,13 @@ impl PhaseGrid {
             phases,
             envelope,
             departure,
+            beyond,
         }
+    }
+
+    /// The bound past the last sample on a short horizon, `None` on the rule's.
+    pub fn beyond(&self) -> Option<f64> {
+        self.beyond
     }
 
     /// Points per sample.
@@ -84,18 +106,20 @@ impl PhaseGrid {
     }
 
     /// The settle time on the grid of the trajectory `taps`: one past the last grid point
-    /// outside the band, in samples. `rounding` bounds the error of every `S_j(k)`; `work`
-    /// grows by the multiply-adds spent.
+    /// outside the band, in samples. `rounding` bounds the error of every `S_j(k)`; the
+    /// grid's modal sum `tail`, where known, lets a long walk back start nearer the last
+    /// exit; `work` grows by the multiply-adds spent.
     pub fn settle(
         &self,
         rounding: f64,
         taps: &Taps,
         band: f64,
         horizon: &Horizon,
+        tail: Option<&PhaseTail>,
         work: &mut u64,
     ) -> GridSettle {
         let ops = std::cell::Cell::new(0u64);
-        let settle = self.scan(rounding, taps, band, horizon, &ops);
+        let settle = self.scan(rounding, taps, band, horizon, tail, &ops);
         *work += ops.get();
         settle.ok()
     }
@@ -106,6 +130,7 @@ impl PhaseGrid {
         taps: &Taps,
         band: f64,
         horizon: &Horizon,
+        tail: Option<&PhaseTail>,
         ops: &std::cell::Cell<u64>,
     ) -> Result<Option<f64>, Declined> {
         let m = self.per_sample();
@@ -130,7 +155,22 @@ impl PhaseGrid {
             dot(&w[len - i..], &x[k - i..=k])
         };
         let limit = half_width * (1.0 - BOUND_MARGIN) - slack;
-        let start = proven_from(abs_rev, &self.envelope, n, limit, ops);
+        let mut start = proven_from(abs_rev, &self.envelope, n, limit, ops);
+        if let Some(tail) = tail
+            && len == full
+            && start > len + WALK_BEFORE_MODAL
+        {
+            // The move's own modal sums: every phase from `k` on within `limit`.
+            let moved = tail.after_move(rev, target, limit);
+            ops.set(ops.get() + 8 * (len as u64 + 8) * moved.modes() as u64);
+            if let Some(k) = moved.first_below(limit, start - 1) {
+                start = k;
+            }
+        }
+        if start >= n && self.beyond.is_some() {
+            // A short horizon whose end is not proven inside the band.
+            return Err(Declined);
+        }
         // Phase j at sample k is outside (Ok(true)), inside (Ok(false)), or too close to
         // the edge to call.
         let outside = |e: f64| -> Result<bool, Declined> {
@@ -232,7 +272,7 @@ mod tests {
                         distance: -2.0,
                         duration,
                     };
-                    let got = grid.settle(1e-15, &Taps::of(&t), band, &horizon(n), &mut 0);
+                    let got = grid.settle(1e-15, &Taps::of(&t), band, &horizon(n), None, &mut 0);
                     assert_eq!(
                         got,
                         Some(brute(&fine, m, &t, band)),
@@ -257,7 +297,7 @@ mod tests {
         };
         // Too much rounding for the band.
         assert_eq!(
-            grid.settle(1e-3, &Taps::of(&t), 0.05, &horizon(40), &mut 0),
+            grid.settle(1e-3, &Taps::of(&t), 0.05, &horizon(40), None, &mut 0),
             None
         );
         // A band whose edge is the largest error once risen: that grid point is reached
@@ -267,12 +307,12 @@ mod tests {
             .fold(0.0_f64, |a, s| a.max((s - 1.0).abs()));
         let band = e / (1.0 + BAND_EDGE_TOL);
         assert_eq!(
-            grid.settle(1e-13, &Taps::of(&t), band, &horizon(40), &mut 0),
+            grid.settle(1e-13, &Taps::of(&t), band, &horizon(40), None, &mut 0),
             None
         );
         // A horizon too short to settle on.
         assert_eq!(
-            grid.settle(1e-15, &Taps::of(&t), 0.01, &horizon(6), &mut 0),
+            grid.settle(1e-15, &Taps::of(&t), 0.01, &horizon(6), None, &mut 0),
             Some(None)
         );
     }

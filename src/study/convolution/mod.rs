@@ -241,6 +241,12 @@ impl Taps {
         self.rev.len() - 1
     }
 
+    /// The increments reversed: `rev[s] = Δyd(L − s)`.
+    #[cfg(test)]
+    pub(in crate::study) fn reversed(&self) -> &[f64] {
+        &self.rev
+    }
+
     /// The move distance.
     pub(super) fn target(&self) -> f64 {
         self.target
