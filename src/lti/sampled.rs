@@ -193,6 +193,26 @@ impl SampledSs {
     }
 }
 
+/// `Σ aᵢ bᵢ` in four partial sums (vectorizable): a grid point's free response, which
+/// runs for every point of every judged seek.
+#[inline]
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0_f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 fn dd_vec(v: &[super::dd::Dd]) -> DVector<f64> {
     DVector::from_iterator(v.len(), v.iter().map(|x| x.to_f64()))
 }
@@ -379,7 +399,7 @@ impl Intersample {
         for k in 0..u.len() {
             let (late, early) = (at(k, s.whole), at(k, s.whole + 1));
             for (o, row) in self.offsets.iter().zip(&rows) {
-                let free: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
+                let free = dot4(row, &x);
                 y.push(free + o.early * early + o.late * late);
             }
             for (i, out) in next.iter_mut().enumerate() {

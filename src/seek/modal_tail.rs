@@ -139,6 +139,19 @@ impl ModalTail {
         })
     }
 
+    /// `G(1)` of `output` alone (the final value of its step response), without the
+    /// residues [`ModalTail::new`] also computes; `None` where it is not finite.
+    pub fn dc_gain(output: Output, plant: &Zpk, comp: &Zpk, a: &Filter, b: &Filter) -> Option<f64> {
+        let one = Complex64::new(1.0, 0.0);
+        let [t, ps, s, cs] = loop_parts(plant, comp, one)?;
+        let (x, y) = match output {
+            Output::Y => (t, ps),
+            Output::U => (cs, s),
+        };
+        let dc = x * a.eval_z(one) + y * b.eval_z(one);
+        (dc.re.is_finite() && dc.im.is_finite()).then_some(dc.re)
+    }
+
     /// The modes `(cᵢ, pᵢ)`: `S(m) = G(1) + Σ cᵢ pᵢᵐ` for `m ≥ M₀`.
     pub fn modes(&self) -> &[(Complex64, Complex64)] {
         &self.modes

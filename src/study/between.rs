@@ -18,7 +18,7 @@ use crate::{
     family::Family,
     inverse::{Arch, PerArch},
     lti::{Intersample, Zpk},
-    seek::{Horizon, PhaseTail, modal_tail::Output, settle_time::settle_on_grid},
+    seek::{Horizon, ModalTail, PhaseTail, modal_tail::Output, settle_time::settle_on_grid},
 };
 
 /// One case judged between the samples, or why it cannot be.
@@ -239,8 +239,10 @@ impl Study {
     /// be trusted.
     fn phase_tail(&self, cl: &CaseLoop, arch: Arch, grid: &Intersample) -> Option<PhaseTail> {
         let u = self.modal_tail(cl, arch, Output::U)?;
-        let y = self.modal_tail(cl, arch, Output::Y)?;
-        PhaseTail::new(&u, y.final_value(), grid, grid.lag())
+        let design = &self.parts.design;
+        let (a, b) = design.tracking_parts(arch);
+        let dc = ModalTail::dc_gain(Output::Y, &cl.plant, design.compensator(), &a, b)?;
+        PhaseTail::new(&u, dc, grid, grid.lag())
     }
 
     /// The shortest horizon the grid's modal sums prove long enough for every
