@@ -50,6 +50,9 @@ pub struct PhaseTail {
     terms: Vec<(f64, f64)>,
     /// The sum holds for `m ≥ from`.
     from: usize,
+    /// Nearby modes bounded as one too ([`PAIR_RADIUS`]): `(i, j)`, `i < j`, each mode
+    /// in one pair at most, the nearest first.
+    pairs: Vec<(usize, usize)>,
 }
 
 /// A move's bound past its end ([`PhaseTail::after_move`]).
@@ -59,6 +62,8 @@ pub struct MoveTail {
     offset: f64,
     /// `(aᵢ |νᵢ|, |pᵢ|)`.
     terms: Vec<(f64, f64)>,
+    /// Nearby modes bounded apart or as one.
+    pairs: Vec<Pair>,
     /// The move's last increment's index, `L`.
     last: usize,
     /// The bound holds from sample `from` on.
@@ -98,11 +103,13 @@ impl PhaseTail {
                 )
             })
             .collect();
+        let pairs = nearby_pairs(&modes);
         (dc.is_finite() && terms.iter().all(|t| t.0.is_finite())).then_some(Self {
             dc,
             modes,
             terms,
             from: u_tail.valid_from() + lag + 1,
+            pairs,
         })
     }
 
@@ -141,37 +148,149 @@ impl PhaseTail {
     /// (`rev[s] = Δyd(L − s)`), are `rev`, moving `distance`, for a scan that asks
     /// whether it is below `level`: a mode whose term cannot reach a thousandth of it
     /// even with `|νᵢ|` at its largest, `Σ|Δyd|`, keeps that bound and is not summed.
+    ///
+    /// Two modes closer than [`PAIR_RADIUS`] (a feedforward pole at the nominal model's
+    /// antiresonance beside the true loop's, say) can carry large terms that nearly
+    /// cancel; their sum is also bounded as one, `w₁ν₁p₁ᵐ + w₂ν₂p₂ᵐ = (w₁ν₁ + w₂ν₂)p₁ᵐ +
+    /// w₂ν₂(p₂ᵐ − p₁ᵐ)` with `|p₂ᵐ − p₁ᵐ| ≤ min(m|p₂ − p₁|ρᵐ⁻¹, |p₁|ᵐ + |p₂|ᵐ)`, phase by
+    /// phase, and the smaller of the two bounds is used.
     pub fn after_move(&self, rev: &[f64], distance: f64, level: f64) -> MoveTail {
         let variation: f64 = rev.iter().map(|v| v.abs()).sum();
         let last = rev.len().saturating_sub(1);
         let from = i32::try_from(self.from).unwrap_or(i32::MAX);
         let slack = 1e-14 * (rev.len() as f64) * variation;
-        let mut terms = Vec::with_capacity(self.terms.len());
-        for (&(a, r), (_, p, _)) in self.terms.iter().zip(&self.modes) {
-            if a * variation * r.powi(from) <= 1e-3 * level {
-                terms.push((a * variation, r));
+        // Each mode's ν where its term is worth summing.
+        let nus: Vec<Option<Complex64>> = self
+            .terms
+            .iter()
+            .zip(&self.modes)
+            .map(|(&(a, r), (_, p, _))| {
+                // νᵢ = Σ_s rev[s] pᵢˢ by Horner; its rounding is below ε·L·Σ|Δyd|.
+                (a * variation * r.powi(from) > 1e-3 * level).then(|| {
+                    rev.iter()
+                        .rev()
+                        .fold(Complex64::new(0.0, 0.0), |acc, &d| acc * p + d)
+                })
+            })
+            .collect();
+        let single = |i: usize| {
+            let a = self.terms[i].0;
+            nus[i].map_or(a * variation, |nu| a * (nu.norm() + slack))
+        };
+        let mut in_pair = vec![false; nus.len()];
+        let mut pairs = Vec::new();
+        for &(i, j) in &self.pairs {
+            let (Some(nu_i), Some(nu_j)) = (nus[i], nus[j]) else {
                 continue;
-            }
-            // νᵢ = Σ_s rev[s] pᵢˢ by Horner; its rounding is below ε·L·Σ|Δyd|.
-            let nu = rev
+            };
+            in_pair[i] = true;
+            in_pair[j] = true;
+            // The second mode the one with the smaller term: it multiplies the difference.
+            let ((one, nu1), (two, nu2)) = if single(i) >= single(j) {
+                ((i, nu_i), (j, nu_j))
+            } else {
+                ((j, nu_j), (i, nu_i))
+            };
+            let (w1, w2, weight) = (&self.modes[one].0, &self.modes[two].0, self.modes[one].2);
+            let joint = w1
                 .iter()
-                .rev()
-                .fold(Complex64::new(0.0, 0.0), |acc, &d| acc * p + d);
-            terms.push((a * (nu.norm_sqr().sqrt() + slack), r));
+                .zip(w2)
+                .map(|(a, b)| (a * nu1 + b * nu2).norm())
+                .fold(0.0_f64, f64::max);
+            let (s1, s2) = (single(one), single(two));
+            pairs.push(Pair {
+                apart: (s1, s2),
+                // The residues' own margins and the sums' rounding, on the joint term.
+                joint: weight * joint + RESIDUE_MARGIN * (s1 + s2) + 2.0 * slack * weight,
+                second: s2,
+                delta: (self.modes[two].1 - self.modes[one].1).norm(),
+                rates: (self.terms[one].1, self.terms[two].1),
+            });
         }
+        let singles = (0..nus.len())
+            .filter(|&i| !in_pair[i])
+            .map(|i| (single(i), self.terms[i].1))
+            .collect();
         MoveTail {
             offset: distance.abs() * (self.dc - 1.0).abs() * (1.0 + RESIDUE_MARGIN),
-            terms,
+            terms: singles,
+            pairs,
             last,
             from: last + self.from,
         }
     }
 }
 
+/// Modes within [`PAIR_RADIUS`] of each other and of the same weight, paired nearest
+/// first, each in one pair at most.
+fn nearby_pairs(modes: &[(Vec<Complex64>, Complex64, f64)]) -> Vec<(usize, usize)> {
+    let mut close: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, a) in modes.iter().enumerate() {
+        for (j, b) in modes.iter().enumerate().skip(i + 1) {
+            let d = (a.1 - b.1).norm();
+            if d <= PAIR_RADIUS && a.2 == b.2 {
+                close.push((d, i, j));
+            }
+        }
+    }
+    close.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut used = vec![false; modes.len()];
+    let mut out = Vec::new();
+    for (_, i, j) in close {
+        if !used[i] && !used[j] {
+            used[i] = true;
+            used[j] = true;
+            out.push((i, j));
+        }
+    }
+    out
+}
+
+/// Samples below which [`MoveTail::first_below`] does not look back past the
+/// non-increasing bound's first point: walking them costs the scan less.
+const SHORT_WALK: usize = 16;
+
+/// Two modes closer than this are also bounded as one ([`PhaseTail::after_move`]).
+const PAIR_RADIUS: f64 = 0.02;
+
+/// Two nearby modes' terms in a move's bound: apart, or as one.
+#[derive(Debug, Clone, PartialEq)]
+struct Pair {
+    /// Each one's `aᵢ|νᵢ|`.
+    apart: (f64, f64),
+    /// `max_j |w₁ⱼν₁ + w₂ⱼν₂|` (times the pair's weight, with margins).
+    joint: f64,
+    /// The second's `a₂|ν₂|`, which multiplies `p₂ᵐ − p₁ᵐ`.
+    second: f64,
+    /// `|p₂ − p₁|`.
+    delta: f64,
+    /// `(|p₁|, |p₂|)`.
+    rates: (f64, f64),
+}
+
+impl Pair {
+    /// The bound at `m` samples past the move, from `r₁ᵐ`, `r₂ᵐ` and `growth`, a bound
+    /// on `m ρᵐ⁻¹` (itself, or its supremum over every later `m`).
+    fn at(&self, p1: f64, p2: f64, growth: f64) -> f64 {
+        let apart = self.apart.0 * p1 + self.apart.1 * p2;
+        let joint = self.joint * p1 + self.second * (self.delta * growth).min(p1 + p2);
+        apart.min(joint)
+    }
+
+    fn rho(&self) -> f64 {
+        self.rates.0.max(self.rates.1)
+    }
+}
+
 impl MoveTail {
+    /// Pairs of nearby modes also bounded as one.
+    pub fn pairs(&self) -> usize {
+        self.pairs.len()
+    }
+
     /// Modes in the sum.
     pub fn modes(&self) -> usize {
-        self.terms.len()
+        self.terms.len() + 2 * self.pairs.len()
     }
 
     /// The bound on `|y_j(k′) − D|` for every phase and every `k′ ≥ k` (infinite before
@@ -180,14 +299,78 @@ impl MoveTail {
         if k < self.from {
             return f64::INFINITY;
         }
-        let m = i32::try_from(k - self.last).unwrap_or(i32::MAX);
-        let modes: f64 = self.terms.iter().map(|&(a, r)| a * r.powi(m)).sum();
-        self.offset + modes * (1.0 + RESIDUE_MARGIN)
+        let m = k - self.last;
+        let mi = i32::try_from(m).unwrap_or(i32::MAX);
+        let modes: f64 = self.terms.iter().map(|&(a, r)| a * r.powi(mi)).sum();
+        let pairs: f64 = self
+            .pairs
+            .iter()
+            .map(|p| {
+                // sup_{m′ ≥ m} m′ρ^(m′−1): at m′ = 1/ln(1/ρ) below it, m ρ^(m−1) past it.
+                let rho = p.rho();
+                let peak = 1.0 / (1.0_f64 / rho).ln();
+                let growth = if (m as f64) < peak {
+                    peak * rho.powf(peak - 1.0)
+                } else {
+                    m as f64 * rho.powi(mi - 1)
+                };
+                p.at(p.rates.0.powi(mi), p.rates.1.powi(mi), growth)
+            })
+            .sum();
+        self.offset + (modes + pairs) * (1.0 + RESIDUE_MARGIN)
     }
 
     /// The first sample in `[from, limit]` from which every later grid point is within
-    /// `level` of the target, `None` when there is none.
+    /// `level` of the target, `None` when there is none: where [`MoveTail::bound`]
+    /// (non-increasing) first is, then back over the samples before it, each by its own
+    /// value (a pair's `m ρᵐ⁻¹` rises before it falls).
     pub fn first_below(&self, level: f64, limit: usize) -> Option<usize> {
-        first_at_most(|k| self.bound(k), level, self.from, limit)
+        let k0 = first_at_most(|k| self.bound(k), level, self.from, limit)?;
+        if self.pairs.is_empty() || k0 <= self.from + SHORT_WALK {
+            return Some(k0);
+        }
+        // Powers kept as the samples advance (m multiplications lose m ulps, far inside
+        // the margin).
+        let m0 = self.from - self.last;
+        let m0i = i32::try_from(m0).unwrap_or(i32::MAX);
+        let mut singles: Vec<(f64, f64, f64)> = self
+            .terms
+            .iter()
+            .map(|&(a, r)| (a, r, r.powi(m0i)))
+            .collect();
+        let mut pairs: Vec<(f64, f64, f64)> = self
+            .pairs
+            .iter()
+            .map(|p| {
+                (
+                    p.rates.0.powi(m0i),
+                    p.rates.1.powi(m0i),
+                    p.rho().powi(m0i - 1),
+                )
+            })
+            .collect();
+        let mut above = None;
+        for k in self.from..k0 {
+            let m = (k - self.last) as f64;
+            let s: f64 = singles.iter().map(|&(a, _, pw)| a * pw).sum::<f64>()
+                + self
+                    .pairs
+                    .iter()
+                    .zip(&pairs)
+                    .map(|(p, &(p1, p2, rho))| p.at(p1, p2, m * rho))
+                    .sum::<f64>();
+            if self.offset + s * (1.0 + RESIDUE_MARGIN) > level {
+                above = Some(k);
+            }
+            for t in &mut singles {
+                t.2 *= t.1;
+            }
+            for (w, p) in pairs.iter_mut().zip(&self.pairs) {
+                w.0 *= p.rates.0;
+                w.1 *= p.rates.1;
+                w.2 *= p.rho();
+            }
+        }
+        Some(above.map_or(self.from, |k| k + 1))
     }
 }

@@ -481,7 +481,7 @@ mod tests {
         // |y_j(k′) − D| from the grid step response convolved directly, against the
         // bound from the move's own modal sums, for every sweep value.
         let m = 3;
-        let mut checked = 0;
+        let (mut checked, mut proofs, mut paired) = (0, 0, 0);
         for (s, i) in judged_cases(m) {
             let Some(Ok(grid)) = s.case_grid(i) else {
                 continue;
@@ -501,6 +501,9 @@ mod tests {
                     let d = t.distance;
                     let bound = tail.after_move(taps.reversed(), d, 1e-3 * d.abs());
                     let inc: Vec<f64> = taps.reversed().iter().rev().copied().collect();
+                    paired += bound.pairs();
+                    let level = 0.02 * d.abs();
+                    let proven = bound.first_below(level, n - 1);
                     let mut later = 0.0_f64;
                     for k in (0..n).rev() {
                         for j in 0..m {
@@ -521,11 +524,25 @@ mod tests {
                             t.duration
                         );
                         checked += usize::from(b.is_finite());
+                        // From the first sample the move's sums prove, none is outside.
+                        if proven.is_some_and(|p| k >= p) {
+                            let off = later - step.rounding * taps.variation;
+                            assert!(
+                                off <= level,
+                                "{} case {i} {a:?} Tm {} from {proven:?}: {later} at {k}",
+                                s.name(),
+                                t.duration
+                            );
+                            proofs += 1;
+                        }
                     }
                 }
             }
         }
         assert!(checked > 10_000, "{checked}");
+        assert!(proofs > 1000, "{proofs}");
+        // The wafer stage's detuned mode puts a feedforward pole beside the loop's.
+        assert!(paired > 0);
     }
 
     #[test]
