@@ -387,27 +387,43 @@ impl Intersample {
     /// The output at `t = (k + i/M)·T` for `k < u.len()`, from rest, for the held input
     /// sequence `u` (the controller's output, before the input delay): `y[k·M + i]`.
     pub fn output(&self, u: &[f64]) -> Vec<f64> {
+        let mut y = Vec::with_capacity(u.len() * self.per_sample());
+        self.run(u, |_, v| y.push(v));
+        y
+    }
+
+    /// [`Intersample::output`] phase by phase: `y[i][k]` is the output at
+    /// `t = (k + i/M)·T` (the same values, laid out for a scan along each phase).
+    pub fn output_by_phase(&self, u: &[f64]) -> Vec<Vec<f64>> {
+        let mut y: Vec<Vec<f64>> = (0..self.per_sample())
+            .map(|_| Vec::with_capacity(u.len()))
+            .collect();
+        self.run(u, |i, v| y[i].push(v));
+        y
+    }
+
+    /// The output at every grid point in time order, each handed to `emit` with its
+    /// phase.
+    fn run(&self, u: &[f64], mut emit: impl FnMut(usize, f64)) {
         let s = &self.sampled;
-        let (m, n) = (self.per_sample(), s.order());
+        let n = s.order();
         let at = |k: usize, j: usize| k.checked_sub(j).map_or(0.0, |i| u[i]);
         // Plain slices: this runs once per grid point of every judged seek.
         let (g0, g1) = (s.gamma0.as_slice(), s.gamma1.as_slice());
         let rows: Vec<&[f64]> = self.offsets.iter().map(|o| o.row.as_slice()).collect();
         let mut x = vec![0.0; n];
         let mut next = vec![0.0; n];
-        let mut y = Vec::with_capacity(u.len() * m);
         for k in 0..u.len() {
             let (late, early) = (at(k, s.whole), at(k, s.whole + 1));
-            for (o, row) in self.offsets.iter().zip(&rows) {
+            for (i, (o, row)) in self.offsets.iter().zip(&rows).enumerate() {
                 let free = dot4(row, &x);
-                y.push(free + o.early * early + o.late * late);
+                emit(i, free + o.early * early + o.late * late);
             }
             for (i, out) in next.iter_mut().enumerate() {
                 *out = self.phi.row_dot(i, &x) + g0[i] * late + g1[i] * early;
             }
             std::mem::swap(&mut x, &mut next);
         }
-        y
     }
 }
 
@@ -450,6 +466,36 @@ mod tests {
         for (i, v) in y.iter().enumerate() {
             let tt = (t * i as f64 / 4.0 - 1.25 * t).max(0.0);
             assert!((v - tt * tt).abs() <= 1e-20, "{i}: {v} against {}", tt * tt);
+        }
+    }
+
+    #[test]
+    fn the_output_phase_by_phase_is_the_output_at_every_grid_point() {
+        let ss = ModalModel::sum(vec![
+            ModalTerm::Rigid { gain: 1.0 },
+            ModalTerm::resonance(300.0, 0.02),
+            ModalTerm::resonance(2100.0, 0.05),
+        ])
+        .state_space()
+        .unwrap_or_else(|e| panic!("{e}"));
+        let t = 1e-4;
+        let u: Vec<f64> = (0..60).map(|k| f64::from((k * 5) % 7) - 3.0).collect();
+        for (tau, m) in [(0.0, 1), (0.4 * t, 3), (1.25 * t, 10)] {
+            let s = SampledSs::new(&ss, t, tau).unwrap_or_else(|e| panic!("{e}"));
+            let grid = s.intersample(m).unwrap_or_else(|e| panic!("{e}"));
+            let (fine, phases) = (grid.output(&u), grid.output_by_phase(&u));
+            assert_eq!(phases.len(), m);
+            for (j, p) in phases.iter().enumerate() {
+                assert_eq!(p.len(), u.len());
+                for (k, v) in p.iter().enumerate() {
+                    // The same arithmetic: equal to the bit.
+                    assert_eq!(
+                        v.to_bits(),
+                        fine[k * m + j].to_bits(),
+                        "M {m} phase {j} k {k}"
+                    );
+                }
+            }
         }
     }
 

@@ -412,22 +412,29 @@ impl<'a> PopulationRun<'a> {
             .map(|t| t.iter().copied().min().unwrap_or(SettleTime::NotSettled));
         out.at_value = ta.map(|t| t.get(sh.index).copied().unwrap_or(SettleTime::NotSettled));
         if s.intersample() > 1 {
-            // The judge between the samples costs at most about M sampled sweeps (6.3-6.6x
-            // at M = 10 on the shipped presets, docs/benchmarks.md): M keeps the estimate
-            // on the safe side.
+            // The judge between the samples costs about one more sampled sweep on the
+            // shipped presets at M = 10 (docs/benchmarks.md), more where its short horizon
+            // cannot be proven: M keeps the estimate on the safe side.
             ws.add_work((ws.work() - before).saturating_mul(s.intersample() as u64));
-            out.between = Some(Box::new(self.between(&cl, index, sh.index)));
+            out.between = Some(Box::new(self.between(&cl, index, sh.index, &sh.inputs)));
         }
         out
     }
 
     /// Member `index`'s loop `cl` judged between the samples, or why it is judged at
-    /// them only; `at` is the chosen sweep value's index.
-    fn between(&self, cl: &CaseLoop, index: usize, at: usize) -> Result<MemberBetween, String> {
+    /// them only; `at` is the chosen sweep value's index, `inputs` the shared unit-step
+    /// inputs.
+    fn between(
+        &self,
+        cl: &CaseLoop,
+        index: usize,
+        at: usize,
+        inputs: &StepInputs,
+    ) -> Result<MemberBetween, String> {
         let s = self.study;
         let family = self.pop.member_family(index, s.family(), s.fs()).ok();
         let grid = s.grid_for(family.as_ref(), &cl.plant)?;
-        let t = s.loop_between(cl, &grid);
+        let t = s.loop_between(cl, &grid, inputs);
         Ok(MemberBetween {
             per_sample: s.intersample(),
             min: t.as_ref().map(|v| {

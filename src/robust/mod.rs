@@ -369,8 +369,10 @@ impl<'a> RobustSearch<'a> {
         let between = (m > 1).then(|| {
             // About M sampled sweeps (docs/benchmarks.md), as a population's judge.
             ws.add_work((ws.work() - before).saturating_mul(m as u64));
-            self.design_grid(i, &cl)
-                .map(|grid| self.study.loop_between_along(&cl, &grid, &sh.taps))
+            self.design_grid(i, &cl).map(|grid| {
+                self.study
+                    .loop_between_along(&cl, &grid, &sh.taps, &sh.inputs)
+            })
         });
         let grid_points = |samples: f64| {
             let g = (samples * m as f64).round();

@@ -160,19 +160,16 @@ impl PhaseTail {
         let from = i32::try_from(self.from).unwrap_or(i32::MAX);
         let slack = 1e-14 * (rev.len() as f64) * variation;
         // Each mode's ν where its term is worth summing.
-        let nus: Vec<Option<Complex64>> = self
-            .terms
-            .iter()
-            .zip(&self.modes)
-            .map(|(&(a, r), (_, p, _))| {
-                // νᵢ = Σ_s rev[s] pᵢˢ by Horner; its rounding is below ε·L·Σ|Δyd|.
-                (a * variation * r.powi(from) > 1e-3 * level).then(|| {
-                    rev.iter()
-                        .rev()
-                        .fold(Complex64::new(0.0, 0.0), |acc, &d| acc * p + d)
-                })
+        let summed: Vec<usize> = (0..self.terms.len())
+            .filter(|&i| {
+                let (a, r) = self.terms[i];
+                a * variation * r.powi(from) > 1e-3 * level
             })
             .collect();
+        let mut nus: Vec<Option<Complex64>> = vec![None; self.terms.len()];
+        for (i, nu) in summed.iter().zip(horner(rev, &summed, &self.modes)) {
+            nus[*i] = Some(nu);
+        }
         let single = |i: usize| {
             let a = self.terms[i].0;
             nus[i].map_or(a * variation, |nu| a * (nu.norm() + slack))
@@ -219,6 +216,33 @@ impl PhaseTail {
             from: last + self.from,
         }
     }
+}
+
+/// `νᵢ = Σ_s rev[s] pᵢˢ` for the modes `which` by Horner, `ν ← ν·pᵢ + rev[s]` from the
+/// last `s` down (its rounding below `ε·L·Σ|rev|`), every mode at once: the modes are
+/// independent, so each step is one pass over them (the same products as the complex
+/// multiplication, in the same order).
+fn horner(
+    rev: &[f64],
+    which: &[usize],
+    modes: &[(Vec<Complex64>, Complex64, f64)],
+) -> Vec<Complex64> {
+    let (pr, pi): (Vec<f64>, Vec<f64>) = which
+        .iter()
+        .map(|&i| (modes[i].1.re, modes[i].1.im))
+        .unzip();
+    let (mut re, mut im) = (vec![0.0_f64; which.len()], vec![0.0_f64; which.len()]);
+    for &d in rev.iter().rev() {
+        for (((r, i), &a), &b) in re.iter_mut().zip(im.iter_mut()).zip(&pr).zip(&pi) {
+            let (x, y) = (*r, *i);
+            *r = (x * a - y * b) + d;
+            *i = x * b + y * a;
+        }
+    }
+    re.into_iter()
+        .zip(im)
+        .map(|(r, i)| Complex64::new(r, i))
+        .collect()
 }
 
 /// Modes within [`PAIR_RADIUS`] of each other and of the same weight, paired nearest
@@ -372,5 +396,47 @@ impl MoveTail {
             }
         }
         Some(above.map_or(self.from, |k| k + 1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_mode_at_once_is_each_mode_s_own_horner_sum_to_the_bit() {
+        let poles = [
+            Complex64::new(0.95, 0.2),
+            Complex64::new(-0.3, 0.0),
+            Complex64::new(0.999, 0.03),
+            Complex64::new(0.5, -0.7),
+        ];
+        let modes: Vec<(Vec<Complex64>, Complex64, f64)> =
+            poles.iter().map(|&p| (vec![p], p, 1.0)).collect();
+        let rev: Vec<f64> = (0..37).map(|k| f64::from((k * 13) % 9) - 4.2).collect();
+        let which = [0, 2, 3];
+        let got = horner(&rev, &which, &modes);
+        assert_eq!(got.len(), which.len());
+        for (&i, nu) in which.iter().zip(&got) {
+            let p = poles[i];
+            let one = rev
+                .iter()
+                .rev()
+                .fold(Complex64::new(0.0, 0.0), |acc, &d| acc * p + d);
+            assert_eq!(
+                (nu.re.to_bits(), nu.im.to_bits()),
+                (one.re.to_bits(), one.im.to_bits())
+            );
+            // And the sum it stands for, Σ rev[s] pˢ.
+            let direct: Complex64 = rev
+                .iter()
+                .enumerate()
+                .map(|(s, &d)| d * p.powi(s as i32))
+                .sum();
+            assert!(
+                (nu - direct).norm() <= 1e-12 * rev.len() as f64 * 5.0,
+                "{nu} {direct}"
+            );
+        }
     }
 }

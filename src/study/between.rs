@@ -8,9 +8,11 @@
 //! discrete plant, or the nominal times a discrete factor) is judged at the samples and
 //! says so.
 
+use std::borrow::Cow;
+
 use super::{
     CaseLoop, Study, SweepResult,
-    convolution::{PhaseGrid, Taps},
+    convolution::{PhaseGrid, StepInputs, Taps},
     sweep::{AGREEMENT, SHORT_LEVEL},
 };
 use crate::{
@@ -54,6 +56,25 @@ struct Beyond {
     level: f64,
 }
 
+/// The horizons a loop's judge may run on ([`Study::between_plan`]).
+struct BetweenPlan<'t> {
+    /// The rule's.
+    horizon: Horizon,
+    /// Each architecture's grid modal sum, where it can be trusted.
+    tails: Cow<'t, PerArch<Option<PhaseTail>>>,
+    /// The short horizon the sums prove, with the bound past it.
+    short: Option<(Horizon, Beyond)>,
+}
+
+impl BetweenPlan<'_> {
+    /// The longest horizon the judge simulates when the short one holds.
+    fn samples(&self) -> usize {
+        self.short
+            .as_ref()
+            .map_or(self.horizon.samples, |(h, _)| h.samples)
+    }
+}
+
 /// The sweep's seeks judged between the samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BetweenSamples {
@@ -86,6 +107,25 @@ pub(super) struct GridCache(std::sync::OnceLock<Vec<std::result::Result<Intersam
 impl PartialEq for GridCache {
     fn eq(&self, _: &Self) -> bool {
         true
+    }
+}
+
+/// Each case's grid modal sums per architecture ([`PhaseTail`]), built on first use
+/// and kept: they depend on the loop, the design and the grid, not on the band or the
+/// trajectories, so every later judge of the bench reuses them.
+#[derive(Debug, Clone)]
+pub(super) struct TailCache(Vec<std::sync::OnceLock<PerArch<Option<PhaseTail>>>>);
+
+impl PartialEq for TailCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl TailCache {
+    /// An empty cache for `cases` cases.
+    pub(super) fn new(cases: usize) -> Self {
+        Self((0..cases).map(|_| std::sync::OnceLock::new()).collect())
     }
 }
 
@@ -151,33 +191,47 @@ impl Study {
         if m == 1 {
             return Ok(None);
         }
-        let cases = (0..self.cases().len())
-            .map(|i| self.case_verdict(i, sweep))
+        let taps: Vec<Taps> = self.trajectories().iter().map(Taps::of).collect();
+        // Each judged case's loop, grid and plan first, so that the unit-step inputs
+        // (the same for every case) are filtered once, as long as the longest plan.
+        let mut judged = Vec::new();
+        let mut cases = (0..self.cases().len())
+            .map(|i| {
+                let grid = match self.case_grid(i) {
+                    Some(Ok(g)) => g,
+                    Some(Err(why)) => return Ok(CaseBetween::AtSamplesOnly(why.clone())),
+                    None => return Ok(CaseBetween::AtSamplesOnly("no such case".into())),
+                };
+                if sweep.cases.get(i).is_none_or(|c| c.unstable) {
+                    return Ok(CaseBetween::Judged(PerArch::from_fn(|_| {
+                        vec![None; self.sweep_values().len()]
+                    })));
+                }
+                let cl = self.case_loop(i)?;
+                let tails = match self.tails.0.get(i) {
+                    Some(cell) => Cow::Borrowed(cell.get_or_init(|| self.phase_tails(&cl, grid))),
+                    None => Cow::Owned(self.phase_tails(&cl, grid)),
+                };
+                let plan = self.between_plan(&cl, &taps, tails);
+                judged.push((i, cl, grid, plan));
+                Ok(CaseBetween::AtSamplesOnly(String::new()))
+            })
             .collect::<Result<Vec<_>>>()?;
+        let longest = judged.iter().map(|(_, _, _, p)| p.samples()).max();
+        let inputs = self.step_inputs(longest.unwrap_or(0));
+        for (i, cl, grid, plan) in &judged {
+            cases[*i] = CaseBetween::Judged(self.between_planned(cl, grid, &taps, plan, &inputs));
+        }
         Ok(Some(BetweenSamples {
             per_sample: m,
             cases,
         }))
     }
 
-    /// Case `i` judged between the samples, or why it cannot be.
-    fn case_verdict(&self, i: usize, sweep: &SweepResult) -> Result<CaseBetween> {
-        let grid = match self.case_grid(i) {
-            Some(Ok(g)) => g,
-            Some(Err(why)) => return Ok(CaseBetween::AtSamplesOnly(why.clone())),
-            None => return Ok(CaseBetween::AtSamplesOnly("no such case".into())),
-        };
-        let unstable = sweep.cases.get(i).is_none_or(|c| c.unstable);
-        Ok(CaseBetween::Judged(if unstable {
-            PerArch::from_fn(|_| vec![None; self.sweep_values().len()])
-        } else {
-            self.loop_between(&self.case_loop(i)?, grid)
-        }))
-    }
-
     /// The seeks of a loop `cl` (a case's, or a population member's), both
     /// architectures, every sweep value, judged on `grid`: by the sweep's shortcut where
-    /// it can decide, else directly.
+    /// it can decide, else directly; `inputs` the unit-step inputs, filtered afresh
+    /// where they are shorter than the judge's horizon.
     ///
     /// Every system from `yd` to the continuous head is linear and starts at rest, so
     /// the head at `t = k + j/M` for any trajectory is its increments convolved with the
@@ -193,9 +247,10 @@ impl Study {
         &self,
         cl: &CaseLoop,
         grid: &Intersample,
+        inputs: &StepInputs,
     ) -> PerArch<Vec<Option<f64>>> {
         let taps: Vec<Taps> = self.trajectories().iter().map(Taps::of).collect();
-        self.loop_between_along(cl, grid, &taps)
+        self.loop_between_along(cl, grid, &taps, inputs)
     }
 
     /// [`Study::loop_between`] for any trajectories (their [`Taps`]): the robust
@@ -206,16 +261,52 @@ impl Study {
         cl: &CaseLoop,
         grid: &Intersample,
         taps: &[Taps],
+        inputs: &StepInputs,
     ) -> PerArch<Vec<Option<f64>>> {
+        let plan = self.between_plan(cl, taps, Cow::Owned(self.phase_tails(cl, grid)));
+        self.between_planned(cl, grid, taps, &plan, inputs)
+    }
+
+    /// The horizons of a loop's judge, given its grid modal sums `tails`: the rule's,
+    /// and the short one the sums prove, if any.
+    fn between_plan<'t>(
+        &self,
+        cl: &CaseLoop,
+        taps: &[Taps],
+        tails: Cow<'t, PerArch<Option<PhaseTail>>>,
+    ) -> BetweenPlan<'t> {
         let longest = taps
             .iter()
             .map(|t| t.trajectory.length())
             .max()
             .unwrap_or(0);
         let horizon = self.horizon(cl, longest);
-        let tails = PerArch::from_fn(|a| self.phase_tail(cl, a, grid));
-        if let Some((short, beyond)) = self.short_between(&tails, taps, &horizon) {
-            let steps = self.grid_steps(cl, grid, short.samples, Some(&beyond));
+        let short = self.short_between(&tails, taps, &horizon);
+        BetweenPlan {
+            horizon,
+            tails,
+            short,
+        }
+    }
+
+    /// Both architectures' grid modal sums on a loop ([`Study::phase_tail`]).
+    fn phase_tails(&self, cl: &CaseLoop, grid: &Intersample) -> PerArch<Option<PhaseTail>> {
+        PerArch::from_fn(|a| self.phase_tail(cl, a, grid))
+    }
+
+    /// The judge of [`Study::loop_between_along`] on its `plan`: on the short horizon
+    /// where the modal sums and the simulated grid agree at its end, else on the rule's.
+    fn between_planned(
+        &self,
+        cl: &CaseLoop,
+        grid: &Intersample,
+        taps: &[Taps],
+        plan: &BetweenPlan<'_>,
+        inputs: &StepInputs,
+    ) -> PerArch<Vec<Option<f64>>> {
+        let tails: &PerArch<Option<PhaseTail>> = &plan.tails;
+        if let Some((short, beyond)) = &plan.short {
+            let steps = self.grid_steps(cl, grid, short.samples, Some(beyond), inputs);
             let agree = Arch::ALL.into_iter().all(|a| {
                 let (Some(tail), Some(step)) = (&tails[a], &steps[a]) else {
                     return false;
@@ -228,11 +319,12 @@ impl Study {
                 })
             });
             if agree {
-                return self.judge_between(cl, grid, taps, &short, &steps, &tails);
+                return self.judge_between(cl, grid, taps, short, &steps, tails);
             }
         }
-        let steps = self.grid_steps(cl, grid, horizon.samples, None);
-        self.judge_between(cl, grid, taps, &horizon, &steps, &tails)
+        let horizon = &plan.horizon;
+        let steps = self.grid_steps(cl, grid, horizon.samples, None, inputs);
+        self.judge_between(cl, grid, taps, horizon, &steps, tails)
     }
 
     /// The grid's modal sum for `arch` on a loop ([`PhaseTail`]), `None` where it cannot
@@ -294,15 +386,23 @@ impl Study {
 
     /// Both architectures' grid step responses over `n` samples (`beyond`: on a short
     /// horizon, their bounds past it), with the rounding of each; `None` for an
-    /// architecture whose rounding is not finite.
+    /// architecture whose rounding is not finite. `inputs`, the unit-step inputs, are
+    /// used as far as they reach, and filtered afresh where they are shorter.
     fn grid_steps(
         &self,
         cl: &CaseLoop,
         grid: &Intersample,
         n: usize,
         beyond: Option<&Beyond>,
+        inputs: &StepInputs,
     ) -> PerArch<Option<GridStep>> {
-        let inputs = self.step_inputs(n);
+        let fresh;
+        let inputs = if inputs.len() >= n {
+            inputs
+        } else {
+            fresh = self.step_inputs(n);
+            &fresh
+        };
         let mut u = PerArch::from_fn(|_| vec![0.0; n]);
         let mut y = PerArch::from_fn(|_| vec![0.0; n]);
         {
@@ -316,10 +416,11 @@ impl Study {
                 &mut y.cli,
             );
         }
-        let m = self.intersample();
         PerArch::from_fn(|arch| {
-            let phases =
-                PhaseGrid::with_beyond(&grid.output(&u[arch]), m, beyond.map(|b| b.bound[arch]));
+            let phases = PhaseGrid::of_phases(
+                grid.output_by_phase(&u[arch]),
+                beyond.map(|b| b.bound[arch]),
+            );
             let agree = phases
                 .phase(0)
                 .iter()
@@ -443,7 +544,7 @@ mod tests {
                 continue;
             }
             let n = s.horizon(&cl, 0).samples.min(600);
-            let steps = s.grid_steps(&cl, grid, n, None);
+            let steps = s.grid_steps(&cl, grid, n, None, &s.step_inputs(0));
             for a in Arch::ALL {
                 let (Some(tail), Some(step)) = (s.phase_tail(&cl, a, grid), &steps[a]) else {
                     panic!("{} case {i} {a:?}: no modal sum", s.name());
@@ -491,7 +592,8 @@ mod tests {
                 continue;
             }
             let n = s.horizon(&cl, 400).samples.min(900);
-            let steps = s.grid_steps(&cl, grid, n, None);
+            // Longer inputs than the horizon: their prefix is used.
+            let steps = s.grid_steps(&cl, grid, n, None, &s.step_inputs(n + 37));
             for a in Arch::ALL {
                 let (Some(tail), Some(step)) = (s.phase_tail(&cl, a, grid), &steps[a]) else {
                     continue;

@@ -124,6 +124,8 @@ pub struct Study {
     grids: between::GridCache,
     /// The cases' loops, each built on first use ([`Study::case_loop`]).
     loops: case_loop::LoopCache,
+    /// The cases' grid modal sums, each built on first use ([`Study::between_samples`]).
+    tails: between::TailCache,
 }
 
 impl Study {
@@ -137,6 +139,7 @@ impl Study {
         validate::study(&parts)?;
         Ok(Study {
             loops: case_loop::LoopCache::new(parts.cases.len()),
+            tails: between::TailCache::new(parts.cases.len()),
             parts,
             grids: between::GridCache::default(),
         })

@@ -65,22 +65,42 @@ impl PhaseGrid {
     pub fn with_beyond(fine: &[f64], m: usize, beyond: Option<f64>) -> Self {
         let m = m.max(1);
         let n = fine.len() / m;
-        let phases: Vec<Vec<f64>> = (0..m)
+        let phases = (0..m)
             .map(|j| (0..n).map(|k| fine[k * m + j]).collect())
             .collect();
-        let mut envelope = vec![0.0; n];
-        let mut departure = vec![f64::INFINITY; n];
-        let mut tail = beyond.unwrap_or(0.0);
-        for k in (0..n).rev() {
-            let row = &fine[k * m..(k + 1) * m];
-            tail = row.iter().fold(tail, |a, s| a.max((s - 1.0).abs()));
-            envelope[k] = tail;
-            if let Some(&next) = fine.get((k + 1) * m) {
-                let (s0, rise) = (row[0], next - row[0]);
-                departure[k] = row.iter().enumerate().fold(0.0_f64, |a, (j, s)| {
-                    a.max((s - s0 - rise * (j as f64 / m as f64)).abs())
-                });
+        Self::of_phases(phases, beyond)
+    }
+
+    /// [`PhaseGrid::with_beyond`] from the step response already laid out phase by phase
+    /// (`phases[j][k] = S_j(k)`, as [`crate::lti::Intersample::output_by_phase`] gives
+    /// it), every phase as long as the first.
+    pub fn of_phases(phases: Vec<Vec<f64>>, beyond: Option<f64>) -> Self {
+        let m = phases.len().max(1);
+        let n = phases.first().map_or(0, Vec::len);
+        // max_j |S_j(k) − 1| and the departure from the chord, a phase at a time.
+        let mut off = vec![0.0_f64; n];
+        let mut departure = vec![0.0_f64; n];
+        if let Some(s0) = phases.first() {
+            for (j, p) in phases.iter().enumerate() {
+                let frac = j as f64 / m as f64;
+                for (o, s) in off.iter_mut().zip(&p[..n]) {
+                    *o = o.max((s - 1.0).abs());
+                }
+                for (k, d) in departure.iter_mut().enumerate().take(n.saturating_sub(1)) {
+                    let rise = s0[k + 1] - s0[k];
+                    *d = d.max((p[k] - s0[k] - rise * frac).abs());
+                }
             }
+        }
+        if let Some(last) = departure.last_mut() {
+            *last = f64::INFINITY;
+        }
+        // Its suffix maximum, from the bound past the horizon.
+        let mut envelope = off;
+        let mut tail = beyond.unwrap_or(0.0);
+        for e in envelope.iter_mut().rev() {
+            tail = tail.max(*e);
+            *e = tail;
         }
         Self {
             phases,
@@ -283,6 +303,41 @@ mod tests {
             }
         }
         assert_eq!(compared, 84);
+    }
+
+    #[test]
+    fn the_envelope_and_departure_are_their_definitions_point_by_point() {
+        let (n, m) = (50, 4);
+        let fine: Vec<f64> = (0..n * m).map(|i| ringing(i as f64 / m as f64)).collect();
+        for beyond in [None, Some(0.3)] {
+            let grid = PhaseGrid::with_beyond(&fine, m, beyond);
+            let s = |k: usize, j: usize| fine[k * m + j];
+            for k in 0..n {
+                // max over k' ≥ k and every phase of |S_j(k') − 1|, and the bound past.
+                let env = (k..n)
+                    .flat_map(|kk| (0..m).map(move |j| (kk, j)))
+                    .fold(beyond.unwrap_or(0.0), |a, (kk, j)| {
+                        a.max((s(kk, j) - 1.0).abs())
+                    });
+                assert_eq!(grid.envelope[k], env, "envelope at {k}");
+                let dep = if k + 1 < n {
+                    (0..m).fold(0.0_f64, |a, j| {
+                        // Q(k) = max_j |S_j(k) − S_0(k) − (j/M)(S_0(k+1) − S_0(k))|.
+                        let rise = s(k + 1, 0) - s(k, 0);
+                        a.max((s(k, j) - s(k, 0) - rise * (j as f64 / m as f64)).abs())
+                    })
+                } else {
+                    f64::INFINITY
+                };
+                assert_eq!(grid.departure[k], dep, "departure at {k}");
+                assert!(
+                    k + 1 == n || dep > 0.0,
+                    "the ringing departs from its chords"
+                );
+            }
+            let phases = (0..m).map(|j| grid.phase(j).to_vec()).collect();
+            assert_eq!(PhaseGrid::of_phases(phases, beyond), grid);
+        }
     }
 
     #[test]
