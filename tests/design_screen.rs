@@ -205,6 +205,43 @@ fn key_8_shows_final_state_control_as_the_batch_computes_it() {
 /// On the design screen `e` adds the design's table, the very file `--batch --design
 /// --format csv` prints for the same bench.
 #[test]
+fn a_slew_limit_shows_on_the_design_screen_with_each_point_s_peak_du() {
+    let ron = std::fs::read_to_string("presets/disk-drive.ron")
+        .unwrap()
+        .replace("count: 1000,", "count: 40,")
+        .replace(
+            "    actuator_limit: 64.0,\n",
+            "    actuator_limit: 64.0,\n    slew_limit: 40.0,\n",
+        );
+    let mut a = bench::app_of("disk-drive", ron);
+    key(&mut a, '6');
+    let r = a.results.as_ref().unwrap();
+    let shown = r.design.done().expect("a small design runs at once");
+    assert_eq!(shown.slew_limit, Some(40.0));
+    assert_eq!(
+        shown,
+        &seekbench::robust::RobustSearch::new(&r.study).run(40)
+    );
+    for arch in Arch::ALL {
+        let best = shown.arch[arch].best().unwrap();
+        assert!(best.within_limit && best.peak_du.is_some_and(|d| d <= 40.0));
+    }
+    let screen = text(&a, 150, 36);
+    // The screen text in ASCII: Δ as d.
+    assert!(screen.contains("|du| at most 40"), "{screen}");
+    let best = shown.arch[Arch::Pi].best().unwrap();
+    let row = screen
+        .lines()
+        .find(|l| l.contains("PI  optimum"))
+        .expect("the PI optimum's row");
+    assert!(
+        row.contains(&format!("{:.2}", best.peak_du.unwrap())),
+        "{row}"
+    );
+    insta::assert_snapshot!("design_screen_slew_limit", screen);
+}
+
+#[test]
 fn export_on_the_design_screen_is_batch_design() {
     let dir = tempfile::tempdir().unwrap();
     let ron = std::fs::read_to_string("presets/disk-drive.ron")

@@ -242,6 +242,71 @@ fn the_actuator_limit_excludes_what_it_must_and_nothing_else() {
     }
 }
 
+/// Peak `|u(k) − u(k−1)|` (from rest) of one design point over every member, simulated.
+fn direct_slew(s: &Study, loops: &[(CaseLoop, Horizon)], arch: Arch, p: &DesignPoint) -> f64 {
+    let traj: Trajectory = s.trajectory_with(p.profile, p.value);
+    let mut peak = 0.0_f64;
+    for (cl, horizon) in loops {
+        let seek = seek::run(s.design(), &cl.sim, arch, &traj, s.band(), horizon);
+        let mut prev = 0.0;
+        for &u in &seek.signals.u {
+            peak = peak.max((u - prev).abs());
+            prev = u;
+        }
+    }
+    peak
+}
+
+#[test]
+fn the_slew_limit_holds_every_point_s_simulated_peak_du_and_excludes_the_rest() {
+    let count = 30;
+    // A limit too loose to bind: every point's peak |Δu| is reported, and each is the
+    // largest step of u of any member, simulated.
+    let loose = disk_drive(count, &format!("{SPACE}\n    slew_limit: 1e12,"));
+    let free = RobustSearch::new(&loose).run(count);
+    assert_eq!(free.slew_limit, Some(1e12));
+    let lp = loops(&loose, count);
+    let mut checked = 0;
+    for arch in Arch::ALL {
+        for p in &free.arch[arch].points {
+            let du = p.peak_du.expect("a peak |Δu| with a slew limit");
+            let want = direct_slew(&loose, &lp, arch, p);
+            assert!(
+                (du - want).abs() <= 1e-9 * want,
+                "{arch:?} {} at {}: peak |Δu| {du} vs {want} simulated",
+                p.profile.name(),
+                p.value
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} points");
+    // Without a slew limit nothing is computed or reported.
+    let plain = RobustSearch::new(&disk_drive(count, SPACE)).run(count);
+    assert!(plain.arch.pi.points.iter().all(|p| p.peak_du.is_none()));
+    for arch in Arch::ALL {
+        let unlimited = free.arch[arch].best().unwrap();
+        let limit = unlimited.peak_du.unwrap() * 0.5;
+        let s = disk_drive(count, &format!("{SPACE}\n    slew_limit: {limit:e},"));
+        let d = RobustSearch::new(&s).run(count);
+        let a = &d.arch[arch];
+        let best = a.best().expect("a point within the slew limit");
+        assert!(best.peak_du.unwrap() <= limit);
+        let obj = |p: &DesignPoint| p.objective.unwrap_or(f64::INFINITY);
+        for p in &a.points {
+            assert_eq!(p.within_limit, p.peak_du.unwrap() <= limit);
+            if p.within_limit {
+                assert!(obj(p) >= obj(best));
+            }
+        }
+        assert!(obj(best) >= obj(unlimited));
+        assert!(
+            best.value > unlimited.value || best.profile != unlimited.profile,
+            "{arch:?}: halving the slew moves the optimum"
+        );
+    }
+}
+
 #[test]
 fn a_bench_without_a_population_designs_over_its_cases() {
     let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
@@ -280,6 +345,7 @@ fn design_blocks_with_mistakes_are_named() {
             "design.profiles[0].zeta",
         ),
         ("actuator_limit: -1.0,", "actuator_limit"),
+        ("slew_limit: 0.0,", "slew_limit"),
     ] {
         let bad = format!("{text}{extra}\n)\n");
         let e = preset::load_str(&bad).unwrap_err();

@@ -22,6 +22,9 @@ pub struct DesignReport {
     pub objective: String,
     /// Peak `|u|` allowed of any member, if limited.
     pub actuator_limit: Option<f64>,
+    /// Peak `|Δu|` (from one sample to the next) allowed of any member, if limited.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slew_limit: Option<f64>,
     /// `population` or `cases`.
     pub members_of: String,
     /// Members judged.
@@ -104,7 +107,10 @@ pub struct PointReport {
     pub settled: usize,
     /// Largest peak `|u|` of any stable member.
     pub peak_u: f64,
-    /// Within the actuator limit (always without one).
+    /// Largest peak `|Δu|` of any stable member (present with a slew limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_du: Option<f64>,
+    /// Within the actuator and slew limits (always without them).
     pub within_limit: bool,
     /// True at the sweep's shortest value: the grid ends there, and a shorter value might
     /// do better.
@@ -130,6 +136,7 @@ impl DesignReport {
             objective_ms: p.objective.map(|o| o * ms),
             settled: p.settled,
             peak_u: p.peak_u,
+            peak_du: p.peak_du,
             within_limit: p.within_limit,
             at_sweep_limit: p.value == shortest,
         };
@@ -147,6 +154,7 @@ impl DesignReport {
             method: study.design().method_label(),
             objective: design.objective.name().to_string(),
             actuator_limit: design.actuator_limit,
+            slew_limit: design.slew_limit,
             members_of: if design.over_population {
                 "population"
             } else {

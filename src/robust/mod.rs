@@ -56,7 +56,11 @@ pub struct DesignPoint {
     pub settled: usize,
     /// The largest peak `|u|` of any stable member.
     pub peak_u: f64,
-    /// True when `peak_u` is within the actuator limit (always, without one).
+    /// The largest peak `|Δu|` (from one sample to the next) of any stable member, where
+    /// the design has a slew limit.
+    pub peak_du: Option<f64>,
+    /// True when `peak_u` is within the actuator limit and `peak_du` within the slew
+    /// limit (always, without them).
     pub within_limit: bool,
 }
 
@@ -96,6 +100,8 @@ pub struct RobustDesign {
     pub objective: Objective,
     /// The actuator limit applied.
     pub actuator_limit: Option<f64>,
+    /// The slew limit applied.
+    pub slew_limit: Option<f64>,
     /// True when the members are the population's, false for the bench's cases.
     pub over_population: bool,
     /// Members judged.
@@ -139,6 +145,8 @@ struct MemberDesign {
     /// In grid points (`1/M` sample; samples at `M = 1`), [`NOT_SETTLED`] for never.
     ta: PerArch<Vec<u32>>,
     peak: PerArch<Vec<f64>>,
+    /// Peak `|Δu|` at every point, where the design has a slew limit (else empty).
+    slew: PerArch<Vec<f64>>,
     /// Judged on the grid (`Ok`), or why at the samples; `None` at `M = 1` or without
     /// a stable loop.
     grid: Option<Result<(), String>>,
@@ -150,6 +158,7 @@ impl MemberDesign {
         for a in Arch::ALL {
             self.ta[a].extend(&more.ta[a]);
             self.peak[a].extend(&more.peak[a]);
+            self.slew[a].extend(&more.slew[a]);
         }
     }
 }
@@ -351,6 +360,13 @@ impl<'a> RobustSearch<'a> {
             status: MemberStatus::Swept,
             ta: PerArch::from_fn(|_| vec![NOT_SETTLED; n]),
             peak: PerArch::from_fn(|_| vec![f64::NAN; n]),
+            slew: PerArch::from_fn(|_| {
+                if self.study.design_space().slew_limit.is_some() {
+                    vec![f64::NAN; n]
+                } else {
+                    Vec::new()
+                }
+            }),
             grid: None,
         };
         let cl = match self.design_loop(i) {
@@ -383,6 +399,9 @@ impl<'a> RobustSearch<'a> {
             }
         };
         out.peak = self.member_peaks(sh, &cl, &horizon, ws);
+        if self.study.design_space().slew_limit.is_some() {
+            out.slew = self.member_slews(sh, &cl, ws);
+        }
         for arch in Arch::ALL {
             match &between {
                 Some(Ok(t)) => {
@@ -450,6 +469,60 @@ impl<'a> RobustSearch<'a> {
         })
     }
 
+    /// Peak `|Δu| = max_k |u(k) − u(k−1)|` of every trajectory on a member's loop, from
+    /// the plant input of the unit step that [`RobustSearch::member_peaks`] left in `ws`:
+    /// `Δu` is the trajectory's increments convolved with that input's differences
+    /// `h(k) = U(k) − U(k−1)` (its impulse response), scanned as peak `|u|` is. Past a
+    /// short horizon `|h(m)| ≤ |U(m) − U(∞)| + |U(m−1) − U(∞)|`, twice the modal sum's
+    /// bound; where that cannot prove a peak, the rule's horizon is simulated.
+    fn member_slews(
+        self,
+        sh: &DesignShared,
+        cl: &CaseLoop,
+        ws: &mut Workspace,
+    ) -> PerArch<Vec<f64>> {
+        let differences = |unit: &[f64]| -> Vec<f64> {
+            let mut prev = 0.0;
+            unit.iter()
+                .map(|&v| {
+                    let d = v - prev;
+                    prev = v;
+                    d
+                })
+                .collect()
+        };
+        let mut env = Vec::new();
+        if ws.short_samples().is_some() {
+            let proven = PerArch::from_fn(|a| {
+                let tail = self.study.modal_tail(cl, a, Output::U)?;
+                let unit = ws.plant_input(a).0;
+                let floor = 2.0 * tail.transient(unit.len().checked_sub(1)?);
+                let h = differences(unit);
+                suffix_envelope_about_into(&h, 0.0, floor, &mut env);
+                sh.taps
+                    .iter()
+                    .map(|t| peak_by_convolution_past(&h, &env, t, 0.0))
+                    .collect::<Option<Vec<f64>>>()
+            });
+            if let (Some(pi), Some(cli)) = (proven.pi, proven.cli) {
+                ws.add_work(peak_work(&sh.taps));
+                return PerArch::new(pi, cli);
+            }
+            let horizon = self.study.horizon(cl, sh.longest);
+            self.study
+                .sweep_both_edges_full_with(cl, &sh.taps, &horizon, &sh.inputs, ws);
+        }
+        ws.add_work(peak_work(&sh.taps) / 2);
+        PerArch::from_fn(|a| {
+            let h = differences(ws.plant_input(a).0);
+            suffix_envelope_about_last_into(&h, &mut env);
+            sh.taps
+                .iter()
+                .map(|t| peak_by_convolution(&h, &env, t))
+                .collect()
+        })
+    }
+
     /// The between-sample grid of design member `i`'s loop `cl` ([`Study::grid_for`]),
     /// or why it is judged at the samples.
     fn design_grid(self, i: usize, cl: &CaseLoop) -> Result<crate::lti::Intersample, String> {
@@ -490,6 +563,7 @@ impl<'a> RobustSearch<'a> {
         RobustDesign {
             objective: space.objective,
             actuator_limit: space.actuator_limit,
+            slew_limit: space.slew_limit,
             over_population: self.study.population().is_some(),
             members: members.len(),
             unstable,
@@ -513,7 +587,7 @@ impl<'a> RobustSearch<'a> {
         // Settle times are kept in grid points: back to samples.
         let per_sample = self.study.intersample() as f64;
         let in_samples = |grid_points: f64| grid_points / per_sample;
-        let point = |p: usize, column: &mut [u32], peak_u: f64| {
+        let point = |p: usize, column: &mut [u32], peak_u: f64, peak_du: Option<f64>| {
             let settled = column.iter().filter(|&&t| t != NOT_SETTLED).count();
             let mut ties = space
                 .objective
@@ -527,9 +601,14 @@ impl<'a> RobustSearch<'a> {
                 tie_breaks,
                 settled,
                 peak_u,
-                within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l),
+                peak_du,
+                within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l)
+                    && space
+                        .slew_limit
+                        .is_none_or(|l| peak_du.is_some_and(|d| d <= l)),
             }
         };
+        let slewed = space.slew_limit.is_some();
         let starts: Vec<usize> = (from..sh.points.len()).step_by(POINT_BLOCK).collect();
         PerArch::from_fn(|a| {
             // A block of points at a time, so that each member's results are read a
@@ -541,6 +620,7 @@ impl<'a> RobustSearch<'a> {
                     |columns, &p0| {
                         let p1 = (p0 + POINT_BLOCK).min(sh.points.len());
                         let mut peaks = [0.0_f64; POINT_BLOCK];
+                        let mut slews = [0.0_f64; POINT_BLOCK];
                         for (i, m) in members.iter().enumerate() {
                             for (j, (&t, &u)) in
                                 m.ta[a][p0..p1].iter().zip(&m.peak[a][p0..p1]).enumerate()
@@ -550,11 +630,19 @@ impl<'a> RobustSearch<'a> {
                                     peaks[j] = peaks[j].max(u);
                                 }
                             }
+                            for (j, &d) in m.slew[a].get(p0..p1).unwrap_or(&[]).iter().enumerate() {
+                                if !d.is_nan() {
+                                    slews[j] = slews[j].max(d);
+                                }
+                            }
                         }
                         let n = members.len();
                         (p0..p1)
                             .enumerate()
-                            .map(|(j, p)| point(p, &mut columns[j * n..(j + 1) * n], peaks[j]))
+                            .map(|(j, p)| {
+                                let du = slewed.then_some(slews[j]);
+                                point(p, &mut columns[j * n..(j + 1) * n], peaks[j], du)
+                            })
                             .collect()
                     },
                 )

@@ -79,6 +79,7 @@ mod tests {
             tie_breaks: [None, None],
             settled: 1,
             peak_u,
+            peak_du: None,
             within_limit: peak_u <= 10.0,
         }
     }

@@ -71,6 +71,8 @@ pub struct DesignSpace {
     pub profiles: Vec<Profile>,
     /// The largest peak `|u|` allowed of any member, if limited.
     pub actuator_limit: Option<f64>,
+    /// The largest `|u(k) − u(k−1)|` allowed of any member, if limited.
+    pub slew_limit: Option<f64>,
 }
 
 impl Default for DesignSpace {
@@ -79,6 +81,7 @@ impl Default for DesignSpace {
             objective: Objective::P95,
             profiles: default_profiles(),
             actuator_limit: None,
+            slew_limit: None,
         }
     }
 }

@@ -1,4 +1,5 @@
-//! The robust design's space from its RON form: objective, profiles, actuator limit.
+//! The robust design's space from its RON form: objective, profiles, actuator and slew
+//! limits.
 
 use super::{R, invalid, positive, trajectory};
 use crate::{
@@ -14,9 +15,14 @@ pub(super) fn space(b: &Bench, fs: f64) -> R<DesignSpace> {
         .actuator_limit
         .map(|l| positive("actuator_limit", l))
         .transpose()?;
+    let slew_limit = b
+        .slew_limit
+        .map(|l| positive("slew_limit", l))
+        .transpose()?;
     let Some(spec) = &b.design else {
         return Ok(DesignSpace {
             actuator_limit,
+            slew_limit,
             ..DesignSpace::default()
         });
     };
@@ -47,6 +53,7 @@ pub(super) fn space(b: &Bench, fs: f64) -> R<DesignSpace> {
         objective,
         profiles,
         actuator_limit,
+        slew_limit,
     })
 }
 

@@ -56,6 +56,10 @@ pub struct Bench {
     /// constraint), in the plant input's units.
     #[serde(default)]
     pub actuator_limit: Option<f64>,
+    /// The largest `|Δu|` from one sample to the next a design may ask of the actuator
+    /// (its slew, the robust design's second constraint), in the plant input's units.
+    #[serde(default)]
+    pub slew_limit: Option<f64>,
     /// The robust design's objective and search space.
     #[serde(default)]
     pub design: Option<DesignSpec>,

@@ -63,6 +63,12 @@ pub fn table(r: &DesignReport) -> String {
         .map_or("no actuator limit".to_string(), |l| {
             format!("actuator limit peak |u| ≤ {}", Short(l))
         });
+    let limit = match r.slew_limit {
+        Some(l) => format!("{limit}, slew limit peak |Δu| ≤ {} per sample", Short(l)),
+        None => limit,
+    };
+    // The peak |Δu| column, with a slew limit.
+    let slewed = r.slew_limit.is_some();
     let _ = writeln!(
         s,
         "{} — robust design over {} {} members ({})",
@@ -87,13 +93,18 @@ pub fn table(r: &DesignReport) -> String {
         let a = &r.arch[arch];
         let _ = writeln!(
             s,
-            "\n{:<10} {:<34} {:>6}  {:>12}  {:>10}  {:>12}  {:>8}",
+            "\n{:<10} {:<34} {:>6}  {:>12}  {:>10}  {:>12}{}  {:>8}",
             arch.name(),
             "profile",
             r.sweep_of,
             format!("{head} [smp]"),
             "[ms]",
             "peak |u|",
+            if slewed {
+                format!("  {:>12}", "peak |Δu|")
+            } else {
+                String::new()
+            },
             "settled"
         );
         let row = |s: &mut String, label: &str, p: &PointReport| {
@@ -105,10 +116,15 @@ pub fn table(r: &DesignReport) -> String {
             };
             let _ = writeln!(
                 s,
-                "{label:<10} {:<34} {:>6}  {o:>12}  {ms:>10}  {:>12}  {:>8}{over}",
+                "{label:<10} {:<34} {:>6}  {o:>12}  {ms:>10}  {:>12}{}  {:>8}{over}",
                 report::printable(&p.profile),
                 report::fixed(p.value, 2),
                 report::magnitude(p.peak_u, 3),
+                match (slewed, p.peak_du) {
+                    (true, Some(d)) => format!("  {:>12}", report::magnitude(d, 3)),
+                    (true, None) => format!("  {:>12}", "-"),
+                    (false, _) => String::new(),
+                },
                 format!("{}/{}", p.settled, r.members),
             );
         };

@@ -59,6 +59,10 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         .map_or("no actuator limit".to_string(), |l| {
             format!("peak |u| at most {}", trim_float(l))
         });
+    let limit = match d.slew_limit {
+        Some(l) => format!("{limit}, |Δu| at most {}", trim_float(l)),
+        None => limit,
+    };
     // A search that went past the sweep's end says how far.
     let extended = d.extended.last().map_or(String::new(), |v| {
         format!(
@@ -185,11 +189,16 @@ fn table(
     let of = r.study.sweep_of().key();
     let mut lines = vec![Line::from(Span::styled(
         format!(
-            "{:<4}{:<10}{of:<6}{:<11}{:<9}profile",
+            "{:<4}{:<10}{of:<6}{:<11}{:<9}{}profile",
             "",
             "",
             format!("{} ta", d.objective.name()),
-            "peak |u|"
+            "peak |u|",
+            if d.slew_limit.is_some() {
+                format!("{:<9}", "|Δu|")
+            } else {
+                String::new()
+            }
         ),
         th.dim(),
     ))];
@@ -210,9 +219,11 @@ fn table(
             };
             let limit = if p.within_limit { "" } else { " over limit" };
             let columns = format!(
-                "{label:<10}{:<6}{obj:<11}{:<9}",
+                "{label:<10}{:<6}{obj:<11}{:<9}{}",
                 trim_float(p.value),
-                super::sig_trim(p.peak_u)
+                super::sig_trim(p.peak_u),
+                p.peak_du
+                    .map_or(String::new(), |du| format!("{:<9}", super::sig_trim(du)))
             );
             let room = width.saturating_sub(4 + columns.chars().count() + limit.len());
             let names = p.profile.names();
