@@ -438,6 +438,16 @@ mod tests {
             .unwrap_or_else(|e| panic!("{e}"))
     }
 
+    /// A rigid body and a 300 Hz mode.
+    fn rigid_and_mode() -> ContinuousSs {
+        ModalModel::sum(vec![
+            ModalTerm::Rigid { gain: 1.0 },
+            ModalTerm::resonance(300.0, 0.02),
+        ])
+        .state_space()
+        .unwrap_or_else(|e| panic!("{e}"))
+    }
+
     #[test]
     fn a_double_integrator_between_the_samples_is_the_parabola() {
         // y'' = 2u: a unit step input from t = 0 gives y = t², at every point of the grid.
@@ -501,12 +511,7 @@ mod tests {
 
     #[test]
     fn the_augmented_model_at_the_samples_equals_the_grid_at_offset_zero() {
-        let ss = ModalModel::sum(vec![
-            ModalTerm::Rigid { gain: 1.0 },
-            ModalTerm::resonance(300.0, 0.02),
-        ])
-        .state_space()
-        .unwrap_or_else(|e| panic!("{e}"));
+        let ss = rigid_and_mode();
         let t = 1e-4;
         let s = SampledSs::new(&ss, t, 0.4 * t).unwrap_or_else(|e| panic!("{e}"));
         let u: Vec<f64> = (0..40).map(|k| f64::from((k * 7) % 5) - 2.0).collect();
@@ -528,12 +533,7 @@ mod tests {
         // Rigid body, a mode and a fraction of a sample of delay: every P_i(z) against
         // Σ h_i(k) z⁻ᵏ of the grid's own impulse response, at points outside the unit
         // circle where the series converges (|z| = 1.6: 400 terms leave 1e-80).
-        let ss = ModalModel::sum(vec![
-            ModalTerm::Rigid { gain: 1.0 },
-            ModalTerm::resonance(300.0, 0.02),
-        ])
-        .state_space()
-        .unwrap_or_else(|e| panic!("{e}"));
+        let ss = rigid_and_mode();
         let t = 1e-4;
         let s = SampledSs::new(&ss, t, 1.4 * t).unwrap_or_else(|e| panic!("{e}"));
         let m = 5;

@@ -13,7 +13,7 @@ use std::borrow::Cow;
 use super::{
     CaseLoop, Study, SweepResult,
     convolution::{PhaseGrid, StepInputs, Taps},
-    sweep::{AGREEMENT, SHORT_LEVEL},
+    sweep::AGREEMENT,
 };
 use crate::{
     error::Result,
@@ -352,16 +352,8 @@ impl Study {
         if horizon.capped {
             return None;
         }
-        let band = self.band();
-        let ratio = taps
-            .iter()
-            .map(|t| t.variation / (band * t.target().abs()))
-            .fold(0.0_f64, f64::max);
-        if !(ratio.is_finite() && ratio > 0.0) {
-            return None;
-        }
+        let level = self.short_level(taps)?;
         let longest = taps.iter().map(Taps::last_index).max()?;
-        let level = SHORT_LEVEL / ratio;
         let mut decayed = 0;
         for t in tails.values() {
             decayed = decayed.max(t.as_ref()?.first_below(level, 0, horizon.samples)?);
@@ -504,17 +496,20 @@ mod tests {
     use super::{PhaseGrid, Taps};
     use crate::{inverse::Arch, preset::load_builtin, study::CaseBetween};
 
+    /// The benches whose loops the between-sample judge runs on.
+    const JUDGED: [&str; 5] = [
+        "fast-sampling",
+        "flexible-arm",
+        "wafer-stage",
+        "nss-hdd@10",
+        "nss-hdd@1",
+    ];
+
     /// Every case with a continuous model of the benches whose loops the between-sample
     /// judge runs on, at `m` points per sample: (bench, case index).
     fn judged_cases(m: usize) -> Vec<(crate::study::Study, usize)> {
         let mut out = Vec::new();
-        for id in [
-            "fast-sampling",
-            "flexible-arm",
-            "wafer-stage",
-            "nss-hdd@10",
-            "nss-hdd@1",
-        ] {
+        for id in JUDGED {
             let s = load_builtin(id)
                 .ok()
                 .and_then(|s| s.with_intersample(m).ok())
@@ -528,6 +523,25 @@ mod tests {
         out
     }
 
+    /// [`judged_cases`] whose loop is stable, with the loop.
+    fn judged_loops(m: usize) -> Vec<(crate::study::Study, usize, crate::study::CaseLoop)> {
+        judged_cases(m)
+            .into_iter()
+            .filter_map(|(s, i)| {
+                let cl = s.case_loop(i).unwrap_or_else(|e| panic!("{e}"));
+                cl.is_stable().then_some((s, i, cl))
+            })
+            .collect()
+    }
+
+    /// Case `i`'s grid, which [`judged_cases`] checked is there.
+    fn grid_of(s: &crate::study::Study, i: usize) -> &crate::lti::Intersample {
+        match s.case_grid(i) {
+            Some(Ok(g)) => g,
+            _ => panic!("case {i} has a grid"),
+        }
+    }
+
     #[test]
     fn the_grid_modal_sum_is_the_simulated_step_response_at_every_phase() {
         // S_j(m) from the residues against the grid simulated over the rule's horizon,
@@ -535,14 +549,8 @@ mod tests {
         // |S_j − 1|.
         let m = 4;
         let mut compared = 0;
-        for (s, i) in judged_cases(m) {
-            let Some(Ok(grid)) = s.case_grid(i) else {
-                continue;
-            };
-            let cl = s.case_loop(i).unwrap_or_else(|e| panic!("{e}"));
-            if !cl.is_stable() {
-                continue;
-            }
+        for (s, i, cl) in judged_loops(m) {
+            let grid = grid_of(&s, i);
             let n = s.horizon(&cl, 0).samples.min(600);
             let steps = s.grid_steps(&cl, grid, n, None, &s.step_inputs(0));
             for a in Arch::ALL {
@@ -583,14 +591,8 @@ mod tests {
         // bound from the move's own modal sums, for every sweep value.
         let m = 3;
         let (mut checked, mut proofs, mut paired) = (0, 0, 0);
-        for (s, i) in judged_cases(m) {
-            let Some(Ok(grid)) = s.case_grid(i) else {
-                continue;
-            };
-            let cl = s.case_loop(i).unwrap_or_else(|e| panic!("{e}"));
-            if !cl.is_stable() {
-                continue;
-            }
+        for (s, i, cl) in judged_loops(m) {
+            let grid = grid_of(&s, i);
             let n = s.horizon(&cl, 400).samples.min(900);
             // Longer inputs than the horizon: their prefix is used.
             let steps = s.grid_steps(&cl, grid, n, None, &s.step_inputs(n + 37));
@@ -652,14 +654,8 @@ mod tests {
         // The shipped continuous benches' nominal loops are judged on a horizon their
         // modal sums prove, far shorter than the rule's.
         let mut short = 0;
-        for (s, i) in judged_cases(10) {
-            let cl = s.case_loop(i).unwrap_or_else(|e| panic!("{e}"));
-            let Some(Ok(grid)) = s.case_grid(i) else {
-                continue;
-            };
-            if !cl.is_stable() {
-                continue;
-            }
+        for (s, i, cl) in judged_loops(10) {
+            let grid = grid_of(&s, i);
             let taps: Vec<Taps> = s.trajectories().iter().map(Taps::of).collect();
             let longest = s
                 .trajectories()
@@ -706,13 +702,7 @@ mod tests {
     #[test]
     fn the_shortcut_between_the_samples_is_the_direct_judge() {
         let mut compared = 0;
-        for id in [
-            "fast-sampling",
-            "flexible-arm",
-            "wafer-stage",
-            "nss-hdd@10",
-            "nss-hdd@1",
-        ] {
+        for id in JUDGED {
             for m in [3, 10] {
                 let s = load_builtin(id)
                     .ok()

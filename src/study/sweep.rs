@@ -306,16 +306,8 @@ impl Study {
         if horizon.capped {
             return None;
         }
-        let band = self.band();
-        let ratio = taps
-            .iter()
-            .map(|t| t.variation / (band * t.target().abs()))
-            .fold(0.0_f64, f64::max);
         let longest = taps.iter().map(Taps::last_index).max()?;
-        if !(ratio.is_finite() && ratio > 0.0) {
-            return None;
-        }
-        let level = SHORT_LEVEL / ratio;
+        let level = self.short_level(taps)?;
         let pi = self.modal_tail(cl, Arch::Pi, Output::Y)?;
         let cli = self.modal_tail(cl, Arch::Cli, Output::Y)?;
         let tails = PerArch::new(pi, cli);
@@ -399,8 +391,22 @@ impl Study {
     }
 }
 
+impl Study {
+    /// The level a step response's tail must stay below past a short horizon for every
+    /// trajectory of `taps`: `Σ|Δyd| · |S − 1|` is then below [`SHORT_LEVEL`] of the
+    /// band; `None` when no finite level serves (a trajectory that does not move).
+    pub(super) fn short_level(&self, taps: &[Taps]) -> Option<f64> {
+        let band = self.band();
+        let ratio = taps
+            .iter()
+            .map(|t| t.variation / (band * t.target().abs()))
+            .fold(0.0_f64, f64::max);
+        (ratio.is_finite() && ratio > 0.0).then(|| SHORT_LEVEL / ratio)
+    }
+}
+
 /// `Σ|Δyd| · |S − 1|` past a short horizon stays below this fraction of the band.
-pub(super) const SHORT_LEVEL: f64 = 0.25;
+const SHORT_LEVEL: f64 = 0.25;
 
 /// How far the modal sum and the simulated step response may differ at the short
 /// horizon's last sample, per unit of the level it proves (a check that the modal sum
