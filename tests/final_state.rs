@@ -285,3 +285,54 @@ fn pi_and_cli_rows_judged_at_the_samples_are_the_sweeps_settle_times() {
     }
     assert_eq!(checked, 2 * study.sweep_values().len());
 }
+
+#[test]
+fn a_slew_limit_keeps_each_best_row_within_it_and_comes_from_the_bench() {
+    let (_, text) = preset::BUILTIN
+        .iter()
+        .find(|(i, _)| *i == "nss-hdd")
+        .unwrap_or_else(|| panic!("the NSS preset is built in"));
+    let limited = text.replace(
+        "    actuator_limit: 0.03,\n",
+        "    actuator_limit: 0.03,\n    slew_limit: 0.01,\n",
+    );
+    let study = preset::load_str(&limited).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(study.design_space().slew_limit, Some(0.01));
+    let options = Options {
+        intersample: 1,
+        open_loop: true,
+    };
+    let mut res = FeedforwardRun::new(&study, options)
+        .and_then(|r| r.run())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(res.slew_limit, Some(0.01));
+    let limit = study.design_space().actuator_limit;
+    let method = SeekMethod::Fsc(FscMethod::Robust);
+    // Without the slew limit: the fastest admissible row; then half its peak |Δu|.
+    res.slew_limit = None;
+    let free = res
+        .best(method, limit)
+        .unwrap_or_else(|| panic!("a best row"));
+    let (free_worst, slew) = (free.worst(), 0.5 * free.peak_du());
+    res.slew_limit = Some(slew);
+    let best = res
+        .best(method, limit)
+        .unwrap_or_else(|| panic!("a best row within it"));
+    assert!(best.peak_du() <= slew && best.worst() > free_worst);
+    // Every row that settles sooner and is otherwise admissible steps u by more.
+    let mut faster = 0;
+    for r in res.rows.iter().filter(|r| r.method == method) {
+        let over = seekbench::feedforward::OVERSHOOT_LIMIT_BANDS * res.band;
+        let admissible = r.overshoot() < over && limit.is_none_or(|l| r.peak_u() <= l);
+        if admissible && r.worst().is_some_and(|w| Some(w) < best.worst()) {
+            assert!(
+                r.peak_du() > slew,
+                "N {}: {} within {slew}",
+                r.steps,
+                r.peak_du()
+            );
+            faster += 1;
+        }
+    }
+    assert!(faster > 0);
+}

@@ -422,6 +422,7 @@ impl<'a> FeedforwardRun<'a> {
             skipped,
             residuals: Vec::new(),
             rigid_gain: rigid_gain(self.design_family()),
+            slew_limit: study.design_space().slew_limit,
             fs: study.fs(),
         };
         let limit = study.design_space().actuator_limit;

@@ -153,17 +153,21 @@ pub struct FeedforwardResult {
     pub rigid_gain: Option<f64>,
     /// Sample rate, Hz.
     pub fs: f64,
+    /// The bench's slew limit on `|u(k) − u(k−1)|`, if it has one.
+    pub slew_limit: Option<f64>,
 }
 
 impl FeedforwardResult {
     /// The admissible row with the shortest worst seek time of `method`: overshoot below
-    /// [`OVERSHOOT_LIMIT_BANDS`] band half-widths, peak |u| within `limit` when given.
+    /// [`OVERSHOOT_LIMIT_BANDS`] band half-widths, peak |u| within `limit` when given,
+    /// peak |Δu| within the bench's slew limit when it has one.
     pub fn best(&self, method: SeekMethod, limit: Option<f64>) -> Option<&StepsResult> {
         self.rows
             .iter()
             .filter(|r| r.method == method)
             .filter(|r| r.overshoot() < OVERSHOOT_LIMIT_BANDS * self.band)
             .filter(|r| limit.is_none_or(|l| r.peak_u() <= l))
+            .filter(|r| self.slew_limit.is_none_or(|l| r.peak_du() <= l))
             .filter_map(|r| r.worst().map(|w| (w, r)))
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, r)| r)

@@ -27,6 +27,9 @@ pub struct FeedforwardReport {
     pub overshoot_limit: f64,
     /// Peak |u| a best row must stay within (the bench's actuator limit), if any.
     pub actuator_limit: Option<f64>,
+    /// Peak |Δu| a best row must stay within (the bench's slew limit), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slew_limit: Option<f64>,
     /// Sample rate, Hz.
     pub fs: f64,
     /// The judged members.
@@ -154,6 +157,7 @@ impl FeedforwardReport {
             band: res.band,
             overshoot_limit: OVERSHOOT_LIMIT_BANDS * res.band,
             actuator_limit: limit,
+            slew_limit: res.slew_limit,
             fs: res.fs,
             members: res.members.clone(),
             not_judged: res.not_judged.clone(),

@@ -91,9 +91,14 @@ fn best_rows(s: &mut String, r: &FeedforwardReport) {
     {
         let _ = writeln!(
             s,
-            "  {m}: no row settles within the overshoot{} limit",
+            "  {m}: no row settles within the overshoot{}{} limit",
             if r.actuator_limit.is_some() {
                 " and peak |u|"
+            } else {
+                ""
+            },
+            if r.slew_limit.is_some() {
+                " and peak |Δu|"
             } else {
                 ""
             }
@@ -126,13 +131,15 @@ pub fn table(r: &FeedforwardReport) -> String {
     );
     let _ = writeln!(
         s,
-        "move {}, band ±{}; times in samples (1 sample = {} ms); best: overshoot < {}{}",
+        "move {}, band ±{}; times in samples (1 sample = {} ms); best: overshoot < {}{}{}",
         Short(r.distance),
         Short(r.band),
         report::magnitude(1000.0 / r.fs, 4),
         Short(r.overshoot_limit),
         r.actuator_limit
-            .map_or(String::new(), |l| format!(", peak |u| ≤ {}", Short(l)))
+            .map_or(String::new(), |l| format!(", peak |u| ≤ {}", Short(l))),
+        r.slew_limit
+            .map_or(String::new(), |l| format!(", peak |Δu| ≤ {}", Short(l))),
     );
     let _ = writeln!(
         s,
