@@ -1,37 +1,19 @@
-//! Settle times between the samples (`intersample: M`, `--intersample M`): each seek of
-//! the sweep judged on the continuous output of its case's plant, M points per sample.
-//!
-//! The loop runs at the samples as always; its plant input `u`, held for each sample
-//! (ZOH), drives the case's continuous model, whose output between the samples is exact
-//! ([`crate::lti::Intersample`]: each sample's state advanced by the partial-interval
-//! exponentials, not a finer discretization). A case known by its samples only (a
-//! discrete plant, or the nominal times a discrete factor) is judged at the samples and
-//! says so.
+//! The between-sample judge of one loop: the horizon its grid modal sums prove, the
+//! grid step responses over it, and every trajectory's scan (or, where a scan cannot
+//! decide, its direct simulation).
 
 use std::borrow::Cow;
 
-use super::{
-    CaseLoop, Study, SweepResult,
+use super::super::{
+    CaseLoop, Study,
     convolution::{PhaseGrid, StepInputs, Taps},
     sweep::AGREEMENT,
 };
 use crate::{
-    error::Result,
-    family::Family,
     inverse::{Arch, PerArch},
-    lti::{Intersample, Zpk},
+    lti::Intersample,
     seek::{Horizon, ModalTail, PhaseTail, modal_tail::Output, settle_time::settle_on_grid},
 };
-
-/// One case judged between the samples, or why it cannot be.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CaseBetween {
-    /// Per architecture and sweep value: the settle time on the grid, samples (`None`:
-    /// not settled on the horizon).
-    Judged(PerArch<Vec<Option<f64>>>),
-    /// The case has no continuous model: why (it is judged at the samples).
-    AtSamplesOnly(String),
-}
 
 /// A grid step response arranged for the scan, with the rounding of its values.
 struct GridStep {
@@ -57,7 +39,7 @@ struct Beyond {
 }
 
 /// The horizons a loop's judge may run on ([`Study::between_plan`]).
-struct BetweenPlan<'t> {
+pub(super) struct BetweenPlan<'t> {
     /// The rule's.
     horizon: Horizon,
     /// Each architecture's grid modal sum, where it can be trusted.
@@ -68,166 +50,14 @@ struct BetweenPlan<'t> {
 
 impl BetweenPlan<'_> {
     /// The longest horizon the judge simulates when the short one holds.
-    fn samples(&self) -> usize {
+    pub(super) fn samples(&self) -> usize {
         self.short
             .as_ref()
             .map_or(self.horizon.samples, |(h, _)| h.samples)
     }
 }
 
-/// The sweep's seeks judged between the samples.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BetweenSamples {
-    /// Grid points per sample.
-    pub per_sample: usize,
-    /// Per case, in case order.
-    pub cases: Vec<CaseBetween>,
-}
-
-impl BetweenSamples {
-    /// True when the samples call a seek settled sooner than the continuous output is
-    /// (`ta` at the samples before `⌈t⌉` on the grid, or settled at the samples and not
-    /// on the grid): an excursion outside the band between two samples.
-    pub fn differs(at_samples: Option<usize>, between: Option<f64>) -> bool {
-        match (at_samples, between) {
-            (Some(k), Some(t)) => (k as f64) < (t - 1e-9).ceil(),
-            (Some(_), None) => true,
-            _ => false,
-        }
-    }
-}
-
-/// The grids of a study's cases, built once on first use: building one (the matrix
-/// exponentials in double-double, then the check against the plant's samples) costs more
-/// than judging a sweep on it. Two caches always compare equal: the study they belong to
-/// is the same either way.
-#[derive(Debug, Clone, Default)]
-pub(super) struct GridCache(std::sync::OnceLock<Vec<std::result::Result<Intersample, String>>>);
-
-impl PartialEq for GridCache {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-/// Each case's grid modal sums per architecture ([`PhaseTail`]), built on first use
-/// and kept: they depend on the loop, the design and the grid, not on the band or the
-/// trajectories, so every later judge of the bench reuses them.
-#[derive(Debug, Clone)]
-pub(super) struct TailCache(Vec<std::sync::OnceLock<PerArch<Option<PhaseTail>>>>);
-
-impl PartialEq for TailCache {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-impl TailCache {
-    /// An empty cache for `cases` cases.
-    pub(super) fn new(cases: usize) -> Self {
-        Self((0..cases).map(|_| std::sync::OnceLock::new()).collect())
-    }
-}
-
 impl Study {
-    /// Case `i`'s grid of [`Study::intersample`] points per sample ([`Study::grid_for`]),
-    /// built for every case on first use and kept; `None` for no such case.
-    pub fn case_grid(&self, i: usize) -> Option<&std::result::Result<Intersample, String>> {
-        self.grids
-            .0
-            .get_or_init(|| {
-                self.cases()
-                    .iter()
-                    .map(|c| self.grid_for(c.family.as_ref(), &c.plant))
-                    .collect()
-            })
-            .get(i)
-    }
-
-    /// The grid of [`Study::intersample`] points per sample on which a loop of `plant`
-    /// is judged between the samples, from its physical model `family`; `Err(why)` when
-    /// it is judged at the samples: no continuous model, or one that does not reproduce
-    /// the plant the loop runs (its samples from a held pulse train must be the discrete
-    /// plant's output to 1e-9, else the grid would judge another plant).
-    pub fn grid_for(
-        &self,
-        family: Option<&Family>,
-        plant: &Zpk,
-    ) -> std::result::Result<Intersample, String> {
-        let sampled = match family.map(|f| f.sampled(self.fs())) {
-            None => {
-                return Err("its plant is known by its samples only (no continuous model)".into());
-            }
-            Some(Err(e)) => return Err(e.to_string()),
-            Some(Ok(s)) => s,
-        };
-        let m = self.intersample();
-        let grid = sampled.intersample(m).map_err(|e| e.to_string())?;
-        let u: Vec<f64> = (0..256).map(|k| f64::from(u8::from(k % 7 < 3))).collect();
-        let y = crate::lti::Sections::from_zpk(plant).filter(&u);
-        let fine = grid.output(&u);
-        let scale = y.iter().fold(1e-300_f64, |a, v| a.max(v.abs()));
-        let off = y
-            .iter()
-            .enumerate()
-            .fold(0.0_f64, |a, (k, v)| a.max((fine[k * m] - v).abs()));
-        if off.is_nan() || off > 1e-9 * scale {
-            return Err(format!(
-                "its continuous model does not reproduce its samples (off by {:.1e} of the \
-                 output): judged at the samples",
-                off / scale
-            ));
-        }
-        Ok(grid)
-    }
-
-    /// Every seek of `sweep` judged on [`Study::intersample`] points per sample, for the
-    /// cases with a continuous model; `None` at one point per sample (the sweep's own
-    /// verdicts are then the whole answer).
-    ///
-    /// Errors: a case loop cannot be built (as for the sweep).
-    pub fn between_samples(&self, sweep: &SweepResult) -> Result<Option<BetweenSamples>> {
-        let m = self.intersample();
-        if m == 1 {
-            return Ok(None);
-        }
-        let taps: Vec<Taps> = self.trajectories().iter().map(Taps::of).collect();
-        // Each judged case's loop, grid and plan first, so that the unit-step inputs
-        // (the same for every case) are filtered once, as long as the longest plan.
-        let mut judged = Vec::new();
-        let mut cases = (0..self.cases().len())
-            .map(|i| {
-                let grid = match self.case_grid(i) {
-                    Some(Ok(g)) => g,
-                    Some(Err(why)) => return Ok(CaseBetween::AtSamplesOnly(why.clone())),
-                    None => return Ok(CaseBetween::AtSamplesOnly("no such case".into())),
-                };
-                if sweep.cases.get(i).is_none_or(|c| c.unstable) {
-                    return Ok(CaseBetween::Judged(PerArch::from_fn(|_| {
-                        vec![None; self.sweep_values().len()]
-                    })));
-                }
-                let cl = self.case_loop(i)?;
-                let tails = match self.tails.0.get(i) {
-                    Some(cell) => Cow::Borrowed(cell.get_or_init(|| self.phase_tails(&cl, grid))),
-                    None => Cow::Owned(self.phase_tails(&cl, grid)),
-                };
-                let plan = self.between_plan(&cl, &taps, tails);
-                judged.push((i, cl, grid, plan));
-                Ok(CaseBetween::AtSamplesOnly(String::new()))
-            })
-            .collect::<Result<Vec<_>>>()?;
-        let longest = judged.iter().map(|(_, _, _, p)| p.samples()).max();
-        let inputs = self.step_inputs(longest.unwrap_or(0));
-        for (i, cl, grid, plan) in &judged {
-            cases[*i] = CaseBetween::Judged(self.between_planned(cl, grid, &taps, plan, &inputs));
-        }
-        Ok(Some(BetweenSamples {
-            per_sample: m,
-            cases,
-        }))
-    }
-
     /// The seeks of a loop `cl` (a case's, or a population member's), both
     /// architectures, every sweep value, judged on `grid`: by the sweep's shortcut where
     /// it can decide, else directly; `inputs` the unit-step inputs, filtered afresh
@@ -269,7 +99,7 @@ impl Study {
 
     /// The horizons of a loop's judge, given its grid modal sums `tails`: the rule's,
     /// and the short one the sums prove, if any.
-    fn between_plan<'t>(
+    pub(super) fn between_plan<'t>(
         &self,
         cl: &CaseLoop,
         taps: &[Taps],
@@ -290,13 +120,17 @@ impl Study {
     }
 
     /// Both architectures' grid modal sums on a loop ([`Study::phase_tail`]).
-    fn phase_tails(&self, cl: &CaseLoop, grid: &Intersample) -> PerArch<Option<PhaseTail>> {
+    pub(super) fn phase_tails(
+        &self,
+        cl: &CaseLoop,
+        grid: &Intersample,
+    ) -> PerArch<Option<PhaseTail>> {
         PerArch::from_fn(|a| self.phase_tail(cl, a, grid))
     }
 
     /// The judge of [`Study::loop_between_along`] on its `plan`: on the short horizon
     /// where the modal sums and the simulated grid agree at its end, else on the rule's.
-    fn between_planned(
+    pub(super) fn between_planned(
         &self,
         cl: &CaseLoop,
         grid: &Intersample,
@@ -476,7 +310,7 @@ impl Study {
         &self,
         i: usize,
         grid: &Intersample,
-    ) -> Result<PerArch<Vec<Option<f64>>>> {
+    ) -> crate::error::Result<PerArch<Vec<Option<f64>>>> {
         let cl = self.case_loop(i)?;
         let (m, target, half) = (self.intersample(), self.distance(), self.band_width());
         Ok(PerArch::from_fn(|arch| {
