@@ -5,7 +5,7 @@ use super::{DesignShared, RobustSearch};
 use crate::{
     inverse::{Arch, PerArch},
     population::MemberStatus,
-    seek::modal_tail::Output,
+    seek::{modal_tail::Output, trajectory::differences},
     study::{
         CaseLoop,
         convolution::{
@@ -104,10 +104,7 @@ impl RobustSearch<'_> {
                 NOT_SETTLED
             }
         };
-        out.peak = self.member_peaks(sh, &cl, &horizon, ws);
-        if self.study.design_space().slew_limit.is_some() {
-            out.slew = self.member_slews(sh, &cl, ws);
-        }
+        (out.peak, out.slew) = self.member_peaks(sh, &cl, &horizon, ws);
         for arch in Arch::ALL {
             match &between {
                 Some(Ok(t)) => {
@@ -126,107 +123,61 @@ impl RobustSearch<'_> {
         out
     }
 
-    /// Peak `|u|` of every trajectory on a member's loop, from the plant inputs of the
-    /// sweep just run in `ws`. Over a short horizon the samples past it are bounded by
-    /// the plant input's modal sum; where that cannot prove the peak, the member's step
-    /// responses are simulated over the rule's horizon and the peaks taken there.
+    /// Peak `|u|` of every trajectory on a member's loop, and with a slew limit peak
+    /// `|Δu| = max_k |u(k) − u(k−1)|` (else empty), from the plant inputs of the sweep
+    /// just run in `ws`. `Δu` is the trajectory's increments convolved with the unit
+    /// step's input differences `h(k) = U(k) − U(k−1)` (its impulse response), scanned
+    /// as `u` is. Over a short horizon the samples past it are bounded by the plant
+    /// input's modal sum (`|h(m)| ≤ |U(m) − U(∞)| + |U(m−1) − U(∞)|`, twice it); where
+    /// that cannot prove a peak, the member's step responses are simulated over the
+    /// rule's horizon and the peaks taken there.
     fn member_peaks(
         self,
         sh: &DesignShared,
         cl: &CaseLoop,
         horizon: &crate::seek::Horizon,
         ws: &mut Workspace,
-    ) -> PerArch<Vec<f64>> {
+    ) -> (PerArch<Vec<f64>>, PerArch<Vec<f64>>) {
+        let slewed = self.study.design_space().slew_limit.is_some();
+        let signals = 1 + u64::from(slewed);
         if ws.short_samples().is_some() {
             let tails = PerArch::from_fn(|a| self.study.modal_tail(cl, a, Output::U));
             let proven = PerArch::from_fn(|a| {
                 let tail = tails[a].as_ref()?;
-                let (unit, envelope) = ws.plant_input(a);
-                let (last, fin) = (unit.len(), tail.final_value());
-                let mut env = std::mem::take(envelope);
-                suffix_envelope_about_into(unit, fin, tail.transient(last), &mut env);
-                let peaks: Option<Vec<f64>> = sh
-                    .taps
-                    .iter()
-                    .map(|t| peak_by_convolution_past(unit, &env, t, fin))
-                    .collect();
-                *ws.plant_input(a).1 = env;
-                peaks
+                let (unit, env) = ws.plant_input(a);
+                let last = unit.len();
+                let fin = tail.final_value();
+                let peak = peaks_past(&sh.taps, unit, fin, tail.transient(last), env)?;
+                let slew = if slewed {
+                    let floor = 2.0 * tail.transient(last.checked_sub(1)?);
+                    peaks_past(&sh.taps, &differences(unit), 0.0, floor, env)?
+                } else {
+                    Vec::new()
+                };
+                Some((peak, slew))
             });
             if let (Some(pi), Some(cli)) = (proven.pi, proven.cli) {
-                ws.add_work(peak_work(&sh.taps));
-                return PerArch::new(pi, cli);
+                ws.add_work(signals * peak_work(&sh.taps));
+                return (PerArch::new(pi.0, cli.0), PerArch::new(pi.1, cli.1));
             }
             self.study
                 .sweep_both_edges_full_with(cl, &sh.taps, horizon, &sh.inputs, ws);
         }
-        PerArch::from_fn(|a| {
-            let (unit, envelope) = ws.plant_input(a);
-            let mut env = std::mem::take(envelope);
-            suffix_envelope_about_last_into(unit, &mut env);
-            let peaks = sh
-                .taps
-                .iter()
-                .map(|t| peak_by_convolution(unit, &env, t))
-                .collect();
-            *ws.plant_input(a).1 = env;
-            ws.add_work(peak_work(&sh.taps) / 2);
-            peaks
-        })
-    }
-
-    /// Peak `|Δu| = max_k |u(k) − u(k−1)|` of every trajectory on a member's loop, from
-    /// the plant input of the unit step that [`RobustSearch::member_peaks`] left in `ws`:
-    /// `Δu` is the trajectory's increments convolved with that input's differences
-    /// `h(k) = U(k) − U(k−1)` (its impulse response), scanned as peak `|u|` is. Past a
-    /// short horizon `|h(m)| ≤ |U(m) − U(∞)| + |U(m−1) − U(∞)|`, twice the modal sum's
-    /// bound; where that cannot prove a peak, the rule's horizon is simulated.
-    fn member_slews(
-        self,
-        sh: &DesignShared,
-        cl: &CaseLoop,
-        ws: &mut Workspace,
-    ) -> PerArch<Vec<f64>> {
-        let differences = |unit: &[f64]| -> Vec<f64> {
-            let mut prev = 0.0;
-            unit.iter()
-                .map(|&v| {
-                    let d = v - prev;
-                    prev = v;
-                    d
-                })
-                .collect()
-        };
-        let mut env = Vec::new();
-        if ws.short_samples().is_some() {
-            let proven = PerArch::from_fn(|a| {
-                let tail = self.study.modal_tail(cl, a, Output::U)?;
-                let unit = ws.plant_input(a).0;
-                let floor = 2.0 * tail.transient(unit.len().checked_sub(1)?);
-                let h = differences(unit);
-                suffix_envelope_about_into(&h, 0.0, floor, &mut env);
-                sh.taps
-                    .iter()
-                    .map(|t| peak_by_convolution_past(&h, &env, t, 0.0))
-                    .collect::<Option<Vec<f64>>>()
-            });
-            if let (Some(pi), Some(cli)) = (proven.pi, proven.cli) {
-                ws.add_work(peak_work(&sh.taps));
-                return PerArch::new(pi, cli);
-            }
-            let horizon = self.study.horizon(cl, sh.longest);
-            self.study
-                .sweep_both_edges_full_with(cl, &sh.taps, &horizon, &sh.inputs, ws);
-        }
-        ws.add_work(peak_work(&sh.taps) / 2);
-        PerArch::from_fn(|a| {
-            let h = differences(ws.plant_input(a).0);
-            suffix_envelope_about_last_into(&h, &mut env);
-            sh.taps
-                .iter()
-                .map(|t| peak_by_convolution(&h, &env, t))
-                .collect()
-        })
+        ws.add_work(signals * peak_work(&sh.taps));
+        let both = PerArch::from_fn(|a| {
+            let (unit, env) = ws.plant_input(a);
+            let peak = peaks_over(&sh.taps, unit, env);
+            let slew = if slewed {
+                peaks_over(&sh.taps, &differences(unit), env)
+            } else {
+                Vec::new()
+            };
+            (peak, slew)
+        });
+        (
+            PerArch::new(both.pi.0, both.cli.0),
+            PerArch::new(both.pi.1, both.cli.1),
+        )
     }
 
     /// The between-sample grid of design member `i`'s loop `cl` ([`Study::grid_for`]),
@@ -254,4 +205,29 @@ fn peak_work(taps: &[Taps]) -> u64 {
             4 * (len + 1) * len
         })
         .sum()
+}
+
+/// The peak `|x|` of every trajectory's convolution over a signal simulated over a short
+/// horizon, past which it stays within `floor` of `about` (`env` its envelope's buffer);
+/// `None` where the horizon ends before a peak is proven.
+fn peaks_past(
+    taps: &[Taps],
+    x: &[f64],
+    about: f64,
+    floor: f64,
+    env: &mut Vec<f64>,
+) -> Option<Vec<f64>> {
+    suffix_envelope_about_into(x, about, floor, env);
+    taps.iter()
+        .map(|t| peak_by_convolution_past(x, env, t, about))
+        .collect()
+}
+
+/// The peak `|x|` of every trajectory's convolution over a signal simulated over the
+/// rule's horizon (`env` its envelope's buffer).
+fn peaks_over(taps: &[Taps], x: &[f64], env: &mut Vec<f64>) -> Vec<f64> {
+    suffix_envelope_about_last_into(x, env);
+    taps.iter()
+        .map(|t| peak_by_convolution(x, env, t))
+        .collect()
 }

@@ -197,15 +197,7 @@ impl Trajectory {
     /// `Δyd(i) = yd(i) − yd(i − 1)` for `i = 0 ..= length` (`yd(−1) = 0`): every step of
     /// the move, after which `yd` stays at `D`.
     pub fn increments(&self) -> Vec<f64> {
-        let yd = self.samples(self.length() + 1);
-        let mut prev = 0.0;
-        yd.iter()
-            .map(|&y| {
-                let d = y - prev;
-                prev = y;
-                d
-            })
-            .collect()
+        differences(&self.samples(self.length() + 1))
     }
 
     /// Fill `yd` with samples `0 .. yd.len()`.
@@ -259,6 +251,19 @@ impl SweepOf {
             SweepOf::Duration => v * unit,
         }
     }
+}
+
+/// `x(k) − x(k − 1)` for every `k`, from rest (`x(−1) = 0`): a signal's increments, or
+/// of a unit-step response, its impulse response.
+pub fn differences(x: &[f64]) -> Vec<f64> {
+    let mut prev = 0.0;
+    x.iter()
+        .map(|&v| {
+            let d = v - prev;
+            prev = v;
+            d
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 
 use std::borrow::Cow;
 
-use super::{Study, SweepResult, convolution::Taps};
+use super::{CaseLoop, Study, SweepResult, convolution::Taps};
 use crate::{
     error::Result,
     family::Family,
@@ -85,6 +85,13 @@ impl TailCache {
     }
 }
 
+/// A case of [`Study::between_samples`]: decided already, or to judge on its loop and
+/// grid by its plan (boxed: a few per bench, far larger than a verdict).
+enum Step<'a> {
+    Done(CaseBetween),
+    Judge(Box<(CaseLoop, &'a Intersample, judge::BetweenPlan<'a>)>),
+}
+
 impl Study {
     /// Case `i`'s grid of [`Study::intersample`] points per sample ([`Study::grid_for`]),
     /// built for every case on first use and kept; `None` for no such case.
@@ -150,18 +157,22 @@ impl Study {
         let taps: Vec<Taps> = self.trajectories().iter().map(Taps::of).collect();
         // Each judged case's loop, grid and plan first, so that the unit-step inputs
         // (the same for every case) are filtered once, as long as the longest plan.
-        let mut judged = Vec::new();
-        let mut cases = (0..self.cases().len())
+        let steps = (0..self.cases().len())
             .map(|i| {
                 let grid = match self.case_grid(i) {
                     Some(Ok(g)) => g,
-                    Some(Err(why)) => return Ok(CaseBetween::AtSamplesOnly(why.clone())),
-                    None => return Ok(CaseBetween::AtSamplesOnly("no such case".into())),
+                    Some(Err(why)) => {
+                        return Ok(Step::Done(CaseBetween::AtSamplesOnly(why.clone())));
+                    }
+                    None => {
+                        return Ok(Step::Done(CaseBetween::AtSamplesOnly(
+                            "no such case".into(),
+                        )));
+                    }
                 };
                 if sweep.cases.get(i).is_none_or(|c| c.unstable) {
-                    return Ok(CaseBetween::Judged(PerArch::from_fn(|_| {
-                        vec![None; self.sweep_values().len()]
-                    })));
+                    let never = PerArch::from_fn(|_| vec![None; self.sweep_values().len()]);
+                    return Ok(Step::Done(CaseBetween::Judged(never)));
                 }
                 let cl = self.case_loop(i)?;
                 let tails = match self.tails.0.get(i) {
@@ -169,15 +180,24 @@ impl Study {
                     None => Cow::Owned(self.phase_tails(&cl, grid)),
                 };
                 let plan = self.between_plan(&cl, &taps, tails);
-                judged.push((i, cl, grid, plan));
-                Ok(CaseBetween::AtSamplesOnly(String::new()))
+                Ok(Step::Judge(Box::new((cl, grid, plan))))
             })
             .collect::<Result<Vec<_>>>()?;
-        let longest = judged.iter().map(|(_, _, _, p)| p.samples()).max();
-        let inputs = self.step_inputs(longest.unwrap_or(0));
-        for (i, cl, grid, plan) in &judged {
-            cases[*i] = CaseBetween::Judged(self.between_planned(cl, grid, &taps, plan, &inputs));
-        }
+        let longest = steps.iter().filter_map(|s| match s {
+            Step::Judge(j) => Some(j.2.samples()),
+            Step::Done(_) => None,
+        });
+        let inputs = self.step_inputs(longest.max().unwrap_or(0));
+        let cases = steps
+            .into_iter()
+            .map(|s| match s {
+                Step::Done(c) => c,
+                Step::Judge(j) => {
+                    let (cl, grid, plan) = *j;
+                    CaseBetween::Judged(self.between_planned(&cl, grid, &taps, &plan, &inputs))
+                }
+            })
+            .collect();
         Ok(Some(BetweenSamples {
             per_sample: m,
             cases,
