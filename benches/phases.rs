@@ -18,7 +18,7 @@ fn main() {
     let (_, text) = BUILTIN.iter().find(|(id, _)| *id == "disk-drive").unwrap();
     let study = preset::load_str(text).unwrap();
     let pop = study.population().cloned().unwrap();
-    let comp = study.design().compensator().clone();
+    let comp = study.design().compensator().expect("a loop").clone();
     let trajectories = study.trajectories();
     let taps: Vec<Taps> = trajectories.iter().map(Taps::of).collect();
     let longest = study.longest_trajectory();

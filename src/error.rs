@@ -120,6 +120,16 @@ pub enum Error {
         /// The inversion method.
         method: String,
     },
+    /// A bench that runs its seeks feedforward alone and names no compensator was asked
+    /// for what needs its loop.
+    #[error(
+        "this bench has no loop: it runs its seeks feedforward alone (feedback: false) \
+         and names no compensator, and {what} needs one"
+    )]
+    NoLoop {
+        /// What needs the loop (`simulating the loop`).
+        what: String,
+    },
     /// The nominal closed loop `HCLo` has a pole on or outside the unit circle.
     #[error(
         "the nominal closed loop is unstable: pole at z = {} (|z| = {}); \

@@ -160,8 +160,11 @@ fn member_loop(
         .member(i, study.family(), study.fs())
         .plant
         .unwrap_or_else(|e| panic!("{e}"));
-    let cl = seekbench::study::CaseLoop::new(&plant, study.design().compensator())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let comp = study
+        .design()
+        .compensator()
+        .unwrap_or_else(|| panic!("a loop"));
+    let cl = seekbench::study::CaseLoop::new(&plant, comp).unwrap_or_else(|e| panic!("{e}"));
     let grid = pop
         .member_family(i, study.family(), study.fs())
         .and_then(|f| f.sampled(study.fs()))

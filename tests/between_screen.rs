@@ -36,7 +36,7 @@ fn text(a: &App, w: u16, h: u16) -> String {
 fn shift_i_judges_between_the_samples_and_back() {
     let mut a = app("wafer-stage");
     assert_eq!(a.study().unwrap().intersample(), 1);
-    assert!(a.results.as_ref().unwrap().between.is_none());
+    assert!(a.looped().unwrap().between.is_none());
     key(&mut a, 'I', KeyModifiers::SHIFT);
     let r = a.results.as_ref().unwrap();
     assert_eq!(r.study.intersample(), 10);
@@ -47,12 +47,19 @@ fn shift_i_judges_between_the_samples_and_back() {
             .contains("10 points per sample")
     );
     // The panel's figure is the core's, and the plotted head at the samples is the seek.
-    let b = r.analysis.between.as_ref().unwrap();
+    let b = r
+        .looped
+        .as_ref()
+        .unwrap()
+        .analysis
+        .between
+        .as_ref()
+        .unwrap();
     let CaseBetween::Judged(t) = &b.cases[a.selection.case] else {
         panic!("the nominal wafer stage is a continuous model");
     };
-    let fine = &r.between.as_ref().unwrap()[Arch::Pi];
-    let y = &r.seek(Arch::Pi).signals.y;
+    let fine = &r.looped.as_ref().unwrap().between.as_ref().unwrap()[Arch::Pi];
+    let y = &r.looped.as_ref().unwrap().seek(Arch::Pi).signals.y;
     assert_eq!(fine.len(), y.len() * 10);
     for (k, yk) in y.iter().enumerate() {
         assert!((fine[k * 10] - yk).abs() <= 1e-9 * r.study.distance().abs());

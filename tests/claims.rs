@@ -23,7 +23,7 @@ fn reference_settle(s: &Study, case: usize, arch: Arch, v: f64) -> SettleTime {
     let seek = s.seek(case, arch, v).unwrap();
     let (y, _) = common::dd_loop(
         &s.cases()[case].plant,
-        s.design().compensator(),
+        s.design().compensator().expect("a loop"),
         &seek.signals.r,
         &seek.signals.u_ff,
     );

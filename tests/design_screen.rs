@@ -282,7 +282,7 @@ fn export_on_the_design_screen_is_batch_design() {
 fn the_nss_overshoot_is_in_tracks() {
     let a = nss();
     let r = a.results.as_ref().unwrap();
-    let m = r.seek(Arch::Pi).metrics;
+    let m = r.looped.as_ref().unwrap().seek(Arch::Pi).metrics;
     let tracks = m.overshoot_pct / 100.0 * r.study.distance();
     // Under the benchmark's half track; between 0.01 and 0.1, four significant digits
     // are five decimals.

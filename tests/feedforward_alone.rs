@@ -294,3 +294,115 @@ fn its_residual_spectrum_is_the_traced_seeks_own() {
         "{direct} vs {amp} at {hz} Hz"
     );
 }
+
+const NO_COMPENSATOR: &str = "tests/fixtures/no-compensator.ron";
+
+/// `text` with the other bench's name and id in place of the no-compensator bench's.
+fn as_with_compensator(text: &str) -> String {
+    text.replace(
+        "Stage axis, no compensator",
+        "Stage axis, feedforward alone",
+    )
+    .replace("no-compensator", "feedforward-alone")
+}
+
+#[test]
+fn without_a_compensator_the_seeks_are_the_same_in_every_output() {
+    // Feedforward alone never uses C: the bench without one gives the same table, JSON,
+    // CSV, residual spectra and traces as the bench with one, to the byte.
+    let s = seekbench::preset::load_str(&std::fs::read_to_string(NO_COMPENSATOR).unwrap()).unwrap();
+    assert!(!s.feedback() && !s.design().has_loop());
+    assert_eq!(s.design().preview(), study().design().preview());
+    for job in [
+        &[][..],
+        &["--format", "json"],
+        &["--format", "csv"],
+        &["--final-state", "--residual", "--format", "json"],
+        &["--trace", "nominal", "--arch", "pi", "--td", "23"],
+        &[
+            "--trace",
+            "700 Hz mode at 630 Hz",
+            "--method",
+            "fsc-robust",
+            "--arch",
+            "pi",
+            "--td",
+            "18",
+            "--format",
+            "csv",
+        ],
+    ] {
+        let mut without = vec!["--batch", NO_COMPENSATOR];
+        without.extend_from_slice(job);
+        let mut with = vec!["--batch", BENCH];
+        with.extend_from_slice(job);
+        let out = ok(&without);
+        assert!(out.len() > 200, "{job:?}: {out}");
+        assert_eq!(as_with_compensator(&out), ok(&with), "{job:?}");
+    }
+}
+
+#[test]
+fn without_a_compensator_what_needs_the_loop_says_there_is_none() {
+    for job in [
+        &["--loops"][..],
+        &["--design"],
+        &["--population"],
+        &["--freq", "nominal"],
+        &["--adapt", "nominal"],
+    ] {
+        let mut args = vec!["--batch", NO_COMPENSATOR];
+        args.extend_from_slice(job);
+        let err = refused(&args);
+        assert!(
+            err.contains("needs the loop") && err.contains(job[0]),
+            "{job:?}: {err}"
+        );
+    }
+    // The core says so too, for every part that would close the loop.
+    let s = seekbench::preset::load_str(&std::fs::read_to_string(NO_COMPENSATOR).unwrap()).unwrap();
+    let e = s.case_loop(0).unwrap_err().to_string();
+    assert!(
+        e.contains("no loop") && e.contains("names no compensator"),
+        "{e}"
+    );
+    assert!(s.sweep().unwrap_err().to_string().contains("no loop"));
+    let through = seekbench::FeedforwardRun::new(
+        &s,
+        seekbench::feedforward::Options {
+            intersample: 10,
+            open_loop: false,
+        },
+    );
+    let e = through.err().unwrap().to_string();
+    assert!(
+        e.contains("through the loop") && e.contains("no loop"),
+        "{e}"
+    );
+    // Without a loop L = 0: no crossover, and the tracking response is P·Po† itself.
+    assert_eq!(s.margins(0), seekbench::lti::Margins::default());
+    let hz = [10.0, 500.0, 2000.0];
+    let fr = s.frequency_responses(0, &hz);
+    assert!(fr.loop_gain.iter().all(|l| l.norm() == 0.0));
+    let d = s.design();
+    for (i, &f) in hz.iter().enumerate() {
+        let z = seekbench::lti::Complex64::from_polar(1.0, std::f64::consts::TAU * f / s.fs());
+        let direct = s.cases()[0].plant.eval_z(z) * d.inverse().filter.eval_z(z);
+        let shifted = d.tracking_at(Arch::Pi, &s.cases()[0].plant, z);
+        assert!((direct - shifted).norm() <= 1e-12 * direct.norm(), "{f} Hz");
+        assert!(fr.tracking[Arch::Pi][i].norm() > 0.0);
+        assert_eq!(d.tracking_at(Arch::Cli, &s.cases()[0].plant, z).norm(), 0.0);
+    }
+}
+
+#[test]
+fn a_bench_with_its_loop_and_no_compensator_names_the_missing_field() {
+    let text = std::fs::read_to_string(NO_COMPENSATOR)
+        .unwrap()
+        .replace("    feedback: false,\n", "");
+    let e = seekbench::preset::load_str(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("compensator") && e.contains("missing") && e.contains("feedback: false"),
+        "{e}"
+    );
+}

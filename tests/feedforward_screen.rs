@@ -110,3 +110,85 @@ fn f_runs_the_seeks_through_the_loop_and_back() {
             .open_loop
     );
 }
+
+/// A bench with `feedback: false` and no compensator: it opens on screen 8 with the same
+/// seeks as the bench that names one (feedforward alone never uses C), every one of
+/// screens 1–7 says it has no loop instead of drawing one, the keys that act on a loop's
+/// seeks do nothing harmful there, and `e` on screen 8 writes its final-state table.
+#[test]
+fn a_bench_without_a_compensator_has_screen_8_and_says_screens_1_to_7_have_no_loop() {
+    let mut a = app("tests/fixtures/no-compensator.ron", "no-compensator");
+    assert_eq!(a.ui.screen, Screen::FinalState);
+    let status = a.status.clone().unwrap();
+    assert!(
+        status.contains("no compensator") && status.contains("no loop"),
+        "{status}"
+    );
+    assert!(a.results.as_ref().unwrap().looped.is_none());
+    finish(&mut a);
+    let shown = a
+        .results
+        .as_ref()
+        .unwrap()
+        .final_state
+        .done()
+        .unwrap()
+        .clone();
+    assert!(shown.options.open_loop);
+    assert_eq!(shown, direct(&a, true));
+    let mut with = app("tests/fixtures/feedforward-alone.ron", "feedforward-alone");
+    finish(&mut with);
+    assert_eq!(
+        &shown,
+        with.results.as_ref().unwrap().final_state.done().unwrap()
+    );
+    let screen = bench::screen_text(&a, 140, 45);
+    assert!(
+        screen.contains("final-state control: feedforward alone on 3 members"),
+        "{screen}"
+    );
+    assert!(screen.contains("no loop (feedback: false)"), "{screen}");
+
+    for s in ['1', '2', '3', '4', '5', '6', '7'] {
+        key(&mut a, s);
+        // What acts on a loop's seeks, sweep, cursor and pins.
+        for k in [
+            'k', 'j', 'a', '[', ']', '{', '}', ' ', '<', '>', '+', '-', 'z', 's', 'x',
+        ] {
+            key(&mut a, k);
+        }
+        key(&mut a, 'p');
+        assert!(a.pinned.is_empty());
+        for (w, h) in [(80, 24), (140, 45)] {
+            let screen = bench::screen_text(&a, w, h);
+            assert!(screen.contains("This bench has no loop"), "{s}: {screen}");
+            assert!(!screen.contains("cannot simulate"), "{s}: {screen}");
+        }
+    }
+    key(&mut a, '1');
+    insta::assert_snapshot!("no_compensator_screen_1", bench::screen_text(&a, 110, 30));
+
+    let dir = tempfile::tempdir().unwrap();
+    a.export_dir = dir.path().to_path_buf();
+    key(&mut a, '8');
+    // The keys above may have changed the band: the seeks run again.
+    finish(&mut a);
+    key(&mut a, 'e');
+    let written: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(written.len(), 1, "{:?} {:?}", written, a.status);
+    let csv = std::fs::read_to_string(&written[0]).unwrap();
+    let rows = shown.rows.len();
+    assert!(
+        csv.starts_with("preset,open_loop,intersample,method") && csv.lines().count() > rows / 2,
+        "{csv}"
+    );
+    assert!(
+        csv.lines()
+            .skip(1)
+            .all(|l| l.starts_with("no-compensator,true,10,")),
+        "{csv}"
+    );
+}

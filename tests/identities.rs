@@ -262,11 +262,11 @@ fn multiplied_out_cli_filter_in_f64_agrees_where_well_conditioned() {
     let mut worst = 0.0_f64;
     for case in 0..200 {
         let run = setup(&mut models, case % 4);
-        let general = run.design.cli_filter_multiplied_out();
+        let general = run.design.cli_filter_multiplied_out().unwrap();
         for i in 0..50 {
             let f = 0.4999 * (f64::from(i) + 0.5) / 50.0;
             let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f);
-            let c = run.design.compensator().eval_z(z);
+            let c = run.design.compensator().expect("a loop").eval_z(z);
             let well =
                 run.design.inverse().filter.eval_z(z) / c + run.design.inverse().residual.eval_z(z);
             let gen_form = general.eval_z(z);

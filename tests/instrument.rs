@@ -199,7 +199,7 @@ fn the_signal_selector_shows_r_and_u_ff() {
         press(&mut a, KeyCode::Right);
     }
     let r = a.results.as_ref().unwrap();
-    let cli_r = r.seek(Arch::Cli).signals.r[6];
+    let cli_r = r.looped.as_ref().unwrap().seek(Arch::Cli).signals.r[6];
     let t = text(&render(&a, 140, 45));
     let want = format!(" r {}", seekbench_sig(cli_r));
     assert!(t.contains(&want), "{want}\n{t}");
@@ -225,7 +225,7 @@ fn a_pinned_seek_is_drawn_beside_the_current_one_and_named() {
     char_key(&mut a, 'p');
     let pinned = a.pinned.last().cloned().unwrap();
     assert_eq!(pinned.label, "nominal, ZPETC, td 1, band 5 %");
-    let y = &a.results.as_ref().unwrap().seek(Arch::Pi).signals.y;
+    let y = &a.looped().unwrap().seek(Arch::Pi).signals.y;
     assert_eq!(pinned.signals[Arch::Pi].as_ref().unwrap().y, *y);
     // Another method: the pinned traces stay, the legend names both.
     char_key(&mut a, 'i');
@@ -290,7 +290,7 @@ fn the_sweep_cursor_reads_ta_and_enter_opens_that_seek() {
     press(&mut a, KeyCode::Right);
     assert_eq!(a.sweep_value(), Some(1.5));
     let r = a.results.as_ref().unwrap();
-    let cs = &r.analysis.sweep.cases[0];
+    let cs = &r.looped.as_ref().unwrap().analysis.sweep.cases[0];
     let (pi, cli) = (cs.arch[Arch::Pi].ta[n - 3], cs.arch[Arch::Cli].ta[n - 3]);
     let t = text(&render(&a, 140, 45));
     let want = |s: SettleTime| match s {
@@ -305,7 +305,10 @@ fn the_sweep_cursor_reads_ta_and_enter_opens_that_seek() {
     assert_eq!(a.ui.screen, Screen::Seek);
     let r = a.results.as_ref().unwrap();
     assert_eq!(
-        (r.seek(Arch::Pi).settle, r.seek(Arch::Cli).settle),
+        (
+            r.looped.as_ref().unwrap().seek(Arch::Pi).settle,
+            r.looped.as_ref().unwrap().seek(Arch::Cli).settle
+        ),
         (pi, cli)
     );
     // Elsewhere Enter still switches the lists.
@@ -365,7 +368,7 @@ fn the_frequency_cursor_at_1_khz_reads_what_batch_prints() {
     let f = a.freq_cursor_hz().unwrap();
     assert!((f / 100.0 - 10f64.powf(1.0 / 24.0)).abs() < 1e-12);
     press(&mut a, KeyCode::End);
-    let grid = &a.results.as_ref().unwrap().freq[0].hz;
+    let grid = &a.looped().unwrap().freq[0].hz;
     let top = a.freq_cursor_hz().unwrap();
     assert!(top <= *grid.last().unwrap() && top * 10f64.powf(1.0 / 24.0) > *grid.last().unwrap());
 }
@@ -458,7 +461,7 @@ fn reload_takes_a_changed_settle_band() {
     fs::write(&p, &text_of).unwrap();
     let mut a = App::new(vec![PresetEntry::load(read_file(&p).unwrap())], true, false);
     assert_eq!(a.band(), Some(0.05));
-    let before = a.results.as_ref().unwrap().analysis.sweep.clone();
+    let before = a.looped().unwrap().analysis.sweep.clone();
     fs::write(
         &p,
         text_of.replace("settle_band: 0.05", "settle_band: 0.02"),
@@ -467,12 +470,12 @@ fn reload_takes_a_changed_settle_band() {
     char_key(&mut a, 'R');
     assert_eq!(a.status.as_deref(), Some("reloaded"));
     assert_eq!(a.band(), Some(0.02));
-    assert_ne!(a.results.as_ref().unwrap().analysis.sweep, before);
+    assert_ne!(a.looped().unwrap().analysis.sweep, before);
     let t = text(&render(&a, 140, 45));
     assert!(t.contains("band +/-2%"), "{t}");
     // The numbers on screen are the reloaded study's own.
     let fresh = seekbench::report::Analysis::of(a.study().unwrap()).unwrap();
-    assert_eq!(a.results.as_ref().unwrap().analysis.sweep, fresh.sweep);
+    assert_eq!(a.looped().unwrap().analysis.sweep, fresh.sweep);
 }
 
 #[test]

@@ -64,7 +64,7 @@ fn on_a_copy() -> (tempfile::TempDir, App) {
 }
 
 fn pi_settle(a: &App) -> SettleTime {
-    a.results.as_ref().unwrap().seek(Arch::Pi).settle
+    a.looped().unwrap().seek(Arch::Pi).settle
 }
 
 #[test]
@@ -90,14 +90,25 @@ fn t_lists_the_numbers_and_a_turn_resimulates_the_seek() {
     }
     select(&mut a, "compensator.gain");
     let (gain, ta) = (
-        a.study().unwrap().design().compensator().gain,
+        a.study()
+            .unwrap()
+            .design()
+            .compensator()
+            .expect("a loop")
+            .gain,
         pi_settle(&a),
     );
     // Five turns up, 1 % each (six significant digits kept): the settle time moves.
     for _ in 0..5 {
         press(&mut a, KeyCode::Right);
     }
-    let tuned = a.study().unwrap().design().compensator().gain;
+    let tuned = a
+        .study()
+        .unwrap()
+        .design()
+        .compensator()
+        .expect("a loop")
+        .gain;
     assert!(
         (tuned / gain - 291.866 / 277.7).abs() < 1e-12,
         "{tuned} {gain}"
@@ -182,7 +193,7 @@ fn w_writes_a_new_file_that_batch_runs_to_the_numbers_on_screen() {
     );
     let csv = String::from_utf8(out.stdout).unwrap();
     let study = a.study().unwrap();
-    let sweep = &a.results.as_ref().unwrap().analysis.sweep;
+    let sweep = &a.looped().unwrap().analysis.sweep;
     let mut rows = 0;
     for line in csv.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
@@ -239,7 +250,13 @@ fn enter_types_a_knob_value_checked_as_the_file_would_be() {
     let (_dir, mut a) = on_a_copy();
     press(&mut a, KeyCode::Char('t'));
     select(&mut a, "compensator.gain");
-    let gain = a.study().unwrap().design().compensator().gain;
+    let gain = a
+        .study()
+        .unwrap()
+        .design()
+        .compensator()
+        .expect("a loop")
+        .gain;
     // Enter opens the prompt with the knob's value in it.
     press(&mut a, KeyCode::Enter);
     let p = a.prompt.clone().expect("the value prompt");
@@ -252,7 +269,13 @@ fn enter_types_a_knob_value_checked_as_the_file_would_be() {
     assert!(t.contains("compensator.gain = 277.7_"), "{t}");
     type_in(&mut a, "300");
     assert!(a.prompt.is_none());
-    let tuned = a.study().unwrap().design().compensator().gain;
+    let tuned = a
+        .study()
+        .unwrap()
+        .design()
+        .compensator()
+        .expect("a loop")
+        .gain;
     assert!((tuned / gain - 300.0 / 277.7).abs() < 1e-12, "{tuned}");
     assert!(
         a.status.as_deref().unwrap().contains("277.7 -> 300"),
@@ -272,7 +295,13 @@ fn enter_types_a_knob_value_checked_as_the_file_would_be() {
             "{typed}: {:?}",
             a.status
         );
-        let now = a.study().unwrap().design().compensator().gain;
+        let now = a
+            .study()
+            .unwrap()
+            .design()
+            .compensator()
+            .expect("a loop")
+            .gain;
         assert_eq!(now, tuned, "{typed}");
     }
     // An integer field takes integers only.

@@ -165,7 +165,7 @@ fn variants_apply_the_published_changes() {
 #[test]
 fn every_one_of_the_54_loops_is_stable_with_the_stated_margins() {
     let (_, s) = &studies()[1];
-    let comp = s.design().compensator();
+    let comp = s.design().compensator().expect("a loop");
     let pop = s.population().unwrap();
     let mut worst_gm = f64::INFINITY;
     let mut worst_pm = f64::INFINITY;

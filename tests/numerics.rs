@@ -788,7 +788,12 @@ fn a_near_marginal_loop_has_its_settle_times_confirmed() {
         .replace("        gain: 277.7,", &format!("        gain: {gain},"))
         .replace("count: 1000,", "count: 1,");
     let s = seekbench::preset::load_str(&text).unwrap();
-    let m = seekbench::lti::margins(&s.cases()[0].plant.series(s.design().compensator()), s.fs());
+    let m = seekbench::lti::margins(
+        &s.cases()[0]
+            .plant
+            .series(s.design().compensator().expect("a loop")),
+        s.fs(),
+    );
     let gm = m.gain_margin().unwrap().margin;
     assert!((gm - 0.001).abs() < 1e-6, "gain margin {gm} dB");
     let sweep = s.sweep().unwrap();
@@ -817,7 +822,7 @@ fn a_near_marginal_loop_has_its_settle_times_confirmed() {
             };
             let (y, _) = common::dd_loop(
                 &s.cases()[0].plant,
-                s.design().compensator(),
+                s.design().compensator().expect("a loop"),
                 &hold(&seek.signals.r),
                 &hold(&seek.signals.u_ff),
             );

@@ -30,7 +30,7 @@ fn every_member_and_td_matches_direct_simulation() {
     for m in result.members.iter() {
         let sweeps = PopulationRun::new(&s, &pop).member_sweep(m.index).unwrap();
         let plant = pop.member(m.index, s.family(), s.fs()).plant.unwrap();
-        let cl = CaseLoop::new(&plant, s.design().compensator()).unwrap();
+        let cl = CaseLoop::new(&plant, s.design().compensator().expect("a loop")).unwrap();
         for arch in Arch::ALL {
             for (j, &td) in s.sweep_values().iter().enumerate() {
                 let direct = s.seek_on(&cl, arch, td).settle;

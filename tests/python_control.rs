@@ -93,7 +93,7 @@ fn write_loops() {
                 "fs": s.fs(),
                 "band": s.band(),
                 "plant": zpk_json(&case.plant),
-                "compensator": zpk_json(s.design().compensator()),
+                "compensator": zpk_json(s.design().compensator().expect("a loop")),
             }));
         }
     }
@@ -118,7 +118,7 @@ fn the_fixtures_cover_every_shipped_loop() {
             continue;
         }
         let s = seekbench::preset::load_str(text).unwrap();
-        let c = s.design().compensator();
+        let c = s.design().compensator().expect("a loop");
         for case in s.cases() {
             let l = loops
                 .iter()

@@ -48,7 +48,7 @@ fn loops(s: &Study, count: usize) -> Vec<(CaseLoop, Horizon)> {
                 Some(pop) => pop.member(i, s.family(), s.fs()).plant.unwrap(),
                 None => s.cases()[i].plant.clone(),
             };
-            let cl = CaseLoop::new(&p, s.design().compensator()).unwrap();
+            let cl = CaseLoop::new(&p, s.design().compensator().expect("a loop")).unwrap();
             let h = s.horizon(&cl, longest);
             (cl, h)
         })

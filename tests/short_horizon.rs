@@ -21,7 +21,7 @@ fn builtin(id: &str) -> Study {
 fn member_loop(study: &Study, i: usize) -> Option<CaseLoop> {
     let pop = study.population()?;
     let plant = pop.member(i, study.family(), study.fs()).plant.ok()?;
-    let cl = CaseLoop::new(&plant, study.design().compensator()).ok()?;
+    let cl = CaseLoop::new(&plant, study.design().compensator().expect("a loop")).ok()?;
     cl.is_stable().then_some(cl)
 }
 
@@ -228,7 +228,7 @@ fn refined_poles_are_the_eigenvalues() {
     for (id, least) in [("disk-drive", 0.99), ("nss-hdd", 0.0)] {
         let study = builtin(id);
         let pop = study.population().unwrap();
-        let comp = study.design().compensator();
+        let comp = study.design().compensator().expect("a loop");
         let nominal = study.design().nominal_loop_poles();
         let mut certified = 0usize;
         for i in 0..pop.count {

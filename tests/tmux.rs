@@ -349,6 +349,24 @@ fn a_bench_without_a_loop_opens_on_its_final_state_seeks() {
     t.assert_restored("0");
 }
 
+#[test]
+fn a_bench_without_a_compensator_opens_on_its_seeks_and_its_loop_screens_say_there_is_none() {
+    if !tmux_here() {
+        return;
+    }
+    let t = Tmux::new("no-compensator");
+    t.start("tests/fixtures/no-compensator.ron");
+    t.wait_all(&[
+        "final-state control: feedforward alone on 3 members",
+        "fsc-robust",
+    ]);
+    t.keys(&["1"]);
+    let p = t.wait_all(&["This bench has no loop", "no loop (feedback: false)"]);
+    assert!(p.contains("Its seeks are on screen 8"), "{p}");
+    t.keys(&["q"]);
+    t.assert_restored("0");
+}
+
 /// A long batch run in a terminal draws its progress bar on stderr from the bar's own
 /// thread, and ends: the bar moves, and the run's exit and output follow. (The batch
 /// used to hold stderr locked for the whole run, so the bar's thread waited for it

@@ -67,8 +67,14 @@ fn opens_on_the_disk_drive_at_the_most_aggressive_td() {
     let r = a.results.as_ref().unwrap();
     assert_eq!(r.study.name(), "Disk drive, 4th-order NMP");
     assert_eq!(a.sweep_value(), Some(1.0));
-    assert_eq!(r.seek(Arch::Cli).settle, SettleTime::Settled(9));
-    assert_eq!(r.seek(Arch::Pi).settle, SettleTime::Settled(10));
+    assert_eq!(
+        r.looped.as_ref().unwrap().seek(Arch::Cli).settle,
+        SettleTime::Settled(9)
+    );
+    assert_eq!(
+        r.looped.as_ref().unwrap().seek(Arch::Pi).settle,
+        SettleTime::Settled(10)
+    );
 }
 
 #[test]
@@ -85,10 +91,18 @@ fn keys_change_the_state() {
     update(&mut a, key(']'));
     assert_eq!(a.sweep_value(), Some(1.25));
     let r = a.results.as_ref().unwrap();
-    let cs = &r.analysis.sweep.cases[0];
-    assert_eq!(r.seek(Arch::Cli).settle, cs.arch[Arch::Cli].ta[27]);
+    let cs = &r.looped.as_ref().unwrap().analysis.sweep.cases[0];
     assert_eq!(
-        r.seek(Arch::Pi).trajectory.duration,
+        r.looped.as_ref().unwrap().seek(Arch::Cli).settle,
+        cs.arch[Arch::Cli].ta[27]
+    );
+    assert_eq!(
+        r.looped
+            .as_ref()
+            .unwrap()
+            .seek(Arch::Pi)
+            .trajectory
+            .duration,
         r.study.trajectory(1.25, r.study.sweep_of()).duration
     );
     update(&mut a, key('['));
@@ -127,10 +141,10 @@ fn keys_change_the_state() {
     assert_eq!(a.cursor.k, 0);
 
     // Band: ±5 % → ±2 % re-sweeps, and settle times can only grow.
-    let before = a.results.as_ref().unwrap().seek(Arch::Cli).settle;
+    let before = a.looped().unwrap().seek(Arch::Cli).settle;
     update(&mut a, Message::BandTighter);
     assert!((a.band().unwrap() - 0.02).abs() < 1e-15);
-    let after = a.results.as_ref().unwrap().seek(Arch::Cli).settle;
+    let after = a.looped().unwrap().seek(Arch::Cli).settle;
     assert!(after.samples().unwrap() >= before.samples().unwrap());
     update(&mut a, Message::BandWider);
     assert!((a.band().unwrap() - 0.05).abs() < 1e-15);
@@ -166,8 +180,9 @@ fn keys_change_the_state() {
     assert_eq!(a.selection.case, 1);
     let r = a.results.as_ref().unwrap();
     assert_eq!(
-        r.seek(Arch::Pi).settle,
-        r.analysis.sweep.cases[1].arch[Arch::Pi].ta[a.selection.sweep_index]
+        r.looped.as_ref().unwrap().seek(Arch::Pi).settle,
+        r.looped.as_ref().unwrap().analysis.sweep.cases[1].arch[Arch::Pi].ta
+            [a.selection.sweep_index]
     );
     update(&mut a, Message::ToggleFocus);
     update(&mut a, Message::Down);
@@ -183,7 +198,10 @@ fn the_settle_marker_is_drawn_where_the_seek_settles() {
     let t = text(&render(&a, 140, 45));
     assert!(t.contains('X'), "settle marker\n{t}");
     let r = a.results.as_ref().unwrap();
-    assert_eq!(r.seek(Arch::Cli).settle, SettleTime::Settled(9));
+    assert_eq!(
+        r.looped.as_ref().unwrap().seek(Arch::Cli).settle,
+        SettleTime::Settled(9)
+    );
     // The readout tells the settle time once the cursor has reached it.
     let mut a = a;
     assert!(text(&render(&a, 140, 45)).contains("settling"));
@@ -387,7 +405,10 @@ mod disk {
         let rows: Vec<&str> = seek.lines().filter(|l| !l.starts_with('#')).collect();
         assert_eq!(rows[0], "k,t_ms,yd,r,u_ff,u,y");
         let r = a.results.as_ref().unwrap();
-        assert_eq!(rows.len(), r.seek(Arch::Pi).signals.len() + 1);
+        assert_eq!(
+            rows.len(),
+            r.looped.as_ref().unwrap().seek(Arch::Pi).signals.len() + 1
+        );
         let sweep = fs::read_to_string(d.join(&f[5])).unwrap();
         assert!(sweep.contains("disk-drive,nominal,cli,td,1.0000,9,0.600000,2.2500,true,settled"));
     }
@@ -635,12 +656,12 @@ mod disk {
         let text = fs::read_to_string("presets/disk-drive.ron").unwrap();
         fs::write(&p, &text).unwrap();
         let mut a = App::new(vec![PresetEntry::load(read_file(&p).unwrap())], true, false);
-        let before = a.results.as_ref().unwrap().analysis.sweep.clone();
+        let before = a.looped().unwrap().analysis.sweep.clone();
         // A valid change: the pivot mode at 50 Hz instead of 40.
         fs::write(&p, text.replace("hz: 40.0", "hz: 50.0")).unwrap();
         press(&mut a, Message::Reload);
         assert_eq!(a.status.as_deref(), Some("reloaded"));
-        assert_ne!(a.results.as_ref().unwrap().analysis.sweep, before);
+        assert_ne!(a.looped().unwrap().analysis.sweep, before);
         let good = a.results.clone();
         // A broken file: the error is shown, the last good bench stays.
         fs::write(&p, text.replace("settle_band: 0.05", "settle_band: 5.0")).unwrap();
@@ -715,7 +736,7 @@ fn methods_cycle_and_the_worst_member_opens_in_the_seek_screen() {
         format!("population member #{}", worst.index)
     );
     // The opened member's seek has the population's settle time for it.
-    let best_pi = r.analysis.sweep.cases[a.selection.case].arch[Arch::Pi]
+    let best_pi = r.looped.as_ref().unwrap().analysis.sweep.cases[a.selection.case].arch[Arch::Pi]
         .ta
         .iter()
         .copied()
@@ -1073,7 +1094,7 @@ fn the_reference_cursor_measures_time_and_change_between_two_samples() {
     assert!(t.contains(&ms) && t.contains("= 1.75 units"), "{t}");
     let r = a.results.as_ref().unwrap();
     for arch in Arch::ALL {
-        let s = &r.seek(arch).signals;
+        let s = &r.looped.as_ref().unwrap().seek(arch).signals;
         let line = t
             .lines()
             .find(|l| l.contains(&format!("{:<4}y ", arch.name())))

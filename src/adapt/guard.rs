@@ -62,7 +62,7 @@ fn predicted(
     let Ok(plant) = set.plant(theta) else {
         return SettleTime::NotSettled;
     };
-    let comp = bench.study.design().compensator();
+    let comp = bench.comp;
     if crate::study::CaseLoop::new(&plant, comp).map_or(true, |cl| cl.unstable_pole.is_some()) {
         return SettleTime::NotSettled;
     }
@@ -83,7 +83,7 @@ fn out_of_class(
     records: &[Record],
     theta: &[f64],
 ) -> Option<String> {
-    let comp = bench.study.design().compensator();
+    let comp = bench.comp;
     let cost = estimator::cost(set, comp, records, theta);
     let samples: usize = records.iter().map(|r| r.y_m.len()).sum();
     let energy: f64 = records.iter().flat_map(|r| &r.y_m).map(|v| v * v).sum();

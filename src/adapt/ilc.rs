@@ -282,7 +282,7 @@ mod tests {
     fn learner(arch: Arch) -> Ilc {
         let study = disk_drive();
         let d = study.design();
-        let nominal = Loop::new(d.nominal(), d.compensator());
+        let nominal = Loop::new(d.nominal(), d.compensator().expect("a loop"));
         Ilc::new(&nominal, arch, 120, 600).unwrap()
     }
 
@@ -294,7 +294,11 @@ mod tests {
             // The last learned sample's response left after the error window.
             let study = disk_drive();
             let d = study.design();
-            let h = response(&Loop::new(d.nominal(), d.compensator()), arch, 2000);
+            let h = response(
+                &Loop::new(d.nominal(), d.compensator().expect("a loop")),
+                arch,
+                2000,
+            );
             let seen = ilc.rows - (ilc.window - 1);
             let total: f64 = h.iter().map(|x| x * x).sum();
             let after: f64 = h[seen..].iter().map(|x| x * x).sum();

@@ -24,7 +24,7 @@ pub(super) fn model_run(
     seeks: usize,
     oracle: &[Judged],
 ) -> LearnerRun {
-    let comp = bench.study.design().compensator();
+    let comp = bench.comp;
     let mut fit = |records: &[Record], theta: &[f64]| estimator::fit(set, comp, records, theta);
     model_run_with(bench, set, arch, seeks, oracle, &mut fit)
 }

@@ -206,6 +206,8 @@ pub struct AdaptResult {
 /// Everything a run's seeks share.
 struct Bench<'a> {
     study: &'a Study,
+    /// The bench's compensator, which every learner's loop closes.
+    comp: &'a Zpk,
     truth: CaseLoop,
     yd: Vec<f64>,
     n: usize,
@@ -297,6 +299,7 @@ impl Bench<'_> {
 #[derive(Debug, Clone)]
 pub struct Adaptation<'a> {
     study: &'a Study,
+    comp: &'a Zpk,
     set: ParamSet,
     ilc: PerArch<ilc::Ilc>,
 }
@@ -342,8 +345,9 @@ impl<'a> Adaptation<'a> {
             }
         };
         let design = study.design();
-        let nominal = crate::seek::Loop::new(design.nominal(), design.compensator());
-        let nominal_loop = CaseLoop::new(design.nominal(), design.compensator())?;
+        let comp = design.compensator_for("seeks that learn")?;
+        let nominal = crate::seek::Loop::new(design.nominal(), comp);
+        let nominal_loop = CaseLoop::new(design.nominal(), comp)?;
         let horizon = study
             .horizon(&nominal_loop, study.longest_trajectory())
             .samples;
@@ -355,6 +359,7 @@ impl<'a> Adaptation<'a> {
         };
         Ok(Adaptation {
             study,
+            comp,
             set,
             ilc: PerArch::new(build(Arch::Pi)?, build(Arch::Cli)?),
         })
@@ -375,7 +380,7 @@ impl<'a> Adaptation<'a> {
             self.study.profile(),
             self.study.band(),
         )?;
-        let truth_loop = CaseLoop::new(true_plant, self.study.design().compensator())?;
+        let truth_loop = CaseLoop::new(true_plant, self.comp)?;
         if let Some(p) = truth_loop.unstable_pole {
             return Err(Error::Invalid {
                 what: "the true plant".into(),
@@ -407,6 +412,7 @@ impl<'a> Adaptation<'a> {
             .collect();
         let bench = Bench {
             study: self.study,
+            comp: self.comp,
             truth: truth_loop,
             yd: trajectory.samples(n),
             n,

@@ -70,8 +70,7 @@ impl Verdict {
 }
 
 /// The cases' loops and those of members `0..members` of the population.
-fn loops(study: &Study, members: usize) -> Vec<LoopRow> {
-    let comp = study.design().compensator();
+fn loops(study: &Study, comp: &Zpk, members: usize) -> Vec<LoopRow> {
     let mut out = Vec::new();
     let between = study.intersample() > 1;
     let mut push = |name: String, plant: crate::error::Result<Zpk>, family: Option<&Family>| {
@@ -235,7 +234,11 @@ fn within_budget(
     budget: f64,
 ) -> Result<Vec<LoopRow>, BatchError> {
     let count = study.population().map_or(0, |p| members.unwrap_or(p.count));
-    let pilot = loops(study, count.min(crate::population::PILOT_MEMBERS));
+    let comp = study
+        .design()
+        .compensator_for("--loops")
+        .map_err(|e| BatchError::core(id, e))?;
+    let pilot = loops(study, comp, count.min(crate::population::PILOT_MEMBERS));
     let total = study.cases().len() + count;
     let estimate = work(study, &pilot) / pilot.len().max(1) as f64 * total as f64;
     if estimate > budget {
@@ -254,7 +257,7 @@ fn within_budget(
         ));
     }
     Ok(if count > crate::population::PILOT_MEMBERS {
-        loops(study, count)
+        loops(study, comp, count)
     } else {
         pilot
     })
@@ -351,7 +354,7 @@ pub fn print(
             );
             continue;
         };
-        let m = margins(&cl.plant.series(study.design().compensator()), fs);
+        let m = margins(&cl.plant.series(&cl.compensator), fs);
         let stable = if cl.unstable_pole.is_none() {
             "yes"
         } else {

@@ -158,15 +158,31 @@ struct Setup {
 pub struct FeedforwardRun<'a> {
     study: &'a Study,
     options: Options,
+    /// The compensator the seeks run through (`None`: feedforward alone).
+    comp: Option<&'a Zpk>,
 }
 
 impl<'a> FeedforwardRun<'a> {
     /// The run of `study` with `options`.
     ///
-    /// Errors: an intersample count out of range.
+    /// Errors: an intersample count out of range, or seeks through the loop on a bench
+    /// without one.
     pub fn new(study: &'a Study, options: Options) -> Result<Self> {
         crate::lti::sampled::check_points(options.intersample)?;
-        Ok(Self { study, options })
+        let comp = if options.open_loop {
+            None
+        } else {
+            Some(
+                study
+                    .design()
+                    .compensator_for("running the final-state seeks through the loop")?,
+            )
+        };
+        Ok(Self {
+            study,
+            options,
+            comp,
+        })
     }
 
     /// How many members the run judges: the population's (at loop gain 0 % for
@@ -441,11 +457,7 @@ impl<'a> FeedforwardRun<'a> {
     fn head(&self, m: &Judged, model: &RestToRest, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let study = self.study;
         let n = u.len() + m.sampled.lag();
-        let plant_input = if self.options.open_loop {
-            let len = n.saturating_add(m.decay).min(HORIZON_CAP);
-            model.held(u, len)
-        } else {
-            let c = study.design().compensator();
+        let plant_input = if let Some(c) = self.comp {
             let decay = Loop::poles(&m.plant, c).map_or(HORIZON_CAP, |p| {
                 decay_samples(p.iter().map(|z| z.norm()).fold(0.0, f64::max))
             });
@@ -456,6 +468,9 @@ impl<'a> FeedforwardRun<'a> {
             let mut y = vec![0.0; len];
             Loop::new(&m.plant, c).simulate(&r, &u_ff, &mut u_out, &mut y);
             u_out
+        } else {
+            let len = n.saturating_add(m.decay).min(HORIZON_CAP);
+            model.held(u, len)
         };
         (m.grid.output(&plant_input), plant_input)
     }

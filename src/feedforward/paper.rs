@@ -77,7 +77,10 @@ impl FeedforwardRun<'_> {
         let study = self.study;
         let design = study.design();
         let longest = study.longest_trajectory();
-        if self.options.open_loop {
+        if let Some(c) = self.comp {
+            let cl = CaseLoop::new(&m.plant, c)?;
+            Ok(study.horizon(&cl, longest).samples)
+        } else {
             let rho = design
                 .feedforward_poles(arch)
                 .iter()
@@ -88,9 +91,6 @@ impl FeedforwardRun<'_> {
                 .saturating_add(design.preview() + design.n() + design.d())
                 .saturating_add(tail)
                 .min(HORIZON_CAP))
-        } else {
-            let cl = CaseLoop::new(&m.plant, design.compensator())?;
-            Ok(study.horizon(&cl, longest).samples)
         }
     }
 
@@ -108,12 +108,13 @@ impl FeedforwardRun<'_> {
         let yd = study.trajectory(v, study.sweep_of()).samples(len);
         let (mut r, mut u_ff, mut scratch) = (vec![0.0; len], vec![0.0; len], Vec::new());
         design.feedforward(arch, &yd, &mut r, &mut u_ff, &mut scratch);
-        let u = if self.options.open_loop {
-            u_ff
-        } else {
-            let (mut u, mut y) = (vec![0.0; len], vec![0.0; len]);
-            Loop::new(&m.plant, design.compensator()).simulate(&r, &u_ff, &mut u, &mut y);
-            u
+        let u = match self.comp {
+            Some(c) => {
+                let (mut u, mut y) = (vec![0.0; len], vec![0.0; len]);
+                Loop::new(&m.plant, c).simulate(&r, &u_ff, &mut u, &mut y);
+                u
+            }
+            None => u_ff,
         };
         (m.grid.output(&u), u)
     }

@@ -46,23 +46,27 @@ impl Default for DesignOptions {
     }
 }
 
-/// Both feedforward designs for a nominal plant `Po` and compensator `C`.
+/// Both feedforward designs for a nominal plant `Po` and compensator `C` — or, for a
+/// bench that runs feedforward alone and names no compensator, PI's `Po†` alone
+/// ([`Design::feedforward_alone`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
     nominal: Zpk,
-    compensator: Zpk,
     inverse: Inverse,
-    cli_ff: Filter,
-    nominal_loop_poles: Vec<Complex64>,
     options: DesignOptions,
-    realized: Realized,
+    pi_ff: RealizedFilter,
+    residual: RealizedFilter,
+    /// The loop's part: `C`, `C⁻¹·Po†` and `HCLo`'s poles (`None` without a loop).
+    closed: Option<Closed>,
 }
 
+/// What the compensator adds to a design.
 #[derive(Debug, Clone, PartialEq)]
-struct Realized {
-    pi_ff: RealizedFilter,
-    cli_ff: RealizedFilter,
-    residual: RealizedFilter,
+struct Closed {
+    compensator: Zpk,
+    cli_ff: Filter,
+    cli_ff_realized: RealizedFilter,
+    nominal_loop_poles: Vec<Complex64>,
 }
 
 impl Design {
@@ -72,15 +76,7 @@ impl Design {
     /// an unstable nominal closed loop, or `Bu(1) = 0`.
     pub fn new(nominal: &Zpk, compensator: &Zpk, options: DesignOptions) -> Result<Self> {
         check_compensator(compensator)?;
-        if nominal.gain == 0.0 {
-            return Err(Error::ZeroPolynomial {
-                what: "the nominal plant's numerator".into(),
-            });
-        }
-        let partition = Partition::of(nominal, options.uninvertible_radius);
-        let inverse = options
-            .method
-            .invert(nominal, &partition, "the nominal plant")?;
+        let mut design = Self::feedforward_alone(nominal, options)?;
         let nominal_loop_poles = feedback_poles(nominal, compensator)?;
         if let Some(p) = nominal_loop_poles
             .iter()
@@ -96,33 +92,60 @@ impl Design {
         let c_inv = compensator.inverse().ok_or(Error::DelayedCompensator {
             delay: compensator.delay,
         })?;
-        let cli_ff = inverse.filter.series(&c_inv);
-        let realized = Realized {
-            pi_ff: inverse.filter.realize(),
-            cli_ff: cli_ff.realize(),
-            residual: inverse.residual.realize(),
-        };
-        Ok(Self {
-            nominal: nominal.clone(),
+        let cli_ff = design.inverse.filter.series(&c_inv);
+        design.closed = Some(Closed {
             compensator: compensator.clone(),
-            inverse,
+            cli_ff_realized: cli_ff.realize(),
             cli_ff,
             nominal_loop_poles,
+        });
+        Ok(design)
+    }
+
+    /// PI's plant inverse `Po†` alone, for seeks that run feedforward alone on a bench
+    /// without a compensator (`u = u_ff = Po†·yd`). It has no loop: CLI, which shapes
+    /// only `r`, has nothing to drive, and what needs `C` says so
+    /// ([`Design::compensator_for`]).
+    ///
+    /// Errors: a zero gain, or `Bu(1) = 0`.
+    pub fn feedforward_alone(nominal: &Zpk, options: DesignOptions) -> Result<Self> {
+        if nominal.gain == 0.0 {
+            return Err(Error::ZeroPolynomial {
+                what: "the nominal plant's numerator".into(),
+            });
+        }
+        let partition = Partition::of(nominal, options.uninvertible_radius);
+        let inverse = options
+            .method
+            .invert(nominal, &partition, "the nominal plant")?;
+        Ok(Self {
+            nominal: nominal.clone(),
+            pi_ff: inverse.filter.realize(),
+            residual: inverse.residual.realize(),
+            inverse,
             options,
-            realized,
+            closed: None,
         })
     }
 
     /// The same plant and compensator inverted by another method.
     pub fn with_method(&self, method: Method) -> Result<Self> {
-        Design::new(
-            &self.nominal,
-            &self.compensator,
-            DesignOptions {
-                method,
-                ..self.options
-            },
-        )
+        let options = DesignOptions {
+            method,
+            ..self.options
+        };
+        match self.compensator() {
+            Some(c) => Design::new(&self.nominal, c, options),
+            None => Design::feedforward_alone(&self.nominal, options),
+        }
+    }
+
+    /// The same compensator and options on another nominal plant.
+    pub fn on(&self, nominal: &Zpk) -> Result<Self> {
+        match self.compensator() {
+            Some(c) => Design::new(nominal, c, self.options),
+            None => Design::feedforward_alone(nominal, self.options),
+        }
     }
 
     /// The nominal plant `Po`.
@@ -130,9 +153,22 @@ impl Design {
         &self.nominal
     }
 
-    /// The compensator `C`.
-    pub fn compensator(&self) -> &Zpk {
-        &self.compensator
+    /// The compensator `C` (`None`: the design has no loop).
+    pub fn compensator(&self) -> Option<&Zpk> {
+        self.closed.as_ref().map(|c| &c.compensator)
+    }
+
+    /// The compensator `C`, for `what` (`simulating the loop`), which needs it.
+    ///
+    /// Errors: the design has no loop ([`Error::NoLoop`], naming `what`).
+    pub fn compensator_for(&self, what: &str) -> Result<&Zpk> {
+        self.compensator()
+            .ok_or_else(|| Error::NoLoop { what: what.into() })
+    }
+
+    /// Whether the design has a loop (a compensator).
+    pub fn has_loop(&self) -> bool {
+        self.closed.is_some()
     }
 
     /// `Po†` with its method, partition, preview and residual `Po·Po†`.
@@ -184,14 +220,16 @@ impl Design {
         )]
     }
 
-    /// `C⁻¹ · Po†`, the IIR part of `HCLo†`.
-    pub fn cli_ff(&self) -> &Filter {
-        &self.cli_ff
+    /// `C⁻¹ · Po†`, the IIR part of `HCLo†` (`None` without a loop).
+    pub fn cli_ff(&self) -> Option<&Filter> {
+        self.closed.as_ref().map(|c| &c.cli_ff)
     }
 
-    /// Poles of the nominal closed loop `HCLo`.
+    /// Poles of the nominal closed loop `HCLo` (none without a loop).
     pub fn nominal_loop_poles(&self) -> &[Complex64] {
-        &self.nominal_loop_poles
+        self.closed
+            .as_ref()
+            .map_or(&[], |c| c.nominal_loop_poles.as_slice())
     }
 
     /// The options it was designed with.
@@ -219,12 +257,13 @@ impl Design {
         &self.inverse.partition
     }
 
-    /// Poles of the feedforward filter of `arch` (PI: `Po†`; CLI: `HCLo†`).
+    /// Poles of the feedforward filter of `arch` (PI: `Po†`; CLI: `HCLo†`, without a
+    /// loop its `Po·Po†` term alone).
     pub fn feedforward_poles(&self, arch: Arch) -> Vec<Complex64> {
         match arch {
             Arch::Pi => self.inverse.filter.poles().to_vec(),
             Arch::Cli => {
-                let mut p = self.cli_ff.poles().to_vec();
+                let mut p = self.cli_ff().map_or(Vec::new(), |f| f.poles().to_vec());
                 p.extend_from_slice(self.inverse.residual.poles());
                 p
             }
@@ -232,7 +271,8 @@ impl Design {
     }
 
     /// The exogenous inputs `(r, u_ff)` of a seek along `yd` (all three the same length).
-    /// `scratch` is reused storage.
+    /// `scratch` is reused storage. Without a loop CLI's `r` is its `Po·Po†·yd` term
+    /// alone (`C⁻¹` is undefined) and its `u_ff` zero: it drives nothing.
     pub fn feedforward(
         &self,
         arch: Arch,
@@ -243,7 +283,7 @@ impl Design {
     ) {
         match arch {
             Arch::Pi => {
-                self.realized.pi_ff.filter_into(yd, u_ff, scratch);
+                self.pi_ff.filter_into(yd, u_ff, scratch);
                 let p = self.preview().min(yd.len());
                 r[..p].fill(0.0);
                 r[p..].copy_from_slice(&yd[..yd.len() - p]);
@@ -251,8 +291,11 @@ impl Design {
             Arch::Cli => {
                 u_ff.fill(0.0);
                 // r = C⁻¹·Po†·yd + Po·Po†·yd; u_ff doubles as storage for the second term.
-                self.realized.cli_ff.filter_into(yd, r, scratch);
-                self.realized.residual.filter_into(yd, u_ff, scratch);
+                match &self.closed {
+                    Some(c) => c.cli_ff_realized.filter_into(yd, r, scratch),
+                    None => r.fill(0.0),
+                }
+                self.residual.filter_into(yd, u_ff, scratch);
                 for (a, b) in r.iter_mut().zip(u_ff.iter_mut()) {
                     *a += *b;
                     *b = 0.0;
@@ -274,10 +317,17 @@ impl Design {
     }
 
     /// `G(z) = y/yd` of `arch` with the true plant `p`, at any `z` off its poles.
+    /// Without a loop `y = P·u_ff`: PI's `P·Po†`, CLI's zero.
     pub fn tracking_at(&self, arch: Arch, p: &Zpk, z: Complex64) -> Complex64 {
         let n = self.preview() as u32;
         let pz = p.eval_z(z);
-        let cz = self.compensator.eval_z(z);
+        let Some(closed) = &self.closed else {
+            return match arch {
+                Arch::Pi => pz * self.inverse.filter.eval_z(z),
+                Arch::Cli => Complex64::new(0.0, 0.0),
+            };
+        };
+        let cz = closed.compensator.eval_z(z);
         let hcl = pz * cz / (1.0 + pz * cz);
         let pdag = self.inverse.filter.eval_z(z);
         match arch {
@@ -309,17 +359,20 @@ impl Design {
     /// `HCLo†` in the general, multiplied-out ZPETC form
     /// `(A·CD + q^d·B·CN)·Bu* / (Bc·CN·Bu(1)²)`, for cross-checking the well-conditioned
     /// form. Do not simulate with it at high sample rates.
-    pub fn cli_filter_multiplied_out(&self) -> Tf {
+    ///
+    /// Errors: the design has no loop.
+    pub fn cli_filter_multiplied_out(&self) -> Result<Tf> {
         let part = self.partition();
         let a = self.nominal.den_poly();
         let b = self.nominal.num_poly();
-        let cn = self.compensator.num_poly();
-        let cd = self.compensator.den_poly();
+        let c = self.compensator_for("the closed-loop inverse")?;
+        let cn = c.num_poly();
+        let cd = c.den_poly();
         let char_poly = &(&a * &cd) + &(&b * &cn).shift(self.d());
         let bu1 = part.bu_at_one();
         let num = &char_poly * &part.bu_star();
         let den = (&part.bc() * &cn).scale(bu1 * bu1);
-        Tf::from_parts(num, den, 0)
+        Ok(Tf::from_parts(num, den, 0))
     }
 }
 

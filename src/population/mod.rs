@@ -220,7 +220,10 @@ pub(crate) fn stable_loop(
 ) -> Result<CaseLoop, MemberStatus> {
     // A member is near the nominal: its poles are refined from the nominal loop's.
     let cl = plant
-        .and_then(|p| CaseLoop::near(&p, design.compensator(), design.nominal_loop_poles()))
+        .and_then(|p| {
+            let c = design.compensator_for("the population's loops")?;
+            CaseLoop::near(&p, c, design.nominal_loop_poles())
+        })
         .map_err(|e| MemberStatus::Invalid(Box::new(e)))?;
     if cl.is_stable() {
         Ok(cl)

@@ -410,7 +410,8 @@ mod tests {
         // Only the literal changed: the comments and layout are the file's.
         assert_eq!(tuned.replace("280.477", "277.7"), text);
         let (a, b) = (load_str(text).unwrap(), load_str(&tuned).unwrap());
-        let ratio = b.design().compensator().gain / a.design().compensator().gain;
+        let ratio = b.design().compensator().expect("a loop").gain
+            / a.design().compensator().expect("a loop").gain;
         assert!((ratio - 280.477 / 277.7).abs() < 1e-12, "{ratio}");
         // And the tuned text's knobs are the same fields, one value moved.
         let again = knobs(&tuned);

@@ -10,6 +10,8 @@ use crate::{error::Result, inverse::architecture::STABILITY_TOL, lti::Zpk, seek:
 pub struct CaseLoop {
     /// The true plant.
     pub plant: Zpk,
+    /// The compensator that closes it.
+    pub compensator: Zpk,
     /// The loop.
     pub sim: Loop,
     /// Closed-loop poles.
@@ -33,14 +35,14 @@ impl CaseLoop {
             Some(poles) => poles,
             None => Loop::poles(p, c)?,
         };
-        Ok(Self::with_poles(p, sim, poles))
+        Ok(Self::with_poles(p, c, sim, poles))
     }
 
     fn from_poles(p: &Zpk, c: &Zpk, poles: Vec<Complex64>) -> Self {
-        Self::with_poles(p, Loop::new(p, c), poles)
+        Self::with_poles(p, c, Loop::new(p, c), poles)
     }
 
-    fn with_poles(p: &Zpk, sim: Loop, poles: Vec<Complex64>) -> Self {
+    fn with_poles(p: &Zpk, c: &Zpk, sim: Loop, poles: Vec<Complex64>) -> Self {
         let unstable_pole = poles
             .iter()
             .copied()
@@ -48,6 +50,7 @@ impl CaseLoop {
             .max_by(|a, b| a.norm().total_cmp(&b.norm()));
         Self {
             plant: p.clone(),
+            compensator: c.clone(),
             sim,
             poles,
             unstable_pole,

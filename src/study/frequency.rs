@@ -39,16 +39,18 @@ impl Study {
         log_grid(fs * 1e-4, fs * 0.5 * (1.0 - 1e-6), n)
     }
 
-    /// Loop gain and tracking responses of case `case` at `hz`.
+    /// Loop gain and tracking responses of case `case` at `hz`. A bench without a loop
+    /// has `L = 0` (no feedback: `S = 1`, `T = 0`) and tracks by `y = P·u_ff`.
     pub fn frequency_responses(&self, case: usize, hz: &[f64]) -> FrequencyResponses {
         let p = &self.cases()[case].plant;
         let (design, fs) = (self.design(), self.fs());
-        let c = &design.compensator();
         let loop_gain = hz
             .iter()
             .map(|&f| {
                 let z = Complex64::from_polar(1.0, std::f64::consts::TAU * f / fs);
-                p.eval_z(z) * c.eval_z(z)
+                design
+                    .compensator()
+                    .map_or(Complex64::new(0.0, 0.0), |c| p.eval_z(z) * c.eval_z(z))
             })
             .collect();
         FrequencyResponses {
@@ -59,10 +61,13 @@ impl Study {
     }
 
     /// Every gain and phase crossover of case `case`'s loop gain, its delay and
-    /// modulus margins.
+    /// modulus margins (none for a bench without a loop: `L = 0` crosses nothing).
     pub fn margins(&self, case: usize) -> Margins {
         let p = &self.cases()[case].plant;
-        margins(&p.series(self.design().compensator()), self.fs())
+        match self.design().compensator() {
+            Some(c) => margins(&p.series(c), self.fs()),
+            None => Margins::default(),
+        }
     }
 }
 
@@ -86,7 +91,7 @@ mod tests {
             for (i, case) in study.cases().iter().enumerate() {
                 let hz = study.frequency_grid(400);
                 let fr = study.frequency_responses(i, &hz);
-                let c = study.design().compensator();
+                let c = study.design().compensator().expect("a loop");
                 let g = case.plant.series(c);
                 // The eigenvalues, polished on the factored characteristic polynomial
                 // (certified simple roots; the rest of the realization's at the origin).

@@ -376,7 +376,7 @@ impl Study {
 
     /// The design of the study's method and compensator on another nominal plant.
     pub fn design_for(&self, plant: &Zpk) -> Result<Design> {
-        Design::new(plant, self.design().compensator(), self.design().options())
+        self.design().on(plant)
     }
 
     /// The sweep's trajectories, in sweep order.
@@ -403,7 +403,10 @@ impl Study {
             why: format!("the bench has {} case(s)", self.parts.cases.len()),
         })?;
         self.loops.get_or_build(i, || {
-            CaseLoop::new(&case.plant, self.parts.design.compensator())
+            CaseLoop::new(
+                &case.plant,
+                self.parts.design.compensator_for("simulating the loop")?,
+            )
         })
     }
 

@@ -123,7 +123,7 @@ impl Study {
         work: &mut u64,
     ) -> Vec<(SettleTime, bool)> {
         let a = step.arch;
-        let states = self.loop_states(cl);
+        let states = loop_states(cl);
         let n = step.s.len() as u64 * states;
         let filters = self.design().feedforward_poles(a).len() as u64 * STATE_UPDATE_WORK;
         let seek = horizon.samples as u64 * (states + filters);
@@ -196,13 +196,7 @@ impl Study {
     pub fn seek_work(&self, cl: &CaseLoop, arch: Arch) -> f64 {
         let horizon = self.horizon(cl, self.longest_trajectory());
         let filters = self.design().feedforward_poles(arch).len() as u64 * STATE_UPDATE_WORK;
-        (horizon.samples as u64 * (self.loop_states(cl) + filters)) as f64
-    }
-
-    /// The work of one simulated sample of a case loop: its states (plant and
-    /// compensator, plus one for the output) × [`STATE_UPDATE_WORK`].
-    fn loop_states(&self, cl: &CaseLoop) -> u64 {
-        (cl.plant.order() + self.design().compensator().order() + 1) as u64 * STATE_UPDATE_WORK
+        (horizon.samples as u64 * (loop_states(cl) + filters)) as f64
     }
 
     /// The settle time of one seek by direct simulation (the fallback of the shortcut).
@@ -263,7 +257,7 @@ impl Study {
         let full = horizon.samples.min(inputs.len());
         ws.short = None;
         if let Some(short) = self.short_horizon(cl, taps, horizon, full) {
-            self.step_responses(cl, inputs, short.samples, ws);
+            Self::step_responses(cl, inputs, short.samples, ws);
             if short.agrees(&ws.step) {
                 let out = self.settle_both(cl, taps, horizon, inputs, ws, short.beyond);
                 if out.values().all(|v| v.iter().all(|(s, _)| s.is_settled())) {
@@ -287,7 +281,7 @@ impl Study {
     ) -> PerArch<Vec<(SettleTime, bool)>> {
         let full = horizon.samples.min(inputs.len());
         ws.short = None;
-        self.step_responses(cl, inputs, full, ws);
+        Self::step_responses(cl, inputs, full, ws);
         self.settle_both(cl, taps, horizon, inputs, ws, PerArch::new(0.0, 0.0))
     }
 
@@ -328,8 +322,8 @@ impl Study {
     }
 
     /// Both unit-step responses over `n` samples into `ws`.
-    fn step_responses(&self, cl: &CaseLoop, inputs: &StepInputs, n: usize, ws: &mut Workspace) {
-        ws.work += 2 * n as u64 * self.loop_states(cl);
+    fn step_responses(cl: &CaseLoop, inputs: &StepInputs, n: usize, ws: &mut Workspace) {
+        ws.work += 2 * n as u64 * loop_states(cl);
         for v in ws.step.values_mut().chain(ws.u.values_mut()) {
             v.resize(n, 0.0);
         }
@@ -498,4 +492,10 @@ pub fn minimum(values: &[f64], ta: &[SettleTime]) -> Option<Minimum> {
         at,
         at_sweep_limit,
     })
+}
+
+/// The work of one simulated sample of a case loop: its states (plant and
+/// compensator, plus one for the output) × [`STATE_UPDATE_WORK`].
+fn loop_states(cl: &CaseLoop) -> u64 {
+    (cl.plant.order() + cl.compensator.order() + 1) as u64 * STATE_UPDATE_WORK
 }

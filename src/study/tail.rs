@@ -48,7 +48,7 @@ impl Study {
     pub fn modal_tail(&self, cl: &CaseLoop, arch: Arch, output: Output) -> Option<ModalTail> {
         let design = &self.parts.design;
         let (a, b) = design.tracking_parts(arch);
-        ModalTail::new(output, &cl.plant, design.compensator(), &cl.poles, &a, b)
+        ModalTail::new(output, &cl.plant, &cl.compensator, &cl.poles, &a, b)
     }
 }
 

@@ -331,11 +331,15 @@ impl App {
         if !study.feedback() {
             // The bench's own seeks are the final-state screen's.
             self.ui.screen = Screen::FinalState;
-            self.status = Some(
+            self.status = Some(if study.design().has_loop() {
                 "feedback: false: this bench's seeks run feedforward alone (screen 8); \
                  screens 1-7 show the loop its compensator would close"
-                    .into(),
-            );
+                    .into()
+            } else {
+                "feedback: false and no compensator: this bench's seeks run feedforward \
+                 alone (screen 8); it has no loop for screens 1-7"
+                    .into()
+            });
         }
         self.install(study);
     }
@@ -355,6 +359,12 @@ impl App {
         }
     }
 
+    /// What the current study's loop gives (`None` before it is computed, or on a
+    /// bench without a loop).
+    pub fn looped(&self) -> Option<&crate::tui::results::Looped> {
+        self.results.as_ref()?.looped.as_ref()
+    }
+
     /// Samples in the current seek.
     pub fn seek_len(&self) -> usize {
         self.results.as_ref().map_or(0, Results::seek_len)
@@ -366,7 +376,10 @@ impl App {
         let Some(r) = self.results.as_ref() else {
             return 0;
         };
-        let (auto, len) = (r.seek_window(), r.seek_len());
+        let Some(l) = r.looped.as_ref() else {
+            return 0;
+        };
+        let (auto, len) = (l.seek_window(&r.study), l.seek_len());
         let z = self.ui.time_zoom;
         if z >= 0 {
             auto.saturating_mul(1 << z.unsigned_abs().min(30))
@@ -422,7 +435,7 @@ impl App {
     /// The frequency under the frequency cursor, Hz: `1 kHz · 10^(step/24)`, held inside
     /// the plotted grid.
     pub fn freq_cursor_hz(&self) -> Option<f64> {
-        let grid = self.results.as_ref()?.freq.first()?.hz.clone();
+        let grid = self.looped()?.freq.first()?.hz.clone();
         let (lo, hi) = (*grid.first()?, *grid.last()?);
         let f = 1000.0 * 10f64.powf(f64::from(self.freq_step) / f64::from(FREQ_STEPS_PER_DECADE));
         Some(f.clamp(lo, hi))

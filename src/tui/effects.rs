@@ -130,20 +130,22 @@ pub fn export_files(app: &App) -> Option<Vec<(String, Vec<u8>)>> {
     let id = &entry.source.id;
     let value = app.sweep_value()?;
     let mut files = Vec::new();
-    for arch in Arch::ALL {
-        let seek = r.seek(arch);
-        let header = SeekHeader::new(id, &r.study, app.selection.case, value, seek);
-        let mut bytes = Vec::new();
-        report::seek::write_csv(&mut bytes, &header, seek).ok()?;
-        files.push((report::seek::file_stem(&header), bytes));
+    if let Some(l) = r.looped.as_ref() {
+        for arch in Arch::ALL {
+            let seek = l.seek(arch);
+            let header = SeekHeader::new(id, &r.study, app.selection.case, value, seek);
+            let mut bytes = Vec::new();
+            report::seek::write_csv(&mut bytes, &header, seek).ok()?;
+            files.push((report::seek::file_stem(&header), bytes));
+        }
+        let rep = Report::new(vec![PresetReport::new(id, &r.study, &l.analysis)]);
+        files.push((
+            format!("seekbench-{}-sweep", report::seek::slug(id)),
+            report::csv::sweeps_string(&rep, false).into_bytes(),
+        ));
     }
-    let rep = Report::new(vec![PresetReport::new(id, &r.study, &r.analysis)]);
-    files.push((
-        format!("seekbench-{}-sweep", report::seek::slug(id)),
-        report::csv::sweeps_string(&rep, false).into_bytes(),
-    ));
     match app.ui.screen {
-        Screen::Frequency => {
+        Screen::Frequency if r.looped.is_some() => {
             let case = &r.study.cases().get(app.selection.case)?.name;
             let hz = r.study.frequency_grid(report::freq::POINTS);
             let fr = r.study.frequency_responses(app.selection.case, &hz);
@@ -166,9 +168,18 @@ pub fn export_files(app: &App) -> Option<Vec<(String, Vec<u8>)>> {
                 ));
             }
         }
+        Screen::FinalState => {
+            if let Some(done) = r.final_state.done() {
+                let table = report::feedforward::FeedforwardReport::new(id, &r.study, done);
+                files.push((
+                    format!("seekbench-{}-final-state", report::seek::slug(id)),
+                    report::csv::feedforward_string(&[table]).into_bytes(),
+                ));
+            }
+        }
         _ => {}
     }
-    Some(files)
+    (!files.is_empty()).then_some(files)
 }
 
 /// Write every export file into the export directory under fresh names: all or none.

@@ -64,18 +64,9 @@ pub struct Results {
     /// The study on screen: the preset's, with the band and method chosen in the bench
     /// (the one place they are kept).
     pub study: Study,
-    /// Its sweep and margins.
-    pub analysis: Analysis,
-    /// Frequency responses of every case on the plot grid.
-    pub freq: Vec<FrequencyResponses>,
-    /// The seeks at the selected case and sweep value.
-    pub seeks: PerArch<Seek>,
-    /// Closed-loop poles of the selected case.
-    pub loop_poles: Vec<Complex64>,
-    /// The two seeks' head position between the samples (`intersample` points per
-    /// sample, `y[k·M + i]` at `t = k + i/M`), when the study asks for it and the case
-    /// has a continuous model.
-    pub between: Option<PerArch<Vec<f64>>>,
+    /// What its loop gives screens 1–7: `None` on a bench without one (`feedback:
+    /// false` and no compensator), whose seeks are screen 8's alone.
+    pub looped: Option<Looped>,
     /// The population's results, once the population screen asked for them.
     pub population: Work<PopulationDone>,
     /// The robust design, once the design screen asked for it.
@@ -92,24 +83,36 @@ pub struct Results {
     )>,
 }
 
+/// What the study's loop gives: its sweep and margins, frequency responses, and the
+/// selected case's two seeks and closed-loop poles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Looped {
+    /// Its sweep and margins.
+    pub analysis: Analysis,
+    /// Frequency responses of every case on the plot grid.
+    pub freq: Vec<FrequencyResponses>,
+    /// The seeks at the selected case and sweep value.
+    pub seeks: PerArch<Seek>,
+    /// Closed-loop poles of the selected case.
+    pub loop_poles: Vec<Complex64>,
+    /// The two seeks' head position between the samples (`intersample` points per
+    /// sample, `y[k·M + i]` at `t = k + i/M`), when the study asks for it and the case
+    /// has a continuous model.
+    pub between: Option<PerArch<Vec<f64>>>,
+}
+
 impl Results {
-    /// Compute everything for `study` at `sel` (clamped to what the study has).
+    /// Compute everything for `study` at `sel` (clamped to what the study has): on a
+    /// bench without a loop, nothing until a screen asks for its seeks.
     pub fn compute(study: Study, sel: &Selection) -> crate::error::Result<Results> {
-        let analysis = Analysis::of(&study)?;
-        let hz = study.frequency_grid(FREQ_POINTS);
-        let freq = (0..study.cases().len())
-            .map(|i| study.frequency_responses(i, &hz))
-            .collect();
-        let sel = fit(&study, *sel);
-        let (seeks, loop_poles) = seeks(&study, &sel)?;
-        let between = between(&study, &sel, &seeks);
+        let looped = if study.design().has_loop() {
+            Some(Looped::compute(&study, sel)?)
+        } else {
+            None
+        };
         Ok(Results {
             study,
-            analysis,
-            freq,
-            seeks,
-            loop_poles,
-            between,
+            looped,
             population: Work::NotRun,
             design: Work::NotRun,
             final_state: Work::NotRun,
@@ -123,20 +126,22 @@ impl Results {
         fit(&self.study, sel)
     }
 
-    /// Re-simulate the two seeks at `sel`.
+    /// Re-simulate the two seeks at `sel` (none without a loop).
     pub fn reseek(&mut self, sel: &Selection) -> crate::error::Result<()> {
-        let (seeks, poles) = seeks(&self.study, sel)?;
-        self.between = between(&self.study, sel, &seeks);
-        self.seeks = seeks;
-        self.loop_poles = poles;
-        Ok(())
+        match self.looped.as_mut() {
+            Some(l) => l.reseek(&self.study, sel),
+            None => Ok(()),
+        }
     }
 
     /// The same results with another settle band: the sweep and the seeks again
     /// (margins and frequency responses do not depend on the band).
     pub fn with_band(mut self, band: f64, sel: &Selection) -> crate::error::Result<Results> {
         self.study = self.study.with_band(band)?;
-        self.analysis = self.analysis.with_band(&self.study)?;
+        if let Some(mut l) = self.looped.take() {
+            l.analysis = l.analysis.with_band(&self.study)?;
+            self.looped = Some(l);
+        }
         self.population = Work::NotRun;
         self.design = Work::NotRun;
         self.final_state = Work::NotRun;
@@ -148,11 +153,47 @@ impl Results {
     /// The same results with one more case (a population member opened as a case).
     pub fn with_case(mut self, case: crate::study::Case) -> crate::error::Result<Results> {
         self.study = self.study.with_case(case)?;
-        self.analysis = self.analysis.with_new_case(&self.study)?;
-        let hz = self.study.frequency_grid(FREQ_POINTS);
-        let i = self.study.cases().len() - 1;
-        self.freq.push(self.study.frequency_responses(i, &hz));
+        if let Some(mut l) = self.looped.take() {
+            l.analysis = l.analysis.with_new_case(&self.study)?;
+            let hz = self.study.frequency_grid(FREQ_POINTS);
+            let i = self.study.cases().len() - 1;
+            l.freq.push(self.study.frequency_responses(i, &hz));
+            self.looped = Some(l);
+        }
         Ok(self)
+    }
+
+    /// Samples in the current seek (none without a loop).
+    pub fn seek_len(&self) -> usize {
+        self.looped.as_ref().map_or(0, Looped::seek_len)
+    }
+}
+
+impl Looped {
+    fn compute(study: &Study, sel: &Selection) -> crate::error::Result<Looped> {
+        let analysis = Analysis::of(study)?;
+        let hz = study.frequency_grid(FREQ_POINTS);
+        let freq = (0..study.cases().len())
+            .map(|i| study.frequency_responses(i, &hz))
+            .collect();
+        let sel = fit(study, *sel);
+        let (seeks, loop_poles) = seeks(study, &sel)?;
+        let between = between(study, &sel, &seeks);
+        Ok(Looped {
+            analysis,
+            freq,
+            seeks,
+            loop_poles,
+            between,
+        })
+    }
+
+    fn reseek(&mut self, study: &Study, sel: &Selection) -> crate::error::Result<()> {
+        let (seeks, poles) = seeks(study, sel)?;
+        self.between = between(study, sel, &seeks);
+        self.seeks = seeks;
+        self.loop_poles = poles;
+        Ok(())
     }
 
     /// The seek of `arch`.
@@ -175,8 +216,8 @@ impl Results {
     }
 
     /// The samples the seek plot shows: until both seeks have settled and a margin
-    /// beyond, never less than the trajectory plus the preview.
-    pub fn seek_window(&self) -> usize {
+    /// beyond, never less than the trajectory plus the preview (of `study`'s design).
+    pub fn seek_window(&self, study: &Study) -> usize {
         let len = self.seek_len();
         let traj = self.seeks.pi.trajectory.length();
         let settle = self
@@ -185,7 +226,7 @@ impl Results {
             .filter_map(|s| s.settle.samples())
             .max()
             .unwrap_or(len);
-        let want = (settle.max(traj + self.study.design().preview()) as f64 * 1.6) as usize + 8;
+        let want = (settle.max(traj + study.design().preview()) as f64 * 1.6) as usize + 8;
         want.clamp(8.min(len), len.max(1))
     }
 }

@@ -405,7 +405,7 @@ fn sweep_cursor(app: &mut App, msg: Message) {
 /// The frequency screen's cursor: Left/Right 1/24 decade, PgUp/PgDn a decade, End
 /// Nyquist; the steps count from 1 kHz, so decades from it are hit exactly.
 fn freq_cursor(app: &mut App, msg: Message) {
-    let Some(grid) = app.results.as_ref().and_then(|r| r.freq.first()) else {
+    let Some(grid) = app.looped().and_then(|l| l.freq.first()) else {
         return;
     };
     let (Some(&lo), Some(&hi)) = (grid.hz.first(), grid.hz.last()) else {

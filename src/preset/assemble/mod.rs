@@ -165,9 +165,9 @@ pub fn build(b: &Bench) -> R<Study> {
         ),
     )?;
     let nominal = ctx.nominal("nominal", &b.nominal)?;
-    let comp = ctx.compensator(&b.compensator)?;
-    let design = design(b, &nominal.0, &comp)?;
-    let cases = cases(b, &ctx, &nominal, &comp)?;
+    let comp = compensator(b, &ctx)?;
+    let design = design(b, &nominal.0, comp.as_ref())?;
+    let cases = cases(b, &ctx, &nominal, comp.as_ref())?;
     let population = b
         .population
         .as_ref()
@@ -297,7 +297,23 @@ fn time_unit(b: &Bench, fs: f64) -> R<f64> {
 }
 
 /// PI and CLI designed on the nominal; core errors mapped to the field they concern.
-fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: &crate::lti::Zpk) -> R<Design> {
+/// The bench's compensator, `None` on a bench that runs feedforward alone without one.
+fn compensator(b: &Bench, ctx: &Ctx) -> R<Option<crate::lti::Zpk>> {
+    match (&b.compensator, b.feedback) {
+        (Some(c), _) => Ok(Some(ctx.compensator(c)?)),
+        (None, false) => Ok(None),
+        (None, true) => Err(invalid(
+            "compensator",
+            "is missing: the bench's seeks run through its loop (feedback: true, the \
+             default), and the loop needs the compensator C that closes it; a bench whose \
+             seeks run feedforward alone says feedback: false",
+        )),
+    }
+}
+
+/// The bench's design: PI and CLI through its compensator, or PI's inverse alone on a
+/// bench without one.
+fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: Option<&crate::lti::Zpk>) -> R<Design> {
     let radius = finite(
         "inversion.uninvertible_radius",
         b.inversion.uninvertible_radius,
@@ -328,17 +344,19 @@ fn design(b: &Bench, nominal: &crate::lti::Zpk, comp: &crate::lti::Zpk) -> R<Des
             Method::Preview { samples }
         }
     };
-    Design::new(
-        nominal,
-        comp,
-        DesignOptions {
-            uninvertible_radius: radius,
-            method,
-        },
-    )
+    let options = DesignOptions {
+        uninvertible_radius: radius,
+        method,
+    };
+    match comp {
+        Some(c) => Design::new(nominal, c, options),
+        None => Design::feedforward_alone(nominal, options),
+    }
     .map_err(|e| {
+        // Without a compensator every error is the plant's.
         let path = match e {
             Error::ZeroAtOne { .. } | Error::MethodUndefined { .. } => "nominal",
+            _ if comp.is_none() => "nominal",
             _ => "compensator",
         };
         invalid(path, e.to_string())
@@ -350,7 +368,7 @@ fn cases(
     b: &Bench,
     ctx: &Ctx,
     nominal: &(crate::lti::Zpk, crate::study::Family),
-    comp: &crate::lti::Zpk,
+    comp: Option<&crate::lti::Zpk>,
 ) -> R<Vec<Case>> {
     if b.cases.is_empty() {
         return Err(invalid(
@@ -382,8 +400,11 @@ fn cases(
         }
         let (plant, family) = ctx.case(&format!("{path}.plant"), nominal, &c.plant)?;
         // Its loop must be one the bench can analyse (closed-loop poles found).
-        crate::study::CaseLoop::new(&plant, comp)
-            .map_err(|e| invalid(format!("{path}.plant"), format!("case \"{}\": {e}", c.name)))?;
+        if let Some(comp) = comp {
+            crate::study::CaseLoop::new(&plant, comp).map_err(|e| {
+                invalid(format!("{path}.plant"), format!("case \"{}\": {e}", c.name))
+            })?;
+        }
         cases.push(Case {
             name: c.name.clone(),
             plant,

@@ -30,8 +30,10 @@ pub struct Bench {
     pub time_unit_ms: Option<f64>,
     /// The nominal plant `Po` the inverses are designed on.
     pub nominal: Plant,
-    /// The fixed compensator `C`.
-    pub compensator: Compensator,
+    /// The fixed compensator `C`. A bench that runs its seeks feedforward alone
+    /// (`feedback: false`) may leave it out: it then has no loop.
+    #[serde(default)]
+    pub compensator: Option<Compensator>,
     /// The move.
     pub trajectory: TrajectorySpec,
     /// More move distances: when given, the bench is run once per distance (each listed

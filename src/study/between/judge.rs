@@ -167,7 +167,7 @@ impl Study {
         let u = self.modal_tail(cl, arch, Output::U)?;
         let design = &self.parts.design;
         let (a, b) = design.tracking_parts(arch);
-        let dc = ModalTail::dc_gain(Output::Y, &cl.plant, design.compensator(), &a, b)?;
+        let dc = ModalTail::dc_gain(Output::Y, &cl.plant, &cl.compensator, &a, b)?;
         PhaseTail::new(&u, dc, grid, grid.lag())
     }
 

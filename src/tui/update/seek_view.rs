@@ -91,11 +91,12 @@ pub(super) fn seek_view(app: &mut App, msg: Message) {
 
 /// Pin the current seek (the architectures shown) for comparison.
 fn pin(app: &mut App) {
-    let (Some(r), Some(label)) = (app.results.as_ref(), app.seek_label()) else {
+    let (Some(r), Some(l), Some(label)) = (app.results.as_ref(), app.looped(), app.seek_label())
+    else {
         app.status = Some("nothing to pin".into());
         return;
     };
-    if r.unstable_pole().is_some() {
+    if l.unstable_pole().is_some() {
         app.status = Some("an unstable seek cannot be pinned".into());
         return;
     }
@@ -104,7 +105,7 @@ fn pin(app: &mut App) {
         return;
     }
     let view = app.ui.view;
-    let signals = PerArch::from_fn(|a| view.shows(a).then(|| r.seek(a).signals.clone()));
+    let signals = PerArch::from_fn(|a| view.shows(a).then(|| l.seek(a).signals.clone()));
     let distance = r.study.distance();
     let dropped = if app.pinned.len() >= PINS {
         Some(app.pinned.remove(0).label)

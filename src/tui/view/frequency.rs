@@ -17,7 +17,7 @@ use crate::tui::modes::FreqPlot;
 use crate::{
     lti::{Complex64, margins::wrap_degrees},
     tui::{
-        results::Results,
+        results::{Looped, Results},
         theme::{BAND_GLYPH, CURSOR_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
@@ -172,13 +172,21 @@ fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 }
 
 /// The loop gains of every case; the current one drawn last, in full colour.
-fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf: &mut Buffer) {
+fn loop_gains(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    l: &Looped,
+    lf: &[f64],
+    x: &Axis,
+    area: Rect,
+    buf: &mut Buffer,
+) {
     let app = ctx.app;
     let th = ctx.theme;
     let (x0, x1) = (x.min, x.max);
     let mut series = Vec::new();
     let mut spans = vec![Span::styled("|C P| [dB] over f [Hz]  ", th.title())];
-    let mut order: Vec<usize> = (0..r.freq.len())
+    let mut order: Vec<usize> = (0..l.freq.len())
         .filter(|&i| i != app.selection.case)
         .collect();
     order.push(app.selection.case);
@@ -191,7 +199,7 @@ fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf:
         };
         let pts = lf
             .iter()
-            .zip(&r.freq[i].loop_gain)
+            .zip(&l.freq[i].loop_gain)
             .map(|(&x, &z)| (x, db(z)))
             .collect();
         series.push(Series::line(pts, style, glyph));
@@ -223,8 +231,8 @@ fn loop_gains(ctx: &Ctx<'_>, r: &Results, lf: &[f64], x: &Axis, area: Rect, buf:
     );
 }
 
-pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
-    let Some(cur) = r.freq.get(ctx.app.selection.case) else {
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
+    let Some(cur) = l.freq.get(ctx.app.selection.case) else {
         return;
     };
     let lf: Vec<f64> = cur.hz.iter().map(|f| f.log10()).collect();
@@ -257,11 +265,11 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(b);
         (t, m, p)
     };
-    loop_gains(ctx, r, &lf, &x, top, buf);
+    loop_gains(ctx, r, l, &lf, &x, top, buf);
     match ctx.app.ui.freq_plot {
         FreqPlot::Tracking => tracking_plots(ctx, cur, &lf, &x, [mag, phase], buf),
-        FreqPlot::Loop => loop_plots(ctx, r, cur, &lf, &x, [mag, phase], buf),
-        FreqPlot::Nyquist => nyquist(ctx, r, cur, mag.union(phase), buf),
+        FreqPlot::Loop => loop_plots(ctx, r, l, &lf, &x, [mag, phase], buf),
+        FreqPlot::Nyquist => nyquist(ctx, r, l, cur, mag.union(phase), buf),
     }
 }
 
@@ -316,12 +324,15 @@ fn phase_deg(z: Complex64) -> f64 {
 fn loop_plots(
     ctx: &Ctx<'_>,
     r: &Results,
-    cur: &FrequencyResponses,
+    l: &Looped,
     lf: &[f64],
     x: &Axis,
     [upper, lower]: [Rect; 2],
     buf: &mut Buffer,
 ) {
+    let Some(cur) = l.freq.get(ctx.app.selection.case) else {
+        return;
+    };
     let th = ctx.theme;
     let (x0, x1) = (x.min, x.max);
     let name = crate::report::printable(&r.study.cases()[ctx.app.selection.case].name);
@@ -350,7 +361,7 @@ fn loop_plots(
         Span::styled("|T|", th.cli()),
         Span::styled(" dB", th.title()),
     ];
-    if let Some(m) = modulus(ctx, r) {
+    if let Some(m) = modulus(ctx, l) {
         title.push(Span::styled(
             format!("  Ms {} dB @ {}", fixed2(-20.0 * m.value.log10()), hz(m.hz)),
             th.dim(),
@@ -375,14 +386,21 @@ fn loop_plots(
 }
 
 /// The current case's modulus margin (`min |1 + C P|`), as the metrics panel gives it.
-fn modulus(ctx: &Ctx<'_>, r: &Results) -> Option<crate::lti::Modulus> {
-    r.analysis.margins.get(ctx.app.selection.case)?.modulus
+fn modulus(ctx: &Ctx<'_>, l: &Looped) -> Option<crate::lti::Modulus> {
+    l.analysis.margins.get(ctx.app.selection.case)?.modulus
 }
 
 /// The Nyquist plot of the current case's `C P` for `0 < f < fs/2` (its mirror dim),
 /// in a window around −1 whose scale is the same on both axes (a terminal cell is twice
 /// as tall as wide), the unit circle to read the phase margin off and −1 marked.
-fn nyquist(ctx: &Ctx<'_>, r: &Results, cur: &FrequencyResponses, area: Rect, buf: &mut Buffer) {
+fn nyquist(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    l: &Looped,
+    cur: &FrequencyResponses,
+    area: Rect,
+    buf: &mut Buffer,
+) {
     let th = ctx.theme;
     let name = crate::report::printable(&r.study.cases()[ctx.app.selection.case].name);
     let mut title = vec![
@@ -390,7 +408,7 @@ fn nyquist(ctx: &Ctx<'_>, r: &Results, cur: &FrequencyResponses, area: Rect, buf
         Span::styled(format!("  {name}"), th.dim()),
         Span::styled("  X -1", th.cursor()),
     ];
-    if let Some(m) = modulus(ctx, r) {
+    if let Some(m) = modulus(ctx, l) {
         title.push(Span::styled(
             format!("  MM {} @ {}", fixed2(m.value), hz(m.hz)),
             th.dim(),

@@ -25,11 +25,12 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     let dim = ctx.theme.dim();
     let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
     if let Some(td) = app.sweep_value() {
-        let tm = r.seeks.pi.trajectory.duration;
-        lines.push(Line::from(vec![
-            Span::raw(format!("{} {td:.2}", s.sweep_of().key())),
-            Span::styled(format!("  Tm {tm:.2} smp"), dim),
-        ]));
+        let mut spans = vec![Span::raw(format!("{} {td:.2}", s.sweep_of().key()))];
+        if let Some(l) = r.looped.as_ref() {
+            let tm = l.seeks.pi.trajectory.duration;
+            spans.push(Span::styled(format!("  Tm {tm:.2} smp"), dim));
+        }
+        lines.push(Line::from(spans));
     }
     // The method on a line of its own: a series' length would push the preview off.
     lines.push(Line::styled(s.design().method_label(), dim));
@@ -42,6 +43,14 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         ),
         dim,
     ));
+    let Some(l) = r.looped.as_ref() else {
+        // A bench without a loop: its seeks are screen 8's.
+        lines.push(head("no loop (feedback: false)"));
+        lines.push(Line::raw(" seeks feedforward alone,"));
+        lines.push(Line::raw(" u = u_ff: screen 8"));
+        Paragraph::new(ctx.clip(lines, inner.width)).render(inner, buf);
+        return;
+    };
     lines.push(head("ta at this td [units (smp)]"));
     for a in Arch::ALL {
         let style = if a == Arch::Pi {
@@ -49,8 +58,8 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         } else {
             ctx.theme.cli()
         };
-        let seek = r.seek(a);
-        let edge = r
+        let seek = l.seek(a);
+        let edge = l
             .analysis
             .band_edge
             .get(ctx.app.selection.case)
@@ -63,7 +72,7 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             Span::styled(if edge { " edge" } else { "" }, ctx.theme.dim()),
         ]));
     }
-    between_lines(ctx, r, &mut lines);
+    between_lines(ctx, l, &mut lines);
     // A band given in output units (the NSS benchmark's ±0.1 track) states the
     // overshoot in them too (its "< 0.5 track"); else in % of the move.
     let absolute = s.band_is_absolute();
@@ -72,19 +81,19 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     } else {
         "overshoot | peak |u|"
     }));
-    if r.unstable_pole().is_some() {
+    if l.unstable_pole().is_some() {
         lines.push(Line::styled(" unstable loop", ctx.theme.error()));
     }
     for a in Arch::ALL
         .into_iter()
-        .filter(|_| r.unstable_pole().is_none())
+        .filter(|_| l.unstable_pole().is_none())
     {
         let style = if a == Arch::Pi {
             ctx.theme.pi()
         } else {
             ctx.theme.cli()
         };
-        let m = r.seek(a).metrics;
+        let m = l.seek(a).metrics;
         lines.push(Line::from(vec![
             Span::styled(format!(" {:<4}", a.name()), style),
             Span::raw(if absolute {
@@ -97,12 +106,12 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
     }
     lines.push(Line::raw(format!(
         " peak |u_ff| {}",
-        sig(r.seek(Arch::Pi).metrics.peak_u_ff)
+        sig(l.seek(Arch::Pi).metrics.peak_u_ff)
     )));
     let mut step = Vec::new();
-    step_lines(ctx, r, &mut step);
+    step_lines(ctx, l, &mut step);
     let mut rest = Vec::new();
-    sweep_and_margins(ctx, r, &mut rest);
+    sweep_and_margins(ctx, r, l, &mut rest);
     // The step metrics where they fit with the minimum and the margins (whose verdict
     // must stay in view); on a short terminal `--batch` prints them.
     if lines.len() + step.len() + rest.len() <= usize::from(inner.height) {
@@ -114,7 +123,7 @@ pub(super) fn panel(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
 
 /// The seeks' step metrics as `stepinfo` gives them ([`crate::seek::StepInfo`]): rise
 /// time, peak and its sample, undershoot; then the settling extremes.
-fn step_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<Line<'static>>) {
+fn step_lines(ctx: &Ctx<'_>, l: &crate::tui::results::Looped, lines: &mut Vec<Line<'static>>) {
     let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
     let style = |a: Arch| {
         if a == Arch::Pi {
@@ -126,7 +135,7 @@ fn step_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<L
     let level = |x: Option<f64>| x.map_or("-".to_string(), sig);
     lines.push(head("rise | peak @ | under [smp]"));
     for a in Arch::ALL {
-        let txt = r.seek(a).metrics.step.map_or_else(
+        let txt = l.seek(a).metrics.step.map_or_else(
             || "-".to_string(),
             |m| {
                 format!(
@@ -145,7 +154,7 @@ fn step_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<L
     }
     lines.push(head("settling min .. max"));
     for a in Arch::ALL {
-        let txt = r.seek(a).metrics.step.map_or_else(
+        let txt = l.seek(a).metrics.step.map_or_else(
             || "-".to_string(),
             |m| format!("{} .. {}", level(m.settling_min), level(m.settling_max)),
         );
@@ -160,6 +169,7 @@ fn step_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<L
 fn sweep_and_margins(
     ctx: &Ctx<'_>,
     r: &crate::tui::results::Results,
+    l: &crate::tui::results::Looped,
     lines: &mut Vec<Line<'static>>,
 ) {
     let app = ctx.app;
@@ -167,7 +177,7 @@ fn sweep_and_margins(
     let dim = ctx.theme.dim();
     let head = |t: &str| Line::styled(t.to_string(), ctx.theme.title());
     lines.push(head("min ta over the sweep"));
-    if let Some(cs) = r.analysis.sweep.cases.get(app.selection.case) {
+    if let Some(cs) = l.analysis.sweep.cases.get(app.selection.case) {
         for (arch, a) in cs.arch.iter() {
             let style = if arch == Arch::Pi {
                 ctx.theme.pi()
@@ -179,7 +189,7 @@ fn sweep_and_margins(
                 |m| {
                     let at: Vec<String> = m.at.iter().map(|v| trim_float(*v)).collect();
                     let limit = if m.at_sweep_limit { " (limit)" } else { "" };
-                    let edge = r
+                    let edge = l
                         .analysis
                         .band_edge
                         .get(app.selection.case)
@@ -210,7 +220,7 @@ fn sweep_and_margins(
         }
     }
     // The verdict in the heading: margins read off an unstable loop are no robustness.
-    match r.analysis.sweep.cases.get(app.selection.case) {
+    match l.analysis.sweep.cases.get(app.selection.case) {
         Some(cs) if cs.unstable => lines.push(Line::from(vec![
             Span::styled("margins (all), ", ctx.theme.title()),
             Span::styled("UNSTABLE", ctx.theme.error()),
@@ -218,7 +228,7 @@ fn sweep_and_margins(
         Some(_) => lines.push(head("margins (all), stable")),
         None => lines.push(head("loop margins (every one)")),
     }
-    if let Some(m) = r.analysis.margins.get(app.selection.case) {
+    if let Some(m) = l.analysis.margins.get(app.selection.case) {
         if m.gain_crossovers.is_empty() {
             lines.push(Line::styled(" PM: no gain crossover", dim));
         }
@@ -247,9 +257,9 @@ fn sweep_and_margins(
 
 /// Judged between the samples: each architecture's settle time on the continuous head at
 /// this td, flagged where the samples call it settled sooner.
-fn between_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Vec<Line<'_>>) {
+fn between_lines(ctx: &Ctx<'_>, l: &crate::tui::results::Looped, lines: &mut Vec<Line<'_>>) {
     use crate::study::{BetweenSamples, CaseBetween};
-    let Some(b) = r.analysis.between.as_ref() else {
+    let Some(b) = l.analysis.between.as_ref() else {
         return;
     };
     let (case, j) = (ctx.app.selection.case, ctx.app.selection.sweep_index);
@@ -266,7 +276,7 @@ fn between_lines(ctx: &Ctx<'_>, r: &crate::tui::results::Results, lines: &mut Ve
                     ctx.theme.cli()
                 };
                 let fine = t[a].get(j).copied().flatten();
-                let sampled = r.seek(a).settle.samples();
+                let sampled = l.seek(a).settle.samples();
                 let differs = BetweenSamples::differs(sampled, fine);
                 lines.push(Line::from(vec![
                     Span::styled(format!(" {:<4}", a.name()), style),

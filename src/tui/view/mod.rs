@@ -191,15 +191,16 @@ pub fn render_to(app: &App, area: Rect, buf: &mut Buffer) {
         Layout::horizontal([Constraint::Min(0), Constraint::Length(METRICS_WIDTH)]).areas(main);
     metrics::panel(&ctx, metrics, buf);
     match (app.study(), app.results.as_ref()) {
-        (Some(_), Some(r)) => match app.ui.screen {
-            Screen::Seek => seek::render(&ctx, r, screen, buf),
-            Screen::Sweep => sweep::render(&ctx, r, screen, buf),
-            Screen::Frequency => frequency::render(&ctx, r, screen, buf),
-            Screen::PoleZero => polezero::render(&ctx, r, screen, buf),
-            Screen::Population => population::render(&ctx, r, screen, buf),
-            Screen::Design => design::render(&ctx, r, screen, buf),
-            Screen::Adapt => adapt::render(&ctx, r, screen, buf),
-            Screen::FinalState => final_state::render(&ctx, r, screen, buf),
+        (Some(_), Some(r)) => match (app.ui.screen, &r.looped) {
+            (Screen::FinalState, _) => final_state::render(&ctx, r, screen, buf),
+            (Screen::Seek, Some(l)) => seek::render(&ctx, r, l, screen, buf),
+            (Screen::Sweep, Some(l)) => sweep::render(&ctx, r, l, screen, buf),
+            (Screen::Frequency, Some(l)) => frequency::render(&ctx, r, l, screen, buf),
+            (Screen::PoleZero, Some(l)) => polezero::render(&ctx, r, l, screen, buf),
+            (Screen::Population, Some(_)) => population::render(&ctx, r, screen, buf),
+            (Screen::Design, Some(_)) => design::render(&ctx, r, screen, buf),
+            (Screen::Adapt, Some(_)) => adapt::render(&ctx, r, screen, buf),
+            (_, None) => no_loop(&ctx, screen, buf),
         },
         _ => load_error(&ctx, screen, buf),
     }
@@ -242,6 +243,20 @@ fn too_small(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
         .style(ctx.theme.error())
         .wrap(Wrap { trim: true });
     p.render(area, buf);
+}
+
+/// Screens 1–7 on a bench without a loop: what there is instead, and where its seeks are.
+fn no_loop(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
+    let msg = "This bench has no loop: it runs its seeks feedforward alone (feedback: false) \
+               and names no compensator, so there is no closed loop to seek through, sweep, \
+               analyse in frequency or in the z-plane, or design and learn on (screens 1-7).\n\n\
+               Its seeks are on screen 8 (press 8): the final-state inputs and PI's plant \
+               inverse, each driving the plant alone, judged on its continuous output. \
+               To compare with a loop, add a compensator to the bench file.";
+    Paragraph::new(msg)
+        .wrap(Wrap { trim: true })
+        .block(ctx.block("no loop"))
+        .render(area, buf);
 }
 
 fn load_error(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {

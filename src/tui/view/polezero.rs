@@ -12,7 +12,7 @@ use super::{Ctx, sig};
 use crate::{
     lti::{Complex64, Poly},
     tui::{
-        results::Results,
+        results::{Looped, Results},
         widgets::plot::{Axis, Plot, Series},
     },
 };
@@ -60,11 +60,11 @@ fn roots_text(z: &[Complex64]) -> String {
         .join(", ")
 }
 
-pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
     let [plane, text] =
         Layout::horizontal([Constraint::Percentage(45), Constraint::Percentage(55)]).areas(area);
-    z_plane(ctx, r, plane, buf);
-    filters(ctx, r, text, buf);
+    z_plane(ctx, r, l, plane, buf);
+    filters(ctx, r, l, text, buf);
 }
 
 /// The farthest the z-plane reaches, in |re| and |im|.
@@ -107,7 +107,7 @@ fn framed(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) -> Rect {
     }
 }
 
-fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+fn z_plane(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
     let d = &r.study.design();
     let part = d.partition();
@@ -120,7 +120,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         .map(|z| ('x', *z))
         .chain(part.invertible.iter().map(|z| ('o', *z)))
         .chain(part.uninvertible.iter().map(|z| ('@', *z)))
-        .chain(r.loop_poles.iter().map(|z| ('+', *z)))
+        .chain(l.loop_poles.iter().map(|z| ('+', *z)))
         .collect();
     let off: Vec<String> = all
         .iter()
@@ -140,7 +140,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         .iter()
         .chain(&part.invertible)
         .chain(&part.uninvertible)
-        .chain(&r.loop_poles)
+        .chain(&l.loop_poles)
         .flat_map(|z| [z.re.abs(), z.im.abs()])
         .fold(1.0_f64, f64::max)
         .min(MAX_REACH)
@@ -171,7 +171,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         Series::line(vec![(-x_half, 0.0), (x_half, 0.0)], th.dim(), '-'),
         Series::line(vec![(0.0, -y_half), (0.0, y_half)], th.dim(), ':'),
         Series::line(circle, th.reference(), '.'),
-        Series::glyphs(pts(&r.loop_poles), th.cursor(), '+'),
+        Series::glyphs(pts(&l.loop_poles), th.cursor(), '+'),
         Series::glyphs(pts(&d.nominal().poles), th.pi(), 'x'),
         Series::glyphs(pts(&part.invertible), th.cli(), 'o'),
         Series::glyphs(pts(&part.uninvertible), th.error(), '@'),
@@ -197,7 +197,7 @@ fn z_plane(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     }
 }
 
-fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+fn filters(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
     let th = ctx.theme;
     let ascii = ctx.app.ui.ascii;
     let d = &r.study.design();
@@ -236,7 +236,7 @@ fn filters(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
         head("closed loop, this case".to_string()),
         Line::raw(format!(
             " max |pole| {}",
-            sig(r.loop_poles.iter().map(|p| p.norm()).fold(0.0, f64::max))
+            sig(l.loop_poles.iter().map(|p| p.norm()).fold(0.0, f64::max))
         )),
     ];
     if let Some(c) = r.study.cases().get(ctx.app.selection.case) {

@@ -29,7 +29,7 @@ use crate::{
     seek::{SettleTime, in_band},
     tui::{
         app::{Signal, Zoom},
-        results::Results,
+        results::{Looped, Results},
         theme::{BAND_GLYPH, UFF_GLYPH, YD_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
@@ -38,34 +38,41 @@ use crate::{
 /// Rows of the readout block (two borders + three lines).
 const READOUT_ROWS: u16 = 5;
 
-pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
     let [plots, readout] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(READOUT_ROWS)]).areas(area);
-    if let Some(p) = r.unstable_pole() {
-        unstable(ctx, r, p, plots, buf);
+    if let Some(p) = l.unstable_pole() {
+        unstable(ctx, r, l, p, plots, buf);
         return;
     }
-    let view = View::of(ctx, r);
+    let view = View::of(ctx, r, l);
     if ctx.app.ui.zoom == Zoom::Off {
         let [top, bottom] =
             Layout::vertical([Constraint::Ratio(3, 5), Constraint::Ratio(2, 5)]).areas(plots);
-        output_plot(ctx, r, &view, top, buf);
-        effort_plot(ctx, r, &view, bottom, buf);
+        output_plot(ctx, r, l, &view, top, buf);
+        effort_plot(ctx, l, &view, bottom, buf);
     } else {
         // The zoom takes both plots' rows: this is where PI and CLI are told apart.
-        super::zoom::render(ctx, r, &view, plots, buf);
+        super::zoom::render(ctx, r, l, &view, plots, buf);
     }
-    cursor_readout(ctx, r, readout, buf);
+    cursor_readout(ctx, r, l, readout, buf);
 }
 
 /// An unstable case: what there is to say instead of an empty plot.
-fn unstable(ctx: &Ctx<'_>, r: &Results, p: crate::lti::Complex64, area: Rect, buf: &mut Buffer) {
+fn unstable(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    l: &Looped,
+    p: crate::lti::Complex64,
+    area: Rect,
+    buf: &mut Buffer,
+) {
     let case = r
         .study
         .cases()
         .get(ctx.app.selection.case)
         .map_or("", |c| c.name.as_str());
-    let others = r
+    let others = l
         .loop_poles
         .iter()
         .filter(|q| q.norm() >= 1.0 - crate::inverse::architecture::STABILITY_TOL && q.im >= 0.0)
@@ -95,7 +102,7 @@ fn unstable(ctx: &Ctx<'_>, r: &Results, p: crate::lti::Complex64, area: Rect, bu
         .render(area, buf);
 }
 
-fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Buffer) {
+fn output_plot(ctx: &Ctx<'_>, r: &Results, l: &Looped, view: &View, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
     let d = r.study.distance();
@@ -113,7 +120,7 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
     let inner = block.inner(area);
     block.render(area, buf);
 
-    let (lo, hi) = y_extent(r, app, view, d, band);
+    let (lo, hi) = y_extent(l, app, view, d, band);
     let pad = 0.05 * (hi - lo).max(f64::MIN_POSITIVE);
     let (lo, hi) = (lo - pad, hi + pad);
     // Enough decimals to tell the band edges apart.
@@ -129,7 +136,7 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
             max: hi,
             labels,
         },
-        series: output_series(ctx, r, view, (lo, hi)),
+        series: output_series(ctx, r, l, view, (lo, hi)),
         markers: app.ui.markers,
         ascii: app.ui.ascii,
         axis_style: th.axis(),
@@ -139,7 +146,13 @@ fn output_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
 
 /// The band, `yd`, the pinned and the shown `y`, the cursor and the settle marks, in
 /// drawing order.
-fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) -> Vec<Series> {
+fn output_series(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    l: &Looped,
+    view: &View,
+    (lo, hi): (f64, f64),
+) -> Vec<Series> {
     let (app, th) = (ctx.app, ctx.theme);
     let d = r.study.distance();
     let band = r.study.band() * d.abs();
@@ -149,7 +162,7 @@ fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) 
         edge(d - band),
         edge(d + band),
         Series::line(
-            view.trace(&r.seek(Arch::Pi).signals.yd),
+            view.trace(&l.seek(Arch::Pi).signals.yd),
             th.reference(),
             YD_GLYPH,
         ),
@@ -165,14 +178,14 @@ fn output_series(ctx: &Ctx<'_>, r: &Results, view: &View, (lo, hi): (f64, f64)) 
     for a in app.ui.view.shown() {
         let (g, s) = th.arch(a);
         // Judged between the samples: the continuous head, through every grid point.
-        let points = match &r.between {
+        let points = match &l.between {
             Some(fine) => between_trace(view, &fine[a], r.study.intersample()),
-            None => view.trace(&r.seek(a).signals.y),
+            None => view.trace(&l.seek(a).signals.y),
         };
         series.push(Series::line(points, s, g));
     }
     series.extend(cursor_lines(ctx, view, lo, hi));
-    series.extend(settle_marks(ctx, r, view, |y| y));
+    series.extend(settle_marks(ctx, l, view, |y| y));
     series
 }
 
@@ -189,7 +202,7 @@ fn between_trace(view: &View, y: &[f64], m: usize) -> Vec<(f64, f64)> {
 }
 
 /// The range of `yd`, the band and every shown `y` (and the pinned ones) over the view.
-fn y_extent(r: &Results, app: &crate::tui::app::App, view: &View, d: f64, band: f64) -> (f64, f64) {
+fn y_extent(l: &Looped, app: &crate::tui::app::App, view: &View, d: f64, band: f64) -> (f64, f64) {
     let (mut lo, mut hi) = (0.0_f64.min(d), d + band);
     let mut grow = |v: &[f64]| {
         for &x in v.iter().take(view.end).skip(view.start) {
@@ -200,7 +213,7 @@ fn y_extent(r: &Results, app: &crate::tui::app::App, view: &View, d: f64, band: 
         }
     };
     for a in app.ui.view.shown() {
-        grow(&r.seek(a).signals.y);
+        grow(&l.seek(a).signals.y);
     }
     for p in &app.pinned {
         for s in p.signals.values().flatten() {
@@ -212,7 +225,7 @@ fn y_extent(r: &Results, app: &crate::tui::app::App, view: &View, d: f64, band: 
 
 /// The lower plot: the signal chosen with `s` for each shown architecture (and the
 /// pinned seek's), with PI's `u_ff` alongside `u`.
-fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Buffer) {
+fn effort_plot(ctx: &Ctx<'_>, l: &Looped, view: &View, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
     let signal = app.ui.signal;
@@ -221,7 +234,7 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
     if signal == Signal::U && app.ui.view.shows(Arch::Pi) {
         items.push((UFF_GLYPH, "u_ff PI".into(), th.other(0)));
         series.push(Series::line(
-            view.trace(&r.seek(Arch::Pi).signals.u_ff),
+            view.trace(&l.seek(Arch::Pi).signals.u_ff),
             th.other(0),
             UFF_GLYPH,
         ));
@@ -229,7 +242,7 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
     if signal == Signal::R {
         items.push((YD_GLYPH, "yd".into(), th.reference()));
         series.push(Series::line(
-            view.trace(&r.seek(Arch::Pi).signals.yd),
+            view.trace(&l.seek(Arch::Pi).signals.yd),
             th.reference(),
             YD_GLYPH,
         ));
@@ -252,7 +265,7 @@ fn effort_plot(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Bu
         let (g, s) = th.arch(a);
         items.push((g, format!("{} {}", signal.name(), a.name()), s));
         series.push(Series::line(
-            view.trace(signal.of(&r.seek(a).signals)),
+            view.trace(signal.of(&l.seek(a).signals)),
             s,
             g,
         ));
@@ -302,7 +315,7 @@ fn signal_unit(s: Signal) -> &'static str {
     }
 }
 
-fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+fn cursor_readout(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let th = ctx.theme;
     let k = app.cursor.k;
@@ -323,9 +336,9 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     );
     let inner = block.inner(area);
     block.render(area, buf);
-    let pi = r.seek(Arch::Pi);
+    let pi = l.seek(Arch::Pi);
     let yd = pi.signals.yd.get(k).copied().unwrap_or(d);
-    let reference = app.reference.filter(|&k0| k0 < r.seek_len());
+    let reference = app.reference.filter(|&k0| k0 < l.seek_len());
     let delta = ctx.sym("Δ", "d");
     let mut lines = vec![Line::raw(match reference {
         // The scope's two cursors: the time between them in samples, ms and units.
@@ -341,12 +354,12 @@ fn cursor_readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
             "k {k} smp  t {:.4} ms = {:.2} units  of {}  yd {}",
             k as f64 * 1000.0 / r.study.fs(),
             k as f64 / unit,
-            r.seek_len(),
+            l.seek_len(),
             sig(yd)
         ),
     })];
     for a in Arch::ALL {
-        let s = r.seek(a);
+        let s = l.seek(a);
         let style = th.arch(a).1;
         let y = s.signals.y.get(k).copied().unwrap_or(f64::NAN);
         let shown = app.ui.signal.of(&s.signals).get(k).copied();

@@ -12,7 +12,7 @@ use super::{Ctx, ta_text, trim_float};
 use crate::{
     inverse::Arch,
     tui::{
-        results::Results,
+        results::{Looped, Results},
         theme::{CURSOR_GLYPH, YD_GLYPH},
         widgets::plot::{Axis, Plot, Series},
     },
@@ -21,22 +21,22 @@ use crate::{
 /// Rows of the td cursor's readout (two borders, one line).
 const READOUT_ROWS: u16 = 3;
 
-pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+pub(super) fn render(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
     let [area, cursor] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(READOUT_ROWS)]).areas(area);
-    readout(ctx, r, cursor, buf);
+    readout(ctx, r, l, cursor, buf);
     let app = ctx.app;
     let th = ctx.theme;
     let unit = r.study.time_unit();
-    let Some(cs) = r.analysis.sweep.cases.get(app.selection.case) else {
+    let Some(cs) = l.analysis.sweep.cases.get(app.selection.case) else {
         return;
     };
-    let of = r.analysis.sweep.of.key();
+    let of = l.analysis.sweep.of.key();
     let title = title(ctx, of, &cs.case);
     let block = ctx.panel(title, area.width);
     let inner = block.inner(area);
     block.render(area, buf);
-    let values = &r.analysis.sweep.values;
+    let values = &l.analysis.sweep.values;
     let (xmin, xmax) = values
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
@@ -92,7 +92,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 }
 
 /// The td cursor's readout: `ta` of both architectures at the current sweep value.
-fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
+fn readout(ctx: &Ctx<'_>, r: &Results, l: &Looped, area: Rect, buf: &mut Buffer) {
     let app = ctx.app;
     let block = ctx.panel(
         format!(
@@ -104,14 +104,14 @@ fn readout(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let inner = block.inner(area);
     block.render(area, buf);
     let (Some(cs), Some(v)) = (
-        r.analysis.sweep.cases.get(app.selection.case),
+        l.analysis.sweep.cases.get(app.selection.case),
         app.sweep_value(),
     ) else {
         return;
     };
     let unit = r.study.time_unit();
     let mut spans = vec![Span::styled(
-        format!("{} {}: ", r.analysis.sweep.of.key(), trim_float(v)),
+        format!("{} {}: ", l.analysis.sweep.of.key(), trim_float(v)),
         ctx.theme.cursor(),
     )];
     for a in Arch::ALL {

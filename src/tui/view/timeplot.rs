@@ -12,7 +12,7 @@ use crate::{
     inverse::Arch,
     seek::SettleTime,
     tui::{
-        results::Results,
+        results::{Looped, Results},
         theme::{CURSOR_GLYPH, settle_glyph},
         widgets::plot::{Axis, Series},
     },
@@ -29,10 +29,10 @@ pub(super) struct View {
 }
 
 impl View {
-    pub fn of(ctx: &Ctx<'_>, r: &Results) -> Self {
+    pub fn of(ctx: &Ctx<'_>, r: &Results, l: &Looped) -> Self {
         let start = ctx.app.seek_start();
         let end = (start + ctx.app.seek_window())
-            .min(r.seek_len())
+            .min(l.seek_len())
             .max(start + 1);
         Self {
             start,
@@ -204,7 +204,7 @@ pub(super) fn cursor_lines(ctx: &Ctx<'_>, view: &View, lo: f64, hi: f64) -> Vec<
 /// The settle marks of the shown architectures at `(ta, f(y(ta)))`.
 pub(super) fn settle_marks(
     ctx: &Ctx<'_>,
-    r: &Results,
+    l: &Looped,
     view: &View,
     f: impl Fn(f64) -> f64,
 ) -> Vec<Series> {
@@ -213,7 +213,7 @@ pub(super) fn settle_marks(
         .view
         .shown()
         .filter_map(|a| {
-            let seek = r.seek(a);
+            let seek = l.seek(a);
             let SettleTime::Settled(k) = seek.settle else {
                 return None;
             };

@@ -24,7 +24,7 @@ use crate::{
     inverse::Arch,
     tui::{
         app::Zoom,
-        results::Results,
+        results::{Looped, Results},
         theme::BAND_GLYPH,
         widgets::plot::{Axis, Plot, Series},
     },
@@ -41,7 +41,14 @@ pub(super) fn band_widths(rows: u16) -> f64 {
     (f64::from(rows.saturating_sub(1)) / EDGE_ROWS).clamp(1.25, 5.0)
 }
 
-pub(super) fn render(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &mut Buffer) {
+pub(super) fn render(
+    ctx: &Ctx<'_>,
+    r: &Results,
+    l: &Looped,
+    view: &View,
+    area: Rect,
+    buf: &mut Buffer,
+) {
     let th = ctx.theme;
     let d = r.study.distance();
     let band = r.study.band() * d.abs();
@@ -63,9 +70,9 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &
     let inner = block.inner(area);
     block.render(area, buf);
     let plot = if log {
-        log_plot(ctx, r, view, band)
+        log_plot(ctx, r, l, view, band)
     } else {
-        linear_plot(ctx, r, view, band, inner.height.saturating_sub(2))
+        linear_plot(ctx, r, l, view, band, inner.height.saturating_sub(2))
     };
     (&plot).render(inner, buf);
 }
@@ -74,6 +81,7 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, view: &View, area: Rect, buf: &
 fn errors<'a>(
     ctx: &'a Ctx<'_>,
     r: &'a Results,
+    l: &'a Looped,
 ) -> Vec<(&'a [f64], f64, char, ratatui::style::Style)> {
     let th = ctx.theme;
     let mut out = Vec::new();
@@ -88,16 +96,16 @@ fn errors<'a>(
     let d = r.study.distance();
     for a in ctx.app.ui.view.shown() {
         let (g, st) = th.arch(a);
-        out.push((r.seek(a).signals.y.as_slice(), d, g, st));
+        out.push((l.seek(a).signals.y.as_slice(), d, g, st));
     }
     out
 }
 
-fn linear_plot(ctx: &Ctx<'_>, r: &Results, view: &View, band: f64, rows: u16) -> Plot {
+fn linear_plot(ctx: &Ctx<'_>, r: &Results, l: &Looped, view: &View, band: f64, rows: u16) -> Plot {
     let th = ctx.theme;
     let k = band_widths(rows);
     let reach = k * band;
-    let traces = errors(ctx, r);
+    let traces = errors(ctx, r, l);
     // From a little before the first shown seek comes within reach (the cursor's
     // following window, when it has moved past the seek window, stays as it is).
     let first_near = traces
@@ -124,7 +132,7 @@ fn linear_plot(ctx: &Ctx<'_>, r: &Results, view: &View, band: f64, rows: u16) ->
     }
     series.extend(cursor_lines(ctx, &zoomed, -reach, 2.0 * reach));
     let d = r.study.distance();
-    series.extend(settle_marks(ctx, r, &zoomed, |y| y - d));
+    series.extend(settle_marks(ctx, l, &zoomed, |y| y - d));
     // e = 0 (where a settled seek sits) exactly on a dot row, so that round-off noise
     // around it does not flicker between two rows: the range is whole dot rows either
     // side of 0.
@@ -145,9 +153,9 @@ fn linear_plot(ctx: &Ctx<'_>, r: &Results, view: &View, band: f64, rows: u16) ->
     }
 }
 
-fn log_plot(ctx: &Ctx<'_>, r: &Results, view: &View, band: f64) -> Plot {
+fn log_plot(ctx: &Ctx<'_>, r: &Results, l: &Looped, view: &View, band: f64) -> Plot {
     let th = ctx.theme;
-    let traces = errors(ctx, r);
+    let traces = errors(ctx, r, l);
     let band_log = band.log10();
     let floor = band_log - DECADES_BELOW;
     let top = traces
@@ -174,7 +182,7 @@ fn log_plot(ctx: &Ctx<'_>, r: &Results, view: &View, band: f64) -> Plot {
     }
     series.extend(cursor_lines(ctx, view, floor, top));
     let d = r.study.distance();
-    series.extend(settle_marks(ctx, r, view, |y| lg(y - d)));
+    series.extend(settle_marks(ctx, l, view, |y| lg(y - d)));
     let mut labels: Vec<(f64, String)> = (floor.ceil() as i32..=top.floor() as i32)
         .map(|e| (f64::from(e), format!("1e{e}")))
         .collect();
