@@ -509,7 +509,14 @@ fn final_state_prints_its_table_json_and_csv_and_refuses_in_plain_words() {
         "{}",
         stderr(&alone)
     );
-    let discrete = run(&["--batch", "disk-drive", "--final-state"]);
+    // A plant given in discrete time is judged at the samples: a finer grid is refused.
+    let discrete = run(&[
+        "--batch",
+        "disk-drive",
+        "--final-state",
+        "--intersample",
+        "10",
+    ]);
     assert!(!discrete.status.success());
     assert!(
         stderr(&discrete).contains("given in discrete time"),

@@ -215,13 +215,17 @@ fn the_jobs_that_study_the_loop_refuse_it_in_plain_words() {
 }
 
 #[test]
-fn feedback_false_on_a_plant_known_by_its_samples_names_the_field() {
+fn feedback_false_on_a_plant_given_in_discrete_time_steers_its_z_model_at_the_samples() {
+    // The disk drive is given by z-plane roots: feedforward alone, its inputs steer its
+    // z-model and its seeks are judged at the samples (it has nothing between them).
     let text = std::fs::read_to_string("presets/disk-drive.ron")
         .unwrap()
         .replacen("Bench(", "Bench(\n    feedback: false,", 1);
-    let e = seekbench::preset::load_str(&text).unwrap_err().to_string();
-    assert!(e.contains("feedback"), "{e}");
-    assert!(e.contains("continuous model"), "{e}");
+    let s = seekbench::preset::load_str(&text).unwrap();
+    assert!(!s.feedback() && !s.family().is_continuous());
+    let o = seekbench::feedforward::Options::for_study(&s, None, false);
+    assert!(o.open_loop);
+    assert_eq!(o.intersample, 1);
 }
 
 #[test]

@@ -336,3 +336,167 @@ fn a_slew_limit_keeps_each_best_row_within_it_and_comes_from_the_bench() {
     }
     assert!(faster > 0);
 }
+
+/// The disk drive (a plant given by z-plane roots, no continuous model) with its cases as
+/// the judged members: its population left out, so the run is quick.
+fn disk_drive_cases() -> seekbench::Study {
+    let text = std::fs::read_to_string("presets/disk-drive.ron").unwrap_or_else(|e| panic!("{e}"));
+    let start = text
+        .find("    population: (")
+        .unwrap_or_else(|| panic!("the disk drive has a population"));
+    let end = start
+        + text[start..]
+            .find("\n    ),\n")
+            .unwrap_or_else(|| panic!("its population block ends"))
+        + "\n    ),\n".len();
+    let mut cut = text.clone();
+    cut.replace_range(start..end, "");
+    preset::load_str(&cut).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn fsc_on_a_plant_given_in_z_is_fsc_on_the_continuous_model_it_samples() {
+    // The wafer stage's axis (rigid body, two modes, one sample of delay): once as its
+    // continuous model sampled (van Loan, the delay in a delay line), once as the ZOH
+    // transfer function of it realized in sections (matched poles, the delay a shift
+    // register, one state more than a minimal realization: the ZOH's lag is both in the
+    // delay and in a zero at z = 0). Rest from N on is the same constraint on both, so
+    // the minimum-norm input is the same.
+    let study = preset::load_builtin("wafer-stage").unwrap_or_else(|e| panic!("{e}"));
+    let fs = study.fs();
+    let fam = study.family();
+    assert!(fam.is_continuous());
+    let sampled = fam.sampled(fs).unwrap_or_else(|e| panic!("{e}"));
+    let z = seekbench::family::Family::Discrete(fam.zpk(fs).unwrap_or_else(|e| panic!("{e}")));
+    assert!(!z.is_continuous());
+    let realized = z.realization(fs).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!realized.is_continuous());
+    let (a, b) = (
+        RestToRest::new(&sampled, 1.0).unwrap_or_else(|e| panic!("{e}")),
+        RestToRest::new(&realized, 1.0).unwrap_or_else(|e| panic!("{e}")),
+    );
+    assert_eq!(a.shortest(), b.shortest());
+    for n in [a.shortest(), 12, 20, 30] {
+        let (ua, ub) = (
+            final_state::minimum_norm(&a, n).unwrap_or_else(|e| panic!("{e}")),
+            final_state::minimum_norm(&b, n).unwrap_or_else(|e| panic!("{e}")),
+        );
+        let scale = ua.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (x, y) in ua.iter().zip(&ub) {
+            assert!((x - y).abs() <= 1e-7 * scale, "N = {n}: {x} against {y}");
+        }
+    }
+    // Given in z, it has its samples and nothing between them.
+    assert!(realized.intersample(1).is_ok());
+    let e = realized
+        .intersample(10)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("discrete time") && e.contains("intersample 1"),
+        "{e}"
+    );
+}
+
+#[test]
+fn fsc_brings_the_disk_drive_given_in_z_to_rest_and_its_table_runs_at_the_samples() {
+    let study = disk_drive_cases();
+    let fs = study.fs();
+    assert!(!study.family().is_continuous());
+    let nominal = study.design().nominal();
+    let model = RestToRest::new(
+        &study
+            .family()
+            .realization(fs)
+            .unwrap_or_else(|e| panic!("{e}")),
+        study.distance(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // Two modes (four poles), two samples of delay that the two zeros at z = 0 of
+    // q² Bu(q) / A(q) cancel: Bu(z)/A(z) is of order 4.
+    assert_eq!(model.shortest(), 4);
+    let plant = Sections::from_zpk(nominal);
+    for n in [4, 6, 8, 12, 20] {
+        let u = final_state::minimum_norm(&model, n).unwrap_or_else(|e| panic!("{e}"));
+        assert!(model.residual(&u) < 1e-9, "N = {n}: {}", model.residual(&u));
+        // The nominal z-model driven by the input, held at its rest value after N: at D
+        // from sample N on, to rounding (the plant has no rigid body: it rests with u = 1).
+        let y = plant.filter(&model.held(&u, n + 200));
+        for (k, v) in y.iter().enumerate().skip(n) {
+            assert!((v - study.distance()).abs() < 1e-9, "N = {n}: y({k}) = {v}");
+        }
+    }
+    // Its judge's grid (the samples) is the z-model's output: the realization against
+    // the sections' own filter, on an input that excites every state.
+    let grid = study
+        .family()
+        .realization(fs)
+        .and_then(|s| s.intersample(1))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let u: Vec<f64> = (0..300)
+        .map(|k: u32| f64::from((k * 7919) % 97) / 97.0 - 0.5)
+        .collect();
+    let (a, b) = (grid.output(&u), plant.filter(&u));
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert!((x - y).abs() <= 1e-12 * scale, "y({k}): {x} against {y}");
+    }
+    // The table: at the samples by default, every case judged, PI's and CLI's rows the
+    // sweep's settle times.
+    let options = Options::for_study(&study, None, false);
+    assert_eq!(options.intersample, 1);
+    let res = FeedforwardRun::new(&study, options)
+        .and_then(|r| r.run())
+        .unwrap_or_else(|e| panic!("{e}"));
+    // The cases with a physical model (the unmodeled mode's is known by its samples).
+    let judged: Vec<usize> = (0..study.cases().len())
+        .filter(|&c| study.cases()[c].family.is_some())
+        .collect();
+    assert!(judged.len() >= 2);
+    assert_eq!(res.members.len(), judged.len());
+    assert_eq!(res.not_judged.len(), study.cases().len() - judged.len());
+    let sweep = study.sweep().unwrap_or_else(|e| panic!("{e}"));
+    let mut checked = 0;
+    for arch in Arch::ALL {
+        for row in res
+            .rows
+            .iter()
+            .filter(|r| r.method == SeekMethod::Paper(arch))
+        {
+            let i = study
+                .sweep_values()
+                .iter()
+                .position(|v| (v * study.time_unit() - row.value).abs() < 1e-9)
+                .unwrap_or_else(|| panic!("{} is a sweep value", row.value));
+            for (&c, v) in judged.iter().zip(&row.verdicts) {
+                assert_eq!(v.sampled, sweep.cases[c].arch[arch].ta[i].samples());
+                assert_eq!(v.seek, v.sampled.map(|k| k as f64));
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 2 * study.sweep_values().len() * judged.len());
+    assert!(
+        res.rows
+            .iter()
+            .any(|r| r.method == SeekMethod::Fsc(FscMethod::Fsc))
+    );
+    // Between the samples it has nothing to judge, and says so.
+    let e = FeedforwardRun::new(
+        &study,
+        Options {
+            intersample: 10,
+            open_loop: false,
+        },
+    )
+    .and_then(|r| r.run())
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("no continuous output between the samples"),
+        "{e}"
+    );
+}

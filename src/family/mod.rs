@@ -151,6 +151,32 @@ impl Family {
         }
     }
 
+    /// True when the plant has a continuous model (an output between the samples).
+    pub fn is_continuous(&self) -> bool {
+        !matches!(self, Family::Discrete(_) | Family::ZPlane { .. })
+    }
+
+    /// The state space final-state control steers at `fs`: the continuous model sampled
+    /// ([`Family::sampled`]), or for a plant given in discrete time the realization of
+    /// its z-domain model (its delay in the state, no output between the samples).
+    pub fn realization(&self, fs: f64) -> Result<SampledSs> {
+        match self {
+            Family::Discrete(_) | Family::ZPlane { .. } => {
+                let zpk = self.zpk(fs)?;
+                let sections = crate::lti::Sections::from_zpk(&zpk);
+                // q^d Π(1 − zᵢq)/Π(1 − pⱼq) = k Π(z − zᵢ) / (z^(d − m) Π(z − pⱼ)),
+                // m = #p − #z: its order is max(#p, d + #z).
+                let minimal = zpk.poles.len().max(zpk.delay + zpk.zeros.len());
+                Ok(SampledSs::discrete(
+                    &crate::lti::Ss::from_sections(&sections),
+                    1.0 / fs,
+                    minimal,
+                ))
+            }
+            _ => self.sampled(fs),
+        }
+    }
+
     /// The continuous model sampled at `fs` behind its delays, as a state space: what
     /// the between-sample judge and final-state control work on. Only a plant with a
     /// continuous model has one (`Modal`, `Continuous`); the computation delay in whole

@@ -24,6 +24,7 @@ mod trace;
 pub use result::{FeedforwardResult, Skipped, StepsResult, Trace, Verdict};
 pub use spectrum::Residual;
 
+use rayon::prelude::*;
 use result::verdict;
 
 use crate::{
@@ -114,11 +115,19 @@ impl Options {
     /// How `study`'s seeks run and are judged when `intersample` and `open_loop` are
     /// what was asked: feedforward alone when its bench has no loop (`feedback: false`)
     /// whatever was asked; on the asked grid, else the bench's own when it is finer than
-    /// the samples, else the benchmark's [`BENCHMARK_INTERSAMPLE`].
+    /// the samples, else the benchmark's [`BENCHMARK_INTERSAMPLE`] — at the samples for a
+    /// plant given in discrete time, which has nothing between them.
     pub fn for_study(study: &Study, intersample: Option<usize>, open_loop: bool) -> Self {
         let own = study.intersample();
+        let default = if own > 1 {
+            own
+        } else if study.family().is_continuous() {
+            BENCHMARK_INTERSAMPLE
+        } else {
+            1
+        };
         Self {
-            intersample: intersample.unwrap_or(if own > 1 { own } else { BENCHMARK_INTERSAMPLE }),
+            intersample: intersample.unwrap_or(default),
             open_loop: open_loop || !study.feedback(),
         }
     }
@@ -218,7 +227,7 @@ impl<'a> FeedforwardRun<'a> {
     pub fn work(&self) -> Result<f64> {
         let study = self.study;
         let fs = study.fs();
-        let order = self.design_family().sampled(fs)?.order() as f64;
+        let order = self.design_family().realization(fs)?.order() as f64;
         let members = self.judged_count();
         let longest = study
             .sweep_values()
@@ -270,7 +279,7 @@ impl<'a> FeedforwardRun<'a> {
         let (study, fs) = (self.study, self.study.fs());
         let mut out = Vec::new();
         let mut add = |name: String, fam: &Family, loop_gain: f64| -> Result<()> {
-            let sampled = fam.sampled(fs).map_err(|e| in_member(&name, &e))?;
+            let sampled = fam.realization(fs).map_err(|e| in_member(&name, &e))?;
             let grid = sampled
                 .intersample(self.options.intersample)
                 .map_err(|e| in_member(&name, &e))?;
@@ -328,8 +337,8 @@ impl<'a> FeedforwardRun<'a> {
         let study = self.study;
         let (fs, distance) = (study.fs(), study.distance());
         Ok(Setup {
-            full: RestToRest::new(&self.design_family().sampled(fs)?, distance)?,
-            nominal: RestToRest::new(&study.family().sampled(fs)?, distance)?,
+            full: RestToRest::new(&self.design_family().realization(fs)?, distance)?,
+            nominal: RestToRest::new(&study.family().realization(fs)?, distance)?,
             members: self.judged()?,
             shaping: Shaping::around(resonances(self.design_family())),
             window: (0.01 * fs).round().max(1.0) as usize,
@@ -403,9 +412,10 @@ impl<'a> FeedforwardRun<'a> {
                         continue;
                     }
                 };
+                // The members on all cores (in their order).
                 let verdicts = setup
                     .members
-                    .iter()
+                    .par_iter()
                     .map(|m| self.judge(m, &setup.full, &input))
                     .collect();
                 rows.push(StepsResult {

@@ -8,6 +8,8 @@
 //! - Feedforward alone, PI's plant input is its `u_ff = Po†·yd` (`r` has no loop to
 //!   enter); CLI shapes only `r`, so it is not run and the table says why.
 
+use rayon::prelude::*;
+
 use super::{
     FeedforwardRun, Judged, SeekMethod, Setup, Skipped, StepsResult,
     result::{Verdict, verdict},
@@ -47,13 +49,14 @@ impl FeedforwardRun<'_> {
             }
             let horizons = setup
                 .members
-                .iter()
+                .par_iter()
                 .map(|m| self.paper_horizon(m, arch))
                 .collect::<Result<Vec<_>>>()?;
             for &v in &values {
+                // The members on all cores (in their order).
                 let verdicts = setup
                     .members
-                    .iter()
+                    .par_iter()
                     .zip(&horizons)
                     .map(|(m, &len)| self.paper_judge(m, arch, v, len))
                     .collect();

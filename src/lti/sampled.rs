@@ -51,9 +51,14 @@ pub struct SampledSs {
     pub fraction: f64,
     /// The sample period `T`, seconds.
     pub t: f64,
-    /// The continuous model (for the partial-interval exponentials).
-    a: DMatrix<f64>,
-    b: DVector<f64>,
+    /// The continuous model `(A, B)`, for the partial-interval exponentials (`None`: a
+    /// model given in discrete time, which has no output between the samples).
+    continuous: Option<(DMatrix<f64>, DVector<f64>)>,
+    /// The order of a minimal realization of the model given in discrete time, where its
+    /// state space (a shift register for its delay, then its sections) has more states
+    /// than that: the zeros at `z = 0` a numerator shorter than its denominator puts in
+    /// the sections cancel poles of the delay. `None` for a sampled continuous model.
+    minimal: Option<usize>,
 }
 
 /// Refuse a between-sample grid of `per_sample` points outside the limits table.
@@ -99,9 +104,43 @@ impl SampledSs {
             whole,
             fraction,
             t,
-            a: a.clone(),
-            b: b.clone(),
+            continuous: Some((a.clone(), b.clone())),
+            minimal: None,
         })
+    }
+
+    /// A model given in discrete time (`x⁺ = A x + B u`, `y = C x + D u`, its delay in
+    /// the state), sampled at period `t` seconds, whose minimal realization has
+    /// `minimal` states (at most `ss`'s): the same state space to steer, with no output
+    /// between the samples ([`SampledSs::intersample`] gives the samples only).
+    pub fn discrete(ss: &super::Ss, t: f64, minimal: usize) -> Self {
+        let n = ss.order();
+        Self {
+            phi: ss.a.clone(),
+            gamma0: ss.b.clone(),
+            gamma1: DVector::zeros(n),
+            c: ss.c.clone(),
+            d: ss.d,
+            whole: 0,
+            fraction: 0.0,
+            t,
+            continuous: None,
+            minimal: Some(minimal.min(n)),
+        }
+    }
+
+    /// The order of the model's minimal realization with its delayed inputs: the
+    /// augmented state's dimension for a sampled continuous model (its delay line is
+    /// state, as final-state control counts it), less for a model given in discrete time
+    /// whose realization has states that cancel ([`SampledSs::discrete`]).
+    pub fn minimal_order(&self) -> usize {
+        self.minimal.unwrap_or(self.order() + self.lag())
+    }
+
+    /// True when the model has a continuous output between the samples (it was sampled
+    /// from a continuous model, not given in discrete time).
+    pub fn is_continuous(&self) -> bool {
+        self.continuous.is_some()
     }
 
     /// Order of the continuous model.
@@ -157,16 +196,40 @@ impl SampledSs {
     }
 
     /// The output between the samples, `per_sample` points per period (`δ = iT/M`).
+    /// A model given in discrete time has its samples alone (`per_sample` 1).
     pub fn intersample(&self, per_sample: usize) -> Result<Intersample> {
         check_points(per_sample)?;
         let n = self.order();
+        let Some((a, b)) = &self.continuous else {
+            if per_sample > 1 {
+                return Err(Error::Invalid {
+                    what: "the output between the samples".into(),
+                    why: "the plant is given in discrete time (coefficients or z-plane \
+                          roots), so it has no continuous output between the samples: judge \
+                          it at the samples (intersample 1), or give it as Modal, Continuous \
+                          or ContinuousZpk"
+                        .into(),
+                });
+            }
+            // At the sample instants: y[k] = C x[k] + D u[k].
+            return Ok(Intersample {
+                phi: SparseRows::of(&self.phi),
+                blocks: diagonal_blocks(&self.phi),
+                sampled: self.clone(),
+                offsets: vec![Offset {
+                    row: self.c.clone(),
+                    early: 0.0,
+                    late: self.d,
+                }],
+            });
+        };
         let ft = self.fraction * self.t;
-        let (_, g_f) = van_loan(&self.a, &self.b, ft)?;
+        let (_, g_f) = van_loan(a, b, ft)?;
         let g_f = dd_vec(&g_f);
         let mut offsets = Vec::with_capacity(per_sample);
         for i in 0..per_sample {
             let delta = self.t * i as f64 / per_sample as f64;
-            let (e, g) = van_loan(&self.a, &self.b, delta)?;
+            let (e, g) = van_loan(a, b, delta)?;
             let row = &self.c * e.to_f64();
             let g = dd_vec(&g);
             let (early, late) = if self.fraction == 0.0 {
@@ -174,7 +237,7 @@ impl SampledSs {
             } else if delta <= ft {
                 ((&self.c * g)[0] + self.d, 0.0)
             } else {
-                let (e2, g2) = van_loan(&self.a, &self.b, delta - ft)?;
+                let (e2, g2) = van_loan(a, b, delta - ft)?;
                 let early = (&self.c * (e2.to_f64() * &g_f))[0];
                 (early, (&self.c * dd_vec(&g2))[0] + self.d)
             };

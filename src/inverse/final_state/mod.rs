@@ -39,7 +39,12 @@ use crate::lti::{Augmented, SampledSs};
 #[derive(Debug, Clone, PartialEq)]
 pub struct RestToRest {
     aug: Augmented,
-    /// `ξ_f`.
+    /// Where the realization has more states than a minimal one (a model given in
+    /// discrete time), the first rows of its observability matrix `[H; HF; …]`, as many
+    /// as the minimal order: rest is `O ξ[N] = O ξ_f`, the output at `D` from `N` on,
+    /// without holding the states that cancel. `None`: every state.
+    observed: Option<DMatrix<f64>>,
+    /// `ξ_f` (`O ξ_f` with `observed`).
     target: DVector<f64>,
     /// The input that holds the model at rest at `D` (0 with a rigid body).
     pub hold: f64,
@@ -113,28 +118,48 @@ impl RestToRest {
             sol[dim] = 0.0;
         }
         let sol = sol.component_mul(&col_scale);
+        let rest = sol.rows(0, dim).into_owned();
+        let minimal = s.minimal_order();
+        let observed = (minimal < dim).then(|| {
+            let mut o = DMatrix::zeros(minimal, dim);
+            let mut row = aug.h.clone();
+            for j in 0..minimal {
+                o.set_row(j, &row);
+                row = &row * &aug.f;
+            }
+            o
+        });
         Ok(Self {
-            target: sol.rows(0, dim).into_owned(),
+            target: observed
+                .as_ref()
+                .map_or_else(|| rest.clone(), |o| o * &rest),
+            observed,
             hold: sol[dim],
             aug,
         })
     }
 
-    /// The shortest `N` that can reach rest: the model's order plus its delayed inputs.
+    /// The shortest `N` that can reach rest: the model's order plus its delayed inputs
+    /// (a minimal realization's, for a model given in discrete time).
     pub fn shortest(&self) -> usize {
-        self.aug.f.nrows()
+        self.observed
+            .as_ref()
+            .map_or_else(|| self.aug.f.nrows(), DMatrix::nrows)
     }
 
-    /// `W` for `n` steps: column `k` is `F^{n−1−k} G`.
+    /// `W` for `n` steps: column `k` is `F^{n−1−k} G` (times `O`, where rest is observed).
     fn reach(&self, n: usize) -> DMatrix<f64> {
-        let dim = self.shortest();
+        let dim = self.aug.f.nrows();
         let mut w = DMatrix::zeros(dim, n);
         let mut col = self.aug.g.clone();
         for k in (0..n).rev() {
             w.set_column(k, &col);
             col = &self.aug.f * col;
         }
-        w
+        match &self.observed {
+            Some(o) => o * w,
+            None => w,
+        }
     }
 
     /// `W` and `ξ_f` with every row scaled to unit norm, checked for `n`.

@@ -198,13 +198,13 @@ pub fn build(b: &Bench) -> R<Study> {
         .map_err(|e| invalid("intersample", e.to_string()))?;
     if !b.feedback {
         // Feedforward alone is final-state control's setting: its inputs steer the
-        // continuous model's state.
-        nominal.1.sampled(fs).map_err(|e| {
+        // plant's state (its continuous model sampled, or its z-model realized).
+        nominal.1.realization(fs).map_err(|e| {
             invalid(
                 "feedback",
                 format!(
-                    "false runs the seeks feedforward alone, designed on and judged by the \
-                     plant's continuous model, but {e}"
+                    "false runs the seeks feedforward alone, designed on the plant's state \
+                     space, but {e}"
                 ),
             )
         })?;

@@ -76,7 +76,8 @@ pub struct Bench {
     /// `false`: the bench's seeks run feedforward alone (`u = u_ff`, the compensator
     /// left out), as the NSS benchmark's example runs them: its batch job and the bench's
     /// final-state screen run without the loop, and the jobs that study the loop refuse.
-    /// Needs a continuous plant model. Default `true`.
+    /// A plant given in discrete time is steered through its z-model and judged at the
+    /// samples. Default `true`.
     #[serde(default = "feedback_default")]
     pub feedback: bool,
 }

@@ -6,9 +6,9 @@ use crate::tui::{jobs::Start, results::Work};
 impl App {
     /// Run the final-state-control seeks (if they have not run for this study), always in
     /// the background: feedforward alone (or through the loop, `f`), judged at the
-    /// bench's `intersample` or 10 points per sample, as `--batch --final-state
-    /// [--open-loop]` runs them. A bench without a continuous model, or one whose work is
-    /// above the budget, is told why.
+    /// bench's `intersample` or 10 points per sample (at the samples for a plant given in
+    /// discrete time), as `--batch --final-state [--open-loop]` runs them. A bench whose
+    /// work is above the budget is told why.
     pub fn ensure_final_state(&mut self) -> Option<Start> {
         let r = self.results.as_mut()?;
         if !matches!(r.final_state, Work::NotRun) {

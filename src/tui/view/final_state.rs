@@ -80,10 +80,14 @@ fn rows(ctx: &Ctx<'_>, report: &FeedforwardReport, has_loop: bool, area: Rect, b
         )));
     }
     let title = format!(
-        "final-state control: {} on {} members, judged at {} points per sample{}",
+        "final-state control: {} on {} members, judged {}{}",
         mode(report.open_loop),
         report.members.len(),
-        report.intersample,
+        if report.intersample == 1 {
+            "at the samples".to_string()
+        } else {
+            format!("at {} points per sample", report.intersample)
+        },
         if has_loop {
             format!("; f: {}", mode(!report.open_loop))
         } else {
