@@ -112,7 +112,8 @@ struct Cli {
     /// norm), fsc-shaped (input energy near the resonances weighted) and fsc-robust (the
     /// members' residual vibration minimized, the nominal brought exactly to rest) at
     /// every N of the sweep (in samples), judged on the continuous output between the
-    /// samples, each method's best first. Example: --batch nss-hdd@10 --final-state
+    /// samples (at the samples for a plant given in discrete time), each method's best
+    /// first. Example: --batch nss-hdd@10 --final-state
     #[arg(long, requires = "batch")]
     final_state: bool,
 

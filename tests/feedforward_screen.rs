@@ -167,6 +167,14 @@ fn a_bench_without_a_compensator_has_screen_8_and_says_screens_1_to_7_have_no_lo
     }
     key(&mut a, '1');
     insta::assert_snapshot!("no_compensator_screen_1", bench::screen_text(&a, 110, 30));
+    // Without a status, the hint line lists the keys that do something here.
+    a.status = None;
+    let screen = bench::screen_text(&a, 110, 30);
+    let hints = screen.lines().last().unwrap();
+    assert!(
+        hints.contains("8 its seeks (no loop)") && !hints.contains("PI/CLI"),
+        "{hints}"
+    );
 
     let dir = tempfile::tempdir().unwrap();
     a.export_dir = dir.path().to_path_buf();

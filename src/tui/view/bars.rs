@@ -159,7 +159,8 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             }),
         ])
     } else {
-        let keys: [(&str, &str); 10] = [
+        let step = ctx.sym("←→", "<>");
+        let looped = [
             ("q", "quit"),
             ("?", "help"),
             ("1-8", "screen"),
@@ -167,13 +168,28 @@ pub(super) fn hint_line(ctx: &Ctx<'_>, area: Rect, buf: &mut Buffer) {
             ("[]", "td"),
             ("{}", "band"),
             ("Spc", "play"),
-            (ctx.sym("←→", "<>"), "step"),
+            (step, "step"),
             ("e", "export"),
             ("m", "markers"),
         ];
+        // A bench without a loop has its seeks on screen 8 alone.
+        let alone = [
+            ("q", "quit"),
+            ("?", "help"),
+            ("8", "its seeks (no loop)"),
+            ("{}", "band"),
+            ("e", "export (8)"),
+            ("o", "open"),
+        ];
+        let keys: &[(&str, &str)] = if ctx.app.results.as_ref().is_some_and(|r| r.looped.is_none())
+        {
+            &alone
+        } else {
+            &looped
+        };
         let mut spans = Vec::new();
         let mut used = 0;
-        for (k, what) in keys {
+        for &(k, what) in keys {
             used += k.chars().count() + what.chars().count() + 2;
             if used > area.width as usize {
                 break;
