@@ -63,6 +63,14 @@ fn on_a_copy() -> (tempfile::TempDir, App) {
     (dir, app)
 }
 
+/// The gain of the compensator of the bench on screen.
+fn loop_gain(a: &App) -> f64 {
+    a.study()
+        .and_then(|s| s.design().compensator())
+        .map(|c| c.gain)
+        .expect("a bench with a loop")
+}
+
 fn pi_settle(a: &App) -> SettleTime {
     a.looped().unwrap().seek(Arch::Pi).settle
 }
@@ -89,26 +97,12 @@ fn t_lists_the_numbers_and_a_turn_resimulates_the_seek() {
         assert!(names.iter().any(|n| n == want), "{want} in {names:?}");
     }
     select(&mut a, "compensator.gain");
-    let (gain, ta) = (
-        a.study()
-            .unwrap()
-            .design()
-            .compensator()
-            .expect("a loop")
-            .gain,
-        pi_settle(&a),
-    );
+    let (gain, ta) = (loop_gain(&a), pi_settle(&a));
     // Five turns up, 1 % each (six significant digits kept): the settle time moves.
     for _ in 0..5 {
         press(&mut a, KeyCode::Right);
     }
-    let tuned = a
-        .study()
-        .unwrap()
-        .design()
-        .compensator()
-        .expect("a loop")
-        .gain;
+    let tuned = loop_gain(&a);
     assert!(
         (tuned / gain - 291.866 / 277.7).abs() < 1e-12,
         "{tuned} {gain}"
@@ -250,13 +244,7 @@ fn enter_types_a_knob_value_checked_as_the_file_would_be() {
     let (_dir, mut a) = on_a_copy();
     press(&mut a, KeyCode::Char('t'));
     select(&mut a, "compensator.gain");
-    let gain = a
-        .study()
-        .unwrap()
-        .design()
-        .compensator()
-        .expect("a loop")
-        .gain;
+    let gain = loop_gain(&a);
     // Enter opens the prompt with the knob's value in it.
     press(&mut a, KeyCode::Enter);
     let p = a.prompt.clone().expect("the value prompt");
@@ -269,13 +257,7 @@ fn enter_types_a_knob_value_checked_as_the_file_would_be() {
     assert!(t.contains("compensator.gain = 277.7_"), "{t}");
     type_in(&mut a, "300");
     assert!(a.prompt.is_none());
-    let tuned = a
-        .study()
-        .unwrap()
-        .design()
-        .compensator()
-        .expect("a loop")
-        .gain;
+    let tuned = loop_gain(&a);
     assert!((tuned / gain - 300.0 / 277.7).abs() < 1e-12, "{tuned}");
     assert!(
         a.status.as_deref().unwrap().contains("277.7 -> 300"),
@@ -295,13 +277,7 @@ fn enter_types_a_knob_value_checked_as_the_file_would_be() {
             "{typed}: {:?}",
             a.status
         );
-        let now = a
-            .study()
-            .unwrap()
-            .design()
-            .compensator()
-            .expect("a loop")
-            .gain;
+        let now = loop_gain(&a);
         assert_eq!(now, tuned, "{typed}");
     }
     // An integer field takes integers only.

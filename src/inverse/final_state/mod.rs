@@ -130,9 +130,10 @@ impl RestToRest {
             o
         });
         Ok(Self {
-            target: observed
-                .as_ref()
-                .map_or_else(|| rest.clone(), |o| o * &rest),
+            target: match &observed {
+                Some(o) => o * rest,
+                None => rest,
+            },
             observed,
             hold: sol[dim],
             aug,
