@@ -338,7 +338,11 @@ fn a_robust_design_between_the_samples_is_its_members_seeks_on_the_grid() {
         points.push(best);
         for p in points {
             let point = &d.points[p];
-            let traj = study.trajectory_with(point.profile, point.value);
+            let profile = point
+                .candidate
+                .profile()
+                .unwrap_or_else(|| panic!("this space has profiles only"));
+            let traj = study.trajectory_with(profile, point.value);
             let mut ta: Vec<f64> = members
                 .iter()
                 .map(|(cl, grid)| {
@@ -359,7 +363,7 @@ fn a_robust_design_between_the_samples_is_its_members_seeks_on_the_grid() {
             assert!(
                 (got - p95).abs() < 1e-9,
                 "{a:?} {} at {}: design {got}, direct {p95}",
-                point.profile.name(),
+                point.candidate.name(),
                 point.value
             );
             // The grid's verdicts are not whole samples (it judged between them).

@@ -44,7 +44,7 @@ fn key_6_shows_the_design_the_core_computes() {
     let screen = text(&a, 150, 36);
     for arch in Arch::ALL {
         let best = direct.arch[arch].best().unwrap();
-        let name = best.profile.name().replace('ζ', "z");
+        let name = best.candidate.name().replace('ζ', "z");
         let row = format!("{:<4}optimum", arch.name());
         assert!(
             screen

@@ -3,6 +3,8 @@
 //! same optimum, the actuator limit, and the design block of a bench file.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use seekbench::{
     inverse::Arch,
     preset::{self, BUILTIN},
@@ -69,6 +71,11 @@ fn longest(s: &Study) -> usize {
     n
 }
 
+/// The profile of a point of these spaces (they have no final-state methods).
+fn profile_of(p: &DesignPoint) -> Profile {
+    p.candidate.profile().expect("a profile's point")
+}
+
 /// Direct simulation of one design point on every member: settle times and peak |u|.
 fn direct(
     s: &Study,
@@ -90,17 +97,11 @@ fn direct(
 
 /// The objective of a list of settle times, computed here from its definition.
 fn objective(o: Objective, ta: &[SettleTime]) -> Option<f64> {
-    let mut v: Vec<f64> = ta
+    let v: Vec<f64> = ta
         .iter()
         .map(|t| t.samples().map_or(f64::INFINITY, |k| k as f64))
         .collect();
-    v.sort_by(f64::total_cmp);
-    let x = match o {
-        Objective::P95 => v[(0.95 * v.len() as f64).ceil() as usize - 1],
-        Objective::Worst => v[v.len() - 1],
-        Objective::Mean => v.iter().sum::<f64>() / v.len() as f64,
-    };
-    x.is_finite().then_some(x)
+    common::statistic(o, &v)
 }
 
 fn check_point(
@@ -110,12 +111,12 @@ fn check_point(
     arch: Arch,
     p: &DesignPoint,
 ) {
-    let (ta, peak) = direct(s, loops, arch, p.profile, p.value);
+    let (ta, peak) = direct(s, loops, arch, profile_of(p), p.value);
     assert_eq!(
         p.objective,
         objective(d.objective, &ta),
         "{arch:?} {} at {}",
-        p.profile.name(),
+        p.candidate.name(),
         p.value
     );
     let ties: Vec<Option<f64>> = d
@@ -127,14 +128,14 @@ fn check_point(
         p.tie_breaks.to_vec(),
         ties,
         "{arch:?} {} at {}",
-        p.profile.name(),
+        p.candidate.name(),
         p.value
     );
     assert_eq!(p.settled, ta.iter().filter(|t| t.is_settled()).count());
     assert!(
         (p.peak_u - peak).abs() <= 1e-9 * peak,
         "{arch:?} {} at {}: peak |u| {} vs {peak}",
-        p.profile.name(),
+        p.candidate.name(),
         p.value,
         p.peak_u
     );
@@ -208,7 +209,7 @@ fn a_brute_force_search_finds_the_same_optimum_under_each_objective() {
             let (obj, _, _, v, p) = best.unwrap();
             let found = d.arch[arch].best().unwrap();
             assert_eq!(
-                (found.objective, found.value, found.profile),
+                (found.objective, found.value, profile_of(found)),
                 (Some(obj), v, p),
                 "{objective_name} {arch:?}"
             );
@@ -244,7 +245,7 @@ fn the_actuator_limit_excludes_what_it_must_and_nothing_else() {
 
 /// Peak `|u(k) − u(k−1)|` (from rest) of one design point over every member, simulated.
 fn direct_slew(s: &Study, loops: &[(CaseLoop, Horizon)], arch: Arch, p: &DesignPoint) -> f64 {
-    let traj: Trajectory = s.trajectory_with(p.profile, p.value);
+    let traj: Trajectory = s.trajectory_with(profile_of(p), p.value);
     let mut peak = 0.0_f64;
     for (cl, horizon) in loops {
         let seek = seek::run(s.design(), &cl.sim, arch, &traj, s.band(), horizon);
@@ -274,7 +275,7 @@ fn the_slew_limit_holds_every_point_s_simulated_peak_du_and_excludes_the_rest() 
             assert!(
                 (du - want).abs() <= 1e-9 * want,
                 "{arch:?} {} at {}: peak |Δu| {du} vs {want} simulated",
-                p.profile.name(),
+                p.candidate.name(),
                 p.value
             );
             checked += 1;
@@ -301,7 +302,7 @@ fn the_slew_limit_holds_every_point_s_simulated_peak_du_and_excludes_the_rest() 
         }
         assert!(obj(best) >= obj(unlimited));
         assert!(
-            best.value > unlimited.value || best.profile != unlimited.profile,
+            best.value > unlimited.value || best.candidate != unlimited.candidate,
             "{arch:?}: halving the slew moves the optimum"
         );
     }
@@ -388,7 +389,7 @@ fn the_shipped_disk_drive_design_is_interior_under_its_actuator_limit() {
             assert!(
                 p.objective.is_none_or(|x| x >= o),
                 "{arch:?}: {} at td {} beats the optimum within the limit",
-                p.profile.name(),
+                p.candidate.name(),
                 p.value
             );
         }

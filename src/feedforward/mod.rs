@@ -16,11 +16,13 @@
 //!
 //! Entry type: [`FeedforwardRun`]; the residual vibration's spectrum in [`spectrum`].
 
+mod design;
 mod paper;
 mod result;
 pub mod spectrum;
 mod trace;
 
+pub use crate::inverse::final_state::FscMethod;
 pub use result::{FeedforwardResult, Skipped, StepsResult, Trace, Verdict};
 pub use spectrum::Residual;
 
@@ -43,31 +45,6 @@ use crate::{
 /// The benchmark's limit on overshoot, in settle-band half-widths: 0.5 track over its
 /// ±0.1-track band ("an overshoot of 0.5 track or more is undesirable").
 pub const OVERSHOOT_LIMIT_BANDS: f64 = 5.0;
-
-/// A final-state-control method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum FscMethod {
-    /// `fsc`: minimum input norm.
-    Fsc,
-    /// `fsc-shaped`: input energy near the resonances weighted.
-    Shaped,
-    /// `fsc-robust`: the members' residual vibration minimized.
-    Robust,
-}
-
-impl FscMethod {
-    /// All three, in table order.
-    pub const ALL: [FscMethod; 3] = [FscMethod::Fsc, FscMethod::Shaped, FscMethod::Robust];
-
-    /// Command-line and table spelling.
-    pub fn key(self) -> &'static str {
-        match self {
-            FscMethod::Fsc => "fsc",
-            FscMethod::Shaped => "fsc-shaped",
-            FscMethod::Robust => "fsc-robust",
-        }
-    }
-}
 
 /// What a row of the final-state table is: one of the paper's architectures with the
 /// bench's own design (its sweep value a `td`), or a final-state-control input (its
@@ -272,6 +249,30 @@ impl<'a> FeedforwardRun<'a> {
             .unwrap_or_else(|| self.study.family())
     }
 
+    /// Member `name` of model `fam` (loop-gain error `loop_gain` percent), ready to judge.
+    fn ready(&self, name: String, fam: &Family, loop_gain: f64) -> Result<Judged> {
+        let fs = self.study.fs();
+        let sampled = fam.realization(fs).map_err(|e| in_member(&name, &e))?;
+        let grid = sampled
+            .intersample(self.options.intersample)
+            .map_err(|e| in_member(&name, &e))?;
+        let plant = fam.zpk(fs).map_err(|e| in_member(&name, &e))?;
+        let rho = plant
+            .poles
+            .iter()
+            .map(|p| p.norm())
+            .filter(|r| *r < 1.0 - 1e-9)
+            .fold(0.0, f64::max);
+        Ok(Judged {
+            name,
+            sampled,
+            grid,
+            plant,
+            decay: decay_samples(rho),
+            loop_gain,
+        })
+    }
+
     /// The members judged: the population's (at loop gain 0 % for feedforward alone),
     /// else the cases with a physical model (a case known by its samples only has no
     /// state to steer nor output between the samples), else the full-order model alone.
@@ -279,25 +280,7 @@ impl<'a> FeedforwardRun<'a> {
         let (study, fs) = (self.study, self.study.fs());
         let mut out = Vec::new();
         let mut add = |name: String, fam: &Family, loop_gain: f64| -> Result<()> {
-            let sampled = fam.realization(fs).map_err(|e| in_member(&name, &e))?;
-            let grid = sampled
-                .intersample(self.options.intersample)
-                .map_err(|e| in_member(&name, &e))?;
-            let plant = fam.zpk(fs).map_err(|e| in_member(&name, &e))?;
-            let rho = plant
-                .poles
-                .iter()
-                .map(|p| p.norm())
-                .filter(|r| *r < 1.0 - 1e-9)
-                .fold(0.0, f64::max);
-            out.push(Judged {
-                name,
-                sampled,
-                grid,
-                plant,
-                decay: decay_samples(rho),
-                loop_gain,
-            });
+            out.push(self.ready(name, fam, loop_gain)?);
             Ok(())
         };
         if let Some(pop) = study.population() {
@@ -334,12 +317,17 @@ impl<'a> FeedforwardRun<'a> {
     /// What every input and judge of the run shares: the models, the members, the
     /// weighting and the residual's window.
     fn setup(&self) -> Result<Setup> {
+        self.setup_with(self.judged()?)
+    }
+
+    /// [`FeedforwardRun::setup`] with `members` judged.
+    fn setup_with(&self, members: Vec<Judged>) -> Result<Setup> {
         let study = self.study;
         let (fs, distance) = (study.fs(), study.distance());
         Ok(Setup {
             full: RestToRest::new(&self.design_family().realization(fs)?, distance)?,
             nominal: RestToRest::new(&study.family().realization(fs)?, distance)?,
-            members: self.judged()?,
+            members,
             shaping: Shaping::around(resonances(self.design_family())),
             window: (0.01 * fs).round().max(1.0) as usize,
         })
@@ -465,24 +453,31 @@ impl<'a> FeedforwardRun<'a> {
     /// The head on the judge's grid and the plant input, for member `m` and input `u`
     /// (held at the rest input after it).
     fn head(&self, m: &Judged, model: &RestToRest, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let study = self.study;
-        let n = u.len() + m.sampled.lag();
         let plant_input = if let Some(c) = self.comp {
-            let decay = Loop::poles(&m.plant, c).map_or(HORIZON_CAP, |p| {
-                decay_samples(p.iter().map(|z| z.norm()).fold(0.0, f64::max))
-            });
-            let len = n.saturating_add(decay).min(HORIZON_CAP);
-            let u_ff = model.held(u, len);
-            let r = crate::lti::Sections::from_zpk(study.design().nominal()).filter(&u_ff);
-            let mut u_out = vec![0.0; len];
-            let mut y = vec![0.0; len];
-            Loop::new(&m.plant, c).simulate(&r, &u_ff, &mut u_out, &mut y);
-            u_out
+            let decay = loop_decay(&m.plant, c);
+            let r = self.reference(model, u, Self::loop_len(m, u, decay));
+            loop_input(&Loop::new(&m.plant, c), &r, model, u)
         } else {
-            let len = n.saturating_add(m.decay).min(HORIZON_CAP);
+            let len = (u.len() + m.sampled.lag())
+                .saturating_add(m.decay)
+                .min(HORIZON_CAP);
             model.held(u, len)
         };
         (m.grid.output(&plant_input), plant_input)
+    }
+
+    /// Samples of member `m`'s seek with `u` through a loop whose slowest mode decays to
+    /// 1e-10 in `decay` samples: the input, the plant's lag, that decay (capped).
+    fn loop_len(m: &Judged, u: &[f64], decay: usize) -> usize {
+        (u.len() + m.sampled.lag())
+            .saturating_add(decay)
+            .min(HORIZON_CAP)
+    }
+
+    /// `r` for the input `u` over `len` samples: the nominal model's response to it held,
+    /// so the loop sees no error on the nominal plant.
+    fn reference(&self, model: &RestToRest, u: &[f64], len: usize) -> Vec<f64> {
+        crate::lti::Sections::from_zpk(self.study.design().nominal()).filter(&model.held(u, len))
     }
 
     /// One member's seek with the input `u`.
@@ -528,6 +523,25 @@ impl<'a> FeedforwardRun<'a> {
             amplitude,
         })
     }
+}
+
+/// Samples for the slowest pole of plant `p`'s loop with `c` to decay to 1e-10 (the cap
+/// when its poles cannot be found).
+fn loop_decay(p: &Zpk, c: &Zpk) -> usize {
+    Loop::poles(p, c).map_or(HORIZON_CAP, |poles| {
+        decay_samples(poles.iter().map(|z| z.norm()).fold(0.0, f64::max))
+    })
+}
+
+/// The plant input of a seek through `sim` with `r` (as long as the seek) and `u_ff` the
+/// input `u` held at the model's rest input.
+fn loop_input(sim: &Loop, r: &[f64], model: &RestToRest, u: &[f64]) -> Vec<f64> {
+    let len = r.len();
+    let u_ff = model.held(u, len);
+    let mut u_out = vec![0.0; len];
+    let mut y = vec![0.0; len];
+    sim.simulate(r, &u_ff, &mut u_out, &mut y);
+    u_out
 }
 
 fn in_member(name: &str, e: &Error) -> Error {

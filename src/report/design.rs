@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::{
     inverse::{Arch, PerArch},
     robust::{ArchDesign, DesignPoint, RobustDesign},
-    study::Study,
+    study::{Objective, Study},
 };
 
 /// One preset's robust design.
@@ -39,6 +39,9 @@ pub struct DesignReport {
     pub unit_ms: f64,
     /// Profiles searched.
     pub profiles: Vec<String>,
+    /// Final-state methods searched beside them, PI's architecture (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_state: Option<FinalStateReport>,
     /// Profile and sweep value pairs left out (the profile cannot reach that value).
     pub unreachable: Vec<Unreachable>,
     /// PI then CLI.
@@ -62,6 +65,22 @@ pub struct DesignBetweenReport {
     pub at_samples: usize,
     /// Why the first of those is.
     pub why_at_samples: Option<String>,
+}
+
+/// What a design's final-state methods searched.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FinalStateReport {
+    /// `fsc`, `fsc-shaped`, `fsc-robust`.
+    pub methods: Vec<String>,
+    /// The model's shortest steps `N` (`null`: not judged).
+    pub shortest_steps: Option<usize>,
+    /// The steps judged, shortest first.
+    pub steps: Vec<usize>,
+    /// Steps added below the sweep's shortest: down to the model's shortest, or until
+    /// the actuator limit bound.
+    pub extended: Vec<usize>,
+    /// Why the methods were not judged (`null`: they were).
+    pub left_out: Option<String>,
 }
 
 /// A profile that cannot reach a sweep value.
@@ -93,16 +112,24 @@ pub struct ArchDesignReport {
 /// One design point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointReport {
-    /// Profile name (with its parameter and shaper).
+    /// Profile name (with its parameter and shaper), or the final-state method.
     pub profile: String,
-    /// Profile family.
+    /// Profile family (the method, for a final-state input).
     pub family: String,
-    /// Sweep value, normalized units.
+    /// Sweep value, normalized units (a final-state input's steps in those units).
     pub value: f64,
+    /// A final-state input's steps `N` (absent for a profile).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<usize>,
     /// The objective in samples (`null`: not settled).
     pub objective_samples: Option<f64>,
     /// The objective in milliseconds.
     pub objective_ms: Option<f64>,
+    /// The members' mean settle time, samples (`null`: one does not settle): a
+    /// statistic that breaks ties in the objective (or the objective itself).
+    pub mean_samples: Option<f64>,
+    /// The worst member's settle time, samples (`null`: one does not settle).
+    pub worst_samples: Option<f64>,
     /// Members that settle.
     pub settled: usize,
     /// Largest peak `|u|` of any stable member.
@@ -128,17 +155,40 @@ impl DesignReport {
             .chain(&design.extended)
             .copied()
             .fold(f64::INFINITY, f64::min);
+        let fsc = design.final_state.as_ref();
+        // A final-state input's search ends at the shortest N judged; only the model's
+        // shortest N is its true end.
+        let at_limit = |p: &DesignPoint| match p.steps {
+            None => p.value == shortest,
+            Some(n) => fsc
+                .is_some_and(|f| f.steps.first() == Some(&n) && f.shortest.is_some_and(|s| n > s)),
+        };
+        // The objective and its tie-breaks, by statistic.
+        let stat = |p: &DesignPoint, o: Objective| {
+            if o == design.objective {
+                return p.objective;
+            }
+            design
+                .objective
+                .tie_breaks()
+                .zip(p.tie_breaks)
+                .find_map(|(t, v)| (t == o).then_some(v))
+                .flatten()
+        };
         let point = |p: &DesignPoint| PointReport {
-            profile: p.profile.name(),
-            family: p.profile.family(),
+            profile: p.candidate.name(),
+            family: p.candidate.family(),
             value: p.value,
+            steps: p.steps,
             objective_samples: p.objective,
             objective_ms: p.objective.map(|o| o * ms),
+            mean_samples: stat(p, Objective::Mean),
+            worst_samples: stat(p, Objective::Worst),
             settled: p.settled,
             peak_u: p.peak_u,
             peak_du: p.peak_du,
             within_limit: p.within_limit,
-            at_sweep_limit: p.value == shortest,
+            at_sweep_limit: at_limit(p),
         };
         let arch = |a: Arch, d: &ArchDesign| ArchDesignReport {
             arch: a.key().to_string(),
@@ -172,6 +222,13 @@ impl DesignReport {
                 .iter()
                 .map(crate::seek::Profile::name)
                 .collect(),
+            final_state: fsc.map(|f| FinalStateReport {
+                methods: f.methods.iter().map(|m| m.key().to_string()).collect(),
+                shortest_steps: f.shortest,
+                steps: f.steps.clone(),
+                extended: f.extended.clone(),
+                left_out: f.left_out.clone(),
+            }),
             unreachable: design
                 .unreachable
                 .iter()

@@ -14,9 +14,13 @@
 
 use rayon::prelude::*;
 
+mod candidate;
+mod final_state;
 mod member;
 mod rank;
 
+pub use candidate::Candidate;
+pub use final_state::FinalStateSearch;
 use member::MemberDesign;
 use rank::arch_design;
 
@@ -39,13 +43,17 @@ pub struct RobustSearch<'a> {
     study: &'a Study,
 }
 
-/// One design point: a profile at a sweep value, judged over the members.
+/// One design point: a profile (or a final-state input) at a sweep value, judged over
+/// the members.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignPoint {
-    /// The profile.
-    pub profile: Profile,
-    /// The sweep value (normalized units, of the study's kind).
+    /// The profile, or the final-state method.
+    pub candidate: Candidate,
+    /// The sweep value (normalized units, of the study's kind); for a final-state input
+    /// its steps `N` in those units.
     pub value: f64,
+    /// A final-state input's steps `N` (`None` for a profile).
+    pub steps: Option<usize>,
     /// The objective, samples (`None`: not settled).
     pub objective: Option<f64>,
     /// The other statistics in their tie-break order ([`Objective::tie_breaks`]),
@@ -61,6 +69,18 @@ pub struct DesignPoint {
     /// True when `peak_u` is within the actuator limit and `peak_du` within the slew
     /// limit (always, without them).
     pub within_limit: bool,
+}
+
+impl DesignPoint {
+    /// The candidate's names, longest first ([`Candidate::names`]), a final-state
+    /// input's with its steps (`fsc N=8`).
+    pub fn names(&self) -> [String; 3] {
+        let names = self.candidate.names();
+        match self.steps {
+            Some(n) => names.map(|s| format!("{s} N={n}")),
+            None => names,
+        }
+    }
 }
 
 /// One architecture's design.
@@ -83,7 +103,7 @@ impl ArchDesign {
         self.families
             .iter()
             .map(|&i| &self.points[i])
-            .find(|p| p.profile == Profile::BANG_BANG)
+            .find(|p| p.candidate == Candidate::Profile(Profile::BANG_BANG))
     }
 
     /// The optimum.
@@ -110,8 +130,9 @@ pub struct RobustDesign {
     /// Members whose draw gave no valid plant.
     pub invalid: usize,
     /// Profiles and sweep values left out: the profile cannot reach that desired settle
-    /// time (a shaper takes longer) or would exceed the trajectory limit.
-    pub unreachable: Vec<(Profile, f64)>,
+    /// time (a shaper takes longer) or would exceed the trajectory limit; a final-state
+    /// method's `N` below the model's shortest or one it cannot design.
+    pub unreachable: Vec<(Candidate, f64)>,
     /// Per architecture.
     pub arch: PerArch<ArchDesign>,
     /// Sweep values the search added past the end of the sweep, because an optimum sat
@@ -120,6 +141,9 @@ pub struct RobustDesign {
     /// Where the bench judges between the samples (`intersample` above 1): on how many
     /// points per sample, and how many members were judged there. `None` at the samples.
     pub between: Option<DesignBetween>,
+    /// The final-state methods searched beside the profiles (`None`: the design space
+    /// has none).
+    pub final_state: Option<FinalStateSearch>,
 }
 
 /// A robust design judged between the samples: every settle time of a member with a
@@ -145,6 +169,49 @@ impl DesignShared {
         self.taps.extend(more.taps);
         self.unreachable.extend(more.unreachable);
         self.longest = self.longest.max(more.longest);
+    }
+}
+
+/// A design point's candidate and sweep value, before its members' column is summarized.
+struct Column {
+    candidate: Candidate,
+    value: f64,
+    steps: Option<usize>,
+}
+
+impl Column {
+    /// The point of the members' settle times `column` (grid points of `1/per_sample`
+    /// sample, reordered), peak `|u|` and peak `|Δu|` (with a slew limit).
+    fn point(
+        self,
+        space: &crate::study::DesignSpace,
+        per_sample: usize,
+        column: &mut [u32],
+        peak_u: f64,
+        peak_du: Option<f64>,
+    ) -> DesignPoint {
+        // Settle times are kept in grid points: back to samples.
+        let in_samples = |grid_points: f64| grid_points / per_sample as f64;
+        let settled = column.iter().filter(|&&t| t != NOT_SETTLED).count();
+        let mut ties = space
+            .objective
+            .tie_breaks()
+            .map(|o| o.of(column).map(in_samples));
+        let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
+        DesignPoint {
+            candidate: self.candidate,
+            value: self.value,
+            steps: self.steps,
+            objective: space.objective.of(column).map(in_samples),
+            tie_breaks,
+            settled,
+            peak_u,
+            peak_du,
+            within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l)
+                && space
+                    .slew_limit
+                    .is_none_or(|l| peak_du.is_some_and(|d| d <= l)),
+        }
     }
 }
 
@@ -185,7 +252,7 @@ fn at_the_edge(d: &RobustDesign, values: &[f64]) -> bool {
 struct DesignShared {
     points: Vec<(Profile, f64)>,
     taps: Vec<Taps>,
-    unreachable: Vec<(Profile, f64)>,
+    unreachable: Vec<(Candidate, f64)>,
     longest: usize,
     inputs: StepInputs,
 }
@@ -261,6 +328,10 @@ impl<'a> RobustSearch<'a> {
             design = self.assemble_design(&shared, &members, &points);
         }
         design.extended = extended;
+        if !self.study.design_space().final_state.is_empty() {
+            // At the sweep's own values: the final-state methods extend their own way.
+            self.add_final_state(&mut design, &members, self.study.sweep_values(), progress)?;
+        }
         Some(design)
     }
 
@@ -268,9 +339,16 @@ impl<'a> RobustSearch<'a> {
     /// from the first members as [`crate::population::PopulationRun::work`] does.
     pub fn work(&self, count: usize) -> f64 {
         let shared = self.design_shared();
-        crate::population::pilot_work(self.design_count(count), |i, ws| {
+        let count = self.design_count(count);
+        crate::population::pilot_work(count, |i, ws| {
             self.design_member(&shared, i, ws);
-        })
+        }) + self.final_state_work(count)
+    }
+
+    /// Passes over the members a run makes, for a watcher's total: the profiles', and
+    /// the final-state methods' where the space has them (an extension adds more).
+    pub fn passes(&self) -> usize {
+        1 + usize::from(!self.study.design_space().final_state.is_empty())
     }
 
     fn design_count(self, count: usize) -> usize {
@@ -313,7 +391,7 @@ impl<'a> RobustSearch<'a> {
                 shared.longest = shared.longest.max(t.length());
                 shared.taps.push(Taps::of(&t));
             } else {
-                shared.unreachable.push(point);
+                shared.unreachable.push((point.0.into(), point.1));
             }
         }
         shared
@@ -352,6 +430,7 @@ impl<'a> RobustSearch<'a> {
             arch: PerArch::from_fn(|a| arch_design(points[a].clone())),
             extended: Vec::new(),
             between: self.design_between(members),
+            final_state: None,
         }
     }
 
@@ -364,29 +443,15 @@ impl<'a> RobustSearch<'a> {
         from: usize,
     ) -> PerArch<Vec<DesignPoint>> {
         let space = self.study.design_space();
-        // Settle times are kept in grid points: back to samples.
-        let per_sample = self.study.intersample() as f64;
-        let in_samples = |grid_points: f64| grid_points / per_sample;
+        let per_sample = self.study.intersample();
         let point = |p: usize, column: &mut [u32], peak_u: f64, peak_du: Option<f64>| {
-            let settled = column.iter().filter(|&&t| t != NOT_SETTLED).count();
-            let mut ties = space
-                .objective
-                .tie_breaks()
-                .map(|o| o.of(column).map(in_samples));
-            let tie_breaks = [ties.next().flatten(), ties.next().flatten()];
-            DesignPoint {
-                profile: sh.points[p].0,
-                value: sh.points[p].1,
-                objective: space.objective.of(column).map(in_samples),
-                tie_breaks,
-                settled,
-                peak_u,
-                peak_du,
-                within_limit: space.actuator_limit.is_none_or(|l| peak_u <= l)
-                    && space
-                        .slew_limit
-                        .is_none_or(|l| peak_du.is_some_and(|d| d <= l)),
-            }
+            let (profile, value) = sh.points[p];
+            let at = Column {
+                candidate: profile.into(),
+                value,
+                steps: None,
+            };
+            at.point(space, per_sample, column, peak_u, peak_du)
         };
         let slewed = space.slew_limit.is_some();
         let starts: Vec<usize> = (from..sh.points.len()).step_by(POINT_BLOCK).collect();

@@ -30,9 +30,9 @@ pub(super) fn arch_design(points: Vec<DesignPoint>) -> ArchDesign {
         .filter(|&i| points[i].within_limit && points[i].objective.is_some());
     let mut families: Vec<usize> = Vec::new();
     for &i in &order {
-        let f = points[i].profile.family();
+        let f = points[i].candidate.family();
         if points[i].objective.is_some()
-            && !families.iter().any(|&j| points[j].profile.family() == f)
+            && !families.iter().any(|&j| points[j].candidate.family() == f)
         {
             families.push(i);
         }
@@ -73,8 +73,9 @@ mod tests {
 
     fn point(objective: Option<f64>, peak_u: f64, value: f64) -> DesignPoint {
         DesignPoint {
-            profile: Profile::BANG_BANG,
+            candidate: Profile::BANG_BANG.into(),
             value,
+            steps: None,
             objective,
             tie_breaks: [None, None],
             settled: 1,

@@ -1,8 +1,11 @@
 //! What a robust design searches and what it minimizes, as the bench file states it:
-//! the objective, the profiles tried and the actuator limit. The search itself is
+//! the objective, the profiles and final-state methods tried and the actuator limit. The search itself is
 //! [`crate::robust`].
 
-use crate::seek::{Profile, Shape};
+use crate::{
+    inverse::final_state::FscMethod,
+    seek::{Profile, Shape},
+};
 
 /// A settle time that never comes, in the members' table.
 pub(crate) const NOT_SETTLED: u32 = u32::MAX;
@@ -69,6 +72,9 @@ pub struct DesignSpace {
     pub objective: Objective,
     /// The profiles tried, each at every sweep value.
     pub profiles: Vec<Profile>,
+    /// The final-state-control methods tried (PI's architecture), each at every sweep
+    /// value as its steps `N` (from the model's shortest `N`); none by default.
+    pub final_state: Vec<FscMethod>,
     /// The largest peak `|u|` allowed of any member, if limited.
     pub actuator_limit: Option<f64>,
     /// The largest `|u(k) − u(k−1)|` allowed of any member, if limited.
@@ -80,6 +86,7 @@ impl Default for DesignSpace {
         Self {
             objective: Objective::P95,
             profiles: default_profiles(),
+            final_state: Vec::new(),
             actuator_limit: None,
             slew_limit: None,
         }

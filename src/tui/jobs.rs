@@ -239,7 +239,8 @@ impl Jobs {
     /// design job already running is cancelled.
     pub fn start_design(&mut self, study: Study, count: usize) -> JobView {
         let label = format!("design over {count} members");
-        let job = Job::spawn(label, count, move |p| {
+        let total = count * RobustSearch::new(&study).passes();
+        let job = Job::spawn(label, total, move |p| {
             RobustSearch::new(&study).run_with(count, p)
         });
         let view = job.view(None);

@@ -426,3 +426,18 @@ pub fn hcl_times(truth: &Zpk, c: &Zpk, w: &[Dd]) -> Vec<f64> {
 pub fn difference(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
 }
+
+/// A robust design's statistic of settle times `ta` (samples, `f64::INFINITY` for a
+/// member that never settles), from its definition: the 95th percentile by nearest rank,
+/// the worst, or the mean; `None` when it is "not settled".
+pub fn statistic(o: seekbench::study::Objective, ta: &[f64]) -> Option<f64> {
+    use seekbench::study::Objective;
+    let mut v = ta.to_vec();
+    v.sort_by(f64::total_cmp);
+    let x = match o {
+        Objective::P95 => v[(0.95 * v.len() as f64).ceil() as usize - 1],
+        Objective::Worst => v[v.len() - 1],
+        Objective::Mean => v.iter().sum::<f64>() / v.len() as f64,
+    };
+    x.is_finite().then_some(x)
+}

@@ -35,6 +35,31 @@ use nalgebra::{Cholesky, DMatrix, DVector};
 use crate::error::{Error, Result};
 use crate::lti::{Augmented, SampledSs};
 
+/// A final-state-control method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FscMethod {
+    /// `fsc`: minimum input norm.
+    Fsc,
+    /// `fsc-shaped`: input energy near the resonances weighted.
+    Shaped,
+    /// `fsc-robust`: the members' residual vibration minimized.
+    Robust,
+}
+
+impl FscMethod {
+    /// All three, in table order.
+    pub const ALL: [FscMethod; 3] = [FscMethod::Fsc, FscMethod::Shaped, FscMethod::Robust];
+
+    /// Command-line and table spelling.
+    pub fn key(self) -> &'static str {
+        match self {
+            FscMethod::Fsc => "fsc",
+            FscMethod::Shaped => "fsc-shaped",
+            FscMethod::Robust => "fsc-robust",
+        }
+    }
+}
+
 /// A sampled model and the rest state at the move distance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RestToRest {

@@ -1,10 +1,11 @@
-//! The robust design's space from its RON form: objective, profiles, actuator and slew
-//! limits.
+//! The robust design's space from its RON form: objective, profiles, final-state methods,
+//! actuator and slew limits.
 
 use super::{R, invalid, positive, trajectory};
 use crate::{
+    inverse::final_state::FscMethod,
     limits::MAX_DESIGN_PROFILES,
-    preset::schema::{Bench, ObjectiveSpec, ProfileGrid},
+    preset::schema::{Bench, FinalStateSpec, ObjectiveSpec, ProfileGrid},
     seek::{Profile, Shape},
     study::{DesignSpace, Objective, default_profiles},
 };
@@ -49,9 +50,25 @@ pub(super) fn space(b: &Bench, fs: f64) -> R<DesignSpace> {
             ),
         ));
     }
+    let mut final_state = Vec::new();
+    for (i, f) in spec.final_state.iter().enumerate() {
+        let method = match f {
+            FinalStateSpec::Fsc => FscMethod::Fsc,
+            FinalStateSpec::FscShaped => FscMethod::Shaped,
+            FinalStateSpec::FscRobust => FscMethod::Robust,
+        };
+        if final_state.contains(&method) {
+            return Err(invalid(
+                format!("design.final_state[{i}]"),
+                format!("names {f:?} a second time; give each method once"),
+            ));
+        }
+        final_state.push(method);
+    }
     Ok(DesignSpace {
         objective,
         profiles,
+        final_state,
         actuator_limit,
         slew_limit,
     })

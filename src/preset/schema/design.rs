@@ -15,6 +15,21 @@ pub struct DesignSpec {
     /// S-curves of jerk fraction 0.1 to 1, minimum-jerk and cycloid).
     #[serde(default)]
     pub profiles: Vec<ProfileGrid>,
+    /// Final-state-control inputs searched beside the profiles, each at every sweep value
+    /// as its steps `N` (empty: none).
+    #[serde(default)]
+    pub final_state: Vec<FinalStateSpec>,
+}
+
+/// A final-state-control method, as the design block names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+pub enum FinalStateSpec {
+    /// `fsc`: minimum input norm.
+    Fsc,
+    /// `fsc-shaped`: input energy near the model's resonances weighted.
+    FscShaped,
+    /// `fsc-robust`: the members' residual vibration minimized.
+    FscRobust,
 }
 
 /// The objective.

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 mod design;
 mod population;
-pub use design::{DesignSpec, ObjectiveSpec, ProfileGrid};
+pub use design::{DesignSpec, FinalStateSpec, ObjectiveSpec, ProfileGrid};
 pub use population::{Distribution, Perturbation, PopulationSpec};
 
 /// A complex number `(re, im)`; with `im ≠ 0` it stands for the conjugate pair.

@@ -21,11 +21,25 @@ fn objective(p: &PointReport) -> (String, String) {
 
 /// What the search left out, added past the sweep, and how it judged.
 fn notes(s: &mut String, r: &DesignReport) {
-    if !r.unreachable.is_empty() {
+    let methods = r.final_state.as_ref().map_or(&[][..], |f| &f.methods[..]);
+    let (fsc, profiles): (Vec<_>, Vec<_>) = r
+        .unreachable
+        .iter()
+        .partition(|u| methods.contains(&u.profile));
+    if !profiles.is_empty() {
         let _ = writeln!(
             s,
             "{} profile × {} pairs left out: the profile cannot reach that value",
-            r.unreachable.len(),
+            profiles.len(),
+            r.sweep_of
+        );
+    }
+    if !fsc.is_empty() {
+        let _ = writeln!(
+            s,
+            "{} final-state method × {} pairs left out: N below the model's shortest, or an \
+             input the method cannot design there",
+            fsc.len(),
             r.sweep_of
         );
     }
@@ -39,6 +53,31 @@ fn notes(s: &mut String, r: &DesignReport) {
             Short(*last),
             r.extended.len()
         );
+    }
+    if let Some(f) = &r.final_state {
+        match (&f.left_out, f.steps.first(), f.steps.last()) {
+            (Some(why), _, _) => {
+                let _ = writeln!(s, "final-state methods not judged: {why}");
+            }
+            (None, Some(lo), Some(hi)) => {
+                let _ = writeln!(
+                    s,
+                    "final-state methods {} in PI's table (u_ff the input, r the nominal's \
+                     response): N = {lo} to {hi} samples (the model's shortest is {})",
+                    f.methods.join(", "),
+                    f.shortest_steps.map_or("-".into(), |n| n.to_string())
+                );
+            }
+            _ => {}
+        }
+        if let (Some(first), Some(last)) = (f.extended.first(), f.extended.last()) {
+            let _ = writeln!(
+                s,
+                "below the sweep's shortest N the final-state search went on to the model's \
+                 shortest or until the limit bound: N {first} to {last} ({} added)",
+                f.extended.len()
+            );
+        }
     }
     if let Some(b) = &r.between {
         let _ = writeln!(
@@ -82,7 +121,7 @@ pub fn table(r: &DesignReport) -> String {
         "objective {} of ta; {limit}; {} profiles × {} values of {}; {} unstable, {} invalid",
         r.objective,
         r.profiles.len(),
-        r.arch.pi.points.len() / r.profiles.len().max(1),
+        r.arch.cli.points.len() / r.profiles.len().max(1),
         r.sweep_of,
         r.unstable,
         r.invalid
@@ -117,7 +156,10 @@ pub fn table(r: &DesignReport) -> String {
             let _ = writeln!(
                 s,
                 "{label:<10} {:<34} {:>6}  {o:>12}  {ms:>10}  {:>12}{}  {:>8}{over}",
-                report::printable(&p.profile),
+                match p.steps {
+                    Some(n) => format!("{} (N = {n})", report::printable(&p.profile)),
+                    None => report::printable(&p.profile).into_owned(),
+                },
                 report::fixed(p.value, 2),
                 report::magnitude(p.peak_u, 3),
                 match (slewed, p.peak_du) {

@@ -94,14 +94,26 @@ pub(super) fn render(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
 /// Why there is no design yet.
 fn waiting(ctx: &Ctx<'_>, r: &Results, area: Rect, buf: &mut Buffer) {
     let msg = if let Work::Running(job) = &r.design {
+        let space = r.study.design_space();
+        let passes = crate::robust::RobustSearch::new(&r.study).passes();
+        let (methods, done) = match space.final_state.len() {
+            0 => (String::new(), format!("{} members done so far", job.done())),
+            n => (
+                format!(" and {n} final-state methods"),
+                format!(
+                    "{} of {} member runs done so far (the profiles, then the final-state inputs)",
+                    job.done(),
+                    job.total
+                ),
+            ),
+        };
         format!(
-            "Designing over {} members × {} profiles × {} sweep values on all cores; {} \
-             members done so far. The bench stays live; switching preset, band or method \
-             cancels the run.",
-            job.total,
-            r.study.design_space().profiles.len(),
+            "Designing over {} members × {} profiles{methods} × {} sweep values on all \
+             cores; {done}. The bench stays live; switching preset, band or method cancels \
+             the run.",
+            job.total / passes.max(1),
+            space.profiles.len(),
             r.study.sweep_values().len(),
-            job.done()
         )
     } else if let Some(why) = r.design.refused() {
         format!("The design was not run: {why}.")
@@ -226,7 +238,7 @@ fn table(
                     .map_or(String::new(), |du| format!("{:<9}", super::sig_trim(du)))
             );
             let room = width.saturating_sub(4 + columns.chars().count() + limit.len());
-            let names = p.profile.names();
+            let names = p.names();
             let name = names
                 .iter()
                 .find(|n| n.chars().count() <= room)
