@@ -204,6 +204,19 @@ fn the_disk_drive_design_compares_final_state_against_the_profiles_and_decides_i
             .fold(f64::INFINITY, f64::min);
         assert!(best.value > shortest, "td {}", best.value);
     }
+    // The table tells tied families apart: beside the p95 it prints the mean and the
+    // worst member, the statistics that break the tie.
+    let table = seekbench::report::text::design::table(
+        &seekbench::report::design::DesignReport::new("disk-drive", &s, &d),
+    );
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("optimum"))
+        .expect("an optimum row");
+    let fixed = |v: Option<f64>| format!("{:.2}", v.expect("settled"));
+    for v in [best.objective, best.tie_breaks[0], best.tie_breaks[1]] {
+        assert!(row.contains(&format!("  {}  ", fixed(v))), "{row}");
+    }
     // No point within the limit beats it, whichever kind.
     for p in pi.points.iter().filter(|p| p.within_limit) {
         assert!(

@@ -125,8 +125,10 @@ pub struct PointReport {
     pub objective_samples: Option<f64>,
     /// The objective in milliseconds.
     pub objective_ms: Option<f64>,
-    /// The members' mean settle time, samples (`null`: one does not settle): a
-    /// statistic that breaks ties in the objective (or the objective itself).
+    /// The members' 95th-percentile settle time, samples (`null`: not settled): the
+    /// objective, or a statistic that breaks ties in it.
+    pub p95_samples: Option<f64>,
+    /// The members' mean settle time, samples (`null`: one does not settle).
     pub mean_samples: Option<f64>,
     /// The worst member's settle time, samples (`null`: one does not settle).
     pub worst_samples: Option<f64>,
@@ -182,6 +184,7 @@ impl DesignReport {
             steps: p.steps,
             objective_samples: p.objective,
             objective_ms: p.objective.map(|o| o * ms),
+            p95_samples: stat(p, Objective::P95),
             mean_samples: stat(p, Objective::Mean),
             worst_samples: stat(p, Objective::Worst),
             settled: p.settled,

@@ -19,6 +19,26 @@ fn objective(p: &PointReport) -> (String, String) {
     }
 }
 
+/// The statistics that break ties in `objective` (named as `--design` names them), in
+/// their order, and a point's values of them.
+fn tie_breaks(objective: &str) -> [&'static str; 2] {
+    match objective {
+        "mean" => ["p95", "worst"],
+        "worst" => ["p95", "mean"],
+        _ => ["mean", "worst"],
+    }
+}
+
+/// A point's value of the statistic `name`, samples, as the table prints it.
+fn stat(p: &PointReport, name: &str) -> String {
+    let v = match name {
+        "p95" => p.p95_samples,
+        "mean" => p.mean_samples,
+        _ => p.worst_samples,
+    };
+    v.map_or("-".into(), |v| report::fixed(v, 2))
+}
+
 /// What the search left out, added past the sweep, and how it judged.
 fn notes(s: &mut String, r: &DesignReport) {
     let methods = r.final_state.as_ref().map_or(&[][..], |f| &f.methods[..]);
@@ -128,16 +148,19 @@ pub fn table(r: &DesignReport) -> String {
     );
     notes(&mut s, r);
     let head = format!("{} ta", r.objective);
+    let ties = tie_breaks(&r.objective);
     for arch in Arch::ALL {
         let a = &r.arch[arch];
         let _ = writeln!(
             s,
-            "\n{:<10} {:<34} {:>6}  {:>12}  {:>10}  {:>12}{}  {:>8}",
+            "\n{:<10} {:<34} {:>6}  {:>12}  {:>10}  {:>6}  {:>6}  {:>12}{}  {:>8}",
             arch.name(),
             "profile",
             r.sweep_of,
             format!("{head} [smp]"),
             "[ms]",
+            ties[0],
+            ties[1],
             "peak |u|",
             if slewed {
                 format!("  {:>12}", "peak |Δu|")
@@ -155,12 +178,14 @@ pub fn table(r: &DesignReport) -> String {
             };
             let _ = writeln!(
                 s,
-                "{label:<10} {:<34} {:>6}  {o:>12}  {ms:>10}  {:>12}{}  {:>8}{over}",
+                "{label:<10} {:<34} {:>6}  {o:>12}  {ms:>10}  {:>6}  {:>6}  {:>12}{}  {:>8}{over}",
                 match p.steps {
                     Some(n) => format!("{} (N = {n})", report::printable(&p.profile)),
                     None => report::printable(&p.profile).into_owned(),
                 },
                 report::fixed(p.value, 2),
+                stat(p, ties[0]),
+                stat(p, ties[1]),
                 report::magnitude(p.peak_u, 3),
                 match (slewed, p.peak_du) {
                     (true, Some(d)) => format!("  {:>12}", report::magnitude(d, 3)),
