@@ -169,7 +169,8 @@ struct Cli {
     seed: u64,
 
     /// With --adapt: who learns (both: the model learner and ILC; shaping: an online
-    /// search over td from measured settle times; all three).
+    /// search over td from measured settle times; model-td: the model learner choosing
+    /// td as well, by the model and by measured settle times; all four).
     #[arg(long, value_enum, requires = "adapt", default_value_t = LearnerArg::Both)]
     learner: LearnerArg,
 
@@ -245,6 +246,7 @@ enum LearnerArg {
     Ilc,
     Both,
     Shaping,
+    ModelTd,
     All,
 }
 
@@ -496,7 +498,13 @@ fn job(cli: &Cli) -> Job {
                 LearnerArg::Ilc => vec![Learner::Ilc],
                 LearnerArg::Both => vec![Learner::Model, Learner::Ilc],
                 LearnerArg::Shaping => vec![Learner::Shaping],
-                LearnerArg::All => vec![Learner::Model, Learner::Ilc, Learner::Shaping],
+                LearnerArg::ModelTd => vec![Learner::ModelTd],
+                LearnerArg::All => vec![
+                    Learner::Model,
+                    Learner::Ilc,
+                    Learner::Shaping,
+                    Learner::ModelTd,
+                ],
             },
             value: cli.td,
         });

@@ -251,6 +251,68 @@ fn batch_csv_has_a_row_per_seek() {
 }
 
 #[test]
+fn model_td_reports_the_td_of_every_seek_in_json_csv_and_the_table() {
+    let args = |format: &str| {
+        let o = seekbench(&[
+            "--batch",
+            "disk-drive",
+            "--adapt",
+            "low-frequency error",
+            "--seeks",
+            "4",
+            "--td",
+            "2",
+            "--learner",
+            "model-td",
+            "--format",
+            format,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let json: serde_json::Value = serde_json::from_str(&args("json")).unwrap();
+    let runs = json["runs"][0]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2, "PI and CLI");
+    let mut tds = Vec::new();
+    for run in runs {
+        assert_eq!(run["learner"], "model-td");
+        let values: Vec<f64> = run["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(values.len(), 4);
+        assert_eq!(values[0], 2.0, "the first seek at the run's td");
+        tds.extend(values);
+    }
+    let csv = args("csv");
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2 * 4);
+    for (row, td) in rows.iter().zip(&tds) {
+        assert!(row.ends_with(&format!(";sweep_value={td}")), "{row}");
+    }
+    let table = args("table");
+    assert!(
+        table.contains("PI model-td") && table.contains("at 2 90.000000"),
+        "{table}"
+    );
+    // The population's table compares the learners at one td: refused, and why.
+    let o = seekbench(&[
+        "--batch",
+        "disk-drive",
+        "--adapt",
+        "population",
+        "--learner",
+        "model-td",
+        "--members",
+        "2",
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("runs on a case or member:I"));
+}
+
+#[test]
 fn shaping_searches_profiles_and_td_from_measured_settle_times() {
     let s = disk_drive();
     let plant = s.cases()[s.case_index("unmodeled 3.5 kHz mode").unwrap()]

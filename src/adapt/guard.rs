@@ -32,11 +32,12 @@ const FLOOR_FACTOR: f64 = 3.0;
 /// (what the noise on one measured seek can explain) before it is rolled back.
 pub(super) const MEASURED_SLACK: usize = 1;
 
-/// The design in use: the estimate it came from, and the settle times measured with it
-/// (on the measured position: what the drive can see).
+/// The design in use: the estimate it came from, the sweep value its seeks run at, and
+/// the settle times measured with it (on the measured position: what the drive can see).
 pub(super) struct InUse {
     pub(super) theta: Vec<f64>,
     pub(super) design: Design,
+    pub(super) value: f64,
     pub(super) measured: Vec<SettleTime>,
 }
 
@@ -50,14 +51,15 @@ impl InUse {
     }
 }
 
-/// The settle time `design` would give on the plant of estimate `theta` (no noise), at
-/// the run's trajectory: how the learner compares designs before it tries one.
+/// The settle time `design` would give on the plant of estimate `theta` (no noise) for
+/// `yd`: how the learner compares designs before it tries one.
 fn predicted(
     bench: &Bench<'_>,
     set: &ParamSet,
     theta: &[f64],
     design: &Design,
     arch: Arch,
+    yd: &[f64],
 ) -> SettleTime {
     let Ok(plant) = set.plant(theta) else {
         return SettleTime::NotSettled;
@@ -67,7 +69,7 @@ fn predicted(
         return SettleTime::NotSettled;
     }
     let sim = crate::seek::Loop::new(&plant, comp);
-    let (r, u_ff) = bench.inputs(design, arch);
+    let (r, u_ff) = bench.inputs_for(design, arch, yd);
     let (mut u, mut y) = (vec![0.0; bench.n], vec![0.0; bench.n]);
     sim.simulate(&r, &u_ff, &mut u, &mut y);
     bench.settle(&y)
@@ -110,6 +112,52 @@ fn out_of_class(
     })
 }
 
+/// The sweep value to run `design` at, chosen on the plant of estimate `theta` (no
+/// noise): the one of `values` whose seek settles soonest there with its plant input
+/// within the bench's actuator limit (a tie goes to the longer value, the less
+/// aggressive), leaving out those `refused` (tried and rolled back); with the settle
+/// time it predicts. `None` when the estimate gives no stable loop or no value settles
+/// within the limit.
+pub(super) fn best_value(
+    bench: &Bench<'_>,
+    set: &ParamSet,
+    theta: &[f64],
+    design: &Design,
+    arch: Arch,
+    values: &[f64],
+    refused: impl Fn(f64) -> bool,
+) -> Option<(f64, SettleTime)> {
+    let plant = set.plant(theta).ok()?;
+    let cl = crate::study::CaseLoop::new(&plant, bench.comp).ok()?;
+    if cl.unstable_pole.is_some() {
+        return None;
+    }
+    let limit = bench.study.design_space().actuator_limit;
+    let study = bench.study;
+    let mut best: Option<(f64, SettleTime)> = None;
+    for &v in values {
+        if refused(v) {
+            continue;
+        }
+        let t = study.trajectory(v, study.sweep_of());
+        if !(t.duration.is_finite() && t.length() <= bench.n) {
+            continue;
+        }
+        let (r, u_ff) = bench.inputs_for(design, arch, &t.samples(bench.n));
+        let (mut u, mut y) = (vec![0.0; bench.n], vec![0.0; bench.n]);
+        cl.sim.simulate(&r, &u_ff, &mut u, &mut y);
+        let peak = u.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if limit.is_some_and(|l| peak.is_nan() || peak > l) {
+            continue;
+        }
+        let ta = bench.settle(&y);
+        if ta.samples().is_some() && best.is_none_or(|(bv, bt)| ta < bt || (ta == bt && v > bv)) {
+            best = Some((v, ta));
+        }
+    }
+    best
+}
+
 /// True when `a` is within 1e-3 of each parameter's range of `b`.
 pub(super) fn near(set: &ParamSet, a: &[f64], b: &[f64]) -> bool {
     a.iter()
@@ -119,7 +167,8 @@ pub(super) fn near(set: &ParamSet, a: &[f64], b: &[f64]) -> bool {
 }
 
 /// Whether to try a seek designed from the new estimate `theta` (its estimate and
-/// design), or why not (a note): the guard of [`super::learners::model_run`]'s learner.
+/// design), or why not (a note), at the design in use's sweep value: the guard of
+/// [`super::model_learner::model_run`]'s learner.
 pub(super) fn consider(
     bench: &Bench<'_>,
     set: &ParamSet,
@@ -152,8 +201,9 @@ pub(super) fn consider(
             )),
         );
     }
-    let new = predicted(bench, set, theta, &d, arch);
-    let old = predicted(bench, set, theta, &in_use.design, arch);
+    let yd = bench.yd_at(in_use.value);
+    let new = predicted(bench, set, theta, &d, arch, &yd);
+    let old = predicted(bench, set, theta, &in_use.design, arch, &yd);
     // Only a design that settles sooner replaces the one in use: by the model, and no
     // later than the one in use is measured to do; or, on a tie by the model, when the
     // one in use measures later than the new one would settle by more than the noise

@@ -19,6 +19,7 @@ mod generalization;
 mod guard;
 pub mod ilc;
 mod learners;
+mod model_learner;
 pub mod params;
 pub mod population;
 
@@ -74,6 +75,10 @@ pub enum Learner {
     /// and the sweep's `td`, driven by the measured settle times (the nominal design
     /// throughout).
     Shaping,
+    /// The model learner that also chooses the sweep value its seeks run at: by the
+    /// model (the soonest settle on the estimated plant within the actuator limit) and by
+    /// the measured settle times (a value measured worse is rolled back).
+    ModelTd,
 }
 
 impl Learner {
@@ -83,6 +88,7 @@ impl Learner {
             Learner::Model => "model",
             Learner::Ilc => "ilc",
             Learner::Shaping => "shaping",
+            Learner::ModelTd => "model-td",
         }
     }
 }
@@ -118,6 +124,9 @@ pub struct SeekOutcome {
     pub oracle_between: Option<f64>,
     /// The estimate the seek was designed from (model learner; empty for ILC).
     pub params: Vec<f64>,
+    /// The sweep value the seek ran at, where the learner chooses it (`model-td`);
+    /// `None`: the run's.
+    pub value: Option<f64>,
     /// `‖q^(n+d) yd − y_m‖` over the ILC's error window of the architecture (every
     /// learner, for comparison).
     pub error_norm: f64,
@@ -210,6 +219,8 @@ struct Bench<'a> {
     comp: &'a Zpk,
     truth: CaseLoop,
     yd: Vec<f64>,
+    /// The run's sweep value, whose trajectory `yd` is.
+    value: f64,
     n: usize,
     noise: Vec<Vec<f64>>,
     keep: bool,
@@ -264,6 +275,16 @@ impl Bench<'_> {
         settle_time(y, self.study.distance(), self.study.band())
     }
 
+    /// `yd` at sweep value `v` over the run's samples (the run's own at its value).
+    fn yd_at(&self, v: f64) -> Vec<f64> {
+        if v == self.value {
+            return self.yd.clone();
+        }
+        self.study
+            .trajectory(v, self.study.sweep_of())
+            .samples(self.n)
+    }
+
     /// The inputs of `design` for the run's `yd`.
     fn inputs(&self, design: &Design, arch: Arch) -> (Vec<f64>, Vec<f64>) {
         self.inputs_for(design, arch, &self.yd)
@@ -278,10 +299,21 @@ impl Bench<'_> {
 
     /// `‖y* − y_m‖` over the first `window` samples and the error itself.
     fn error(&self, design: &Design, y_m: &[f64], window: usize) -> (f64, Vec<f64>) {
+        self.error_for(design, &self.yd, y_m, window)
+    }
+
+    /// [`Bench::error`] for the seek of `yd`.
+    fn error_for(
+        &self,
+        design: &Design,
+        yd: &[f64],
+        y_m: &[f64],
+        window: usize,
+    ) -> (f64, Vec<f64>) {
         let p = design.preview();
         let e: Vec<f64> = (0..self.n)
             .map(|k| {
-                let target = if k >= p { self.yd[k - p] } else { 0.0 };
+                let target = if k >= p { yd[k - p] } else { 0.0 };
                 target - y_m[k]
             })
             .collect();
@@ -415,6 +447,7 @@ impl<'a> Adaptation<'a> {
             comp: self.comp,
             truth: truth_loop,
             yd: trajectory.samples(n),
+            value: opts.value,
             n,
             noise,
             keep: opts.keep_signals,
@@ -491,7 +524,12 @@ impl<'a> Adaptation<'a> {
             }
             for &learner in &opts.learners {
                 let run = match learner {
-                    Learner::Model => learners::model_run(&bench, set, arch, opts.seeks, &oracle),
+                    Learner::Model => {
+                        model_learner::model_run(&bench, set, arch, opts.seeks, &oracle, false)
+                    }
+                    Learner::ModelTd => {
+                        model_learner::model_run(&bench, set, arch, opts.seeks, &oracle, true)
+                    }
                     Learner::Ilc => {
                         learners::ilc_run(&bench, &self.ilc[arch], arch, opts.seeks, &oracle)
                     }

@@ -172,7 +172,18 @@ fn population(
     })?;
     let count = members.unwrap_or(pop.count);
     let noise = single_noise(req)?;
-    let opts = options(req, value, noise);
+    let mut opts = options(req, value, noise);
+    // The population's table compares the model learner and ILC at the run's td; the
+    // learner that chooses its td runs on one case or member.
+    opts.learners.retain(|&l| l != Learner::ModelTd);
+    if opts.learners.is_empty() {
+        return Err(BatchError::Usage(
+            "--adapt population --learner model-td: the population's table compares the \
+             learners at the run's td; the model learner that chooses its td runs on a case \
+             or member:I (--adapt member:0 --learner model-td)"
+                .into(),
+        ));
+    }
     let work = ctx
         .population_within(count, &opts, budget)
         .map_err(|e| BatchError::core(id, e))?;
@@ -180,7 +191,7 @@ fn population(
     let gaps = super::progress::with_bar(count, work, &label, |p| {
         ctx.population_with(count, &opts, p)
     });
-    let learners: Vec<&str> = req.learners.iter().map(|l| l.name()).collect();
+    let learners: Vec<&str> = opts.learners.iter().map(|l| l.name()).collect();
     let rep = PopulationAdaptReport::new(&gaps, &learners, s.intersample());
     Ok(match format {
         Format::Json => json(&serde_json::json!({

@@ -60,6 +60,9 @@ pub struct RunReport {
     pub oracle_samples: Vec<Option<usize>>,
     /// The estimate each seek was designed from (model learner).
     pub params: Vec<Vec<f64>>,
+    /// The sweep value each seek ran at, where the learner chooses it (`model-td`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub values: Vec<f64>,
     /// `‖q^(n+d) yd − y_m‖` per seek.
     pub error_norm: Vec<f64>,
     /// The estimate after the last seek (model learner).
@@ -204,6 +207,7 @@ impl AdaptReport {
                         Vec::new()
                     },
                     params: run.seeks.iter().map(|s| s.params.clone()).collect(),
+                    values: run.seeks.iter().filter_map(|s| s.value).collect(),
                     error_norm: run.seeks.iter().map(|s| s.error_norm).collect(),
                     final_params: run.final_params.clone(),
                     kept: run.kept.clone(),

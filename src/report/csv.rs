@@ -309,7 +309,8 @@ const ADAPT_HEADER: [&str; 11] = [
 
 /// Adaptation runs, one row per (noise level, realization, learner, architecture, seek):
 /// the settle times of the seek, the oracle's and the fixed design's (empty: not
-/// settled), and the estimate the seek was designed from (`name=value;…`).
+/// settled), and the estimate the seek was designed from (`name=value;…`; with
+/// `model-td`, the sweep value the seek ran at last, `sweep_value=…`).
 pub fn adapt_string(
     id: &str,
     target: &str,
@@ -362,7 +363,7 @@ fn adapt_rows<W: Write>(
             &r.fixed_ta_samples.cli
         };
         for k in 0..run.ta_samples.len() {
-            let params = run.params.get(k).map_or(String::new(), |p| {
+            let mut params = run.params.get(k).map_or(String::new(), |p| {
                 r.names
                     .iter()
                     .zip(p)
@@ -370,6 +371,11 @@ fn adapt_rows<W: Write>(
                     .collect::<Vec<_>>()
                     .join(";")
             });
+            // The model learner choosing td: the sweep value the seek ran at, too.
+            if let Some(v) = run.values.get(k) {
+                params.push_str(";sweep_value=");
+                params.push_str(&super::num(*v));
+            }
             let _ = w.write_record([
                 id.to_string(),
                 target.to_string(),

@@ -74,14 +74,20 @@ fn seek_rows(o: &mut String, r: &AdaptReport, run: &RunReport, grid: bool) {
             ta(run.oracle_samples[k]),
             ta(r.fixed_ta_samples[arch].get(k).copied().flatten()),
             run.error_norm[k],
-            match run.profiles.get(k) {
+            if let Some(p) = run.profiles.get(k) {
                 // The shaping search: the td and profile it tried.
-                Some(p) => format!("td {} {p}", run.params[k][0]),
-                None => params(run.params.get(k).map_or(&[][..], Vec::as_slice)),
+                format!("td {} {p}", run.params[k][0])
+            } else {
+                let est = params(run.params.get(k).map_or(&[][..], Vec::as_slice));
+                // The model learner choosing td: the td it ran at, then the estimate.
+                match run.values.get(k) {
+                    Some(v) => format!("at {} {est}", crate::error::Short(*v)),
+                    None => est,
+                }
             }
         );
     }
-    if run.learner == "model" {
+    if run.learner == "model" || run.learner == "model-td" {
         let _ = writeln!(o, "         final estimate {}", params(&run.final_params));
         if !run.kept.is_empty() && run.kept != run.final_params {
             let _ = writeln!(
