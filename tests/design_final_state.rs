@@ -289,3 +289,18 @@ fn the_bench_file_names_each_final_state_method_once() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_watched_design_counts_each_member_once_per_pass() {
+    // The shipped space on 30 drives: its sweep is extended past td 1, and it has
+    // final-state methods; a watcher's total is the members times the passes, and the
+    // run ends exactly there (an extension's pass is not counted twice).
+    let (_, text) = BUILTIN.iter().find(|(i, _)| *i == "disk-drive").unwrap();
+    let s = preset::load_str(&text.replace("count: 1000,", "count: 30,")).unwrap();
+    let search = RobustSearch::new(&s);
+    assert_eq!(search.passes(), 2);
+    let progress = seekbench::population::Progress::default();
+    let d = search.run_with(30, &progress).expect("not cancelled");
+    assert!(!d.extended.is_empty(), "the sweep was extended");
+    assert_eq!(progress.done(), 30 * search.passes());
+}

@@ -281,7 +281,10 @@ impl<'a> RobustSearch<'a> {
     /// [`RobustDesign::extended`] lists the values added.
     pub fn run_with(&self, count: usize, progress: &Progress) -> Option<RobustDesign> {
         let count = self.design_count(count);
-        let run = |shared: &DesignShared| -> Option<Vec<MemberDesign>> {
+        // The sweep's pass counts each member once on `progress`; a pass over values
+        // added past its end is watched for cancellation only, so a watcher's total
+        // (the members times [`RobustSearch::passes`]) is never exceeded.
+        let run = |shared: &DesignShared, counted: bool| -> Option<Vec<MemberDesign>> {
             (0..count)
                 .into_par_iter()
                 .map_init(Workspace::default, |ws, i| {
@@ -289,13 +292,17 @@ impl<'a> RobustSearch<'a> {
                         return None;
                     }
                     let m = self.design_member(shared, i, ws);
-                    progress.tick().then_some(m)
+                    if counted {
+                        progress.tick().then_some(m)
+                    } else {
+                        (!progress.is_cancelled()).then_some(m)
+                    }
                 })
                 .collect()
         };
         let mut values = self.study.sweep_values().to_vec();
         let mut shared = self.design_shared_for(&values);
-        let mut members = run(&shared)?;
+        let mut members = run(&shared, true)?;
         let mut points = self.summarize_points(&shared, &members, 0);
         let mut design = self.assemble_design(&shared, &members, &points);
         let step = match values[..] {
@@ -313,7 +320,7 @@ impl<'a> RobustSearch<'a> {
             if more.points.is_empty() {
                 break;
             }
-            let more_members = run(&more)?;
+            let more_members = run(&more, false)?;
             shared.append(more);
             for (m, extra) in members.iter_mut().zip(&more_members) {
                 m.append(extra);
@@ -345,8 +352,9 @@ impl<'a> RobustSearch<'a> {
         }) + self.final_state_work(count)
     }
 
-    /// Passes over the members a run makes, for a watcher's total: the profiles', and
-    /// the final-state methods' where the space has them (an extension adds more).
+    /// Passes over the members a run counts on its progress, for a watcher's total: the
+    /// profiles', and the final-state methods' where the space has them (a pass over
+    /// values added past the sweep is not counted).
     pub fn passes(&self) -> usize {
         1 + usize::from(!self.study.design_space().final_state.is_empty())
     }
