@@ -105,6 +105,7 @@ impl FeedforwardRun<'_> {
                 }
             }
         }
+        let references = self.references(&setup, &inputs);
         let per = self.options.intersample;
         let (distance, band) = (self.study.distance(), self.study.band_width());
         let grid_points = |seek: Option<f64>| {
@@ -126,9 +127,17 @@ impl FeedforwardRun<'_> {
                         let decay = loop_decay(&m.plant, comp);
                         inputs
                             .iter()
-                            .map(|(_, _, u)| {
-                                let r = self.reference(&setup.full, u, Self::loop_len(m, u, decay));
-                                let plant_input = loop_input(&sim, &r, &setup.full, u);
+                            .zip(&references)
+                            .map(|((_, _, u), shared)| {
+                                let len = Self::loop_len(m, u, decay);
+                                let own;
+                                let r = if len <= shared.len() {
+                                    &shared[..len]
+                                } else {
+                                    own = self.reference(&setup.full, u, len);
+                                    &own[..]
+                                };
+                                let plant_input = loop_input(&sim, r, &setup.full, u);
                                 let y = m.grid.output(&plant_input);
                                 let v = verdict(&y, &plant_input, per, distance, band);
                                 (grid_points(v.seek), v.peak_u, v.peak_du)
@@ -154,6 +163,41 @@ impl FeedforwardRun<'_> {
             })
             .collect();
         Ok(Some(out))
+    }
+
+    /// Each input's `r`, the nominal's response to it held, over twice the nominal
+    /// loop's decay past the input and the longest lag. `r` is the same for every member
+    /// but for its length, and a causal filter's response over a shorter run is the
+    /// prefix of the longer one, bit for bit: a member takes its prefix, and only one
+    /// whose loop decays slower than that filters its own.
+    fn references(
+        &self,
+        setup: &super::Setup,
+        inputs: &[(FscMethod, usize, Vec<f64>)],
+    ) -> Vec<Vec<f64>> {
+        let nominal_decay = super::decay_samples(
+            self.study
+                .design()
+                .nominal_loop_poles()
+                .iter()
+                .map(|p| p.norm())
+                .fold(0.0, f64::max),
+        );
+        let lag = setup
+            .members
+            .iter()
+            .map(|m| m.sampled.lag())
+            .max()
+            .unwrap_or(0);
+        inputs
+            .iter()
+            .map(|(_, _, u)| {
+                let len = (u.len() + lag)
+                    .saturating_add(nominal_decay.saturating_mul(2))
+                    .min(super::HORIZON_CAP);
+                self.reference(&setup.full, u, len)
+            })
+            .collect()
     }
 
     /// Estimated work of [`FeedforwardRun::design_points`] over `members` members, in
