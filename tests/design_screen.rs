@@ -103,6 +103,7 @@ fn key_7_shows_seeks_that_learn_on_the_selected_case() {
             seed: 1,
             learners: vec![
                 seekbench::adapt::Learner::Model,
+                seekbench::adapt::Learner::ModelTd,
                 seekbench::adapt::Learner::Ilc,
             ],
             value: study.sweep_values()[*index],
@@ -111,6 +112,7 @@ fn key_7_shows_seeks_that_learn_on_the_selected_case() {
     )
     .unwrap();
     assert_eq!(shown, &direct);
+    let shown = shown.clone();
     // Left steps back through the seeks, End goes to the last.
     let last = seekbench::tui::app::ADAPT_SEEKS - 1;
     assert_eq!(a.adapt_seek, last);
@@ -124,6 +126,26 @@ fn key_7_shows_seeks_that_learn_on_the_selected_case() {
         screen.contains(&format!("seek {}/{}", last - 2, last + 1)),
         "{screen}"
     );
+    // The learner that chooses its td shows, seek by seek, the td it ran at.
+    for run in shown
+        .runs
+        .iter()
+        .filter(|r| r.learner == seekbench::adapt::Learner::ModelTd)
+    {
+        let s = &run.seeks[last - 3];
+        let td = s.value.expect("model-td records its td");
+        let row = format!(
+            "{:<4}model-td ta {:>4}  oracle {:>4}",
+            run.arch.name(),
+            s.ta.samples().unwrap(),
+            s.oracle.samples().unwrap()
+        );
+        let line = screen
+            .lines()
+            .find(|l| l.contains(&row))
+            .unwrap_or_else(|| panic!("no row {row:?} in\n{screen}"));
+        assert!(line.contains(&format!("at td {td}")), "{line}");
+    }
     insta::assert_snapshot!("adapt_screen_low_frequency_error", screen);
 }
 

@@ -77,7 +77,7 @@ impl App {
 
     /// Run the seeks that learn on the selected case at the selected sweep value, if
     /// they have not run for them ([`ADAPT_SEEKS`] seeks, noise [`ADAPT_NOISE`] of the
-    /// move, both learners).
+    /// move, the model learner, the model learner choosing td as well, and ILC).
     pub fn ensure_adapt(&mut self) {
         let (case, index) = (self.selection.case, self.selection.sweep_index);
         let Some(r) = self.results.as_mut() else {
@@ -98,7 +98,11 @@ impl App {
             seeks: ADAPT_SEEKS,
             noise: ADAPT_NOISE * r.study.distance().abs(),
             seed: 1,
-            learners: vec![crate::adapt::Learner::Model, crate::adapt::Learner::Ilc],
+            learners: vec![
+                crate::adapt::Learner::Model,
+                crate::adapt::Learner::ModelTd,
+                crate::adapt::Learner::Ilc,
+            ],
             value,
             keep_signals: true,
         };

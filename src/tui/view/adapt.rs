@@ -1,17 +1,19 @@
 //! Screen 7: seeks that learn, on the selected case at the selected td. Above, `ta` seek by
-//! seek for the model learner (the architecture's glyph) and ILC (`+` PI, `x` CLI) against
-//! the oracle (`.`); in the middle, the true position of the seek under the cursor for each
-//! run; below, that seek's figures and the model learner's estimate. `←`/`→` step through
-//! the seeks.
+//! seek for the model learner (the architecture's glyph), the model learner that chooses
+//! its td as well (`#` PI, `@` CLI) and ILC (`+` PI, `x` CLI) against the oracle (`.`); in
+//! the middle, the true position of the seek under the cursor for each run; below, that
+//! seek's figures, the model learners' estimate and the td model-td ran it at. `←`/`→`
+//! step through the seeks.
 //!
 //! ```text
-//! +- ta [samples] per seek: PI * model + ilc, CLI o model x ilc, . oracle ---+
-//! | 20|*                                                                     |
-//! | 10| ******* . . .                                                        |
-//! +- y at seek 3 ------------------------------------------------------------+
-//! +- seek 3/10 (<> step), ta in samples, noise 0.1 % (of the move) ---------+
-//! | PI  model  ta 10 (oracle 10, fixed 20)  estimate mode0.hz 40.000000      |
-//! +--------------------------------------------------------------------------+
+//! +- ta [samples] per seek: PI model * PI model-td # PI ilc +, ... . oracle ---+
+//! | 20|*                                                                      |
+//! | 10| ******* . . .                                                         |
+//! +- y at seek 3 -------------------------------------------------------------+
+//! +- seek 3/10 (<> step), ta in samples, noise 0.1 % --------------------------+
+//! | PI  model    ta 10  oracle 10  fixed 20  designed from mode0.hz 40         |
+//! | PI  model-td ta  9  oracle 10  fixed 20  at td 1.25, designed from ...     |
+//! +---------------------------------------------------------------------------+
 //! ```
 
 use ratatui::{
@@ -33,11 +35,18 @@ use crate::{
     },
 };
 
-/// The ILC's glyph for an architecture.
-fn ilc_glyph(arch: Arch) -> char {
-    match arch {
-        Arch::Pi => '+',
-        Arch::Cli => 'x',
+/// The glyph of a learner's trace for an architecture: the model learner takes the
+/// architecture's own, the others their own pair, so that without colour every run is
+/// told apart.
+fn learner_glyph(learner: Learner, arch: Arch, own: char) -> char {
+    match (learner, arch) {
+        (Learner::Ilc, Arch::Pi) => '+',
+        (Learner::Ilc, Arch::Cli) => 'x',
+        (Learner::ModelTd, Arch::Pi) => '#',
+        (Learner::ModelTd, Arch::Cli) => '@',
+        (Learner::Shaping, Arch::Pi) => '%',
+        (Learner::Shaping, Arch::Cli) => '&',
+        (Learner::Model, _) => own,
     }
 }
 
@@ -132,11 +141,7 @@ fn per_seek(ctx: &Ctx<'_>, a: &AdaptResult, k: usize, area: Rect, buf: &mut Buff
     let n = a.runs.first().map_or(0, |x| x.seeks.len());
     for run in runs(ctx, a) {
         let (g, s) = th.arch(run.arch);
-        let glyph = if run.learner == Learner::Ilc {
-            ilc_glyph(run.arch)
-        } else {
-            g
-        };
+        let glyph = learner_glyph(run.learner, run.arch, g);
         let pts: Vec<(f64, f64)> = run
             .seeks
             .iter()
@@ -208,11 +213,7 @@ fn position(ctx: &Ctx<'_>, r: &Results, a: &AdaptResult, k: usize, area: Rect, b
             continue;
         };
         let (g, s) = th.arch(run.arch);
-        let glyph = if run.learner == Learner::Ilc {
-            ilc_glyph(run.arch)
-        } else {
-            g
-        };
+        let glyph = learner_glyph(run.learner, run.arch, g);
         let pts: Vec<(f64, f64)> = seek
             .y
             .iter()
@@ -267,7 +268,7 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
                 on_grid(a.fixed_between[run.arch].get(k).copied().flatten()),
             )
         });
-        let estimate = if run.learner == Learner::Model {
+        let estimate = if matches!(run.learner, Learner::Model | Learner::ModelTd) {
             let v: Vec<String> = a
                 .names
                 .iter()
@@ -278,14 +279,18 @@ fn table(ctx: &Ctx<'_>, a: &AdaptResult, k: usize) -> Vec<Line<'static>> {
         } else {
             String::new()
         };
+        // The td the seek ran at, where the learner chose it.
+        let at = s
+            .value
+            .map_or(String::new(), |v| format!("  at td {}", trim_float(v)));
         lines.push(Line::from(vec![
             Span::styled(
-                format!("{:<4}{:<6}", run.arch.name(), run.learner.name()),
+                format!("{:<4}{:<9}", run.arch.name(), run.learner.name()),
                 th.arch(run.arch).1,
             ),
             Span::styled(
                 format!(
-                    "ta {:>4}  oracle {:>4}  fixed {:>4}{estimate}",
+                    "ta {:>4}  oracle {:>4}  fixed {:>4}{at}{estimate}",
                     both(s.ta, on_grid(s.ta_between)),
                     both(s.oracle, on_grid(s.oracle_between)),
                     fixed
