@@ -226,6 +226,8 @@ const LANES: usize = 8;
 #[inline]
 fn conv_lanes(a: &[f64], x: &[f64]) -> [f64; LANES] {
     let mut acc = [0.0_f64; LANES];
+    // Cut to length once, so that no tap checks its window's bounds.
+    let x = &x[..a.len() + LANES - 1];
     for (j, r) in a.iter().enumerate() {
         let x = &x[j..j + LANES];
         for (o, v) in acc.iter_mut().zip(x) {
@@ -544,6 +546,27 @@ mod tests {
                 (fast - direct).abs() <= 1e-13 * direct,
                 "Tm {duration}: {fast} vs {direct}"
             );
+        }
+    }
+
+    #[test]
+    fn a_plant_input_not_finite_within_the_move_makes_the_peak_infinite() {
+        let t = Trajectory {
+            profile: Profile::BANG_BANG,
+            distance: 1.0,
+            duration: 9.0,
+        };
+        let taps = Taps::of(&t);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            // In the first lanes, in the move's last block, and just past the move.
+            for at in [0, 3, 9, 12] {
+                let mut unit = vec![0.5; 60];
+                unit[at] = bad;
+                let mut env = Vec::new();
+                suffix_envelope_about_last_into(&unit, &mut env);
+                let peak = peak_by_convolution(&unit, &env, &taps);
+                assert_eq!(peak, f64::INFINITY, "{bad} at {at}");
+            }
         }
     }
 

@@ -117,20 +117,26 @@ fn block_peak(rev: &[f64], unit: &[f64], block: usize) -> f64 {
         &mut heap
     };
     padded[len..len + block].copy_from_slice(&unit[..block]);
-    let mut peak = 0.0_f64;
+    // Each lane keeps its own maximum (one running maximum would chain every output on
+    // the one before it), and `v · 0` is NaN exactly when `v` is not finite.
+    let mut peak = [0.0_f64; LANES];
+    let mut poison = [0.0_f64; LANES];
     for c in 0..chunks {
         let k0 = c * LANES;
         // For j + k0 + LANES ≤ len every lane reads the zeros in front.
         let first = (len + 1).saturating_sub(k0 + LANES);
         let u = conv_lanes(&rev[first..], &padded[k0 + first..]);
         let valid = (block - k0).min(LANES);
-        for v in &u[..valid] {
-            peak = if v.is_finite() {
-                peak.max(v.abs())
-            } else {
-                f64::INFINITY
-            };
+        for ((m, p), v) in peak.iter_mut().zip(&mut poison).zip(&u[..valid]) {
+            let a = v.abs();
+            if a > *m {
+                *m = a;
+            }
+            *p += v * 0.0;
         }
     }
-    peak
+    if poison.iter().any(|p| p.is_nan()) {
+        return f64::INFINITY;
+    }
+    peak.iter().fold(0.0_f64, |m, &v| m.max(v))
 }
