@@ -152,7 +152,7 @@ fn seeks_that_learn_on_screen_7_are_judged_on_the_true_head_between_the_samples(
     let shown = |s: &seekbench::adapt::SeekOutcome| {
         let t = s.ta_between.map(|t| (t * 100.0).round() / 100.0);
         screen.contains(&format!(
-            "PI  model ta {} [{}]",
+            "PI  model    ta {} [{}]",
             t.map_or("n/s".into(), |t| t.to_string()),
             s.ta.samples().map_or("n/s".into(), |k| k.to_string())
         ))

@@ -23,6 +23,11 @@
 //! estimate is still too large, or a sample lands within it of the band edge, the seek is
 //! simulated directly: ill-conditioned benches are slower, never wrong.
 
+#![allow(
+    clippy::inline_always,
+    reason = "the scans inline into the instruction-set dispatch (SIMD), or they are compiled for the baseline instruction set"
+)]
+
 mod grid;
 mod peak;
 
@@ -183,7 +188,7 @@ fn max_abs(x: &[f64]) -> f64 {
 }
 
 /// `Σ aᵢ bᵢ` over the common length, four partial sums at a time (vectorizable).
-#[inline]
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -221,9 +226,16 @@ pub fn suffix_envelope_into(step: &[f64], e: &mut Vec<f64>) {
 /// Outputs [`conv_lanes`] keeps in registers at a time.
 const LANES: usize = 8;
 
+/// The instruction sets of this processor, found once: the convolution kernels run
+/// through its dispatch, compiled for the widest vectors the processor has (AVX2 on a
+/// recent x86-64), while the binary still runs on any. The arithmetic is the same
+/// multiply then add, in the same order, on every instruction set (no fused
+/// multiply-add), so the results are identical bit for bit.
+static SIMD: std::sync::LazyLock<pulp::Arch> = std::sync::LazyLock::new(pulp::Arch::new);
+
 /// `out[w] = Σⱼ a[j] · x[j + w]` for the [`LANES`] `w`, summed in registers (`x` holds at
 /// least `a.len() + LANES − 1` samples).
-#[inline]
+#[inline(always)]
 fn conv_lanes(a: &[f64], x: &[f64]) -> [f64; LANES] {
     let mut acc = [0.0_f64; LANES];
     // Cut to length once, so that no tap checks its window's bounds.
@@ -306,12 +318,66 @@ pub fn settle_and_edge_by_convolution(
     horizon: &Horizon,
     work: &mut u64,
 ) -> Option<(SettleTime, bool)> {
+    settle_and_edge_on(*SIMD, step, envelope, rounding, taps, band, horizon, work)
+}
+
+/// [`settle_and_edge_by_convolution`] compiled for the instruction set `arch` (the tests
+/// compare them).
+#[allow(clippy::too_many_arguments)]
+fn settle_and_edge_on(
+    arch: pulp::Arch,
+    step: &[f64],
+    envelope: &[f64],
+    rounding: f64,
+    taps: &Taps,
+    band: f64,
+    horizon: &Horizon,
+    work: &mut u64,
+) -> Option<(SettleTime, bool)> {
     let ops = std::cell::Cell::new(0u64);
-    let settle = scan(step, envelope, rounding, taps, band, horizon, &ops);
+    let settle = arch.dispatch(Scan {
+        step,
+        envelope,
+        rounding,
+        taps,
+        band,
+        horizon,
+        ops: &ops,
+    });
     *work += ops.get();
     settle
 }
 
+/// [`scan`]'s arguments, for the dispatch ([`SIMD`]).
+struct Scan<'a> {
+    step: &'a [f64],
+    envelope: &'a [f64],
+    rounding: f64,
+    taps: &'a Taps,
+    band: f64,
+    horizon: &'a Horizon,
+    ops: &'a std::cell::Cell<u64>,
+}
+
+impl pulp::WithSimd for Scan<'_> {
+    type Output = Option<(SettleTime, bool)>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
+        let Scan {
+            step,
+            envelope,
+            rounding,
+            taps,
+            band,
+            horizon,
+            ops,
+        } = self;
+        scan(step, envelope, rounding, taps, band, horizon, ops)
+    }
+}
+
+#[inline(always)]
 fn scan(
     step: &[f64],
     envelope: &[f64],
@@ -338,12 +404,6 @@ fn scan(
     let len = full.min(n - 1);
     let rev = &taps.rev[full - len..];
     let abs_rev = &taps.abs_rev[full - len..];
-    // y(k) = Σ_{i ≤ min(k, len)} Δyd(i) S(k − i).
-    let y_at = |k: usize| -> f64 {
-        let m = k.min(len);
-        ops.set(ops.get() + m as u64 + 1);
-        dot(&rev[len - m..], &step[k - m..=k])
-    };
     // Tail bound B(k) = Σ |Δyd(i)| E(k − i), non-increasing in k for k ≥ len.
     let limit = half_width * (1.0 - BOUND_MARGIN) - slack;
     let start = proven_from(abs_rev, envelope, n, limit, ops);
@@ -356,7 +416,8 @@ fn scan(
     let mut ts = 0;
     let mut knife = false;
     for k in (0..start).rev() {
-        let e = (y_at(k) - target).abs();
+        // y(k) = Σ_{i ≤ min(k, len)} Δyd(i) S(k − i).
+        let e = (convolved_at(rev, step, k, ops) - target).abs();
         let off = e - edge;
         if off.is_nan() || off.abs() <= 2.0 * slack {
             return None;
@@ -382,6 +443,17 @@ fn scan(
 /// (`abs_rev` the reversed `|Δyd|`, `len + 1` of them; non-increasing in `k ≥ len`) is
 /// at most `limit`, so that every sample from `k` on is inside the band; `n` where the
 /// horizon holds no such `k`.
+/// `Σ_{i ≤ min(k, len)} rev[len − i] x(k − i)`, `len = rev.len() − 1`: the convolution at
+/// `k`, its multiply-adds counted in `ops`.
+#[inline(always)]
+fn convolved_at(rev: &[f64], x: &[f64], k: usize, ops: &std::cell::Cell<u64>) -> f64 {
+    let len = rev.len() - 1;
+    let m = k.min(len);
+    ops.set(ops.get() + m as u64 + 1);
+    dot(&rev[len - m..], &x[k - m..=k])
+}
+
+#[inline(always)]
 fn proven_from(
     abs_rev: &[f64],
     envelope: &[f64],
@@ -390,17 +462,19 @@ fn proven_from(
     ops: &std::cell::Cell<u64>,
 ) -> usize {
     let len = abs_rev.len() - 1;
-    let bound = |k: usize| -> f64 {
-        ops.set(ops.get() + len as u64 + 1);
-        dot(abs_rev, &envelope[k - len..=k])
-    };
+    // B(k) for k ≥ len.
+    let bound = |k: usize| -> f64 { convolved_at(abs_rev, envelope, k, ops) };
     // The first few samples past the move, where the bound usually falls inside the
     // band, in one block.
-    let first_lanes = (len + LANES <= n).then(|| {
+    // (An `if`, not a closure: a closure is compiled apart from the dispatch's
+    // instruction set unless it is inlined.)
+    let first_lanes = if len + LANES <= n {
         ops.set(ops.get() + ((len + 1) * LANES) as u64);
         let b = conv_lanes(abs_rev, envelope);
-        b.iter().position(|&b| b <= limit)
-    });
+        Some(b.iter().position(|&b| b <= limit))
+    } else {
+        None
+    };
     if let Some(Some(w)) = first_lanes {
         len + w
     } else if bound(n - 1) > limit {
@@ -441,7 +515,7 @@ fn proven_from(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::seek::{Profile, settle_time::settle_time};
+    use crate::seek::{Profile, Shape, settle_time::settle_time};
 
     /// An uncapped horizon of `samples` (the grid scan's tests too).
     pub(super) fn horizon(samples: usize) -> Horizon {
@@ -547,6 +621,61 @@ mod tests {
                 "Tm {duration}: {fast} vs {direct}"
             );
         }
+    }
+
+    #[test]
+    fn every_instruction_set_gives_the_same_bits() {
+        // The kernels through the widest instruction set this processor has and through
+        // plain scalar code: the same settle times, flags and peaks, bit for bit, on
+        // responses that ring at several rates, four shapes and moves from shorter
+        // than a sample to longer than the lanes, in bands tight and wide.
+        let n = 400;
+        let shapes = [
+            Shape::BangBang,
+            Shape::SCurve { jerk_fraction: 0.4 },
+            Shape::MinimumJerk,
+            Shape::Cycloid,
+        ];
+        let (mut compared, mut settled) = (0, 0);
+        for (rho, w) in [(0.93_f64, 0.7), (0.8, 2.1), (0.97, 0.3), (0.5, 1.0)] {
+            let step: Vec<f64> = (0..n)
+                .map(|k| 1.0 - rho.powf(k as f64) * (w * k as f64).cos())
+                .collect();
+            let unit: Vec<f64> = (0..n)
+                .map(|k| 0.4 + 3.0 * rho.powf(k as f64) * (w * k as f64 + 0.3).sin())
+                .collect();
+            let env = suffix_envelope(&step);
+            let mut unit_env = Vec::new();
+            suffix_envelope_about_last_into(&unit, &mut unit_env);
+            for shape in shapes {
+                for duration in [0.4, 1.0, 2.5, 4.75, 9.0, 13.3, 22.0, 40.0] {
+                    let t = Trajectory {
+                        profile: Profile::new(shape),
+                        distance: -1.7,
+                        duration,
+                    };
+                    let taps = Taps::of(&t);
+                    for band in [0.2, 0.05, 0.01, 1e-3] {
+                        let on = |arch| {
+                            let h = horizon(n);
+                            settle_and_edge_on(arch, &step, &env, 1e-12, &taps, band, &h, &mut 0)
+                        };
+                        let wide = on(*SIMD);
+                        assert_eq!(on(pulp::Arch::Scalar), wide, "{t:?} band {band}");
+                        settled += usize::from(matches!(wide, Some((SettleTime::Settled(_), _))));
+                    }
+                    let peak = |arch| {
+                        peak::peak_scan_on(arch, &unit, &unit_env, &taps, unit[n - 1], false)
+                            .map(f64::to_bits)
+                    };
+                    assert_eq!(peak(pulp::Arch::Scalar), peak(*SIMD), "{t:?}");
+                    compared += 1;
+                }
+            }
+        }
+        assert_eq!(compared, 4 * 4 * 8);
+        // Most scans decide (the rest decline, and declining is compared too).
+        assert!(settled > compared * 4 / 2, "{settled} of {}", compared * 4);
     }
 
     #[test]

@@ -62,6 +62,61 @@ fn peak_scan(
     final_value: f64,
     must_prove: bool,
 ) -> Option<f64> {
+    peak_scan_on(*super::SIMD, unit, envelope, taps, final_value, must_prove)
+}
+
+/// [`peak_scan`] compiled for the instruction set `arch` (the tests compare them).
+pub(super) fn peak_scan_on(
+    arch: pulp::Arch,
+    unit: &[f64],
+    envelope: &[f64],
+    taps: &Taps,
+    final_value: f64,
+    must_prove: bool,
+) -> Option<f64> {
+    arch.dispatch(PeakScan {
+        unit,
+        envelope,
+        taps,
+        final_value,
+        must_prove,
+    })
+}
+
+/// [`peak_scan`]'s arguments, for the dispatch ([`super::SIMD`]): the scan is
+/// compiled, inlined, for each instruction set it chooses among.
+struct PeakScan<'a> {
+    unit: &'a [f64],
+    envelope: &'a [f64],
+    taps: &'a Taps,
+    final_value: f64,
+    must_prove: bool,
+}
+
+impl pulp::WithSimd for PeakScan<'_> {
+    type Output = Option<f64>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Option<f64> {
+        let PeakScan {
+            unit,
+            envelope,
+            taps,
+            final_value,
+            must_prove,
+        } = self;
+        peak_scan_lanes(unit, envelope, taps, final_value, must_prove)
+    }
+}
+
+#[inline(always)]
+fn peak_scan_lanes(
+    unit: &[f64],
+    envelope: &[f64],
+    taps: &Taps,
+    final_value: f64,
+    must_prove: bool,
+) -> Option<f64> {
     let n = unit.len().min(envelope.len());
     if n == 0 {
         return (!must_prove).then_some(0.0);
@@ -103,6 +158,7 @@ fn peak_scan(
 /// zero-padded in front, so every lane runs the same loop; nothing is stored between
 /// increments, which a sliding store-and-reload would stall on). NaN or infinite when a
 /// sample is.
+#[inline(always)]
 fn block_peak(rev: &[f64], unit: &[f64], block: usize) -> f64 {
     let len = rev.len() - 1;
     let chunks = block.div_ceil(LANES);
