@@ -318,24 +318,8 @@ pub fn settle_and_edge_by_convolution(
     horizon: &Horizon,
     work: &mut u64,
 ) -> Option<(SettleTime, bool)> {
-    settle_and_edge_on(*SIMD, step, envelope, rounding, taps, band, horizon, work)
-}
-
-/// [`settle_and_edge_by_convolution`] compiled for the instruction set `arch` (the tests
-/// compare them).
-#[allow(clippy::too_many_arguments)]
-fn settle_and_edge_on(
-    arch: pulp::Arch,
-    step: &[f64],
-    envelope: &[f64],
-    rounding: f64,
-    taps: &Taps,
-    band: f64,
-    horizon: &Horizon,
-    work: &mut u64,
-) -> Option<(SettleTime, bool)> {
     let ops = std::cell::Cell::new(0u64);
-    let settle = arch.dispatch(Scan {
+    let settle = SIMD.dispatch(Scan {
         step,
         envelope,
         rounding,
@@ -348,7 +332,8 @@ fn settle_and_edge_on(
     settle
 }
 
-/// [`scan`]'s arguments, for the dispatch ([`SIMD`]).
+/// The settle scan of one trajectory: dispatched ([`SIMD`]), it is compiled, inlined,
+/// for each instruction set the dispatch chooses among (the tests compare them).
 struct Scan<'a> {
     step: &'a [f64],
     envelope: &'a [f64],
@@ -356,6 +341,7 @@ struct Scan<'a> {
     taps: &'a Taps,
     band: f64,
     horizon: &'a Horizon,
+    /// The multiply-adds spent.
     ops: &'a std::cell::Cell<u64>,
 }
 
@@ -364,28 +350,21 @@ impl pulp::WithSimd for Scan<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
-        let Scan {
-            step,
-            envelope,
-            rounding,
-            taps,
-            band,
-            horizon,
-            ops,
-        } = self;
-        scan(step, envelope, rounding, taps, band, horizon, ops)
+        scan(self)
     }
 }
 
 #[inline(always)]
 fn scan(
-    step: &[f64],
-    envelope: &[f64],
-    rounding: f64,
-    taps: &Taps,
-    band: f64,
-    horizon: &Horizon,
-    ops: &std::cell::Cell<u64>,
+    Scan {
+        step,
+        envelope,
+        rounding,
+        taps,
+        band,
+        horizon,
+        ops,
+    }: Scan<'_>,
 ) -> Option<(SettleTime, bool)> {
     let n = step.len().min(horizon.samples).min(envelope.len());
     let target = taps.target;
@@ -656,17 +635,31 @@ mod tests {
                     };
                     let taps = Taps::of(&t);
                     for band in [0.2, 0.05, 0.01, 1e-3] {
-                        let on = |arch| {
-                            let h = horizon(n);
-                            settle_and_edge_on(arch, &step, &env, 1e-12, &taps, band, &h, &mut 0)
+                        let h = horizon(n);
+                        let on = |arch: pulp::Arch| {
+                            arch.dispatch(Scan {
+                                step: &step,
+                                envelope: &env,
+                                rounding: 1e-12,
+                                taps: &taps,
+                                band,
+                                horizon: &h,
+                                ops: &std::cell::Cell::new(0),
+                            })
                         };
                         let wide = on(*SIMD);
                         assert_eq!(on(pulp::Arch::Scalar), wide, "{t:?} band {band}");
                         settled += usize::from(matches!(wide, Some((SettleTime::Settled(_), _))));
                     }
-                    let peak = |arch| {
-                        peak::peak_scan_on(arch, &unit, &unit_env, &taps, unit[n - 1], false)
-                            .map(f64::to_bits)
+                    let peak = |arch: pulp::Arch| {
+                        arch.dispatch(peak::PeakScan {
+                            unit: &unit,
+                            envelope: &unit_env,
+                            taps: &taps,
+                            final_value: unit[n - 1],
+                            must_prove: false,
+                        })
+                        .map(f64::to_bits)
                     };
                     assert_eq!(peak(pulp::Arch::Scalar), peak(*SIMD), "{t:?}");
                     compared += 1;

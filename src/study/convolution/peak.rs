@@ -37,8 +37,16 @@ pub fn suffix_envelope_about_into(x: &[f64], about: f64, floor: f64, e: &mut Vec
 /// found so far: the result is the maximum over every sample of the horizon. Infinite
 /// when a sample is not finite.
 pub fn peak_by_convolution(unit: &[f64], envelope: &[f64], taps: &Taps) -> f64 {
-    let last = unit.last().copied().unwrap_or(0.0);
-    peak_scan(unit, envelope, taps, last, false).unwrap_or(f64::INFINITY)
+    let final_value = unit.last().copied().unwrap_or(0.0);
+    super::SIMD
+        .dispatch(PeakScan {
+            unit,
+            envelope,
+            taps,
+            final_value,
+            must_prove: false,
+        })
+        .unwrap_or(f64::INFINITY)
 }
 
 /// [`peak_by_convolution`] of a plant input simulated over a short horizon whose tail
@@ -52,45 +60,26 @@ pub fn peak_by_convolution_past(
     taps: &Taps,
     final_value: f64,
 ) -> Option<f64> {
-    peak_scan(unit, envelope, taps, final_value, true)
-}
-
-fn peak_scan(
-    unit: &[f64],
-    envelope: &[f64],
-    taps: &Taps,
-    final_value: f64,
-    must_prove: bool,
-) -> Option<f64> {
-    peak_scan_on(*super::SIMD, unit, envelope, taps, final_value, must_prove)
-}
-
-/// [`peak_scan`] compiled for the instruction set `arch` (the tests compare them).
-pub(super) fn peak_scan_on(
-    arch: pulp::Arch,
-    unit: &[f64],
-    envelope: &[f64],
-    taps: &Taps,
-    final_value: f64,
-    must_prove: bool,
-) -> Option<f64> {
-    arch.dispatch(PeakScan {
+    super::SIMD.dispatch(PeakScan {
         unit,
         envelope,
         taps,
         final_value,
-        must_prove,
+        must_prove: true,
     })
 }
 
-/// [`peak_scan`]'s arguments, for the dispatch ([`super::SIMD`]): the scan is
-/// compiled, inlined, for each instruction set it chooses among.
-struct PeakScan<'a> {
-    unit: &'a [f64],
-    envelope: &'a [f64],
-    taps: &'a Taps,
-    final_value: f64,
-    must_prove: bool,
+/// The peak scan of one trajectory: dispatched ([`super::SIMD`]), it is compiled,
+/// inlined, for each instruction set the dispatch chooses among (the tests compare
+/// them).
+pub(super) struct PeakScan<'a> {
+    pub(super) unit: &'a [f64],
+    pub(super) envelope: &'a [f64],
+    pub(super) taps: &'a Taps,
+    /// `U(∞)`.
+    pub(super) final_value: f64,
+    /// The horizon is short: the peak must be proven within it.
+    pub(super) must_prove: bool,
 }
 
 impl pulp::WithSimd for PeakScan<'_> {
@@ -98,24 +87,19 @@ impl pulp::WithSimd for PeakScan<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) -> Option<f64> {
-        let PeakScan {
-            unit,
-            envelope,
-            taps,
-            final_value,
-            must_prove,
-        } = self;
-        peak_scan_lanes(unit, envelope, taps, final_value, must_prove)
+        peak_scan(self)
     }
 }
 
 #[inline(always)]
-fn peak_scan_lanes(
-    unit: &[f64],
-    envelope: &[f64],
-    taps: &Taps,
-    final_value: f64,
-    must_prove: bool,
+fn peak_scan(
+    PeakScan {
+        unit,
+        envelope,
+        taps,
+        final_value,
+        must_prove,
+    }: PeakScan<'_>,
 ) -> Option<f64> {
     let n = unit.len().min(envelope.len());
     if n == 0 {
