@@ -223,26 +223,25 @@ pub fn suffix_envelope_into(step: &[f64], e: &mut Vec<f64>) {
     }
 }
 
-/// The tail bounds the settle scan computes at once past the move, in registers
-/// ([`conv_lanes`]).
+/// Outputs [`conv_lanes`] keeps in registers at a time.
 const LANES: usize = 8;
 
 /// The instruction sets of this processor, found once: the convolution kernels run
-/// through its dispatch, compiled for the widest vectors the processor has (AVX-512 or
-/// AVX2 on a recent x86-64), while the binary still runs on any. The arithmetic is the same
+/// through its dispatch, compiled for the widest vectors the processor has (AVX2 on a
+/// recent x86-64), while the binary still runs on any. The arithmetic is the same
 /// multiply then add, in the same order, on every instruction set (no fused
 /// multiply-add), so the results are identical bit for bit.
 static SIMD: std::sync::LazyLock<pulp::Arch> = std::sync::LazyLock::new(pulp::Arch::new);
 
-/// `out[w] = Σⱼ a[j] · x[j + w]` for the `N` `w`, summed in registers, each over `j` in
-/// order (`x` holds at least `a.len() + N − 1` samples).
+/// `out[w] = Σⱼ a[j] · x[j + w]` for the [`LANES`] `w`, summed in registers (`x` holds at
+/// least `a.len() + LANES − 1` samples).
 #[inline(always)]
-fn conv_lanes<const N: usize>(a: &[f64], x: &[f64]) -> [f64; N] {
-    let mut acc = [0.0_f64; N];
+fn conv_lanes(a: &[f64], x: &[f64]) -> [f64; LANES] {
+    let mut acc = [0.0_f64; LANES];
     // Cut to length once, so that no tap checks its window's bounds.
-    let x = &x[..a.len() + N - 1];
+    let x = &x[..a.len() + LANES - 1];
     for (j, r) in a.iter().enumerate() {
-        let x = &x[j..j + N];
+        let x = &x[j..j + LANES];
         for (o, v) in acc.iter_mut().zip(x) {
             *o += r * v;
         }
@@ -450,7 +449,7 @@ fn proven_from(
     // instruction set unless it is inlined.)
     let first_lanes = if len + LANES <= n {
         ops.set(ops.get() + ((len + 1) * LANES) as u64);
-        let b = conv_lanes::<LANES>(abs_rev, envelope);
+        let b = conv_lanes(abs_rev, envelope);
         Some(b.iter().position(|&b| b <= limit))
     } else {
         None

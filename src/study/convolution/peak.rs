@@ -2,12 +2,7 @@
 //! plant input of a unit step, as the settle scan gets `y` from one step response
 //! ([`super`]), and the envelopes that bound what lies past the samples scanned.
 
-use super::{Taps, conv_lanes, dot};
-
-/// Outputs of the peak scan's block summed at a time: sixteen independent sums, so that
-/// the multiply-adds of one tap do not wait on those of the tap before (one vector of
-/// eight would chain every tap on the adder's latency).
-const LANES: usize = 16;
+use super::{LANES, Taps, conv_lanes, dot};
 
 /// `E(m) = max_{m' ≥ m} |x(m') − x(last)|`: how far a signal still moves from where the
 /// horizon leaves it.
@@ -170,7 +165,7 @@ fn block_peak(rev: &[f64], unit: &[f64], block: usize) -> f64 {
         let k0 = c * LANES;
         // For j + k0 + LANES ≤ len every lane reads the zeros in front.
         let first = (len + 1).saturating_sub(k0 + LANES);
-        let u = conv_lanes::<LANES>(&rev[first..], &padded[k0 + first..]);
+        let u = conv_lanes(&rev[first..], &padded[k0 + first..]);
         let valid = (block - k0).min(LANES);
         for ((m, p), v) in peak.iter_mut().zip(&mut poison).zip(&u[..valid]) {
             let a = v.abs();
