@@ -371,10 +371,13 @@ mod tests {
     }
 
     /// The first seek whose note is a rollback.
-    fn first_rollback(notes: &[Option<&str>]) -> Option<usize> {
-        notes
+    /// The first seek of `run` whose note says it was rolled back, and every seek's note.
+    fn first_rollback(run: &LearnerRun) -> Option<(usize, Vec<Option<&str>>)> {
+        let notes: Vec<Option<&str>> = run.seeks.iter().map(|s| s.note.as_deref()).collect();
+        let k = notes
             .iter()
-            .position(|n| n.is_some_and(|n| n.contains("rolled back")))
+            .position(|n| n.is_some_and(|n| n.contains("rolled back")))?;
+        Some((k, notes))
     }
 
     #[test]
@@ -392,9 +395,7 @@ mod tests {
             for arch in Arch::ALL {
                 let bad = vec![truth[0] - 1.0];
                 let (run, oracle) = answering(&bench, &ctx, arch, opts.seeks, false, &bad);
-                let notes: Vec<Option<&str>> =
-                    run.seeks.iter().map(|s| s.note.as_deref()).collect();
-                let Some(k) = first_rollback(&notes) else {
+                let Some((k, notes)) = first_rollback(&run) else {
                     continue;
                 };
                 rolled += 1;
@@ -516,9 +517,7 @@ mod tests {
             let (bench, _) = ctx.bench(&m.plant.unwrap(), None, &opts).unwrap();
             for arch in Arch::ALL {
                 let (run, oracle) = answering(&bench, &ctx, arch, opts.seeks, true, &nominal);
-                let notes: Vec<Option<&str>> =
-                    run.seeks.iter().map(|s| s.note.as_deref()).collect();
-                let Some(k) = first_rollback(&notes) else {
+                let Some((k, notes)) = first_rollback(&run) else {
                     continue;
                 };
                 rolled += 1;

@@ -404,12 +404,27 @@ mod tests {
         }
     }
 
+    /// Every instruction set the dispatch can choose among on this processor, scalar
+    /// code first.
+    fn instruction_sets() -> Vec<pulp::Arch> {
+        #[allow(unused_mut, reason = "only x86-64 has more than the scalar set here")]
+        let mut sets = vec![pulp::Arch::Scalar];
+        #[cfg(target_arch = "x86_64")]
+        {
+            sets.extend(pulp::x86::V3::try_new().map(pulp::Arch::V3));
+            sets.extend(pulp::x86::V4::try_new().map(pulp::Arch::V4));
+        }
+        sets
+    }
+
     #[test]
     fn every_instruction_set_gives_the_same_bits() {
-        // The kernels through the widest instruction set this processor has and through
-        // plain scalar code: the same settle times, flags and peaks, bit for bit, on
-        // responses that ring at several rates, four shapes and moves from shorter
-        // than a sample to longer than the lanes, in bands tight and wide.
+        // The kernels through every instruction set this processor has (on this
+        // machine AVX2 and AVX-512) against plain scalar code: the same settle times,
+        // flags and peaks, bit for bit, on responses that ring at several rates, four
+        // shapes and moves from shorter than a sample to longer than the lanes, in
+        // bands tight and wide.
+        let sets = instruction_sets();
         let n = 400;
         let shapes = [
             Shape::BangBang,
@@ -449,9 +464,11 @@ mod tests {
                                 ops: &std::cell::Cell::new(0),
                             })
                         };
-                        let wide = on(*SIMD);
-                        assert_eq!(on(pulp::Arch::Scalar), wide, "{t:?} band {band}");
-                        settled += usize::from(matches!(wide, Some((SettleTime::Settled(_), _))));
+                        let scalar = on(pulp::Arch::Scalar);
+                        for &set in &sets[1..] {
+                            assert_eq!(on(set), scalar, "{set:?}: {t:?} band {band}");
+                        }
+                        settled += usize::from(matches!(scalar, Some((SettleTime::Settled(_), _))));
                     }
                     let peak = |arch: pulp::Arch| {
                         arch.dispatch(peak::PeakScan {
@@ -463,7 +480,9 @@ mod tests {
                         })
                         .map(f64::to_bits)
                     };
-                    assert_eq!(peak(pulp::Arch::Scalar), peak(*SIMD), "{t:?}");
+                    for &set in &sets[1..] {
+                        assert_eq!(peak(set), peak(pulp::Arch::Scalar), "{set:?}: {t:?}");
+                    }
                     compared += 1;
                 }
             }
