@@ -27,7 +27,9 @@ pub fn with_bar<T: Send>(
     let finished = AtomicBool::new(false);
     let bar = indicatif::ProgressBar::new(count as u64);
     if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{msg} [{bar:40}] {pos}/{len} members, {elapsed} (about {eta} left)",
+        // The label takes what the line leaves, cut to fit: a line wider than the
+        // terminal wraps, and each redraw would then start a new line.
+        "{wide_msg} [{bar:20}] {pos}/{len} members, {elapsed} (about {eta} left)",
     ) {
         bar.set_style(style.progress_chars("=> "));
     }

@@ -1,7 +1,8 @@
 //! One member of a robust design: its loop, its settle times at every design point
-//! (between the samples where the bench judges there), and its peak `|u|` and `|Δu|`.
+//! (between the samples where the bench judges there), its plant input of a unit step
+//! (for the peak `|u|` over the members, [`super::peaks`]) and its peak `|Δu|`.
 
-use super::{DesignShared, RobustSearch};
+use super::{DesignShared, RobustSearch, peaks::PlantInput};
 use crate::{
     inverse::{Arch, PerArch},
     population::MemberStatus,
@@ -17,12 +18,19 @@ use crate::{
     },
 };
 
-/// One member's settle times and peaks at every design point.
+/// What a design needs of a member for its peaks: the plant input of a unit step of
+/// each architecture, and the peak `|Δu|` at every point where the design has a slew
+/// limit (else empty).
+type MemberInputs = (PerArch<PlantInput>, PerArch<Vec<f64>>);
+
+/// One member's settle times at every design point, and what its peaks come from.
 pub(super) struct MemberDesign {
     pub(super) status: MemberStatus,
     /// In grid points (`1/M` sample; samples at `M = 1`), [`NOT_SETTLED`] for never.
     pub(super) ta: PerArch<Vec<u32>>,
-    pub(super) peak: PerArch<Vec<f64>>,
+    /// The plant input of a unit step of each architecture (`None` without a stable
+    /// loop).
+    pub(super) input: Option<PerArch<PlantInput>>,
     /// Peak `|Δu|` at every point, where the design has a slew limit (else empty).
     pub(super) slew: PerArch<Vec<f64>>,
     /// Judged on the grid (`Ok`), or why at the samples; `None` at `M = 1` or without
@@ -35,7 +43,6 @@ impl MemberDesign {
     pub(super) fn append(&mut self, more: &MemberDesign) {
         for a in Arch::ALL {
             self.ta[a].extend(&more.ta[a]);
-            self.peak[a].extend(&more.peak[a]);
             self.slew[a].extend(&more.slew[a]);
         }
     }
@@ -53,8 +60,9 @@ impl RobustSearch<'_> {
     }
 
     /// Design member `i` at every point of `sh`: its settle times (between the samples
-    /// where the bench judges there), its peak `|u|`, and its peak `|Δu|` with a slew
-    /// limit; `ws` is the sweep's workspace, its work counted there.
+    /// where the bench judges there), its plant inputs, and its peak `|Δu|` with a slew
+    /// limit; `ws` is the sweep's workspace, its work counted there (the peak `|u|`
+    /// scans' as if every member's were scanned).
     pub(super) fn design_member(
         self,
         sh: &DesignShared,
@@ -65,7 +73,7 @@ impl RobustSearch<'_> {
         let mut out = MemberDesign {
             status: MemberStatus::Swept,
             ta: PerArch::from_fn(|_| vec![NOT_SETTLED; n]),
-            peak: PerArch::from_fn(|_| vec![f64::NAN; n]),
+            input: None,
             slew: PerArch::from_fn(|_| {
                 if self.study.design_space().slew_limit.is_some() {
                     vec![f64::NAN; n]
@@ -104,7 +112,8 @@ impl RobustSearch<'_> {
                 NOT_SETTLED
             }
         };
-        (out.peak, out.slew) = self.member_peaks(sh, &cl, &horizon, ws);
+        let (input, slew) = self.member_inputs(sh, &cl, &horizon, ws);
+        (out.input, out.slew) = (Some(input), slew);
         for arch in Arch::ALL {
             match &between {
                 Some(Ok(t)) => {
@@ -123,23 +132,24 @@ impl RobustSearch<'_> {
         out
     }
 
-    /// Peak `|u|` of every trajectory on a member's loop, and with a slew limit peak
-    /// `|Δu| = max_k |u(k) − u(k−1)|` (else empty), from the plant inputs of the sweep
-    /// just run in `ws`. `Δu` is the trajectory's increments convolved with the unit
-    /// step's input differences `h(k) = U(k) − U(k−1)` (its impulse response), scanned
-    /// as `u` is. Over a short horizon the samples past it are bounded by the plant
-    /// input's modal sum (`|h(m)| ≤ |U(m) − U(∞)| + |U(m−1) − U(∞)|`, twice it); where
-    /// that cannot prove a peak, the member's step responses are simulated over the
-    /// rule's horizon and the peaks taken there.
-    fn member_peaks(
+    /// The plant inputs of a unit step on a member's loop, from the sweep just run in
+    /// `ws`, and with a slew limit the peak `|Δu| = max_k |u(k) − u(k−1)|` of every
+    /// trajectory (else empty). `Δu` is the trajectory's increments convolved with the
+    /// unit step's input differences `h(k) = U(k) − U(k−1)` (its impulse response),
+    /// scanned as `u` is. Over a short horizon the samples past it are bounded by the
+    /// plant input's modal sum (`|h(m)| ≤ |U(m) − U(∞)| + |U(m−1) − U(∞)|`, twice it);
+    /// where that cannot be had, or cannot prove a peak `|Δu|`, the member's step
+    /// responses are simulated over the rule's horizon and everything taken there.
+    fn member_inputs(
         self,
         sh: &DesignShared,
         cl: &CaseLoop,
         horizon: &crate::seek::Horizon,
         ws: &mut Workspace,
-    ) -> (PerArch<Vec<f64>>, PerArch<Vec<f64>>) {
+    ) -> MemberInputs {
         let slewed = self.study.design_space().slew_limit.is_some();
         let signals = 1 + u64::from(slewed);
+        ws.add_work(signals * peak_work(&sh.taps));
         if ws.short_samples().is_some() {
             let tails = PerArch::from_fn(|a| self.study.modal_tail(cl, a, Output::U));
             let proven = PerArch::from_fn(|a| {
@@ -147,37 +157,57 @@ impl RobustSearch<'_> {
                 let (unit, env) = ws.plant_input(a);
                 let last = unit.len();
                 let fin = tail.final_value();
-                let peak = peaks_past(&sh.taps, unit, fin, tail.transient(last), env)?;
                 let slew = if slewed {
                     let floor = 2.0 * tail.transient(last.checked_sub(1)?);
                     peaks_past(&sh.taps, &differences(unit), 0.0, floor, env)?
                 } else {
                     Vec::new()
                 };
-                Some((peak, slew))
+                let mut envelope = Vec::new();
+                suffix_envelope_about_into(unit, fin, tail.transient(last), &mut envelope);
+                let input = PlantInput {
+                    unit: unit.to_vec(),
+                    envelope,
+                    final_value: fin,
+                    short: true,
+                };
+                Some((input, slew))
             });
             if let (Some(pi), Some(cli)) = (proven.pi, proven.cli) {
-                ws.add_work(signals * peak_work(&sh.taps));
                 return (PerArch::new(pi.0, cli.0), PerArch::new(pi.1, cli.1));
             }
             self.study
                 .sweep_both_edges_full_with(cl, &sh.taps, horizon, &sh.inputs, ws);
         }
-        ws.add_work(signals * peak_work(&sh.taps));
         let both = PerArch::from_fn(|a| {
             let (unit, env) = ws.plant_input(a);
-            let peak = peaks_over(&sh.taps, unit, env);
             let slew = if slewed {
                 peaks_over(&sh.taps, &differences(unit), env)
             } else {
                 Vec::new()
             };
-            (peak, slew)
+            (rule_input(unit), slew)
         });
         (
             PerArch::new(both.pi.0, both.cli.0),
             PerArch::new(both.pi.1, both.cli.1),
         )
+    }
+
+    /// Member `i`'s plant input of architecture `a` over the rule's horizon (`None`
+    /// without a stable loop): for a peak a short horizon cannot prove.
+    pub(super) fn rule_horizon_input(
+        self,
+        sh: &DesignShared,
+        i: usize,
+        a: Arch,
+    ) -> Option<PlantInput> {
+        let cl = self.design_loop(i).ok()?;
+        let horizon = self.study.horizon(&cl, sh.longest);
+        let mut ws = Workspace::default();
+        self.study
+            .sweep_both_edges_full_with(&cl, &sh.taps, &horizon, &sh.inputs, &mut ws);
+        Some(rule_input(ws.plant_input(a).0))
     }
 
     /// The between-sample grid of design member `i`'s loop `cl` ([`Study::grid_for`]),
@@ -230,4 +260,16 @@ fn peaks_over(taps: &[Taps], x: &[f64], env: &mut Vec<f64>) -> Vec<f64> {
     taps.iter()
         .map(|t| peak_by_convolution(x, env, t))
         .collect()
+}
+
+/// A plant input simulated over the rule's horizon, as its peak scans read it.
+fn rule_input(unit: &[f64]) -> PlantInput {
+    let mut envelope = Vec::new();
+    suffix_envelope_about_last_into(unit, &mut envelope);
+    PlantInput {
+        unit: unit.to_vec(),
+        envelope,
+        final_value: unit.last().copied().unwrap_or(0.0),
+        short: false,
+    }
 }

@@ -5,8 +5,10 @@
 //! Every system between `yd` and `y` (and `u`) is linear and starts at rest, so each
 //! member's two unit-step responses serve every design point: settle times come from the
 //! sweep's convolution ([`crate::study::convolution`]) with its checks and its fallback to direct
-//! simulation, peak `|u|` from [`peak_by_convolution`]. The objective is then a statistic
-//! over the members of exact settle times; nothing is sampled or fitted.
+//! simulation, peak `|u|` from [`peak_by_convolution`], the largest over the members
+//! taken without scanning those a bound proves cannot raise it ([`peaks`]). The
+//! objective is then a statistic over the members of exact settle times; nothing is
+//! sampled or fitted.
 //!
 //! The members are the population's (or the bench's cases when it has none). A member
 //! whose loop is unstable or whose draw is invalid never settles; it counts in the
@@ -17,6 +19,7 @@ use rayon::prelude::*;
 mod candidate;
 mod final_state;
 mod member;
+mod peaks;
 mod rank;
 
 pub use candidate::Candidate;
@@ -303,7 +306,8 @@ impl<'a> RobustSearch<'a> {
         let mut values = self.study.sweep_values().to_vec();
         let mut shared = self.design_shared_for(&values);
         let mut members = run(&shared, true)?;
-        let mut points = self.summarize_points(&shared, &members, 0);
+        let mut peaks = self.largest_peaks(&shared, &members);
+        let mut points = self.summarize_points(&shared, &members, &peaks, 0);
         let mut design = self.assemble_design(&shared, &members, &points);
         let step = match values[..] {
             [.., a, b] => a - b,
@@ -321,6 +325,10 @@ impl<'a> RobustSearch<'a> {
                 break;
             }
             let more_members = run(&more, false)?;
+            let more_peaks = self.largest_peaks(&more, &more_members);
+            for a in Arch::ALL {
+                peaks[a].extend(&more_peaks[a]);
+            }
             shared.append(more);
             for (m, extra) in members.iter_mut().zip(&more_members) {
                 m.append(extra);
@@ -328,7 +336,7 @@ impl<'a> RobustSearch<'a> {
             values.extend(&block);
             extended.extend(&block);
             // The earlier points' columns are unchanged: only the new ones are summarized.
-            let more_points = self.summarize_points(&shared, &members, points.pi.len());
+            let more_points = self.summarize_points(&shared, &members, &peaks, points.pi.len());
             for a in Arch::ALL {
                 points[a].extend(more_points[a].iter().cloned());
             }
@@ -406,7 +414,8 @@ impl<'a> RobustSearch<'a> {
     }
 
     fn summarize_design(self, sh: &DesignShared, members: &[MemberDesign]) -> RobustDesign {
-        let points = self.summarize_points(sh, members, 0);
+        let peaks = self.largest_peaks(sh, members);
+        let points = self.summarize_points(sh, members, &peaks, 0);
         self.assemble_design(sh, members, &points)
     }
 
@@ -442,12 +451,26 @@ impl<'a> RobustSearch<'a> {
         }
     }
 
-    /// The objective, tie-breaks, settled count and peak `|u|` of the design points
-    /// `from..` over the members: each point's column on its own, on all cores.
+    /// The largest peak `|u|` of every point of `sh` over the members of a run on it
+    /// ([`peaks::largest_peaks`]).
+    fn largest_peaks(self, sh: &DesignShared, members: &[MemberDesign]) -> PerArch<Vec<f64>> {
+        PerArch::from_fn(|a| {
+            let inputs: Vec<_> = members
+                .iter()
+                .map(|m| m.input.as_ref().map(|p| &p[a]))
+                .collect();
+            peaks::largest_peaks(&sh.taps, &inputs, |i| self.rule_horizon_input(sh, i, a))
+        })
+    }
+
+    /// The objective, tie-breaks, settled count and peak `|u|` (`peaks`, per point) of
+    /// the design points `from..` over the members: each point's column on its own, on
+    /// all cores.
     fn summarize_points(
         self,
         sh: &DesignShared,
         members: &[MemberDesign],
+        peaks: &PerArch<Vec<f64>>,
         from: usize,
     ) -> PerArch<Vec<DesignPoint>> {
         let space = self.study.design_space();
@@ -472,16 +495,10 @@ impl<'a> RobustSearch<'a> {
                     || vec![0u32; POINT_BLOCK * members.len()],
                     |columns, &p0| {
                         let p1 = (p0 + POINT_BLOCK).min(sh.points.len());
-                        let mut peaks = [0.0_f64; POINT_BLOCK];
                         let mut slews = [0.0_f64; POINT_BLOCK];
                         for (i, m) in members.iter().enumerate() {
-                            for (j, (&t, &u)) in
-                                m.ta[a][p0..p1].iter().zip(&m.peak[a][p0..p1]).enumerate()
-                            {
+                            for (j, &t) in m.ta[a][p0..p1].iter().enumerate() {
                                 columns[j * members.len() + i] = t;
-                                if !u.is_nan() {
-                                    peaks[j] = peaks[j].max(u);
-                                }
                             }
                             for (j, &d) in m.slew[a].get(p0..p1).unwrap_or(&[]).iter().enumerate() {
                                 if !d.is_nan() {
@@ -494,7 +511,7 @@ impl<'a> RobustSearch<'a> {
                             .enumerate()
                             .map(|(j, p)| {
                                 let du = slewed.then_some(slews[j]);
-                                point(p, &mut columns[j * n..(j + 1) * n], peaks[j], du)
+                                point(p, &mut columns[j * n..(j + 1) * n], peaks[a][p], du)
                             })
                             .collect()
                     },

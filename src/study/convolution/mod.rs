@@ -37,8 +37,8 @@ use settle::proven_from;
 pub use settle::{settle_and_edge_by_convolution, settle_by_convolution};
 
 pub use peak::{
-    peak_by_convolution, peak_by_convolution_past, suffix_envelope_about_into,
-    suffix_envelope_about_last_into,
+    convolved_block, peak_block, peak_by_convolution, peak_by_convolution_past, peak_tail_bound,
+    suffix_envelope_about_into, suffix_envelope_about_last_into,
 };
 
 use super::CaseLoop;
@@ -254,8 +254,18 @@ fn conv_lanes(a: &[f64], x: &[f64]) -> [f64; LANES] {
 
 impl Taps {
     /// `L = ⌈Tm⌉`: the last increment's index.
-    pub(super) fn last_index(&self) -> usize {
+    pub fn last_index(&self) -> usize {
         self.rev.len() - 1
+    }
+
+    /// `Σ |Δyd|`.
+    pub fn variation(&self) -> f64 {
+        self.variation
+    }
+
+    /// `Σ Δyd`: the move.
+    pub fn moved(&self) -> f64 {
+        self.moved
     }
 
     /// The increments reversed: `rev[s] = Δyd(L − s)`.

@@ -137,13 +137,37 @@ fn peak_scan(
     (!must_prove).then_some(peak)
 }
 
-/// `max_{k < block} |u(k)|`, `u(k) = Σᵢ Δyd(i) U(k − i)` (`rev` holds `Δyd` reversed):
-/// [`LANES`] outputs at a time, each summed over every increment in registers (`U`
-/// zero-padded in front, so every lane runs the same loop; nothing is stored between
-/// increments, which a sliding store-and-reload would stall on). NaN or infinite when a
-/// sample is.
+/// `max_{k < block} |u(k)|`, `u(k) = Σᵢ Δyd(i) U(k − i)` (`rev` holds `Δyd` reversed),
+/// from [`block_outputs`]. NaN or infinite when a sample is.
 #[inline(always)]
 fn block_peak(rev: &[f64], unit: &[f64], block: usize) -> f64 {
+    // Each lane keeps its own maximum (one running maximum would chain every output on
+    // the one before it), and `v · 0` is NaN exactly when `v` is not finite.
+    let mut peak = [0.0_f64; LANES];
+    let mut poison = [0.0_f64; LANES];
+    block_outputs(rev, unit, block, |_, u| {
+        for ((m, p), v) in peak.iter_mut().zip(&mut poison).zip(u) {
+            let a = v.abs();
+            if a > *m {
+                *m = a;
+            }
+            *p += v * 0.0;
+        }
+    });
+    if poison.iter().any(|p| p.is_nan()) {
+        return f64::INFINITY;
+    }
+    peak.iter().fold(0.0_f64, |m, &v| m.max(v))
+}
+
+/// The outputs `u(k) = Σᵢ Δyd(i) U(k − i)`, `k < block` (`rev` holds `Δyd` reversed,
+/// `block ≤ unit.len()`), handed to `take` [`LANES`] at a time with their first `k`
+/// (the last lanes of the last call past `block` cut off): each output summed over
+/// every increment in registers (`U` zero-padded in front, so every lane runs the same
+/// loop; nothing is stored between increments, which a sliding store-and-reload would
+/// stall on).
+#[inline(always)]
+fn block_outputs(rev: &[f64], unit: &[f64], block: usize, mut take: impl FnMut(usize, &[f64])) {
     let len = rev.len() - 1;
     let chunks = block.div_ceil(LANES);
     // padded[len + m] = U(m) for m < block, zero before and after.
@@ -157,26 +181,43 @@ fn block_peak(rev: &[f64], unit: &[f64], block: usize) -> f64 {
         &mut heap
     };
     padded[len..len + block].copy_from_slice(&unit[..block]);
-    // Each lane keeps its own maximum (one running maximum would chain every output on
-    // the one before it), and `v · 0` is NaN exactly when `v` is not finite.
-    let mut peak = [0.0_f64; LANES];
-    let mut poison = [0.0_f64; LANES];
     for c in 0..chunks {
         let k0 = c * LANES;
         // For j + k0 + LANES ≤ len every lane reads the zeros in front.
         let first = (len + 1).saturating_sub(k0 + LANES);
         let u = conv_lanes(&rev[first..], &padded[k0 + first..]);
         let valid = (block - k0).min(LANES);
-        for ((m, p), v) in peak.iter_mut().zip(&mut poison).zip(&u[..valid]) {
-            let a = v.abs();
-            if a > *m {
-                *m = a;
-            }
-            *p += v * 0.0;
-        }
+        take(k0, &u[..valid]);
     }
-    if poison.iter().any(|p| p.is_nan()) {
-        return f64::INFINITY;
+}
+
+/// The samples `k < peak_block(taps, n)` that a peak scan of `taps` over a signal of
+/// `n` samples computes before it turns to its tail bound; 0 when the trajectory is
+/// longer than the signal (the scan then uses the increments the signal sees).
+pub fn peak_block(taps: &Taps, n: usize) -> usize {
+    let len = taps.last_index();
+    if len >= n {
+        return 0;
     }
-    peak.iter().fold(0.0_f64, |m, &v| m.max(v))
+    (len + 1).next_multiple_of(LANES).min(n)
+}
+
+/// The trajectory's `u(k) = Σᵢ Δyd(i) x(k − i)` for `k < end` (`x` zero before its
+/// start, `end ≤ x.len()`, the trajectory no longer than `x`): at `k` below the
+/// [`peak_block`], each output summed as the peak scan sums it, so the same bits.
+pub fn convolved_block(taps: &Taps, x: &[f64], end: usize) -> Vec<f64> {
+    let mut out = Vec::with_capacity(end);
+    if end > 0 {
+        block_outputs(&taps.rev, x, end, |_, u| out.extend_from_slice(u));
+    }
+    out
+}
+
+/// The peak scan's tail bound at `k` (`L ≤ k < envelope.len()`, the trajectory no
+/// longer than the signal): `|U(∞) Σ Δyd| + Σᵢ |Δyd(i)| E(k − i)`, at least `|u(m)|`
+/// for every `m ≥ k`, with `envelope` and `final_value` as [`peak_by_convolution_past`]
+/// takes them (or [`peak_by_convolution`]: then for every `m ≥ k` in the horizon).
+pub fn peak_tail_bound(taps: &Taps, envelope: &[f64], final_value: f64, k: usize) -> f64 {
+    let len = taps.last_index();
+    (final_value * taps.moved).abs() + dot(&taps.abs_rev, &envelope[k - len..=k])
 }
