@@ -82,6 +82,45 @@ pub struct CascadeState {
     fir: Vec<[f64; 2]>,
 }
 
+/// One section's step with its input `v = x + F` one addition from the cascade's input
+/// `x` (`F`, the free responses of the sections before it, runs ahead from the states):
+/// shared by [`Sections::step_fused`] and every loop kernel built on it, so that they give
+/// the same bits. `mul_add` rounds once, exactly, on every processor (an instruction
+/// where there is one, software elsewhere), so the bits never depend on the processor.
+#[allow(
+    clippy::inline_always,
+    reason = "inlined into the loop kernel's instruction-set dispatch (seek::closed_loop)"
+)]
+pub mod fused {
+    /// A coupled section `[a, b, γ₁, γ₂]`: its free response added to `free`, its states
+    /// advanced by its input `x + free` (before the addition).
+    #[inline(always)]
+    pub fn coupled(q: &[f64; 4], s: &mut [f64; 2], x: f64, free: &mut f64) {
+        let [a, b, g1, g2] = *q;
+        let rest = a.mul_add(s[0], (-b).mul_add(s[1], *free));
+        *free += g1.mul_add(s[0], g2 * s[1]);
+        s[1] = b.mul_add(s[0], a * s[1]);
+        s[0] = rest + x;
+    }
+
+    /// A real section `[p, p − z]`.
+    #[inline(always)]
+    pub fn real(q: &[f64; 2], s: &mut f64, x: f64, free: &mut f64) {
+        let rest = q[0].mul_add(*s, *free);
+        *free += q[1] * *s;
+        *s = rest + x;
+    }
+
+    /// An FIR section `[c₁, c₂]`.
+    #[inline(always)]
+    pub fn fir(q: &[f64; 2], s: &mut [f64; 2], x: f64, free: &mut f64) {
+        let v = x + *free;
+        *free += q[0].mul_add(s[0], q[1] * s[1]);
+        s[1] = s[0];
+        s[0] = v;
+    }
+}
+
 /// `k · q^d · Π sections`: a cascade realization of a [`Zpk`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sections {
@@ -255,6 +294,47 @@ impl Sections {
             v = y;
         }
         v
+    }
+
+    /// The coupled sections' coefficients `[a, b, γ₁, γ₂]`, in cascade order.
+    pub fn coupled_coefficients(&self) -> &[[f64; 4]] {
+        &self.coupled
+    }
+
+    /// The real sections' coefficients `[p, p − z]`, in cascade order (after the coupled).
+    pub fn real_coefficients(&self) -> &[[f64; 2]] {
+        &self.real
+    }
+
+    /// The FIR sections' coefficients `[c₁, c₂]`, last in the cascade.
+    pub fn fir_coefficients(&self) -> &[[f64; 2]] {
+        &self.fir
+    }
+
+    /// One sample through the gain and the sections, the way a loop bound by its latency
+    /// wants it ([`fused`]): the output `k·z + (Σᵢ fᵢ + bias)`, section `i`'s input
+    /// `k·z + Σ_{j<i} f_j` (`fᵢ` the free response of section `i`, from its states before
+    /// the step). The same realization and states as [`Sections::step`], with the sums
+    /// associated so that the input is one addition from every section and from the
+    /// output; the two agree to rounding, not bit for bit.
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the loop kernel's dispatch"
+    )]
+    #[inline(always)]
+    pub fn step_fused(&self, st: &mut CascadeState, z: f64, bias: f64) -> f64 {
+        let x = self.gain * z;
+        let mut free = 0.0;
+        for (q, s) in self.coupled.iter().zip(st.coupled.iter_mut()) {
+            fused::coupled(q, s, x, &mut free);
+        }
+        for (q, s) in self.real.iter().zip(st.real.iter_mut()) {
+            fused::real(q, s, x, &mut free);
+        }
+        for (q, s) in self.fir.iter().zip(st.fir.iter_mut()) {
+            fused::fir(q, s, x, &mut free);
+        }
+        x + (free + bias)
     }
 
     /// Number of states of the realization ([`super::Ss::from_sections`]'s order): the

@@ -2,7 +2,8 @@
 //!
 //! The comparison walks both JSON trees (`tree.rs`): every field a report records is
 //! compared, integers (settle times in samples) exactly, other numbers to
-//! [`RELATIVE_TOLERANCE`]. The set of goldens is written as one ([`crate::io::set`]): a
+//! [`RELATIVE_TOLERANCE`] (or within [`ABSOLUTE_FLOOR`], the rounding of an exact zero).
+//! The set of goldens is written as one ([`crate::io::set`]): a
 //! bless killed at any instant leaves the old set or the new one whole, and the next run
 //! says which.
 
@@ -10,7 +11,7 @@ mod tree;
 
 use std::{fmt::Write as _, io::Write, path::Path};
 
-pub use tree::RELATIVE_TOLERANCE;
+pub use tree::{ABSOLUTE_FLOOR, RELATIVE_TOLERANCE};
 
 use super::{BatchError, Outcome, io_error};
 use crate::{
@@ -151,10 +152,11 @@ pub fn compare(dir: &Path, rep: &Report, err: &mut dyn Write) -> Result<Outcome,
     };
     let text = if drift.is_empty() {
         format!(
-            "golden: {} preset(s) match {} (every field: integers exactly, other numbers to {:e} relative)\n",
+            "golden: {} preset(s) match {} (every field: integers exactly, other numbers to {:e} relative or {:e} absolute)\n",
             rep.presets.len(),
             dir.display(),
-            RELATIVE_TOLERANCE
+            RELATIVE_TOLERANCE,
+            ABSOLUTE_FLOOR
         )
     } else {
         format!(

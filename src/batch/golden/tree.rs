@@ -20,6 +20,13 @@ use serde_json::Value;
 /// between platforms).
 pub const RELATIVE_TOLERANCE: f64 = 1e-9;
 
+/// Absolute difference below which two numbers agree whatever their size: a quantity that
+/// is zero in exact arithmetic (the overshoot of CLI's FIR response on its nominal plant)
+/// comes out as the rounding of the numbers it is computed from (about 1e-13 % of the
+/// move), which no relative tolerance absorbs. 1e-12 is far below the resolution of every
+/// number a report holds (ms, samples, dB, degrees, % of the move).
+pub const ABSOLUTE_FLOOR: f64 = 1e-12;
+
 /// Most lines reported for one preset; the rest are counted.
 const MAX_LINES: usize = 200;
 
@@ -57,14 +64,18 @@ pub fn diff(id: &str, old: &Value, new: &Value) -> Vec<String> {
     w.out
 }
 
-/// Whether two numbers agree: integers exactly, others to the relative tolerance.
+/// Whether two numbers agree: integers exactly, others to the relative tolerance or the
+/// absolute floor.
 fn numbers_agree(a: &serde_json::Number, b: &serde_json::Number) -> bool {
     let int = |n: &serde_json::Number| n.is_i64() || n.is_u64();
     if int(a) && int(b) {
         return a == b;
     }
     match (a.as_f64(), b.as_f64()) {
-        (Some(x), Some(y)) => x == y || (x - y).abs() <= RELATIVE_TOLERANCE * x.abs().max(y.abs()),
+        (Some(x), Some(y)) => {
+            let off = (x - y).abs();
+            x == y || off <= ABSOLUTE_FLOOR || off <= RELATIVE_TOLERANCE * x.abs().max(y.abs())
+        }
         _ => false,
     }
 }
@@ -232,5 +243,22 @@ mod tests {
             1
         );
         assert_eq!(diff("p", &json!([1, 2]), &json!([1, 2, 3])).len(), 1);
+    }
+
+    #[test]
+    fn the_rounding_of_a_zero_agrees_and_a_small_number_that_moved_does_not() {
+        // An overshoot of 0 % computed as rounding, two ways.
+        let (a, b) = (6.661_338_147_750_939e-14, 1.110_223_024_625_156_5e-13);
+        assert!(diff("p", &json!({"o": a}), &json!({"o": b})).is_empty());
+        assert!(diff("p", &json!({"o": 0.0}), &json!({"o": b})).is_empty());
+        // Above the floor the relative tolerance rules again.
+        assert_eq!(
+            diff("p", &json!({"o": 1e-11}), &json!({"o": 2e-11})).len(),
+            1
+        );
+        assert_eq!(
+            diff("p", &json!({"o": 1e-3}), &json!({"o": 1e-3 + 1e-11})).len(),
+            1
+        );
     }
 }

@@ -12,6 +12,10 @@
 
 use num_complex::Complex64;
 
+mod kernel;
+
+use kernel::{Run, RunPair};
+
 use crate::{
     error::Result,
     lti::{Sections, Zpk, ss::feedback_poles},
@@ -71,6 +75,10 @@ impl Loop {
     }
 
     /// Simulate from rest: given `r` and `u_ff`, write `u` and `y` (all the same length).
+    ///
+    /// With `d ≥ 1` each sample runs through [`Sections::step_fused`]'s arithmetic, the
+    /// states and the delay line in registers for the loops of real drives (see
+    /// `kernel`); `d = 0` solves the algebraic loop with [`Sections::step`].
     pub fn simulate(&self, r: &[f64], u_ff: &[f64], u: &mut [f64], y: &mut [f64]) {
         let n = r.len().min(u_ff.len()).min(u.len()).min(y.len());
         self.meter(n);
@@ -79,18 +87,11 @@ impl Loop {
             self.simulate_algebraic(r, u_ff, u, y, n);
             return;
         }
-        let (mut sp, mut sc) = (self.plant.state(), self.comp.state());
-        let (gp, gc) = (self.plant.gain, self.comp.gain);
-        let (pb, cb) = (&self.plant, &self.comp);
-        // Before the delay has passed the plant only sees zeros (it starts at rest).
-        for k in 0..n {
-            let x = if k >= d { gp * u[k - d] } else { 0.0 };
-            let yk = pb.step(&mut sp, x);
-            let e = r[k] - yk;
-            let uk = cb.step(&mut sc, gc * e) + u_ff[k];
-            y[k] = yk;
-            u[k] = uk;
-        }
+        kernel::simulate(Run {
+            plant: &self.plant,
+            comp: &self.comp,
+            signals: (&r[..n], &u_ff[..n], &mut u[..n], &mut y[..n]),
+        });
     }
 
     fn meter(&self, samples: usize) {
@@ -132,25 +133,12 @@ impl Loop {
             self.simulate(r_b, u_ff_b, u_b, y_b);
             return;
         }
-        let (pb, cb) = (&self.plant, &self.comp);
-        let (mut spa, mut sca) = (pb.state(), cb.state());
-        let (mut spb, mut scb) = (spa.clone(), sca.clone());
-        let (gp, gc) = (self.plant.gain, self.comp.gain);
-        for k in 0..n {
-            let (xa, xb) = if k >= d {
-                (gp * u_a[k - d], gp * u_b[k - d])
-            } else {
-                (0.0, 0.0)
-            };
-            let ya = pb.step(&mut spa, xa);
-            let yb = pb.step(&mut spb, xb);
-            let ua = cb.step(&mut sca, gc * (r_a[k] - ya)) + u_ff_a[k];
-            let ub = cb.step(&mut scb, gc * (r_b[k] - yb)) + u_ff_b[k];
-            y_a[k] = ya;
-            y_b[k] = yb;
-            u_a[k] = ua;
-            u_b[k] = ub;
-        }
+        kernel::simulate_pair(RunPair {
+            plant: &self.plant,
+            comp: &self.comp,
+            a: (&r_a[..n], &u_ff_a[..n], &mut u_a[..n], &mut y_a[..n]),
+            b: (&r_b[..n], &u_ff_b[..n], &mut u_b[..n], &mut y_b[..n]),
+        });
     }
 
     /// `d = 0`: `y = g_P u + F_P`, `u = g_C (r − y) + F_C + u_ff`, solved for `u`.

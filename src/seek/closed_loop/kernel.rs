@@ -1,0 +1,481 @@
+//! The loop's sample recursion (`d ≥ 1`), built for speed: the loop is bound by latency
+//! and by the multiply units, not by memory, so
+//!
+//! - each sample runs through [`Sections::step_fused`]'s arithmetic (`lti::sections::fused`):
+//!   the input is one addition from every section and from the output;
+//! - a loop of the small shapes real drives have (a plant of up to three coupled and
+//!   three real sections, in nine shapes; a compensator of one, two or three real
+//!   sections) is compiled for its exact shape, so that every state
+//!   lives in a register; any other runs the same arithmetic over the cascade's slices
+//!   (the same bits, states in memory), and so do pairs ([`simulate_pair`]);
+//! - the plant's delay line (`d ≤ 4`) lives in registers;
+//! - the recursion is compiled, inlined, for x86-64-v3 (AVX2, FMA) where the processor
+//!   has it ([`simulate`]); `mul_add` is exactly rounded either way, so the bits never
+//!   depend on the processor or on the path (the tests compare them).
+
+#![allow(
+    clippy::inline_always,
+    reason = "the recursion inlines into the instruction-set dispatch, or it is compiled for the baseline instruction set"
+)]
+
+use crate::lti::{
+    Sections,
+    sections::{CascadeState, fused},
+};
+
+/// The signals of one simulation: `r`, `u_ff` in, `u`, `y` out (all one length).
+pub(super) type Signals<'a> = (&'a [f64], &'a [f64], &'a mut [f64], &'a mut [f64]);
+
+/// The plant shapes (coupled, real sections; no FIR) compiled with their states in
+/// registers: the modes of a drive (each a coupled section) with or without a rigid body
+/// (two real ones) or a third real pole. Each costs compile time, so the list is short.
+/// The dispatch in `Run::with_simd` spells the same list out for its macro.
+#[cfg(test)]
+const SMALL_PLANTS: [(usize, usize); 9] = [
+    (1, 0),
+    (2, 0),
+    (3, 0),
+    (0, 2),
+    (0, 3),
+    (1, 2),
+    (1, 3),
+    (2, 2),
+    (3, 2),
+];
+
+/// The compensator shapes (real sections only) compiled with the plants above (spelled
+/// out again in `with_plant`).
+#[cfg(test)]
+const SMALL_COMPENSATORS: [(usize, usize); 3] = [(0, 1), (0, 2), (0, 3)];
+
+/// Delays up to this many samples are kept in registers.
+const REGISTER_DELAY: usize = 4;
+
+/// One simulation from rest.
+pub(super) struct Run<'a> {
+    pub(super) plant: &'a Sections,
+    pub(super) comp: &'a Sections,
+    pub(super) signals: Signals<'a>,
+}
+
+/// Two independent simulations of the same loop, interleaved sample by sample (a latency
+/// bound loop runs two at little more than the cost of one).
+pub(super) struct RunPair<'a> {
+    pub(super) plant: &'a Sections,
+    pub(super) comp: &'a Sections,
+    pub(super) a: Signals<'a>,
+    pub(super) b: Signals<'a>,
+}
+
+/// Run one simulation: compiled for x86-64-v3 (AVX2 and FMA) with the small shapes'
+/// states in registers where the processor has it; elsewhere the same arithmetic over
+/// the cascade's slices (fused multiply-add in software on an x86-64 without it, an
+/// instruction on other processors).
+pub(super) fn simulate(run: Run<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = *V3 {
+        return pulp::Simd::vectorize(v3, run);
+    }
+    let Run {
+        plant,
+        comp,
+        signals,
+    } = run;
+    self::run(&plant, &comp, plant.delay, signals);
+}
+
+/// Run two simulations side by side, over the cascades' slices (the same bits as
+/// [`simulate`]).
+pub(super) fn simulate_pair(pair: RunPair<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = *V3 {
+        return pulp::Simd::vectorize(v3, pair);
+    }
+    pair.generic();
+}
+
+#[cfg(target_arch = "x86_64")]
+static V3: std::sync::LazyLock<Option<pulp::x86::V3>> =
+    std::sync::LazyLock::new(pulp::x86::V3::try_new);
+
+/// A cascade one sample at a time ([`Sections::step_fused`]'s arithmetic).
+trait Cascade {
+    type State: Clone;
+    fn rest(&self) -> Self::State;
+    fn step(&self, st: &mut Self::State, z: f64, bias: f64) -> f64;
+}
+
+impl Cascade for &Sections {
+    type State = CascadeState;
+
+    fn rest(&self) -> CascadeState {
+        self.state()
+    }
+
+    #[inline(always)]
+    fn step(&self, st: &mut CascadeState, z: f64, bias: f64) -> f64 {
+        self.step_fused(st, z, bias)
+    }
+}
+
+/// A cascade of exactly `C` coupled and `R` real sections and no FIR one: its states are
+/// locals the compiler keeps in registers.
+struct Small<const C: usize, const R: usize> {
+    gain: f64,
+    coupled: [[f64; 4]; C],
+    real: [[f64; 2]; R],
+}
+
+impl<const C: usize, const R: usize> Small<C, R> {
+    /// `s` as this shape (the caller has matched its shape; a missing section would be
+    /// zeros, never a panic).
+    fn of(s: &Sections) -> Self {
+        let (c, r) = (s.coupled_coefficients(), s.real_coefficients());
+        Self {
+            gain: s.gain,
+            coupled: std::array::from_fn(|i| c.get(i).copied().unwrap_or_default()),
+            real: std::array::from_fn(|i| r.get(i).copied().unwrap_or_default()),
+        }
+    }
+}
+
+impl<const C: usize, const R: usize> Cascade for Small<C, R> {
+    type State = ([[f64; 2]; C], [f64; R]);
+
+    fn rest(&self) -> Self::State {
+        ([[0.0; 2]; C], [0.0; R])
+    }
+
+    /// [`Sections::step_fused`], section for section.
+    #[inline(always)]
+    fn step(&self, st: &mut Self::State, z: f64, bias: f64) -> f64 {
+        let x = self.gain * z;
+        let mut free = 0.0;
+        for (q, s) in self.coupled.iter().zip(st.0.iter_mut()) {
+            fused::coupled(q, s, x, &mut free);
+        }
+        for (q, s) in self.real.iter().zip(st.1.iter_mut()) {
+            fused::real(q, s, x, &mut free);
+        }
+        x + (free + bias)
+    }
+}
+
+/// Evaluate `$body` with `$cascade` bound to `$s` as its exact small shape among those
+/// listed, or to `$s` itself.
+macro_rules! by_shape {
+    ($s:expr, |$cascade:ident| $body:expr, [$(($c:literal, $r:literal)),*]) => {{
+        let s: &Sections = $s;
+        match (s.coupled_coefficients().len(), s.real_coefficients().len(), s.fir_coefficients().len()) {
+            $(($c, $r, 0) => {
+                let $cascade = Small::<$c, $r>::of(s);
+                $body
+            })*
+            _ => {
+                let $cascade = s;
+                $body
+            }
+        }
+    }};
+}
+
+impl pulp::WithSimd for Run<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let Run {
+            plant,
+            comp,
+            signals,
+        } = self;
+        let d = plant.delay;
+        // SMALL_PLANTS, spelled out for the macro.
+        by_shape!(
+            plant,
+            |p| with_plant(&p, comp, d, signals),
+            [
+                (1, 0),
+                (2, 0),
+                (3, 0),
+                (0, 2),
+                (0, 3),
+                (1, 2),
+                (1, 3),
+                (2, 2),
+                (3, 2)
+            ]
+        );
+    }
+}
+
+impl pulp::WithSimd for RunPair<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        self.generic();
+    }
+}
+
+impl RunPair<'_> {
+    #[inline(always)]
+    fn generic(self) {
+        let RunPair { plant, comp, a, b } = self;
+        let d = plant.delay;
+        if d <= REGISTER_DELAY {
+            run_pair(&plant, &comp, d, a, b);
+        } else {
+            run(&plant, &comp, d, a);
+            run(&plant, &comp, d, b);
+        }
+    }
+}
+
+#[inline(always)]
+fn with_plant<P: Cascade>(plant: &P, comp: &Sections, delay: usize, signals: Signals<'_>) {
+    // SMALL_COMPENSATORS, spelled out for the macro.
+    by_shape!(
+        comp,
+        |c| run(plant, &c, delay, signals),
+        [(0, 1), (0, 2), (0, 3)]
+    );
+}
+
+/// `u(k − d)` from the delay line `[u(k − 4), …, u(k − 1)]` (`1 ≤ d ≤ 4`).
+#[inline(always)]
+fn delayed(past: &[f64; REGISTER_DELAY], d: usize) -> f64 {
+    match d {
+        1 => past[3],
+        2 => past[2],
+        3 => past[1],
+        _ => past[0],
+    }
+}
+
+/// One sample of the loop: `y = P·u(k − d)`, `u = C·(r − y) + u_ff`.
+#[inline(always)]
+fn sample<P: Cascade, Q: Cascade>(
+    plant: &P,
+    comp: &Q,
+    (sp, sc): (&mut P::State, &mut Q::State),
+    past: f64,
+    r: f64,
+    u_ff: f64,
+) -> (f64, f64) {
+    let y = plant.step(sp, past, 0.0);
+    let u = comp.step(sc, r - y, u_ff);
+    (u, y)
+}
+
+#[inline(always)]
+fn run<P: Cascade, Q: Cascade>(plant: &P, comp: &Q, d: usize, (r, u_ff, u, y): Signals<'_>) {
+    let (mut sp, mut sc) = (plant.rest(), comp.rest());
+    if d <= REGISTER_DELAY {
+        // Zeros before the delay has passed: the plant starts at rest.
+        let mut past = [0.0; REGISTER_DELAY];
+        for (((&rk, &fk), uk), yk) in r.iter().zip(u_ff).zip(u.iter_mut()).zip(y.iter_mut()) {
+            let (uv, yv) = sample(plant, comp, (&mut sp, &mut sc), delayed(&past, d), rk, fk);
+            past = [past[1], past[2], past[3], uv];
+            *yk = yv;
+            *uk = uv;
+        }
+    } else {
+        for k in 0..r.len().min(u_ff.len()).min(u.len()).min(y.len()) {
+            let past = if k >= d { u[k - d] } else { 0.0 };
+            let (uv, yv) = sample(plant, comp, (&mut sp, &mut sc), past, r[k], u_ff[k]);
+            u[k] = uv;
+            y[k] = yv;
+        }
+    }
+}
+
+/// [`run`] for two simulations side by side (`d ≤ 4`).
+#[inline(always)]
+fn run_pair<P: Cascade, Q: Cascade>(
+    plant: &P,
+    comp: &Q,
+    d: usize,
+    (r_a, u_ff_a, u_a, y_a): Signals<'_>,
+    (r_b, u_ff_b, u_b, y_b): Signals<'_>,
+) {
+    let (mut spa, mut sca) = (plant.rest(), comp.rest());
+    let (mut spb, mut scb) = (spa.clone(), sca.clone());
+    let (mut past_a, mut past_b) = ([0.0; REGISTER_DELAY], [0.0; REGISTER_DELAY]);
+    let a = r_a
+        .iter()
+        .zip(u_ff_a)
+        .zip(u_a.iter_mut())
+        .zip(y_a.iter_mut());
+    let b = r_b
+        .iter()
+        .zip(u_ff_b)
+        .zip(u_b.iter_mut())
+        .zip(y_b.iter_mut());
+    for ((((&ra, &fa), ua), ya), (((&rb, &fb), ub), yb)) in a.zip(b) {
+        let (uva, yva) = sample(
+            plant,
+            comp,
+            (&mut spa, &mut sca),
+            delayed(&past_a, d),
+            ra,
+            fa,
+        );
+        let (uvb, yvb) = sample(
+            plant,
+            comp,
+            (&mut spb, &mut scb),
+            delayed(&past_b, d),
+            rb,
+            fb,
+        );
+        past_a = [past_a[1], past_a[2], past_a[3], uva];
+        past_b = [past_b[1], past_b[2], past_b[3], uvb];
+        *ya = yva;
+        *yb = yvb;
+        *ua = uva;
+        *ub = uvb;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use num_complex::Complex64;
+
+    use super::*;
+    use crate::lti::Zpk;
+
+    fn c(re: f64, im: f64) -> Complex64 {
+        Complex64::new(re, im)
+    }
+
+    /// A plant of `coupled` lightly damped modes and `real` real poles (one at 1), with
+    /// zeros and delay `d`, and a compensator of `comp` real sections.
+    fn lp(coupled: usize, real: usize, d: usize, comp: usize) -> (Sections, Sections) {
+        let mut poles = Vec::new();
+        for i in 0..coupled {
+            let (r, th) = (0.97 - 0.05 * i as f64, 0.1 + 0.4 * i as f64);
+            poles.push(c(r * th.cos(), r * th.sin()));
+            poles.push(c(r * th.cos(), -r * th.sin()));
+        }
+        for i in 0..real {
+            poles.push(c(1.0 - 0.02 * i as f64, 0.0));
+        }
+        let zeros = vec![c(-0.9, 0.3), c(-0.9, -0.3), c(0.5, 0.0)];
+        let plant = Zpk::new(zeros.clone(), poles, 0.01, d);
+        let cz: Vec<_> = (0..comp).map(|i| c(0.9 - 0.1 * i as f64, 0.0)).collect();
+        let cp: Vec<_> = (0..comp).map(|i| c(1.0 - 0.3 * i as f64, 0.0)).collect();
+        let compensator = Zpk::new(cz, cp, 3.0, 0);
+        (Sections::from_zpk(&plant), Sections::from_zpk(&compensator))
+    }
+
+    fn inputs(n: usize) -> (Vec<f64>, Vec<f64>) {
+        let r = (0..n).map(|k| (k as f64 * 0.05).min(1.0)).collect();
+        let f = (0..n).map(|k| ((k * 7919) % 13) as f64 * 1e-3).collect();
+        (r, f)
+    }
+
+    fn fast(plant: &Sections, comp: &Sections, r: &[f64], f: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (mut u, mut y) = (vec![0.0; r.len()], vec![0.0; r.len()]);
+        simulate(Run {
+            plant,
+            comp,
+            signals: (r, f, &mut u, &mut y),
+        });
+        (u, y)
+    }
+
+    fn generic(plant: &Sections, comp: &Sections, r: &[f64], f: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (mut u, mut y) = (vec![0.0; r.len()], vec![0.0; r.len()]);
+        run(&plant, &comp, plant.delay, (r, f, &mut u, &mut y));
+        (u, y)
+    }
+
+    /// The loop with the cascades' own `Sections::step` (the arithmetic before this
+    /// kernel): the reference the fused arithmetic must agree with to rounding.
+    fn stepwise(plant: &Sections, comp: &Sections, r: &[f64], f: &[f64]) -> Vec<f64> {
+        let (mut sp, mut sc) = (plant.state(), comp.state());
+        let (mut u, mut y) = (vec![0.0; r.len()], vec![0.0; r.len()]);
+        for k in 0..r.len() {
+            let x = if k >= plant.delay {
+                plant.gain * u[k - plant.delay]
+            } else {
+                0.0
+            };
+            y[k] = plant.step(&mut sp, x);
+            u[k] = comp.step(&mut sc, comp.gain * (r[k] - y[k])) + f[k];
+        }
+        y
+    }
+
+    #[test]
+    fn every_path_gives_the_same_bits_and_agrees_with_the_stepwise_cascade() {
+        let (r, f) = inputs(600);
+        let mut shapes = Vec::new();
+        for &(nc, nr) in SMALL_PLANTS.iter().chain(&[(0, 1), (4, 0), (0, 0), (2, 4)]) {
+            for &(_, comp) in SMALL_COMPENSATORS.iter().chain(&[(0, 0), (0, 4)]) {
+                for d in [1, 2, 3, 4, 5, 7] {
+                    shapes.push((nc, nr, d, comp));
+                }
+            }
+        }
+        for (nc, nr, d, comp) in shapes {
+            let (plant, cmp) = lp(nc, nr, d, comp);
+            let what = format!("plant ({nc}, {nr}) d = {d}, compensator {comp}");
+            let (u, y) = fast(&plant, &cmp, &r, &f);
+            assert_eq!(
+                (&u, &y),
+                (
+                    &generic(&plant, &cmp, &r, &f).0,
+                    &generic(&plant, &cmp, &r, &f).1
+                ),
+                "{what}"
+            );
+            // Two side by side: each the same bits as alone.
+            let (r2, f2): (Vec<f64>, Vec<f64>) = (r.iter().map(|v| 0.5 * v).collect(), f.clone());
+            let (mut ua, mut ub, mut ya, mut yb) = (
+                vec![0.0; 600],
+                vec![0.0; 600],
+                vec![0.0; 600],
+                vec![0.0; 600],
+            );
+            simulate_pair(RunPair {
+                plant: &plant,
+                comp: &cmp,
+                a: (&r, &f, &mut ua, &mut ya),
+                b: (&r2, &f2, &mut ub, &mut yb),
+            });
+            assert_eq!((&ua, &ya), (&u, &y), "{what}, first of a pair");
+            assert_eq!(
+                (&ub, &yb),
+                (
+                    &fast(&plant, &cmp, &r2, &f2).0,
+                    &fast(&plant, &cmp, &r2, &f2).1
+                ),
+                "{what}, second of a pair"
+            );
+            // The other association of the same sums: equal to rounding.
+            let want = stepwise(&plant, &cmp, &r, &f);
+            let scale = want.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+            let off = y
+                .iter()
+                .zip(&want)
+                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(off <= 1e-12 * scale, "{what}: {off:e} of {scale:e}");
+        }
+    }
+
+    #[test]
+    fn nan_and_overflow_reach_the_output() {
+        let (plant, cmp) = lp(2, 0, 2, 3);
+        let (mut r, f) = inputs(50);
+        r[10] = f64::NAN;
+        let (_, y) = fast(&plant, &cmp, &r, &f);
+        assert!(y[..=12].iter().take(12).all(|v| v.is_finite()));
+        assert!(y[13..].iter().all(|v| v.is_nan()), "{:?}", &y[10..20]);
+        let mut big = inputs(50).0;
+        big[5] = f64::MAX;
+        let (u, _) = fast(&plant, &cmp, &big, &f);
+        assert!(u[5].is_infinite() || u[5].is_nan() || u[5].abs() > 1e300);
+    }
+}
