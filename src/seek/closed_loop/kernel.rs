@@ -7,7 +7,8 @@
 //!   three real sections, in nine shapes; a compensator of one, two or three real
 //!   sections) is compiled for its exact shape, so that every state
 //!   lives in a register; any other runs the same arithmetic over the cascade's slices
-//!   (the same bits, states in memory), and so do pairs ([`simulate_pair`]);
+//!   (the same bits, states in memory); two simulations side by side
+//!   ([`simulate_pair`], the step responses of PI and CLI) run the same way;
 //! - the plant's delay line (`d ≤ 4`) lives in registers;
 //! - the recursion is compiled, inlined, for x86-64-v3 (AVX2, FMA) where the processor
 //!   has it ([`simulate`]); `mul_add` is exactly rounded either way, so the bits never
@@ -84,8 +85,7 @@ pub(super) fn simulate(run: Run<'_>) {
     self::run(&plant, &comp, plant.delay, signals);
 }
 
-/// Run two simulations side by side, over the cascades' slices (the same bits as
-/// [`simulate`]).
+/// Run two simulations side by side (the same bits as [`simulate`] of each).
 pub(super) fn simulate_pair(pair: RunPair<'_>) {
     #[cfg(target_arch = "x86_64")]
     if let Some(v3) = *V3 {
@@ -214,11 +214,32 @@ impl pulp::WithSimd for RunPair<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) {
-        self.generic();
+        let RunPair { plant, comp, a, b } = self;
+        let d = plant.delay;
+        if d > REGISTER_DELAY {
+            return RunPair { plant, comp, a, b }.generic();
+        }
+        // SMALL_PLANTS again.
+        by_shape!(
+            plant,
+            |p| pair_with_plant(&p, comp, d, (a, b)),
+            [
+                (1, 0),
+                (2, 0),
+                (3, 0),
+                (0, 2),
+                (0, 3),
+                (1, 2),
+                (1, 3),
+                (2, 2),
+                (3, 2)
+            ]
+        );
     }
 }
 
 impl RunPair<'_> {
+    /// Over the cascades' slices.
     #[inline(always)]
     fn generic(self) {
         let RunPair { plant, comp, a, b } = self;
@@ -230,6 +251,21 @@ impl RunPair<'_> {
             run(&plant, &comp, d, b);
         }
     }
+}
+
+#[inline(always)]
+fn pair_with_plant<P: Cascade>(
+    plant: &P,
+    comp: &Sections,
+    delay: usize,
+    (a, b): (Signals<'_>, Signals<'_>),
+) {
+    // SMALL_COMPENSATORS again.
+    by_shape!(
+        comp,
+        |c| run_pair(plant, &c, delay, a, b),
+        [(0, 1), (0, 2), (0, 3)]
+    );
 }
 
 #[inline(always)]
