@@ -27,28 +27,6 @@ use crate::lti::{
 /// The signals of one simulation: `r`, `u_ff` in, `u`, `y` out (all one length).
 pub(super) type Signals<'a> = (&'a [f64], &'a [f64], &'a mut [f64], &'a mut [f64]);
 
-/// The plant shapes (coupled, real sections; no FIR) compiled with their states in
-/// registers: the modes of a drive (each a coupled section) with or without a rigid body
-/// (two real ones) or a third real pole. Each costs compile time, so the list is short.
-/// The dispatch in `Run::with_simd` spells the same list out for its macro.
-#[cfg(test)]
-const SMALL_PLANTS: [(usize, usize); 9] = [
-    (1, 0),
-    (2, 0),
-    (3, 0),
-    (0, 2),
-    (0, 3),
-    (1, 2),
-    (1, 3),
-    (2, 2),
-    (3, 2),
-];
-
-/// The compensator shapes (real sections only) compiled with the plants above (spelled
-/// out again in `with_plant`).
-#[cfg(test)]
-const SMALL_COMPENSATORS: [(usize, usize); 3] = [(0, 1), (0, 2), (0, 3)];
-
 /// Delays up to this many samples are kept in registers.
 const REGISTER_DELAY: usize = 4;
 
@@ -179,21 +157,14 @@ macro_rules! by_shape {
     }};
 }
 
-impl pulp::WithSimd for Run<'_> {
-    type Output = ();
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _: S) {
-        let Run {
-            plant,
-            comp,
-            signals,
-        } = self;
-        let d = plant.delay;
-        // SMALL_PLANTS, spelled out for the macro.
+/// `by_shape!` over the plant shapes compiled with their states in registers: the modes
+/// of a drive (each a coupled section) with or without a rigid body (two real sections)
+/// or a third real pole. Each costs compile time, so the list is short.
+macro_rules! small_plant {
+    ($s:expr, |$cascade:ident| $body:expr) => {
         by_shape!(
-            plant,
-            |p| with_plant(&p, comp, d, signals),
+            $s,
+            |$cascade| $body,
             [
                 (1, 0),
                 (2, 0),
@@ -205,7 +176,30 @@ impl pulp::WithSimd for Run<'_> {
                 (2, 2),
                 (3, 2)
             ]
-        );
+        )
+    };
+}
+
+/// `by_shape!` over the compensator shapes compiled with the plants above (real sections
+/// only).
+macro_rules! small_compensator {
+    ($s:expr, |$cascade:ident| $body:expr) => {
+        by_shape!($s, |$cascade| $body, [(0, 1), (0, 2), (0, 3)])
+    };
+}
+
+impl pulp::WithSimd for Run<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let Run {
+            plant,
+            comp,
+            signals,
+        } = self;
+        let d = plant.delay;
+        small_plant!(plant, |p| with_plant(&p, comp, d, signals));
     }
 }
 
@@ -219,22 +213,7 @@ impl pulp::WithSimd for RunPair<'_> {
         if d > REGISTER_DELAY {
             return RunPair { plant, comp, a, b }.generic();
         }
-        // SMALL_PLANTS again.
-        by_shape!(
-            plant,
-            |p| pair_with_plant(&p, comp, d, (a, b)),
-            [
-                (1, 0),
-                (2, 0),
-                (3, 0),
-                (0, 2),
-                (0, 3),
-                (1, 2),
-                (1, 3),
-                (2, 2),
-                (3, 2)
-            ]
-        );
+        small_plant!(plant, |p| pair_with_plant(&p, comp, d, (a, b)));
     }
 }
 
@@ -260,22 +239,12 @@ fn pair_with_plant<P: Cascade>(
     delay: usize,
     (a, b): (Signals<'_>, Signals<'_>),
 ) {
-    // SMALL_COMPENSATORS again.
-    by_shape!(
-        comp,
-        |c| run_pair(plant, &c, delay, a, b),
-        [(0, 1), (0, 2), (0, 3)]
-    );
+    small_compensator!(comp, |c| run_pair(plant, &c, delay, a, b));
 }
 
 #[inline(always)]
 fn with_plant<P: Cascade>(plant: &P, comp: &Sections, delay: usize, signals: Signals<'_>) {
-    // SMALL_COMPENSATORS, spelled out for the macro.
-    by_shape!(
-        comp,
-        |c| run(plant, &c, delay, signals),
-        [(0, 1), (0, 2), (0, 3)]
-    );
+    small_compensator!(comp, |c| run(plant, &c, delay, signals));
 }
 
 /// `u(k − d)` from the delay line `[u(k − 4), …, u(k − 1)]` (`1 ≤ d ≤ 4`).
@@ -448,8 +417,11 @@ mod tests {
     fn every_path_gives_the_same_bits_and_agrees_with_the_stepwise_cascade() {
         let (r, f) = inputs(600);
         let mut shapes = Vec::new();
-        for &(nc, nr) in SMALL_PLANTS.iter().chain(&[(0, 1), (4, 0), (0, 0), (2, 4)]) {
-            for &(_, comp) in SMALL_COMPENSATORS.iter().chain(&[(0, 0), (0, 4)]) {
+        // Every shape up to three of each kind (the small ones and some that are not),
+        // and larger ones.
+        let plants = (0..=3).flat_map(|c| (0..=3).map(move |r| (c, r)));
+        for (nc, nr) in plants.chain([(4, 0), (2, 4)]) {
+            for comp in 0..=4 {
                 for d in [1, 2, 3, 4, 5, 7] {
                     shapes.push((nc, nr, d, comp));
                 }
