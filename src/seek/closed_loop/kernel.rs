@@ -432,11 +432,8 @@ mod tests {
             let what = format!("plant ({nc}, {nr}) d = {d}, compensator {comp}");
             let (u, y) = fast(&plant, &cmp, &r, &f);
             assert_eq!(
-                (&u, &y),
-                (
-                    &generic(&plant, &cmp, &r, &f).0,
-                    &generic(&plant, &cmp, &r, &f).1
-                ),
+                (u.clone(), y.clone()),
+                generic(&plant, &cmp, &r, &f),
                 "{what}"
             );
             // Two side by side: each the same bits as alone.
@@ -455,11 +452,8 @@ mod tests {
             });
             assert_eq!((&ua, &ya), (&u, &y), "{what}, first of a pair");
             assert_eq!(
-                (&ub, &yb),
-                (
-                    &fast(&plant, &cmp, &r2, &f2).0,
-                    &fast(&plant, &cmp, &r2, &f2).1
-                ),
+                (ub, yb),
+                fast(&plant, &cmp, &r2, &f2),
                 "{what}, second of a pair"
             );
             // The other association of the same sums: equal to rounding.
@@ -479,8 +473,9 @@ mod tests {
         let (mut r, f) = inputs(50);
         r[10] = f64::NAN;
         let (_, y) = fast(&plant, &cmp, &r, &f);
-        assert!(y[..=12].iter().take(12).all(|v| v.is_finite()));
-        assert!(y[13..].iter().all(|v| v.is_nan()), "{:?}", &y[10..20]);
+        // r(10) reaches u(10), then y(12) through the plant's delay of 2.
+        assert!(y[..12].iter().all(|v| v.is_finite()));
+        assert!(y[12..].iter().all(|v| v.is_nan()), "{:?}", &y[10..20]);
         let mut big = inputs(50).0;
         big[5] = f64::MAX;
         let (u, _) = fast(&plant, &cmp, &big, &f);

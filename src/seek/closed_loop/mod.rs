@@ -6,9 +6,10 @@
 //!
 //! Both blocks run as section cascades (well conditioned for lightly damped poles at high
 //! sample rates). The plant's known delay `d` is used directly: with `d ≥ 1`, `y(k)`
-//! depends on `u(k − d)` only, which is read back from the output buffer, so there is no
-//! delay line and no algebraic loop. With `d = 0` the algebraic loop is solved exactly,
-//! using that each cascade's output is its gain times the input plus its free response.
+//! depends on `u(k − d)` only, kept in registers for `d ≤ 4` and read back from the
+//! output beyond (`kernel.rs`), so there is no algebraic loop. With `d = 0` the algebraic
+//! loop is solved exactly, using that each cascade's output is its gain times the input
+//! plus its free response.
 
 use num_complex::Complex64;
 
