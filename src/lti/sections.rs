@@ -97,7 +97,9 @@ pub mod fused {
     #[inline(always)]
     pub fn coupled(q: &[f64; 4], s: &mut [f64; 2], x: f64, free: &mut f64) {
         let [a, b, g1, g2] = *q;
-        let rest = a.mul_add(s[0], (-b).mul_add(s[1], *free));
+        // The rotation from the states alone, then the free responses before it: one
+        // addition from `free` (the previous sections' states) to this section's state.
+        let rest = a.mul_add(s[0], -b * s[1]) + *free;
         *free += g1.mul_add(s[0], g2 * s[1]);
         s[1] = b.mul_add(s[0], a * s[1]);
         s[0] = rest + x;
@@ -311,8 +313,8 @@ impl Sections {
         &self.fir
     }
 
-    /// One sample through the gain and the sections, the way a loop bound by its latency
-    /// wants it ([`fused`]): the output `k·z + (Σᵢ fᵢ + bias)`, section `i`'s input
+    /// One sample through the gain and the sections, the way the loop kernel wants it
+    /// ([`fused`]): the output `k·z + (Σᵢ fᵢ + bias)`, section `i`'s input
     /// `k·z + Σ_{j<i} f_j` (`fᵢ` the free response of section `i`, from its states before
     /// the step). The same realization and states as [`Sections::step`], with the sums
     /// associated so that the input is one addition from every section and from the
@@ -324,7 +326,33 @@ impl Sections {
     #[inline(always)]
     pub fn step_fused(&self, st: &mut CascadeState, z: f64, bias: f64) -> f64 {
         let x = self.gain * z;
-        let mut free = 0.0;
+        x + (self.sections_fused(st, x) + bias)
+    }
+
+    /// [`Sections::step_fused`] with the gain applied last: the output
+    /// `k·(z + Σᵢ fᵢ) + bias` (one rounding, `mul_add`), section `i`'s input
+    /// `z + Σ_{j<i} f_j`. The states are those of [`Sections::step_fused`] divided by `k`
+    /// (the gain moved from the cascade's input to its output), which saves the loop one
+    /// multiplication a sample where the bias is added anyway (the compensator's `u_ff`).
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the loop kernel's dispatch"
+    )]
+    #[inline(always)]
+    pub fn step_fused_gain_last(&self, st: &mut CascadeState, z: f64, bias: f64) -> f64 {
+        self.gain.mul_add(z + self.sections_fused(st, z), bias)
+    }
+
+    /// Every section stepped with input `x` plus the free responses before it
+    /// ([`fused`]); returns the free responses' sum.
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the loop kernel's dispatch"
+    )]
+    #[inline(always)]
+    fn sections_fused(&self, st: &mut CascadeState, x: f64) -> f64 {
+        // −0 + f = f exactly (for f = ±0 too), so the first section's addition folds away.
+        let mut free = -0.0;
         for (q, s) in self.coupled.iter().zip(st.coupled.iter_mut()) {
             fused::coupled(q, s, x, &mut free);
         }
@@ -334,7 +362,7 @@ impl Sections {
         for (q, s) in self.fir.iter().zip(st.fir.iter_mut()) {
             fused::fir(q, s, x, &mut free);
         }
-        x + (free + bias)
+        free
     }
 
     /// Number of states of the realization ([`super::Ss::from_sections`]'s order): the

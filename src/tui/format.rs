@@ -23,7 +23,8 @@ pub(crate) fn ta_text(t: crate::seek::SettleTime, unit: f64) -> String {
     }
 }
 
-/// Four significant digits.
+/// Four significant digits, counted on the value as rounded (so that `1 − 1e-15` and
+/// `1 + 1e-15` both print `1.000`, and `9.9996` prints `10.00`).
 pub(crate) fn sig(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
@@ -34,7 +35,14 @@ pub(crate) fn sig(x: f64) -> String {
     if x.abs() < 1e-3 {
         return format!("{x:.2e}");
     }
-    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
+    // The decimal exponent of x rounded to four significant digits.
+    let rounded = format!("{x:.3e}");
+    let exponent: i32 = rounded
+        .rsplit('e')
+        .next()
+        .and_then(|e| e.parse().ok())
+        .unwrap_or(0);
+    let digits = (3 - exponent).clamp(0, 6) as usize;
     format!("{x:.digits$}")
 }
 
@@ -92,5 +100,18 @@ mod tests {
         assert_eq!(super::sig5(0.003_12), "0.00312");
         assert_eq!(super::sig5(12_345_678.0), "12345678");
         assert_eq!(super::fixed2(-6.928_776), "-6.93");
+    }
+
+    #[test]
+    fn four_significant_digits_do_not_depend_on_the_last_bit() {
+        for x in [1.0 - 1e-15, 1.0, 1.0 + 1e-15, 0.999_96] {
+            assert_eq!(super::sig(x), "1.000", "{x:e}");
+        }
+        assert_eq!(super::sig(-(1.0 - 1e-15)), "-1.000");
+        assert_eq!(super::sig(9.999_6), "10.00");
+        assert_eq!(super::sig(0.999_4), "0.9994");
+        assert_eq!(super::sig(64.35), "64.35");
+        assert_eq!(super::sig(12_345.0), "12345");
+        assert_eq!(super::sig(0.000_5), "5.00e-4");
     }
 }

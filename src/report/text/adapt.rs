@@ -88,12 +88,15 @@ fn seek_rows(o: &mut String, r: &AdaptReport, run: &RunReport, grid: bool) {
         );
     }
     if run.learner == "model" || run.learner == "model-td" {
-        let _ = writeln!(o, "         final estimate {}", params(&run.final_params));
-        if !run.kept.is_empty() && run.kept != run.final_params {
+        let last = params(&run.final_params);
+        let _ = writeln!(o, "         final estimate {last}");
+        // Named only where it reads differently: estimates apart by rounding print alike
+        // (the JSON report keeps both exactly).
+        let kept = params(&run.kept);
+        if !run.kept.is_empty() && kept != last {
             let _ = writeln!(
                 o,
-                "         design kept: from {} (the guard's last accepted estimate)",
-                params(&run.kept)
+                "         design kept: from {kept} (the guard's last accepted estimate)"
             );
         }
     }

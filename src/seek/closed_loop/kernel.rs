@@ -1,15 +1,19 @@
-//! The loop's sample recursion (`d ≥ 1`), built for speed: the loop is bound by latency
-//! and by the multiply units, not by memory, so
+//! The loop's sample recursion (`d ≥ 1`), built for speed. On the machines measured the
+//! loop is bound by its instructions (the multiply and add units, the loads of the
+//! coefficients) as much as by its latency, so
 //!
-//! - each sample runs through [`Sections::step_fused`]'s arithmetic (`lti::sections::fused`):
-//!   the input is one addition from every section and from the output;
+//! - each sample runs through [`Sections::step_fused`]'s arithmetic for the plant and
+//!   [`Sections::step_fused_gain_last`]'s for the compensator (`lti::sections::fused`):
+//!   the input one addition from every section, the compensator's gain applied once,
+//!   fused with the addition of `u_ff`;
 //! - a loop of the small shapes real drives have (a plant of up to three coupled and
 //!   three real sections, in nine shapes; a compensator of one, two or three real
-//!   sections) is compiled for its exact shape, so that every state
-//!   lives in a register; any other runs the same arithmetic over the cascade's slices
-//!   (the same bits, states in memory); two simulations side by side
+//!   sections) is compiled for its exact shape, each shape its own function, so that
+//!   every state lives in a register; any other runs the same arithmetic over the
+//!   cascade's slices (the same bits, states in memory); two simulations side by side
 //!   ([`simulate_pair`], the step responses of PI and CLI) run the same way;
-//! - the plant's delay line (`d ≤ 4`) lives in registers;
+//! - the plant's delay line lives in registers for `d = 1, 2` (the delays of real
+//!   drives); a longer delay reads `u(k − d)` back from the output, written long before;
 //! - the recursion is compiled, inlined, for x86-64-v3 (AVX2, FMA) where the processor
 //!   has it ([`simulate`]); `mul_add` is exactly rounded either way, so the bits never
 //!   depend on the processor or on the path (the tests compare them).
@@ -27,9 +31,6 @@ use crate::lti::{
 /// The signals of one simulation: `r`, `u_ff` in, `u`, `y` out (all one length).
 pub(super) type Signals<'a> = (&'a [f64], &'a [f64], &'a mut [f64], &'a mut [f64]);
 
-/// Delays up to this many samples are kept in registers.
-const REGISTER_DELAY: usize = 4;
-
 /// One simulation from rest.
 pub(super) struct Run<'a> {
     pub(super) plant: &'a Sections,
@@ -44,99 +45,6 @@ pub(super) struct RunPair<'a> {
     pub(super) comp: &'a Sections,
     pub(super) a: Signals<'a>,
     pub(super) b: Signals<'a>,
-}
-
-/// Run one simulation: compiled for x86-64-v3 (AVX2 and FMA) with the small shapes'
-/// states in registers where the processor has it; elsewhere the same arithmetic over
-/// the cascade's slices (fused multiply-add in software on an x86-64 without it, an
-/// instruction on other processors).
-pub(super) fn simulate(run: Run<'_>) {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(v3) = *V3 {
-        return pulp::Simd::vectorize(v3, run);
-    }
-    let Run {
-        plant,
-        comp,
-        signals,
-    } = run;
-    self::run(&plant, &comp, plant.delay, signals);
-}
-
-/// Run two simulations side by side (the same bits as [`simulate`] of each).
-pub(super) fn simulate_pair(pair: RunPair<'_>) {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(v3) = *V3 {
-        return pulp::Simd::vectorize(v3, pair);
-    }
-    pair.generic();
-}
-
-#[cfg(target_arch = "x86_64")]
-static V3: std::sync::LazyLock<Option<pulp::x86::V3>> =
-    std::sync::LazyLock::new(pulp::x86::V3::try_new);
-
-/// A cascade one sample at a time ([`Sections::step_fused`]'s arithmetic).
-trait Cascade {
-    type State: Clone;
-    fn rest(&self) -> Self::State;
-    fn step(&self, st: &mut Self::State, z: f64, bias: f64) -> f64;
-}
-
-impl Cascade for &Sections {
-    type State = CascadeState;
-
-    fn rest(&self) -> CascadeState {
-        self.state()
-    }
-
-    #[inline(always)]
-    fn step(&self, st: &mut CascadeState, z: f64, bias: f64) -> f64 {
-        self.step_fused(st, z, bias)
-    }
-}
-
-/// A cascade of exactly `C` coupled and `R` real sections and no FIR one: its states are
-/// locals the compiler keeps in registers.
-struct Small<const C: usize, const R: usize> {
-    gain: f64,
-    coupled: [[f64; 4]; C],
-    real: [[f64; 2]; R],
-}
-
-impl<const C: usize, const R: usize> Small<C, R> {
-    /// `s` as this shape (the caller has matched its shape; a missing section would be
-    /// zeros, never a panic).
-    fn of(s: &Sections) -> Self {
-        let (c, r) = (s.coupled_coefficients(), s.real_coefficients());
-        Self {
-            gain: s.gain,
-            coupled: std::array::from_fn(|i| c.get(i).copied().unwrap_or_default()),
-            real: std::array::from_fn(|i| r.get(i).copied().unwrap_or_default()),
-        }
-    }
-}
-
-impl<const C: usize, const R: usize> Cascade for Small<C, R> {
-    type State = ([[f64; 2]; C], [f64; R]);
-
-    fn rest(&self) -> Self::State {
-        ([[0.0; 2]; C], [0.0; R])
-    }
-
-    /// [`Sections::step_fused`], section for section.
-    #[inline(always)]
-    fn step(&self, st: &mut Self::State, z: f64, bias: f64) -> f64 {
-        let x = self.gain * z;
-        let mut free = 0.0;
-        for (q, s) in self.coupled.iter().zip(st.0.iter_mut()) {
-            fused::coupled(q, s, x, &mut free);
-        }
-        for (q, s) in self.real.iter().zip(st.1.iter_mut()) {
-            fused::real(q, s, x, &mut free);
-        }
-        x + (free + bias)
-    }
 }
 
 /// Evaluate `$body` with `$cascade` bound to `$s` as its exact small shape among those
@@ -188,32 +96,153 @@ macro_rules! small_compensator {
     };
 }
 
-impl pulp::WithSimd for Run<'_> {
-    type Output = ();
+/// Run one simulation: compiled for x86-64-v3 (AVX2 and FMA) with the small shapes'
+/// states in registers where the processor has it; elsewhere the same arithmetic over
+/// the cascade's slices (fused multiply-add in software on an x86-64 without it, an
+/// instruction on other processors).
+pub(super) fn simulate(run: Run<'_>) {
+    let Run {
+        plant,
+        comp,
+        signals,
+    } = run;
+    let d = plant.delay;
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = *V3 {
+        // One compiled function per shape (not one for them all), so that each loop has
+        // the registers to itself.
+        small_plant!(plant, |p| small_compensator!(comp, |c| {
+            pulp::Simd::vectorize(v3, Loop(&p, &c, d, signals));
+        }));
+        return;
+    }
+    self::run(&plant, &comp, d, signals);
+}
+
+/// Run two simulations side by side (the same bits as [`simulate`] of each).
+pub(super) fn simulate_pair(pair: RunPair<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = *V3 {
+        let RunPair { plant, comp, a, b } = pair;
+        let d = plant.delay;
+        small_plant!(plant, |p| small_compensator!(comp, |c| {
+            pulp::Simd::vectorize(v3, LoopPair(&p, &c, d, (a, b)));
+        }));
+        return;
+    }
+    pair.generic();
+}
+
+#[cfg(target_arch = "x86_64")]
+static V3: std::sync::LazyLock<Option<pulp::x86::V3>> =
+    std::sync::LazyLock::new(pulp::x86::V3::try_new);
+
+/// A cascade one sample at a time ([`Sections::step_fused`]'s arithmetic).
+trait Cascade {
+    type State: Clone;
+    fn rest(&self) -> Self::State;
+    fn step(&self, st: &mut Self::State, z: f64, bias: f64) -> f64;
+    fn step_gain_last(&self, st: &mut Self::State, z: f64, bias: f64) -> f64;
+}
+
+impl Cascade for &Sections {
+    type State = CascadeState;
+
+    fn rest(&self) -> CascadeState {
+        self.state()
+    }
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _: S) {
-        let Run {
-            plant,
-            comp,
-            signals,
-        } = self;
-        let d = plant.delay;
-        small_plant!(plant, |p| with_plant(&p, comp, d, signals));
+    fn step(&self, st: &mut CascadeState, z: f64, bias: f64) -> f64 {
+        self.step_fused(st, z, bias)
+    }
+
+    #[inline(always)]
+    fn step_gain_last(&self, st: &mut CascadeState, z: f64, bias: f64) -> f64 {
+        self.step_fused_gain_last(st, z, bias)
     }
 }
 
-impl pulp::WithSimd for RunPair<'_> {
+/// A cascade of exactly `C` coupled and `R` real sections and no FIR one: its states are
+/// locals the compiler keeps in registers.
+struct Small<const C: usize, const R: usize> {
+    gain: f64,
+    coupled: [[f64; 4]; C],
+    real: [[f64; 2]; R],
+}
+
+impl<const C: usize, const R: usize> Small<C, R> {
+    /// `s` as this shape (the caller has matched its shape; a missing section would be
+    /// zeros, never a panic).
+    fn of(s: &Sections) -> Self {
+        let (c, r) = (s.coupled_coefficients(), s.real_coefficients());
+        Self {
+            gain: s.gain,
+            coupled: std::array::from_fn(|i| c.get(i).copied().unwrap_or_default()),
+            real: std::array::from_fn(|i| r.get(i).copied().unwrap_or_default()),
+        }
+    }
+}
+
+impl<const C: usize, const R: usize> Cascade for Small<C, R> {
+    type State = ([[f64; 2]; C], [f64; R]);
+
+    fn rest(&self) -> Self::State {
+        ([[0.0; 2]; C], [0.0; R])
+    }
+
+    /// [`Sections::step_fused`], section for section.
+    #[inline(always)]
+    fn step(&self, st: &mut Self::State, z: f64, bias: f64) -> f64 {
+        let x = self.gain * z;
+        x + (self.sections(st, x) + bias)
+    }
+
+    /// [`Sections::step_fused_gain_last`], section for section.
+    #[inline(always)]
+    fn step_gain_last(&self, st: &mut Self::State, z: f64, bias: f64) -> f64 {
+        self.gain.mul_add(z + self.sections(st, z), bias)
+    }
+}
+
+impl<const C: usize, const R: usize> Small<C, R> {
+    /// [`Sections`]' own sum of the sections, section for section.
+    #[inline(always)]
+    fn sections(&self, st: &mut ([[f64; 2]; C], [f64; R]), x: f64) -> f64 {
+        let mut free = -0.0;
+        for (q, s) in self.coupled.iter().zip(st.0.iter_mut()) {
+            fused::coupled(q, s, x, &mut free);
+        }
+        for (q, s) in self.real.iter().zip(st.1.iter_mut()) {
+            fused::real(q, s, x, &mut free);
+        }
+        free
+    }
+}
+
+/// One loop of plant `P` and compensator `Q` with delay `d`, compiled for the processor.
+struct Loop<'a, P, Q>(&'a P, &'a Q, usize, Signals<'a>);
+
+impl<P: Cascade, Q: Cascade> pulp::WithSimd for Loop<'_, P, Q> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) {
-        let RunPair { plant, comp, a, b } = self;
-        let d = plant.delay;
-        if d > REGISTER_DELAY {
-            return RunPair { plant, comp, a, b }.generic();
-        }
-        small_plant!(plant, |p| pair_with_plant(&p, comp, d, (a, b)));
+        let Loop(plant, comp, d, signals) = self;
+        run(plant, comp, d, signals);
+    }
+}
+
+/// [`Loop`] for two simulations side by side.
+struct LoopPair<'a, P, Q>(&'a P, &'a Q, usize, (Signals<'a>, Signals<'a>));
+
+impl<P: Cascade, Q: Cascade> pulp::WithSimd for LoopPair<'_, P, Q> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let LoopPair(plant, comp, d, (a, b)) = self;
+        run_pair(plant, comp, d, a, b);
     }
 }
 
@@ -222,39 +251,42 @@ impl RunPair<'_> {
     #[inline(always)]
     fn generic(self) {
         let RunPair { plant, comp, a, b } = self;
-        let d = plant.delay;
-        if d <= REGISTER_DELAY {
-            run_pair(&plant, &comp, d, a, b);
-        } else {
-            run(&plant, &comp, d, a);
-            run(&plant, &comp, d, b);
-        }
+        run_pair(&plant, &comp, plant.delay, a, b);
     }
 }
 
-#[inline(always)]
-fn pair_with_plant<P: Cascade>(
-    plant: &P,
-    comp: &Sections,
-    delay: usize,
-    (a, b): (Signals<'_>, Signals<'_>),
-) {
-    small_compensator!(comp, |c| run_pair(plant, &c, delay, a, b));
+/// The plant's input `u(k − d)`: for `d = D` (1 or 2, the delays of real drives) a
+/// delay line in registers; for `D = 0` (any `d`) read back from the output `u`, written
+/// `d` samples before (long out of the way for `d ≥ 3`). Zeros before the delay has
+/// passed: the plant starts at rest.
+struct DelayLine<const D: usize> {
+    /// `[u(k − D), …, u(k − 1)]`.
+    past: [f64; D],
+    d: usize,
 }
 
-#[inline(always)]
-fn with_plant<P: Cascade>(plant: &P, comp: &Sections, delay: usize, signals: Signals<'_>) {
-    small_compensator!(comp, |c| run(plant, &c, delay, signals));
-}
+impl<const D: usize> DelayLine<D> {
+    fn new(d: usize) -> Self {
+        Self { past: [0.0; D], d }
+    }
 
-/// `u(k − d)` from the delay line `[u(k − 4), …, u(k − 1)]` (`1 ≤ d ≤ 4`).
-#[inline(always)]
-fn delayed(past: &[f64; REGISTER_DELAY], d: usize) -> f64 {
-    match d {
-        1 => past[3],
-        2 => past[2],
-        3 => past[1],
-        _ => past[0],
+    /// `u(k − d)`, `u` the output so far.
+    #[inline(always)]
+    fn get(&self, u: &[f64], k: usize) -> f64 {
+        match self.past.first() {
+            Some(&p) => p,
+            None if k >= self.d => u.get(k - self.d).copied().unwrap_or(0.0),
+            None => 0.0,
+        }
+    }
+
+    /// `u(k)` in.
+    #[inline(always)]
+    fn push(&mut self, u: f64) {
+        if let Some(last) = D.checked_sub(1) {
+            self.past.rotate_left(1);
+            self.past[last] = u;
+        }
     }
 }
 
@@ -268,36 +300,53 @@ fn sample<P: Cascade, Q: Cascade>(
     r: f64,
     u_ff: f64,
 ) -> (f64, f64) {
-    let y = plant.step(sp, past, 0.0);
-    let u = comp.step(sc, r - y, u_ff);
+    // −0 (not 0) so that `y = k·u(k − d) + Σ f` has no addition of the bias at all.
+    let y = plant.step(sp, past, -0.0);
+    let u = comp.step_gain_last(sc, r - y, u_ff);
     (u, y)
 }
 
+/// One simulation from rest, at the delay line that suits `d`.
 #[inline(always)]
-fn run<P: Cascade, Q: Cascade>(plant: &P, comp: &Q, d: usize, (r, u_ff, u, y): Signals<'_>) {
-    let (mut sp, mut sc) = (plant.rest(), comp.rest());
-    if d <= REGISTER_DELAY {
-        // Zeros before the delay has passed: the plant starts at rest.
-        let mut past = [0.0; REGISTER_DELAY];
-        for (((&rk, &fk), uk), yk) in r.iter().zip(u_ff).zip(u.iter_mut()).zip(y.iter_mut()) {
-            let (uv, yv) = sample(plant, comp, (&mut sp, &mut sc), delayed(&past, d), rk, fk);
-            past = [past[1], past[2], past[3], uv];
-            *yk = yv;
-            *uk = uv;
-        }
-    } else {
-        for k in 0..r.len().min(u_ff.len()).min(u.len()).min(y.len()) {
-            let past = if k >= d { u[k - d] } else { 0.0 };
-            let (uv, yv) = sample(plant, comp, (&mut sp, &mut sc), past, r[k], u_ff[k]);
-            u[k] = uv;
-            y[k] = yv;
-        }
+fn run<P: Cascade, Q: Cascade>(plant: &P, comp: &Q, d: usize, signals: Signals<'_>) {
+    match d {
+        1 => run_with::<P, Q, 1>(plant, comp, DelayLine::new(d), signals),
+        2 => run_with::<P, Q, 2>(plant, comp, DelayLine::new(d), signals),
+        _ => run_with::<P, Q, 0>(plant, comp, DelayLine::new(d), signals),
     }
 }
 
-/// [`run`] for two simulations side by side (`d ≤ 4`).
 #[inline(always)]
-fn run_pair<P: Cascade, Q: Cascade>(
+fn run_with<P: Cascade, Q: Cascade, const D: usize>(
+    plant: &P,
+    comp: &Q,
+    mut line: DelayLine<D>,
+    (r, u_ff, u, y): Signals<'_>,
+) {
+    let (mut sp, mut sc) = (plant.rest(), comp.rest());
+    let n = r.len().min(u_ff.len()).min(u.len()).min(y.len());
+    let (r, u_ff, u, y) = (&r[..n], &u_ff[..n], &mut u[..n], &mut y[..n]);
+    for k in 0..n {
+        let past = line.get(u, k);
+        let (uv, yv) = sample(plant, comp, (&mut sp, &mut sc), past, r[k], u_ff[k]);
+        line.push(uv);
+        u[k] = uv;
+        y[k] = yv;
+    }
+}
+
+/// [`run`] for two simulations side by side.
+#[inline(always)]
+fn run_pair<P: Cascade, Q: Cascade>(plant: &P, comp: &Q, d: usize, a: Signals<'_>, b: Signals<'_>) {
+    match d {
+        1 => run_pair_with::<P, Q, 1>(plant, comp, d, a, b),
+        2 => run_pair_with::<P, Q, 2>(plant, comp, d, a, b),
+        _ => run_pair_with::<P, Q, 0>(plant, comp, d, a, b),
+    }
+}
+
+#[inline(always)]
+fn run_pair_with<P: Cascade, Q: Cascade, const D: usize>(
     plant: &P,
     comp: &Q,
     d: usize,
@@ -306,40 +355,22 @@ fn run_pair<P: Cascade, Q: Cascade>(
 ) {
     let (mut spa, mut sca) = (plant.rest(), comp.rest());
     let (mut spb, mut scb) = (spa.clone(), sca.clone());
-    let (mut past_a, mut past_b) = ([0.0; REGISTER_DELAY], [0.0; REGISTER_DELAY]);
-    let a = r_a
-        .iter()
-        .zip(u_ff_a)
-        .zip(u_a.iter_mut())
-        .zip(y_a.iter_mut());
-    let b = r_b
-        .iter()
-        .zip(u_ff_b)
-        .zip(u_b.iter_mut())
-        .zip(y_b.iter_mut());
-    for ((((&ra, &fa), ua), ya), (((&rb, &fb), ub), yb)) in a.zip(b) {
-        let (uva, yva) = sample(
-            plant,
-            comp,
-            (&mut spa, &mut sca),
-            delayed(&past_a, d),
-            ra,
-            fa,
-        );
-        let (uvb, yvb) = sample(
-            plant,
-            comp,
-            (&mut spb, &mut scb),
-            delayed(&past_b, d),
-            rb,
-            fb,
-        );
-        past_a = [past_a[1], past_a[2], past_a[3], uva];
-        past_b = [past_b[1], past_b[2], past_b[3], uvb];
-        *ya = yva;
-        *yb = yvb;
-        *ua = uva;
-        *ub = uvb;
+    let (mut line_a, mut line_b) = (DelayLine::<D>::new(d), DelayLine::<D>::new(d));
+    let n = [r_a.len(), u_ff_a.len(), u_a.len(), y_a.len()]
+        .into_iter()
+        .chain([r_b.len(), u_ff_b.len(), u_b.len(), y_b.len()])
+        .min()
+        .unwrap_or(0);
+    let (r_a, u_ff_a, u_a, y_a) = (&r_a[..n], &u_ff_a[..n], &mut u_a[..n], &mut y_a[..n]);
+    let (r_b, u_ff_b, u_b, y_b) = (&r_b[..n], &u_ff_b[..n], &mut u_b[..n], &mut y_b[..n]);
+    for k in 0..n {
+        let (pa, pb) = (line_a.get(u_a, k), line_b.get(u_b, k));
+        let (uva, yva) = sample(plant, comp, (&mut spa, &mut sca), pa, r_a[k], u_ff_a[k]);
+        let (uvb, yvb) = sample(plant, comp, (&mut spb, &mut scb), pb, r_b[k], u_ff_b[k]);
+        line_a.push(uva);
+        line_b.push(uvb);
+        (u_a[k], y_a[k]) = (uva, yva);
+        (u_b[k], y_b[k]) = (uvb, yvb);
     }
 }
 
@@ -464,6 +495,30 @@ mod tests {
                 .zip(&want)
                 .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
             assert!(off <= 1e-12 * scale, "{what}: {off:e} of {scale:e}");
+        }
+    }
+
+    #[test]
+    fn a_compensator_of_gain_zero_passes_u_ff_exactly() {
+        // Its gain is applied last (`k·(e + Σf) + u_ff`), so with k = 0 its sections run
+        // on without effect and `u` is `u_ff` bit for bit, the plant open loop.
+        let (plant, _) = lp(2, 0, 2, 0);
+        let cmp = Sections::from_zpk(&Zpk::new(
+            vec![c(0.9, 0.0)],
+            vec![c(1.0, 0.0), c(0.5, 0.0)],
+            0.0,
+            0,
+        ));
+        let (r, f) = inputs(300);
+        let (u, y) = fast(&plant, &cmp, &r, &f);
+        assert_eq!(u, f);
+        let mut st = plant.state();
+        for (k, &yk) in y.iter().enumerate() {
+            let past = if k >= 2 { f[k - 2] } else { 0.0 };
+            assert_eq!(
+                yk.to_bits(),
+                plant.step_fused(&mut st, past, -0.0).to_bits()
+            );
         }
     }
 

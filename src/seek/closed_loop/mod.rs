@@ -6,7 +6,7 @@
 //!
 //! Both blocks run as section cascades (well conditioned for lightly damped poles at high
 //! sample rates). The plant's known delay `d` is used directly: with `d ≥ 1`, `y(k)`
-//! depends on `u(k − d)` only, kept in registers for `d ≤ 4` and read back from the
+//! depends on `u(k − d)` only, kept in registers for `d ≤ 2` and read back from the
 //! output beyond (`kernel.rs`), so there is no algebraic loop. With `d = 0` the algebraic
 //! loop is solved exactly, using that each cascade's output is its gain times the input
 //! plus its free response.
@@ -77,9 +77,10 @@ impl Loop {
 
     /// Simulate from rest: given `r` and `u_ff`, write `u` and `y` (all the same length).
     ///
-    /// With `d ≥ 1` each sample runs through [`Sections::step_fused`]'s arithmetic, the
-    /// states and the delay line in registers for the loops of real drives (see
-    /// `kernel`); `d = 0` solves the algebraic loop with [`Sections::step`].
+    /// With `d ≥ 1` each sample runs through [`Sections::step_fused`]'s arithmetic (the
+    /// compensator's with its gain last, [`Sections::step_fused_gain_last`]), the states
+    /// and the delay line in registers for the loops of real drives (see `kernel`);
+    /// `d = 0` solves the algebraic loop with [`Sections::step`].
     pub fn simulate(&self, r: &[f64], u_ff: &[f64], u: &mut [f64], y: &mut [f64]) {
         let n = r.len().min(u_ff.len()).min(u.len()).min(y.len());
         self.meter(n);
