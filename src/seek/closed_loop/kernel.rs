@@ -38,8 +38,8 @@ pub(super) struct Run<'a> {
     pub(super) signals: Signals<'a>,
 }
 
-/// Two independent simulations of the same loop, interleaved sample by sample (a latency
-/// bound loop runs two at little more than the cost of one).
+/// Two independent simulations of the same loop, interleaved sample by sample (each
+/// hides some of the other's latencies).
 pub(super) struct RunPair<'a> {
     pub(super) plant: &'a Sections,
     pub(super) comp: &'a Sections,

@@ -103,8 +103,8 @@ impl Loop {
     }
 
     /// Two simulations of the same loop at once, `(r_a, u_ff_a) → y_a` and
-    /// `(r_b, u_ff_b) → y_b`: the loop is latency bound, so running two independent state
-    /// sets side by side costs little more than one. `u_a`, `u_b` are scratch outputs.
+    /// `(r_b, u_ff_b) → y_b`: two independent state sets side by side, interleaved sample
+    /// by sample (the same bits as each alone). `u_a`, `u_b` are scratch outputs.
     #[allow(clippy::too_many_arguments)]
     pub fn simulate_pair(
         &self,
