@@ -395,7 +395,11 @@ fn a_long_batch_run_shows_its_progress_and_ends() {
             p.contains("members, ") || p.contains("EXIT=0"),
             "{tag}: no bar; pane:\n{p}"
         );
-        let p = t.wait_until("the run's end", |p| p.contains("EXIT="));
+        // The test asks that the run ends (it used to hang), not how fast: a debug
+        // build's 600 000 members take about 15 s on a 2-core machine.
+        let p = t.wait_within(Duration::from_secs(180), "the run's end", |p| {
+            p.contains("EXIT=")
+        });
         assert!(p.contains("EXIT=0"), "{tag}: pane:\n{p}");
     }
 }
