@@ -831,3 +831,94 @@ fn a_near_marginal_loop_has_its_settle_times_confirmed() {
         }
     }
 }
+
+/// One sample of a cascade at full precision, the realization as `lti::sections`
+/// defines it (each section's doubles taken as exact): the reference for the loop
+/// kernel's own rounding.
+fn mp_cascade_step(sections: &[seekbench::lti::Section], st: &mut [[M; 2]], x: M) -> M {
+    use seekbench::lti::Section;
+    let mut v = x;
+    for (s, q) in st.iter_mut().zip(sections) {
+        let f = |c: f64| M::f(c);
+        v = match *q {
+            Section::Coupled { a, b, g1, g2 } => {
+                let y = &(&v + &(&f(g1) * &s[0])) + &(&f(g2) * &s[1]);
+                let s0 = &(&(&f(a) * &s[0]) - &(&f(b) * &s[1])) + &v;
+                s[1] = &(&f(b) * &s[0]) + &(&f(a) * &s[1]);
+                s[0] = s0;
+                y
+            }
+            Section::Real { p, k } => {
+                let y = &v + &(&f(k) * &s[0]);
+                s[0] = &(&f(p) * &s[0]) + &v;
+                y
+            }
+            Section::Fir { c1, c2 } => {
+                let y = &(&v + &(&f(c1) * &s[0])) + &(&f(c2) * &s[1]);
+                s[1] = s[0].clone();
+                s[0] = v;
+                y
+            }
+        };
+    }
+    v
+}
+
+/// The loop kernel's arithmetic (its sums fused, its gain last, its sections in
+/// registers) against the same loop at 192 bits: the four modes of the test above (the
+/// upper two damped to 5 %, so that a plain loop is stable) sampled at 100 kHz, the 5 Hz
+/// mode a pole pair 2e-4 from the real axis and 3e-4 from z = 1, behind a delay of one
+/// and of two samples, in a loop with an integrator and a lead. Every
+/// coefficient is the same double in both, so the difference is the kernel's rounding.
+#[test]
+fn the_loop_kernel_rounds_a_fast_sampled_modal_loop_to_1e_13_of_its_peak() {
+    use seekbench::{lti::Sections, lti::Zpk, seek::closed_loop::Loop};
+    let fs = 100_000.0;
+    let model = ModalModel::sum(
+        [
+            (5.0, 0.7, 1.0),
+            (30.0, 0.02, 0.3),
+            (300.0, 0.05, -0.05),
+            (3000.0, 0.05, 0.01),
+        ]
+        .iter()
+        .map(|&(hz, zeta, gain)| ModalTerm::Mode { hz, zeta, gain })
+        .collect(),
+    );
+    let at = |hz: f64| Complex64::new((-std::f64::consts::TAU * hz / fs).exp(), 0.0);
+    // An integrator and a lead.
+    let comp = Zpk::new(vec![at(4.0), at(40.0)], vec![at(0.0), at(400.0)], 3.0, 0);
+    let n = 6000;
+    let r: Vec<f64> = (0..n).map(|k| (k as f64 / 2000.0).min(1.0)).collect();
+    let u_ff: Vec<f64> = (0..n).map(|k| 0.01 * (k as f64 * 0.003).sin()).collect();
+    for d in [1, 2] {
+        let plant = model.zoh(1.0 / fs, d - 1).unwrap();
+        assert_eq!(plant.delay, d);
+        let poles = Loop::poles(&plant, &comp).unwrap();
+        assert!(poles.iter().all(|p| p.norm() < 1.0), "d = {d}: unstable");
+        let cl = Loop::new(&plant, &comp);
+        let (mut u, mut y) = (vec![0.0; n], vec![0.0; n]);
+        cl.simulate(&r, &u_ff, &mut u, &mut y);
+        let (sp, sc) = (Sections::from_zpk(&plant), Sections::from_zpk(&comp));
+        let mut stp = vec![[M::zero(), M::zero()]; sp.sections.len()];
+        let mut stc = vec![[M::zero(), M::zero()]; sc.sections.len()];
+        let mut past = vec![M::zero(); n];
+        let (mut worst, mut peak) = (0.0_f64, 0.0_f64);
+        for k in 0..n {
+            let x = if k >= d {
+                &M::f(sp.gain) * &past[k - d]
+            } else {
+                M::zero()
+            };
+            let yk = mp_cascade_step(&sp.sections, &mut stp, x);
+            let e = &M::f(sc.gain) * &(&M::f(r[k]) - &yk);
+            past[k] = &mp_cascade_step(&sc.sections, &mut stc, e) + &M::f(u_ff[k]);
+            let want = yk.to_f64();
+            worst = worst.max((y[k] - want).abs());
+            peak = peak.max(want.abs());
+        }
+        assert!(peak > 0.3, "d = {d}: the loop follows r (peak {peak})");
+        // Measured: 4.8e-15 (d = 1) and 5.5e-15 (d = 2) of the peak.
+        assert!(worst <= 1e-13 * peak, "d = {d}: {worst:e} of {peak}");
+    }
+}

@@ -92,16 +92,23 @@ pub struct CascadeState {
     reason = "inlined into the loop kernel's instruction-set dispatch (seek::closed_loop)"
 )]
 pub mod fused {
-    /// A coupled section `[a, b, γ₁, γ₂]`: its free response added to `free`, its states
-    /// advanced by its input `x + free` (before the addition).
+    /// A coupled section in the loop's coordinates, `[a, b², γ₁, γ₂b]`
+    /// ([`Sections::scaled_coupled_coefficients`]): its free response added to `free`, its
+    /// states advanced by its input `x + free` (before the addition). The second state is
+    /// kept divided by `b` (`s̃₂ = s₂/b`), which turns the rotation
+    /// `[[a, −b], [b, a]]` into `[[a, −b²], [1, a]]` and `γ₂s₂` into `(γ₂b)·s̃₂`: the
+    /// unit entry saves a multiplication a section a sample. The scaling is diagonal, so
+    /// every product rounds as its unscaled one does (`b·s₂` is `b²·s̃₂`), and the pole
+    /// pair is `a ± jb` to the rounding of `b²` (tests/numerics.rs checks the loop against
+    /// 192 bits).
     #[inline(always)]
     pub fn coupled(q: &[f64; 4], s: &mut [f64; 2], x: f64, free: &mut f64) {
-        let [a, b, g1, g2] = *q;
+        let [a, b2, g1, g2b] = *q;
         // The rotation from the states alone, then the free responses before it: one
         // addition from `free` (the previous sections' states) to this section's state.
-        let rest = a.mul_add(s[0], -b * s[1]) + *free;
-        *free += g1.mul_add(s[0], g2 * s[1]);
-        s[1] = b.mul_add(s[0], a * s[1]);
+        let rest = a.mul_add(s[0], -b2 * s[1]) + *free;
+        *free += g1.mul_add(s[0], g2b * s[1]);
+        s[1] = a.mul_add(s[1], s[0]);
         s[0] = rest + x;
     }
 
@@ -135,6 +142,8 @@ pub struct Sections {
     /// inner loops run over three slices without a branch per sample.
     pub sections: Vec<Section>,
     coupled: Vec<[f64; 4]>,
+    /// `[a, b², γ₁, γ₂b]` ([`fused::coupled`]).
+    coupled_scaled: Vec<[f64; 4]>,
     real: Vec<[f64; 2]>,
     fir: Vec<[f64; 2]>,
 }
@@ -228,12 +237,20 @@ impl Sections {
             delay,
             sections: Vec::new(),
             coupled: Vec::new(),
+            coupled_scaled: Vec::new(),
             real: Vec::new(),
             fir: Vec::new(),
         };
         for s in &sections {
             match *s {
-                Section::Coupled { a, b, g1, g2 } => out.coupled.push([a, b, g1, g2]),
+                Section::Coupled { a, b, g1, g2 } => {
+                    out.coupled.push([a, b, g1, g2]);
+                    // A product below the normal range (b < 1e-154) is flushed to 0 (its
+                    // effect is below 1e-308), so that no sample runs on subnormals.
+                    let normal = |v: f64| if v.is_normal() { v } else { 0.0 };
+                    out.coupled_scaled
+                        .push([a, normal(b * b), g1, normal(g2 * b)]);
+                }
                 Section::Real { p, k } => out.real.push([p, k]),
                 Section::Fir { c1, c2 } => out.fir.push([c1, c2]),
             }
@@ -303,6 +320,12 @@ impl Sections {
         &self.coupled
     }
 
+    /// The coupled sections' coefficients in the loop kernel's coordinates,
+    /// `[a, b², γ₁, γ₂b]` ([`fused::coupled`]), in cascade order.
+    pub fn scaled_coupled_coefficients(&self) -> &[[f64; 4]] {
+        &self.coupled_scaled
+    }
+
     /// The real sections' coefficients `[p, p − z]`, in cascade order (after the coupled).
     pub fn real_coefficients(&self) -> &[[f64; 2]] {
         &self.real
@@ -316,7 +339,8 @@ impl Sections {
     /// One sample through the gain and the sections, the way the loop kernel wants it
     /// ([`fused`]): the output `k·z + (Σᵢ fᵢ + bias)`, section `i`'s input
     /// `k·z + Σ_{j<i} f_j` (`fᵢ` the free response of section `i`, from its states before
-    /// the step). The same realization and states as [`Sections::step`], with the sums
+    /// the step). The same realization as [`Sections::step`] (its states too, but for a
+    /// coupled section's second, kept divided by `b`: [`fused::coupled`]), with the sums
     /// associated so that the input is one addition from every section and from the
     /// output; the two agree to rounding, not bit for bit.
     #[allow(
@@ -353,7 +377,7 @@ impl Sections {
     fn sections_fused(&self, st: &mut CascadeState, x: f64) -> f64 {
         // −0 + f = f exactly (for f = ±0 too), so the first section's addition folds away.
         let mut free = -0.0;
-        for (q, s) in self.coupled.iter().zip(st.coupled.iter_mut()) {
+        for (q, s) in self.coupled_scaled.iter().zip(st.coupled.iter_mut()) {
             fused::coupled(q, s, x, &mut free);
         }
         for (q, s) in self.real.iter().zip(st.real.iter_mut()) {

@@ -175,7 +175,7 @@ impl<const C: usize, const R: usize> Small<C, R> {
     /// `s` as this shape (the caller has matched its shape; a missing section would be
     /// zeros, never a panic).
     fn of(s: &Sections) -> Self {
-        let (c, r) = (s.coupled_coefficients(), s.real_coefficients());
+        let (c, r) = (s.scaled_coupled_coefficients(), s.real_coefficients());
         Self {
             gain: s.gain,
             coupled: std::array::from_fn(|i| c.get(i).copied().unwrap_or_default()),
