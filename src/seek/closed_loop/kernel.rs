@@ -38,8 +38,8 @@ pub(super) struct Run<'a> {
     pub(super) signals: Signals<'a>,
 }
 
-/// Two independent simulations of the same loop, interleaved sample by sample (each
-/// hides some of the other's latencies).
+/// Two independent simulations of the same loop, interleaved sample by sample (the
+/// population's PI and CLI step responses), each with the bits it has alone.
 pub(super) struct RunPair<'a> {
     pub(super) plant: &'a Sections,
     pub(super) comp: &'a Sections,
@@ -310,9 +310,9 @@ fn sample<P: Cascade, Q: Cascade>(
 #[inline(always)]
 fn run<P: Cascade, Q: Cascade>(plant: &P, comp: &Q, d: usize, signals: Signals<'_>) {
     match d {
-        1 => run_with::<P, Q, 1>(plant, comp, DelayLine::new(d), signals),
-        2 => run_with::<P, Q, 2>(plant, comp, DelayLine::new(d), signals),
-        _ => run_with::<P, Q, 0>(plant, comp, DelayLine::new(d), signals),
+        1 => run_with::<P, Q, 1>(plant, comp, d, signals),
+        2 => run_with::<P, Q, 2>(plant, comp, d, signals),
+        _ => run_with::<P, Q, 0>(plant, comp, d, signals),
     }
 }
 
@@ -320,10 +320,11 @@ fn run<P: Cascade, Q: Cascade>(plant: &P, comp: &Q, d: usize, signals: Signals<'
 fn run_with<P: Cascade, Q: Cascade, const D: usize>(
     plant: &P,
     comp: &Q,
-    mut line: DelayLine<D>,
+    d: usize,
     (r, u_ff, u, y): Signals<'_>,
 ) {
     let (mut sp, mut sc) = (plant.rest(), comp.rest());
+    let mut line = DelayLine::<D>::new(d);
     let n = r.len().min(u_ff.len()).min(u.len()).min(y.len());
     let (r, u_ff, u, y) = (&r[..n], &u_ff[..n], &mut u[..n], &mut y[..n]);
     for k in 0..n {
