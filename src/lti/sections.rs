@@ -245,11 +245,12 @@ impl Sections {
             match *s {
                 Section::Coupled { a, b, g1, g2 } => {
                     out.coupled.push([a, b, g1, g2]);
-                    // A product below the normal range (b < 1e-154) is flushed to 0 (its
-                    // effect is below 1e-308), so that no sample runs on subnormals.
-                    let normal = |v: f64| if v.is_normal() { v } else { 0.0 };
+                    // A subnormal product (b² for b < 1.5e-154: the term it scales is
+                    // b·s₂) is flushed to 0, so that no sample runs on subnormals; NaN
+                    // and infinity stay what they are.
+                    let flush = |v: f64| if v.is_subnormal() { 0.0 } else { v };
                     out.coupled_scaled
-                        .push([a, normal(b * b), g1, normal(g2 * b)]);
+                        .push([a, flush(b * b), g1, flush(g2 * b)]);
                 }
                 Section::Real { p, k } => out.real.push([p, k]),
                 Section::Fir { c1, c2 } => out.fir.push([c1, c2]),

@@ -524,6 +524,38 @@ mod tests {
     }
 
     #[test]
+    fn a_pole_pair_1e_160_from_the_real_axis_runs_as_the_unscaled_cascade() {
+        // b² = 1e-320 is subnormal and is flushed to 0 in the kernel's coordinates; the
+        // term it scales is b·s₂ ≈ 1e-160·s₂, so the loop agrees with the unscaled
+        // cascade to rounding, and no value is lost to the scaling.
+        use crate::lti::Section;
+        let b = 1e-160;
+        let plant = Sections::from_sections(
+            0.01,
+            2,
+            vec![Section::Coupled {
+                a: 0.95,
+                b,
+                g1: 0.3,
+                g2: 0.5 / b,
+            }],
+        );
+        assert_eq!(plant.scaled_coupled_coefficients()[0][1], 0.0);
+        let (_, cmp) = lp(0, 0, 1, 2);
+        let (r, f) = inputs(400);
+        let (u, y) = fast(&plant, &cmp, &r, &f);
+        assert!(u.iter().chain(&y).all(|v| v.is_finite()));
+        assert_eq!((u, y.clone()), generic(&plant, &cmp, &r, &f));
+        let want = stepwise(&plant, &cmp, &r, &f);
+        let scale = want.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        let off = y
+            .iter()
+            .zip(&want)
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(off <= 1e-12 * scale, "{off:e} of {scale:e}");
+    }
+
+    #[test]
     fn nan_and_overflow_reach_the_output() {
         let (plant, cmp) = lp(2, 0, 2, 3);
         let (mut r, f) = inputs(50);
