@@ -445,6 +445,24 @@ mod tests {
         y
     }
 
+    /// The largest difference of `y` from [`stepwise`]'s output, and that output's scale
+    /// (its peak, at least 1).
+    fn off_stepwise(
+        y: &[f64],
+        plant: &Sections,
+        comp: &Sections,
+        r: &[f64],
+        f: &[f64],
+    ) -> (f64, f64) {
+        let want = stepwise(plant, comp, r, f);
+        let scale = want.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        let off = y
+            .iter()
+            .zip(&want)
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        (off, scale)
+    }
+
     #[test]
     fn every_path_gives_the_same_bits_and_agrees_with_the_stepwise_cascade() {
         let (r, f) = inputs(600);
@@ -489,12 +507,7 @@ mod tests {
                 "{what}, second of a pair"
             );
             // The other association of the same sums: equal to rounding.
-            let want = stepwise(&plant, &cmp, &r, &f);
-            let scale = want.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-            let off = y
-                .iter()
-                .zip(&want)
-                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+            let (off, scale) = off_stepwise(&y, &plant, &cmp, &r, &f);
             assert!(off <= 1e-12 * scale, "{what}: {off:e} of {scale:e}");
         }
     }
@@ -546,12 +559,7 @@ mod tests {
         let (u, y) = fast(&plant, &cmp, &r, &f);
         assert!(u.iter().chain(&y).all(|v| v.is_finite()));
         assert_eq!((u, y.clone()), generic(&plant, &cmp, &r, &f));
-        let want = stepwise(&plant, &cmp, &r, &f);
-        let scale = want.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-        let off = y
-            .iter()
-            .zip(&want)
-            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        let (off, scale) = off_stepwise(&y, &plant, &cmp, &r, &f);
         assert!(off <= 1e-12 * scale, "{off:e} of {scale:e}");
     }
 
